@@ -1,0 +1,156 @@
+"""`check()`: every invariant of the half-edge foam, stated once.
+
+Combinatorial invariants (always checked, in this order; the first broken one
+is raised as a :class:`TopologyError` naming the element):
+
+1. array shapes agree (``2 nf`` half-edges, ``nv`` vertices, faces);
+2. every coordinate and height of a live element is finite;
+3. ``twin(h) = h ^ 1`` is an involution without fixed points, alive with ``h``;
+4. ``next`` and ``prev`` are inverse on live half-edges;
+5. ``origin[next[h]] == origin[twin(h)]`` (origin consistent with prev/twin);
+6. a film joins two distinct vertices; every face cycle closes, carries one
+   face id, and its face points to one of its half-edges;
+7. the fan around every vertex closes; interior vertices have degree 3,
+   vertices on the outside degree 2 or 3;
+8. Euler: ``V - E + F = 1 + components`` (a planar embedding);
+9. bubbles have at least two sides.
+
+Geometric invariants (``geometry=True``): every bubble area is positive and
+no two films cross (arcs sampled finely, shapely's STR tree).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
+from . import _kernels
+from .errors import TopologyError
+
+if TYPE_CHECKING:
+    from .mesh import FoamMesh
+
+_MESSAGES = {
+    1: "half-edge {i}: next is out of range or dead",
+    2: "half-edge {i}: prev[next[h]] != h (next and prev are not inverse)",
+    3: "half-edge {i}: next[h] lies on another face",
+    4: "half-edge {i}: origin[next[h]] != origin[twin(h)]",
+    5: "vertex {i}: its half-edge does not start at it",
+    6: "bubble {i}: its half-edge is not on it",
+    7: "half-edge {i}: alive while its twin is dead (twin is not an involution)",
+    8: "film {i}: both ends at one vertex",
+    9: "bubble {i}: its cycle does not close",
+    10: "half-edge {i}: starts at a dead or unknown vertex",
+    11: "half-edge {i}: lies on a dead or unknown face",
+}
+
+
+def check(mesh: FoamMesh, geometry: bool = False) -> None:
+    """Raise :class:`TopologyError` naming the first broken invariant of ``mesh``.
+
+    See the module docstring for the list. ``geometry=True`` adds positive
+    areas and no crossing films.
+    """
+    nv = mesh.xy.shape[0]
+    nh = mesh.he_origin.shape[0]
+    nfaces = mesh.b_halfedge.shape[0]
+    shapes = {
+        "xy": (nv, 2),
+        "pinned": (nv,),
+        "v_halfedge": (nv,),
+        "he_next": (nh,),
+        "he_prev": (nh,),
+        "he_bubble": (nh,),
+        "height": (nh // 2,),
+        "gas": (nfaces,),
+        "exterior": (nfaces,),
+    }
+    if nh % 2:
+        raise TopologyError(f"odd number of half-edges ({nh})")
+    for name, shape in shapes.items():
+        if getattr(mesh, name).shape != shape:
+            raise TopologyError(f"array {name} has shape {getattr(mesh, name).shape}, expected {shape}")
+
+    live_v = mesh.v_halfedge >= 0
+    bad = np.flatnonzero(live_v & ~np.isfinite(mesh.xy).all(axis=1))
+    if bad.size:
+        raise TopologyError(f"vertex {bad[0]}: non-finite position {mesh.xy[bad[0]].tolist()}")
+    live_f = mesh.he_origin[0::2] >= 0
+    bad = np.flatnonzero(live_f & ~np.isfinite(mesh.height))
+    if bad.size:
+        raise TopologyError(f"film {bad[0]}: non-finite arc height {mesh.height[bad[0]]}")
+
+    code, i = _kernels.check_arrays(
+        mesh.he_origin, mesh.he_next, mesh.he_prev, mesh.he_bubble, mesh.v_halfedge, mesh.b_halfedge
+    )
+    if code:
+        raise TopologyError(_MESSAGES[code].format(i=i))
+    cycles = _kernels.count_face_cycles(mesh.he_origin, mesh.he_next, mesh.he_bubble, nfaces)
+    live_b = mesh.b_halfedge >= 0
+    bad = np.flatnonzero(live_b & (cycles != 1))
+    if bad.size:
+        raise TopologyError(f"face {bad[0]}: its id is carried by {cycles[bad[0]]} cycles, not one")
+
+    deg = _kernels.vertex_degrees(mesh.he_origin, nv)
+    v = _kernels.vertex_rings_ok(mesh.he_origin, mesh.he_next, mesh.v_halfedge, deg)
+    if v >= 0:
+        raise TopologyError(f"vertex {v}: the fan of films around it does not close")
+    live_h = mesh.he_origin >= 0
+    on_out = np.zeros(nv, dtype=bool)
+    on_out[mesh.he_origin[live_h & mesh.exterior[np.maximum(mesh.he_bubble, 0)]]] = True
+    bad = np.flatnonzero(live_v & ~on_out & (deg != 3))
+    if bad.size:
+        raise TopologyError(f"vertex {bad[0]}: interior vertex of degree {deg[bad[0]]}, not 3")
+    bad = np.flatnonzero(live_v & on_out & ((deg < 2) | (deg > 3)))
+    if bad.size:
+        raise TopologyError(f"vertex {bad[0]}: boundary vertex of degree {deg[bad[0]]}, not 2 or 3")
+
+    n_v, n_e, n_f = int(live_v.sum()), int(live_f.sum()), int(live_b.sum())
+    ends = mesh.he_origin.reshape(-1, 2)[live_f]
+    graph = sp.coo_matrix((np.ones(len(ends)), (ends[:, 0], ends[:, 1])), shape=(nv, nv))
+    n_comp, _ = connected_components(graph, directed=False)
+    n_comp -= nv - n_v  # dead vertices are isolated components
+    if n_v - n_e + n_f != 1 + n_comp:
+        raise TopologyError(
+            f"Euler characteristic V - E + F = {n_v} - {n_e} + {n_f} = {n_v - n_e + n_f}, "
+            f"expected {1 + n_comp} for {n_comp} component(s)"
+        )
+    sides = _kernels.cycle_lengths(mesh.he_next, mesh.he_bubble, mesh.b_halfedge)
+    bad = np.flatnonzero(live_b & ~mesh.exterior & (sides < 2))
+    if bad.size:
+        raise TopologyError(f"bubble {bad[0]}: only {sides[bad[0]]} side")
+
+    if geometry:
+        check_geometry(mesh)
+
+
+def check_geometry(mesh: FoamMesh, points_per_film: int = 24) -> None:
+    """Raise :class:`TopologyError` for a non-positive bubble area or crossing films."""
+    import shapely
+
+    areas = mesh.bubble_areas()
+    bad = np.flatnonzero(np.isfinite(areas) & (areas <= 0))
+    if bad.size:
+        raise TopologyError(f"bubble {bad[0]}: area {areas[bad[0]]:.6g} is not positive")
+    fids = mesh.film_ids()
+    pts = mesh.sample_films(points_per_film)[fids]
+    lines = shapely.linestrings(pts)
+    tree = shapely.STRtree(lines)
+    left, right = tree.query(lines, predicate="intersects")
+    keep = left < right
+    left, right = left[keep], right[keep]
+    ends = mesh.he_origin.reshape(-1, 2)[fids]
+    scale = max(float(np.ptp(mesh.xy[mesh.vertex_ids()], axis=0).max()), 1e-300)
+    for i, j in zip(left, right):
+        shared = set(ends[i].tolist()) & set(ends[j].tolist())
+        inter = shapely.intersection(lines[i], lines[j])
+        if shared:
+            # Films meeting at a vertex touch there and nowhere else.
+            pts_shared = shapely.multipoints(mesh.xy[sorted(shared)])
+            rest = shapely.difference(inter, shapely.buffer(pts_shared, 1e-9 * scale))
+            if rest.is_empty:
+                continue
+        raise TopologyError(f"films {fids[i]} and {fids[j]} cross")

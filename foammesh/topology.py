@@ -1,0 +1,410 @@
+"""Topology operations on a `FoamMesh`: T1 neighbour swaps, T2 removals, compaction.
+
+Every operation states its preconditions first and validates all of them
+before touching an array, so a refused operation leaves the mesh bit-for-bit
+as it was. The rewiring is a numba kernel over the flat arrays, shared by the
+single-film Python call and the batched one the solver uses.
+
+T1 on film ``f`` (``h = 2f`` from ``a`` to ``b``, ``t = 2f+1`` back)::
+
+        \\  L  /                 \\ L  /
+       D  a--b  C     ->      D   b   C        L, R lose contact;
+        /  R  \\                   |            C, D gain it.
+                                   a
+                                 / R \\
+
+The film turns 90 degrees about its midpoint: ``origin[2f]`` moves to the side
+of ``bubble[2f+1]`` and half-edge ``2f`` then starts at the other vertex, so a
+second T1 on the same film turns it back and restores the connectivity exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numba import njit
+
+from .errors import T1Error
+
+if TYPE_CHECKING:
+    from .mesh import FoamMesh
+
+_T1_REASONS = {
+    1: "film {f} does not exist or has been removed",
+    2: "film {f} faces the outside (a boundary film)",
+    3: "an end vertex of film {f} is not trivalent",
+    4: "an end vertex of film {f} is pinned",
+    5: "the four bubbles around film {f} are not distinct",
+    6: "a bubble sharing film {f} has three or fewer sides and would lose one",
+    7: "the bubbles at the ends of film {f} already share a film",
+}
+
+
+@dataclass(frozen=True)
+class T1Event:
+    """Record of one T1.
+
+    Attributes
+    ----------
+    film : int
+        The flipped film (its id is kept).
+    vertices : tuple of int
+        Its two vertices (ids kept).
+    lost : tuple of int
+        The two faces that shared the film before and lose contact.
+    gained : tuple of int
+        The two faces at the film's ends that now share it.
+    position : numpy.ndarray
+        Midpoint of the film (mesh units), unchanged by the T1.
+    """
+
+    film: int
+    vertices: tuple[int, int]
+    lost: tuple[int, int]
+    gained: tuple[int, int]
+    position: np.ndarray
+
+    @property
+    def bubbles(self) -> tuple[int, int, int, int]:
+        """The four faces around the film: ``lost + gained``."""
+        return self.lost + self.gained
+
+
+@dataclass(frozen=True)
+class T2Event:
+    """Record of one T2: ``bubble`` vanished into ``vertex`` at ``position``."""
+
+    bubble: int
+    vertex: int
+    removed_vertices: tuple[int, int]
+    removed_films: tuple[int, int, int]
+    neighbors: tuple[int, int, int]
+    position: np.ndarray
+
+
+@njit(cache=True)
+def _face_len_at_most(he_next, h0, limit):
+    n = 1
+    h = he_next[h0]
+    while h != h0 and n <= limit:
+        n += 1
+        h = he_next[h]
+    return n
+
+
+@njit(cache=True)
+def t1_code(he_origin, he_next, he_prev, he_bubble, exterior, pinned, f):
+    """0 if a T1 on film ``f`` is allowed, else the refusal code (see ``_T1_REASONS``)."""
+    nf = he_origin.shape[0] // 2
+    if f < 0 or f >= nf or he_origin[2 * f] < 0:
+        return 1
+    h = 2 * f
+    t = h + 1
+    L = he_bubble[h]
+    R = he_bubble[t]
+    if exterior[L] or exterior[R]:
+        return 2
+    a = he_origin[h]
+    b = he_origin[t]
+    h_n = he_next[h]
+    h_p = he_prev[h]
+    t_n = he_next[t]
+    t_p = he_prev[t]
+    # Trivalent: clockwise, the fan around b is t -> h_n -> twin(t_p) -> t, and
+    # around a it is h -> t_n -> twin(h_p) -> h; a third distinct film closes each.
+    if t_p == h or h_p == t or he_next[h_n ^ 1] != (t_p ^ 1) or he_next[t_n ^ 1] != (h_p ^ 1):
+        return 3
+    if h_n == t or t_n == h:
+        return 3
+    if pinned[a] or pinned[b]:
+        return 4
+    C = he_bubble[h_n ^ 1]
+    D = he_bubble[t_n ^ 1]
+    if L == R or C == D or L == C or L == D or R == C or R == D:
+        return 5
+    if _face_len_at_most(he_next, h, 4) <= 3 or _face_len_at_most(he_next, t, 4) <= 3:
+        return 6
+    # C and D must not already be neighbours; walk C's cycle looking for D across.
+    h0 = h_n ^ 1
+    g = h0
+    while True:
+        if he_bubble[g ^ 1] == D:
+            return 7
+        g = he_next[g]
+        if g == h0:
+            break
+    return 0
+
+
+@njit(cache=True)
+def t1_apply(xy, he_origin, he_next, he_prev, he_bubble, height, v_halfedge, b_halfedge, f, length):
+    """Rewire an allowed T1 on film ``f`` (call ``t1_code`` first).
+
+    ``length <= 0`` keeps the chord length. Returns ``(L, R, C, D)``: the
+    faces that lose and gain contact.
+    """
+    h = 2 * f
+    t = h + 1
+    a = he_origin[h]
+    b = he_origin[t]
+    h_n = he_next[h]
+    h_p = he_prev[h]
+    t_n = he_next[t]
+    t_p = he_prev[t]
+    L = he_bubble[h]
+    R = he_bubble[t]
+    C = he_bubble[h_n ^ 1]
+    D = he_bubble[t_n ^ 1]
+    ax, ay = xy[a, 0], xy[a, 1]
+    bx, by = xy[b, 0], xy[b, 1]
+    mx, my = 0.5 * (ax + bx), 0.5 * (ay + by)
+    dx, dy = bx - ax, by - ay
+    c = np.hypot(dx, dy)
+    if c > 0.0:
+        # Left normal of h points into L.
+        nx, ny = -dy / c, dx / c
+    else:
+        # Coincident ends: point towards L's two neighbouring vertices, away from R's.
+        p = he_origin[h_n ^ 1]
+        q = he_origin[h_p]
+        r = he_origin[t_n ^ 1]
+        s = he_origin[t_p]
+        nx = xy[p, 0] + xy[q, 0] - xy[r, 0] - xy[s, 0]
+        ny = xy[p, 1] + xy[q, 1] - xy[r, 1] - xy[s, 1]
+        nn = np.hypot(nx, ny)
+        nx, ny = (nx / nn, ny / nn) if nn > 0 else (0.0, 1.0)
+    ell = length if length > 0.0 else c
+    xy[b, 0], xy[b, 1] = mx + 0.5 * ell * nx, my + 0.5 * ell * ny
+    xy[a, 0], xy[a, 1] = mx - 0.5 * ell * nx, my - 0.5 * ell * ny
+
+    # L and R close up around the film; C and D take it in.
+    he_next[h_p] = h_n
+    he_prev[h_n] = h_p
+    he_next[t_p] = t_n
+    he_prev[t_n] = t_p
+    c_in = h_n ^ 1  # x1 -> b, in C
+    c_out = t_p ^ 1  # b -> y1 before, a -> y1 after, in C
+    d_in = t_n ^ 1  # y2 -> a, in D
+    d_out = h_p ^ 1  # a -> x2 before, b -> x2 after, in D
+    he_next[c_in] = h
+    he_prev[h] = c_in
+    he_next[h] = c_out
+    he_prev[c_out] = h
+    he_next[d_in] = t
+    he_prev[t] = d_in
+    he_next[t] = d_out
+    he_prev[d_out] = t
+    he_origin[h] = b
+    he_origin[t] = a
+    he_origin[d_out] = b
+    he_origin[c_out] = a
+    he_bubble[h] = C
+    he_bubble[t] = D
+    height[f] = 0.0
+    v_halfedge[a] = t
+    v_halfedge[b] = h
+    if b_halfedge[L] == h:
+        b_halfedge[L] = h_n
+    if b_halfedge[R] == t:
+        b_halfedge[R] = t_n
+    return L, R, C, D
+
+
+@njit(cache=True)
+def t1_batch(xy, he_origin, he_next, he_prev, he_bubble, height, v_halfedge, b_halfedge, exterior, pinned, films, length):
+    """Apply T1s on ``films`` in order, skipping refused ones.
+
+    Returns ``(codes, quads)``: the refusal code per film (0 = done) and the
+    ``(L, R, C, D)`` faces of each done T1 (-1 where refused).
+    """
+    n = films.shape[0]
+    codes = np.zeros(n, dtype=np.int64)
+    quads = np.full((n, 4), -1, dtype=np.int64)
+    for i in range(n):
+        f = films[i]
+        code = t1_code(he_origin, he_next, he_prev, he_bubble, exterior, pinned, f)
+        codes[i] = code
+        if code == 0:
+            L, R, C, D = t1_apply(xy, he_origin, he_next, he_prev, he_bubble, height, v_halfedge, b_halfedge, f, length)
+            quads[i, 0], quads[i, 1], quads[i, 2], quads[i, 3] = L, R, C, D
+    return codes, quads
+
+
+def t1_refusal(mesh: FoamMesh, film: int) -> str | None:
+    """Why a T1 on ``film`` is not allowed, or ``None`` if it is."""
+    code = t1_code(mesh.he_origin, mesh.he_next, mesh.he_prev, mesh.he_bubble, mesh.exterior, mesh.pinned, int(film))
+    return None if code == 0 else _T1_REASONS[code].format(f=film)
+
+
+def t1(mesh: FoamMesh, film: int, length: float | None = None) -> T1Event:
+    """Neighbour swap (T1) on ``film``, in place.
+
+    Preconditions: the film is alive and does not face the outside; both ends
+    are trivalent and not pinned; the four faces around it are distinct; the
+    two bubbles sharing it have at least four sides each; the two faces at
+    its ends do not already share a film.
+
+    The film keeps its id and its two vertices; it is turned by 90 degrees
+    about its midpoint, straightened (height 0) and given ``length`` (mesh
+    units; default: its chord length). The other films keep their heights.
+
+    Raises
+    ------
+    T1Error
+        If a precondition fails; the mesh is then unchanged.
+    """
+    reason = t1_refusal(mesh, film)
+    if reason is not None:
+        raise T1Error(f"T1 refused: {reason}")
+    if length is not None and not (np.isfinite(length) and length > 0):
+        raise T1Error(f"T1 refused: new length {length!r} of film {film} must be positive and finite")
+    f = int(film)
+    a, b = int(mesh.he_origin[2 * f]), int(mesh.he_origin[2 * f + 1])
+    pos = 0.5 * (mesh.xy[a] + mesh.xy[b])
+    L, R, C, D = t1_apply(
+        mesh.xy,
+        mesh.he_origin,
+        mesh.he_next,
+        mesh.he_prev,
+        mesh.he_bubble,
+        mesh.height,
+        mesh.v_halfedge,
+        mesh.b_halfedge,
+        f,
+        -1.0 if length is None else float(length),
+    )
+    return T1Event(f, (a, b), (int(L), int(R)), (int(C), int(D)), pos)
+
+
+def t1_many(mesh: FoamMesh, films: np.ndarray, length: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """T1s on many films in one compiled loop; refused ones are skipped.
+
+    Returns ``(done, quads)``: a bool per film and ``(n, 4)`` faces
+    ``(L, R, C, D)`` (lost, lost, gained, gained), -1 where refused.
+    """
+    codes, quads = t1_batch(
+        mesh.xy,
+        mesh.he_origin,
+        mesh.he_next,
+        mesh.he_prev,
+        mesh.he_bubble,
+        mesh.height,
+        mesh.v_halfedge,
+        mesh.b_halfedge,
+        mesh.exterior,
+        mesh.pinned,
+        np.ascontiguousarray(films, dtype=np.int64),
+        -1.0 if length is None else float(length),
+    )
+    return codes == 0, quads
+
+
+def t2(mesh: FoamMesh, bubble: int) -> T2Event:
+    """Remove a three-sided bubble, merging its three vertices into one (T2).
+
+    Preconditions: ``bubble`` is a live bubble with exactly three films, its
+    three vertices are trivalent and not pinned, and its three neighbouring
+    faces are distinct and each keeps at least two sides after losing one.
+    The surviving vertex is the bubble's first vertex, placed at the bubble's
+    centroid; the other two vertices, the three films and the bubble are
+    marked dead (ids are not reused; see :func:`compact`).
+
+    Raises
+    ------
+    T1Error
+        If a precondition fails; the mesh is then unchanged.
+    """
+    nb = mesh.n_bubble_slots
+    b = int(bubble)
+    if not 0 <= b < nb or mesh.b_halfedge[b] < 0:
+        raise T1Error(f"T2 refused: bubble {b} does not exist or has been removed")
+    e = [int(mesh.b_halfedge[b])]
+    for _ in range(3):
+        e.append(int(mesh.he_next[e[-1]]))
+    if e[3] != e[0] or len(set(e[:3])) != 3:
+        raise T1Error(f"T2 refused: bubble {b} has {mesh.bubble(b).n_sides} sides, not 3")
+    e = e[:3]
+    verts = [int(mesh.he_origin[h]) for h in e]
+    deg = mesh.vertex_degrees()
+    if any(deg[v] != 3 for v in verts):
+        raise T1Error(f"T2 refused: a vertex of bubble {b} is not trivalent")
+    if any(mesh.pinned[v] for v in verts):
+        raise T1Error(f"T2 refused: a vertex of bubble {b} is pinned")
+    nbrs = [int(mesh.he_bubble[h ^ 1]) for h in e]
+    if len(set(nbrs)) != 3:
+        raise T1Error(f"T2 refused: the neighbours of bubble {b} are not three distinct faces")
+    sides = mesh.bubble_sides()
+    for n in nbrs:
+        if n < nb and sides[n] <= 2:
+            raise T1Error(f"T2 refused: neighbour {n} of bubble {b} has only {sides[n]} sides")
+    pos = mesh.bubble_centroids()[b].copy()
+
+    keep = verts[0]
+    # Each neighbour's cycle skips the removed film: prev(twin) -> next(twin).
+    for h in e:
+        tw = h ^ 1
+        p, n = int(mesh.he_prev[tw]), int(mesh.he_next[tw])
+        mesh.he_next[p] = n
+        mesh.he_prev[n] = p
+        fc = int(mesh.he_bubble[tw])
+        if mesh.b_halfedge[fc] == tw:
+            mesh.b_halfedge[fc] = n
+    for v in verts:
+        out_h = np.flatnonzero(mesh.he_origin == v)
+        mesh.he_origin[out_h] = keep
+    for h in e:
+        mesh.he_origin[h] = -1
+        mesh.he_origin[h ^ 1] = -1
+        mesh.he_next[h] = mesh.he_next[h ^ 1] = -1
+        mesh.he_prev[h] = mesh.he_prev[h ^ 1] = -1
+        mesh.he_bubble[h] = mesh.he_bubble[h ^ 1] = -1
+        mesh.height[h >> 1] = 0.0
+    mesh.xy[keep] = pos
+    alive_out = np.flatnonzero(mesh.he_origin == keep)
+    mesh.v_halfedge[keep] = alive_out[0]
+    for v in verts[1:]:
+        mesh.v_halfedge[v] = -1
+        mesh.xy[v] = np.nan
+    mesh.b_halfedge[b] = -1
+    mesh.gas[b] = 0.0
+    return T2Event(b, keep, (verts[1], verts[2]), tuple(h >> 1 for h in e), tuple(nbrs), pos)  # type: ignore[arg-type]
+
+
+def compact(mesh: FoamMesh) -> dict[str, np.ndarray]:
+    """Renumber the live vertices, films and faces densely, in place.
+
+    Order is kept (a live element with a smaller id keeps a smaller id).
+    Returns the maps ``{"vertex": old -> new, "film": ..., "bubble": ...}``
+    (the last over all face slots, exterior included), -1 for dead elements.
+    """
+    v_alive = mesh.v_halfedge >= 0
+    f_alive = mesh.he_origin[0::2] >= 0
+    b_alive = mesh.b_halfedge >= 0
+    vmap = np.full(v_alive.size, -1, dtype=np.int64)
+    vmap[v_alive] = np.arange(v_alive.sum())
+    fmap = np.full(f_alive.size, -1, dtype=np.int64)
+    fmap[f_alive] = np.arange(f_alive.sum())
+    bmap = np.full(b_alive.size, -1, dtype=np.int64)
+    bmap[b_alive] = np.arange(b_alive.sum())
+    h_alive = np.repeat(f_alive, 2)
+    hmap = np.full(h_alive.size, -1, dtype=np.int64)
+    hmap[h_alive] = np.arange(h_alive.sum())
+
+    def remap(m: np.ndarray, x: np.ndarray) -> np.ndarray:
+        return np.where(x >= 0, m[np.maximum(x, 0)], -1)
+
+    mesh.xy = mesh.xy[v_alive].copy()
+    mesh.pinned = mesh.pinned[v_alive].copy()
+    mesh.v_halfedge = remap(hmap, mesh.v_halfedge[v_alive])
+    mesh.he_origin = remap(vmap, mesh.he_origin[h_alive])
+    mesh.he_next = remap(hmap, mesh.he_next[h_alive])
+    mesh.he_prev = remap(hmap, mesh.he_prev[h_alive])
+    mesh.he_bubble = remap(bmap, mesh.he_bubble[h_alive])
+    mesh.height = mesh.height[f_alive].copy()
+    mesh.b_halfedge = remap(hmap, mesh.b_halfedge[b_alive])
+    mesh.gas = mesh.gas[b_alive].copy()
+    mesh.exterior = mesh.exterior[b_alive].copy()
+    mesh.n_bubble_slots = int((~mesh.exterior).sum())
+    return {"vertex": vmap, "film": fmap, "bubble": bmap}

@@ -13,9 +13,11 @@ T1 on film ``f`` (``h = 2f`` from ``a`` to ``b``, ``t = 2f+1`` back)::
                                    a
                                  / R \\
 
-The film turns 90 degrees about its midpoint: ``origin[2f]`` moves to the side
-of ``bubble[2f+1]`` and half-edge ``2f`` then starts at the other vertex, so a
-second T1 on the same film turns it back and restores the connectivity exactly.
+The film turns 90 degrees about its midpoint, counter-clockwise when
+``origin[2f]`` has the smaller vertex id and clockwise otherwise, and half-edge
+``2f`` then starts at the other vertex. A second T1 on the same film therefore
+turns it back: the connectivity and, at the same length, the vertex positions
+are restored exactly, so vertex trajectories stay continuous.
 """
 
 from __future__ import annotations
@@ -176,32 +178,50 @@ def t1_apply(xy, he_origin, he_next, he_prev, he_bubble, height, v_halfedge, b_h
         nn = np.hypot(nx, ny)
         nx, ny = (nx / nn, ny / nn) if nn > 0 else (0.0, 1.0)
     ell = length if length > 0.0 else c
-    xy[b, 0], xy[b, 1] = mx + 0.5 * ell * nx, my + 0.5 * ell * ny
-    xy[a, 0], xy[a, 1] = mx - 0.5 * ell * nx, my - 0.5 * ell * ny
-
+    c_in = h_n ^ 1  # x1 -> b, in C
+    c_out = t_p ^ 1  # b -> y1, in C
+    d_in = t_n ^ 1  # y2 -> a, in D
+    d_out = h_p ^ 1  # a -> x2, in D
     # L and R close up around the film; C and D take it in.
     he_next[h_p] = h_n
     he_prev[h_n] = h_p
     he_next[t_p] = t_n
     he_prev[t_n] = t_p
-    c_in = h_n ^ 1  # x1 -> b, in C
-    c_out = t_p ^ 1  # b -> y1 before, a -> y1 after, in C
-    d_in = t_n ^ 1  # y2 -> a, in D
-    d_out = h_p ^ 1  # a -> x2 before, b -> x2 after, in D
-    he_next[c_in] = h
-    he_prev[h] = c_in
-    he_next[h] = c_out
-    he_prev[c_out] = h
-    he_next[d_in] = t
-    he_prev[t] = d_in
-    he_next[t] = d_out
-    he_prev[d_out] = t
+    if a < b:
+        # Counter-clockwise turn: a goes to R's side, b to L's; b keeps the
+        # L|C film and takes D|L, a keeps R|D and takes C|R.
+        xy[b, 0], xy[b, 1] = mx + 0.5 * ell * nx, my + 0.5 * ell * ny
+        xy[a, 0], xy[a, 1] = mx - 0.5 * ell * nx, my - 0.5 * ell * ny
+        he_next[c_in] = h
+        he_prev[h] = c_in
+        he_next[h] = c_out
+        he_prev[c_out] = h
+        he_next[d_in] = t
+        he_prev[t] = d_in
+        he_next[t] = d_out
+        he_prev[d_out] = t
+        he_origin[d_out] = b
+        he_origin[c_out] = a
+        he_bubble[h] = C
+        he_bubble[t] = D
+    else:
+        # Clockwise turn, the mirror image: a goes to L's side, b to R's.
+        xy[a, 0], xy[a, 1] = mx + 0.5 * ell * nx, my + 0.5 * ell * ny
+        xy[b, 0], xy[b, 1] = mx - 0.5 * ell * nx, my - 0.5 * ell * ny
+        he_next[d_in] = h
+        he_prev[h] = d_in
+        he_next[h] = d_out
+        he_prev[d_out] = h
+        he_next[c_in] = t
+        he_prev[t] = c_in
+        he_next[t] = c_out
+        he_prev[c_out] = t
+        he_origin[h_n] = a
+        he_origin[t_n] = b
+        he_bubble[h] = D
+        he_bubble[t] = C
     he_origin[h] = b
     he_origin[t] = a
-    he_origin[d_out] = b
-    he_origin[c_out] = a
-    he_bubble[h] = C
-    he_bubble[t] = D
     height[f] = 0.0
     v_halfedge[a] = t
     v_halfedge[b] = h

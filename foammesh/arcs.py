@@ -128,6 +128,7 @@ def face_areas(xy, origin, face, height, n_faces):
     (clockwise) with the magnitude of the region they enclose.
     """
     area = np.zeros(n_faces)
+    ref = _face_reference(xy, origin, face, n_faces)
     nh = origin.shape[0]
     for h in range(nh):
         fc = face[h]
@@ -135,13 +136,26 @@ def face_areas(xy, origin, face, height, n_faces):
             continue
         a = origin[h]
         b = origin[h ^ 1]
-        xa, ya = xy[a, 0], xy[a, 1]
-        xb, yb = xy[b, 0], xy[b, 1]
+        # Coordinates relative to a point of the face keep the shoelace's digits.
+        xa, ya = xy[a, 0] - ref[fc, 0], xy[a, 1] - ref[fc, 1]
+        xb, yb = xy[b, 0] - ref[fc, 0], xy[b, 1] - ref[fc, 1]
         c = np.hypot(xb - xa, yb - ya)
         f = h >> 1
         hh = height[f] if (h & 1) == 0 else -height[f]
         area[fc] += 0.5 * (xa * yb - xb * ya) + c * c * area_factor(half_angle(c, hh))
     return area
+
+
+@njit(cache=True)
+def _face_reference(xy, origin, face, n_faces):
+    # The origin of the last half-edge met of each face: any point of it will do.
+    ref = np.zeros((n_faces, 2))
+    for h in range(origin.shape[0]):
+        fc = face[h]
+        if fc >= 0:
+            ref[fc, 0] = xy[origin[h], 0]
+            ref[fc, 1] = xy[origin[h], 1]
+    return ref
 
 
 @njit(cache=True)
@@ -153,6 +167,7 @@ def face_moments(xy, origin, face, height, n_faces):
     area = np.zeros(n_faces)
     sx = np.zeros(n_faces)
     sy = np.zeros(n_faces)
+    ref = _face_reference(xy, origin, face, n_faces)
     nh = origin.shape[0]
     for h in range(nh):
         fc = face[h]
@@ -160,8 +175,8 @@ def face_moments(xy, origin, face, height, n_faces):
             continue
         a = origin[h]
         b = origin[h ^ 1]
-        xa, ya = xy[a, 0], xy[a, 1]
-        xb, yb = xy[b, 0], xy[b, 1]
+        xa, ya = xy[a, 0] - ref[fc, 0], xy[a, 1] - ref[fc, 1]
+        xb, yb = xy[b, 0] - ref[fc, 0], xy[b, 1] - ref[fc, 1]
         dx, dy = xb - xa, yb - ya
         c = np.hypot(dx, dy)
         f = h >> 1
@@ -181,6 +196,10 @@ def face_moments(xy, origin, face, height, n_faces):
             area[fc] += seg
             sx[fc] += seg * mx + mom * nx
             sy[fc] += seg * my + mom * ny
+    # Moments back about the coordinate origin.
+    for fc in range(n_faces):
+        sx[fc] += area[fc] * ref[fc, 0]
+        sy[fc] += area[fc] * ref[fc, 1]
     return area, sx, sy
 
 

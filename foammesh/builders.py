@@ -174,13 +174,7 @@ def _clipped_voronoi(pts: np.ndarray, shape: str, size: float) -> tuple[np.ndarr
 
 
 def _polygon_centroids(xy: np.ndarray, regions: list[np.ndarray]) -> np.ndarray:
-    lens = np.array([len(r) for r in regions])
-    u = np.concatenate(regions)
-    starts = np.r_[0, np.cumsum(lens)[:-1]]
-    nxt = np.arange(u.size) + 1
-    nxt[starts + lens - 1] = starts
-    v = u[nxt]
-    face = np.repeat(np.arange(len(regions)), lens)
+    u, v, face = _cycle_edges(regions)
     cross = xy[u, 0] * xy[v, 1] - xy[v, 0] * xy[u, 1]
     a = np.bincount(face, cross) / 2
     cx = np.bincount(face, cross * (xy[u, 0] + xy[v, 0])) / (6 * a)
@@ -271,7 +265,9 @@ def from_polygons(
     for k, c in enumerate(cycles):
         if len(c) < 3:
             raise TopologyError(f"polygon {k} collapses to fewer than three corners after snapping")
-    return _assemble(xy, cycles, boundary=boundary, pressure=pressure, gap=gap, p_ext=p_ext)
+    mesh = _assemble(xy, cycles, boundary=boundary, pressure=pressure, gap=gap, p_ext=p_ext)
+    mesh.check()
+    return mesh
 
 
 def _ring(p: Any, k: int) -> np.ndarray:
@@ -295,7 +291,7 @@ def _ring(p: Any, k: int) -> np.ndarray:
     if len(c) < 3:
         raise TopologyError(f"polygon {k} has {len(c)} corners; a bubble needs at least three")
     poly = shapely.Polygon(c)
-    if poly.area <= 0:
+    if np.linalg.matrix_rank(c - c.mean(axis=0), tol=1e-12 * float(np.ptp(c))) < 2 or poly.area <= 0 and poly.is_valid:
         raise TopologyError(f"polygon {k} has zero area")
     if not poly.is_valid:
         raise TopologyError(f"polygon {k} is not simple ({shapely.is_valid_reason(poly)})")
@@ -346,13 +342,11 @@ def _assemble(
         raise ValueError(f"boundary must be 'pinned' or 'free', not {boundary!r}")
     # Counter-clockwise first, so a merged chain's area sign means "outward".
     cycles = [np.asarray(c, dtype=np.int64) for c in cycles]
-    cycles = [c[::-1].copy() if _shoelace(xy[c]) < 0 else c for c in cycles]
-    lens = np.array([len(c) for c in cycles])
-    u = np.concatenate(cycles)
-    starts = np.r_[0, np.cumsum(lens)[:-1]]
-    nxt = np.arange(u.size) + 1
-    nxt[starts + lens - 1] = starts
-    v = u[nxt]
+    u, v, face = _cycle_edges(cycles)
+    signed = np.bincount(face, weights=xy[u, 0] * xy[v, 1] - xy[v, 0] * xy[u, 1], minlength=len(cycles))
+    if (signed < 0).any():
+        cycles = [c[::-1].copy() if s < 0 else c for c, s in zip(cycles, signed)]
+        u, v, face = _cycle_edges(cycles)
     nv = len(xy)
     key = np.minimum(u, v) * nv + np.maximum(u, v)
     und, counts = np.unique(key, return_counts=True)
@@ -363,7 +357,8 @@ def _assemble(
     pinned = on_outside if boundary == "pinned" else np.zeros(nv, dtype=bool)
     keep = (degree != 2) | pinned
     # A bubble needs corners to hang its films on: keep three if it has none.
-    for c in cycles:
+    n_kept = np.bincount(face, weights=keep[u], minlength=len(cycles))
+    for c in (cycles[i] for i in np.flatnonzero(n_kept < 2)):
         k = keep[c]
         if k.sum() == 0:
             keep[c[[0, len(c) // 3, (2 * len(c)) // 3]]] = True
@@ -422,5 +417,11 @@ def _assemble(
     )
 
 
-def _shoelace(p: np.ndarray) -> float:
-    return float(0.5 * np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
+def _cycle_edges(cycles: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Flat ``(u, v, face)`` of every edge ``u -> v`` of every cycle."""
+    lens = np.array([len(c) for c in cycles])
+    u = np.concatenate(cycles)
+    starts = np.r_[0, np.cumsum(lens)[:-1]]
+    nxt = np.arange(u.size) + 1
+    nxt[starts + lens - 1] = starts
+    return u, u[nxt], np.repeat(np.arange(len(cycles)), lens)

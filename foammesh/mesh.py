@@ -217,6 +217,10 @@ class FoamMesh:
         # bubble edge seen of a film is half-edge 2f, the second (reversed) 2f+1.
         if edge_ids is None:
             labels_in = np.minimum(u, v) * nv + np.maximum(u, v)
+            # One bubble running both ways between two vertices (a lens) has two films.
+            order = np.lexsort((face, labels_in))
+            same = (labels_in[order][1:] == labels_in[order][:-1]) & (face[order][1:] == face[order][:-1])
+            labels_in[order[1:][same]] = nv * nv + np.arange(int(same.sum()))
         else:
             labels_in = np.concatenate([np.asarray(e, dtype=np.int64) for e in edge_ids])
             if labels_in.size != u.size:

@@ -77,11 +77,13 @@ def test_vtu_round_trip_geometry_and_ids(tmp_path: Path, n: int) -> None:
     exact = m.bubble_areas()
     sides = m.bubble_sides()
     seen = 0
-    for block, bid, area, ns in zip(r.cells, r.cell_data["id"], r.cell_data["area"], r.cell_data["n_sides"]):
+    for block, bid, area, ns in zip(
+        r.cells, r.cell_data["id"], r.cell_data["area"], r.cell_data["n_sides"], strict=True
+    ):
         if block.type != "polygon":
             assert block.type == "line"
             continue
-        for conn, b, a, k in zip(block.data, bid, area, ns):
+        for conn, b, a, k in zip(block.data, bid, area, ns, strict=True):
             poly = r.points[conn, :2]
             assert a == exact[b] and k == sides[b]
             # The sampled polygon misses exactly the inscribed sub-segments of its arcs.

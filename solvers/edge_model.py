@@ -249,8 +249,8 @@ class EdgeModelResult:
         Flips in each step of the drive, split as above.
     net_flips_per_step : (n_steps,) int array
         Flips away from the initial topology (+1) minus flips back to it (-1).
-    dA : (n_steps,) array
-        The drive applied at each step (ell**2).
+    drive : (n_steps,) array
+        The area ``dA_k`` pumped in at each step (ell**2).
     lengths_before, lengths_after : (n,) arrays
         Edge lengths before the first cycle and after the last.
     lengths_per_cycle : (n_cycles + 1, n) array
@@ -267,7 +267,7 @@ class EdgeModelResult:
     irreversible_by_sign: np.ndarray
     flips_per_step: np.ndarray
     net_flips_per_step: np.ndarray
-    dA: np.ndarray
+    drive: np.ndarray
     lengths_before: np.ndarray
     lengths_after: np.ndarray
     lengths_per_cycle: np.ndarray
@@ -511,7 +511,7 @@ class EdgeLengthModel:
             irreversible_by_sign=irr,
             flips_per_step=step_flips,
             net_flips_per_step=net,
-            dA=np.tile(dA, n_cycles),
+            drive=np.tile(dA, n_cycles),
             lengths_before=self.lengths.copy(),
             lengths_after=L,
             lengths_per_cycle=lengths,

@@ -1,0 +1,89 @@
+"""Sweeps on Dask: every point once, resume skips finished points, failures recorded, worker count irrelevant."""
+
+from __future__ import annotations
+
+import threading
+
+import pytest
+
+from solvers.edge_model import simulate
+from solvers.sweep import grid_points, random_points, read_results, sweep
+
+CALLS: list[tuple[float, float]] = []
+_LOCK = threading.Lock()
+
+
+def ratio_model(a: float, b: float) -> dict[str, float]:
+    """A closed-form model that fails (ZeroDivisionError) at b = 0."""
+    with _LOCK:
+        CALLS.append((a, b))
+    return {"ratio": a / b, "product": a * b}
+
+
+def _by_key(rows):
+    return {r["key"]: {k: v for k, v in r.items() if k != "seconds"} for r in rows}
+
+
+def test_grid_is_the_cartesian_product_and_samples_are_seeded():
+    pts = grid_points({"a": [1, 2, 3], "b": [0.5, 1.0]}, fixed={"c": 7})
+    assert len(pts) == 6 and pts[1] == {"c": 7, "a": 1, "b": 1.0}
+    space = {"x": {"uniform": [0.0, 1.0]}, "k": {"randint": [2, 4]}, "s": {"choice": ["u", "v"]}}
+    one, two = random_points(space, 50, seed=5), random_points(space, 50, seed=5)
+    assert one == two
+    assert all(0 <= p["x"] < 1 and p["k"] in (2, 3, 4) and p["s"] in ("u", "v") for p in one)
+    with pytest.raises(ValueError, match="unknown distribution 'normal'"):
+        random_points({"x": {"normal": [0, 1]}}, 3)
+
+
+def test_failing_point_is_recorded_and_the_rest_complete(tmp_path):
+    out = tmp_path / "ratio.csv"
+    res = sweep(ratio_model, grid={"a": [1.0, 3.0], "b": [0.0, 2.0, 4.0]}, out=out, n_workers=2, processes=False,
+                progress=False)  # fmt: skip
+    assert (res.n_ok, res.n_failed) == (4, 2)
+    rows = read_results(out)
+    assert len(rows) == 6
+    for r in rows:
+        if r["b"] == 0:
+            assert r["status"] == "failed" and r["error"].startswith("ZeroDivisionError")
+            assert "ratio" not in r
+        else:
+            assert r["status"] == "ok" and r["ratio"] == r["a"] / r["b"] and r["product"] == r["a"] * r["b"]
+
+
+def test_resume_runs_only_the_points_not_finished(tmp_path):
+    out = tmp_path / "resume.csv"
+    CALLS.clear()
+    sweep(ratio_model, grid={"a": [1.0, 2.0], "b": [1.0, 0.0]}, out=out, n_workers=1, processes=False, progress=False)
+    assert len(CALLS) == 4
+    CALLS.clear()
+    res = sweep(ratio_model, grid={"a": [1.0, 2.0, 5.0], "b": [1.0, 0.0]}, out=out, n_workers=1, processes=False,
+                retry_failed=False, progress=False)  # fmt: skip
+    assert sorted(CALLS) == [(5.0, 0.0), (5.0, 1.0)]  # finished and failed points were skipped
+    assert (res.n_skipped, res.n_ok, res.n_failed) == (4, 1, 1)
+    CALLS.clear()
+    sweep(ratio_model, grid={"a": [1.0, 2.0, 5.0], "b": [1.0, 0.0]}, out=out, n_workers=1, processes=False,
+          progress=False)  # fmt: skip
+    assert sorted(CALLS) == [(1.0, 0.0), (2.0, 0.0), (5.0, 0.0)]  # only the failed ones are retried
+    rows = read_results(out)
+    assert len(rows) == 6 and len({r["key"] for r in rows}) == 6  # a retried point replaces its row
+
+
+def test_results_do_not_depend_on_the_number_of_workers(tmp_path):
+    grid = {"amplitude": [2.0, 4.0], "seed": [0, 1]}
+    fixed = {"n_bubbles": 40, "n_cycles": 3, "steps_per_cycle": 20}
+    tables = []
+    for workers in (1, 2):
+        out = tmp_path / f"w{workers}.csv"
+        sweep(simulate, grid=grid, fixed=fixed, out=out, n_workers=workers, processes=False, progress=False)
+        tables.append(_by_key(read_results(out)))
+    assert tables[0] == tables[1]
+    assert all(r["status"] == "ok" and r["flips_total"] > 0 for r in tables[0].values())
+
+
+def test_bad_sweeps_are_refused_before_running(tmp_path):
+    with pytest.raises(ValueError, match="reserved"):
+        sweep(ratio_model, grid={"a": [1.0], "status": [1]}, out=tmp_path / "x.csv", progress=False)
+    with pytest.raises(ValueError, match="exactly one"):
+        sweep(ratio_model, out=tmp_path / "x.csv", progress=False)
+    with pytest.raises(ValueError, match="cannot be imported"):
+        sweep("solvers.nothing_here:f", grid={"a": [1]}, out=tmp_path / "x.csv", progress=False)

@@ -30,15 +30,16 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import _kernels, arcs
+from . import _kernels, arcs, topology
+from .check import check as _check
 from .errors import TopologyError
+from .handles import Bubble, Film, Vertex
 
 if TYPE_CHECKING:
     import meshio
     import networkx
     import pyvista
 
-    from .handles import Bubble, Film, Vertex
     from .topology import T1Event, T2Event
 
 #: Atmospheric pressure (Pa), the default outside pressure and initial bubble pressure.
@@ -468,38 +469,26 @@ class FoamMesh:
     # ---------------------------------------------------------------- handles
     def vertex(self, i: int) -> Vertex:
         """Handle of vertex ``i``."""
-        from .handles import Vertex
-
         return Vertex(self, self._alive("vertex", i, self.v_halfedge))
 
     def film(self, i: int) -> Film:
         """Handle of film ``i``."""
-        from .handles import Film
-
         return Film(self, self._alive("film", i, self.he_origin[0::2]))
 
     def bubble(self, i: int) -> Bubble:
         """Handle of bubble ``i`` (the outside faces are not bubbles)."""
-        from .handles import Bubble
-
         return Bubble(self, self._alive("bubble", i, self.b_halfedge[: self.n_bubble_slots]))
 
     def vertices(self) -> Iterator[Vertex]:
         """Handles of all live vertices, by id."""
-        from .handles import Vertex
-
         return (Vertex(self, int(i)) for i in self.vertex_ids())
 
     def films(self) -> Iterator[Film]:
         """Handles of all live films, by id."""
-        from .handles import Film
-
         return (Film(self, int(i)) for i in self.film_ids())
 
     def bubbles(self) -> Iterator[Bubble]:
         """Handles of all live bubbles, by id."""
-        from .handles import Bubble
-
         return (Bubble(self, int(i)) for i in self.bubble_ids())
 
     @staticmethod
@@ -518,33 +507,23 @@ class FoamMesh:
         With ``geometry=True`` also check positive bubble areas and that no
         two films cross (shapely). See :func:`foammesh.check.check`.
         """
-        from .check import check
-
-        check(self, geometry=geometry)
+        _check(self, geometry=geometry)
 
     def can_t1(self, film: int) -> bool:
         """Whether :meth:`t1` would accept ``film``."""
-        from .topology import t1_refusal
-
-        return t1_refusal(self, film) is None
+        return topology.t1_refusal(self, film) is None
 
     def t1(self, film: int, length: float | None = None) -> T1Event:
         """Neighbour swap on ``film``; see :func:`foammesh.topology.t1`."""
-        from .topology import t1
-
-        return t1(self, film, length=length)
+        return topology.t1(self, film, length=length)
 
     def t2(self, bubble: int) -> T2Event:
         """Remove a three-sided bubble into a vertex; see :func:`foammesh.topology.t2`."""
-        from .topology import t2
-
-        return t2(self, bubble)
+        return topology.t2(self, bubble)
 
     def compact(self) -> dict[str, np.ndarray]:
         """Renumber live elements densely; see :func:`foammesh.topology.compact`."""
-        from .topology import compact
-
-        return compact(self)
+        return topology.compact(self)
 
     # -------------------------------------------------------------------- I/O
     def to_meshio(self, points_per_film: int = 16) -> meshio.Mesh:

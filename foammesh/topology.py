@@ -23,7 +23,7 @@ are restored exactly, so vertex trajectories stay continuous.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -44,8 +44,7 @@ _T1_REASONS = {
 }
 
 
-@dataclass(frozen=True)
-class T1Event:
+class T1Event(NamedTuple):
     """Record of one T1.
 
     Attributes
@@ -252,6 +251,24 @@ def t1_batch(xy, he_origin, he_next, he_prev, he_bubble, height, v_halfedge, b_h
     return codes, quads
 
 
+@njit(cache=True)
+def t1_one(xy, he_origin, he_next, he_prev, he_bubble, height, v_halfedge, b_halfedge, exterior, pinned, f, length):
+    """Check and apply one T1 in a single compiled call.
+
+    Returns ``(code, a, b, L, R, C, D, mx, my)``: the refusal code (0 = done),
+    the film's vertices, the faces that lose and gain contact and the midpoint.
+    """
+    code = t1_code(he_origin, he_next, he_prev, he_bubble, exterior, pinned, f)
+    if code != 0:
+        return code, -1, -1, -1, -1, -1, -1, 0.0, 0.0
+    a = he_origin[2 * f]
+    b = he_origin[2 * f + 1]
+    mx = 0.5 * (xy[a, 0] + xy[b, 0])
+    my = 0.5 * (xy[a, 1] + xy[b, 1])
+    L, R, C, D = t1_apply(xy, he_origin, he_next, he_prev, he_bubble, height, v_halfedge, b_halfedge, f, length)
+    return 0, a, b, L, R, C, D, mx, my
+
+
 def t1_refusal(mesh: FoamMesh, film: int) -> str | None:
     """Why a T1 on ``film`` is not allowed, or ``None`` if it is."""
     code = t1_code(mesh.he_origin, mesh.he_next, mesh.he_prev, mesh.he_bubble, mesh.exterior, mesh.pinned, int(film))
@@ -275,15 +292,10 @@ def t1(mesh: FoamMesh, film: int, length: float | None = None) -> T1Event:
     T1Error
         If a precondition fails; the mesh is then unchanged.
     """
-    reason = t1_refusal(mesh, film)
-    if reason is not None:
-        raise T1Error(f"T1 refused: {reason}")
     if length is not None and not (np.isfinite(length) and length > 0):
         raise T1Error(f"T1 refused: new length {length!r} of film {film} must be positive and finite")
     f = int(film)
-    a, b = int(mesh.he_origin[2 * f]), int(mesh.he_origin[2 * f + 1])
-    pos = 0.5 * (mesh.xy[a] + mesh.xy[b])
-    L, R, C, D = t1_apply(
+    code, a, b, L, R, C, D, mx, my = t1_one(
         mesh.xy,
         mesh.he_origin,
         mesh.he_next,
@@ -292,10 +304,14 @@ def t1(mesh: FoamMesh, film: int, length: float | None = None) -> T1Event:
         mesh.height,
         mesh.v_halfedge,
         mesh.b_halfedge,
+        mesh.exterior,
+        mesh.pinned,
         f,
         -1.0 if length is None else float(length),
     )
-    return T1Event(f, (a, b), (int(L), int(R)), (int(C), int(D)), pos)
+    if code:
+        raise T1Error(f"T1 refused: {_T1_REASONS[code].format(f=film)}")
+    return T1Event(f, (a, b), (L, R), (C, D), np.array([mx, my]))
 
 
 def t1_many(mesh: FoamMesh, films: np.ndarray, length: float | None = None) -> tuple[np.ndarray, np.ndarray]:

@@ -95,8 +95,8 @@ def vertex_graph(mesh: FoamMesh) -> nx.MultiGraph:
             int(a),
             int(b),
             int(f),
-            {"film": int(f), "length": float(ln), "height": float(h), "bubbles": (int(l), int(r))},
+            {"film": int(f), "length": float(ln), "height": float(h), "bubbles": (int(lf), int(rt))},
         )
-        for f, (a, b), (l, r), ln, h in zip(fids, ends, faces, length, height, strict=True)
+        for f, (a, b), (lf, rt), ln, h in zip(fids, ends, faces, length, height, strict=True)
     )
     return g

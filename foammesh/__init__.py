@@ -9,12 +9,15 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import arcs
+from . import arcs, trajectory, vtk
 from .builders import from_polygons, honeycomb, voronoi_foam
 from .errors import FoamError, FoamFormatError, T1Error, TopologyError
 from .handles import Bubble, Film, Vertex
+from .io import load, save
 from .mesh import GAP, P_ATM, FoamMesh
 from .topology import T1Event, T2Event, t1_many
+from .trajectory import Trajectory, TrajectoryWriter
+from .vtk import SeriesWriter, write_vtk
 
 try:
     __version__ = version("foammesh")
@@ -31,13 +34,21 @@ __all__ = [
     "FoamMesh",
     "T1Error",
     "T1Event",
+    "SeriesWriter",
     "T2Event",
     "TopologyError",
+    "Trajectory",
+    "TrajectoryWriter",
     "Vertex",
     "__version__",
     "arcs",
     "from_polygons",
     "honeycomb",
+    "load",
+    "save",
     "t1_many",
+    "trajectory",
     "voronoi_foam",
+    "vtk",
+    "write_vtk",
 ]

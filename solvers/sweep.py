@@ -32,6 +32,7 @@ __all__ = [
     "RESERVED",
     "SweepResult",
     "grid_points",
+    "plot_sweep",
     "random_points",
     "read_results",
     "resolve_model",
@@ -358,3 +359,85 @@ def sweep(
             if cluster is not None:
                 cluster.close()
     return SweepResult(Path(out), len(points), len(points) - len(todo), n_ok, n_failed, time.perf_counter() - t0)
+
+
+# -------------------------------------------------------------------- figure
+def plot_sweep(
+    rows: list[dict[str, Any]],
+    path: str | os.PathLike[str],
+    *,
+    x: str,
+    y: str,
+    kind: str = "line",
+    hue: str | None = None,
+    title: str | None = None,
+) -> Path:
+    """A figure of a sweep table: ``y`` against ``x`` (``kind="line"``), or a map.
+
+    Parameters
+    ----------
+    rows : list of dicts
+        The table (:func:`read_results`); failed rows are left out.
+    path : path
+        The image to write (PNG, or any format matplotlib knows by the suffix).
+    x, y : str
+        Columns: for ``"line"`` the abscissa and the plotted figure (mean over the other
+        parameters, with their standard deviation as error bars); for ``"map"`` the two
+        axes of the grid.
+    kind : {"line", "map"}
+        ``"map"`` colours the (x, y) grid by the mean of the column ``hue`` in each cell.
+    hue : str, optional
+        For ``"line"``: one line per value of this column; for ``"map"``: the coloured column.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    The path written.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ok = [r for r in rows if r.get("status") == "ok"]
+    cols = [x, y] + ([hue] if hue else [])
+    missing = [c for c in cols if not ok or c not in ok[0]]
+    if missing:
+        raise ValueError(f"figure column {missing[0]!r} is not in the table's successful rows")
+    if kind not in ("line", "map"):
+        raise ValueError(f"figure kind {kind!r}: allowed line, map")
+    fig, ax = plt.subplots(figsize=(5.5, 4.2), constrained_layout=True)
+    if kind == "line":
+        groups = sorted({r[hue] for r in ok}) if hue else [None]
+        for g in groups:
+            sel = [r for r in ok if hue is None or r[hue] == g]
+            xs = sorted({r[x] for r in sel})
+            vals = [np.array([r[y] for r in sel if r[x] == v], dtype=float) for v in xs]
+            ax.errorbar(xs, [np.nanmean(v) for v in vals], yerr=[np.nanstd(v) for v in vals], marker="o",
+                        capsize=3, label=None if g is None else f"{hue} = {g}")  # fmt: skip
+        ax.set_xlabel(x)
+        ax.set_ylabel(y)
+        if hue:
+            ax.legend(frameon=False)
+    else:
+        if not hue:
+            raise ValueError("a map figure needs hue = the column to colour by")
+        xs, ys = sorted({r[x] for r in ok}), sorted({r[y] for r in ok})
+        grid = np.full((len(ys), len(xs)), np.nan)
+        for i, yv in enumerate(ys):
+            for j, xv in enumerate(xs):
+                v = [float(r[hue]) for r in ok if r[x] == xv and r[y] == yv]
+                grid[i, j] = np.nanmean(v) if v else np.nan
+        im = ax.imshow(grid, origin="lower", aspect="auto", cmap="coolwarm", interpolation="nearest")
+        ax.set_xticks(range(len(xs)), [f"{v:.3g}" if isinstance(v, float) else str(v) for v in xs])
+        ax.set_yticks(range(len(ys)), [f"{v:.3g}" if isinstance(v, float) else str(v) for v in ys])
+        ax.set_xlabel(x)
+        ax.set_ylabel(y)
+        fig.colorbar(im, ax=ax, label=hue)
+    if title:
+        ax.set_title(title)
+    path = Path(path)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path

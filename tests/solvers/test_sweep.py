@@ -87,3 +87,39 @@ def test_bad_sweeps_are_refused_before_running(tmp_path):
         sweep(ratio_model, out=tmp_path / "x.csv", progress=False)
     with pytest.raises(ValueError, match="cannot be imported"):
         sweep("solvers.nothing_here:f", grid={"a": [1]}, out=tmp_path / "x.csv", progress=False)
+
+
+def _spec(tmp_path, text):
+    p = tmp_path / "spec.toml"
+    p.write_text(text)
+    return p
+
+
+def test_spec_with_a_bad_key_names_it_and_the_allowed_values(tmp_path):
+    from solvers.sweep_cli import load_spec, model_of
+
+    with pytest.raises(SystemExit, match=r"unknown key 'gird' in .*; allowed: cluster, figure, fixed, grid, model"):
+        load_spec(_spec(tmp_path, 'model = "edge_model"\n[gird]\nseed = [0]\n'))
+    with pytest.raises(SystemExit, match=r"unknown key 'workers' in \[cluster\].*allowed: n_workers, processes"):
+        load_spec(_spec(tmp_path, 'model = "edge_model"\n[grid]\nseed = [0]\n[cluster]\nworkers = 2\n'))
+    spec = load_spec(_spec(tmp_path, 'model = "edge_model"\n[grid]\namplitud = [1.0]\n'))
+    with pytest.raises(SystemExit, match=r"model 'edge_model' has no parameter 'amplitud'; allowed: n_bubbles, .*amp"):
+        model_of(spec)
+    with pytest.raises(SystemExit, match=r"unknown model 'edge'; allowed: edge_model"):
+        model_of(load_spec(_spec(tmp_path, 'model = "edge"\n[grid]\nseed = [0]\n')))
+
+
+def test_foam_sweep_runs_a_spec_and_draws_its_figure(tmp_path, capsys):
+    from foammesh.cli import main
+
+    spec = _spec(
+        tmp_path,
+        f'model = "{__name__}:ratio_model"\n[fixed]\na = 2.0\n[grid]\nb = [1.0, 2.0, 4.0]\n'
+        '[cluster]\nn_workers = 1\nprocesses = false\n[figure]\nx = "b"\ny = "ratio"\n',
+    )
+    out = tmp_path / "table.csv"
+    assert main(["sweep", str(spec), "--out", str(out), "--no-progress"]) == 0
+    rows = read_results(out)
+    assert sorted(r["ratio"] for r in rows) == [0.5, 1.0, 2.0]
+    assert (tmp_path / "table.png").stat().st_size > 0
+    assert "3 points, 0 already done, 3 ok, 0 failed" in capsys.readouterr().out

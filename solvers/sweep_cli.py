@@ -1,0 +1,227 @@
+"""``foam sweep SPEC.toml``: a parameter sweep described by a TOML file; ``foam bench sweep``.
+
+The spec (every key but ``model`` and one of ``grid``/``sample`` is optional)::
+
+    model = "edge_model"          # a name in MODELS, or "package.module:function"
+    out = "edge_model.csv"        # the table (relative to the working directory);
+                                  # default: the spec's name with .csv; --out overrides
+    retry_failed = true           # run again points that failed in an earlier sweep
+
+    [fixed]                       # parameters shared by every point
+    n_bubbles = 200
+
+    [grid]                        # a grid: the Cartesian product of these lists ...
+    amplitude = [1.0, 2.0, 4.0]
+    seed = [0, 1, 2]
+
+    [sample]                      # ... or a seeded random sample (not both)
+    n = 20
+    seed = 0
+    space = { amplitude = { uniform = [1.0, 6.0] }, seed = { randint = [0, 99] } }
+
+    [cluster]                     # the LocalCluster (ignored with --scheduler)
+    n_workers = 2
+    threads_per_worker = 1
+    processes = true
+
+    [figure]                      # a figure of the table (solvers.sweep.plot_sweep)
+    kind = "line"                 # "line" (y against x, one line per hue) or "map"
+    x = "amplitude"
+    y = "irreversible_first"
+    hue = "coupling"              # optional for "line"; the coloured column for "map"
+    path = "edge_model.png"       # default: the table's name with .png
+
+A key that is not allowed, or a parameter the model does not take, stops the sweep
+before anything runs, with one line naming it and the allowed values.
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import json
+import os
+import tempfile
+import time
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from .sweep import DISTRIBUTIONS, plot_sweep, read_results, resolve_model, sweep
+
+#: Short names of the sweepable models.
+MODELS = {
+    "edge_model": "solvers.edge_model:simulate",
+}
+
+_TOP = ("cluster", "figure", "fixed", "grid", "model", "out", "retry_failed", "sample")
+_SECTIONS = {
+    "sample": ("n", "seed", "space"),
+    "cluster": ("n_workers", "processes", "threads_per_worker"),
+    "figure": ("hue", "kind", "path", "title", "x", "y"),
+}
+
+
+def _fail(msg: str) -> SystemExit:
+    return SystemExit(f"foam sweep: {msg}")
+
+
+def _check_keys(where: str, table: dict[str, Any], allowed: tuple[str, ...]) -> None:
+    for key in table:
+        if key not in allowed:
+            raise _fail(f"unknown key {key!r} in {where}; allowed: {', '.join(allowed)}")
+
+
+def load_spec(path: Path) -> dict[str, Any]:
+    """Read and check a sweep spec; raise ``SystemExit`` with one line naming a bad key."""
+    try:
+        with open(path, "rb") as fh:
+            spec = tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise _fail(f"{path}: not valid TOML: {exc}") from None
+    _check_keys(str(path), spec, _TOP)
+    for name, allowed in _SECTIONS.items():
+        if name in spec:
+            if not isinstance(spec[name], dict):
+                raise _fail(f"{name!r} in {path} must be a table [{name}]")
+            _check_keys(f"[{name}] of {path}", spec[name], allowed)
+    if "model" not in spec:
+        raise _fail(f"{path} names no model; give model = one of {', '.join(MODELS)} or 'package.module:function'")
+    if ("grid" in spec) == ("sample" in spec):
+        raise _fail(f"{path} must have exactly one of [grid] or [sample]")
+    if "grid" in spec:
+        for k, v in spec["grid"].items():
+            if not isinstance(v, list) or not v:
+                raise _fail(f"grid parameter {k!r} in {path} must be a non-empty list of values")
+    if "sample" in spec:
+        s = spec["sample"]
+        if not isinstance(s.get("n"), int) or s["n"] < 1 or not isinstance(s.get("space"), dict):
+            raise _fail(f"[sample] of {path} needs n = a positive integer and space = {{name = {{kind = args}}}}")
+        for k, v in s["space"].items():
+            if not isinstance(v, dict) or len(v) != 1 or next(iter(v)) not in DISTRIBUTIONS:
+                raise _fail(f"sample parameter {k!r} in {path}: allowed distributions {', '.join(DISTRIBUTIONS)}")
+    return spec
+
+
+def model_of(spec: dict[str, Any]) -> Any:
+    """The model function a spec names, with its parameters checked against the spec's."""
+    name = spec["model"]
+    target = MODELS.get(name, name)
+    if ":" not in target:
+        raise _fail(f"unknown model {name!r}; allowed: {', '.join(MODELS)} or 'package.module:function'")
+    try:
+        func = resolve_model(target)
+    except ValueError as exc:
+        raise _fail(str(exc)) from None
+    sig = inspect.signature(func)
+    if not any(p.kind is p.VAR_KEYWORD for p in sig.parameters.values()):
+        allowed = [p for p in sig.parameters]
+        names = list(spec.get("fixed", {})) + list(spec.get("grid", {})) + list(spec.get("sample", {}).get("space", {}))
+        for k in names:
+            if k not in allowed:
+                raise _fail(f"model {name!r} has no parameter {k!r}; allowed: {', '.join(allowed)}")
+    return func
+
+
+def run_spec(spec_path: Path, *, scheduler: str | None = None, out: Path | None = None, progress: bool = True) -> int:
+    """Run the sweep of a spec file, then its figure; print a one-line summary. Returns the exit code."""
+    spec = load_spec(spec_path)
+    func = model_of(spec)
+    table = Path(out or spec.get("out") or spec_path.with_suffix(".csv").name)
+    cl = spec.get("cluster", {})
+    kw: dict[str, Any] = dict(out=table, fixed=spec.get("fixed"), scheduler=scheduler, progress=progress)
+    kw.update(retry_failed=bool(spec.get("retry_failed", True)))
+    kw.update(n_workers=cl.get("n_workers"), threads_per_worker=int(cl.get("threads_per_worker", 1)))
+    kw.update(processes=bool(cl.get("processes", True)))
+    if "grid" in spec:
+        res = sweep(func, grid=spec["grid"], **kw)
+    else:
+        s = spec["sample"]
+        res = sweep(func, sample=s["space"], n_samples=s["n"], seed=int(s.get("seed", 0)), **kw)
+    print(
+        f"{table}: {res.n_points} points, {res.n_skipped} already done, {res.n_ok} ok, "
+        f"{res.n_failed} failed, {res.seconds:.1f} s"
+    )
+    if "figure" in spec:
+        f = dict(spec["figure"])
+        img = Path(f.pop("path", table.with_suffix(".png")))
+        missing = [k for k in ("x", "y") if k not in f]
+        if missing:
+            raise _fail(f"[figure] needs {missing[0]!r}")
+        try:
+            plot_sweep(read_results(table), img, **f)
+        except ValueError as exc:
+            raise _fail(f"figure: {exc}") from None
+        print(f"figure: {img}")
+    return 1 if res.n_failed and not res.n_ok and not res.n_skipped else 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``foam sweep SPEC.toml [--scheduler ADDRESS] [--out FILE]``."""
+    p = subparsers.add_parser("sweep", help="a parameter sweep of a model on Dask, described by a TOML file")
+    p.add_argument("spec", type=Path, help="the sweep's TOML spec (see solvers.sweep_cli)")
+    p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler (default: a LocalCluster)")
+    p.add_argument("--out", type=Path, default=None, help="the results table (CSV); overrides the spec's out")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=lambda a: run_spec(a.spec, scheduler=a.scheduler, out=a.out, progress=not a.no_progress))
+
+
+# --------------------------------------------------------------------- bench
+def register_bench(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``foam bench sweep``: the speed-up of an edge-model sweep from 1 to 2 local workers."""
+    p = subparsers.add_parser("sweep", help="speed-up of a Dask sweep of the edge model from 1 to 2 local workers")
+    p.add_argument("--points", type=int, default=16, help="points of the sweep (seeds)")
+    p.add_argument("--bubbles", type=int, default=600, help="bubbles of each foam")
+    p.add_argument("--repeat", type=int, default=3, help="timings per worker count, interleaved")
+    p.set_defaults(func=run_bench)
+
+
+def _warm() -> int:
+    from .edge_model import simulate
+
+    simulate(n_bubbles=20, n_cycles=1)
+    return os.getpid()
+
+
+def run_bench(args: argparse.Namespace) -> int:
+    """Time the same sweep on warm LocalClusters of 1 and 2 worker processes; last line JSON."""
+    from dask.distributed import Client, LocalCluster
+
+    from .edge_model import simulate
+
+    times: dict[int, list[float]] = {1: [], 2: []}
+    load0 = os.getloadavg()
+    grid = {"seed": list(range(args.points))}
+    fixed = {"n_bubbles": args.bubbles, "n_cycles": 10}
+    clusters = {}
+    try:
+        for w in (1, 2):
+            clusters[w] = LocalCluster(n_workers=w, threads_per_worker=1, processes=True, dashboard_address=None)
+            with Client(clusters[w]) as c:
+                c.run(_warm)  # imports and numba kernels loaded on every worker
+        with tempfile.TemporaryDirectory() as tmp:
+            for r in range(args.repeat):
+                for w in (1, 2):
+                    out = Path(tmp) / f"w{w}_{r}.csv"
+                    t0 = time.perf_counter()
+                    res = sweep(simulate, grid=grid, fixed=fixed, out=out, scheduler=clusters[w].scheduler_address,
+                                progress=False)  # fmt: skip
+                    times[w].append(time.perf_counter() - t0)
+                    if res.n_failed:
+                        raise RuntimeError(f"bench sweep had {res.n_failed} failed points")
+                    print(f"repeat {r}: {w} worker(s) {times[w][-1]:.2f} s")
+    finally:
+        for cl in clusters.values():
+            cl.close()
+    t1, t2 = min(times[1]), min(times[2])
+    spread = max(max(v) / min(v) for v in times.values()) - 1.0
+    load1 = os.getloadavg()
+    print(f"best: 1 worker {t1:.2f} s, 2 workers {t2:.2f} s; speed-up {t1 / t2:.2f}; timing spread {spread:.0%}")
+    print(f"load average (1 min) before {load0[0]:.2f}, after {load1[0]:.2f}, on {os.cpu_count()} cores")
+    out = dict(
+        speedup=round(t1 / t2, 3), seconds_1=[round(t, 3) for t in times[1]], seconds_2=[round(t, 3) for t in times[2]],
+        spread=round(spread, 3), points=args.points, bubbles=args.bubbles, load_before=round(load0[0], 2),
+        load_after=round(load1[0], 2), cores=os.cpu_count(),
+    )  # fmt: skip
+    print(json.dumps(out))
+    return 0

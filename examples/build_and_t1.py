@@ -23,7 +23,8 @@ for name, mesh in (("voronoi", voronoi), ("honeycomb", honeycomb), ("double bubb
 
 # One bubble, through its handle.
 b = voronoi.bubble(int(np.argmax(voronoi.bubble_areas())))
-print(f"largest bubble {b.id}: area {b.area * 1e6:.2f} mm^2, {b.n_sides} sides, neighbours {[n.id for n in b.neighbors()]}")
+neighbours = [n.id for n in b.neighbors()]
+print(f"largest bubble {b.id}: area {b.area * 1e6:.2f} mm^2, {b.n_sides} sides, neighbours {neighbours}")
 
 # A T1 on the shortest film that allows one, then the same T1 again restores the foam.
 lengths = voronoi.film_lengths()

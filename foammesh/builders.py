@@ -320,7 +320,7 @@ def _split_t_junctions(xy: np.ndarray, cycles: list[list[int]], tol: float) -> l
     if not hit.any():
         return cycles
     inserts: dict[tuple[int, int], list[tuple[float, int]]] = {}
-    for p, s in zip(pi[hit], si[hit]):
+    for p, s in zip(pi[hit], si[hit], strict=True):
         d = xy[b[s]] - xy[a[s]]
         t = float(np.dot(xy[p] - xy[a[s]], d) / np.dot(d, d))
         inserts.setdefault(segs[s], []).append((t, int(p)))
@@ -335,17 +335,17 @@ def _split_t_junctions(xy: np.ndarray, cycles: list[list[int]], tol: float) -> l
 
 
 def _assemble(
-    xy: np.ndarray, cycles: Sequence[Sequence[int]], *, boundary: str, pressure: float, gap: float, p_ext: float
+    xy: np.ndarray, cycles_in: Sequence[Any], *, boundary: str, pressure: float, gap: float, p_ext: float
 ) -> FoamMesh:
     """Merge two-film corners into arcs where allowed, then build the mesh."""
     if boundary not in ("pinned", "free"):
         raise ValueError(f"boundary must be 'pinned' or 'free', not {boundary!r}")
     # Counter-clockwise first, so a merged chain's area sign means "outward".
-    cycles = [np.asarray(c, dtype=np.int64) for c in cycles]
+    cycles = [np.asarray(c, dtype=np.int64) for c in cycles_in]
     u, v, face = _cycle_edges(cycles)
     signed = np.bincount(face, weights=xy[u, 0] * xy[v, 1] - xy[v, 0] * xy[u, 1], minlength=len(cycles))
     if (signed < 0).any():
-        cycles = [c[::-1].copy() if s < 0 else c for c, s in zip(cycles, signed)]
+        cycles = [c[::-1].copy() if s < 0 else c for c, s in zip(cycles, signed, strict=True)]
         u, v, face = _cycle_edges(cycles)
     nv = len(xy)
     key = np.minimum(u, v) * nv + np.maximum(u, v)
@@ -386,7 +386,7 @@ def _assemble(
         kk = kk - kk[0]
         cyc, hs, ls = [], [], []
         bounds = list(kk) + [len(c)]
-        for s, e in zip(bounds[:-1], bounds[1:]):
+        for s, e in zip(bounds[:-1], bounds[1:], strict=True):
             chain = np.r_[c[s:e], c[e % len(c)]]
             cyc.append(int(chain[0]))
             p = xy[chain]
@@ -394,7 +394,9 @@ def _assemble(
             # outward of this (counter-clockwise) bubble.
             area = 0.5 * np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])
             chord = float(np.hypot(*(p[-1] - p[0])))
-            hs.append(float(arcs.segment_area_to_height(np.array([chord]), np.array([area]))[0]) if len(chain) > 2 else 0.0)
+            hs.append(
+                float(arcs.segment_area_to_height(np.array([chord]), np.array([area]))[0]) if len(chain) > 2 else 0.0
+            )
             t = tuple(int(x) for x in chain)
             canon = min(t, t[::-1])
             ls.append(chain_label.setdefault(canon, len(chain_label)))

@@ -144,7 +144,7 @@ def check_geometry(mesh: FoamMesh, points_per_film: int = 24) -> None:
     left, right = left[keep], right[keep]
     ends = mesh.he_origin.reshape(-1, 2)[fids]
     scale = max(float(np.ptp(mesh.xy[mesh.vertex_ids()], axis=0).max()), 1e-300)
-    for i, j in zip(left, right):
+    for i, j in zip(left, right, strict=True):
         shared = set(ends[i].tolist()) & set(ends[j].tolist())
         inter = shapely.intersection(lines[i], lines[j])
         if shared:

@@ -25,7 +25,9 @@ def _load_group(group: str, subparsers: argparse._SubParsersAction) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The full ``foam`` parser, with every registered subcommand and benchmark."""
-    parser = argparse.ArgumentParser(prog="foam", description="Two-dimensional foams: build, simulate, reconstruct, analyse.")
+    parser = argparse.ArgumentParser(
+        prog="foam", description="Two-dimensional foams: build, simulate, reconstruct, analyse."
+    )
     parser.add_argument("--version", action="version", version=f"foammesh {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     bench = sub.add_parser("bench", help="benchmarks; each prints figures, its last line one JSON object")

@@ -26,7 +26,7 @@ class _Handle:
         self.id = int(id)
 
     def __eq__(self, other: object) -> bool:
-        return type(other) is type(self) and other.mesh is self.mesh and other.id == self.id  # type: ignore[attr-defined]
+        return type(other) is type(self) and other.mesh is self.mesh and other.id == self.id
 
     def __hash__(self) -> int:
         return hash((type(self).__name__, id(self.mesh), self.id))

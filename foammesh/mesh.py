@@ -126,7 +126,7 @@ class FoamMesh:
     def from_cycles(
         cls,
         xy: np.ndarray,
-        cycles: Sequence[Sequence[int]],
+        cycles: Sequence[Sequence[int] | np.ndarray],
         *,
         heights: Sequence[Sequence[float]] | None = None,
         edge_ids: Sequence[Sequence[int]] | None = None,
@@ -189,7 +189,9 @@ class FoamMesh:
             raise TopologyError(f"bubble {b} has fewer than two vertices")
         u = np.concatenate([np.asarray(c, dtype=np.int64) for c in cycles])
         if u.min() < 0 or u.max() >= nv:
-            raise TopologyError(f"cycles refer to vertex {int(u.max() if u.max() >= nv else u.min())} outside 0..{nv - 1}")
+            raise TopologyError(
+                f"cycles refer to vertex {int(u.max() if u.max() >= nv else u.min())} outside 0..{nv - 1}"
+            )
         starts = np.concatenate([[0], np.cumsum(lens)[:-1]])
         face = np.repeat(np.arange(nb), lens)
         pos = np.arange(u.size) - np.repeat(starts, lens)
@@ -237,8 +239,7 @@ class FoamMesh:
         if (rank > 1).any():
             i = int(np.flatnonzero(rank > 1)[0])
             raise TopologyError(
-                f"the film between vertices {u[i]} and {v[i]} is claimed by more than two bubbles "
-                "(overlapping bubbles)"
+                f"the film between vertices {u[i]} and {v[i]} is claimed by more than two bubbles (overlapping bubbles)"
             )
         he = 2 * film + rank
         partner = np.full(2 * nf, -1, dtype=np.int64)
@@ -337,7 +338,9 @@ class FoamMesh:
     def set_gas_from_pressure(self, pressure: float = P_ATM, gamma: float = 1.0) -> None:
         """Set every bubble's gas content so its pressure is ``pressure`` (Pa) now."""
         a = self.bubble_areas()
-        self.gas[: self.n_bubble_slots] = np.where(np.isfinite(a), pressure * (self.gap * np.nan_to_num(a)) ** gamma, 0.0)
+        self.gas[: self.n_bubble_slots] = np.where(
+            np.isfinite(a), pressure * (self.gap * np.nan_to_num(a)) ** gamma, 0.0
+        )
 
     # ------------------------------------------------------------- counts, ids
     @property

@@ -123,7 +123,7 @@ def t1_code(he_origin, he_next, he_prev, he_bubble, exterior, pinned, f):
         return 4
     C = he_bubble[h_n ^ 1]
     D = he_bubble[t_n ^ 1]
-    if L == R or C == D or L == C or L == D or R == C or R == D:
+    if L in (R, C, D) or C == D or R in (C, D):
         return 5
     if _face_len_at_most(he_next, h, 4) <= 3 or _face_len_at_most(he_next, t, 4) <= 3:
         return 6
@@ -232,7 +232,9 @@ def t1_apply(xy, he_origin, he_next, he_prev, he_bubble, height, v_halfedge, b_h
 
 
 @njit(cache=True)
-def t1_batch(xy, he_origin, he_next, he_prev, he_bubble, height, v_halfedge, b_halfedge, exterior, pinned, films, length):
+def t1_batch(
+    xy, he_origin, he_next, he_prev, he_bubble, height, v_halfedge, b_halfedge, exterior, pinned, films, length
+):
     """Apply T1s on ``films`` in order, skipping refused ones.
 
     Returns ``(codes, quads)``: the refusal code per film (0 = done) and the

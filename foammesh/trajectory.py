@@ -126,8 +126,8 @@ class Trajectory:
             t1 = {k: np.asarray(v) for k, v in t1_events.items()}
         else:
             t1 = _t1_arrays([_t1_row(e, t, -1, -1) for t, e in (t1_events or [])])
-            for k in ("lost", "gained"):
-                t1[k] = np.where(t1[k] >= nbid, -1, t1[k])
+            for key in ("lost", "gained"):
+                t1[key] = np.where(t1[key] >= nbid, -1, t1[key])
         return cls(
             time=np.asarray(times, dtype=np.float64),
             cycle=np.full(nt, -1, dtype=np.int64) if cycle is None else np.asarray(cycle, dtype=np.int64),
@@ -145,7 +145,9 @@ class Trajectory:
 
     def save(self, path: str | Path) -> None:
         """Write the trajectory as an HDF5 file that :meth:`load` reads back."""
-        with TrajectoryWriter(path, meta=self.meta, n_vertices=len(self.vertex_ids), n_bubbles=len(self.bubble_ids)) as w:
+        with TrajectoryWriter(
+            path, meta=self.meta, n_vertices=len(self.vertex_ids), n_bubbles=len(self.bubble_ids)
+        ) as w:
             for k in range(self.n_frames):
                 fb, fl = self.films(k)
                 rec = {
@@ -392,7 +394,9 @@ def _jsonable(x: Any) -> Any:
     if isinstance(x, dict):
         return {k: _jsonable(v) for k, v in x.items()}
     if isinstance(x, list | tuple | np.ndarray):
-        return [_jsonable(v) for v in np.asarray(x).tolist()] if isinstance(x, np.ndarray) else [_jsonable(v) for v in x]
+        return (
+            [_jsonable(v) for v in np.asarray(x).tolist()] if isinstance(x, np.ndarray) else [_jsonable(v) for v in x]
+        )
     if isinstance(x, np.generic):
         return x.item()
     if isinstance(x, float) and not np.isfinite(x):

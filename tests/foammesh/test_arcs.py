@@ -59,7 +59,7 @@ def test_series_and_closed_forms_agree(theta):
 def test_segment_area_to_height_inverts():
     chord = np.array([1.0, 2.0, 0.5, 3.0])
     h = np.array([0.1, -0.7, 0.25, 2.9])  # up to more than a semicircle
-    area = chord**2 * np.array([arcs.area_factor(arcs.half_angle(c, x)) for c, x in zip(chord, h)])
+    area = chord**2 * np.array([arcs.area_factor(arcs.half_angle(c, x)) for c, x in zip(chord, h, strict=True)])
     assert arcs.segment_area_to_height(chord, area) == pytest.approx(h, rel=1e-10)
 
 

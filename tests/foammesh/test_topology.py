@@ -76,9 +76,7 @@ def test_refused_t1s_name_the_reason_and_change_nothing():
     boundary = next(f.id for f in m.films() if f.on_boundary)
     with pytest.raises(fm.T1Error, match="outside"):
         m.t1(boundary)
-    pinned_end = next(
-        f.id for f in m.films() if not f.on_boundary and any(v.pinned for v in f.vertices())
-    )
+    pinned_end = next(f.id for f in m.films() if not f.on_boundary and any(v.pinned for v in f.vertices()))
     with pytest.raises(fm.T1Error, match="pinned"):
         m.t1(pinned_end)
     with pytest.raises(fm.T1Error, match="does not exist"):
@@ -150,7 +148,7 @@ def test_random_t1_sequences_keep_invariants_area_and_ids(seed, picks):
         m.t1(films[p % len(films)])
         m.check()
     assert abs(m.bubble_areas().sum() / total - 1) < 1e-12
-    for before, after in zip(ids, (m.vertex_ids(), m.bubble_ids(), m.film_ids())):
+    for before, after in zip(ids, (m.vertex_ids(), m.bubble_ids(), m.film_ids()), strict=True):
         assert np.array_equal(before, after)
 
 
@@ -159,7 +157,7 @@ def test_batched_t1_matches_single_calls():
     c = m.copy()
     films = np.random.default_rng(0).integers(0, m.height.size, 300)
     done, quads = fm.t1_many(m, films)
-    for f, d, q in zip(films, done, quads):
+    for f, d, q in zip(films, done, quads, strict=True):
         assert c.can_t1(int(f)) == d
         if d:
             ev = c.t1(int(f))

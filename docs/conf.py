@@ -57,9 +57,12 @@ autodoc_default_options = {"members": True, "show-inheritance": True}
 
 
 def _public_modules(package: str) -> list[str]:
-    """Dotted names of the package's public modules (no leading underscore), found without importing."""
-    init = ROOT / package / "__init__.py"
-    if not init.is_file():
+    """Dotted names of the package's public modules (no leading underscore), found without importing.
+
+    A folder of modules without ``__init__.py`` counts too (a namespace package).
+    """
+    folder = ROOT / package
+    if not folder.is_dir() or not any(folder.glob("*.py")):
         return []
     names = [package]
     for info in pkgutil.walk_packages([str(ROOT / package)], prefix=package + "."):
@@ -88,7 +91,7 @@ def _generate_api() -> None:
             continue
         packages.append(package)
         for name in modules:
-            is_package = (ROOT / Path(*name.split(".")) / "__init__.py").is_file()
+            is_package = (ROOT / Path(*name.split("."))).is_dir()
             body = [_heading(f"``{name}``", "="), f".. automodule:: {name}"]
             if is_package:
                 # Only what the package itself defines: the names it re-exports are

@@ -1,0 +1,150 @@
+"""Reading foam photographs: image files, folders of them, multi-page TIFFs and videos.
+
+Every frame becomes a 2D float image in [0, 1] (colour is averaged to grey).
+A frame is referred to by a :class:`FrameRef` (a file and, for stacks and
+videos, a page), so that frames can be listed first and read later in worker
+processes. :func:`detect_polarity` tells dark films on a bright background
+(transmission) from bright films on a dark background.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import imageio.v3 as iio
+import numpy as np
+import tifffile
+
+IMAGE_SUFFIXES = (".png", ".tif", ".tiff", ".jpg", ".jpeg", ".bmp")
+VIDEO_SUFFIXES = (".mp4", ".avi", ".mov", ".mkv", ".gif", ".webm")
+
+
+class FrameError(ValueError):
+    """A frame that cannot be read or is not a usable image (the message names the file)."""
+
+
+@dataclass(frozen=True)
+class FrameRef:
+    """One frame: a file and the page (multi-page TIFF) or frame (video) index in it, or None."""
+
+    path: Path
+    index: int | None = None
+
+    @property
+    def name(self) -> str:
+        """A short name: the file stem and, for stacks, the page number."""
+        return self.path.stem if self.index is None else f"{self.path.stem}_{self.index:05d}"
+
+
+def _n_pages(path: Path) -> int:
+    try:
+        with tifffile.TiffFile(path) as tf:
+            return len(tf.pages)
+    except Exception as exc:  # tifffile raises several types for damaged files
+        raise FrameError(f"{path}: not a readable TIFF ({exc})") from exc
+
+
+def list_frames(sources: str | Path | Sequence[str | Path]) -> list[FrameRef]:
+    """The frames of ``sources``, in order.
+
+    Each source is an image file, a folder (its image files, sorted by name), a
+    multi-page TIFF (one frame per page) or a video (one frame per video frame).
+    Raises :class:`FrameError` naming a missing file, an empty folder or an unknown format.
+    """
+    if isinstance(sources, (str, Path)):
+        sources = [sources]
+    refs: list[FrameRef] = []
+    for src in sources:
+        p = Path(src)
+        if p.is_dir():
+            files = sorted(q for q in p.iterdir() if q.suffix.lower() in IMAGE_SUFFIXES)
+            if not files:
+                raise FrameError(f"{p}: folder holds no PNG/TIFF/JPEG image")
+            refs.extend(list_frames(files))
+        elif not p.exists():
+            raise FrameError(f"{p}: no such file")
+        elif p.suffix.lower() in (".tif", ".tiff"):
+            n = _n_pages(p)
+            refs.extend([FrameRef(p)] if n == 1 else [FrameRef(p, i) for i in range(n)])
+        elif p.suffix.lower() in VIDEO_SUFFIXES:
+            try:
+                n = sum(1 for _ in iio.imiter(p))
+            except Exception as exc:
+                raise FrameError(f"{p}: not a readable video ({exc})") from exc
+            refs.extend(FrameRef(p, i) for i in range(n))
+        elif p.suffix.lower() in IMAGE_SUFFIXES:
+            refs.append(FrameRef(p))
+        else:
+            raise FrameError(f"{p}: unknown image format {p.suffix!r}")
+    return refs
+
+
+def to_grey(image: np.ndarray, *, name: str = "image") -> np.ndarray:
+    """A 2D float64 image in [0, 1] from a grey, RGB or RGBA array of any numeric type.
+
+    Integer images are scaled by their type's range, floats are kept (clipped to [0, 1]
+    only if already within a tolerance of it, else rescaled by min/max). Raises
+    :class:`FrameError` for a non-2D/3D array or one with non-finite values.
+    """
+    a = np.asarray(image)
+    if a.ndim == 3 and a.shape[2] in (3, 4):
+        a = a[..., :3]
+        scale = np.iinfo(a.dtype).max if np.issubdtype(a.dtype, np.integer) else 1.0
+        a = a.astype(np.float64).mean(axis=2) / scale
+    elif a.ndim == 2:
+        scale = np.iinfo(a.dtype).max if np.issubdtype(a.dtype, np.integer) else 1.0
+        a = a.astype(np.float64) / scale
+    else:
+        raise FrameError(f"{name}: expected a 2D grey or RGB image, got an array of shape {a.shape}")
+    if not np.isfinite(a).all():
+        raise FrameError(f"{name}: image holds non-finite values")
+    if a.min() < -1e-6 or a.max() > 1 + 1e-6:
+        lo, hi = float(a.min()), float(a.max())
+        a = (a - lo) / (hi - lo) if hi > lo else np.zeros_like(a)
+    return np.clip(a, 0.0, 1.0)
+
+
+def read_frame(ref: FrameRef | str | Path) -> np.ndarray:
+    """The frame ``ref`` as a grey float image in [0, 1]; :class:`FrameError` names the file on failure."""
+    if not isinstance(ref, FrameRef):
+        ref = FrameRef(Path(ref))
+    p = ref.path
+    if not p.exists():
+        raise FrameError(f"{p}: no such file")
+    try:
+        if p.suffix.lower() in (".tif", ".tiff"):
+            a = tifffile.imread(p, key=0 if ref.index is None else ref.index)
+        elif ref.index is not None:
+            a = iio.imread(p, index=ref.index)
+        else:
+            a = iio.imread(p)
+    except Exception as exc:
+        raise FrameError(f"{p}: cannot read frame{'' if ref.index is None else f' {ref.index}'} ({exc})") from exc
+    if a.ndim == 3 and a.shape[0] in (3, 4) and a.shape[2] not in (3, 4):
+        a = np.moveaxis(a, 0, -1)  # planar TIFF
+    return to_grey(a, name=str(p) if ref.index is None else f"{p} frame {ref.index}")
+
+
+def iter_frames(refs: Iterable[FrameRef]) -> Iterable[tuple[FrameRef, np.ndarray]]:
+    """Yield ``(ref, image)`` for each frame, checking that all frames have one size."""
+    shape = None
+    first = None
+    for ref in refs:
+        img = read_frame(ref)
+        if shape is None:
+            shape, first = img.shape, ref
+        elif img.shape != shape:
+            raise FrameError(f"{ref.path}: frame size {img.shape} differs from {shape} of {first.path}")
+        yield ref, img
+
+
+def detect_polarity(grey: np.ndarray) -> str:
+    """``"dark"`` if the films are darker than the bubbles, else ``"bright"``.
+
+    Films are the thin minority phase: the bubble interiors set the median, and the
+    films make the longer tail of the histogram on their side of it.
+    """
+    lo, med, hi = np.percentile(grey[:: max(1, grey.shape[0] // 512), :: max(1, grey.shape[1] // 512)], [1, 50, 99])
+    return "dark" if med - lo >= hi - med else "bright"

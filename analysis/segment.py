@@ -1,0 +1,344 @@
+"""Watershed segmentation of a foam photograph into bubbles and a one-pixel film skeleton.
+
+The paper's SI "Cellular Segmentation": background correction, then Meyer's
+flooding (:func:`skimage.segmentation.watershed` with ``watershed_line=True``)
+from markers in the bubble interiors, on the film intensity. The result is a
+label image whose 0 pixels form a one-pixel-wide skeleton; -1 marks pixels
+outside the region of interest. Bubbles cut by the image border or the region
+of interest are flagged (``border``), regions far larger than the typical
+bubble (liquid, the space around a cluster) are flagged (``oversize``);
+neither is dropped from the labels, so their films with the foam remain.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numba import njit
+from scipy import ndimage
+from skimage.draw import polygon as draw_polygon
+from skimage.filters import threshold_otsu
+
+from .frames import detect_polarity, to_grey
+
+OUTSIDE = -1
+LINE = 0
+_CROSS = ndimage.generate_binary_structure(2, 1)
+_SQUARE = ndimage.generate_binary_structure(2, 2)
+
+
+class SegmentationError(ValueError):
+    """An image in which no foam can be segmented (uniform, empty, no bubbles, no film network)."""
+
+
+class NoFilmNetworkError(SegmentationError):
+    """The bubbles are not separated by a connected network of thin films (e.g. a bubbly liquid)."""
+
+
+@dataclass
+class Segmentation:
+    """Labelled bubbles of one frame (pixel units: x = column, y = row of the pixel centre).
+
+    Attributes
+    ----------
+    labels : (rows, cols) int32
+        Bubble label 1..n, 0 on the one-pixel watershed lines, -1 outside the region of interest.
+    films : {"dark", "bright"}
+        The polarity used.
+    area : (n + 1,) float
+        Pixel count of each label (index 0 unused).
+    centroid : (n + 1, 2) float
+        Centroid (x, y) of each label.
+    border : (n + 1,) bool
+        Label cut by the image border or the edge of the region of interest.
+    oversize : (n + 1,) bool
+        Label larger than ``max_area_factor`` times the median bubble area.
+    fill : (n + 1,) float
+        Fraction of each region covered by its bright interior (the rest is film).
+    stats : dict
+        Thresholds and counts, for reports.
+    """
+
+    labels: np.ndarray
+    films: str
+    area: np.ndarray
+    centroid: np.ndarray
+    border: np.ndarray
+    oversize: np.ndarray
+    fill: np.ndarray
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def n_labels(self) -> int:
+        """Number of labelled regions (bubbles, border bubbles and oversize regions)."""
+        return int(self.area.shape[0] - 1)
+
+    @property
+    def bubbles(self) -> np.ndarray:
+        """Labels of the whole bubbles: neither cut by the border nor oversize."""
+        ok = ~(self.border | self.oversize)
+        ok[0] = False
+        return np.flatnonzero(ok)
+
+
+def roi_mask(roi: Any, shape: tuple[int, int]) -> np.ndarray:
+    """A boolean mask of ``shape`` from a region of interest.
+
+    ``roi`` is None (the whole image), a rectangle ``(x0, y0, x1, y1)`` in pixels
+    (x = column, y = row, ends exclusive), a polygon ``(k, 2)`` of (x, y) corners
+    (k >= 3), or a boolean mask of the image's shape.
+    """
+    if roi is None:
+        return np.ones(shape, dtype=bool)
+    a = np.asarray(roi)
+    if a.dtype == bool:
+        if a.shape != tuple(shape):
+            raise SegmentationError(f"region-of-interest mask has shape {a.shape}, image has {tuple(shape)}")
+        return a.copy()
+    if a.shape == (4,):
+        x0, y0, x1, y1 = (int(round(float(v))) for v in a)
+        if not (x1 > x0 and y1 > y0):
+            raise SegmentationError(f"region-of-interest rectangle {tuple(a.tolist())} is empty (want x0<x1, y0<y1)")
+        m = np.zeros(shape, dtype=bool)
+        m[max(y0, 0) : min(y1, shape[0]), max(x0, 0) : min(x1, shape[1])] = True
+        return m
+    if a.ndim == 2 and a.shape[1] == 2 and a.shape[0] >= 3:
+        m = np.zeros(shape, dtype=bool)
+        rr, cc = draw_polygon(a[:, 1], a[:, 0], shape=shape)
+        m[rr, cc] = True
+        return m
+    raise SegmentationError(
+        f"region of interest must be (x0, y0, x1, y1), a (k, 2) polygon or a mask, got shape {a.shape}"
+    )
+
+
+@njit(cache=True)
+def flood_watershed(levels: np.ndarray, labels: np.ndarray, n_levels: int) -> None:
+    """Meyer's flooding with a one-pixel watershed line, in place, on 4-connected pixels.
+
+    ``levels`` (rows, cols) are integer elevations in ``0..n_levels-1`` (films high);
+    ``labels`` holds the markers (> 0), 0 for pixels to flood and -1 for pixels outside
+    the mask. Pixels are taken lowest level first, first in first out within a level
+    (a hierarchical queue), so fronts meet on the crest of a film; a pixel reached by
+    two labels becomes line (0), and a pixel no marker reaches becomes -1. This is the
+    algorithm of :func:`skimage.segmentation.watershed` with ``watershed_line=True``,
+    in linear time.
+    """
+    rows, cols = labels.shape
+    n = rows * cols
+    lab = labels.ravel()
+    lev = levels.ravel()
+    head = np.full(n_levels, -1, np.int64)
+    tail = np.full(n_levels, -1, np.int64)
+    nxt = np.full(n, -1, np.int64)
+    state = np.zeros(n, np.uint8)  # 0 untouched, 1 queued, 2 done
+    for p in range(n):
+        if lab[p] > 0:
+            state[p] = 2
+    for p in range(n):
+        if lab[p] != 0:
+            continue
+        r, c = p // cols, p % cols
+        near = (
+            (r > 0 and lab[p - cols] > 0)
+            or (r < rows - 1 and lab[p + cols] > 0)
+            or (c > 0 and lab[p - 1] > 0)
+            or (c < cols - 1 and lab[p + 1] > 0)
+        )
+        if near:
+            lv = lev[p]
+            state[p] = 1
+            if tail[lv] < 0:
+                head[lv] = p
+            else:
+                nxt[tail[lv]] = p
+            tail[lv] = p
+    cur = 0
+    nb = np.empty(4, np.int64)
+    while cur < n_levels:
+        p = head[cur]
+        if p < 0:
+            cur += 1
+            continue
+        head[cur] = nxt[p]
+        if head[cur] < 0:
+            tail[cur] = -1
+        r, c = p // cols, p % cols
+        k = 0
+        if r > 0:
+            nb[k] = p - cols
+            k += 1
+        if r < rows - 1:
+            nb[k] = p + cols
+            k += 1
+        if c > 0:
+            nb[k] = p - 1
+            k += 1
+        if c < cols - 1:
+            nb[k] = p + 1
+            k += 1
+        found = 0
+        two = False
+        for i in range(k):
+            q = nb[i]
+            if state[q] == 2 and lab[q] > 0:
+                if found == 0:
+                    found = lab[q]
+                elif lab[q] != found:
+                    two = True
+        state[p] = 2
+        if two:
+            lab[p] = 0
+            continue
+        lab[p] = found
+        for i in range(k):
+            q = nb[i]
+            if state[q] == 0 and lab[q] == 0:
+                state[q] = 1
+                lv = max(lev[q], cur)
+                if tail[lv] < 0:
+                    head[lv] = q
+                else:
+                    nxt[tail[lv]] = q
+                tail[lv] = q
+                if lv < cur:
+                    cur = lv
+    for p in range(n):
+        if lab[p] == 0 and state[p] != 2:
+            lab[p] = -1
+
+
+def correct_background(grey: np.ndarray, scale: float) -> np.ndarray:
+    """Divide out slow illumination changes: ``grey / background`` (films dark, bubbles bright).
+
+    The background is the local maximum over ``scale`` px (the bubble interiors' brightness,
+    films removed), smoothed over ``scale`` px, estimated on a 4x reduced image.
+    """
+    f = 4 if min(grey.shape) >= 64 else 1
+    small = grey[: grey.shape[0] // f * f, : grey.shape[1] // f * f]
+    small = small.reshape(small.shape[0] // f, f, small.shape[1] // f, f).max(axis=(1, 3))
+    size = max(3, int(round(scale / f)))
+    bg = ndimage.gaussian_filter(ndimage.maximum_filter(small, size=size), size / 2.0)
+    bg = np.repeat(np.repeat(bg, f, axis=0), f, axis=1)
+    bg = np.pad(bg, ((0, grey.shape[0] - bg.shape[0]), (0, grey.shape[1] - bg.shape[1])), mode="edge")
+    return grey / np.maximum(bg, 1e-3 + 1e-3 * float(grey.max()))
+
+
+def segment(
+    image: np.ndarray,
+    *,
+    roi: Any = None,
+    films: str = "auto",
+    background: float | None = 64.0,
+    smooth: float = 1.0,
+    min_area: float = 12.0,
+    max_area_factor: float = 25.0,
+) -> Segmentation:
+    """Segment one photograph into bubbles separated by a one-pixel watershed skeleton.
+
+    Parameters
+    ----------
+    image : array
+        Grey or RGB image (any numeric type).
+    roi : optional
+        Region of interest, see :func:`roi_mask`; pixels outside it are label -1.
+    films : {"auto", "dark", "bright"}
+        Film polarity; ``"auto"`` uses :func:`~analysis.frames.detect_polarity`.
+    background : float or None
+        Scale (px, about a bubble diameter or more) of the background correction; None skips it.
+    smooth : float
+        Gaussian smoothing (px) before thresholding and flooding; 0 for binary skeletons.
+    min_area : float
+        Bubble interiors smaller than this (px^2) are noise and get no bubble of their own.
+    max_area_factor : float
+        Regions larger than this times the median bubble area are flagged ``oversize``.
+
+    Raises
+    ------
+    SegmentationError
+        For a uniform or empty image, an empty region of interest, or no bubble found.
+    """
+    grey = to_grey(image)
+    if grey.ndim != 2 or min(grey.shape) < 8:
+        raise SegmentationError(f"image of shape {grey.shape} is too small to hold a foam")
+    mask = roi_mask(roi, grey.shape)
+    if not mask.any():
+        raise SegmentationError("the region of interest is empty")
+    span = float(np.ptp(grey[mask]))
+    if span < 1e-3:
+        raise SegmentationError(f"the image is uniform (grey levels span {span:.2g}): no films to segment")
+    pol = detect_polarity(grey[mask].reshape(1, -1)) if films == "auto" else films
+    if pol not in ("dark", "bright"):
+        raise SegmentationError(f"films must be 'auto', 'dark' or 'bright', not {films!r}")
+    g = grey if pol == "dark" else 1.0 - grey
+    if background:
+        g = correct_background(g, background)
+    if smooth > 0:
+        g = ndimage.gaussian_filter(g, smooth)
+    vals = g[mask]
+    t = float(threshold_otsu(vals)) if np.ptp(vals) > 0 else float(vals.max())
+    interior = (g > t) & mask
+    markers, n = ndimage.label(interior, structure=_CROSS)
+    if n:
+        sizes = np.bincount(markers.ravel(), minlength=n + 1)
+        keep = sizes >= min_area
+        keep[0] = False
+        remap = np.zeros(n + 1, dtype=np.int32)
+        remap[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
+        markers = remap[markers]
+        n = int(keep.sum())
+    if n == 0:
+        raise SegmentationError(f"no bubble found (no bright region of at least {min_area:g} px inside films)")
+    lo, hi = float(vals.min()), float(vals.max())
+    levels = np.clip(((hi - g) * (255.0 / max(hi - lo, 1e-12))).astype(np.int64), 0, 255)
+    labels = markers.astype(np.int32)
+    labels[~mask] = OUTSIDE
+    flood_watershed(levels, labels, 256)
+    area = np.bincount(labels[labels > 0], minlength=n + 1).astype(np.float64)
+    rr, cc = np.nonzero(labels > 0)
+    lab = labels[rr, cc]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cx = np.bincount(lab, weights=cc, minlength=n + 1) / area
+        cy = np.bincount(lab, weights=rr, minlength=n + 1) / area
+        fill = np.bincount(markers[markers > 0], minlength=n + 1) / area
+    edge = ~mask
+    edge[0, :] = edge[-1, :] = edge[:, 0] = edge[:, -1] = True
+    near = ndimage.binary_dilation(edge, structure=_SQUARE, iterations=2)
+    border = np.zeros(n + 1, dtype=bool)
+    border[np.unique(labels[near & (labels > 0)])] = True
+    med = float(np.median(area[1:][~border[1:]])) if (~border[1:]).any() else float(np.median(area[1:]))
+    oversize = area > max_area_factor * med
+    oversize[0] = False
+    stats = {
+        "threshold": t,
+        "films": pol,
+        "n_labels": n,
+        "n_border": int(border[1:].sum()),
+        "n_oversize": int(oversize.sum()),
+        "median_area": med,
+    }
+    return Segmentation(labels, pol, area, np.column_stack([cx, cy]), border, oversize, fill, stats)
+
+
+def check_film_network(seg: Segmentation, *, min_fill: float = 0.45, min_bubbles: int = 3) -> None:
+    """Raise :class:`NoFilmNetworkError` unless the bubbles are packed against each other by thin films.
+
+    In a foam each watershed cell is mostly bubble interior with thin films around it
+    (median ``fill`` well above one half, dry foams 0.7-0.95); bubbles dispersed in liquid
+    leave most of each cell to the liquid, and a dark field gives no bubbles at all.
+    """
+    ok = seg.bubbles
+    if ok.size < min_bubbles:
+        raise NoFilmNetworkError(
+            f"no connected film network: only {ok.size} whole bubble(s) found "
+            f"({seg.n_labels} regions, {seg.stats['n_border']} cut by the border, {seg.stats['n_oversize']} oversize)"
+        )
+    med_fill = float(np.median(seg.fill[ok]))
+    seg.stats["median_fill"] = med_fill
+    if med_fill < min_fill:
+        raise NoFilmNetworkError(
+            f"no connected film network: bubbles fill a median {100 * med_fill:.0f}% of their cells "
+            f"(a foam fills over {100 * min_fill:.0f}%): they are separated by liquid, not by thin films"
+        )

@@ -1,0 +1,386 @@
+"""From the one-pixel watershed skeleton to vertices and films (SI "Vertex/Edge Identification").
+
+Every skeleton pixel is classified by its 3x3 neighbourhood: a pixel that sees
+exactly two regions lies on the film between them; one that sees three or more
+lies at a vertex (branch point). Touching branch pixels form one vertex, placed
+at their centroid; a vertex where four or more films meet (a T1 in progress, or
+two vertices closer than the film width) is recognised and split into
+three-fold vertices joined by a zero-length film between the two closest
+opposite bubbles, as the mesh has three-fold vertices only. The pixels of a film
+form its chain between its two vertices; each film is fitted both as a straight
+chord and as a circular arc through its two vertices (signed arc height,
+curvature and RMS residuals). Coordinates are pixels, x = column, y = row.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+from scipy import ndimage
+
+from .segment import LINE, OUTSIDE
+
+_NONE = np.iinfo(np.int64).max
+_OFFSETS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
+
+
+@dataclass
+class Network:
+    """The film network of one frame.
+
+    Attributes
+    ----------
+    vertex_xy : (nv, 2) float
+        Vertex positions (px).
+    vertex_labels : (nv, 8) int64
+        The regions meeting at each vertex (sorted, padded with a large sentinel; -1 = outside).
+    vertex_fold : (nv,) int
+        How many films met at the branch point before splitting (4 = a four-fold junction).
+    film_pair : (nf, 2) int64
+        The two regions a film separates (sorted).
+    film_ends : (nf, 2) int64
+        Its two vertices ``u, v``.
+    pix_offsets : (nf + 1,) int64, pix_xy : (n, 2) float
+        The film's pixel chain ``pix_xy[pix_offsets[f]:pix_offsets[f+1]]``, ordered from u to v.
+    chord, height, curvature : (nf,) float
+        Chord length (px); arc height (px), positive bulging to the right of ``u -> v``
+        (x right, y down: to the right as seen on the screen turned upside down, i.e. the
+        mesh convention in these coordinates); signed curvature 2 sin(theta)/c (1/px).
+    arc_residual, chord_residual : (nf,) float
+        RMS distance (px) of the chain pixels from the fitted arc and from the chord.
+    bad_labels : set of int
+        Regions whose boundary could not be read as one closed chain of films.
+    """
+
+    vertex_xy: np.ndarray
+    vertex_labels: np.ndarray
+    vertex_fold: np.ndarray
+    film_pair: np.ndarray
+    film_ends: np.ndarray
+    pix_offsets: np.ndarray
+    pix_xy: np.ndarray
+    chord: np.ndarray
+    height: np.ndarray
+    curvature: np.ndarray
+    arc_residual: np.ndarray
+    chord_residual: np.ndarray
+    bad_labels: set[int] = field(default_factory=set)
+
+    @property
+    def n_four_fold(self) -> int:
+        """Number of branch points where four or more films met."""
+        return int((self.vertex_fold >= 4).sum())
+
+
+@njit(cache=True)
+def _classify(lab: np.ndarray, line: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Row, column, count of distinct neighbour regions and their sorted labels (n, 8) per skeleton pixel."""
+    rows, cols = lab.shape
+    n = 0
+    for r in range(1, rows - 1):
+        for c in range(1, cols - 1):
+            if lab[r, c] == line:
+                n += 1
+    pr = np.empty(n, np.int64)
+    pc = np.empty(n, np.int64)
+    cnt = np.zeros(n, np.int64)
+    labs = np.full((n, 8), _NONE, np.int64)
+    k = 0
+    for r in range(1, rows - 1):
+        for c in range(1, cols - 1):
+            if lab[r, c] != line:
+                continue
+            pr[k] = r
+            pc[k] = c
+            m = 0
+            for dr in range(-1, 2):
+                for dc in range(-1, 2):
+                    v = lab[r + dr, c + dc]
+                    if v == line:
+                        continue
+                    seen = False
+                    for j in range(m):
+                        if labs[k, j] == v:
+                            seen = True
+                            break
+                    if not seen:
+                        labs[k, m] = v
+                        m += 1
+            labs[k, :m].sort()
+            cnt[k] = m
+            k += 1
+    return pr, pc, cnt, labs
+
+
+def _group_index(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    uniq, inv = np.unique(keys, return_inverse=True)
+    return uniq, inv.ravel()
+
+
+def fit_arcs(
+    pix_xy: np.ndarray, owner: np.ndarray, p: np.ndarray, q: np.ndarray, iters: int = 4
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fit circular arcs through the end points ``p[f] -> q[f]`` to the pixels of each film.
+
+    ``owner[i]`` is the film of pixel ``pix_xy[i]``. The one free parameter per film, the
+    signed curvature, starts from the least-squares parabola and is refined by Gauss-Newton
+    on the exact geometric distance to the circle. Returns ``(height, arc_rms, chord_rms)``:
+    the arc height (positive to the right of ``p -> q``) and the RMS distances of the pixels
+    from the arc and from the chord. Films without pixels get height 0.
+    """
+    nf = p.shape[0]
+    d = q - p
+    c = np.hypot(d[:, 0], d[:, 1])
+    cs = np.where(c > 0, c, 1.0)
+    t = d / cs[:, None]
+    nrm = np.column_stack([t[:, 1], -t[:, 0]])  # right of p -> q
+    mid = 0.5 * (p + q)
+    rel = pix_xy - mid[owner]
+    x = (rel * t[owner]).sum(axis=1)
+    y = (rel * nrm[owner]).sum(axis=1)
+    a = (cs * cs / 4.0)[owner]
+    npix = np.bincount(owner, minlength=nf).astype(float)
+    g = np.clip(1.0 - x * x / a, 0.0, None)
+    gg = np.bincount(owner, weights=g * g, minlength=nf)
+    h = np.where(gg > 1e-9, np.bincount(owner, weights=g * y, minlength=nf) / np.where(gg > 1e-9, gg, 1.0), 0.0)
+    h = np.clip(h, -0.45 * cs, 0.45 * cs)
+
+    def resid(kap: np.ndarray) -> np.ndarray:
+        k = kap[owner]
+        return (k * (x * x + y * y - a) - 2.0 * y) / (
+            np.sqrt((k * x) ** 2 + (k * y - 1.0) ** 2) + np.sqrt(1.0 + k * k * a)
+        )
+
+    # kappa = 1/T, the inverse offset of the centre from the chord (sign: centre to the left)
+    aa = cs * cs / 4.0
+    kap = 2.0 * h / np.where(np.abs(h * h - aa) > 1e-12, h * h - aa, -1e-12)
+    for _ in range(iters):
+        r0 = resid(kap)
+        eps = 1e-4 / cs
+        dr = (resid(kap + eps) - r0) / eps[owner]
+        num = np.bincount(owner, weights=r0 * dr, minlength=nf)
+        den = np.bincount(owner, weights=dr * dr, minlength=nf)
+        kap = kap - np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+    h = -(aa * kap) / (1.0 + np.sqrt(1.0 + aa * kap * kap))
+    h = np.where(npix > 0, h, 0.0)
+    with np.errstate(invalid="ignore"):
+        arc_rms = np.sqrt(np.bincount(owner, weights=resid(kap) ** 2, minlength=nf) / npix)
+        chord_rms = np.sqrt(np.bincount(owner, weights=y * y, minlength=nf) / npix)
+    return h, np.where(npix > 0, arc_rms, 0.0), np.where(npix > 0, chord_rms, 0.0)
+
+
+def extract_network(labels: np.ndarray, centroid: np.ndarray | None = None) -> Network:
+    """Vertices and films of a label image (0 = one-pixel skeleton, -1 = outside, > 0 regions).
+
+    ``centroid[label]`` (x, y) chooses how four-fold vertices are split (the two closest
+    opposite bubbles get the new zero-length film); without it, the first pairing is used.
+    """
+    lab = np.pad(labels.astype(np.int64), 1, constant_values=OUTSIDE)
+    pr, pc, cnt, labs = _classify(lab, LINE)
+    rows, cols = lab.shape
+    # --- vertices: touching branch pixels
+    jmask = np.zeros((rows, cols), dtype=bool)
+    isj = cnt >= 3
+    jmask[pr[isj], pc[isj]] = True
+    jimg, nj = ndimage.label(jmask, structure=np.ones((3, 3), dtype=bool))
+    jid = jimg[pr[isj], pc[isj]] - 1
+    jn = np.bincount(jid, minlength=nj).astype(float)
+    jxy = (
+        np.column_stack(
+            [
+                np.bincount(jid, weights=pc[isj] - 1.0, minlength=nj),
+                np.bincount(jid, weights=pr[isj] - 1.0, minlength=nj),
+            ]
+        )
+        / np.maximum(jn, 1)[:, None]
+    )
+    jl = labs[isj]
+    pairs = np.column_stack([np.repeat(jid, 8), jl.ravel()])
+    pairs = np.unique(pairs[pairs[:, 1] != _NONE], axis=0)
+    vlab = [list(pairs[pairs[:, 0] == j, 1]) for j in range(nj)] if nj < 64 else _split_sorted(pairs, nj)
+    # --- films: skeleton pixels between exactly two regions, grouped by the pair
+    isf = cnt == 2
+    fa, fb = labs[isf, 0], labs[isf, 1]
+    big = int(max(lab.max(), 1)) + 2
+    pkeys, pid = _group_index((fa + 1) * big + (fb + 1))
+    fr, fc = pr[isf], pc[isf]
+    contacts = []
+    for dr, dc in _OFFSETS:
+        j = jimg[fr + dr, fc + dc] - 1
+        ok = j >= 0
+        contacts.append(np.column_stack([pid[ok], j[ok]]))
+    con = np.unique(np.concatenate(contacts), axis=0) if contacts else np.zeros((0, 2), np.int64)
+    ncon = np.bincount(con[:, 0], minlength=pkeys.size)
+    good_pair = ncon == 2
+    bad: set[int] = set()
+    for k in np.flatnonzero(~good_pair):
+        bad.update({int(pkeys[k] // big - 1), int(pkeys[k] % big - 1)})
+    # films = good pairs; endpoints from the contact list
+    gp = np.flatnonzero(good_pair)
+    remap = np.full(pkeys.size, -1, dtype=np.int64)
+    remap[gp] = np.arange(gp.size)
+    cg = con[good_pair[con[:, 0]]]
+    ends = cg[:, 1].reshape(-1, 2)  # con is sorted by pair, two rows per good pair
+    film_pair = np.column_stack([pkeys[gp] // big - 1, pkeys[gp] % big - 1])
+    owner = remap[pid]
+    keep = owner >= 0
+    pix = np.column_stack([fc[keep] - 1.0, fr[keep] - 1.0])
+    owner = owner[keep]
+    jxy = refine_vertices(jxy, ends, pix, owner)
+    # --- split vertices where four or more films meet
+    fold = np.bincount(ends.ravel(), minlength=nj)
+    jxy, ends, film_pair, vlab, parents = _split_junctions(jxy, ends, film_pair, vlab, fold, pix, owner, centroid)
+    nv = jxy.shape[0]
+    fold = np.concatenate([fold, fold[np.asarray(parents, dtype=np.int64)]]) if nv > nj else fold
+    # --- order each chain from u to v and fit
+    p, q = jxy[ends[:, 0]], jxy[ends[:, 1]]
+    tproj = ((pix - p[owner]) * (q - p)[owner]).sum(axis=1)
+    order = np.lexsort((tproj, owner))
+    pix, owner = pix[order], owner[order]
+    nf = ends.shape[0]
+    offsets = np.r_[0, np.cumsum(np.bincount(owner, minlength=nf))].astype(np.int64)
+    h, arc_rms, chord_rms = fit_arcs(pix, owner, p, q)
+    c = np.hypot(*(q - p).T)
+    theta = 2.0 * np.arctan2(2.0 * h, np.where(c > 0, c, 1.0))
+    curv = np.where(c > 0, 2.0 * np.sin(theta) / np.where(c > 0, c, 1.0), 0.0)
+    vl = np.full((nv, 8), _NONE, dtype=np.int64)
+    for j, ls in enumerate(vlab):
+        ls = sorted(ls)[:8]
+        vl[j, : len(ls)] = ls
+    return Network(jxy, vl, fold[:nv], film_pair, ends, offsets, pix, c, h, curv, arc_rms, chord_rms, bad)
+
+
+def refine_vertices(
+    vxy: np.ndarray, ends: np.ndarray, pix: np.ndarray, owner: np.ndarray, near: float = 1.5, far: float = 8.0
+) -> np.ndarray:
+    """Move each vertex to the least-squares crossing of its films' tangent lines.
+
+    Each film's pixels between ``near`` and ``far`` px of an end vertex give a line
+    (mean point, principal direction); the vertex goes to the point closest to all its
+    lines. The pixel centroid of the branch point is kept where the lines are nearly
+    parallel or the move would exceed 2 px.
+    """
+    nv = vxy.shape[0]
+    out = vxy.copy()
+    acc_a = np.zeros((nv, 2, 2))
+    acc_b = np.zeros((nv, 2))
+    nf = ends.shape[0]
+    for side in (0, 1):
+        v = ends[owner, side]
+        d = pix - vxy[v]
+        r = np.hypot(d[:, 0], d[:, 1])
+        sel = (r >= near) & (r <= far)
+        key = owner[sel] * 2 + side
+        n = np.bincount(key, minlength=2 * nf).astype(float)
+        mx = np.bincount(key, weights=pix[sel, 0], minlength=2 * nf)
+        my = np.bincount(key, weights=pix[sel, 1], minlength=2 * nf)
+        sxx = np.bincount(key, weights=pix[sel, 0] ** 2, minlength=2 * nf)
+        syy = np.bincount(key, weights=pix[sel, 1] ** 2, minlength=2 * nf)
+        sxy = np.bincount(key, weights=pix[sel, 0] * pix[sel, 1], minlength=2 * nf)
+        g = np.flatnonzero(n >= 3)
+        g = g[g % 2 == side]
+        nn = n[g]
+        cx, cy = mx[g] / nn, my[g] / nn
+        cxx, cyy, cxy = sxx[g] / nn - cx * cx, syy[g] / nn - cy * cy, sxy[g] / nn - cx * cy
+        ang = 0.5 * np.arctan2(2 * cxy, cxx - cyy)
+        t = np.column_stack([np.cos(ang), np.sin(ang)])
+        proj = np.eye(2)[None] - t[:, :, None] * t[:, None, :]
+        vv = ends[g // 2, side]
+        np.add.at(acc_a, vv, proj)
+        np.add.at(acc_b, vv, np.einsum("kij,kj->ki", proj, np.column_stack([cx, cy])))
+    det = acc_a[:, 0, 0] * acc_a[:, 1, 1] - acc_a[:, 0, 1] * acc_a[:, 1, 0]
+    ok = det > 0.3
+    sol = np.linalg.solve(acc_a[ok] + 1e-12 * np.eye(2)[None], acc_b[ok][:, :, None])[:, :, 0]
+    move = np.hypot(*(sol - vxy[ok]).T)
+    idx = np.flatnonzero(ok)[move <= 2.0]
+    out[idx] = sol[move <= 2.0]
+    return out
+
+
+def _split_sorted(pairs: np.ndarray, nj: int) -> list[list[int]]:
+    starts = np.searchsorted(pairs[:, 0], np.arange(nj + 1))
+    return [list(pairs[starts[j] : starts[j + 1], 1]) for j in range(nj)]
+
+
+def _split_junctions(
+    jxy: np.ndarray,
+    ends: np.ndarray,
+    film_pair: np.ndarray,
+    vlab: list,
+    fold: np.ndarray,
+    pix: np.ndarray,
+    owner: np.ndarray,
+    centroid: np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list, list]:
+    """Split every vertex of four or more films into three-fold vertices (see the module docstring)."""
+    many = np.flatnonzero(fold >= 4)
+    parents: list[int] = []
+    if many.size == 0:
+        return jxy, ends, film_pair, vlab, parents
+    ends = ends.copy()
+    xy = list(jxy)
+    new_pairs = []
+    vlab = list(vlab)
+    pix_start = np.searchsorted(np.sort(owner), np.arange(ends.shape[0] + 1))
+    pix_sorted = pix[np.argsort(owner, kind="stable")]
+    for j in many:
+        inc = list(np.flatnonzero((ends == j).any(axis=1)))
+        while len(inc) > 3:
+            # direction of each incident film at the vertex: its pixels within 6 px
+            ang = []
+            for f in inc:
+                pts = pix_sorted[pix_start[f] : pix_start[f + 1]]
+                if f >= film_pair.shape[0] or pts.shape[0] == 0:
+                    o = ends[f, 1] if ends[f, 0] == j else ends[f, 0]
+                    vec = xy[o] - xy[j]
+                else:
+                    dd = np.hypot(*(pts - xy[j]).T)
+                    vec = (pts[dd <= max(6.0, dd.min() + 1)] - xy[j]).mean(axis=0)
+                ang.append(np.arctan2(vec[1], vec[0]))
+            inc = [inc[i] for i in np.argsort(ang)]
+            pair_of = [
+                set(film_pair[f]) if f < film_pair.shape[0] else set(new_pairs[f - film_pair.shape[0]]) for f in inc
+            ]
+            k = len(inc)
+            sector = []
+            for i in range(k):
+                s = pair_of[i] & pair_of[(i + 1) % k]
+                sector.append(next(iter(s)) if len(s) == 1 else None)
+            if any(s is None for s in sector):
+                break  # inconsistent around the vertex: leave it, its bubbles fail
+            best, best_d = 0, np.inf
+            for i in range(k):
+                a, b = sector[i - 1], sector[(i + 1) % k]
+                d = np.inf if centroid is None or a < 0 or b < 0 else float(np.hypot(*(centroid[a] - centroid[b])))
+                if d < best_d or (best_d == np.inf and i == 0):
+                    best, best_d = i, d
+            i = best
+            fi, fj = inc[i], inc[(i + 1) % k]
+            w = len(xy)
+            dirs = []
+            for f in (fi, fj):
+                o = ends[f, 1] if ends[f, 0] == j else ends[f, 0]
+                v = xy[o] - xy[j]
+                dirs.append(v / max(np.hypot(*v), 1e-9))
+            m = dirs[0] + dirs[1]
+            m = m / max(np.hypot(*m), 1e-9)
+            xy.append(xy[j] + 0.5 * m)
+            xy[j] = xy[j] - 0.5 * m
+            for f in (fi, fj):
+                ends[f] = np.where(ends[f] == j, w, ends[f])
+            a, b = sector[i - 1], sector[(i + 1) % k]
+            new_pairs.append(tuple(sorted((a, b))))
+            ends = np.vstack([ends, [[w, j]]])
+            vlab.append(sorted({sector[i - 1], sector[i], sector[(i + 1) % k]}))
+            parents.append(int(j))
+            inc = [f for f in inc if f not in (fi, fj)] + [ends.shape[0] - 1]
+        vlab[j] = sorted(set().union(*[pair_of_f(f, film_pair, new_pairs) for f in inc]))
+    fp = np.vstack([film_pair, np.array(new_pairs, dtype=np.int64).reshape(-1, 2)])
+    return np.array(xy), ends, fp, vlab, parents
+
+
+def pair_of_f(f: int, film_pair: np.ndarray, new_pairs: list) -> set:
+    """The two regions of film ``f`` (an original or a newly created one)."""
+    return set(film_pair[f]) if f < film_pair.shape[0] else set(new_pairs[f - film_pair.shape[0]])

@@ -1,0 +1,174 @@
+"""Synthetic foam photographs rendered from known meshes, for validating the reconstruction.
+
+A mesh in pixel units (x = column, y = row of the pixel centre) is drawn as
+dark (or bright) films of a given width on a bright background, blurred,
+multiplied by an illumination gradient and given Gaussian noise. Because the
+foam is known exactly, bubbles, vertices, arc heights and T1s found in the
+rendered frames can be compared with the truth.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+from scipy.spatial import cKDTree
+
+import foammesh as fm
+
+
+def _film_samples(mesh: fm.FoamMesh, spacing: float) -> np.ndarray:
+    """Points along every live film, at most ``spacing`` px apart, as an ``(n, 2)`` array."""
+    ends = mesh.film_ends()
+    fids = mesh.film_ids()
+    arc = mesh.film_lengths()[fids]
+    out = []
+    npts = np.maximum(2, np.ceil(arc / spacing).astype(int) + 1)
+    for f, n in zip(fids, npts):
+        a, b = ends[f]
+        out.append(fm.arcs.sample_arc(mesh.xy[a], mesh.xy[b], mesh.height[f], int(n)))
+    return np.concatenate(out)
+
+
+def render_foam(
+    mesh: fm.FoamMesh,
+    shape: tuple[int, int],
+    *,
+    film_width: float = 3.0,
+    blur: float = 0.8,
+    noise: float = 0.03,
+    gradient: float = 0.3,
+    contrast: float = 0.7,
+    films: str = "dark",
+    seed: int | None = 0,
+) -> np.ndarray:
+    """Render ``mesh`` (pixel units, x = column, y = row) as a grey photograph in [0, 1].
+
+    Parameters
+    ----------
+    mesh : FoamMesh
+        The foam, in pixels; the pixel ``[row, col]`` has its centre at ``(x, y) = (col, row)``.
+    shape : (rows, cols)
+        Image size.
+    film_width : float
+        Full width of a film (px), drawn as an anti-aliased band around the exact arc.
+    blur : float
+        Standard deviation (px) of the Gaussian optical blur.
+    noise : float
+        Standard deviation of additive Gaussian noise (fraction of full scale).
+    gradient : float
+        Illumination falls linearly by this fraction from the left edge to the right edge
+        and by half of it from top to bottom.
+    contrast : float
+        Darkening of a film relative to the bubble interior (0..1).
+    films : {"dark", "bright"}
+        Dark films on a bright background (transmission) or the inverse.
+    seed : int or None
+        Seed of the noise.
+    """
+    rows, cols = int(shape[0]), int(shape[1])
+    pts = _film_samples(mesh, spacing=0.25)
+    reach = film_width / 2.0 + 1.0
+    near = np.zeros((rows, cols), dtype=bool)
+    ij = np.round(pts[:, ::-1]).astype(int)
+    ok = (ij[:, 0] >= 0) & (ij[:, 0] < rows) & (ij[:, 1] >= 0) & (ij[:, 1] < cols)
+    near[ij[ok, 0], ij[ok, 1]] = True
+    near = ndimage.distance_transform_edt(~near) <= reach + 1.0
+    r, c = np.nonzero(near)
+    d, _ = cKDTree(pts).query(np.column_stack([c, r]).astype(float), distance_upper_bound=reach + 1.0)
+    cover = np.zeros((rows, cols))
+    cover[r, c] = np.clip(film_width / 2.0 + 0.5 - np.where(np.isfinite(d), d, 1e9), 0.0, 1.0)
+    if blur > 0:
+        cover = ndimage.gaussian_filter(cover, blur)
+    img = 1.0 - contrast * cover if films == "dark" else 0.15 + contrast * cover
+    yy, xx = np.mgrid[0:rows, 0:cols]
+    img = img * (1.0 - gradient * xx / max(cols - 1, 1) - 0.5 * gradient * yy / max(rows - 1, 1))
+    rng = np.random.default_rng(seed)
+    img = img + noise * rng.standard_normal(img.shape)
+    return np.clip(img, 0.0, 1.0)
+
+
+def pixel_foam(n_bubbles: int, *, bubble_diameter: float, margin: float, seed: int) -> tuple[fm.FoamMesh, int]:
+    """A Voronoi foam in pixel units shifted by ``margin`` px, and the square image size holding it."""
+    mesh = fm.voronoi_foam(n_bubbles, seed=seed, bubble_diameter=bubble_diameter, lloyd=2, boundary="pinned")
+    mesh.xy += margin
+    size = int(np.ceil(mesh.xy[mesh.v_halfedge >= 0].max() + margin))
+    return mesh, size
+
+
+def curve_films(mesh: fm.FoamMesh, fraction: float, seed: int) -> None:
+    """Give every interior film a random arc height of up to ``fraction`` of its chord (in place)."""
+    rng = np.random.default_rng(seed)
+    fids = mesh.film_ids()
+    ends = mesh.film_ends()[fids]
+    c = np.hypot(*(mesh.xy[ends[:, 1]] - mesh.xy[ends[:, 0]]).T)
+    inner = ~mesh.exterior[mesh.he_bubble.reshape(-1, 2)[fids]].any(axis=1)
+    mesh.height[fids] = np.where(inner, rng.uniform(-fraction, fraction, fids.size) * c, 0.0)
+
+
+@dataclass
+class ScriptedT1s:
+    """Frames of a foam in which known T1s happen at known frames.
+
+    Attributes
+    ----------
+    meshes : list of FoamMesh
+        The true foam of every frame (pixel units).
+    images : list of numpy.ndarray
+        The rendered frames.
+    events : list of (frame, lost pair, gained pair, position)
+        The scripted T1s: the first frame showing the new topology, the two bubbles
+        that lose contact, the two that gain it (true bubble ids), the film midpoint.
+    """
+
+    meshes: list[fm.FoamMesh]
+    images: list[np.ndarray]
+    events: list[tuple[int, tuple[int, int], tuple[int, int], np.ndarray]]
+
+
+def scripted_t1s(
+    n_bubbles: int = 80,
+    *,
+    n_frames: int = 8,
+    t1_frames: tuple[int, ...] = (4,),
+    per_frame: int = 3,
+    bubble_diameter: float = 40.0,
+    drift: float = 0.7,
+    seed: int = 0,
+    **render: float,
+) -> ScriptedT1s:
+    """A Voronoi foam drifting by ``drift`` px per frame with ``per_frame`` T1s at each of ``t1_frames``.
+
+    The T1 films are interior films at least a third of a bubble diameter long whose four
+    bubbles are interior and do not take part in any other scripted T1; each keeps its
+    length (``mesh.t1(f, length)``), so the new film is clearly visible.
+    """
+    rng = np.random.default_rng(seed)
+    mesh, size = pixel_foam(n_bubbles, bubble_diameter=bubble_diameter, margin=12.0, seed=seed)
+    size += int(np.ceil(drift * n_frames))
+    used: set[int] = set()
+    meshes, images, events = [], [], []
+    for k in range(n_frames):
+        if k in t1_frames:
+            fids = rng.permutation(mesh.film_ids())
+            done = 0
+            lengths = mesh.film_lengths()
+            for f in fids:
+                quad = mesh.he_bubble.reshape(-1, 2)[f]
+                if done == per_frame or lengths[f] < bubble_diameter / 3 or not mesh.can_t1(int(f)):
+                    continue
+                nxt = mesh.he_bubble[mesh.he_next[2 * f : 2 * f + 2] ^ 1]
+                four = {int(b) for b in (*quad, *nxt)}
+                if len(four) != 4 or any(mesh.exterior[b] for b in four) or four & used:
+                    continue
+                # neighbours of the four bubbles must stay clear too, so events never share bubbles
+                ev = mesh.t1(int(f), float(lengths[f]))
+                used |= four
+                events.append((k, tuple(sorted(ev.lost)), tuple(sorted(ev.gained)), np.asarray(ev.position)))
+                done += 1
+        m = mesh.copy()
+        m.xy += drift * k
+        meshes.append(m)
+        images.append(render_foam(m, (size, size), seed=seed * 1000 + k, **render))
+    return ScriptedT1s(meshes, images, events)

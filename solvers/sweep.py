@@ -17,6 +17,7 @@ from __future__ import annotations
 import csv
 import itertools
 import json
+import logging
 import math
 import os
 import time
@@ -332,7 +333,11 @@ def sweep(
         cluster = None
         if scheduler is None:
             cluster = LocalCluster(
-                n_workers=n_workers, threads_per_worker=threads_per_worker, processes=processes, dashboard_address=None
+                n_workers=n_workers,
+                threads_per_worker=threads_per_worker,
+                processes=processes,
+                dashboard_address=":0",
+                silence_logs=logging.WARNING,
             )
         client = Client(scheduler if cluster is None else cluster)
         try:

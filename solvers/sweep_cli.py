@@ -40,6 +40,7 @@ from __future__ import annotations
 import argparse
 import inspect
 import json
+import logging
 import os
 import tempfile
 import time
@@ -170,8 +171,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def register_bench(subparsers: argparse._SubParsersAction) -> None:
     """Add ``foam bench sweep``: the speed-up of an edge-model sweep from 1 to 2 local workers."""
     p = subparsers.add_parser("sweep", help="speed-up of a Dask sweep of the edge model from 1 to 2 local workers")
-    p.add_argument("--points", type=int, default=16, help="points of the sweep (seeds)")
-    p.add_argument("--bubbles", type=int, default=600, help="bubbles of each foam")
+    p.add_argument("--points", type=int, default=24, help="points of the sweep (seeds)")
+    p.add_argument("--bubbles", type=int, default=2000, help="bubbles of each foam")
     p.add_argument("--repeat", type=int, default=3, help="timings per worker count, interleaved")
     p.set_defaults(func=run_bench)
 
@@ -196,7 +197,9 @@ def run_bench(args: argparse.Namespace) -> int:
     clusters = {}
     try:
         for w in (1, 2):
-            clusters[w] = LocalCluster(n_workers=w, threads_per_worker=1, processes=True, dashboard_address=None)
+            clusters[w] = LocalCluster(
+                n_workers=w, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.WARNING
+            )
             with Client(clusters[w]) as c:
                 c.run(_warm)  # imports and numba kernels loaded on every worker
         with tempfile.TemporaryDirectory() as tmp:
@@ -214,14 +217,23 @@ def run_bench(args: argparse.Namespace) -> int:
         for cl in clusters.values():
             cl.close()
     t1, t2 = min(times[1]), min(times[2])
+    pairs = [a / b for a, b in zip(times[1], times[2], strict=True)]
     spread = max(max(v) / min(v) for v in times.values()) - 1.0
     load1 = os.getloadavg()
     print(f"best: 1 worker {t1:.2f} s, 2 workers {t2:.2f} s; speed-up {t1 / t2:.2f}; timing spread {spread:.0%}")
+    print(f"speed-up of each interleaved pair: {', '.join(f'{p:.2f}' for p in pairs)}")
     print(f"load average (1 min) before {load0[0]:.2f}, after {load1[0]:.2f}, on {os.cpu_count()} cores")
-    out = dict(
-        speedup=round(t1 / t2, 3), seconds_1=[round(t, 3) for t in times[1]], seconds_2=[round(t, 3) for t in times[2]],
-        spread=round(spread, 3), points=args.points, bubbles=args.bubbles, load_before=round(load0[0], 2),
-        load_after=round(load1[0], 2), cores=os.cpu_count(),
-    )  # fmt: skip
+    out = {
+        "speedup": round(t1 / t2, 3),
+        "seconds_1": [round(t, 3) for t in times[1]],
+        "seconds_2": [round(t, 3) for t in times[2]],
+        "pair_speedups": [round(p, 3) for p in pairs],
+        "spread": round(spread, 3),
+        "points": args.points,
+        "bubbles": args.bubbles,
+        "load_before": round(load0[0], 2),
+        "load_after": round(load1[0], 2),
+        "cores": os.cpu_count(),
+    }
     print(json.dumps(out))
     return 0

@@ -1,0 +1,92 @@
+"""The ``foam analyze`` and ``foam demo`` commands (entry point ``analysis.cli:register``).
+
+``foam analyze RUN_DIR [--out DIR]`` reads ``RUN_DIR/trajectory.h5`` and, when present, the
+run's initial mesh (``initial.foam.npz``; also ``*initial*.npz``) and final mesh
+(``final.foam.npz``; also ``*final*.npz``), runs every measurement, and writes the figures and
+``summary.json`` to ``DIR`` (default ``RUN_DIR/analysis``). ``foam demo`` simulates the built-in
+default run and analyzes it (see :mod:`analysis.demo`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+INITIAL_NAMES = ("initial.foam.npz", "initial.npz", "mesh0.foam.npz")
+FINAL_NAMES = ("final.foam.npz", "final.npz", "mesh1.foam.npz")
+
+
+def _find(run: Path, names: tuple[str, ...], pattern: str) -> Path | None:
+    for n in names:
+        if (run / n).is_file():
+            return run / n
+    hits = sorted(run.glob(pattern))
+    return hits[0] if hits else None
+
+
+def _fail(cmd: str, msg: str) -> int:
+    print(f"foam {cmd}: {msg}", file=sys.stderr)
+    return 2
+
+
+def run_analyze(args: argparse.Namespace) -> int:
+    """``foam analyze``: measure a run directory; 0 on success, 2 with one line on bad input."""
+    import foammesh as fm
+    from foammesh.errors import FoamFormatError
+    from foammesh.trajectory import Trajectory
+
+    run = Path(args.run_dir)
+    if not run.is_dir():
+        return _fail("analyze", f"{run} is not a directory")
+    h5 = run / "trajectory.h5"
+    if not h5.is_file():
+        return _fail("analyze", f"{run} is not a run directory (no trajectory.h5 in it)")
+    try:
+        traj = Trajectory.load(h5)
+    except FoamFormatError as e:
+        return _fail("analyze", str(e))
+    meshes: list[Any] = []
+    for names, pat in ((INITIAL_NAMES, "*initial*.npz"), (FINAL_NAMES, "*final*.npz")):
+        p = _find(run, names, pat)
+        try:
+            meshes.append(fm.load(p) if p is not None else None)
+        except FoamFormatError as e:
+            return _fail("analyze", str(e))
+    if traj.n_frames < 3:
+        return _fail("analyze", f"{h5} has {traj.n_frames} frames: too few to measure")
+    from analysis.pipeline import analyze
+
+    out = Path(args.out) if args.out else run / "analysis"
+    try:
+        summary = analyze(traj, out, meshes[0], meshes[1], progress=not args.quiet)
+    except ValueError as e:
+        return _fail("analyze", f"{h5}: {e}")
+    print(_report(summary, out))
+    return 0
+
+
+def _report(s: dict[str, Any], out: Path) -> str:
+    t1 = s["t1_per_cycle"]
+    return "\n".join(
+        [
+            f"{s['n_cycles']} cycles, {s['n_frames']} frames, {s['n_vertices']} vertices, "
+            f"D = {s['mean_bubble_diameter']:.4g} {s['units']}",
+            f"displacement exponent {s['displacement_exponent']:.3f} +- {s['displacement_exponent_stderr']:.3f}",
+            f"T1 per cycle: reversible {t1['reversible']}, irreversible {t1['irreversible']}",
+            f"  inflation {t1['inflation']}, deflation {t1['deflation']}",
+            f"swirl flips per cycle {s['swirl_flips_per_cycle']}",
+            f"energy per cycle ({s['energy_unit']}): {[round(x, 6) for x in s['energy_per_cycle']]}",
+            f"wrote {len(s['figures'])} figure files and summary.json to {out}",
+        ]
+    )
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``analyze`` and ``demo`` to the ``foam`` command line."""
+    p = subparsers.add_parser("analyze", help="measure a run directory: figures and summary.json")
+    p.add_argument("run_dir", metavar="RUN_DIR", help="directory holding trajectory.h5 (and the initial mesh)")
+    p.add_argument("--out", default=None, help="output directory (default RUN_DIR/analysis)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=run_analyze)

@@ -73,13 +73,13 @@ def _payload(mesh: FoamMesh) -> dict[str, np.ndarray]:
     out: dict[str, np.ndarray] = {}
     for name in FoamMesh.ARRAYS:
         out[name] = np.ascontiguousarray(getattr(mesh, name))
-    out["gap"] = np.float64(mesh.gap)
-    out["p_ext"] = np.float64(mesh.p_ext)
+    out["gap"] = np.array(mesh.gap, dtype=np.float64)
+    out["p_ext"] = np.array(mesh.p_ext, dtype=np.float64)
     out["boundary"] = np.array(mesh.boundary)
-    out["n_bubble_slots"] = np.int64(mesh.n_bubble_slots)
+    out["n_bubble_slots"] = np.array(mesh.n_bubble_slots, dtype=np.int64)
     out["format"] = np.array(MAGIC)
-    out["version"] = np.int64(VERSION)
-    return {k: np.asarray(v) for k, v in out.items()}
+    out["version"] = np.array(VERSION, dtype=np.int64)
+    return out
 
 
 def save(mesh: FoamMesh, path: str | os.PathLike[str]) -> Path:
@@ -103,7 +103,7 @@ def save(mesh: FoamMesh, path: str | os.PathLike[str]) -> Path:
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as fh:
-            np.savez_compressed(fh, **data)
+            np.savez_compressed(fh, **data)  # type: ignore[arg-type]  # (numpy stubs type **kwds as bool)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

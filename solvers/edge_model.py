@@ -292,7 +292,8 @@ class EdgeModelResult:
         -------
         dict with total flips, reversible/irreversible flips of the first and last cycle,
         the ratio of irreversible flips in the last three cycles to the first cycle, the
-        fraction of short edges and the mean length before and after.
+        last cycle (1-based, 0 if none) with an irreversible flip, the fraction of short
+        edges and the mean length before and after.
         """
         irr = self.irreversible_per_cycle
         first = int(irr[0]) if irr.size else 0
@@ -305,6 +306,7 @@ class EdgeModelResult:
             "irreversible_last": int(irr[-1]) if irr.size else 0,
             "reversible_last": int(self.reversible_per_cycle[-1]) if irr.size else 0,
             "irreversible_late_ratio": late / first if first else float("nan"),
+            "last_irreversible_cycle": int(np.flatnonzero(irr)[-1]) + 1 if irr.any() else 0,
             "short_fraction_before": float(np.mean(self.lengths_before < short)),
             "short_fraction_after": float(np.mean(self.lengths_after < short)),
             "mean_length_before": float(self.lengths_before.mean()),

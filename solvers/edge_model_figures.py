@@ -42,7 +42,7 @@ def plot_network(ax: Axes, model: EdgeLengthModel) -> None:
     mag = np.abs(model.chi) / max(float(np.abs(model.chi).max()), 1e-300)
     colours = np.array([matplotlib.colors.to_rgba(RED if c > 0 else BLUE) for c in model.chi])
     colours[:, 3] = 0.08 + 0.92 * mag
-    ax.add_collection(LineCollection(model.segments, colors=colours, linewidths=1.6))
+    ax.add_collection(LineCollection(list(model.segments), colors=colours, linewidths=1.6))
     if model.site is not None:
         ax.plot(*model.site, marker="*", color="k", ms=10, label="injection site")
         ax.legend(loc="upper right", frameon=False, fontsize=8)
@@ -73,7 +73,7 @@ def plot_histograms(ax: Axes, model: EdgeLengthModel, result: EdgeModelResult, n
     """Panel (c): histograms of the edge lengths within ``near`` (ell) of the site, before and after."""
     sel = _distance(model) < near if model.site is not None else np.ones(model.n_edges, bool)
     before, after = result.lengths_before[sel], result.lengths_after[sel]
-    bins = np.linspace(0.0, max(before.max(), after.max()), 25)
+    bins = np.linspace(0.0, max(before.max(), after.max()), 25).tolist()
     ax.hist(before, bins=bins, histtype="stepfilled", color="0.75", label=f"before (mean {before.mean():.3f})")
     ax.hist(after, bins=bins, histtype="step", color="k", lw=1.5,
             label=f"after {result.n_cycles} cycles (mean {after.mean():.3f})")  # fmt: skip

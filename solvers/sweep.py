@@ -201,6 +201,12 @@ class _Table:
                     )
                 self.columns = list(header)
                 self.rows = [dict(r) for r in reader]
+            with open(path, "rb") as fh:
+                fh.seek(-1, os.SEEK_END)
+                cut = fh.read(1) != b"\n"
+            if cut:  # a sweep killed while writing: drop the partial last row, its point runs again
+                self.rows = self.rows[:-1]
+                self._rewrite()
         else:
             path.parent.mkdir(parents=True, exist_ok=True)
             self._rewrite()

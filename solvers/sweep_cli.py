@@ -185,7 +185,12 @@ def _warm() -> int:
 
 
 def run_bench(args: argparse.Namespace) -> int:
-    """Time the same sweep on warm LocalClusters of 1 and 2 worker processes; last line JSON."""
+    """Time the same sweep on warm LocalClusters of 1 and 2 worker processes; last line JSON.
+
+    The repeats alternate 1 and 2 workers so that load from other processes on the machine
+    hits both; the speed-up is the ratio of the best times, and the tables of the two
+    clusters are checked to be identical (apart from the timings).
+    """
     from dask.distributed import Client, LocalCluster
 
     from .edge_model import simulate
@@ -195,6 +200,7 @@ def run_bench(args: argparse.Namespace) -> int:
     grid = {"seed": list(range(args.points))}
     fixed = {"n_bubbles": args.bubbles, "n_cycles": 10}
     clusters = {}
+    tables: dict[int, dict[str, Any]] = {}
     try:
         for w in (1, 2):
             clusters[w] = LocalCluster(
@@ -213,6 +219,9 @@ def run_bench(args: argparse.Namespace) -> int:
                     if res.n_failed:
                         raise RuntimeError(f"bench sweep had {res.n_failed} failed points")
                     print(f"repeat {r}: {w} worker(s) {times[w][-1]:.2f} s")
+                    tables[w] = {row["key"]: {k: v for k, v in row.items() if k != "seconds"} for row in res.rows()}
+                if tables[1] != tables[2]:
+                    raise RuntimeError("the sweep's results differ between 1 and 2 workers")
     finally:
         for cl in clusters.values():
             cl.close()
@@ -223,7 +232,7 @@ def run_bench(args: argparse.Namespace) -> int:
     print(f"best: 1 worker {t1:.2f} s, 2 workers {t2:.2f} s; speed-up {t1 / t2:.2f}; timing spread {spread:.0%}")
     print(f"speed-up of each interleaved pair: {', '.join(f'{p:.2f}' for p in pairs)}")
     print(f"load average (1 min) before {load0[0]:.2f}, after {load1[0]:.2f}, on {os.cpu_count()} cores")
-    out = {
+    figures = {
         "speedup": round(t1 / t2, 3),
         "seconds_1": [round(t, 3) for t in times[1]],
         "seconds_2": [round(t, 3) for t in times[2]],
@@ -234,6 +243,7 @@ def run_bench(args: argparse.Namespace) -> int:
         "load_before": round(load0[0], 2),
         "load_after": round(load1[0], 2),
         "cores": os.cpu_count(),
+        "identical": True,
     }
-    print(json.dumps(out))
+    print(json.dumps(figures))
     return 0

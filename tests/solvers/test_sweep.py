@@ -123,3 +123,26 @@ def test_foam_sweep_runs_a_spec_and_draws_its_figure(tmp_path, capsys):
     assert sorted(r["ratio"] for r in rows) == [0.5, 1.0, 2.0]
     assert (tmp_path / "table.png").stat().st_size > 0
     assert "3 points, 0 already done, 3 ok, 0 failed" in capsys.readouterr().out
+
+
+def test_sweep_cut_while_writing_resumes_and_reruns_the_cut_point(tmp_path):
+    out = tmp_path / "cut.csv"
+    grid = {"a": [1.0, 2.0, 3.0], "b": [2.0]}
+    sweep(ratio_model, grid=grid, out=out, n_workers=1, processes=False, progress=False)
+    text = out.read_text()
+    out.write_text(text[: text.rstrip("\n").rfind(",")])  # the last row loses its end
+    CALLS.clear()
+    res = sweep(ratio_model, grid=grid, out=out, n_workers=1, processes=False, progress=False)
+    assert (res.n_skipped, res.n_ok) == (2, 1) and len(CALLS) == 1
+    rows = read_results(out)
+    assert sorted(r["ratio"] for r in rows) == [0.5, 1.0, 1.5]
+
+
+def test_sweep_on_an_existing_scheduler(tmp_path):
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, processes=False, dashboard_address=":0") as cluster:
+        res = sweep(ratio_model, grid={"a": [1.0, 4.0], "b": [2.0]}, out=tmp_path / "s.csv",
+                    scheduler=cluster.scheduler_address, progress=False)  # fmt: skip
+    assert res.n_ok == 2
+    assert sorted(r["ratio"] for r in res.rows()) == [0.5, 2.0]

@@ -19,7 +19,9 @@ Coordinates are written in units of ``unit`` mesh units (default: the mean
 bubble diameter, so numbers are of order one and Evolver's default step
 scale and tolerances apply); Evolver's lengths and energies are then in
 ``unit`` and ``tension * unit``. Element numbers: Evolver vertex ``i + 1`` is
-the ``i``-th live foam vertex, and the header comments give the id maps.
+the ``i``-th live foam vertex, face and body ``i + 1`` the ``i``-th live bubble,
+edges ``j k + 1 .. j k + k`` the ``j``-th live film, oriented like its
+half-edge ``2f``; comments in the file name the foam ids.
 """
 
 from __future__ import annotations
@@ -112,8 +114,6 @@ def write_evolver(
         f"// foammesh export: {bids.size} bubbles, {fids.size} films, {nv} vertices, boundary {mesh.boundary}",
         f"// length unit: {unit!r} mesh units (coordinates are mesh coordinates / unit)",
         f"// films split into {k} straight edges along their arcs; body volumes = exact bubble areas",
-        "// face i (= body i) is foam bubble id: " + " ".join(str(int(b)) for b in bids),
-        "// edges (j*k + 1 .. j*k + k) are foam film id: " + " ".join(str(int(f)) for f in fids),
         "",
         "STRING",
         "SPACE_DIMENSION 2",
@@ -131,10 +131,11 @@ def write_evolver(
     t = f"{float(tension):.17g}"
     for j in range(fids.size):
         for s in range(k):
-            lines.append(f"{j * k + s + 1} {chain[j, s]} {chain[j, s + 1]}  tension {t}")
+            note = f"  // foam film {fids[j]}" if s == 0 else ""
+            lines.append(f"{j * k + s + 1} {chain[j, s]} {chain[j, s + 1]}  tension {t}{note}")
     lines += ["", "faces"]
     for i, loop in enumerate(loops):
-        lines.append(f"{i + 1} " + " ".join(str(int(e)) for e in loop))
+        lines.append(f"{i + 1} " + " ".join(str(int(e)) for e in loop) + f"  // foam bubble {bids[i]}")
     lines += ["", "bodies"]
     for i in range(bids.size):
         lines.append(f"{i + 1} {i + 1}  volume {float(areas[i]) / unit**2:.17g}")

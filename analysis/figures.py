@@ -167,11 +167,38 @@ def fig_potential_flow(res: dict[str, Any], out: Path) -> list[Path]:
     return save(fig, out, "figS_potential_flow")
 
 
+def _t1_paths(ax: plt.Axes, res: dict[str, Any], reversible: bool, label: str) -> None:
+    """Paths, over the event's cycle, of the 6 vertices nearest the first (reversible or not) T1."""
+    t1, raw = res["t1"], res["t1_raw"]
+    cand = np.flatnonzero(t1["reversible"] == reversible)
+    ax.set(aspect="equal", title=f"{label} T1: nearby vertex paths")
+    spans = {s.cycle: s for s in res["spans"]}
+    cand = [e for e in cand if int(raw["cycle"][e]) in spans]
+    if not cand:
+        ax.text(0.5, 0.5, "no such event", transform=ax.transAxes, ha="center")
+        return
+    e = cand[0]
+    s = spans[int(raw["cycle"][e])]
+    xy = to_y_up(np.asarray(raw["xy"][e], dtype=float), res["meta"].get("y_axis", "up"))
+    p = res["xy"][s.start : s.stop]
+    d = np.hypot(*(p[0] - xy).T)
+    d[~np.all(np.isfinite(p), axis=(0, 2))] = np.inf
+    near = np.argsort(d)[:6]
+    for v in near:
+        ax.plot(*p[:, v].T, "-", lw=1.2)
+        ax.plot(*p[0, v], "ko", ms=3)
+    ax.plot(*xy, "bx", ms=8)
+    ax.set_xlabel(f"cycle {s.cycle}; dots: start of the cycle, x: the event")
+
+
 def fig4_t1(res: dict[str, Any], out: Path) -> list[Path]:
-    """The paper's Fig. 4 (a, c, h) and reversible vs irreversible T1s per cycle."""
+    """The paper's Fig. 4 (a, c, e, f, h) and reversible vs irreversible T1s per cycle."""
     D, c, s0, t1 = res["diameter"], res["center"], res["spans"][0], res["t1"]
     raw = res["t1_raw"]
-    fig, ax = plt.subplots(2, 2, figsize=(12, 10))
+    fig, ax = plt.subplots(2, 3, figsize=(18, 10))
+    for a, rev, label in ((ax[0, 2], True, "(e) reversible"), (ax[1, 2], False, "(f) irreversible")):
+        _t1_paths(a, res, rev, label)
+    ax = ax[:, :2]
     a = ax[0, 0]
     p = res["xy"][s0.start : s0.stop]
     u = p - p[0]

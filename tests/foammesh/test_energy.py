@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 import foammesh as fm
@@ -155,3 +157,27 @@ def test_local_map_defaults_and_refusals(tmp_path: Path) -> None:
         energy.local_energy_map(m, -1.0)
     with pytest.raises(ValueError, match="increasing"):
         energy.local_energy_map(m, 1e-3, grid=(np.array([1.0, 0.0]), np.array([0.0])))
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    rho=st.floats(0.2, 5.0),
+    r=st.floats(0.05, 8.0),
+    dist=st.floats(0.0, 12.0),
+    ang=st.floats(0.0, 2 * np.pi),
+    k=st.integers(2, 6),
+)
+def test_property_circle_in_disk_closed_form(rho: float, r: float, dist: float, ang: float, k: int) -> None:
+    # The foam circle (k arcs, radius rho) inside a disk of radius r whose centre is dist away:
+    # arc 2 rho alpha with cos(alpha) = (rho^2 + D^2 - r^2) / (2 rho D).
+    # Tangent disks are ill-conditioned (a length ~ sqrt of the rounding error): keep away from them.
+    assume(min(abs(abs(dist - rho) - r), abs(dist + rho - r)) > 1e-6 * rho)
+    m = _circle(rho, k=k)
+    p = dist * np.array([np.cos(ang), np.sin(ang)])
+    got = energy.local_energy_map(m, r, grid=(p[:1], p[1:]), normalize="none").length[0, 0]
+    if dist == 0.0:
+        expected = 2 * np.pi * rho if r > rho else 0.0
+    else:
+        c = (rho**2 + dist**2 - r**2) / (2 * rho * dist)
+        expected = 2 * rho * float(np.arccos(np.clip(c, -1.0, 1.0)))
+    assert abs(got - expected) <= 1e-9 * rho

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import tempfile
 import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import foammesh as fm
 from foammesh import io
@@ -184,3 +187,26 @@ def test_save_refuses_non_mesh(tmp_path: Path) -> None:
     with pytest.raises(TypeError, match="FoamMesh"):
         io.save({"xy": np.zeros((1, 2))}, tmp_path / "x.npz")  # type: ignore[arg-type]
     assert not any(tmp_path.iterdir())
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 10_000), n_t1=st.integers(0, 20), shrink=st.floats(0.05, 1.0), t2=st.booleans())
+def test_property_round_trip_after_random_topology_changes(seed: int, n_t1: int, shrink: float, t2: bool) -> None:
+    m = fm.voronoi_foam(30, seed=seed, boundary="free" if seed % 2 else "pinned")
+    rng = np.random.default_rng(seed)
+    for _ in range(n_t1):
+        ok = [int(f) for f in m.film_ids() if m.can_t1(int(f))]
+        if not ok:
+            break
+        f = ok[int(rng.integers(len(ok)))]
+        m.t1(f, length=shrink * float(m.film_lengths()[f]))
+    if t2:
+        for b in np.flatnonzero(m.bubble_sides() == 3):
+            try:
+                m.t2(int(b))
+                break
+            except fm.T1Error:
+                continue
+    m.height[:] = np.where(m.he_origin[0::2] >= 0, rng.normal(0, 1e-5, m.height.size), m.height)
+    with tempfile.TemporaryDirectory() as d:
+        _assert_identical(m, io.load(io.save(m, Path(d) / "m.npz")))

@@ -48,6 +48,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .sweep import DISTRIBUTIONS, plot_sweep, read_results, resolve_model, sweep
 
 #: Short names of the sweepable models.
@@ -188,55 +190,78 @@ def run_bench(args: argparse.Namespace) -> int:
     """Time the same sweep on warm LocalClusters of 1 and 2 worker processes; last line JSON.
 
     The repeats alternate 1 and 2 workers so that load from other processes on the machine
-    hits both; the speed-up is the ratio of the best times, and the tables of the two
-    clusters are checked to be identical (apart from the timings).
+    hits both; the speed-up is the ratio of the best times. The CPU time the workers got
+    divided by wall time and workers (``cpu_share``, 1 on an idle machine) says how much of
+    the cores the other processes left them; twice the ratio of the workers' CPU seconds
+    (``speedup_free_cores``) estimates the speed-up two free cores would give (the
+    scheduler's own CPU, in this process, not counted). The tables of the two clusters are checked to
+    be identical (apart from the timings).
     """
     from dask.distributed import Client, LocalCluster
 
     from .edge_model import simulate
 
+    logging.getLogger("distributed").setLevel(logging.WARNING)
     times: dict[int, list[float]] = {1: [], 2: []}
+    share: dict[int, list[float]] = {1: [], 2: []}
+    cpus: dict[int, list[float]] = {1: [], 2: []}
     load0 = os.getloadavg()
     grid = {"seed": list(range(args.points))}
     fixed = {"n_bubbles": args.bubbles, "n_cycles": 10}
-    clusters = {}
+    clusters: dict[int, Any] = {}
+    clients: dict[int, Any] = {}
     tables: dict[int, dict[str, Any]] = {}
     try:
         for w in (1, 2):
             clusters[w] = LocalCluster(
                 n_workers=w, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.WARNING
             )
-            with Client(clusters[w]) as c:
-                c.run(_warm)  # imports and numba kernels loaded on every worker
+            clients[w] = Client(clusters[w])
+            clients[w].run(_warm)  # imports and numba kernels loaded on every worker
         with tempfile.TemporaryDirectory() as tmp:
             for r in range(args.repeat):
                 for w in (1, 2):
                     out = Path(tmp) / f"w{w}_{r}.csv"
+                    cpu0 = sum(clients[w].run(time.process_time).values())
                     t0 = time.perf_counter()
                     res = sweep(simulate, grid=grid, fixed=fixed, out=out, scheduler=clusters[w].scheduler_address,
                                 progress=False)  # fmt: skip
-                    times[w].append(time.perf_counter() - t0)
+                    wall = time.perf_counter() - t0
+                    cpu = sum(clients[w].run(time.process_time).values()) - cpu0
+                    times[w].append(wall)
+                    share[w].append(cpu / (wall * w))
+                    cpus[w].append(cpu)
                     if res.n_failed:
                         raise RuntimeError(f"bench sweep had {res.n_failed} failed points")
-                    print(f"repeat {r}: {w} worker(s) {times[w][-1]:.2f} s")
+                    print(f"repeat {r}: {w} worker(s) {wall:.2f} s, cpu share {share[w][-1]:.0%}")
                     tables[w] = {row["key"]: {k: v for k, v in row.items() if k != "seconds"} for row in res.rows()}
                 if tables[1] != tables[2]:
                     raise RuntimeError("the sweep's results differ between 1 and 2 workers")
     finally:
+        for c in clients.values():
+            c.close()
         for cl in clusters.values():
             cl.close()
     t1, t2 = min(times[1]), min(times[2])
     pairs = [a / b for a, b in zip(times[1], times[2], strict=True)]
     spread = max(max(v) / min(v) for v in times.values()) - 1.0
+    ideal = 2.0 * float(np.median(cpus[1])) / float(np.median(cpus[2]))
     load1 = os.getloadavg()
     print(f"best: 1 worker {t1:.2f} s, 2 workers {t2:.2f} s; speed-up {t1 / t2:.2f}; timing spread {spread:.0%}")
     print(f"speed-up of each interleaved pair: {', '.join(f'{p:.2f}' for p in pairs)}")
+    print(f"worker CPU seconds per sweep: 1 worker {np.median(cpus[1]):.2f}, 2 workers {np.median(cpus[2]):.2f};"
+          f" speed-up with two free cores about {ideal:.2f}")  # fmt: skip
     print(f"load average (1 min) before {load0[0]:.2f}, after {load1[0]:.2f}, on {os.cpu_count()} cores")
     figures = {
         "speedup": round(t1 / t2, 3),
         "seconds_1": [round(t, 3) for t in times[1]],
         "seconds_2": [round(t, 3) for t in times[2]],
         "pair_speedups": [round(p, 3) for p in pairs],
+        "cpu_share_1": [round(x, 3) for x in share[1]],
+        "cpu_share_2": [round(x, 3) for x in share[2]],
+        "cpu_seconds_1": [round(x, 3) for x in cpus[1]],
+        "cpu_seconds_2": [round(x, 3) for x in cpus[2]],
+        "speedup_free_cores": round(ideal, 3),
         "spread": round(spread, 3),
         "points": args.points,
         "bubbles": args.bubbles,

@@ -174,15 +174,14 @@ class LocalEnergyMap:
         return float(self.x[0]), float(self.x[-1]), float(self.y[0]), float(self.y[-1])
 
     def plot(self, ax: Any = None, mesh: FoamMesh | None = None, path: str | None = None) -> Any:
-        """Draw the map (and, if given, the foam's films on top); save to ``path`` if given; returns the axes."""
-        import matplotlib
+        """Draw the map (and, if given, the foam's films on top); save to ``path`` if given; returns the axes.
 
-        if path is not None:
-            matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
+        Without ``ax`` a new off-screen figure is made (no pyplot state is touched).
+        """
         if ax is None:
-            _, ax = plt.subplots(figsize=(6, 6))
+            from matplotlib.figure import Figure  # no pyplot: no global backend or figure state
+
+            ax = Figure(figsize=(6, 6)).subplots()
         label = {
             "minmax": "local energy (min-max normalised)",
             "mean": "local energy / map mean",

@@ -15,6 +15,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numba import njit
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 import foammesh as fm
 
@@ -50,50 +53,142 @@ class FrameResult:
     stats: dict[str, Any] = field(default_factory=dict)
 
 
-def _cycles(net: Network, candidates: np.ndarray) -> tuple[dict[int, list[tuple[int, int, int]]], set[int]]:
-    """For each candidate region, its boundary as a list of (film, from, to) in order; failures."""
-    fp = net.film_pair
-    ends = net.film_ends
+@njit(cache=True)
+def _walk_cycles(fp, ends, cand, xy, h):  # pragma: no cover - numba
+    """Boundary cycle of every candidate region, counter-clockwise (numba).
+
+    Returns flat arrays ``(vert, film, forward)`` over all cycles, ``offsets``, the
+    region of each cycle and the regions that failed (a vertex not met by exactly two of
+    its films, or more than one loop).
+    """
     nf = fp.shape[0]
-    lab = np.concatenate([fp[:, 0], fp[:, 1]])
-    film = np.concatenate([np.arange(nf), np.arange(nf)])
-    order = np.argsort(lab, kind="stable")
-    lab, film = lab[order], film[order]
-    starts = np.searchsorted(lab, candidates)
-    stops = np.searchsorted(lab, candidates, side="right")
-    out: dict[int, list[tuple[int, int, int]]] = {}
-    bad: set[int] = set()
-    for b, s, e in zip(candidates.tolist(), starts.tolist(), stops.tolist()):
-        fs = film[s:e]
-        if fs.size < 2:
-            bad.add(b)
+    nl = cand.shape[0]
+    cnt = np.zeros(nl + 1, np.int64)
+    for f in range(nf):
+        for s in range(2):
+            b = fp[f, s]
+            if b > 0 and b < nl and cand[b]:
+                cnt[b + 1] += 1
+    start = np.cumsum(cnt)
+    fill = start[:-1].copy()
+    inc = np.empty(start[-1], np.int64)
+    for f in range(nf):
+        for s in range(2):
+            b = fp[f, s]
+            if b > 0 and b < nl and cand[b]:
+                inc[fill[b]] = f
+                fill[b] += 1
+    nv = xy.shape[0]
+    at0 = np.full(nv, -1, np.int64)
+    at1 = np.full(nv, -1, np.int64)
+    vert = np.empty(start[-1], np.int64)
+    film = np.empty(start[-1], np.int64)
+    fwd = np.empty(start[-1], np.bool_)
+    offsets = [0]
+    owner = []
+    failed = []
+    k = 0
+    for b in range(1, nl):
+        if not cand[b]:
             continue
-        at: dict[int, list[int]] = {}
-        for f in fs.tolist():
-            u, v = ends[f]
-            at.setdefault(int(u), []).append(f)
-            at.setdefault(int(v), []).append(f)
-        if any(len(x) != 2 for x in at.values()):
-            bad.add(b)
+        s0, s1 = start[b], start[b + 1]
+        m = s1 - s0
+        if m < 2:
+            failed.append(b)
             continue
-        f0 = int(fs[0])
-        cur = int(ends[f0, 1])
-        cyc = [(f0, int(ends[f0, 0]), cur)]
-        used = {f0}
-        while len(cyc) < fs.size:
-            a, c = at[cur]
-            f = c if a in used else a
-            if f in used:
-                break
-            nxt = int(ends[f, 1] if ends[f, 0] == cur else ends[f, 0])
-            cyc.append((f, cur, nxt))
-            used.add(f)
-            cur = nxt
-        if len(cyc) != fs.size or cur != cyc[0][1]:
-            bad.add(b)  # more than one loop (a region with a hole, or touching itself)
+        ok = True
+        for i in range(s0, s1):
+            f = inc[i]
+            for e in range(2):
+                v = ends[f, e]
+                if at0[v] < 0:
+                    at0[v] = f
+                elif at1[v] < 0:
+                    at1[v] = f
+                else:
+                    ok = False
+        if ok:
+            for i in range(s0, s1):
+                f = inc[i]
+                for e in range(2):
+                    if at1[ends[f, e]] < 0:
+                        ok = False
+        if ok:
+            f = inc[s0]
+            cur = ends[f, 1]
+            vert[k] = ends[f, 0]
+            film[k] = f
+            fwd[k] = True
+            n = 1
+            while n < m:
+                g = at0[cur] if at0[cur] != film[k + n - 1] else at1[cur]
+                if g == inc[s0]:
+                    break
+                vert[k + n] = cur
+                film[k + n] = g
+                fwd[k + n] = ends[g, 0] == cur
+                cur = ends[g, 1] if ends[g, 0] == cur else ends[g, 0]
+                n += 1
+            if n != m or cur != vert[k]:
+                ok = False
+        for i in range(s0, s1):
+            f = inc[i]
+            at0[ends[f, 0]] = -1
+            at1[ends[f, 0]] = -1
+            at0[ends[f, 1]] = -1
+            at1[ends[f, 1]] = -1
+        if not ok:
+            failed.append(b)
             continue
-        out[b] = cyc
-    return out, bad
+        # orientation: the vertex polygon, or through the arc midpoints for two-sided regions
+        area2 = 0.0
+        for i in range(m):
+            p = xy[vert[k + i]]
+            q = xy[vert[k + (i + 1) % m]]
+            if m == 2:
+                f = film[k + i]
+                dx, dy = q[0] - p[0], q[1] - p[1]
+                c = max(np.sqrt(dx * dx + dy * dy), 1e-9)
+                sg = h[f] if fwd[k + i] else -h[f]
+                mx = 0.5 * (p[0] + q[0]) + sg * dy / c
+                my = 0.5 * (p[1] + q[1]) - sg * dx / c
+                area2 += p[0] * my - mx * p[1] + mx * q[1] - q[0] * my
+            else:
+                area2 += p[0] * q[1] - q[0] * p[1]
+        if area2 < 0:
+            # reverse: edge i (v_i -> v_{i+1}) becomes v_{i+1} -> v_i, in reversed order
+            tv = vert[k : k + m].copy()
+            tf = film[k : k + m].copy()
+            tw = fwd[k : k + m].copy()
+            for i in range(m):
+                j = m - 1 - i
+                vert[k + i] = tv[(j + 1) % m]
+                film[k + i] = tf[j]
+                fwd[k + i] = not tw[j]
+        k += m
+        offsets.append(k)
+        owner.append(b)
+    return (
+        vert[:k],
+        film[:k],
+        fwd[:k],
+        np.array(offsets),
+        np.array(owner, dtype=np.int64),
+        np.array(failed, dtype=np.int64),
+    )
+
+
+def _largest_cluster(net: Network, labels: np.ndarray) -> np.ndarray:
+    """The labels of the largest set of bubbles connected through shared films (one mesh component)."""
+    if labels.size < 2:
+        return labels
+    fp = net.film_pair
+    ok = np.isin(fp[:, 0], labels) & np.isin(fp[:, 1], labels)
+    a = np.searchsorted(labels, fp[ok, 0])
+    b = np.searchsorted(labels, fp[ok, 1])
+    g = coo_matrix((np.ones(a.size), (a, b)), shape=(labels.size, labels.size))
+    _, comp = connected_components(g, directed=False)
+    return labels[comp == np.bincount(comp).argmax()]
 
 
 def build_mesh(
@@ -111,43 +206,40 @@ def build_mesh(
     if over.size:
         hit = np.isin(net.film_ends, over).any(axis=1)
         cand = np.setdiff1d(cand, net.film_pair[hit].ravel())
-    cyc, bad = _cycles(net, cand)
-    labels = np.array(sorted(cyc), dtype=np.int64)
+    mask = np.zeros(seg.n_labels + 1, dtype=bool)
+    mask[cand] = True
+    vert, film, fwd, offsets, owner, failed = _walk_cycles(
+        net.film_pair, net.film_ends, mask, net.vertex_xy, net.height
+    )
+    labels = _largest_cluster(net, np.sort(owner))
     if labels.size == 0:
         raise SegmentationError(
             f"no whole bubble with a closed film boundary ({seg.n_labels} regions, "
             f"{seg.stats['n_border']} cut by the border, {seg.stats['n_oversize']} oversize)"
         )
+    n_other = owner.size - labels.size
+    keep_c = np.flatnonzero(np.isin(owner, labels))
+    keep_c = keep_c[np.argsort(owner[keep_c])]
+    lens = np.diff(offsets)[keep_c]
+    sel = np.concatenate([np.arange(offsets[c], offsets[c + 1]) for c in keep_c])
+    vert, film, fwd = vert[sel], film[sel], fwd[sel]
+    used_v, vloc = np.unique(vert, return_inverse=True)
+    hh = np.where(fwd, net.height[film], -net.height[film])
+    cuts = np.cumsum(lens)[:-1]
+    cycles = np.split(vloc.ravel(), cuts)
+    heights = np.split(hh, cuts)
+    eids = np.split(film, cuts)
     xy = net.vertex_xy
-    h = net.height
-    used_v = sorted({u for b in labels.tolist() for _, u, _ in cyc[b]})
-    vmap = {v: i for i, v in enumerate(used_v)}
-    cycles, heights, eids = [], [], []
-    for b in labels.tolist():
-        c = cyc[b]
-        us = [u for _, u, _ in c]
-        # orientation: vertex polygon (as from_cycles uses), arc midpoints for two-sided bubbles
-        poly = []
-        for f, u, v in c:
-            poly.append(xy[u])
-            if len(c) == 2:
-                sgn = 1.0 if net.film_ends[f, 0] == u else -1.0
-                d = xy[v] - xy[u]
-                poly.append(0.5 * (xy[u] + xy[v]) + sgn * h[f] * np.array([d[1], -d[0]]) / max(np.hypot(*d), 1e-9))
-        poly = np.array(poly)
-        area2 = float(np.sum(poly[:, 0] * np.roll(poly[:, 1], -1) - np.roll(poly[:, 0], -1) * poly[:, 1]))
-        if area2 < 0:
-            c = [(f, v, u) for f, u, v in reversed(c)]
-            us = [u for _, u, _ in c]
-        cycles.append([vmap[u] for u in us])
-        heights.append([float(h[f]) if net.film_ends[f, 0] == u else -float(h[f]) for f, u, _ in c])
-        eids.append([f for f, _, _ in c])
     mesh = fm.FoamMesh.from_cycles(xy[used_v], cycles, heights=heights, edge_ids=eids, boundary=boundary, gap=1.0)
     mesh.check()
     # mesh film f was created in first-seen order of the edge labels: recover the network film
-    film_index = np.unique(np.concatenate([np.asarray(e) for e in eids]))
-    counts = {"n_cycle_failures": len(bad), "n_dropped_at_vertex": int(over.size)}
-    return mesh, labels, np.asarray(used_v, dtype=np.int64), film_index, counts
+    film_index = np.unique(film)
+    counts = {
+        "n_cycle_failures": int(failed.size),
+        "n_dropped_at_vertex": int(over.size),
+        "n_outside_main_cluster": n_other,
+    }
+    return mesh, np.sort(owner[keep_c]), used_v.astype(np.int64), film_index, counts
 
 
 def reconstruct_frame(
@@ -157,6 +249,7 @@ def reconstruct_frame(
     films: str = "auto",
     background: float | None = 64.0,
     smooth: float = 1.0,
+    film_size: float | None = 9.0,
     min_area: float = 12.0,
     max_area_factor: float = 25.0,
     boundary: str = "pinned",
@@ -169,6 +262,7 @@ def reconstruct_frame(
         films=films,
         background=background,
         smooth=smooth,
+        film_size=film_size,
         min_area=min_area,
         max_area_factor=max_area_factor,
     )
@@ -196,7 +290,7 @@ def reconstruct(image: np.ndarray | str | Path, **options: Any) -> fm.FoamMesh:
         A grey or colour image, or the path of an image file.
     **options
         ``roi`` (rectangle ``(x0, y0, x1, y1)``, polygon or mask), ``films`` ("auto",
-        "dark", "bright"), ``background`` (px scale or None), ``smooth`` (px),
+        "dark", "bright"), ``background`` (px scale or None), ``smooth`` (px), ``film_size`` (px),
         ``min_area`` (px^2), ``max_area_factor``, ``boundary`` ("pinned" or "free").
 
     Returns

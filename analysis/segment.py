@@ -210,6 +210,23 @@ def flood_watershed(levels: np.ndarray, labels: np.ndarray, n_levels: int) -> No
             lab[p] = -1
 
 
+@njit(cache=True)
+def _region_sums(labels: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pixel count and sums of x (column) and y (row) of every label 1..n."""
+    area = np.zeros(n + 1)
+    sx = np.zeros(n + 1)
+    sy = np.zeros(n + 1)
+    rows, cols = labels.shape
+    for r in range(rows):
+        for c in range(cols):
+            v = labels[r, c]
+            if v > 0:
+                area[v] += 1.0
+                sx[v] += c
+                sy[v] += r
+    return area, sx, sy
+
+
 def correct_background(grey: np.ndarray, scale: float) -> np.ndarray:
     """Divide out slow illumination changes: ``grey / background`` (films dark, bubbles bright).
 
@@ -233,7 +250,9 @@ def segment(
     films: str = "auto",
     background: float | None = 64.0,
     smooth: float = 1.0,
+    film_size: float | None = 9.0,
     min_area: float = 12.0,
+    min_area_fraction: float = 0.1,
     max_area_factor: float = 25.0,
 ) -> Segmentation:
     """Segment one photograph into bubbles separated by a one-pixel watershed skeleton.
@@ -250,8 +269,13 @@ def segment(
         Scale (px, about a bubble diameter or more) of the background correction; None skips it.
     smooth : float
         Gaussian smoothing (px) before thresholding and flooding; 0 for binary skeletons.
-    min_area : float
-        Bubble interiors smaller than this (px^2) are noise and get no bubble of their own.
+    film_size : float or None
+        Widest film (px) picked up by a black top-hat, so that faint thin films count
+        as film whatever their contrast; None uses the global (Otsu) threshold only.
+    min_area, min_area_fraction : float
+        Bubble interiors smaller than ``min_area`` (px^2) or than ``min_area_fraction`` of the
+        median interior are noise (specks, slivers between doubled film images) and get no
+        bubble of their own.
     max_area_factor : float
         Regions larger than this times the median bubble area are flagged ``oversize``.
 
@@ -275,15 +299,33 @@ def segment(
     g = grey if pol == "dark" else 1.0 - grey
     if background:
         g = correct_background(g, background)
+    g = g.astype(np.float32)
     if smooth > 0:
         g = ndimage.gaussian_filter(g, smooth)
-    vals = g[mask]
+    vals = (g[mask] if roi is not None else g.ravel())[:: max(1, mask.size // 500000)]
     t = float(threshold_otsu(vals)) if np.ptp(vals) > 0 else float(vals.max())
-    interior = (g > t) & mask
+    interior = g > t
+    if film_size:
+        # thin dark lines of any contrast: the black top-hat (closing minus image)
+        size = max(3, int(film_size) | 1)
+        hat = ndimage.maximum_filter(g, size=size)
+        hat = ndimage.minimum_filter(hat, size=size) - g
+        hv = (hat[mask] if roi is not None else hat.ravel())[:: max(1, mask.size // 200000)]
+        # films stand out of the interior noise: a robust noise threshold, or Otsu if lower
+        med = float(np.median(hv))
+        noise = 1.4826 * float(np.median(np.abs(hv - med)))
+        th = float(threshold_otsu(hv)) if np.ptp(hv) > 0 else np.inf
+        th = min(th, med + 6.0 * noise) if noise > 0 else th
+        interior &= hat < th
+    else:
+        th = np.inf
+    interior &= mask
     markers, n = ndimage.label(interior, structure=_CROSS)
     if n:
         sizes = np.bincount(markers.ravel(), minlength=n + 1)
-        keep = sizes >= min_area
+        big = sizes[1:][sizes[1:] >= min_area]
+        floor = max(min_area, min_area_fraction * float(np.median(big))) if big.size else min_area
+        keep = sizes >= floor
         keep[0] = False
         remap = np.zeros(n + 1, dtype=np.int32)
         remap[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
@@ -291,18 +333,16 @@ def segment(
         n = int(keep.sum())
     if n == 0:
         raise SegmentationError(f"no bubble found (no bright region of at least {min_area:g} px inside films)")
-    lo, hi = float(vals.min()), float(vals.max())
-    levels = np.clip(((hi - g) * (255.0 / max(hi - lo, 1e-12))).astype(np.int64), 0, 255)
+    lo, hi = float(np.percentile(vals, 0.1)), float(np.percentile(vals, 99.9))
+    levels = np.clip((hi - g) * np.float32(255.0 / max(hi - lo, 1e-12)), 0, 255).astype(np.uint8)
     labels = markers.astype(np.int32)
     labels[~mask] = OUTSIDE
     flood_watershed(levels, labels, 256)
-    area = np.bincount(labels[labels > 0], minlength=n + 1).astype(np.float64)
-    rr, cc = np.nonzero(labels > 0)
-    lab = labels[rr, cc]
+    area, sx, sy = _region_sums(labels, n)
     with np.errstate(invalid="ignore", divide="ignore"):
-        cx = np.bincount(lab, weights=cc, minlength=n + 1) / area
-        cy = np.bincount(lab, weights=rr, minlength=n + 1) / area
-        fill = np.bincount(markers[markers > 0], minlength=n + 1) / area
+        cx = sx / area
+        cy = sy / area
+        fill = np.bincount(markers.ravel(), minlength=n + 1) / area
     edge = ~mask
     edge[0, :] = edge[-1, :] = edge[:, 0] = edge[:, -1] = True
     near = ndimage.binary_dilation(edge, structure=_SQUARE, iterations=2)
@@ -313,6 +353,7 @@ def segment(
     oversize[0] = False
     stats = {
         "threshold": t,
+        "tophat_threshold": th,
         "films": pol,
         "n_labels": n,
         "n_border": int(border[1:].sum()),

@@ -331,8 +331,8 @@ def _split_junctions(
             # direction of each incident film at the vertex: its pixels within 6 px
             ang = []
             for f in inc:
-                pts = pix_sorted[pix_start[f] : pix_start[f + 1]]
-                if f >= film_pair.shape[0] or pts.shape[0] == 0:
+                pts = pix_sorted[pix_start[f] : pix_start[f + 1]] if f < film_pair.shape[0] else pix_sorted[:0]
+                if pts.shape[0] == 0:
                     o = ends[f, 1] if ends[f, 0] == j else ends[f, 0]
                     vec = xy[o] - xy[j]
                 else:

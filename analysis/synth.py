@@ -140,9 +140,10 @@ def scripted_t1s(
 ) -> ScriptedT1s:
     """A Voronoi foam drifting by ``drift`` px per frame with ``per_frame`` T1s at each of ``t1_frames``.
 
-    The T1 films are interior films at least a third of a bubble diameter long whose four
-    bubbles are interior and do not take part in any other scripted T1; each keeps its
-    length (``mesh.t1(f, length)``), so the new film is clearly visible.
+    The T1 films are interior films between 0.15 and 0.35 bubble diameters long (short, as
+    before a real T1) whose four bubbles are interior and take part in no other scripted T1;
+    each keeps its length (``mesh.t1(f, length)``), so the new film is visible (not a
+    four-fold junction) and the bubbles' areas change little.
     """
     rng = np.random.default_rng(seed)
     mesh, size = pixel_foam(n_bubbles, bubble_diameter=bubble_diameter, margin=12.0, seed=seed)
@@ -156,13 +157,12 @@ def scripted_t1s(
             lengths = mesh.film_lengths()
             for f in fids:
                 quad = mesh.he_bubble.reshape(-1, 2)[f]
-                if done == per_frame or lengths[f] < bubble_diameter / 3 or not mesh.can_t1(int(f)):
+                if done == per_frame or not 0.15 <= lengths[f] / bubble_diameter <= 0.35 or not mesh.can_t1(int(f)):
                     continue
                 nxt = mesh.he_bubble[mesh.he_next[2 * f : 2 * f + 2] ^ 1]
                 four = {int(b) for b in (*quad, *nxt)}
                 if len(four) != 4 or any(mesh.exterior[b] for b in four) or four & used:
                     continue
-                # neighbours of the four bubbles must stay clear too, so events never share bubbles
                 ev = mesh.t1(int(f), float(lengths[f]))
                 used |= four
                 events.append((k, tuple(sorted(ev.lost)), tuple(sorted(ev.gained)), np.asarray(ev.position)))

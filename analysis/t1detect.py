@@ -1,0 +1,117 @@
+"""T1 events from tracked bubble adjacency (SI "Methods for T1 Transition Identification").
+
+A T1 is a pair of bubbles (a, b) that stops sharing a film while the two
+bubbles (c, d) on either side of it start to share one, each of c, d having
+touched both a and b before and after. Candidate events are changes of the
+adjacency between consecutive frames, possibly spread over a few frames (a
+four-fold vertex in between); the paper's filter keeps an event only when the
+four bubbles are all present for ``persistence`` frames before and after it and
+the swap itself persists: (a, b) adjacent and (c, d) apart for ``persistence``
+frames before, the reverse for ``persistence`` frames after. Segmentation
+flicker (a film lost for a frame and found again) fails the filter.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+Pair = tuple[int, int]
+
+
+def _pair(a: int, b: int) -> Pair:
+    return (a, b) if a < b else (b, a)
+
+
+def detect_t1(
+    adjacency: Sequence[set[Pair]],
+    present: Sequence[set[int]],
+    positions: Sequence[dict[int, np.ndarray]],
+    *,
+    persistence: int = 2,
+    window: int = 2,
+) -> list[dict]:
+    """T1 events of a tracked sequence.
+
+    Parameters
+    ----------
+    adjacency : per frame, the set of bubble-id pairs ``(i, j)``, ``i < j``, sharing a film
+    present : per frame, the set of bubble ids found
+    positions : per frame, bubble id -> centroid (x, y) in px
+    persistence : int
+        Frames each side of the event over which the four bubbles and the swapped
+        contacts must persist (the paper's filter); events closer than this to either
+        end of the sequence cannot be confirmed and are not reported.
+    window : int
+        Largest number of frames between losing (a, b) and gaining (c, d).
+
+    Returns
+    -------
+    list of dict
+        One per event, in frame order: ``frame`` (first frame of the new topology),
+        ``lost`` (a, b), ``gained`` (c, d), ``xy`` (mean centroid of the four bubbles in that frame).
+    """
+    nt = len(adjacency)
+    nbrs: list[dict[int, set[int]]] = []
+    for adj in adjacency:
+        d: dict[int, set[int]] = {}
+        for i, j in adj:
+            d.setdefault(i, set()).add(j)
+            d.setdefault(j, set()).add(i)
+        nbrs.append(d)
+    lost = [set()] + [adjacency[k - 1] - adjacency[k] for k in range(1, nt)]
+    gained = [set()] + [adjacency[k] - adjacency[k - 1] for k in range(1, nt)]
+    events = []
+    used: set[tuple[int, Pair]] = set()
+    for k in range(1, nt):
+        for c, d in sorted(gained[k]):
+            best = None
+            for k2 in range(max(1, k - window), min(nt - 1, k + window) + 1):
+                for a, b in sorted(lost[k2]):
+                    if {a, b} & {c, d} or (k2, (a, b)) in used:
+                        continue
+                    k0, k1 = min(k, k2), max(k, k2)
+                    before, after = nbrs[k0 - 1], nbrs[k1]
+                    if not (
+                        {c, d} <= before.get(a, set())
+                        and {c, d} <= before.get(b, set())
+                        and {a, b} <= after.get(c, set())
+                        and {a, b} <= after.get(d, set())
+                    ):
+                        continue
+                    if best is None or abs(k2 - k) < abs(best[0] - k):
+                        best = (k2, (a, b))
+            if best is None:
+                continue
+            k2, (a, b) = best
+            k0, k1 = min(k, k2), max(k, k2)
+            lo, hi = k0 - persistence, k1 + persistence
+            if lo < 0 or hi > nt:
+                continue
+            four = {a, b, c, d}
+            if not all(four <= present[t] for t in range(lo, hi)):
+                continue
+            if not all((a, b) in adjacency[t] and (c, d) not in adjacency[t] for t in range(lo, k0)):
+                continue
+            if not all((c, d) in adjacency[t] and (a, b) not in adjacency[t] for t in range(k1, hi)):
+                continue
+            used.add(best)
+            xy = np.mean([positions[k1][i] for i in four], axis=0)
+            events.append({"frame": k1, "lost": (a, b), "gained": (c, d), "xy": xy})
+    events.sort(key=lambda e: (e["frame"], e["lost"]))
+    return events
+
+
+def t1_arrays(events: list[dict], times: np.ndarray, films: Sequence[int] | None = None) -> dict[str, np.ndarray]:
+    """The events as the trajectory's ``t1`` dict of arrays (``time, cycle, phase, film, lost, gained, xy``)."""
+    n = len(events)
+    return {
+        "time": np.array([times[e["frame"]] for e in events], dtype=np.float64),
+        "cycle": np.full(n, -1, dtype=np.int64),
+        "phase": np.full(n, -1, dtype=np.int8),
+        "film": np.full(n, -1, dtype=np.int64) if films is None else np.asarray(films, dtype=np.int64),
+        "lost": np.array([e["lost"] for e in events], dtype=np.int64).reshape(n, 2),
+        "gained": np.array([e["gained"] for e in events], dtype=np.int64).reshape(n, 2),
+        "xy": np.array([e["xy"] for e in events], dtype=np.float64).reshape(n, 2),
+    }

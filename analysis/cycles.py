@@ -151,3 +151,18 @@ def label_trajectory(traj: Any) -> tuple[np.ndarray, np.ndarray]:
             traj.time, period, t0=traj.time[0]
         )
     raise ValueError("trajectory has no cycle labels, no active bubbles and no period: cannot split it into cycles")
+
+
+def complete_spans(spans: list[CycleSpan], min_fraction: float = 0.5) -> list[CycleSpan]:
+    """The spans with at least ``min_fraction`` of the median span's frames: drops a partial
+    cycle, e.g. the single frame a recorder writes at the very end of the last cycle."""
+    if not spans:
+        return []
+    n = np.median([s.stop - s.start for s in spans])
+    return [s for s in spans if s.stop - s.start >= min_fraction * n]
+
+
+def trajectory_spans(traj: Any) -> list[CycleSpan]:
+    """The complete cycles of a :class:`~foammesh.trajectory.Trajectory` (see :func:`complete_spans`)."""
+    cyc, _ = label_trajectory(traj)
+    return complete_spans(cycle_spans(cyc))

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from analysis.cycles import CycleSpan, cycle_spans, label_trajectory
+from analysis.cycles import CycleSpan, trajectory_spans
 
 
 def to_y_up(xy: np.ndarray, y_axis: str = "up") -> np.ndarray:
@@ -171,6 +171,5 @@ def source_radius(traj: Any) -> np.ndarray:
 
 def trajectory_displacements(traj: Any) -> CycleDisplacement:
     """:func:`cycle_displacements` of a :class:`~foammesh.trajectory.Trajectory` (y up)."""
-    cyc, _ = label_trajectory(traj)
     xy = to_y_up(traj.vertex_xy, traj.meta.get("y_axis", "up"))
-    return cycle_displacements(xy, cycle_spans(cyc), active_center(traj))
+    return cycle_displacements(xy, trajectory_spans(traj), active_center(traj))

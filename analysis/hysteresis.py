@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from analysis.cycles import CycleSpan, cycle_spans, label_trajectory
+from analysis.cycles import CycleSpan, trajectory_spans
 from analysis.displacement import to_y_up
 
 STRAIGHT, LOOP, NON_CLOSING = 0, 1, 2
@@ -90,5 +90,4 @@ def cycle_hysteresis(vertex_xy: np.ndarray, spans: list[CycleSpan], **class_kw: 
 
 def trajectory_hysteresis(traj: Any, **class_kw: float) -> dict[str, np.ndarray]:
     """:func:`cycle_hysteresis` of a :class:`~foammesh.trajectory.Trajectory` (converted to y up)."""
-    cyc, _ = label_trajectory(traj)
-    return cycle_hysteresis(to_y_up(traj.vertex_xy, traj.meta.get("y_axis", "up")), cycle_spans(cyc), **class_kw)
+    return cycle_hysteresis(to_y_up(traj.vertex_xy, traj.meta.get("y_axis", "up")), trajectory_spans(traj), **class_kw)

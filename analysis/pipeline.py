@@ -19,7 +19,7 @@ from tqdm import tqdm
 
 from analysis import displacement as dsp
 from analysis import energy_series, hysteresis, msd, structure, swirl, t1stats
-from analysis.cycles import cycle_spans, drive_signal, label_trajectory
+from analysis.cycles import complete_spans, cycle_spans, drive_signal, label_trajectory
 
 #: Displacement power-law fit range, in mean diameters from the active site, and as a fraction
 #: of the largest vertex distance (keeps the pinned container wall out of the fit).
@@ -36,7 +36,7 @@ def measure(traj: Any, mesh0: Any = None, mesh1: Any = None, progress: bool = Tr
         bar.set_postfix_str(step)
         if step == "cycles":
             cyc, ph = label_trajectory(traj)
-            spans = cycle_spans(cyc)
+            spans = complete_spans(cycle_spans(cyc))
             if not spans:
                 raise ValueError("trajectory has no complete cycle to measure")
             y_axis = traj.meta.get("y_axis", "up")

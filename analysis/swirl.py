@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
-from analysis.cycles import CycleSpan, cycle_spans, label_trajectory
+from analysis.cycles import CycleSpan, trajectory_spans
 from analysis.displacement import to_y_up
 
 CW, CCW, UNDECIDED = 1, -1, 0
@@ -161,7 +161,6 @@ def correlation_length(centers: np.ndarray, c: np.ndarray, level: float = np.exp
 
 def trajectory_swirl(traj: Any, rel_tol: float = 0.0) -> dict[str, np.ndarray]:
     """:func:`cycle_swirl` of a :class:`~foammesh.trajectory.Trajectory`, y converted to up."""
-    cyc, _ = label_trajectory(traj)
     period = float(traj.meta.get("period") or 0.0) or None
     xy = to_y_up(traj.vertex_xy, traj.meta.get("y_axis", "up"))
-    return cycle_swirl(np.asarray(traj.time, dtype=float), xy, cycle_spans(cyc), period, rel_tol)
+    return cycle_swirl(np.asarray(traj.time, dtype=float), xy, trajectory_spans(traj), period, rel_tol)

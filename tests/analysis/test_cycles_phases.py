@@ -28,3 +28,12 @@ def test_drive_labels_match_protocol():
     spans = cycle_spans(cyc)
     assert [(s.cycle, s.stop - s.start) for s in spans] == [(0, 32), (1, 32), (2, 32)]
     assert strobe_frames(cyc).tolist() == [8, 40, 72, 103]
+
+
+def test_partial_final_cycle_is_dropped():
+    from analysis.cycles import complete_spans
+
+    t = np.arange(0, 96 + 2, 2.0)  # the recorder's last frame at t = 96 s opens a cycle 3 of one frame
+    spans = cycle_spans(cycles_from_period(t, 32.0))
+    assert [s.cycle for s in spans] == [0, 1, 2, 3]
+    assert [s.cycle for s in complete_spans(spans)] == [0, 1, 2]

@@ -290,7 +290,7 @@ def sweep(
         (a module-level function).
     points : list of dicts, optional
         The points themselves; otherwise ``grid`` (:func:`grid_points`) or ``sample`` with
-        ``n_samples`` and ``seed`` (:func:`random_points`).
+        ``n_samples`` and ``seed`` (:func:`random_points`; a point drawn twice runs once).
     fixed : mapping, optional
         Parameters added to every point of a grid or sample.
     out : path
@@ -320,7 +320,9 @@ def sweep(
     elif sample is not None:
         if n_samples < 1:
             raise ValueError(f"a random sample needs n_samples >= 1, got {n_samples}")
-        points = random_points(sample, n_samples, seed, fixed)
+        drawn = random_points(sample, n_samples, seed, fixed)
+        unique = {point_key(p): p for p in drawn}  # a discrete space may draw a point twice: run it once
+        points = list(unique.values())
     assert points is not None
     for p in points:
         bad = [k for k in p if k in RESERVED]

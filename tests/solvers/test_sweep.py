@@ -146,3 +146,12 @@ def test_sweep_on_an_existing_scheduler(tmp_path):
                     scheduler=cluster.scheduler_address, progress=False)  # fmt: skip
     assert res.n_ok == 2
     assert sorted(r["ratio"] for r in res.rows()) == [0.5, 2.0]
+
+
+def test_random_sample_runs_each_distinct_point_once(tmp_path):
+    space = {"a": {"choice": [1.0, 2.0]}, "b": {"uniform": [1.0, 2.0]}}
+    res = sweep(ratio_model, sample=space, n_samples=6, seed=1, out=tmp_path / "r.csv", n_workers=1,
+                processes=False, progress=False)  # fmt: skip
+    drawn = random_points(space, 6, seed=1)
+    assert res.n_ok == len({(p["a"], p["b"]) for p in drawn})
+    assert sorted(r["ratio"] for r in res.rows()) == sorted({p["a"] / p["b"] for p in drawn})

@@ -9,9 +9,10 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import arcs, trajectory, vtk
+from . import arcs, energy, evolver, graphs, trajectory, vtk
 from .builders import from_polygons, honeycomb, voronoi_foam
 from .errors import FoamError, FoamFormatError, T1Error, TopologyError
+from .evolver import write_evolver
 from .handles import Bubble, Film, Vertex
 from .io import load, save
 from .mesh import GAP, P_ATM, FoamMesh
@@ -42,6 +43,9 @@ __all__ = [
     "Vertex",
     "__version__",
     "arcs",
+    "energy",
+    "evolver",
+    "graphs",
     "from_polygons",
     "honeycomb",
     "load",
@@ -50,5 +54,6 @@ __all__ = [
     "trajectory",
     "voronoi_foam",
     "vtk",
+    "write_evolver",
     "write_vtk",
 ]

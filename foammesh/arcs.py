@@ -129,21 +129,25 @@ def face_areas(xy, origin, face, height, n_faces):
     """
     area = np.zeros(n_faces)
     ref = _face_reference(xy, origin, face, n_faces)
-    nh = origin.shape[0]
-    for h in range(nh):
+    for h in range(origin.shape[0]):
         fc = face[h]
         if fc < 0:
             continue
-        a = origin[h]
-        b = origin[h ^ 1]
-        # Coordinates relative to a point of the face keep the shoelace's digits.
-        xa, ya = xy[a, 0] - ref[fc, 0], xy[a, 1] - ref[fc, 1]
-        xb, yb = xy[b, 0] - ref[fc, 0], xy[b, 1] - ref[fc, 1]
+        xa, ya, xb, yb, hh = _local_halfedge(xy, origin, height, ref, fc, h)
         c = np.hypot(xb - xa, yb - ya)
-        f = h >> 1
-        hh = height[f] if (h & 1) == 0 else -height[f]
         area[fc] += 0.5 * (xa * yb - xb * ya) + c * c * area_factor(half_angle(c, hh))
     return area
+
+
+@njit(cache=True, inline="always")
+def _local_halfedge(xy, origin, height, ref, fc, h):
+    # Ends relative to a point of the face (so the shoelace keeps its digits)
+    # and the arc height to the right of h (outward of face fc).
+    a = origin[h]
+    b = origin[h ^ 1]
+    f = h >> 1
+    hh = height[f] if (h & 1) == 0 else -height[f]
+    return xy[a, 0] - ref[fc, 0], xy[a, 1] - ref[fc, 1], xy[b, 0] - ref[fc, 0], xy[b, 1] - ref[fc, 1], hh
 
 
 @njit(cache=True)
@@ -168,19 +172,13 @@ def face_moments(xy, origin, face, height, n_faces):
     sx = np.zeros(n_faces)
     sy = np.zeros(n_faces)
     ref = _face_reference(xy, origin, face, n_faces)
-    nh = origin.shape[0]
-    for h in range(nh):
+    for h in range(origin.shape[0]):
         fc = face[h]
         if fc < 0:
             continue
-        a = origin[h]
-        b = origin[h ^ 1]
-        xa, ya = xy[a, 0] - ref[fc, 0], xy[a, 1] - ref[fc, 1]
-        xb, yb = xy[b, 0] - ref[fc, 0], xy[b, 1] - ref[fc, 1]
+        xa, ya, xb, yb, hh = _local_halfedge(xy, origin, height, ref, fc, h)
         dx, dy = xb - xa, yb - ya
         c = np.hypot(dx, dy)
-        f = h >> 1
-        hh = height[f] if (h & 1) == 0 else -height[f]
         t = half_angle(c, hh)
         cross = xa * yb - xb * ya
         # Polygon part (triangle with the origin).

@@ -271,6 +271,22 @@ def t1_one(xy, he_origin, he_next, he_prev, he_bubble, height, v_halfedge, b_hal
     return 0, a, b, L, R, C, D, mx, my
 
 
+def _t1_arrays(mesh: FoamMesh) -> tuple[np.ndarray, ...]:
+    # The arrays a T1 reads and writes, in the kernels' argument order.
+    return (
+        mesh.xy,
+        mesh.he_origin,
+        mesh.he_next,
+        mesh.he_prev,
+        mesh.he_bubble,
+        mesh.height,
+        mesh.v_halfedge,
+        mesh.b_halfedge,
+        mesh.exterior,
+        mesh.pinned,
+    )
+
+
 def t1_refusal(mesh: FoamMesh, film: int) -> str | None:
     """Why a T1 on ``film`` is not allowed, or ``None`` if it is."""
     code = t1_code(mesh.he_origin, mesh.he_next, mesh.he_prev, mesh.he_bubble, mesh.exterior, mesh.pinned, int(film))
@@ -297,20 +313,7 @@ def t1(mesh: FoamMesh, film: int, length: float | None = None) -> T1Event:
     if length is not None and not (np.isfinite(length) and length > 0):
         raise T1Error(f"T1 refused: new length {length!r} of film {film} must be positive and finite")
     f = int(film)
-    code, a, b, L, R, C, D, mx, my = t1_one(
-        mesh.xy,
-        mesh.he_origin,
-        mesh.he_next,
-        mesh.he_prev,
-        mesh.he_bubble,
-        mesh.height,
-        mesh.v_halfedge,
-        mesh.b_halfedge,
-        mesh.exterior,
-        mesh.pinned,
-        f,
-        -1.0 if length is None else float(length),
-    )
+    code, a, b, L, R, C, D, mx, my = t1_one(*_t1_arrays(mesh), f, -1.0 if length is None else float(length))
     if code:
         raise T1Error(f"T1 refused: {_T1_REASONS[code].format(f=film)}")
     return T1Event(f, (a, b), (L, R), (C, D), np.array([mx, my]))
@@ -322,20 +325,8 @@ def t1_many(mesh: FoamMesh, films: np.ndarray, length: float | None = None) -> t
     Returns ``(done, quads)``: a bool per film and ``(n, 4)`` faces
     ``(L, R, C, D)`` (lost, lost, gained, gained), -1 where refused.
     """
-    codes, quads = t1_batch(
-        mesh.xy,
-        mesh.he_origin,
-        mesh.he_next,
-        mesh.he_prev,
-        mesh.he_bubble,
-        mesh.height,
-        mesh.v_halfedge,
-        mesh.b_halfedge,
-        mesh.exterior,
-        mesh.pinned,
-        np.ascontiguousarray(films, dtype=np.int64),
-        -1.0 if length is None else float(length),
-    )
+    films = np.ascontiguousarray(films, dtype=np.int64)
+    codes, quads = t1_batch(*_t1_arrays(mesh), films, -1.0 if length is None else float(length))
     return codes == 0, quads
 
 

@@ -11,6 +11,8 @@ from .frames import FrameError, FrameRef, detect_polarity, list_frames, read_fra
 from .reconstruct import FrameResult, build_mesh, reconstruct, reconstruct_frame
 from .segment import NoFilmNetworkError, Segmentation, SegmentationError, segment
 from .skeleton import Network, extract_network, fit_arcs
+from .t1detect import detect_t1, t1_arrays
+from .track import TrackedSequence, reconstruct_sequence, relabel_mesh, track_bubbles, track_sequence, track_vertices
 
 __all__ = [
     "FrameError",
@@ -29,4 +31,12 @@ __all__ = [
     "reconstruct",
     "reconstruct_frame",
     "segment",
+    "TrackedSequence",
+    "detect_t1",
+    "reconstruct_sequence",
+    "relabel_mesh",
+    "t1_arrays",
+    "track_bubbles",
+    "track_sequence",
+    "track_vertices",
 ]

@@ -12,7 +12,12 @@ interrupted or failed run never leaves a directory that looks finished.
 
 from __future__ import annotations
 
+import argparse
+import csv
+import shutil
+import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -63,3 +68,152 @@ def draw_overlay(
     ax.axis("off")
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
+
+
+def _reconstruct_ref(ref: Any, options: dict[str, Any]) -> Any:
+    """Worker task: read and reconstruct one frame; errors come back as one line naming the frame."""
+    from .frames import FrameError, read_frame
+    from .reconstruct import reconstruct_frame
+    from .segment import SegmentationError
+
+    try:
+        return reconstruct_frame(read_frame(ref), **options)
+    except (FrameError, SegmentationError, fm.TopologyError) as exc:
+        return f"{ref.path}{'' if ref.index is None else f' frame {ref.index}'}: {exc}"
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``reconstruct`` to ``foam``."""
+    p = subparsers.add_parser(
+        "reconstruct", help="foam photographs -> tracked meshes, T1 events, tables and overlays (pixel units)"
+    )
+    p.add_argument("frames", nargs="+", help="image files, folders of images, multi-page TIFFs or videos, in order")
+    p.add_argument("--out", required=True, type=Path, help="output directory (must not exist yet)")
+    p.add_argument("--scheduler", default=None, help="dask scheduler address (default: a LocalCluster)")
+    p.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: cores)")
+    p.add_argument("--roi", type=float, nargs=4, metavar=("X0", "Y0", "X1", "Y1"), help="region of interest (px)")
+    p.add_argument("--films", choices=("auto", "dark", "bright"), default="auto", help="film polarity")
+    p.add_argument("--boundary", choices=("pinned", "free"), default="pinned", help="outside of each mesh")
+    p.add_argument("--fps", type=float, default=1.0, help="frames per second (times = frame / fps)")
+    p.add_argument("--persistence", type=int, default=2, help="T1 filter: frames the swap must persist each side")
+    p.add_argument("--no-overlays", action="store_true", help="skip the overlay PNGs")
+    p.set_defaults(func=run)
+
+
+def _write_csv(path: Path, header: list[str], rows: list[list[Any]]) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        w.writerows(rows)
+
+
+def write_outputs(seq: Any, refs: list[Any], out: Path, *, overlays: bool = True) -> dict[str, int]:
+    """Write meshes, VTK series, trajectory, CSV tables and overlays of a tracked sequence into ``out``."""
+    from tqdm import tqdm
+
+    from .frames import read_frame
+
+    (out / "meshes").mkdir(parents=True)
+    if overlays:
+        (out / "overlays").mkdir()
+    by_frame: dict[int, list[np.ndarray]] = {}
+    for e in seq.events:
+        by_frame.setdefault(e["frame"], []).append(e["xy"])
+    tracks, verts = [], []
+    with fm.vtk.SeriesWriter(out / "vtk" / "frames.pvd") as vw:
+        for k, (fr, mesh) in enumerate(tqdm(list(zip(seq.frames, seq.meshes, strict=True)), desc="write")):
+            fm.save(mesh, out / "meshes" / f"frame_{k:05d}.foam.npz")
+            vw.write(mesh, float(seq.times[k]))
+            seg = fr.segmentation
+            bid = seq.bubble_ids[k]
+            in_mesh = np.zeros(seg.n_labels + 1, dtype=bool)
+            in_mesh[fr.bubble_label] = True
+            for lab in range(1, seg.n_labels + 1):
+                x, y = seg.centroid[lab]
+                tracks.append(
+                    [int(bid[lab]), k, f"{seq.times[k]:.6g}", f"{x:.3f}", f"{y:.3f}", int(seg.area[lab]),
+                     int(seg.border[lab]), int(seg.oversize[lab]), int(in_mesh[lab])]
+                )  # fmt: skip
+            for v in mesh.vertex_ids():
+                verts.append([int(v), k, f"{mesh.xy[v, 0]:.3f}", f"{mesh.xy[v, 1]:.3f}"])
+            if overlays:
+                img = read_frame(refs[k])
+                xy = np.array(by_frame.get(k, [])).reshape(-1, 2)
+                draw_overlay(
+                    img, seg.labels, out / "overlays" / f"frame_{k:05d}.png", mesh=mesh,
+                    centroids=mesh.bubble_centroids()[mesh.bubble_ids()], t1_xy=xy,
+                    title=f"{refs[k].name}: {mesh.n_bubbles} bubbles, {mesh.n_vertices} vertices, {len(xy)} T1",
+                )  # fmt: skip
+    header = ["bubble_id", "frame", "time", "x_px", "y_px", "area_px2", "border", "oversize", "in_mesh"]
+    _write_csv(out / "tracks.csv", header, tracks)
+    _write_csv(out / "vertices.csv", ["vertex_id", "frame", "x_px", "y_px"], verts)
+    rows = [
+        [e["frame"], f"{seq.times[e['frame']]:.6g}", *e["lost"], *e["gained"], f"{e['xy'][0]:.3f}", f"{e['xy'][1]:.3f}"]
+        for e in seq.events
+    ]
+    _write_csv(out / "t1.csv", ["frame", "time", "lost_a", "lost_b", "gained_c", "gained_d", "x_px", "y_px"], rows)
+    seq.trajectory.save(out / "trajectory.h5")
+    return {"frames": len(seq.meshes), "t1": len(seq.events), "bubble_tracks": int(seq.stats["n_bubble_tracks"])}
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``foam reconstruct``; returns the exit code."""
+    from dask.distributed import Client, LocalCluster, as_completed
+    from tqdm import tqdm
+
+    from .frames import FrameError, list_frames
+    from .track import track_sequence
+
+    out: Path = args.out
+    if out.exists():
+        raise SystemExit(f"foam reconstruct: output directory {out} already exists; choose a new one")
+    try:
+        refs = list_frames(args.frames)
+    except FrameError as exc:
+        raise SystemExit(f"foam reconstruct: {exc}") from None
+    options = {"films": args.films, "boundary": args.boundary}
+    if args.roi is not None:
+        options["roi"] = tuple(args.roi)
+    cluster = None
+    if args.scheduler:
+        client = Client(args.scheduler)
+    else:
+        cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    try:
+        futures = client.map(_reconstruct_ref, refs, options=options, pure=False)
+        index = {f.key: i for i, f in enumerate(futures)}
+        results: list[Any] = [None] * len(refs)
+        for fut in tqdm(as_completed(futures), total=len(futures), desc="reconstruct"):
+            r = fut.result()
+            if isinstance(r, str):
+                client.cancel(futures)
+                raise SystemExit(f"foam reconstruct: {r}")
+            results[index[fut.key]] = r
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    shape = results[0].segmentation.labels.shape
+    for ref, r in zip(refs, results, strict=True):
+        if r.segmentation.labels.shape != shape:
+            raise SystemExit(
+                f"foam reconstruct: {ref.path}: frame size {r.segmentation.labels.shape} "
+                f"differs from {shape} of {refs[0].path}"
+            )
+    seq = track_sequence(results, fps=args.fps, persistence=args.persistence)
+    partial = out.with_name(out.name + ".partial")
+    if partial.exists():
+        shutil.rmtree(partial)
+    try:
+        counts = write_outputs(seq, refs, partial, overlays=not args.no_overlays)
+    except BaseException:
+        shutil.rmtree(partial, ignore_errors=True)
+        raise
+    partial.rename(out)
+    print(
+        f"foam reconstruct: {counts['frames']} frames, {counts['bubble_tracks']} bubble tracks, "
+        f"{counts['t1']} T1 events -> {out}",
+        file=sys.stdout,
+    )
+    return 0

@@ -52,6 +52,9 @@ class Network:
         RMS distance (px) of the chain pixels from the fitted arc and from the chord.
     bad_labels : set of int
         Regions whose boundary could not be read as one closed chain of films.
+    uncertain : set of (int, int)
+        Region pairs whose contact is below the resolution: opposite regions at a four-fold
+        vertex (one pair got the zero-length film, the other did not; either may be true).
     """
 
     vertex_xy: np.ndarray
@@ -67,6 +70,7 @@ class Network:
     arc_residual: np.ndarray
     chord_residual: np.ndarray
     bad_labels: set[int] = field(default_factory=set)
+    uncertain: set[tuple[int, int]] = field(default_factory=set)
 
     @property
     def n_four_fold(self) -> int:
@@ -231,7 +235,10 @@ def extract_network(labels: np.ndarray, centroid: np.ndarray | None = None) -> N
     jxy = refine_vertices(jxy, ends, pix, owner)
     # --- split vertices where four or more films meet
     fold = np.bincount(ends.ravel(), minlength=nj)
-    jxy, ends, film_pair, vlab, parents = _split_junctions(jxy, ends, film_pair, vlab, fold, pix, owner, centroid)
+    uncertain: set[tuple[int, int]] = set()
+    jxy, ends, film_pair, vlab, parents = _split_junctions(
+        jxy, ends, film_pair, vlab, fold, pix, owner, centroid, uncertain
+    )
     nv = jxy.shape[0]
     fold = np.concatenate([fold, fold[np.asarray(parents, dtype=np.int64)]]) if nv > nj else fold
     # --- order each chain from u to v and fit
@@ -249,7 +256,7 @@ def extract_network(labels: np.ndarray, centroid: np.ndarray | None = None) -> N
     for j, ls in enumerate(vlab):
         ls = sorted(ls)[:8]
         vl[j, : len(ls)] = ls
-    return Network(jxy, vl, fold[:nv], film_pair, ends, offsets, pix, c, h, curv, arc_rms, chord_rms, bad)
+    return Network(jxy, vl, fold[:nv], film_pair, ends, offsets, pix, c, h, curv, arc_rms, chord_rms, bad, uncertain)
 
 
 def refine_vertices(
@@ -313,6 +320,7 @@ def _split_junctions(
     pix: np.ndarray,
     owner: np.ndarray,
     centroid: np.ndarray | None,
+    uncertain: set[tuple[int, int]],
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list, list]:
     """Split every vertex of four or more films into three-fold vertices (see the module docstring)."""
     many = np.flatnonzero(fold >= 4)
@@ -350,6 +358,11 @@ def _split_junctions(
                 sector.append(next(iter(s)) if len(s) == 1 else None)
             if any(s is None for s in sector):
                 break  # inconsistent around the vertex: leave it, its bubbles fail
+            if len(inc) == fold[j]:  # first split here: every non-neighbouring pair of sectors is uncertain
+                for i1 in range(k):
+                    for i2 in range(i1 + 2, k):
+                        if not (i1 == 0 and i2 == k - 1):
+                            uncertain.add((min(sector[i1], sector[i2]), max(sector[i1], sector[i2])))
             best, best_d = 0, np.inf
             for i in range(k):
                 a, b = sector[i - 1], sector[(i + 1) % k]

@@ -25,7 +25,7 @@ def _film_samples(mesh: fm.FoamMesh, spacing: float) -> np.ndarray:
     arc = mesh.film_lengths()[fids]
     out = []
     npts = np.maximum(2, np.ceil(arc / spacing).astype(int) + 1)
-    for f, n in zip(fids, npts):
+    for f, n in zip(fids, npts, strict=True):
         a, b = ends[f]
         out.append(fm.arcs.sample_arc(mesh.xy[a], mesh.xy[b], mesh.height[f], int(n)))
     return np.concatenate(out)

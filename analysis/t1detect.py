@@ -29,6 +29,7 @@ def detect_t1(
     present: Sequence[set[int]],
     positions: Sequence[dict[int, np.ndarray]],
     *,
+    uncertain: Sequence[set[Pair]] | None = None,
     persistence: int = 2,
     window: int = 2,
 ) -> list[dict]:
@@ -39,6 +40,9 @@ def detect_t1(
     adjacency : per frame, the set of bubble-id pairs ``(i, j)``, ``i < j``, sharing a film
     present : per frame, the set of bubble ids found
     positions : per frame, bubble id -> centroid (x, y) in px
+    uncertain : per frame, pairs whose contact is below the resolution (a four-fold vertex);
+        such a pair keeps its state of the previous frame, so a four-fold vertex resolved one
+        way and then the other is not a T1, while a T1 passing through one is found once.
     persistence : int
         Frames each side of the event over which the four bubbles and the swapped
         contacts must persist (the paper's filter); events closer than this to either
@@ -53,6 +57,11 @@ def detect_t1(
         ``lost`` (a, b), ``gained`` (c, d), ``xy`` (mean centroid of the four bubbles in that frame).
     """
     nt = len(adjacency)
+    if uncertain is not None:
+        eff = [set(adjacency[0]) - uncertain[0]]
+        for k in range(1, nt):
+            eff.append((set(adjacency[k]) - uncertain[k]) | (eff[-1] & uncertain[k]))
+        adjacency = eff
     nbrs: list[dict[int, set[int]]] = []
     for adj in adjacency:
         d: dict[int, set[int]] = {}

@@ -204,6 +204,15 @@ def _adjacency(fr: FrameResult, bid: np.ndarray) -> set[tuple[int, int]]:
     return {(int(min(x, y)), int(max(x, y))) for x, y in zip(a, b, strict=True) if x != y}
 
 
+def _uncertain(fr: FrameResult, bid: np.ndarray) -> set[tuple[int, int]]:
+    out = set()
+    for a, b in fr.network.uncertain:
+        if a > 0 and b > 0:
+            x, y = int(bid[a]), int(bid[b])
+            out.add((min(x, y), max(x, y)))
+    return out
+
+
 def reconstruct_sequence(
     frames: Sequence[np.ndarray | str | Path | FrameResult],
     *,
@@ -250,7 +259,8 @@ def reconstruct_sequence(
             img = read_frame(f) if isinstance(f, (str, Path)) else np.asarray(f)
             if shape is not None and img.shape[:2] != shape:
                 raise FrameError(
-                    f"frame {k} ({f if isinstance(f, (str, Path)) else 'array'}) has size {img.shape[:2]}, frame 0 has {shape}"
+                    f"frame {k} ({f if isinstance(f, (str, Path)) else 'array'}) has size {img.shape[:2]}, "
+                    f"frame 0 has {shape}"
                 )
             r = reconstruct_frame(img, **options)
         if shape is None:
@@ -285,7 +295,8 @@ def track_sequence(
     positions = [
         {int(b[i]): r.segmentation.centroid[i] for i in range(1, len(b))} for r, b in zip(results, bids, strict=True)
     ]
-    events = detect_t1(adjacency, present, positions, persistence=persistence, window=window)
+    uncertain = [_uncertain(r, b) for r, b in zip(results, bids, strict=True)]
+    events = detect_t1(adjacency, present, positions, uncertain=uncertain, persistence=persistence, window=window)
     t1 = t1_arrays(events, times)
     traj = Trajectory.from_meshes(
         meshes, times, t1_events=t1, meta={"units": "px", "y_axis": "down", "source": "reconstruction", "period": 0.0}

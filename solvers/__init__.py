@@ -10,5 +10,6 @@ from __future__ import annotations
 
 from .errors import SimulationError
 from .params import Params
+from .relax import RelaxReport, relax
 
-__all__ = ["Params", "SimulationError"]
+__all__ = ["Params", "RelaxReport", "SimulationError", "relax"]

@@ -240,7 +240,10 @@ def tension_forces(xy, origin, height, tension, gap, model, fxy, fh):
 
 @njit(cache=True)
 def free_energy(xy, origin, face, height, b_halfedge, exterior, gas, tension, gap, gamma, p_ext):
-    """``E = lambda g L + sum_i U(V_i) + p_ext V_total`` (J); ``U = -gas ln V`` (gamma 1), else ``gas V^(1-g)/(g-1)``."""
+    """Free energy ``E = lambda g L + sum_i U(V_i) + p_ext V_total`` (J).
+
+    ``U = -gas ln V`` for gamma = 1, else ``gas V^(1 - gamma) / (gamma - 1)``.
+    """
     n = b_halfedge.shape[0]
     area = np.zeros(n)
     pressure = np.zeros(n)

@@ -1,0 +1,170 @@
+"""The production time loop: implicit BDF steps on a mesh, with T1s between steps.
+
+:class:`Evolver` advances an overdamped foam with scipy's BDF (sparse
+Jacobian pattern, see :mod:`solvers.integrate`). After every accepted step it
+looks for live interior films whose chord fell below ``params.t1_length`` and
+flips them through :meth:`foammesh.FoamMesh.t1`, giving the new film the chord
+``params.t1_new_length`` (the length hysteresis); the implicit solver is then
+restarted from the new topology. A step whose state or rate is non-finite, or
+moves anything faster than ``params.max_speed``, raises
+:class:`solvers.SimulationError` naming the element, with the last good mesh.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import BDF
+
+from foammesh import FoamMesh, T1Event
+from foammesh.topology import t1_code
+
+from .errors import SimulationError
+from .integrate import jacobian_sparsity
+from .params import Params
+from .system import FoamSystem
+
+
+@dataclass
+class StepStats:
+    """Counters of an evolution: accepted steps, right-hand-side evaluations, solver restarts."""
+
+    steps: int = 0
+    rate_evals: int = 0
+    restarts: int = 0
+
+
+class Evolver:
+    """Advance ``mesh`` in place under ``params`` (overdamped), with automatic T1s.
+
+    Parameters
+    ----------
+    mesh : FoamMesh
+        The foam; its positions, heights and topology are updated in place.
+    params : Params
+        Physical and numerical parameters.
+    gas_at : callable, optional
+        ``gas_at(t, gas)`` writes the gas content (J) at time ``t`` (s) into the
+        array ``gas`` (the drive); default: the gas stays as it is.
+    t1 : bool
+        Do automatic T1s (default True).
+    on_t1 : callable, optional
+        Called as ``on_t1(event, t)`` for each T1 done.
+    """
+
+    def __init__(
+        self,
+        mesh: FoamMesh,
+        params: Params,
+        gas_at: Callable[[float, np.ndarray], None] | None = None,
+        *,
+        t1: bool = True,
+        on_t1: Callable[[T1Event, float], None] | None = None,
+    ) -> None:
+        self.mesh = mesh
+        self.params = params
+        self.system = FoamSystem(mesh, params)
+        self.gas_at = gas_at
+        self.do_t1 = t1
+        self.on_t1 = on_t1
+        self.stats = StepStats()
+        self.t1_count = 0
+
+    def _fun(self, t: float, y: np.ndarray) -> np.ndarray:
+        if self.gas_at is not None:
+            self.gas_at(t, self.mesh.gas)
+        self.stats.rate_evals += 1
+        return self.system.rate(t, y)
+
+    def _solver(self, t0: float, y0: np.ndarray, t_bound: float) -> BDF:
+        self.stats.restarts += 1
+        p = self.params
+        return BDF(
+            self._fun, t0, y0, t_bound, rtol=p.rtol, atol=p.atol, max_step=p.max_step,
+            jac_sparsity=jacobian_sparsity(self.mesh),
+        )  # fmt: skip
+
+    def _fail(self, msg: str, element: str, t: float, y_good: np.ndarray) -> SimulationError:
+        self.system.load(y_good)
+        good = self.mesh.copy()
+        return SimulationError(f"{msg} at t = {t:.6g} s: {element}", element=element, time=t, last_good=good)
+
+    def _t1s(self, y: np.ndarray, t: float) -> bool:
+        """Flip the films that fell below the threshold; True if any was flipped."""
+        if not self.do_t1:
+            return False
+        nv = self.system.nv
+        m = self.mesh
+        a, b = m.he_origin[0::2], m.he_origin[1::2]
+        xy = y[: 2 * nv].reshape(nv, 2)
+        live = a >= 0
+        chord = np.full(a.size, np.inf)
+        chord[live] = np.hypot(*(xy[b[live]] - xy[a[live]]).T)
+        short = np.flatnonzero(chord < self.params.t1_length)
+        if short.size == 0:
+            return False
+        codes = [t1_code(m.he_origin, m.he_next, m.he_prev, m.he_bubble, m.exterior, m.pinned, int(f)) for f in short]
+        todo = [int(f) for f, c in zip(short, codes, strict=True) if c == 0]
+        if not todo:
+            return False
+        self.system.load(y)
+        done = False
+        for f in sorted(todo, key=lambda f: chord[f]):
+            if m.can_t1(f):  # an earlier T1 of this batch may have changed its neighbourhood
+                ev = m.t1(f, length=self.params.t1_new_length)
+                self.t1_count += 1
+                done = True
+                if self.on_t1 is not None:
+                    self.on_t1(ev, t)
+        return done
+
+    def advance(
+        self,
+        t0: float,
+        t1: float,
+        *,
+        record_times: Sequence[float] = (),
+        on_record: Callable[[float], None] | None = None,
+    ) -> float:
+        """Advance from ``t0`` to ``t1`` (s); ``on_record(t)`` is called with the mesh at each record time.
+
+        Record times outside ``(t0, t1]`` are ignored. Returns ``t1``.
+        """
+        rec = sorted(float(r) for r in record_times if t0 < r <= t1)
+        ri = 0
+        y = self.system.state()
+        solver = self._solver(t0, y, t1)
+        while True:
+            t_prev, y_prev = solver.t, solver.y.copy()
+            if solver.status != "running":
+                break
+            msg = solver.step()
+            if solver.status == "failed":
+                raise self._fail(f"implicit step failed ({msg})", self.system.first_bad(y_prev), t_prev, y_prev)
+            self.stats.steps += 1
+            dt = solver.t - t_prev
+            speed = (solver.y - y_prev) / dt if dt > 0 else None
+            bad = self.system.first_bad(solver.y, speed)
+            if bad:
+                raise self._fail("non-finite or runaway step", bad, t_prev, y_prev)
+            if ri < len(rec) and rec[ri] <= solver.t:
+                dense = solver.dense_output()
+                while ri < len(rec) and rec[ri] <= solver.t:
+                    self.system.load(dense(rec[ri]))
+                    if self.gas_at is not None:
+                        self.gas_at(rec[ri], self.mesh.gas)
+                    if on_record is not None:
+                        on_record(rec[ri])
+                    ri += 1
+            if self.gas_at is not None:
+                self.gas_at(solver.t, self.mesh.gas)
+            if self._t1s(solver.y, solver.t):
+                if solver.t < t1:
+                    solver = self._solver(solver.t, self.system.state(), t1)
+                continue
+        self.system.load(solver.y)
+        if self.gas_at is not None:
+            self.gas_at(t1, self.mesh.gas)
+        return t1

@@ -1,0 +1,149 @@
+"""Quasi-static relaxation to equilibrium at fixed gas content, with T1s on the way.
+
+``relax(mesh)`` runs the overdamped gradient flow of the free energy
+(``model="variational"``, linear drags: minus the exact gradient of
+``lambda g L + sum U(gas, V) + p_ext V``) with the implicit solver until the
+largest force falls below ``ftol``, flipping films that shrink below
+``t1_length`` as Surface Evolver's pop does. Its fixed points are the
+equilibria of both force models: Plateau's 120 degrees at every vertex and
+Laplace's law on every film.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.optimize._numdiff import approx_derivative, group_columns
+from scipy.sparse.linalg import spsolve
+
+from foammesh import FoamMesh
+
+from .evolve import Evolver
+from .integrate import jacobian_sparsity
+from .params import Params
+from .system import FoamSystem
+
+
+@dataclass
+class RelaxReport:
+    """What :func:`relax` did.
+
+    Attributes
+    ----------
+    converged : bool
+        The largest force fell below ``ftol``.
+    residual : float
+        Largest force (N) on a moving vertex or a film at the end.
+    time : float
+        Pseudo-time (s) integrated.
+    steps : int
+        Implicit steps taken.
+    t1_count : int
+        T1s done on the way.
+    energy_drop : float
+        Free energy before minus after (J), >= 0.
+    """
+
+    converged: bool
+    residual: float
+    time: float
+    steps: int
+    t1_count: int
+    energy_drop: float
+
+
+def relax(
+    mesh: FoamMesh,
+    params: Params | None = None,
+    *,
+    ftol: float = 1e-10,
+    max_time: float = 1e4,
+    t1: bool = True,
+) -> RelaxReport:
+    """Relax ``mesh`` in place to mechanical equilibrium at its fixed gas content.
+
+    Parameters
+    ----------
+    mesh : FoamMesh
+        The foam; positions, heights and (through T1s) topology change in place.
+    params : Params, optional
+        Tension, gap, gas exponent, outside pressure, T1 threshold; the force
+        model is forced to ``"variational"`` with linear drags (a gradient flow),
+        and tolerances are tightened to reach ``ftol``.
+    ftol : float
+        Stop when the largest force on a vertex or film is below
+        ``ftol * tension * gap`` (dimensionless, relative to a film's tension force).
+    max_time : float
+        Largest pseudo-time (s) to integrate before giving up (``converged=False``).
+    t1 : bool
+        Do T1s on films shorter than ``params.t1_length``.
+
+    Returns
+    -------
+    RelaxReport
+    """
+    from .energy import mesh_free_energy
+
+    base = params or Params()
+    p = replace(base, model="variational", film_drag_exponent=1.0, film_drag=base.vertex_drag,
+                rtol=1e-4, atol=1e-9, max_step=max_time, max_speed=1e12)  # fmt: skip
+    ev = Evolver(mesh, p, t1=t1)
+    e0 = mesh_free_energy(mesh, p)
+    target = ftol * p.tension * p.gap
+    t, span = 0.0, 0.5
+    res = ev.system.residual()
+    while res > target and t < max_time:
+        # Flow (with T1s) until the forces are small, then polish with damped Newton steps.
+        if res < 1e-4 * p.tension * p.gap and _polish(ev.system, target):
+            res = ev.system.residual()
+            break
+        t = ev.advance(t, t + span)
+        res = ev.system.residual()
+        span = min(2.0 * span, max_time - t) if t < max_time else span
+    return RelaxReport(
+        converged=bool(res <= target),
+        residual=float(res),
+        time=float(t),
+        steps=ev.stats.steps,
+        t1_count=ev.t1_count,
+        energy_drop=float(e0 - mesh_free_energy(mesh, p)),
+    )
+
+
+def _polish(system: FoamSystem, target: float, iters: int = 30) -> bool:
+    """Backward-Euler steps with a long pseudo-time step (a regularised Newton) until the forces < ``target``.
+
+    The free cluster's rigid motions make the force Jacobian singular; the
+    ``I / h`` term of the implicit step regularises them. Returns success;
+    on failure the mesh is left at its state before polishing.
+    """
+    y0 = system.state()
+    y = y0.copy()
+    sparsity = jacobian_sparsity(system.mesh)
+    groups = group_columns(sparsity)
+    n = y.size
+    h = 1e3
+    for _ in range(iters):
+        r = system.rate(0.0, y)
+        jac = approx_derivative(lambda z: system.rate(0.0, z), y, f0=r, sparsity=(sparsity, groups), method="2-point")
+        step = spsolve((sp.identity(n, format="csc") / h - jac).tocsc(), r)
+        y = y + step
+        system.load(y)
+        if not np.all(np.isfinite(y)):
+            break
+        if system.residual() <= target:
+            return True
+    system.load(y0)
+    return False
+
+
+def laplace_residuals(mesh: FoamMesh, params: Params | None = None) -> np.ndarray:
+    """``(P_L - P_R) - lambda * kappa`` (Pa) of every live film (NaN for dead films)."""
+    p = params or Params()
+    P = np.r_[mesh.bubble_pressures(p.gamma), np.full(mesh.b_halfedge.size - mesh.n_bubble_slots, p.p_ext)]
+    f = mesh.film_ids()
+    out = np.full(mesh.height.size, np.nan)
+    out[f] = P[mesh.he_bubble[2 * f]] - P[mesh.he_bubble[2 * f + 1]] - p.tension * mesh.film_curvatures()[f]
+    return out

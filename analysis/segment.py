@@ -240,7 +240,7 @@ def correct_background(grey: np.ndarray, scale: float) -> np.ndarray:
     bg = ndimage.gaussian_filter(ndimage.maximum_filter(small, size=size), size / 2.0)
     bg = np.repeat(np.repeat(bg, f, axis=0), f, axis=1)
     bg = np.pad(bg, ((0, grey.shape[0] - bg.shape[0]), (0, grey.shape[1] - bg.shape[1])), mode="edge")
-    return grey / np.maximum(bg, 1e-3 + 1e-3 * float(grey.max()))
+    return grey / np.maximum(bg, np.float32(1e-3 + 1e-3 * float(grey.max()))).astype(grey.dtype)
 
 
 def segment(
@@ -296,10 +296,9 @@ def segment(
     pol = detect_polarity(grey[mask].reshape(1, -1)) if films == "auto" else films
     if pol not in ("dark", "bright"):
         raise SegmentationError(f"films must be 'auto', 'dark' or 'bright', not {films!r}")
-    g = grey if pol == "dark" else 1.0 - grey
+    g = grey.astype(np.float32) if pol == "dark" else np.float32(1.0) - grey.astype(np.float32)
     if background:
         g = correct_background(g, background)
-    g = g.astype(np.float32)
     if smooth > 0:
         g = ndimage.gaussian_filter(g, smooth)
     vals = (g[mask] if roi is not None else g.ravel())[:: max(1, mask.size // 500000)]
@@ -308,12 +307,15 @@ def segment(
     if film_size:
         # thin dark lines of any contrast: the black top-hat (closing minus image)
         size = max(3, int(film_size) | 1)
-        hat = ndimage.maximum_filter(g, size=size)
-        hat = ndimage.minimum_filter(hat, size=size) - g
+        # on 16-bit levels (half the memory traffic of float32, far finer than the noise)
+        step = max(float(np.percentile(vals, 99.9)), 1e-6) / 60000.0
+        gq = np.clip(g * np.float32(1.0 / step), 0, 65535).astype(np.uint16)
+        hat = ndimage.minimum_filter(ndimage.maximum_filter(gq, size=size), size=size)
+        hat = (hat - gq).astype(np.float32) * np.float32(step)
         hv = (hat[mask] if roi is not None else hat.ravel())[:: max(1, mask.size // 200000)]
         # films stand out of the interior noise: a robust noise threshold, or Otsu if lower
         med = float(np.median(hv))
-        noise = 1.4826 * float(np.median(np.abs(hv - med)))
+        noise = max(1.4826 * float(np.median(np.abs(hv - med))), 0.5 * step)
         th = float(threshold_otsu(hv)) if np.ptp(hv) > 0 else np.inf
         th = min(th, med + 6.0 * noise) if noise > 0 else th
         interior &= hat < th
@@ -343,11 +345,12 @@ def segment(
         cx = sx / area
         cy = sy / area
         fill = np.bincount(markers.ravel(), minlength=n + 1) / area
-    edge = ~mask
-    edge[0, :] = edge[-1, :] = edge[:, 0] = edge[:, -1] = True
-    near = ndimage.binary_dilation(edge, structure=_SQUARE, iterations=2)
     border = np.zeros(n + 1, dtype=bool)
-    border[np.unique(labels[near & (labels > 0)])] = True
+    for strip in (labels[:3], labels[-3:], labels[:, :3], labels[:, -3:]):
+        border[np.unique(strip[strip > 0])] = True
+    if roi is not None:
+        near = ndimage.binary_dilation(~mask, structure=_SQUARE, iterations=2)
+        border[np.unique(labels[near & (labels > 0)])] = True
     med = float(np.median(area[1:][~border[1:]])) if (~border[1:]).any() else float(np.median(area[1:]))
     oversize = area > max_area_factor * med
     oversize[0] = False

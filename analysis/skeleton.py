@@ -181,7 +181,7 @@ def extract_network(labels: np.ndarray, centroid: np.ndarray | None = None) -> N
     ``centroid[label]`` (x, y) chooses how four-fold vertices are split (the two closest
     opposite bubbles get the new zero-length film); without it, the first pairing is used.
     """
-    lab = np.pad(labels.astype(np.int64), 1, constant_values=OUTSIDE)
+    lab = np.pad(labels.astype(np.int32, copy=False), 1, constant_values=OUTSIDE)
     pr, pc, cnt, labs = _classify(lab, LINE)
     rows, cols = lab.shape
     # --- vertices: touching branch pixels
@@ -201,21 +201,23 @@ def extract_network(labels: np.ndarray, centroid: np.ndarray | None = None) -> N
         / np.maximum(jn, 1)[:, None]
     )
     jl = labs[isj]
-    pairs = np.column_stack([np.repeat(jid, 8), jl.ravel()])
-    pairs = np.unique(pairs[pairs[:, 1] != _NONE], axis=0)
+    big = int(max(lab.max(), 1)) + 2
+    pk = np.repeat(jid, 8) * big + (jl.ravel() + 1)
+    pk = np.unique(pk[jl.ravel() != _NONE])
+    pairs = np.column_stack([pk // big, pk % big - 1])
     vlab = [list(pairs[pairs[:, 0] == j, 1]) for j in range(nj)] if nj < 64 else _split_sorted(pairs, nj)
     # --- films: skeleton pixels between exactly two regions, grouped by the pair
     isf = cnt == 2
     fa, fb = labs[isf, 0], labs[isf, 1]
-    big = int(max(lab.max(), 1)) + 2
     pkeys, pid = _group_index((fa + 1) * big + (fb + 1))
     fr, fc = pr[isf], pc[isf]
     contacts = []
     for dr, dc in _OFFSETS:
         j = jimg[fr + dr, fc + dc] - 1
         ok = j >= 0
-        contacts.append(np.column_stack([pid[ok], j[ok]]))
-    con = np.unique(np.concatenate(contacts), axis=0) if contacts else np.zeros((0, 2), np.int64)
+        contacts.append(pid[ok] * (nj + 1) + j[ok])
+    ck = np.unique(np.concatenate(contacts))
+    con = np.column_stack([ck // (nj + 1), ck % (nj + 1)])
     ncon = np.bincount(con[:, 0], minlength=pkeys.size)
     good_pair = ncon == 2
     bad: set[int] = set()
@@ -331,10 +333,16 @@ def _split_junctions(
     xy = list(jxy)
     new_pairs = []
     vlab = list(vlab)
-    pix_start = np.searchsorted(np.sort(owner), np.arange(ends.shape[0] + 1))
-    pix_sorted = pix[np.argsort(owner, kind="stable")]
+    order = np.argsort(owner, kind="stable")
+    pix_start = np.searchsorted(owner[order], np.arange(ends.shape[0] + 1))
+    pix_sorted = pix[order]
+    hit_f, _ = np.nonzero(np.isin(ends, many))
+    incidence: dict[int, list[int]] = {}
+    for f in np.unique(hit_f).tolist():
+        for e in ends[f].tolist():
+            incidence.setdefault(e, []).append(f)
     for j in many:
-        inc = list(np.flatnonzero((ends == j).any(axis=1)))
+        inc = sorted(set(incidence.get(int(j), [])))
         while len(inc) > 3:
             # direction of each incident film at the vertex: its pixels within 6 px
             ang = []

@@ -163,7 +163,7 @@ def scripted_t1s(
                 four = {int(b) for b in (*quad, *nxt)}
                 if len(four) != 4 or any(mesh.exterior[b] for b in four) or four & used:
                     continue
-                ev = mesh.t1(int(f), float(lengths[f]))
+                ev = mesh.t1(int(f), max(6.0, 0.6 * float(lengths[f])))
                 used |= four
                 events.append((k, tuple(sorted(ev.lost)), tuple(sorted(ev.gained)), np.asarray(ev.position)))
                 done += 1

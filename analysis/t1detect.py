@@ -8,7 +8,9 @@ four-fold vertex in between); the paper's filter keeps an event only when the
 four bubbles are all present for ``persistence`` frames before and after it and
 the swap itself persists: (a, b) adjacent and (c, d) apart for ``persistence``
 frames before, the reverse for ``persistence`` frames after. Segmentation
-flicker (a film lost for a frame and found again) fails the filter.
+flicker (a film lost for a frame and found again) fails the filter, and so does
+a change that alters the four bubbles' areas by more than a factor (a T1
+conserves each bubble's gas; segmentation artefacts do not).
 """
 
 from __future__ import annotations
@@ -30,8 +32,10 @@ def detect_t1(
     positions: Sequence[dict[int, np.ndarray]],
     *,
     uncertain: Sequence[set[Pair]] | None = None,
+    areas: Sequence[dict[int, float]] | None = None,
     persistence: int = 2,
     window: int = 2,
+    max_area_ratio: float = 1.6,
 ) -> list[dict]:
     """T1 events of a tracked sequence.
 
@@ -43,6 +47,10 @@ def detect_t1(
     uncertain : per frame, pairs whose contact is below the resolution (a four-fold vertex);
         such a pair keeps its state of the previous frame, so a four-fold vertex resolved one
         way and then the other is not a T1, while a T1 passing through one is found once.
+    areas : per frame, bubble id -> area (px^2), optional
+        With it, an event also needs each of the four bubbles to keep its area within a
+        factor ``max_area_ratio`` across the event (gas is conserved in a T1; a sliver between
+        doubled film images or a bubble merged by a missed film changes area far more).
     persistence : int
         Frames each side of the event over which the four bubbles and the swapped
         contacts must persist (the paper's filter); events closer than this to either
@@ -104,6 +112,10 @@ def detect_t1(
             if not all((a, b) in adjacency[t] and (c, d) not in adjacency[t] for t in range(lo, k0)):
                 continue
             if not all((c, d) in adjacency[t] and (a, b) not in adjacency[t] for t in range(k1, hi)):
+                continue
+            if areas is not None and not all(
+                1.0 / max_area_ratio <= areas[k1][i] / areas[k0 - 1][i] <= max_area_ratio for i in four
+            ):
                 continue
             used.add(best)
             xy = np.mean([positions[k1][i] for i in four], axis=0)

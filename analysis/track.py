@@ -296,7 +296,12 @@ def track_sequence(
         {int(b[i]): r.segmentation.centroid[i] for i in range(1, len(b))} for r, b in zip(results, bids, strict=True)
     ]
     uncertain = [_uncertain(r, b) for r, b in zip(results, bids, strict=True)]
-    events = detect_t1(adjacency, present, positions, uncertain=uncertain, persistence=persistence, window=window)
+    areas = [
+        {int(b[i]): float(r.segmentation.area[i]) for i in range(1, len(b))} for r, b in zip(results, bids, strict=True)
+    ]
+    events = detect_t1(
+        adjacency, present, positions, uncertain=uncertain, areas=areas, persistence=persistence, window=window
+    )
     t1 = t1_arrays(events, times)
     traj = Trajectory.from_meshes(
         meshes, times, t1_events=t1, meta={"units": "px", "y_axis": "down", "source": "reconstruction", "period": 0.0}

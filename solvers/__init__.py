@@ -8,8 +8,20 @@ recording), the force kernels (:mod:`solvers.forces`) and the paper's small mode
 
 from __future__ import annotations
 
+from .drive import Custom, Drive, RampHold, Sine
 from .errors import SimulationError
 from .params import Params
 from .relax import RelaxReport, relax
+from .simulation import Simulation
 
-__all__ = ["Params", "RelaxReport", "SimulationError", "relax"]
+__all__ = [
+    "Custom",
+    "Drive",
+    "Params",
+    "RampHold",
+    "RelaxReport",
+    "Simulation",
+    "SimulationError",
+    "Sine",
+    "relax",
+]

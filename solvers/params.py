@@ -41,6 +41,11 @@ class Params:
         default gives a 3 mm film's bulge a ~0.1 s relaxation at 1 mm/s).
     film_drag_exponent : float
         Exponent a of the film drag: 2/3 is Bretherton's law (the paper), 1 is linear.
+    film_drag_crossover : float
+        Speed u0 (m/s) below which the film drag turns linear (the secant of the power
+        law at u0): ``D(w) = beta_f c w (w^2 + u0^2)^((a - 1) / 2)``. Bretherton's law holds
+        at finite capillary number; at rest a pure power law would make the overdamped
+        rate non-smooth. 1e-5 m/s is ~1% of the drive's speed near the active bubble.
     vertex_mass : float
         Vertex mass m_v (kg), inertial model only.
     film_mass : float
@@ -70,6 +75,7 @@ class Params:
     vertex_drag: float = 5e-3
     film_drag: float = 0.5
     film_drag_exponent: float = 2.0 / 3.0
+    film_drag_crossover: float = 1e-5
     vertex_mass: float = 1e-7
     film_mass: float = 1e-7
     model: str = "paper"
@@ -85,7 +91,8 @@ class Params:
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first parameter out of range."""
-        positive = ("tension", "gap", "gamma", "vertex_drag", "film_drag", "film_drag_exponent", "vertex_mass")
+        positive = ("tension", "gap", "gamma", "vertex_drag", "film_drag", "film_drag_exponent", "vertex_mass",
+                    "film_drag_crossover")  # fmt: skip
         for name in positive + ("film_mass", "t1_length", "rtol", "atol", "max_step", "max_speed"):
             v = getattr(self, name)
             if not (isinstance(v, int | float) and v == v and v > 0 and v != float("inf")):

@@ -5,10 +5,12 @@ inertial system appends the velocities ``[vxy.ravel(), vheight]``. Vertex and
 film slots keep their ids through T1s, so the layout changes only when a T2
 kills elements (their entries then stay zero).
 
-Overdamped limit (masses -> 0): ``beta_v dx/dt = F_v`` and
-``beta_f c |dh/dt|^a sign(dh/dt) = F_f``, i.e. ``dh/dt = sign(F_f) (|F_f| / (beta_f c))^(1/a)``.
+Overdamped limit (masses -> 0): ``beta_v dx/dt = F_v`` and ``D(dh/dt) = F_f`` with the
+film drag ``D(w) = beta_f c |w|^a sign(w)`` (Bretherton, a = 2/3) regularised below the
+crossover speed ``u0 = params.film_drag_crossover`` to be linear there (a pure power law's
+rate ``|F|^(1/a)`` is not smooth at rest, which stalls any implicit solver near equilibrium).
 Inertial (the paper): ``m_v a_v = F_v - beta_v v_v`` and
-``m_f (d2h/dt2 + a_mid . n) = F_f - beta_f c |dh/dt|^a sign(dh/dt)``, where
+``m_f (d2h/dt2 + a_mid . n) = F_f - D(dh/dt)``, where
 ``a_mid . n`` is the acceleration of the chord's midpoint along the chord's
 right normal (the Galilean frame correction: ``h`` is measured in the frame of
 the moving chord).
@@ -26,10 +28,16 @@ from .params import Params
 
 
 @njit(cache=True)
-def overdamped_rate(fxy, fh, chord, active_v, film_alive, vdrag, fdrag, expo, gap, out):
-    """Velocities of the overdamped system from the forces, into ``out`` (state layout)."""
+def overdamped_rate(fxy, fh, chord, active_v, film_alive, vdrag, fdrag, expo, u0, out):
+    """Velocities of the overdamped system from the forces, into ``out`` (state layout).
+
+    The film drag ``beta c w (w^2 + u0^2)^((a - 1) / 2)`` is inverted in closed form for
+    the regularised law ``w = x (x^2 + x0^2)^((1/a - 1) / 2)``, ``x = F / (beta c)``,
+    ``x0 = u0^a``: the power law above the crossover speed ``u0``, linear below it.
+    """
     nv = fxy.shape[0]
-    inv = 1.0 / expo
+    pw = 0.5 * (1.0 / expo - 1.0)
+    x0sq = u0 ** (2.0 * expo)
     for v in range(nv):
         if active_v[v]:
             out[2 * v] = fxy[v, 0] / vdrag
@@ -47,11 +55,11 @@ def overdamped_rate(fxy, fh, chord, active_v, film_alive, vdrag, fdrag, expo, ga
         if expo == 1.0:
             out[o + f] = x
         else:
-            out[o + f] = np.sign(x) * np.abs(x) ** inv
+            out[o + f] = x * (x * x + x0sq) ** pw
 
 
 @njit(cache=True)
-def inertial_rate(xy, origin, fxy, fh, chord, vel, active_v, film_alive, vdrag, fdrag, expo, gap, mv, mf, out):
+def inertial_rate(xy, origin, fxy, fh, chord, vel, active_v, film_alive, vdrag, fdrag, expo, u0, mv, mf, out):
     """Time derivative of the inertial state ``[x, h, v, w]`` into ``out``."""
     nv = fxy.shape[0]
     nf = fh.shape[0]
@@ -81,7 +89,7 @@ def inertial_rate(xy, origin, fxy, fh, chord, vel, active_v, film_alive, vdrag, 
         ny = -(xy[b, 0] - xy[a, 0]) / c
         amx = 0.5 * (out[o + 2 * a] + out[o + 2 * b])
         amy = 0.5 * (out[o + 2 * a + 1] + out[o + 2 * b + 1])
-        drag = fdrag * c * np.abs(w) ** expo * np.sign(w)
+        drag = fdrag * c * w * (w * w + u0 * u0) ** (0.5 * (expo - 1.0))
         out[o + 2 * nv + f] = (fh[f] - drag) / mf - (amx * nx + amy * ny)
 
 
@@ -149,13 +157,13 @@ class FoamSystem:
         if self.inertial:
             inertial_rate(
                 xy, self.mesh.he_origin, self.fxy, self.fh, self.chord, y[2 * nv + nf :], self.active_v,
-                self.film_alive, p.vertex_drag, p.film_drag, p.film_drag_exponent, p.gap,
+                self.film_alive, p.vertex_drag, p.film_drag, p.film_drag_exponent, p.film_drag_crossover,
                 p.vertex_mass, p.film_mass, out,
             )  # fmt: skip
         else:
             overdamped_rate(
                 self.fxy, self.fh, self.chord, self.active_v, self.film_alive, p.vertex_drag,
-                p.film_drag, p.film_drag_exponent, p.gap, out,
+                p.film_drag, p.film_drag_exponent, p.film_drag_crossover, out,
             )  # fmt: skip
         return out
 

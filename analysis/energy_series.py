@@ -1,12 +1,12 @@
 """Energy of a foam over a run: total film length per frame, per cycle, and the local energy map.
 
-A dry 2-D foam's energy is the film tension times the total film length, E = lambda L. The
-trajectory records L per frame (``total_film_length``); with ``meta["tension"]`` (N/m) the energy
-is reported in J, otherwise as the film length L itself (energy / tension, in the trajectory's
-length unit). Per cycle, the value is taken at the cycle's first frame (the stroboscopic state,
-before inflation), plus the final frame. The local energy map (the paper's Fig. 6h-i) is
-:func:`foammesh.energy.local_energy_map` of a frame's mesh within 3 mean bubble diameters,
-normalised by its mean.
+A dry 2-D foam's energy is the film tension times the film area, E = lambda g L (g the plate
+gap). The trajectory records L per frame (``total_film_length``); with ``meta["tension"]`` (N/m)
+and ``meta["gap"]`` (m) the energy is reported in J, otherwise as the film length L itself (the
+energy in units of lambda g, in the trajectory's length unit). Per cycle, the value is taken at
+the cycle's first frame (the stroboscopic state, before inflation), plus the final frame. The
+local energy map (the paper's Fig. 6h-i) is :func:`foammesh.energy.local_energy_map` of a
+frame's mesh within 3 mean bubble diameters, min-max normalised.
 """
 
 from __future__ import annotations
@@ -18,10 +18,11 @@ import numpy as np
 from analysis.cycles import label_trajectory, strobe_frames
 
 
-def energy_series(total_length: np.ndarray, tension: float | None = None) -> np.ndarray:
-    """Energy per frame: ``tension * L`` (J) if a tension (N/m) is given, else L itself."""
+def energy_series(total_length: np.ndarray, tension: float | None = None, gap: float | None = None) -> np.ndarray:
+    """Energy per frame: ``tension * gap * L`` (J) if a tension (N/m) and the plate gap (m) are
+    given, else the film length L itself (the energy in units of tension x gap)."""
     L = np.asarray(total_length, dtype=float)
-    return L * tension if tension else L.copy()
+    return L * tension * gap if tension and gap else L.copy()
 
 
 def trajectory_energy(traj: Any) -> dict[str, Any]:
@@ -30,9 +31,9 @@ def trajectory_energy(traj: Any) -> dict[str, Any]:
     ``length_per_cycle`` film length at those frames, ``relative_change`` (last strobe vs first)
     and the ``unit``."""
     cyc, _ = label_trajectory(traj)
-    tension = traj.meta.get("tension")
-    tension = float(tension) if tension else None
-    e = energy_series(traj.total_film_length, tension)
+    tension, gap = traj.meta.get("tension"), traj.meta.get("gap")
+    joules = bool(tension) and bool(gap)
+    e = energy_series(traj.total_film_length, tension, gap)
     idx = strobe_frames(cyc)
     units = traj.meta.get("units", "m")
     return {
@@ -43,7 +44,7 @@ def trajectory_energy(traj: Any) -> dict[str, Any]:
         "per_cycle": e[idx],
         "length_per_cycle": np.asarray(traj.total_film_length, dtype=float)[idx],
         "relative_change": float(e[idx[-1]] / e[idx[0]] - 1.0),
-        "unit": "J" if tension else units,
+        "unit": "J" if joules else units,
     }
 
 

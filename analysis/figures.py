@@ -129,7 +129,7 @@ def fig2_displacement(res: dict[str, Any], out: Path) -> list[Path]:
         a.text(x0, 1.3, f"{name}\n1/AR={h['inv_ar'][0, v]:.2f}", ha="center", fontsize=8)
         x0 += 3.0
     a.set(xlim=(-1.5, max(x0, 3.0) - 1.5), ylim=(-1.6, 2.0), aspect="equal", xticks=[], yticks=[])
-    a.set_title("(e) path classes (largest of each, scaled by its peak |u|)")
+    a.set_title("(e) path classes (largest, scaled)")
     bins = np.arange(0, np.nanmax(disp.r0) / D + 2, 2.0)
     bc = 0.5 * (bins[1:] + bins[:-1])
     for i in range(nc):

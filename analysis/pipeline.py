@@ -51,6 +51,11 @@ def measure(traj: Any, mesh0: Any = None, mesh1: Any = None, progress: bool = Tr
                 res["drive"] = None
         elif step == "displacement":
             res["disp"] = dsp.cycle_displacements(res["xy"], spans, res["center"])
+            static = _static_vertices(res["disp"].peak, res["diameter"], mesh0, res["xy"].shape[1])
+            res["static"] = static
+            res["xy"][:, static] = np.nan  # pinned or motionless: no path to measure
+            for name in ("r0", "peak", "peak_radial", "peak_tangential", "non_closing"):
+                getattr(res["disp"], name)[:, static] = np.nan
             if res["drive"] is not None:
                 s0 = spans[0]
                 a = np.sqrt(res["drive"][s0.start : s0.stop] / np.pi)
@@ -79,6 +84,23 @@ def measure(traj: Any, mesh0: Any = None, mesh1: Any = None, progress: bool = Tr
                 grid = None if m0 is None else (m0.x, m0.y)
                 res["energy_map1"] = energy_series.local_energy(mesh1, 3 * res["diameter"], grid=grid)
     return res
+
+
+#: A vertex whose peak displacement stays below this fraction of D in every cycle is motionless.
+STATIC_FRACTION = 1e-9
+
+
+def _static_vertices(peak: np.ndarray, diameter: float, mesh0: Any, nv: int) -> np.ndarray:
+    """Vertices left out of the path measures: pinned in ``mesh0`` (the container wall), or
+    moving less than ``STATIC_FRACTION`` x D in every cycle."""
+    with np.errstate(invalid="ignore"):
+        static = ~np.any(peak > STATIC_FRACTION * diameter, axis=0)
+    if mesh0 is not None:
+        pin = np.zeros(nv, dtype=bool)
+        n = min(nv, len(mesh0.pinned))
+        pin[:n] = mesh0.pinned[:n]
+        static |= pin
+    return static
 
 
 def _fit(r: np.ndarray, y: np.ndarray, lo: float, hi: float) -> dict[str, float]:
@@ -142,6 +164,7 @@ def summarize(res: dict[str, Any]) -> dict[str, Any]:
         "n_frames": int(len(res["time"])),
         "n_cycles": len(cycles),
         "n_vertices": int(np.sum(np.any(np.isfinite(res["xy"][:, :, 0]), axis=0))),
+        "n_static_vertices": int(np.sum(res["static"])),
         "units": res["meta"].get("units", "m"),
         "y_axis_input": res["meta"].get("y_axis", "up"),
         "swirl_convention": "CW = +1, CCW = -1, y up (image data mirrored before measuring)",

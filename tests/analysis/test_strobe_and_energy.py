@@ -29,8 +29,8 @@ def test_rasterized_point_lands_in_the_right_pixel_with_y_up():
     assert img.sum() == 1 and img[0, 1] == 1  # top row (y near 1), second column
 
 
-def test_energy_is_tension_times_length():
-    np.testing.assert_allclose(energy_series(np.array([2.0, 3.0]), 0.05), [0.1, 0.15])
+def test_energy_is_tension_times_gap_times_length():
+    np.testing.assert_allclose(energy_series(np.array([2.0, 3.0]), 0.05, 1e-3), [1e-4, 1.5e-4])
     np.testing.assert_allclose(energy_series(np.array([2.0, 3.0])), [2.0, 3.0])
 
 

@@ -267,7 +267,7 @@ def reconstruct_frame(
         max_area_factor=max_area_factor,
     )
     check_film_network(seg)
-    net = extract_network(seg.labels, seg.centroid)
+    net = extract_network(seg.labels, seg.centroid, excluded=seg.border | seg.oversize)
     mesh, labels, vidx, fidx, counts = build_mesh(seg, net, boundary=boundary)
     stats = {
         **seg.stats,

@@ -175,11 +175,20 @@ def fit_arcs(
     return h, np.where(npix > 0, arc_rms, 0.0), np.where(npix > 0, chord_rms, 0.0)
 
 
-def extract_network(labels: np.ndarray, centroid: np.ndarray | None = None) -> Network:
+def extract_network(
+    labels: np.ndarray,
+    centroid: np.ndarray | None = None,
+    excluded: np.ndarray | None = None,
+    max_residual: float = 1.0,
+) -> Network:
     """Vertices and films of a label image (0 = one-pixel skeleton, -1 = outside, > 0 regions).
 
     ``centroid[label]`` (x, y) chooses how four-fold vertices are split (the two closest
     opposite bubbles get the new zero-length film); without it, the first pairing is used.
+    ``excluded[label]`` marks regions that will be the mesh's outside: a film along one of
+    them whose pixels stray more than ``max_residual`` px (RMS) from one arc is cut at its
+    farthest pixel into films joined by a two-fold corner vertex (allowed on the outside),
+    up to four times.
     """
     lab = np.pad(labels.astype(np.int32, copy=False), 1, constant_values=OUTSIDE)
     pr, pc, cnt, labs = _classify(lab, LINE)
@@ -243,14 +252,29 @@ def extract_network(labels: np.ndarray, centroid: np.ndarray | None = None) -> N
     )
     nv = jxy.shape[0]
     fold = np.concatenate([fold, fold[np.asarray(parents, dtype=np.int64)]]) if nv > nj else fold
-    # --- order each chain from u to v and fit
+    # --- fit; films along excluded regions (the outside) that are no single arc get corners
     p, q = jxy[ends[:, 0]], jxy[ends[:, 1]]
+    h, arc_rms, chord_rms = fit_arcs(pix, owner, p, q)
+    for _ in range(4):
+        bent = arc_rms > max_residual
+        if excluded is not None:
+            out = (film_pair < 0) | excluded[np.clip(film_pair, 0, excluded.size - 1)]
+            bent &= out.any(axis=1)
+        else:
+            bent &= (film_pair < 0).any(axis=1)
+        if not bent.any():
+            break
+        jxy, ends, film_pair, owner = _add_corners(np.flatnonzero(bent), jxy, ends, film_pair, pix, owner, vlab)
+        fold = np.concatenate([fold, np.full(jxy.shape[0] - fold.size, 2)])
+        p, q = jxy[ends[:, 0]], jxy[ends[:, 1]]
+        h, arc_rms, chord_rms = fit_arcs(pix, owner, p, q)
+    nv = jxy.shape[0]
+    # --- order each chain from u to v
     tproj = ((pix - p[owner]) * (q - p)[owner]).sum(axis=1)
     order = np.lexsort((tproj, owner))
     pix, owner = pix[order], owner[order]
     nf = ends.shape[0]
     offsets = np.r_[0, np.cumsum(np.bincount(owner, minlength=nf))].astype(np.int64)
-    h, arc_rms, chord_rms = fit_arcs(pix, owner, p, q)
     c = np.hypot(*(q - p).T)
     theta = 2.0 * np.arctan2(2.0 * h, np.where(c > 0, c, 1.0))
     curv = np.where(c > 0, 2.0 * np.sin(theta) / np.where(c > 0, c, 1.0), 0.0)
@@ -306,6 +330,64 @@ def refine_vertices(
     idx = np.flatnonzero(ok)[move <= 2.0]
     out[idx] = sol[move <= 2.0]
     return out
+
+
+def _add_corners(
+    films: np.ndarray,
+    vxy: np.ndarray,
+    ends: np.ndarray,
+    film_pair: np.ndarray,
+    pix: np.ndarray,
+    owner: np.ndarray,
+    vlab: list,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Cut each of ``films`` at its pixel farthest from its chord (a new two-fold vertex there).
+
+    The pixels go to whichever of the two new chords is nearer; ``vlab`` gets the new vertices' regions.
+    """
+    vxy = list(vxy)
+    ends = ends.copy()
+    new_ends, new_pairs = [], []
+    owner = owner.copy()
+    nf = ends.shape[0]
+    order = np.argsort(owner, kind="stable")
+    starts = np.searchsorted(owner[order], np.arange(nf + 1))
+    for f in films.tolist():
+        idx = order[starts[f] : starts[f + 1]]
+        if idx.size < 5:
+            continue
+        u, v = ends[f]
+        a, b = np.asarray(vxy[u]), np.asarray(vxy[v])
+        pts = pix[idx]
+        d = b - a
+        c = max(float(np.hypot(*d)), 1e-9)
+        dist = np.abs((pts[:, 0] - a[0]) * d[1] - (pts[:, 1] - a[1]) * d[0]) / c
+        far = np.hypot(*(pts - a).T) + np.hypot(*(pts - b).T) - c + dist  # off the chord, or beyond its ends
+        k = int(np.argmax(far))
+        s = pts[k]
+        w = len(vxy)
+        vxy.append(s.astype(float))
+        vlab.append(sorted(int(x) for x in film_pair[f]))
+        g = nf + len(new_ends)
+        new_ends.append([w, v])
+        new_pairs.append(film_pair[f])
+        ends[f] = [u, w]
+        d1 = _seg_dist(pts, a, s)
+        d2 = _seg_dist(pts, s, b)
+        second = d2 < d1
+        second[k] = False
+        owner[idx[second]] = g
+    if not new_ends:
+        return np.array(vxy), ends, film_pair, owner
+    ends = np.vstack([ends, np.array(new_ends, dtype=np.int64)])
+    film_pair = np.vstack([film_pair, np.array(new_pairs, dtype=np.int64)])
+    return np.array(vxy), ends, film_pair, owner
+
+
+def _seg_dist(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    d = b - a
+    t = np.clip(((p - a) @ d) / max(float(d @ d), 1e-12), 0.0, 1.0)
+    return np.hypot(*(p - a - t[:, None] * d).T)
 
 
 def _split_sorted(pairs: np.ndarray, nj: int) -> list[list[int]]:

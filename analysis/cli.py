@@ -3,7 +3,7 @@
 ``foam analyze RUN_DIR [--out DIR]`` reads ``RUN_DIR/trajectory.h5`` and, when present, the
 run's initial mesh (``initial.foam.npz``; also ``*initial*.npz``) and final mesh
 (``final.foam.npz``; also ``*final*.npz``), runs every measurement, and writes the figures and
-``summary.json`` to ``DIR`` (default ``RUN_DIR/analysis``). ``foam demo`` simulates the built-in
+``DIR/summary.json`` and ``DIR/figures/`` (default ``DIR = RUN_DIR``). ``foam demo`` simulates the built-in
 default run and analyzes it (see :mod:`analysis.demo`).
 """
 
@@ -58,16 +58,17 @@ def run_analyze(args: argparse.Namespace) -> int:
         return _fail("analyze", f"{h5} has {traj.n_frames} frames: too few to measure")
     from analysis.pipeline import analyze
 
-    out = Path(args.out) if args.out else run / "analysis"
+    out = Path(args.out) if args.out else run
     try:
         summary = analyze(traj, out, meshes[0], meshes[1], progress=not args.quiet)
     except ValueError as e:
         return _fail("analyze", f"{h5}: {e}")
-    print(_report(summary, out))
+    print(report(summary, out))
     return 0
 
 
-def _report(s: dict[str, Any], out: Path) -> str:
+def report(s: dict[str, Any], out: Path) -> str:
+    """A few lines summarising ``summary.json`` for the terminal."""
     t1 = s["t1_per_cycle"]
     return "\n".join(
         [
@@ -78,7 +79,7 @@ def _report(s: dict[str, Any], out: Path) -> str:
             f"  inflation {t1['inflation']}, deflation {t1['deflation']}",
             f"swirl flips per cycle {s['swirl_flips_per_cycle']}",
             f"energy per cycle ({s['energy_unit']}): {[round(x, 6) for x in s['energy_per_cycle']]}",
-            f"wrote {len(s['figures'])} figure files and summary.json to {out}",
+            f"wrote summary.json and {len(s['figures'])} figure files in figures/ to {out}",
         ]
     )
 
@@ -87,6 +88,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``analyze`` and ``demo`` to the ``foam`` command line."""
     p = subparsers.add_parser("analyze", help="measure a run directory: figures and summary.json")
     p.add_argument("run_dir", metavar="RUN_DIR", help="directory holding trajectory.h5 (and the initial mesh)")
-    p.add_argument("--out", default=None, help="output directory (default RUN_DIR/analysis)")
+    p.add_argument("--out", default=None, help="output directory (default RUN_DIR)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=run_analyze)
+    from analysis.demo import add_demo
+
+    add_demo(subparsers)

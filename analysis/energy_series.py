@@ -1,12 +1,13 @@
 """Energy of a foam over a run: total film length per frame, per cycle, and the local energy map.
 
 A dry 2-D foam's energy is the film tension times the film area, E = lambda g L (g the plate
-gap). The trajectory records L per frame (``total_film_length``); with ``meta["tension"]`` (N/m)
-and ``meta["gap"]`` (m) the energy is reported in J, otherwise as the film length L itself (the
-energy in units of lambda g, in the trajectory's length unit). Per cycle, the value is taken at
-the cycle's first frame (the stroboscopic state, before inflation), plus the final frame. The
-local energy map (the paper's Fig. 6h-i) is :func:`foammesh.energy.local_energy_map` of a
-frame's mesh within 3 mean bubble diameters, min-max normalised.
+gap). The trajectory records L per frame (``total_film_length``); with a tension (N/m) and a gap
+(m) in ``meta`` (or in ``meta["params"]``, as a simulation records them) the energy is reported
+in J, otherwise as the film length L itself (the energy in units of lambda g, in the
+trajectory's length unit). Per cycle, the value is taken at the cycle's first frame (the
+stroboscopic state, before inflation), plus the final frame. The local energy map (the paper's
+Fig. 6h-i) is :func:`foammesh.energy.local_energy_map` of a frame's mesh within 3 mean bubble
+diameters, min-max normalised.
 """
 
 from __future__ import annotations
@@ -31,7 +32,8 @@ def trajectory_energy(traj: Any) -> dict[str, Any]:
     ``length_per_cycle`` film length at those frames, ``relative_change`` (last strobe vs first)
     and the ``unit``."""
     cyc, _ = label_trajectory(traj)
-    tension, gap = traj.meta.get("tension"), traj.meta.get("gap")
+    params = traj.meta.get("params") or {}  # a simulation records its Params there
+    tension, gap = traj.meta.get("tension", params.get("tension")), traj.meta.get("gap", params.get("gap"))
     joules = bool(tension) and bool(gap)
     e = energy_series(traj.total_film_length, tension, gap)
     idx = strobe_frames(cyc)

@@ -207,7 +207,7 @@ def summarize(res: dict[str, Any]) -> dict[str, Any]:
 def analyze(
     traj: Any, out_dir: str | Path, mesh0: Any = None, mesh1: Any = None, progress: bool = True
 ) -> dict[str, Any]:
-    """Measure ``traj``, draw all figures into ``out_dir`` and write ``out_dir/summary.json``;
+    """Measure ``traj``, draw all figures into ``out_dir/figures`` and write ``out_dir/summary.json``;
     returns the summary (with the list of figure files under ``"figures"``)."""
     from analysis import figures
 
@@ -217,7 +217,9 @@ def analyze(
 
     res = measure(traj, mesh0, mesh1, progress)
     summary = summarize(res)
-    files = figures.draw_all(res, out, progress=progress, strobe=trajectory_strobe(traj))
-    summary["figures"] = sorted(str(Path(f).name) for f in files)
+    fig_dir = out / "figures"
+    fig_dir.mkdir(exist_ok=True)
+    files = figures.draw_all(res, fig_dir, progress=progress, strobe=trajectory_strobe(traj))
+    summary["figures"] = sorted(f"figures/{Path(f).name}" for f in files)
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     return summary

@@ -31,7 +31,7 @@ def run_dir(tmp_path_factory, make_synthetic):
 
 def test_analyze_writes_figures_and_known_summary(run_dir, capsys):
     assert main(["analyze", str(run_dir), "--quiet"]) == 0
-    out = run_dir / "analysis"
+    out = run_dir
     s = json.loads((out / "summary.json").read_text())
     assert set(s) >= KEYS
     # scripted T1s: one reversible pair per cycle, one irreversible event in cycle 0
@@ -44,7 +44,7 @@ def test_analyze_writes_figures_and_known_summary(run_dir, capsys):
     assert s["swirl_flips_per_cycle"] == [0]
     for name in ("fig2_displacement", "fig4_t1", "fig5_swirl", "fig6_energy", "figS_msd", "figS_structure"):
         for ext in ("png", "svg"):
-            assert (out / f"{name}.{ext}").stat().st_size > 1000
+            assert (out / "figures" / f"{name}.{ext}").stat().st_size > 1000
     assert "displacement exponent" in capsys.readouterr().out
 
 

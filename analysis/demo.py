@@ -1,0 +1,118 @@
+"""``foam demo``: the main job on a built-in default, end to end.
+
+A polydisperse Voronoi foam (default 1000 bubbles, a free disk-shaped cluster, one Lloyd step),
+relaxed to equilibrium, then the paper's protocol on its central bubble: ramp-hold-de-ramp-hold
+over 32 s (ramps of 8 s), amplitude one bubble volume, 10 cycles, overdamped
+(:class:`solvers.simulation.Simulation`), recorded every second. The run directory then holds
+``trajectory.h5``, the ParaView series ``foam.pvd`` (+ one ``.vtu`` per frame), the relaxed
+``initial.foam.npz`` and the ``final.foam.npz`` meshes, and the analysis: ``summary.json`` and
+``figures/`` (see :mod:`analysis.pipeline`), exactly as ``foam analyze`` would write them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+from typing import Any
+
+
+def default_foam(n_bubbles: int = 1000, seed: int = 0) -> Any:
+    """The demo's foam: ``n_bubbles`` Voronoi cells (Poisson seeds, one Lloyd step, so areas
+    stay polydisperse) in a free disk, bubbles of 5 mm, gas set from atmospheric pressure."""
+    import foammesh as fm
+
+    if n_bubbles < 10:
+        raise ValueError(f"the demo needs at least 10 bubbles, got {n_bubbles}")
+    mesh = fm.voronoi_foam(n_bubbles, seed=seed, shape="disk", boundary="free", lloyd=1)
+    mesh.set_gas_from_pressure()
+    return mesh
+
+
+def run_demo(
+    out: str | Path,
+    n_bubbles: int = 1000,
+    n_cycles: int = 10,
+    seed: int = 0,
+    fraction: float = 1.0,
+    record_every: float = 1.0,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Build, relax, drive and analyze the default foam in ``out``; returns the summary
+    (with ``timing_s``: wall seconds of the relaxation, the simulation and the analysis)."""
+    import json
+
+    import foammesh as fm
+    from analysis.pipeline import analyze
+    from solvers.drive import RampHold
+    from solvers.params import Params
+    from solvers.relax import relax
+    from solvers.simulation import Simulation
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    mesh = default_foam(n_bubbles, seed)
+    relax(mesh)
+    fm.save(mesh, out / "initial.foam.npz")
+    mesh0 = mesh.copy()
+    t1 = time.perf_counter()
+    sim = Simulation(mesh, Params(), RampHold(period=32.0, ramp_fraction=0.25), fraction=fraction, out=out,
+                     record_every=record_every, vtk=True, progress=progress)  # fmt: skip
+    try:
+        traj = sim.run(n_cycles)
+    finally:
+        sim.close()
+    fm.save(mesh, out / "final.foam.npz")
+    t2 = time.perf_counter()
+    summary = analyze(traj, out, mesh0, mesh, progress=progress)
+    t3 = time.perf_counter()
+    summary["timing_s"] = {"relax": t1 - t0, "simulate": t2 - t1, "analyze": t3 - t2}
+    summary["demo"] = {
+        "bubbles": int(mesh0.n_bubbles),
+        "cycles": int(n_cycles),
+        "seed": int(seed),
+        "fraction": float(fraction),
+        "record_every_s": float(record_every),
+        "period_s": 32.0,
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    return summary
+
+
+def add_demo(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``demo`` to the ``foam`` command line."""
+    p = subparsers.add_parser("demo", help="the main job: simulate the default foam for 10 cycles and analyze it")
+    p.add_argument("--out", default="foam-demo", help="output directory (default ./foam-demo)")
+    p.add_argument("--bubbles", type=int, default=1000, help="number of bubbles (default 1000)")
+    p.add_argument("--cycles", type=int, default=10, help="number of 32 s cycles (default 10)")
+    p.add_argument("--seed", type=int, default=0, help="foam seed (default 0)")
+    p.add_argument("--fraction", type=float, default=1.0, help="amplitude in active-bubble volumes (default 1)")
+    p.add_argument("--record-every", type=float, default=1.0, help="seconds between recorded frames (default 1)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=cmd_demo)
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """``foam demo``: 0 on success; bad options give one line and exit code 2."""
+    import sys
+
+    from analysis.cli import report
+
+    for name, val, ok in (
+        ("--bubbles", args.bubbles, args.bubbles >= 10),
+        ("--cycles", args.cycles, args.cycles >= 1),
+        ("--fraction", args.fraction, args.fraction > 0),
+        ("--record-every", args.record_every, 0 < args.record_every <= 8),
+    ):
+        if not ok:
+            print(f"foam demo: {name} {val} is out of range (bubbles >= 10, cycles >= 1, fraction > 0, "
+                  "0 < record-every <= 8 s)", file=sys.stderr)  # fmt: skip
+            return 2
+    t = time.perf_counter()
+    s = run_demo(args.out, args.bubbles, args.cycles, args.seed, args.fraction, args.record_every, not args.quiet)
+    print(report(s, Path(args.out)))
+    tm = s["timing_s"]
+    print(f"wall {time.perf_counter() - t:.1f} s (relax {tm['relax']:.1f}, simulate {tm['simulate']:.1f}, "
+          f"analyze {tm['analyze']:.1f}); ParaView: {Path(args.out) / 'foam.pvd'}")  # fmt: skip
+    return 0

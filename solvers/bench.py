@@ -10,6 +10,7 @@ import numpy as np
 
 import foammesh as fm
 
+from .bench_cycles import add_cycles
 from .params import Params
 from .system import FoamSystem
 
@@ -21,6 +22,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--model", choices=("paper", "variational"), default="paper", help="force model")
     p.add_argument("--repeat", type=int, default=0, help="evaluations to time (default: about 1 s worth)")
     p.set_defaults(func=run_forces)
+    add_cycles(subparsers)
 
 
 def run_forces(args: argparse.Namespace) -> int:

@@ -1,0 +1,134 @@
+"""``foam simulate CONFIG.toml [--out DIR] [--resume]`` and ``foam simulate --example``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tomllib
+from pathlib import Path
+from typing import Any
+
+EXAMPLE = """\
+# foam simulate example.toml --out run/   (SI units)
+[foam]
+builder = "voronoi"      # "voronoi", "honeycomb" or "file"
+n_bubbles = 100          # voronoi: number of bubbles
+seed = 0
+shape = "disk"           # voronoi: "disk" or "box"
+boundary = "free"        # "free" cluster in air or "pinned" container
+lloyd = 2                # voronoi: Lloyd steps (less polydisperse)
+bubble_diameter = 5e-3   # m
+# nx = 10, ny = 10       # honeycomb
+# path = "mesh.npz"      # file: a mesh saved with foammesh.save
+
+[params]                 # any field of solvers.Params; defaults are the paper's
+tension = 0.05           # N/m
+gap = 1e-3               # m
+
+[drive]
+protocol = "ramp_hold"   # "ramp_hold" or "sine"
+period = 32.0            # s
+ramp_fraction = 0.25     # ramp_hold: each ramp's share of the period
+fraction = 1.0           # amplitude / active bubble volume (or: volume = 2e-8, m^3)
+active = "center"        # "center" or a list of bubble ids
+
+[run]
+cycles = 2
+record_every = 1.0       # s between frames
+relax = true             # relax to equilibrium before driving
+vtk = true               # also write a ParaView series
+"""
+
+_SECTIONS = {"foam", "params", "drive", "run"}
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``simulate`` to ``foam``."""
+    p = subparsers.add_parser("simulate", help="drive a foam with a protocol (TOML config), record HDF5 + ParaView")
+    p.add_argument("config", nargs="?", type=Path, help="TOML configuration (see --example)")
+    p.add_argument("--out", type=Path, default=None, help="output directory (default: CONFIG without .toml)")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
+    p.add_argument("--example", action="store_true", help="print an example configuration and exit")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=simulate)
+
+
+def _fail(msg: str) -> SystemExit:
+    return SystemExit(f"foam simulate: {msg}")
+
+
+def load_config(path: Path) -> dict[str, Any]:
+    """Read and check a configuration file; unknown sections are refused by name."""
+    try:
+        cfg = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise _fail(f"{path}: not valid TOML ({e})") from None
+    bad = sorted(set(cfg) - _SECTIONS)
+    if bad:
+        raise _fail(f"{path}: unknown section [{bad[0]}] (known: {', '.join(sorted(_SECTIONS))})")
+    return cfg
+
+
+def build_mesh(foam: dict[str, Any], base: Path):
+    """The mesh a ``[foam]`` section describes."""
+    import foammesh as fm
+
+    d = dict(foam)
+    kind = d.pop("builder", "voronoi")
+    if kind == "voronoi":
+        n = d.pop("n_bubbles", 100)
+        return fm.voronoi_foam(int(n), **d)
+    if kind == "honeycomb":
+        return fm.honeycomb(int(d.pop("nx", 10)), int(d.pop("ny", 10)), **d)
+    if kind == "file":
+        from foammesh.io import load
+
+        return load(base / d["path"])
+    raise _fail(f"[foam] builder {kind!r} unknown (voronoi, honeycomb, file)")
+
+
+def simulate(args: argparse.Namespace) -> int:
+    """Run (or resume) a simulation from a configuration; prints a JSON summary as the last line."""
+    if args.example:
+        print(EXAMPLE, end="")
+        return 0
+    from .params import Params
+    from .relax import relax
+    from .simulation import Simulation, central_bubble, protocol_from_spec
+
+    if args.resume:
+        out = args.out or (args.config.with_suffix("") if args.config else None)
+        if out is None:
+            raise _fail("--resume needs --out DIR (or the CONFIG it was started from)")
+        sim = Simulation.resume(out, progress=not args.no_progress)
+        cycles = None
+        if args.config is not None:
+            cycles = int(load_config(args.config).get("run", {}).get("cycles", 0))
+        remaining = max(0, (cycles if cycles else sim.cycles_done) - sim.cycles_done)
+    else:
+        if args.config is None:
+            raise _fail("give a CONFIG.toml (or --example)")
+        cfg = load_config(args.config)
+        out = args.out or args.config.with_suffix("")
+        try:
+            params = Params.from_dict(cfg.get("params", {}))
+        except (TypeError, ValueError) as e:
+            raise _fail(f"{args.config}: [params] {e}") from None
+        mesh = build_mesh(cfg.get("foam", {}), args.config.parent)
+        run = cfg.get("run", {})
+        if run.get("relax", True):
+            relax(mesh, params)
+        drive = dict(cfg.get("drive", {}))
+        active = drive.pop("active", "center")
+        active = [central_bubble(mesh)] if active == "center" else [int(b) for b in active]
+        amp = {k: drive.pop(k) for k in ("fraction", "volume") if k in drive}
+        proto = protocol_from_spec({"kind": drive.pop("protocol", "ramp_hold"), **drive})
+        sim = Simulation(mesh, params, proto, active=active, out=out, record_every=float(run.get("record_every", 1.0)),
+                         vtk=bool(run.get("vtk", True)), progress=not args.no_progress, **amp)  # fmt: skip
+        remaining = int(run.get("cycles", 1))
+    traj = sim.run(remaining)
+    sim.close()
+    summary = {"out": str(out), "cycles": sim.cycles_done, "time_s": sim.t, "frames": traj.n_frames,
+               "t1_count": len(traj.t1["film"]), "steps": sim.evolver.stats.steps}  # fmt: skip
+    print(json.dumps(summary))
+    return 0

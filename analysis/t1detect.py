@@ -10,7 +10,8 @@ the swap itself persists: (a, b) adjacent and (c, d) apart for ``persistence``
 frames before, the reverse for ``persistence`` frames after. Segmentation
 flicker (a film lost for a frame and found again) fails the filter, and so does
 a change that alters the four bubbles' areas by more than a factor (a T1
-conserves each bubble's gas; segmentation artefacts do not).
+conserves each bubble's gas; segmentation artefacts do not), and a swap undone
+within a few frames.
 """
 
 from __future__ import annotations
@@ -36,6 +37,8 @@ def detect_t1(
     persistence: int = 2,
     window: int = 2,
     max_area_ratio: float = 1.6,
+    min_area: float = 0.0,
+    reversal_gap: int | None = None,
 ) -> list[dict]:
     """T1 events of a tracked sequence.
 
@@ -50,13 +53,17 @@ def detect_t1(
     areas : per frame, bubble id -> area (px^2), optional
         With it, an event also needs each of the four bubbles to keep its area within a
         factor ``max_area_ratio`` across the event (gas is conserved in a T1; a sliver between
-        doubled film images or a bubble merged by a missed film changes area far more).
+        doubled film images or a bubble merged by a missed film changes area far more), and
+        each to have at least ``min_area`` px^2 (fragments of segmentation are not bubbles).
     persistence : int
         Frames each side of the event over which the four bubbles and the swapped
         contacts must persist (the paper's filter); events closer than this to either
         end of the sequence cannot be confirmed and are not reported.
     window : int
         Largest number of frames between losing (a, b) and gaining (c, d).
+    reversal_gap : int, optional
+        A swap undone (the reverse swap of the same four bubbles) within this many frames,
+        default ``2 * persistence``, is segmentation flicker: neither is reported.
 
     Returns
     -------
@@ -113,13 +120,22 @@ def detect_t1(
                 continue
             if not all((c, d) in adjacency[t] and (a, b) not in adjacency[t] for t in range(k1, hi)):
                 continue
-            if areas is not None and not all(
-                1.0 / max_area_ratio <= areas[k1][i] / areas[k0 - 1][i] <= max_area_ratio for i in four
-            ):
-                continue
+            area_ok = areas is None or all(
+                1.0 / max_area_ratio <= areas[k1][i] / areas[k0 - 1][i] <= max_area_ratio
+                and min(areas[k1][i], areas[k0 - 1][i]) >= min_area
+                for i in four
+            )
             used.add(best)
             xy = np.mean([positions[k1][i] for i in four], axis=0)
-            events.append({"frame": k1, "lost": (a, b), "gained": (c, d), "xy": xy})
+            events.append({"frame": k1, "lost": (a, b), "gained": (c, d), "xy": xy, "_ok": area_ok})
+    # a swap undone within ``reversal_gap`` frames is flicker, both ways
+    gap = 2 * persistence if reversal_gap is None else reversal_gap
+    undone = set()
+    for i, e in enumerate(events):
+        for j, f in enumerate(events):
+            if j > i and f["lost"] == e["gained"] and f["gained"] == e["lost"] and abs(f["frame"] - e["frame"]) <= gap:
+                undone |= {i, j}
+    events = [{k: v for k, v in e.items() if k != "_ok"} for i, e in enumerate(events) if e["_ok"] and i not in undone]
     events.sort(key=lambda e: (e["frame"], e["lost"]))
     return events
 

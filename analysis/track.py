@@ -200,6 +200,7 @@ class TrackedSequence:
 def _adjacency(fr: FrameResult, bid: np.ndarray) -> set[tuple[int, int]]:
     fp = fr.network.film_pair
     fp = fp[(fp > 0).all(axis=1)]
+    fp = fp[~fr.segmentation.oversize[fp].any(axis=1)]  # liquid or open space is no bubble
     a, b = bid[fp[:, 0]], bid[fp[:, 1]]
     return {(int(min(x, y)), int(max(x, y))) for x, y in zip(a, b, strict=True) if x != y}
 
@@ -279,8 +280,13 @@ def track_sequence(
     window: int = 2,
     memory: int = 1,
     max_disp: float | None = None,
+    min_t1_area: float = 0.25,
 ) -> TrackedSequence:
-    """Track already reconstructed frames and detect T1s (the second half of :func:`reconstruct_sequence`)."""
+    """Track already reconstructed frames and detect T1s (the second half of :func:`reconstruct_sequence`).
+
+    ``min_t1_area`` is the smallest area, as a fraction of the median bubble area, of a
+    bubble taking part in a reported T1 (smaller regions are segmentation fragments).
+    """
     results = list(results)
     if max_disp is None:
         max_disp = 0.4 * float(np.sqrt(4.0 * results[0].segmentation.stats["median_area"] / np.pi))
@@ -300,8 +306,9 @@ def track_sequence(
         {int(b[i]): float(r.segmentation.area[i]) for i in range(1, len(b))} for r, b in zip(results, bids, strict=True)
     ]
     events = detect_t1(
-        adjacency, present, positions, uncertain=uncertain, areas=areas, persistence=persistence, window=window
-    )
+        adjacency, present, positions, uncertain=uncertain, areas=areas, persistence=persistence, window=window,
+        min_area=min_t1_area * float(np.median([r.segmentation.stats["median_area"] for r in results])),
+    )  # fmt: skip
     t1 = t1_arrays(events, times)
     traj = Trajectory.from_meshes(
         meshes, times, t1_events=t1, meta={"units": "px", "y_axis": "down", "source": "reconstruction", "period": 0.0}

@@ -29,7 +29,7 @@ def test_trackpy_foam_bubbles_are_found_and_tracked_over_nine_frames(trackpy_seq
     seq = trackpy_seq
     assert len(seq.meshes) == 9
     counts = [m.n_bubbles for m in seq.meshes]
-    # by eye the foam region holds about 520 whole bubbles; the reconstruction finds ~500 in every frame
+    # by eye (overlays) nearly every whole bubble of the foam region gets a centroid: ~500 per frame
     assert min(counts) >= 450 and max(counts) - min(counts) <= 20
     for m in seq.meshes:
         m.check()
@@ -39,6 +39,9 @@ def test_trackpy_foam_bubbles_are_found_and_tracked_over_nine_frames(trackpy_seq
     # the foam drifts slowly: a tracked bubble moves by less than 2 px per frame
     step = np.hypot(*np.diff(seq.trajectory.bubble_xy[:, full], axis=0).T)
     assert np.median(step) < 2.0
+    # no rearrangement is visible in these nine frames; the raw candidates (slivers between
+    # doubled film images, the liquid region, flicker in the wet bottom row) are filtered out
+    assert len(seq.events) <= 1
 
 
 def test_forsys_skeletons_give_meshes_directly():

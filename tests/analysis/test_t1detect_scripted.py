@@ -80,3 +80,19 @@ def test_flicker_and_unconfirmed_swaps_are_rejected():
     assert detect_t1(late, [ALL] * 8, [POS] * 8, persistence=2) == []
     lost_bubble = [ALL] * 5 + [ALL - {4}] + [ALL] * 2  # bubble d missing just after the swap
     assert detect_t1([BEFORE] * 4 + [AFTER] * 4, lost_bubble, [POS] * 8, persistence=2) == []
+
+
+def test_a_swap_undone_within_a_few_frames_is_flicker():
+    adj = [BEFORE] * 3 + [AFTER] * 3 + [BEFORE] * 4  # swapped at 3, back at 6: both pass persistence 2
+    assert [e["frame"] for e in detect_t1(adj, [ALL] * 10, [POS] * 10, persistence=2, reversal_gap=0)] == [3, 6]
+    assert detect_t1(adj, [ALL] * 10, [POS] * 10, persistence=2) == []
+
+
+def test_fragments_and_area_jumps_are_no_t1():
+    adj = [BEFORE] * 4 + [AFTER] * 4
+    areas = [{i: 500.0 for i in ALL}] * 8
+    assert len(detect_t1(adj, [ALL] * 8, [POS] * 8, areas=areas, min_area=100.0)) == 1
+    small = [{**a, 3: 60.0} for a in areas]  # bubble c is a sliver
+    assert detect_t1(adj, [ALL] * 8, [POS] * 8, areas=small, min_area=100.0) == []
+    jump = areas[:4] + [{**a, 1: 1000.0} for a in areas[4:]]  # bubble a doubles across the event
+    assert detect_t1(adj, [ALL] * 8, [POS] * 8, areas=jump) == []

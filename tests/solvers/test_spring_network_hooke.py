@@ -16,5 +16,5 @@ def test_three_springs_at_120_degrees_have_stiffness_three_halves_k(direction):
     xy[0] = u * np.array([np.cos(direction), np.sin(direction)])
     out = np.zeros_like(xy)
     spring_forces(xy, ends, rest, k, out)
-    assert np.allclose(out[0], -1.5 * k * xy[0], rtol=1e-5, atol=0)
+    assert np.allclose(out[0], -1.5 * k * xy[0], rtol=0, atol=1e-5 * k * u)
     assert np.allclose(out.sum(0), 0.0, atol=1e-20)  # Newton's third law

@@ -1,0 +1,40 @@
+"""``foam simulate``: the example config runs, records HDF5 + ParaView, resumes to the same frames, refuses bad input."""
+
+import json
+
+import numpy as np
+import pytest
+
+from foammesh.cli import main
+from foammesh.trajectory import Trajectory
+
+
+@pytest.fixture()
+def config(tmp_path, capsys):
+    assert main(["simulate", "--example"]) == 0
+    text = capsys.readouterr().out
+    text = text.replace("n_bubbles = 100", "n_bubbles = 12").replace('shape = "disk"', 'shape = "box"')
+    text = text.replace("period = 32.0", "period = 3.0").replace("cycles = 2", "cycles = 1")
+    p = tmp_path / "run.toml"
+    p.write_text(text)
+    return p
+
+
+def test_simulate_example_records_and_resumes(config, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["simulate", str(config), "--out", str(out), "--no-progress"]) == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert summary["cycles"] == 1
+    assert (out / "trajectory.h5").exists() and (out / "foam.pvd").exists()
+    t1 = Trajectory.load(out / "trajectory.h5")
+    assert t1.n_frames == 4 and np.allclose(t1.time, [0, 1, 2, 3])
+    config.write_text(config.read_text().replace("cycles = 1", "cycles = 2"))
+    assert main(["simulate", str(config), "--out", str(out), "--resume", "--no-progress"]) == 0
+    t2 = Trajectory.load(out / "trajectory.h5")
+    assert t2.n_frames == 7 and np.array_equal(t2.vertex_xy[:4], t1.vertex_xy)
+
+
+def test_simulate_refuses_unknown_parameter(config, tmp_path):
+    config.write_text(config.read_text().replace("tension = 0.05", "tension = 0.05\nsurface_tenshun = 1"))
+    with pytest.raises(SystemExit, match="surface_tenshun"):
+        main(["simulate", str(config), "--out", str(tmp_path / "x"), "--no-progress"])

@@ -81,12 +81,12 @@ def fig2_displacement(res: dict[str, Any], out: Path) -> list[Path]:
     fig, ax = plt.subplots(2, 3, figsize=(15, 9.5))
     s0 = spans[0]
     a = ax[0, 0]
-    sel = _near(res, s0.start, 8.0)
+    sel = _near(res, s0.start, 3.0)
     _frame_foam(a, res)
     segs = [res["xy"][s0.start : s0.stop, v] for v in sel]
-    a.add_collection(LineCollection(segs, colors="k", linewidths=0.8))
-    a.plot(*c, "r+", ms=12)
-    a.set(xlim=(c[0] - 8 * D, c[0] + 8 * D), ylim=(c[1] - 8 * D, c[1] + 8 * D), aspect="equal")
+    a.add_collection(LineCollection(segs, colors="tab:red", linewidths=1.2))
+    a.plot(*c, "k+", ms=12)
+    a.set(xlim=(c[0] - 3 * D, c[0] + 3 * D), ylim=(c[1] - 3 * D, c[1] + 3 * D), aspect="equal")
     a.set_title(f"(b) vertex pathlines, cycle {s0.cycle}")
     a = ax[0, 1]
     t = res["time"]

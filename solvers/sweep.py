@@ -141,8 +141,19 @@ def resolve_model(model: str | Callable[..., Mapping[str, Any]]) -> Callable[...
     return func
 
 
+def _same(a: Any, b: Any) -> bool:
+    try:
+        return bool(a == b) or (isinstance(a, float) and isinstance(b, float) and math.isclose(a, b, rel_tol=1e-12))
+    except (TypeError, ValueError):
+        return False
+
+
 def run_point(func: Callable[..., Mapping[str, Any]], params: dict[str, Any]) -> dict[str, Any]:
-    """Run one point and return its row; an exception becomes ``status = "failed"`` with the error."""
+    """Run one point and return its row; an exception becomes ``status = "failed"`` with the error.
+
+    A summary figure named like a parameter is dropped when it equals the parameter (the
+    model echoes its input) and is an error otherwise; non-numbers are errors.
+    """
     t0 = time.perf_counter()
     row: dict[str, Any] = {"key": point_key(params), "status": "ok", "error": ""}
     try:
@@ -151,6 +162,8 @@ def run_point(func: Callable[..., Mapping[str, Any]], params: dict[str, Any]) ->
             raise TypeError(f"the model returned {type(out).__name__}, not a dict of numbers")
         summary: dict[str, Any] = {}
         for k, v in out.items():
+            if k in params and _same(v, params[k]):
+                continue  # the model echoes a parameter: the column is there already
             if k in RESERVED or k in params:
                 raise ValueError(f"summary figure {k!r} clashes with a parameter or a reserved column")
             if isinstance(v, (bool, np.bool_)):
@@ -384,6 +397,8 @@ def plot_sweep(
     kind: str = "line",
     hue: str | None = None,
     title: str | None = None,
+    vmin: float | None = None,
+    vmax: float | None = None,
 ) -> Path:
     """A figure of a sweep table: ``y`` against ``x`` (``kind="line"``), or a map.
 
@@ -403,6 +418,8 @@ def plot_sweep(
         For ``"line"``: one line per value of this column; for ``"map"``: the coloured column.
     title : str, optional
         Figure title.
+    vmin, vmax : float, optional
+        Colour range of a map (default the data's).
 
     Returns
     -------
@@ -442,7 +459,8 @@ def plot_sweep(
             for j, xv in enumerate(xs):
                 v = [float(r[hue]) for r in ok if r[x] == xv and r[y] == yv]
                 grid[i, j] = np.nanmean(v) if v else np.nan
-        im = ax.imshow(grid, origin="lower", aspect="auto", cmap="coolwarm", interpolation="nearest")
+        im = ax.imshow(grid, origin="lower", aspect="auto", cmap="coolwarm", interpolation="nearest",
+                       vmin=vmin, vmax=vmax)  # fmt: skip
         ax.set_xticks(range(len(xs)), [f"{v:.3g}" if isinstance(v, float) else str(v) for v in xs])
         ax.set_yticks(range(len(ys)), [f"{v:.3g}" if isinstance(v, float) else str(v) for v in ys])
         ax.set_xlabel(x)

@@ -11,8 +11,8 @@ The spec (every key but ``model`` and one of ``grid``/``sample`` is optional)::
     n_bubbles = 200
 
     [grid]                        # a grid: the Cartesian product of these lists ...
-    amplitude = [1.0, 2.0, 4.0]
-    seed = [0, 1, 2]
+    amplitude = [1.0, 2.0, 4.0]   # a list, or {linspace = [first, last, count]}
+    seed = { range = [0, 3] }     # or {range = [start, stop(, step)]} of integers
 
     [sample]                      # ... or a seeded random sample (not both)
     n = 20
@@ -24,12 +24,15 @@ The spec (every key but ``model`` and one of ``grid``/``sample`` is optional)::
     threads_per_worker = 1
     processes = true
 
-    [figure]                      # a figure of the table (solvers.sweep.plot_sweep)
+    [figure]                      # a figure of the table (solvers.sweep.plot_sweep);
+                                  # several: [[figure]] tables
     kind = "line"                 # "line" (y against x, one line per hue) or "map"
     x = "amplitude"
     y = "irreversible_first"
     hue = "coupling"              # optional for "line"; the coloured column for "map"
-    path = "edge_model.png"       # default: the table's name with .png
+    path = "edge_model.png"       # default: the table's name with .png (_2.png, ... after)
+    vmin = 0.0                    # optional colour range of a "map"
+    vmax = 1.0
 
 A key that is not allowed, or a parameter the model does not take, stops the sweep
 before anything runs, with one line naming it and the allowed values.
@@ -55,13 +58,54 @@ from .sweep import DISTRIBUTIONS, plot_sweep, read_results, resolve_model, sweep
 #: Short names of the sweepable models.
 MODELS = {
     "edge_model": "solvers.edge_model:simulate",
+    "four_bubble": "solvers.four_bubble:four_bubble",
+    "three_film_mc": "solvers.sweep_cli:three_film_sample",
 }
+
+
+def three_film_sample(
+    disorder: float = 0.2,
+    seed: int = 0,
+    mean_length: float = 3e-3,
+    dp: float = 5.0,
+    hold: float = 3.0,
+    dt: float = 5e-4,
+) -> dict[str, float]:
+    """One sample of the three-film Monte Carlo (the paper's Fig. 3e,f) as a sweep point.
+
+    The three film lengths are ``mean_length * max(1 + disorder * z, 0.2)`` (m) with
+    ``z`` three standard normals drawn from ``seed`` (the same ``z`` at every disorder, so a
+    sweep over disorder compares the same structures), run by
+    :func:`solvers.three_film.three_film` with the pressure step ``dp`` (Pa) held ``hold`` s.
+
+    Returns
+    -------
+    dict with ``abs_area`` (m^2, the enclosed path area's magnitude), ``enclosed_area``,
+    ``non_closure``, ``max_displacement`` (m), ``aspect`` and ``length_disorder`` (std/mean
+    of the three lengths drawn).
+    """
+    import numpy as np
+
+    from .three_film import three_film
+
+    z = np.random.default_rng(int(seed)).standard_normal(3)
+    lengths = float(mean_length) * np.clip(1.0 + float(disorder) * z, 0.2, None)
+    out = three_film((float(lengths[0]), float(lengths[1]), float(lengths[2])), dp=dp, hold=hold, dt=dt)
+    return {
+        "abs_area": abs(float(out["enclosed_area"])),
+        "enclosed_area": float(out["enclosed_area"]),
+        "non_closure": float(out["non_closure"]),
+        "max_displacement": float(out["max_displacement"]),
+        "aspect": float(out["aspect"]),
+        "length_disorder": float(out["disorder"]),
+    }
+
 
 _TOP = ("cluster", "figure", "fixed", "grid", "model", "out", "retry_failed", "sample")
 _SECTIONS = {
     "sample": ("n", "seed", "space"),
     "cluster": ("n_workers", "processes", "threads_per_worker"),
-    "figure": ("hue", "kind", "path", "title", "x", "y"),
+    "figure": ("hue", "kind", "path", "title", "vmax", "vmin", "x", "y"),
 }
 
 
@@ -75,6 +119,32 @@ def _check_keys(where: str, table: dict[str, Any], allowed: tuple[str, ...]) -> 
             raise _fail(f"unknown key {key!r} in {where}; allowed: {', '.join(allowed)}")
 
 
+def _grid_values(path: Path, name: str, v: Any) -> list[Any]:
+    """A grid entry: a list, ``{range = [start, stop]}`` / ``[start, stop, step]`` or ``{linspace = [a, b, n]}``."""
+    if isinstance(v, list) and v:
+        return v
+    if isinstance(v, dict) and len(v) == 1:
+        (kind, args), = v.items()  # fmt: skip
+        if kind == "range" and isinstance(args, list) and len(args) in (2, 3) and all(isinstance(a, int) for a in args):
+            out = list(range(*args))
+            if out:
+                return out
+        if (
+            kind == "linspace"
+            and isinstance(args, list)
+            and len(args) == 3
+            and isinstance(args[2], int)
+            and args[2] > 0
+        ):
+            import numpy as np
+
+            return [float(x) for x in np.linspace(float(args[0]), float(args[1]), args[2])]
+    raise _fail(
+        f"grid parameter {name!r} in {path} must be a non-empty list, {{range = [start, stop(, step)]}} of integers"
+        " or {linspace = [first, last, count]}"
+    )
+
+
 def load_spec(path: Path) -> dict[str, Any]:
     """Read and check a sweep spec; raise ``SystemExit`` with one line naming a bad key."""
     try:
@@ -83,8 +153,17 @@ def load_spec(path: Path) -> dict[str, Any]:
     except tomllib.TOMLDecodeError as exc:
         raise _fail(f"{path}: not valid TOML: {exc}") from None
     _check_keys(str(path), spec, _TOP)
+    if isinstance(spec.get("figure"), dict):
+        spec["figure"] = [spec["figure"]]
+    for i, fig in enumerate(spec.get("figure", [])):
+        if not isinstance(fig, dict):
+            raise _fail(f"'figure' in {path} must be a table [figure] or tables [[figure]]")
+        _check_keys(f"[figure] of {path}", fig, _SECTIONS["figure"])
+        missing = [k for k in ("x", "y") if k not in fig]
+        if missing:
+            raise _fail(f"[figure] number {i + 1} of {path} needs {missing[0]!r}")
     for name, allowed in _SECTIONS.items():
-        if name in spec:
+        if name in spec and name != "figure":
             if not isinstance(spec[name], dict):
                 raise _fail(f"{name!r} in {path} must be a table [{name}]")
             _check_keys(f"[{name}] of {path}", spec[name], allowed)
@@ -94,8 +173,7 @@ def load_spec(path: Path) -> dict[str, Any]:
         raise _fail(f"{path} must have exactly one of [grid] or [sample]")
     if "grid" in spec:
         for k, v in spec["grid"].items():
-            if not isinstance(v, list) or not v:
-                raise _fail(f"grid parameter {k!r} in {path} must be a non-empty list of values")
+            spec["grid"][k] = _grid_values(path, k, v)
     if "sample" in spec:
         s = spec["sample"]
         if not isinstance(s.get("n"), int) or s["n"] < 1 or not isinstance(s.get("space"), dict):
@@ -145,14 +223,13 @@ def run_spec(spec_path: Path, *, scheduler: str | None = None, out: Path | None 
         f"{table}: {res.n_points} points, {res.n_skipped} already done, {res.n_ok} ok, "
         f"{res.n_failed} failed, {res.seconds:.1f} s"
     )
-    if "figure" in spec:
-        f = dict(spec["figure"])
-        img = Path(f.pop("path", table.with_suffix(".png")))
-        missing = [k for k in ("x", "y") if k not in f]
-        if missing:
-            raise _fail(f"[figure] needs {missing[0]!r}")
+    rows = read_results(table) if spec.get("figure") else []
+    for i, fig in enumerate(spec.get("figure", [])):
+        f = dict(fig)
+        default = table.with_suffix(".png") if i == 0 else table.with_name(f"{table.stem}_{i + 1}.png")
+        img = Path(f.pop("path", default))
         try:
-            plot_sweep(read_results(table), img, **f)
+            plot_sweep(rows, img, **f)
         except ValueError as exc:
             raise _fail(f"figure: {exc}") from None
         print(f"figure: {img}")

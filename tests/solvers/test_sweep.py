@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import threading
+from pathlib import Path
 
 import pytest
 
 from solvers.edge_model import simulate
-from solvers.sweep import grid_points, random_points, read_results, sweep
+from solvers.sweep import grid_points, random_points, read_results, run_point, sweep
 
 CALLS: list[tuple[float, float]] = []
 _LOCK = threading.Lock()
@@ -155,3 +156,37 @@ def test_random_sample_runs_each_distinct_point_once(tmp_path):
     drawn = random_points(space, 6, seed=1)
     assert res.n_ok == len({(p["a"], p["b"]) for p in drawn})
     assert sorted(r["ratio"] for r in res.rows()) == sorted({p["a"] / p["b"] for p in drawn})
+
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+@pytest.mark.parametrize("spec", sorted(EXAMPLES.glob("sweep_*.toml")), ids=lambda p: p.name)
+def test_example_spec_is_valid_and_its_first_point_runs(spec):
+    from solvers.sweep_cli import load_spec, model_of
+
+    s = load_spec(spec)
+    func = model_of(s)
+    point = grid_points(s["grid"], s.get("fixed"))[0] if "grid" in s else None
+    assert point is not None, "the example specs are grids"
+    row = run_point(func, point)
+    assert row["status"] == "ok", row["error"]
+    for fig in s.get("figure", []):
+        assert fig["x"] in point and (fig["y"] in row or fig["y"] in point)
+        assert "hue" not in fig or fig["hue"] in row or fig["hue"] in point
+
+
+def echo_model(a: float) -> dict[str, float]:
+    return {"a": a, "twice": 2 * a}
+
+
+def liar_model(a: float) -> dict[str, float]:
+    return {"a": a + 1.0}
+
+
+def test_a_model_may_echo_its_parameters_but_not_contradict_them():
+    assert run_point(echo_model, {"a": 1.5}) | {"seconds": 0} == {
+        "key": '{"a": 1.5}', "status": "ok", "error": "", "seconds": 0, "a": 1.5, "twice": 3.0,
+    }  # fmt: skip
+    row = run_point(liar_model, {"a": 1.5})
+    assert row["status"] == "failed" and "'a' clashes" in row["error"]

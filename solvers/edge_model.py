@@ -15,7 +15,12 @@ mesh, ``ell`` is the mean bubble diameter ``sqrt(4 <A> / pi)`` (in the mesh's un
 for a simulated foam). Distances ``d`` in the exponentials, edge lengths ``L`` and the
 coupling ``eta`` are in ``ell``; areas (``A0``, the drive ``dA``) are in ``ell**2``; the
 susceptibility ``chi`` is in ``1/ell`` (length per area). The paper's constraint
-``sum_i chi_i = sqrt(A0 / pi)`` is applied as written, with ``A0`` in ``ell**2``.
+``sum_i chi_i = sqrt(A0 / pi)`` is applied as written, with ``A0`` in ``ell**2`` (it is
+the radius of the pumped bubble; the growth of its perimeter per area pumped in would be
+``sqrt(pi / A0)`` -- pass ``chi_sum`` to :meth:`EdgeLengthModel.from_mesh` for another
+value). The defaults (``decay`` = 2 ell for both exponentials, a drive of 4 ``A0`` in and
+out over 100 steps, ``reach`` = 1, coupling strength 1) are this implementation's choice:
+the paper gives no numbers.
 
 Injection site
 --------------

@@ -2,9 +2,10 @@
 
 ``foam analyze RUN_DIR [--out DIR]`` reads ``RUN_DIR/trajectory.h5`` and, when present, the
 run's initial mesh (``initial.foam.npz``; also ``*initial*.npz``) and final mesh
-(``final.foam.npz``; also ``*final*.npz``), runs every measurement, and writes the figures and
-``DIR/summary.json`` and ``DIR/figures/`` (default ``DIR = RUN_DIR``). ``foam demo`` simulates the built-in
-default run and analyzes it (see :mod:`analysis.demo`).
+(``final.foam.npz``; also ``*final*.npz``; else the mesh of a simulation's ``checkpoint.npz``),
+runs every measurement, and writes ``DIR/summary.json`` and the figures in ``DIR/figures/``
+(default ``DIR = RUN_DIR``). ``foam demo`` simulates the built-in default run and analyzes it
+(see :mod:`analysis.demo`).
 """
 
 from __future__ import annotations
@@ -24,6 +25,24 @@ def _find(run: Path, names: tuple[str, ...], pattern: str) -> Path | None:
             return run / n
     hits = sorted(run.glob(pattern))
     return hits[0] if hits else None
+
+
+def _checkpoint_mesh(path: Path) -> Any:
+    """The mesh of a :class:`solvers.simulation.Simulation` checkpoint (the run's last cycle end),
+    or None if the file is not one."""
+    import json
+
+    import numpy as np
+
+    from foammesh import FoamMesh
+
+    try:
+        with np.load(path) as z:
+            meta = json.loads(str(z["meta"]))
+            arrays = [z[f"mesh_{n}"] for n in FoamMesh.ARRAYS]
+        return FoamMesh(*arrays, gap=meta["gap"], p_ext=meta["p_ext"], boundary=meta["boundary"])
+    except (OSError, KeyError, ValueError):
+        return None
 
 
 def _fail(cmd: str, msg: str) -> int:
@@ -54,6 +73,8 @@ def run_analyze(args: argparse.Namespace) -> int:
             meshes.append(fm.load(p) if p is not None else None)
         except FoamFormatError as e:
             return _fail("analyze", str(e))
+    if meshes[1] is None and (run / "checkpoint.npz").is_file():
+        meshes[1] = _checkpoint_mesh(run / "checkpoint.npz")
     if traj.n_frames < 3:
         return _fail("analyze", f"{h5} has {traj.n_frames} frames: too few to measure")
     from analysis.pipeline import analyze

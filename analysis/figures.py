@@ -65,8 +65,8 @@ def _near(res: dict[str, Any], frame: int, radius_d: float) -> np.ndarray:
 
 
 def _frame_foam(ax: plt.Axes, res: dict[str, Any], which: int = 0) -> None:
-    mesh = res.get("mesh1") if which else res.get("mesh0")
-    mesh = mesh if mesh is not None else res.get("mesh0")
+    first, last = res.get("mesh0"), res.get("mesh1")
+    mesh = (last if last is not None else first) if which else (first if first is not None else last)
     if mesh is not None:
         draw_foam(ax, mesh, res["meta"].get("y_axis", "up"))
 

@@ -22,6 +22,7 @@ from skimage.draw import polygon as draw_polygon
 from skimage.filters import threshold_otsu
 
 from .frames import detect_polarity, to_grey
+from .imfilters import black_tophat, gaussian, square_max
 
 OUTSIDE = -1
 LINE = 0
@@ -234,13 +235,37 @@ def correct_background(grey: np.ndarray, scale: float) -> np.ndarray:
     films removed), smoothed over ``scale`` px, estimated on a 4x reduced image.
     """
     f = 4 if min(grey.shape) >= 64 else 1
-    small = grey[: grey.shape[0] // f * f, : grey.shape[1] // f * f]
-    small = small.reshape(small.shape[0] // f, f, small.shape[1] // f, f).max(axis=(1, 3))
+    small = _block_max(np.ascontiguousarray(grey, dtype=np.float32), f)
     size = max(3, int(round(scale / f)))
-    bg = ndimage.gaussian_filter(ndimage.maximum_filter(small, size=size), size / 2.0)
-    bg = np.repeat(np.repeat(bg, f, axis=0), f, axis=1)
-    bg = np.pad(bg, ((0, grey.shape[0] - bg.shape[0]), (0, grey.shape[1] - bg.shape[1])), mode="edge")
-    return grey / np.maximum(bg, np.float32(1e-3 + 1e-3 * float(grey.max()))).astype(grey.dtype)
+    bg = gaussian(square_max(small, size), size / 2.0)
+    return _divide_blocks(grey, bg, f, np.float32(1e-3 + 1e-3 * float(grey.max())))
+
+
+@njit(cache=True)
+def _block_max(grey: np.ndarray, f: int) -> np.ndarray:  # pragma: no cover - numba
+    """Maximum over each whole ``f`` x ``f`` block (the ragged last rows/columns are left out)."""
+    nr, nc = grey.shape[0] // f, grey.shape[1] // f
+    out = np.full((nr, nc), -np.inf, np.float32)
+    for r in range(nr * f):
+        br = r // f
+        for c in range(nc * f):
+            v = grey[r, c]
+            if v > out[br, c // f]:
+                out[br, c // f] = v
+    return out
+
+
+@njit(cache=True)
+def _divide_blocks(grey: np.ndarray, bg: np.ndarray, f: int, floor: np.float32) -> np.ndarray:  # pragma: no cover
+    """``grey / max(bg, floor)`` with ``bg`` on an ``f``-times reduced grid (nearest block, edges extended)."""
+    rows, cols = grey.shape
+    out = np.empty((rows, cols), np.float32)
+    nr, nc = bg.shape
+    for r in range(rows):
+        br = min(r // f, nr - 1)
+        for c in range(cols):
+            out[r, c] = grey[r, c] / max(bg[br, min(c // f, nc - 1)], floor)
+    return out
 
 
 def segment(
@@ -300,7 +325,7 @@ def segment(
     if background:
         g = correct_background(g, background)
     if smooth > 0:
-        g = ndimage.gaussian_filter(g, smooth)
+        g = gaussian(g, smooth)
     vals = (g[mask] if roi is not None else g.ravel())[:: max(1, mask.size // 500000)]
     t = float(threshold_otsu(vals)) if np.ptp(vals) > 0 else float(vals.max())
     interior = g > t
@@ -310,8 +335,7 @@ def segment(
         # on 16-bit levels (half the memory traffic of float32, far finer than the noise)
         step = max(float(np.percentile(vals, 99.9)), 1e-6) / 60000.0
         gq = np.clip(g * np.float32(1.0 / step), 0, 65535).astype(np.uint16)
-        hat = ndimage.minimum_filter(ndimage.maximum_filter(gq, size=size), size=size)
-        hat = (hat - gq).astype(np.float32) * np.float32(step)
+        hat = black_tophat(gq, size).astype(np.float32) * np.float32(step)
         hv = (hat[mask] if roi is not None else hat.ravel())[:: max(1, mask.size // 200000)]
         # films stand out of the interior noise: a robust noise threshold, or Otsu if lower
         med = float(np.median(hv))

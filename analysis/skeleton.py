@@ -123,6 +123,102 @@ def _group_index(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return uniq, inv.ravel()
 
 
+@njit(cache=True)
+def _csr(owner: np.ndarray, nf: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - numba
+    """Counting sort of pixel indices by film: ``order[start[f]:start[f+1]]`` are film f's pixels, stable."""
+    start = np.zeros(nf + 1, np.int64)
+    for i in range(owner.size):
+        start[owner[i] + 1] += 1
+    for f in range(nf):
+        start[f + 1] += start[f]
+    fill = start[:-1].copy()
+    order = np.empty(owner.size, np.int64)
+    for i in range(owner.size):
+        f = owner[i]
+        order[fill[f]] = i
+        fill[f] += 1
+    return order, start
+
+
+@njit(cache=True)
+def _fit_films(pix, order, start, p, q, iters):  # pragma: no cover - numba
+    nf = p.shape[0]
+    h_out = np.zeros(nf)
+    arc_rms = np.zeros(nf)
+    chord_rms = np.zeros(nf)
+    for f in range(nf):
+        s0, s1 = start[f], start[f + 1]
+        m = s1 - s0
+        if m == 0:
+            continue
+        dx, dy = q[f, 0] - p[f, 0], q[f, 1] - p[f, 1]
+        c = np.sqrt(dx * dx + dy * dy)
+        cs = c if c > 0 else 1.0
+        tx, ty = dx / cs, dy / cs
+        nx, ny = ty, -tx  # right of p -> q
+        mx, my = 0.5 * (p[f, 0] + q[f, 0]), 0.5 * (p[f, 1] + q[f, 1])
+        aa = cs * cs / 4.0
+        xs = np.empty(m)
+        ys = np.empty(m)
+        gy, gg, yy = 0.0, 0.0, 0.0
+        for i in range(m):
+            k = order[s0 + i]
+            rx, ry = pix[k, 0] - mx, pix[k, 1] - my
+            x = rx * tx + ry * ty
+            y = rx * nx + ry * ny
+            xs[i], ys[i] = x, y
+            g = max(1.0 - x * x / aa, 0.0)
+            gg += g * g
+            gy += g * y
+            yy += y * y
+        h = gy / gg if gg > 1e-9 else 0.0
+        h = min(max(h, -0.45 * cs), 0.45 * cs)
+        den0 = h * h - aa
+        kap = 2.0 * h / (den0 if abs(den0) > 1e-12 else -1e-12)
+        eps = 1e-4 / cs
+        for _ in range(iters):
+            num, den = 0.0, 0.0
+            for i in range(m):
+                x, y = xs[i], ys[i]
+                r0 = (kap * (x * x + y * y - aa) - 2.0 * y) / (
+                    np.sqrt((kap * x) ** 2 + (kap * y - 1.0) ** 2) + np.sqrt(1.0 + kap * kap * aa)
+                )
+                k1 = kap + eps
+                r1 = (k1 * (x * x + y * y - aa) - 2.0 * y) / (
+                    np.sqrt((k1 * x) ** 2 + (k1 * y - 1.0) ** 2) + np.sqrt(1.0 + k1 * k1 * aa)
+                )
+                dr = (r1 - r0) / eps
+                num += r0 * dr
+                den += dr * dr
+            if den > 0:
+                kap -= num / den
+        h_out[f] = -(aa * kap) / (1.0 + np.sqrt(1.0 + aa * kap * kap))
+        ss = 0.0
+        for i in range(m):
+            x, y = xs[i], ys[i]
+            r0 = (kap * (x * x + y * y - aa) - 2.0 * y) / (
+                np.sqrt((kap * x) ** 2 + (kap * y - 1.0) ** 2) + np.sqrt(1.0 + kap * kap * aa)
+            )
+            ss += r0 * r0
+        arc_rms[f] = np.sqrt(ss / m)
+        chord_rms[f] = np.sqrt(yy / m)
+    return h_out, arc_rms, chord_rms
+
+
+@njit(cache=True)
+def _chain_order(pix, owner, p, q):  # pragma: no cover - numba
+    """Pixel order grouping films and, within a film, along its chord from p to q; and the film offsets."""
+    order, start = _csr(owner, p.shape[0])
+    for f in range(p.shape[0]):
+        s0, s1 = start[f], start[f + 1]
+        if s1 - s0 < 2:
+            continue
+        idx = order[s0:s1].copy()
+        t = (pix[idx, 0] - p[f, 0]) * (q[f, 0] - p[f, 0]) + (pix[idx, 1] - p[f, 1]) * (q[f, 1] - p[f, 1])
+        order[s0:s1] = idx[np.argsort(t, kind="mergesort")]
+    return order, start
+
+
 def fit_arcs(
     pix_xy: np.ndarray, owner: np.ndarray, p: np.ndarray, q: np.ndarray, iters: int = 4
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -135,44 +231,11 @@ def fit_arcs(
     from the arc and from the chord. Films without pixels get height 0.
     """
     nf = p.shape[0]
-    d = q - p
-    c = np.hypot(d[:, 0], d[:, 1])
-    cs = np.where(c > 0, c, 1.0)
-    t = d / cs[:, None]
-    nrm = np.column_stack([t[:, 1], -t[:, 0]])  # right of p -> q
-    mid = 0.5 * (p + q)
-    rel = pix_xy - mid[owner]
-    x = (rel * t[owner]).sum(axis=1)
-    y = (rel * nrm[owner]).sum(axis=1)
-    a = (cs * cs / 4.0)[owner]
-    npix = np.bincount(owner, minlength=nf).astype(float)
-    g = np.clip(1.0 - x * x / a, 0.0, None)
-    gg = np.bincount(owner, weights=g * g, minlength=nf)
-    h = np.where(gg > 1e-9, np.bincount(owner, weights=g * y, minlength=nf) / np.where(gg > 1e-9, gg, 1.0), 0.0)
-    h = np.clip(h, -0.45 * cs, 0.45 * cs)
-
-    def resid(kap: np.ndarray) -> np.ndarray:
-        k = kap[owner]
-        return (k * (x * x + y * y - a) - 2.0 * y) / (
-            np.sqrt((k * x) ** 2 + (k * y - 1.0) ** 2) + np.sqrt(1.0 + k * k * a)
-        )
-
-    # kappa = 1/T, the inverse offset of the centre from the chord (sign: centre to the left)
-    aa = cs * cs / 4.0
-    kap = 2.0 * h / np.where(np.abs(h * h - aa) > 1e-12, h * h - aa, -1e-12)
-    for _ in range(iters):
-        r0 = resid(kap)
-        eps = 1e-4 / cs
-        dr = (resid(kap + eps) - r0) / eps[owner]
-        num = np.bincount(owner, weights=r0 * dr, minlength=nf)
-        den = np.bincount(owner, weights=dr * dr, minlength=nf)
-        kap = kap - np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
-    h = -(aa * kap) / (1.0 + np.sqrt(1.0 + aa * kap * kap))
-    h = np.where(npix > 0, h, 0.0)
-    with np.errstate(invalid="ignore"):
-        arc_rms = np.sqrt(np.bincount(owner, weights=resid(kap) ** 2, minlength=nf) / npix)
-        chord_rms = np.sqrt(np.bincount(owner, weights=y * y, minlength=nf) / npix)
-    return h, np.where(npix > 0, arc_rms, 0.0), np.where(npix > 0, chord_rms, 0.0)
+    order, start = _csr(np.asarray(owner, dtype=np.int64), nf)
+    return _fit_films(
+        np.ascontiguousarray(pix_xy, dtype=np.float64), order, start,
+        np.ascontiguousarray(p, dtype=np.float64), np.ascontiguousarray(q, dtype=np.float64), int(iters),
+    )  # fmt: skip
 
 
 def extract_network(
@@ -270,11 +333,8 @@ def extract_network(
         h, arc_rms, chord_rms = fit_arcs(pix, owner, p, q)
     nv = jxy.shape[0]
     # --- order each chain from u to v
-    tproj = ((pix - p[owner]) * (q - p)[owner]).sum(axis=1)
-    order = np.lexsort((tproj, owner))
+    order, offsets = _chain_order(pix, owner, p, q)
     pix, owner = pix[order], owner[order]
-    nf = ends.shape[0]
-    offsets = np.r_[0, np.cumsum(np.bincount(owner, minlength=nf))].astype(np.int64)
     c = np.hypot(*(q - p).T)
     theta = 2.0 * np.arctan2(2.0 * h, np.where(c > 0, c, 1.0))
     curv = np.where(c > 0, 2.0 * np.sin(theta) / np.where(c > 0, c, 1.0), 0.0)

@@ -99,7 +99,8 @@ def report(s: dict[str, Any], out: Path) -> str:
             f"T1 per cycle: reversible {t1['reversible']}, irreversible {t1['irreversible']}",
             f"  inflation {t1['inflation']}, deflation {t1['deflation']}",
             f"swirl flips per cycle {s['swirl_flips_per_cycle']}",
-            f"energy per cycle ({s['energy_unit']}): {[round(x, 6) for x in s['energy_per_cycle']]}",
+            f"energy per cycle ({s['energy_unit']}): {', '.join(f'{x:.6g}' for x in s['energy_per_cycle'])}"
+            f" (last vs first {s['energy_relative_change']:+.3g})",
             f"wrote summary.json and {len(s['figures'])} figure files in figures/ to {out}",
         ]
     )

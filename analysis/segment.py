@@ -116,98 +116,126 @@ def roi_mask(roi: Any, shape: tuple[int, int]) -> np.ndarray:
 
 
 @njit(cache=True)
-def flood_watershed(levels: np.ndarray, labels: np.ndarray, n_levels: int) -> None:
+def flood_watershed(levels: np.ndarray, labels: np.ndarray, n_levels: int) -> None:  # pragma: no cover - numba
     """Meyer's flooding with a one-pixel watershed line, in place, on 4-connected pixels.
 
     ``levels`` (rows, cols) are integer elevations in ``0..n_levels-1`` (films high);
     ``labels`` holds the markers (> 0), 0 for pixels to flood and -1 for pixels outside
     the mask. Pixels are taken lowest level first, first in first out within a level
-    (a hierarchical queue), so fronts meet on the crest of a film; a pixel reached by
-    two labels becomes line (0), and a pixel no marker reaches becomes -1. This is the
-    algorithm of :func:`skimage.segmentation.watershed` with ``watershed_line=True``,
-    in linear time.
+    (a hierarchical queue: one contiguous bucket per level, sized by the histogram of
+    the pixels to flood, plus one FIFO for the level being flooded), so fronts meet on
+    the crest of a film; a pixel reached by two labels becomes line (0), and a pixel no
+    marker reaches becomes -1. This is the algorithm of
+    :func:`skimage.segmentation.watershed` with ``watershed_line=True``, in linear time.
     """
     rows, cols = labels.shape
     n = rows * cols
     lab = labels.ravel()
     lev = levels.ravel()
-    head = np.full(n_levels, -1, np.int64)
-    tail = np.full(n_levels, -1, np.int64)
-    nxt = np.full(n, -1, np.int64)
-    state = np.zeros(n, np.uint8)  # 0 untouched, 1 queued, 2 done
+    QUEUED = -2
+    LINE_T = -3
+    cap = np.zeros(n_levels + 1, np.int64)
+    nfl = 0
     for p in range(n):
-        if lab[p] > 0:
-            state[p] = 2
+        if lab[p] == 0:
+            cap[lev[p] + 1] += 1
+            nfl += 1
+    for i in range(n_levels):
+        cap[i + 1] += cap[i]
+    bfill = cap[:-1].copy()
+    bucket = np.empty(max(nfl, 1), np.int32)
+    cq = np.empty(max(nfl, 1), np.int32)
     for p in range(n):
         if lab[p] != 0:
             continue
-        r, c = p // cols, p % cols
-        near = (
+        r = p // cols
+        c = p - r * cols
+        if (
             (r > 0 and lab[p - cols] > 0)
             or (r < rows - 1 and lab[p + cols] > 0)
             or (c > 0 and lab[p - 1] > 0)
             or (c < cols - 1 and lab[p + 1] > 0)
-        )
-        if near:
+        ):
             lv = lev[p]
-            state[p] = 1
-            if tail[lv] < 0:
-                head[lv] = p
-            else:
-                nxt[tail[lv]] = p
-            tail[lv] = p
-    cur = 0
-    nb = np.empty(4, np.int64)
-    while cur < n_levels:
-        p = head[cur]
-        if p < 0:
-            cur += 1
-            continue
-        head[cur] = nxt[p]
-        if head[cur] < 0:
-            tail[cur] = -1
-        r, c = p // cols, p % cols
-        k = 0
-        if r > 0:
-            nb[k] = p - cols
-            k += 1
-        if r < rows - 1:
-            nb[k] = p + cols
-            k += 1
-        if c > 0:
-            nb[k] = p - 1
-            k += 1
-        if c < cols - 1:
-            nb[k] = p + 1
-            k += 1
-        found = 0
-        two = False
-        for i in range(k):
-            q = nb[i]
-            if state[q] == 2 and lab[q] > 0:
-                if found == 0:
-                    found = lab[q]
-                elif lab[q] != found:
-                    two = True
-        state[p] = 2
-        if two:
-            lab[p] = 0
-            continue
-        lab[p] = found
-        for i in range(k):
-            q = nb[i]
-            if state[q] == 0 and lab[q] == 0:
-                state[q] = 1
-                lv = max(lev[q], cur)
-                if tail[lv] < 0:
-                    head[lv] = q
+            bucket[bfill[lv]] = p
+            bfill[lv] += 1
+    # mark queued after the scan (a neighbour test above must see the original zeros only)
+    for lv in range(n_levels):
+        for i in range(cap[lv], bfill[lv]):
+            lab[bucket[i]] = QUEUED
+    for cur in range(n_levels):
+        head = 0
+        tail = 0
+        for i in range(cap[cur], bfill[cur]):
+            cq[tail] = bucket[i]
+            tail += 1
+        while head < tail:
+            p = cq[head]
+            head += 1
+            r = p // cols
+            c = p - r * cols
+            found = 0
+            two = False
+            if r > 0:
+                v = lab[p - cols]
+                if v > 0:
+                    found = v
+            if r < rows - 1:
+                v = lab[p + cols]
+                if v > 0:
+                    if found == 0:
+                        found = v
+                    elif v != found:
+                        two = True
+            if c > 0:
+                v = lab[p - 1]
+                if v > 0:
+                    if found == 0:
+                        found = v
+                    elif v != found:
+                        two = True
+            if c < cols - 1:
+                v = lab[p + 1]
+                if v > 0:
+                    if found == 0:
+                        found = v
+                    elif v != found:
+                        two = True
+            if two:
+                lab[p] = LINE_T
+                continue
+            lab[p] = found
+            for k in range(4):
+                if k == 0:
+                    if r == 0:
+                        continue
+                    q = p - cols
+                elif k == 1:
+                    if r == rows - 1:
+                        continue
+                    q = p + cols
+                elif k == 2:
+                    if c == 0:
+                        continue
+                    q = p - 1
                 else:
-                    nxt[tail[lv]] = q
-                tail[lv] = q
-                if lv < cur:
-                    cur = lv
+                    if c == cols - 1:
+                        continue
+                    q = p + 1
+                if lab[q] == 0:
+                    lab[q] = QUEUED
+                    lq = lev[q]
+                    if lq <= cur:
+                        cq[tail] = q
+                        tail += 1
+                    else:
+                        bucket[bfill[lq]] = q
+                        bfill[lq] += 1
     for p in range(n):
-        if lab[p] == 0 and state[p] != 2:
+        v = lab[p]
+        if v == LINE_T:
+            lab[p] = 0
+        elif v == 0 or v == QUEUED:
             lab[p] = -1
 
 
@@ -245,13 +273,14 @@ def correct_background(grey: np.ndarray, scale: float) -> np.ndarray:
 def _block_max(grey: np.ndarray, f: int) -> np.ndarray:  # pragma: no cover - numba
     """Maximum over each whole ``f`` x ``f`` block (the ragged last rows/columns are left out)."""
     nr, nc = grey.shape[0] // f, grey.shape[1] // f
-    out = np.full((nr, nc), -np.inf, np.float32)
-    for r in range(nr * f):
-        br = r // f
-        for c in range(nc * f):
-            v = grey[r, c]
-            if v > out[br, c // f]:
-                out[br, c // f] = v
+    out = np.empty((nr, nc), np.float32)
+    for br in range(nr):
+        for cb in range(nc):
+            m = grey[br * f, cb * f]
+            for r in range(br * f, br * f + f):
+                for c in range(cb * f, cb * f + f):
+                    m = max(m, grey[r, c])
+            out[br, cb] = m
     return out
 
 
@@ -261,10 +290,14 @@ def _divide_blocks(grey: np.ndarray, bg: np.ndarray, f: int, floor: np.float32) 
     rows, cols = grey.shape
     out = np.empty((rows, cols), np.float32)
     nr, nc = bg.shape
+    inv = np.empty(cols, np.float32)
     for r in range(rows):
-        br = min(r // f, nr - 1)
+        if r % f == 0 or r == rows - 1:
+            br = min(r // f, nr - 1)
+            for c in range(cols):
+                inv[c] = np.float32(1.0) / max(bg[br, min(c // f, nc - 1)], floor)
         for c in range(cols):
-            out[r, c] = grey[r, c] / max(bg[br, min(c // f, nc - 1)], floor)
+            out[r, c] = grey[r, c] * inv[c]
     return out
 
 

@@ -60,7 +60,56 @@ MODELS = {
     "edge_model": "solvers.edge_model:simulate",
     "four_bubble": "solvers.four_bubble:four_bubble",
     "three_film_mc": "solvers.sweep_cli:three_film_sample",
+    "dynamics": "solvers.sweep_cli:dynamic_run",
 }
+
+
+def dynamic_run(
+    n_bubbles: int = 30,
+    disorder: float = 0.2,
+    seed: int = 0,
+    fraction: float = 0.5,
+    period: float = 32.0,
+    ramp_fraction: float = 0.25,
+    n_cycles: int = 3,
+) -> dict[str, float]:
+    """A full dynamic run as a sweep point: the central bubble of an Einstein foam pumped cyclically.
+
+    Builds ``fm.voronoi_foam(n_bubbles, seeds="einstein", disorder=disorder, seed=seed)``,
+    relaxes it (:func:`solvers.relax.relax`, the paper's parameters) and runs
+    :class:`solvers.simulation.Simulation` for ``n_cycles`` of the ramp-and-hold protocol
+    (``period`` s, ramps ``ramp_fraction`` of it) with an amplitude of ``fraction`` of the
+    central bubble's volume.
+
+    Returns
+    -------
+    dict with ``t1_total``, ``t1_first_cycle``, ``t1_last_cycle`` (T1 counts) and the total
+    film length before and after (m) and its relative change.
+    """
+    import foammesh as fm
+
+    from .drive import RampHold
+    from .params import Params
+    from .relax import relax
+    from .simulation import Simulation
+
+    mesh = fm.voronoi_foam(int(n_bubbles), seeds="einstein", disorder=float(disorder), seed=int(seed))
+    params = Params()
+    relax(mesh, params)
+    before = mesh.total_film_length()
+    sim = Simulation(mesh, params, RampHold(period=float(period), ramp_fraction=float(ramp_fraction)),
+                     fraction=float(fraction), record_every=float(period) / 8, progress=False)  # fmt: skip
+    sim.run(int(n_cycles))
+    cycles = [r.cycle for r in sim.t1_log]
+    after = mesh.total_film_length()
+    return {
+        "t1_total": len(cycles),
+        "t1_first_cycle": sum(c == 0 for c in cycles),
+        "t1_last_cycle": sum(c == int(n_cycles) - 1 for c in cycles),
+        "length_before": before,
+        "length_after": after,
+        "length_change": (after - before) / before,
+    }
 
 
 def three_film_sample(

@@ -16,6 +16,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.integrate import BDF
 
 from foammesh import FoamMesh, T1Event
@@ -24,6 +25,7 @@ from foammesh.topology import t1_code
 from .errors import SimulationError
 from .integrate import jacobian_sparsity
 from .params import Params
+from .stiff import StructuredFoam, install
 from .system import FoamSystem
 
 
@@ -52,6 +54,10 @@ class Evolver:
         Do automatic T1s (default True).
     on_t1 : callable, optional
         Called as ``on_t1(event, t)`` for each T1 done.
+    structured : bool
+        Solve the implicit steps with the structured Jacobian and its augmented LU
+        (:mod:`solvers.stiff`, default) rather than a finite-difference Jacobian with
+        the bubble-clique sparsity pattern.
     """
 
     def __init__(
@@ -62,6 +68,7 @@ class Evolver:
         *,
         t1: bool = True,
         on_t1: Callable[[T1Event, float], None] | None = None,
+        structured: bool = True,
     ) -> None:
         self.mesh = mesh
         self.params = params
@@ -71,6 +78,7 @@ class Evolver:
         self.on_t1 = on_t1
         self.stats = StepStats()
         self.t1_count = 0
+        self.structured = structured
 
     def _fun(self, t: float, y: np.ndarray) -> np.ndarray:
         if self.gas_at is not None:
@@ -81,6 +89,11 @@ class Evolver:
     def _solver(self, t0: float, y0: np.ndarray, t_bound: float) -> BDF:
         self.stats.restarts += 1
         p = self.params
+        if self.structured:
+            solver = BDF(self._fun, t0, y0, t_bound, rtol=p.rtol, atol=p.atol, max_step=p.max_step,
+                         jac=sp.csc_matrix((y0.size, y0.size)))  # fmt: skip
+            install(solver, StructuredFoam(self.system, self.gas_at))
+            return solver
         return BDF(
             self._fun, t0, y0, t_bound, rtol=p.rtol, atol=p.atol, max_step=p.max_step,
             jac_sparsity=jacobian_sparsity(self.mesh),
@@ -134,6 +147,9 @@ class Evolver:
         """
         rec = sorted(float(r) for r in record_times if t0 < r <= t1)
         ri = 0
+        if self.gas_at is not None:
+            self.gas_at(t0, self.mesh.gas)
+        self._t1s(self.system.state(), t0)  # films already below the threshold flip before the first step
         y = self.system.state()
         solver = self._solver(t0, y, t1)
         while True:

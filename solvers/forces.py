@@ -102,39 +102,10 @@ def areas_pressures(xy, origin, face, height, b_halfedge, exterior, gas, gap, ga
 
 
 @njit(cache=True)
-def forces(
-    xy,
-    origin,
-    face,
-    height,
-    b_halfedge,
-    exterior,
-    pinned,
-    gas,
-    tension,
-    gap,
-    gamma,
-    p_ext,
-    model,
-    fxy,
-    fh,
-    chord,
-    theta,
-    area,
-    pressure,
-):
-    """All forces of the foam, in place: vertex forces ``fxy (nv, 2)`` (N), film forces ``fh (nf,)`` (N).
-
-    Also fills ``chord (nf,)`` (m), the signed half-angles ``theta (nf,)`` (rad), the exact
-    face areas ``area (nfaces,)`` (m^2) and pressures ``pressure (nfaces,)`` (Pa; exterior
-    faces ``p_ext``, NaN for a bubble whose area is not positive). ``model`` is ``PAPER``
-    (0) or ``VARIATIONAL`` (1) (see the module docstring). Force signs: ``fh > 0`` pushes
-    ``height`` up (bulging right of half-edge 2f).
-    """
+def geometry(xy, origin, face, height, chord, theta, area):
+    """Chords (m), signed half-angles (rad) and exact face areas (m^2), in place (foammesh.arcs geometry)."""
     area[:] = 0.0
-    nf = height.shape[0]
-    # Pass 1: chords, angles, exact areas (foammesh.arcs geometry).
-    for f in range(nf):
+    for f in range(height.shape[0]):
         a = origin[2 * f]
         if a < 0:
             chord[f] = 0.0
@@ -150,19 +121,29 @@ def forces(
         s = 0.5 * (xa * yb - xb * ya) + c * c * arcs.area_factor(th)
         area[face[2 * f]] += s
         area[face[2 * f + 1]] -= s
+
+
+@njit(cache=True)
+def gas_pressures(area, b_halfedge, exterior, gas, gap, gamma, p_ext, pressure):
+    """Ideal-gas pressures (Pa) from exact areas; exterior faces ``p_ext``; NaN where the area is not positive."""
     for k in range(area.shape[0]):
         if b_halfedge[k] < 0:
             pressure[k] = 0.0
         elif exterior[k]:
             pressure[k] = p_ext
         elif area[k] > 0.0:
-            pressure[k] = gas[k] / (gap * area[k]) ** gamma
+            v = gap * area[k]
+            pressure[k] = gas[k] / v if gamma == 1.0 else gas[k] / v**gamma
         else:
             pressure[k] = np.nan
+
+
+@njit(cache=True)
+def force_pass(xy, origin, face, height, pinned, tension, gap, model, pressure, chord, theta, fxy, fh):
+    """Vertex and film forces (N) from the geometry of :func:`geometry` and given face pressures (Pa)."""
     fxy[:, :] = 0.0
     lg = tension * gap
-    # Pass 2: forces; sin and cos of theta from t = tan(theta / 2) = 2 h / c.
-    for f in range(nf):
+    for f in range(height.shape[0]):
         c = chord[f]
         fh[f] = 0.0
         if c == 0.0:
@@ -173,6 +154,7 @@ def forces(
         xb, yb = xy[b, 0], xy[b, 1]
         ux, uy = (xb - xa) / c, (yb - ya) / c
         th = theta[f]
+        # sin and cos of theta from t = tan(theta / 2) = 2 h / c.
         tt = 2.0 * height[f] / c
         den = 1.0 / (1.0 + tt * tt)
         sn = 2.0 * tt * den
@@ -202,6 +184,22 @@ def forces(
         if pinned[v]:
             fxy[v, 0] = 0.0
             fxy[v, 1] = 0.0
+
+
+@njit(cache=True)
+def forces(xy, origin, face, height, b_halfedge, exterior, pinned, gas, tension, gap, gamma, p_ext, model,
+           fxy, fh, chord, theta, area, pressure):  # fmt: skip
+    """All forces of the foam, in place: vertex forces ``fxy (nv, 2)`` (N), film forces ``fh (nf,)`` (N).
+
+    Also fills ``chord (nf,)`` (m), the signed half-angles ``theta (nf,)`` (rad), the exact
+    face areas ``area (nfaces,)`` (m^2) and pressures ``pressure (nfaces,)`` (Pa; exterior
+    faces ``p_ext``, NaN for a bubble whose area is not positive). ``model`` is ``PAPER``
+    (0) or ``VARIATIONAL`` (1) (see the module docstring). Force signs: ``fh > 0`` pushes
+    ``height`` up (bulging right of half-edge 2f).
+    """
+    geometry(xy, origin, face, height, chord, theta, area)
+    gas_pressures(area, b_halfedge, exterior, gas, gap, gamma, p_ext, pressure)
+    force_pass(xy, origin, face, height, pinned, tension, gap, model, pressure, chord, theta, fxy, fh)
 
 
 @njit(cache=True)

@@ -10,6 +10,13 @@ that bubble's pressure), so each Jacobian costs one force evaluation per colour
 group and each Newton solve is a sparse LU. RK4 and Dormand-Prince are kept
 for the paper's small (inertial) models and for fidelity checks; they refuse
 nothing and take whatever step they are given.
+
+Measured (40-bubble free cluster, 2 s of the inflation ramp, paper model,
+rtol 1e-6, atol 1e-9 m): Dormand-Prince needs 3348 steps (39091 rate
+evaluations, 3.5 s), BDF 59 steps (0.19 s), final positions equal within
+9e-8 m. At 400 bubbles the structured Jacobian of :mod:`solvers.stiff` takes
+76 steps in 12 s where the finite-difference clique Jacobian takes 681 steps
+in 392 s (same result within 7e-9 m); the structured path is the default.
 """
 
 from __future__ import annotations

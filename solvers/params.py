@@ -84,7 +84,7 @@ class Params:
     rtol: float = 1e-6
     atol: float = 1e-9
     max_step: float = 1.0
-    max_speed: float = 1.0
+    max_speed: float = 100.0
 
     def __post_init__(self) -> None:
         self.validate()

@@ -127,7 +127,8 @@ def _polish(system: FoamSystem, target: float, iters: int = 30) -> bool:
     h = 1e3
     for _ in range(iters):
         r = system.rate(0.0, y)
-        jac = approx_derivative(lambda z: system.rate(0.0, z), y, f0=r, sparsity=(sparsity, groups), method="2-point")
+        jac = approx_derivative(lambda z: system.rate(0.0, z), y, f0=r, sparsity=(sparsity, groups), method="2-point",
+                              abs_step=np.full(n, 1e-9))  # fmt: skip
         step = spsolve((sp.identity(n, format="csc") / h - jac).tocsc(), r)
         y = y + step
         system.load(y)

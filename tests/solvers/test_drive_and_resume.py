@@ -77,3 +77,12 @@ def test_runaway_step_raises_naming_the_element_with_last_good_state(relaxed):
         sim.run(1)
     assert isinstance(ei.value.last_good, fm.FoamMesh)
     assert np.all(np.isfinite(ei.value.last_good.xy[ei.value.last_good.v_halfedge >= 0]))
+
+
+def test_several_active_bubbles_get_their_own_amplitudes():
+    m = fm.voronoi_foam(10, seed=0, boundary="free")
+    v0 = m.gap * m.face_areas()[[2, 5]]
+    d = Drive(m, RampHold(period=8.0), [2, 5], volume=[1e-9, 3e-9])
+    gas = m.gas.copy()
+    d.gas_at(3.0, gas)  # plateau of the ramp-hold: full amplitude
+    assert np.allclose(gas[[2, 5]], m.gas[[2, 5]] / v0 * (v0 + [1e-9, 3e-9]), rtol=1e-14)

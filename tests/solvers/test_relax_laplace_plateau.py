@@ -79,7 +79,7 @@ def test_double_bubble_from_two_squares_is_the_standard_double_bubble(polys):
     p = m.bubble_pressures()
     dp = p[m.he_bubble[2 * f]] - p[m.he_bubble[2 * f + 1]]
     kappa = m.film_curvatures()[f]
-    assert kappa == pytest.approx(dp / LAM, rel=1e-6, abs=1e-9)
+    assert kappa == pytest.approx(dp / LAM, rel=1e-6, abs=1e-6)  # abs: P0 round-off (1e-11 Pa) over lambda
     assert abs(kappa) == pytest.approx(abs(kappa_mid), rel=1e-3, abs=1e-6)
 
 

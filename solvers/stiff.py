@@ -1,0 +1,234 @@
+"""The structured Jacobian of the overdamped foam and its augmented sparse LU, for scipy's BDF.
+
+The gas couples every degree of freedom on a bubble's boundary to every other
+one through the bubble's pressure, so the plain Jacobian has a dense block per
+bubble and its LU fills in badly. Written out, the Jacobian is
+
+``J = J_loc + U diag(dP/dA) G``
+
+with ``J_loc`` the derivative of the rates at frozen pressures (local: a film
+and its two vertices), ``U = d rate / d P`` (``n x nb``), ``G = dA / d state``
+(``nb x n``, exact, from the arc geometry) and ``dP/dA = -gamma P / A``. The
+implicit step's system ``(I - c J) x = r`` is solved as the augmented sparse
+system ``[[I - c J_loc, -c U], [diag(dP/dA) G, -I]] [x; z] = [r; 0]``, whose
+factors stay sparse (``z`` is the pressure change). :func:`install` plugs this
+into a ``scipy.integrate.BDF`` solver object.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from numba import njit
+from scipy.optimize._numdiff import group_columns
+from scipy.sparse.linalg import splu
+
+from .forces import force_pass, gas_pressures, geometry, seg_dc, seg_dh
+from .system import FoamSystem, overdamped_rate
+
+
+@njit(cache=True)
+def area_gradient(xy, origin, face, height, chord, theta, nv, rows, cols, vals):
+    """COO entries of ``dA_face / d state`` (m^2 per m): 10 per film (5 dofs x its 2 faces)."""
+    k = 0
+    for f in range(height.shape[0]):
+        c = chord[f]
+        a = origin[2 * f]
+        if a < 0 or c == 0.0:
+            continue
+        b = origin[2 * f + 1]
+        xa, ya = xy[a, 0], xy[a, 1]
+        xb, yb = xy[b, 0], xy[b, 1]
+        ux, uy = (xb - xa) / c, (yb - ya) / c
+        sdc = c * seg_dc(theta[f])
+        sdh = c * seg_dh(theta[f])
+        d = (0.5 * yb - sdc * ux, -0.5 * xb - sdc * uy, -0.5 * ya + sdc * ux, 0.5 * xa + sdc * uy, sdh)
+        q = (2 * a, 2 * a + 1, 2 * b, 2 * b + 1, 2 * nv + f)
+        for side in range(2):
+            fc = face[2 * f + side]
+            sg = 1.0 if side == 0 else -1.0
+            for j in range(5):
+                rows[k] = fc
+                cols[k] = q[j]
+                vals[k] = sg * d[j]
+                k += 1
+    return k
+
+
+def _cliques(groups_dof: np.ndarray, groups_key: np.ndarray, n: int) -> sp.csr_matrix:
+    order = np.argsort(groups_key, kind="stable")
+    dof, key = groups_dof[order], groups_key[order]
+    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+    ends = np.r_[starts[1:], key.size]
+    rows = [np.repeat(dof[s:e], e - s) for s, e in zip(starts, ends, strict=True)]
+    cols = [np.tile(dof[s:e], e - s) for s, e in zip(starts, ends, strict=True)]
+    r = np.concatenate(rows + [np.arange(n)])
+    c = np.concatenate(cols + [np.arange(n)])
+    m = sp.csr_matrix((np.ones(r.size), (r, c)), shape=(n, n))
+    m.data[:] = 1.0
+    return m
+
+
+class ColoredDifference:
+    """Forward-difference Jacobian of a vector function with a known sparsity pattern, by column colouring.
+
+    Columns of one colour share no row, so one evaluation per colour gives
+    all of their entries; the result is a CSC matrix with the pattern's layout.
+    """
+
+    def __init__(self, pattern: sp.spmatrix) -> None:
+        pat = sp.csc_matrix(pattern)
+        pat.sort_indices()
+        self.shape = pat.shape
+        self.indptr, self.indices = pat.indptr, pat.indices
+        self.colour = group_columns(pat)
+        cols = np.repeat(np.arange(pat.shape[1]), np.diff(pat.indptr))
+        self.cols = cols
+        order = np.argsort(self.colour[cols], kind="stable")
+        bounds = np.searchsorted(self.colour[cols][order], np.arange(self.colour.max() + 2))
+        self.members = [np.flatnonzero(self.colour == g) for g in range(self.colour.max() + 1)]
+        self.entries = [order[bounds[g] : bounds[g + 1]] for g in range(self.colour.max() + 1)]
+
+    def __call__(self, fun, x: np.ndarray, f0: np.ndarray, step: float) -> sp.csc_matrix:
+        """``d fun / d x`` at ``x`` (``f0 = fun(x)``) with absolute step ``step``."""
+        data = np.empty(self.indices.size)
+        for cols, ent in zip(self.members, self.entries, strict=True):
+            xp = x.copy()
+            xp[cols] += step
+            df = (fun(xp) - f0) / step
+            data[ent] = df[self.indices[ent]]
+        return sp.csc_matrix((data, self.indices, self.indptr), shape=self.shape)
+
+
+class StructuredJacobian:
+    """``J_loc + U diag(cg) G`` at one state (see the module docstring)."""
+
+    def __init__(self, jloc: sp.csc_matrix, u: sp.csc_matrix, cg: np.ndarray, g: sp.csc_matrix) -> None:
+        self.jloc, self.u, self.cg, self.g = jloc, u, cg, g
+        self.shape = jloc.shape
+
+    def __rmul__(self, c: float) -> _Scaled:
+        return _Scaled(float(c), self)
+
+
+class _Scaled:
+    def __init__(self, c: float, j: StructuredJacobian) -> None:
+        self.c, self.j = c, j
+
+
+class _Identity:
+    def __init__(self, n: int) -> None:
+        self.n = n
+
+    def __sub__(self, other: _Scaled) -> _Scaled:
+        return other
+
+
+class StructuredFoam:
+    """Builds :class:`StructuredJacobian` for a :class:`FoamSystem` (overdamped) at a state."""
+
+    def __init__(self, system: FoamSystem, gas_at=None) -> None:
+        self.s = system
+        self.gas_at = gas_at
+        m = system.mesh
+        nv, nf, n = system.nv, system.nf, system.n
+        self.n = n
+        live = np.flatnonzero(m.he_origin >= 0)
+        v = m.he_origin[live]
+        w = m.he_origin[live ^ 1]
+        f = live >> 1
+        # Frozen-pressure rates: a vertex sees its films and their far ends; a film its two ends.
+        dof = np.concatenate([2 * v, 2 * v + 1, 2 * w, 2 * w + 1, 2 * nv + f])
+        key = np.concatenate([v, v, v, v, v])
+        fl = np.flatnonzero(m.he_origin[0::2] >= 0)
+        a, b = m.he_origin[2 * fl], m.he_origin[2 * fl + 1]
+        dof2 = np.concatenate([2 * a, 2 * a + 1, 2 * b, 2 * b + 1, 2 * nv + fl])
+        key2 = np.concatenate([fl, fl, fl, fl, fl]) + nv
+        self.d_loc = ColoredDifference(_cliques(np.r_[dof, dof2], np.r_[key, key2], n))
+        nb = m.n_bubble_slots
+        self.bub = np.flatnonzero(m.b_halfedge[:nb] >= 0)
+        # U's pattern: a rate depends on the pressure of every bubble it borders.
+        fc = m.he_bubble[live]
+        inner = fc < nb
+        hv = np.concatenate([2 * v[inner], 2 * v[inner] + 1, 2 * nv + f[inner]])
+        hb = np.concatenate([fc[inner]] * 3)
+        sp_u = sp.csc_matrix((np.ones(hv.size), (hv, hb)), shape=(n, nb))
+        sp_u.data[:] = 1.0
+        self.d_u = ColoredDifference(sp_u)
+        self.nb = nb
+        nfc = m.b_halfedge.shape[0]
+        self.p = np.zeros(nfc)
+        self.rows = np.zeros(10 * nf, dtype=np.int64)
+        self.cols = np.zeros(10 * nf, dtype=np.int64)
+        self.vals = np.zeros(10 * nf)
+
+    def _rate_at(self, y: np.ndarray, p: np.ndarray) -> np.ndarray:
+        s, m, par = self.s, self.s.mesh, self.s.params
+        nv, nf = s.nv, s.nf
+        xy = y[: 2 * nv].reshape(nv, 2)
+        h = y[2 * nv :]
+        geometry(xy, m.he_origin, m.he_bubble, h, s.chord, s.theta, s.area)
+        force_pass(xy, m.he_origin, m.he_bubble, h, m.pinned, par.tension, par.gap, s.model, p, s.chord, s.theta,
+                   s.fxy, s.fh)  # fmt: skip
+        out = np.empty(2 * nv + nf)
+        overdamped_rate(s.fxy, s.fh, s.chord, s.active_v, s.film_alive, par.vertex_drag, par.film_drag,
+                        par.film_drag_exponent, par.film_drag_crossover, out)  # fmt: skip
+        return out
+
+    def jacobian(self, t: float, y: np.ndarray) -> StructuredJacobian:
+        """The structured Jacobian at time ``t`` and state ``y``."""
+        s, m, par = self.s, self.s.mesh, self.s.params
+        if self.gas_at is not None:
+            self.gas_at(t, m.gas)
+        nv = s.nv
+        xy = y[: 2 * nv].reshape(nv, 2)
+        h = y[2 * nv :]
+        geometry(xy, m.he_origin, m.he_bubble, h, s.chord, s.theta, s.area)
+        gas_pressures(s.area, m.b_halfedge, m.exterior, m.gas, par.gap, par.gamma, par.p_ext, self.p)
+        area = s.area.copy()
+        chord, theta = s.chord.copy(), s.theta.copy()
+        p0 = self.p.copy()
+        r0 = self._rate_at(y, p0)
+        jloc = self.d_loc(lambda z: self._rate_at(z, p0), y, r0, 1e-9)
+        nb = self.nb
+        dp = 1e-3 * par.tension / np.sqrt(np.nanmean(np.abs(area[self.bub])) / np.pi)
+
+        def rate_p(q: np.ndarray) -> np.ndarray:
+            p = p0.copy()
+            p[:nb] += q
+            return self._rate_at(y, p)
+
+        u = self.d_u(rate_p, np.zeros(nb), r0, dp)
+        k = area_gradient(xy, m.he_origin, m.he_bubble, h, chord, theta, nv, self.rows, self.cols, self.vals)
+        r, c, v = self.rows[:k], self.cols[:k], self.vals[:k]
+        keep = r < nb
+        g = sp.csc_matrix((v[keep], (r[keep], c[keep])), shape=(nb, self.n))
+        cg = np.zeros(nb)
+        ok = (m.b_halfedge[:nb] >= 0) & (area[:nb] > 0)
+        cg[ok] = -par.gamma * p0[:nb][ok] / area[:nb][ok]
+        return StructuredJacobian(jloc, u, cg, g)
+
+
+def _lu(a: _Scaled):
+    c, j = a.c, a.j
+    n = j.shape[0]
+    nb = j.cg.size
+    top = sp.hstack([sp.identity(n, format="csc") - c * j.jloc, -c * j.u])
+    bottom = sp.hstack([sp.diags(j.cg) @ j.g, -sp.identity(nb, format="csc")])
+    k = sp.vstack([top, bottom]).tocsc()
+    # Diagonal pivots keep COLAMD's fill-reducing order (both diagonal blocks are safely nonzero).
+    return splu(k, permc_spec="COLAMD", diag_pivot_thresh=0.0), n, nb
+
+
+def _solve(lu, b: np.ndarray) -> np.ndarray:
+    f, n, nb = lu
+    return f.solve(np.concatenate([b, np.zeros(nb)]))[:n]
+
+
+def install(solver, foam: StructuredFoam) -> None:
+    """Make a ``scipy.integrate.BDF`` solver use the structured Jacobian and the augmented LU."""
+    solver.jac = foam.jacobian
+    solver.J = foam.jacobian(solver.t, solver.y)
+    solver.lu = _lu
+    solver.solve_lu = _solve
+    solver.I = _Identity(foam.n)

@@ -24,6 +24,7 @@ import foammesh as fm
 from .frames import read_frame
 from .segment import Segmentation, SegmentationError, check_film_network, segment
 from .skeleton import Network, extract_network
+from .untangle import untangle
 
 
 @dataclass
@@ -196,7 +197,9 @@ def build_mesh(
 ) -> tuple[fm.FoamMesh, np.ndarray, np.ndarray, np.ndarray, dict[str, int]]:
     """Assemble the mesh of the whole bubbles; returns ``(mesh, bubble_label, vertex_index, film_index, counts)``.
 
-    Heights are the fitted arc heights; each cycle is oriented counter-clockwise in (x, y)
+    Heights are the fitted arc heights, scaled down towards the chord for films whose arcs
+    would cross (see :mod:`analysis.untangle`), so the mesh passes ``check(geometry=True)``
+    unless ``counts["n_still_crossing"]`` is positive; each cycle is oriented counter-clockwise in (x, y)
     so "positive = bulging away from the bubble" is "to the right of the directed edge".
     """
     cand = np.array(sorted(set(seg.bubbles.tolist()) - net.bad_labels), dtype=np.int64)
@@ -232,12 +235,14 @@ def build_mesh(
     xy = net.vertex_xy
     mesh = fm.FoamMesh.from_cycles(xy[used_v], cycles, heights=heights, edge_ids=eids, boundary=boundary, gap=1.0)
     mesh.check()
+    flat = untangle(mesh)  # arcs fitted across a neighbouring film are flattened until none cross
     # mesh film f was created in first-seen order of the edge labels: recover the network film
     film_index = np.unique(film)
     counts = {
         "n_cycle_failures": int(failed.size),
         "n_dropped_at_vertex": int(over.size),
         "n_outside_main_cluster": n_other,
+        **flat,
     }
     return mesh, np.sort(owner[keep_c]), used_v.astype(np.int64), film_index, counts
 

@@ -306,7 +306,12 @@ def extract_network(
     keep = owner >= 0
     pix = np.column_stack([fc[keep] - 1.0, fr[keep] - 1.0])
     owner = owner[keep]
+    jxy0 = jxy
     jxy = refine_vertices(jxy, ends, pix, owner)
+    # two nearby branch points whose refined positions swapped sides would make their films cross: keep them put
+    flip = ((jxy[ends[:, 1]] - jxy[ends[:, 0]]) * (jxy0[ends[:, 1]] - jxy0[ends[:, 0]])).sum(axis=1) <= 0
+    if flip.any():
+        jxy[ends[flip].ravel()] = jxy0[ends[flip].ravel()]
     # --- split vertices where four or more films meet
     fold = np.bincount(ends.ravel(), minlength=nj)
     uncertain: set[tuple[int, int]] = set()

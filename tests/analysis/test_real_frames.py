@@ -32,7 +32,7 @@ def test_trackpy_foam_bubbles_are_found_and_tracked_over_nine_frames(trackpy_seq
     # by eye (overlays) nearly every whole bubble of the foam region gets a centroid: ~500 per frame
     assert min(counts) >= 450 and max(counts) - min(counts) <= 20
     for m in seq.meshes:
-        m.check()
+        m.check(geometry=True)  # positive areas, no two films cross
         assert (m.vertex_degrees()[m.vertex_ids()] <= 3).all()
     full = np.isfinite(seq.trajectory.bubble_area).all(axis=0)
     assert full.sum() >= 0.9 * min(counts)  # the same ids in all nine frames
@@ -50,9 +50,11 @@ def test_forsys_skeletons_give_meshes_directly():
     assert res.segmentation.films == "bright"
     # about 50 cells in the tissue; all whole cells (not the space around it) are in the mesh
     assert 40 <= res.mesh.n_bubbles <= 60
-    res.mesh.check()
+    res.mesh.check(geometry=True)  # t_0 had two arcs fitted across each other: flattened until they do not cross
     seq = reconstruct_sequence(files, smooth=0.0, background=None)
     assert all(m.n_bubbles >= 40 for m in seq.meshes)
+    for m in seq.meshes:
+        m.check(geometry=True)
 
 
 def test_sparkling_wine_has_no_connected_film_network():

@@ -13,10 +13,13 @@ from __future__ import annotations
 from .drive import Custom, Drive, RampHold, Sine
 from .edge_model import EdgeLengthModel, EdgeModelResult
 from .errors import SimulationError
+from .four_bubble import four_bubble, four_bubble_phase_diagram
 from .params import Params
 from .relax import RelaxReport, relax
 from .simulation import Simulation
+from .springs import spring_network
 from .sweep import read_results, sweep
+from .three_film import three_film, three_film_monte_carlo
 
 __all__ = [
     "Custom",
@@ -29,7 +32,12 @@ __all__ = [
     "Simulation",
     "SimulationError",
     "Sine",
+    "four_bubble",
+    "four_bubble_phase_diagram",
     "read_results",
     "relax",
+    "spring_network",
     "sweep",
+    "three_film",
+    "three_film_monte_carlo",
 ]

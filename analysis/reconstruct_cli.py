@@ -148,10 +148,12 @@ def write_outputs(seq: Any, refs: list[Any], out: Path, *, overlays: bool = True
     _write_csv(out / "tracks.csv", header, tracks)
     _write_csv(out / "vertices.csv", ["vertex_id", "frame", "x_px", "y_px"], verts)
     rows = [
-        [e["frame"], f"{seq.times[e['frame']]:.6g}", *e["lost"], *e["gained"], f"{e['xy'][0]:.3f}", f"{e['xy'][1]:.3f}"]
+        [e["frame"], f"{seq.times[e['frame']]:.6g}", *e["lost"], *e["gained"], e.get("film", -1),
+         f"{e['xy'][0]:.3f}", f"{e['xy'][1]:.3f}"]
         for e in seq.events
-    ]
-    _write_csv(out / "t1.csv", ["frame", "time", "lost_a", "lost_b", "gained_c", "gained_d", "x_px", "y_px"], rows)
+    ]  # fmt: skip
+    header = ["frame", "time", "lost_a", "lost_b", "gained_c", "gained_d", "film", "x_px", "y_px"]
+    _write_csv(out / "t1.csv", header, rows)
     seq.trajectory.save(out / "trajectory.h5")
     return {"frames": len(seq.meshes), "t1": len(seq.events), "bubble_tracks": int(seq.stats["n_bubble_tracks"])}
 

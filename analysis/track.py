@@ -163,6 +163,20 @@ def relabel_mesh(
     return out
 
 
+def film_between(mesh: fm.FoamMesh, a: int, b: int, near: np.ndarray | None = None) -> int:
+    """Id of the live film of ``mesh`` separating bubbles ``a`` and ``b``, or -1 if they share none.
+
+    Where two films separate them (rare), the one whose chord midpoint is nearest ``near`` (x, y) px.
+    """
+    hb = mesh.he_bubble.reshape(-1, 2)
+    hit = np.flatnonzero(((hb[:, 0] == a) & (hb[:, 1] == b)) | ((hb[:, 0] == b) & (hb[:, 1] == a)))
+    hit = hit[mesh.he_origin[2 * hit] >= 0]
+    if hit.size <= 1 or near is None:
+        return int(hit[0]) if hit.size else -1
+    mid = mesh.xy[mesh.he_origin.reshape(-1, 2)[hit]].mean(axis=1)
+    return int(hit[np.argmin(np.hypot(*(mid - np.asarray(near)).T))])
+
+
 @dataclass
 class TrackedSequence:
     """A reconstructed, tracked image sequence.
@@ -178,7 +192,11 @@ class TrackedSequence:
     times : (nt,) float
         Frame times (frame / fps).
     events : list of dict
-        T1 events (see :func:`analysis.t1detect.detect_t1`), bubble ids are track ids.
+        T1 events (see :func:`analysis.t1detect.detect_t1`), bubble ids are track ids; ``film``
+        is the id, in ``meshes[frame]``, of the film separating the two gaining bubbles after the
+        swap, or -1 when one of them is not in that frame's mesh (a bubble cut by the image border
+        or the region of interest takes part in the adjacency but not in the mesh). Film ids are
+        per frame (films are not tracked; a film is identified by its two bubbles).
     trajectory : Trajectory
         The tracked data in the trajectory form (units px, y axis down).
     """
@@ -309,7 +327,9 @@ def track_sequence(
         adjacency, present, positions, uncertain=uncertain, areas=areas, persistence=persistence, window=window,
         min_area=min_t1_area * float(np.median([r.segmentation.stats["median_area"] for r in results])),
     )  # fmt: skip
-    t1 = t1_arrays(events, times)
+    for e in events:
+        e["film"] = film_between(meshes[e["frame"]], *e["gained"], near=e["xy"])
+    t1 = t1_arrays(events, times, films=[e["film"] for e in events])
     traj = Trajectory.from_meshes(
         meshes, times, t1_events=t1, meta={"units": "px", "y_axis": "down", "source": "reconstruction", "period": 0.0}
     )

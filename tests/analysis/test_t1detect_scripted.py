@@ -56,6 +56,23 @@ def test_events_reach_the_trajectory(scripted):
     assert set(t1) >= {"time", "cycle", "phase", "film", "lost", "gained", "xy"}
 
 
+def test_t1_film_is_the_new_film_between_the_gaining_bubbles(scripted):
+    # after a T1 the two gaining bubbles share one new film, ending at two vertices each shared
+    # by both of them and by one of the two losing bubbles
+    _, seq = scripted
+    t1 = seq.trajectory.t1
+    assert len(t1["film"]) and (t1["film"] >= 0).all()
+    for k, f, gained, lost in zip(
+        seq.times.searchsorted(t1["time"]), t1["film"], t1["gained"], t1["lost"], strict=True
+    ):
+        mesh = seq.meshes[k]
+        assert set(mesh.he_bubble[2 * f : 2 * f + 2].tolist()) == set(gained.tolist())
+        u, v = mesh.he_origin[2 * f], mesh.he_origin[2 * f + 1]
+        around = [set(mesh.he_bubble[np.flatnonzero(mesh.he_origin == w)].tolist()) for w in (u, v)]
+        assert all(set(gained.tolist()) <= s_ for s_ in around)
+        assert {next(iter(s_ - set(gained.tolist()))) for s_ in around} == set(lost.tolist())
+
+
 def _adj(pairs):
     return {tuple(sorted(p)) for p in pairs}
 

@@ -5,10 +5,12 @@ film (two films leaving a vertex at a small angle, a sliver bubble), which
 ``FoamMesh.check(geometry=True)`` rejects. Every film is sampled as the same
 polyline the check uses (points equally spaced in arc length); a crossing is a
 point shared by two polylines other than a vertex they share. Only pairs of films
-on one face (bubble or outside) are tested: a film that crosses any other film
+on one face (bubble or outside) can be first to cross: a film that crosses any other film
 first crosses one bounding a face it borders or one meeting it at a vertex, and
 those bound one of its faces too (vertices are at most three-fold), so a mesh with
-no crossing among these pairs has none at all. Films of crossing pairs get their
+no crossing among these pairs has none at all. Pairs that provably cannot cross
+(disjoint wedges at their shared vertex, disjoint boxes) are skipped before the
+polylines are compared segment by segment. Films of crossing pairs get their
 heights scaled down (towards the straight chord) until no pair crosses.
 """
 
@@ -120,6 +122,82 @@ def _crossing(pts, ends, xy, pairs, tol):  # pragma: no cover - numba
     return out
 
 
+@njit(cache=True)
+def _wedge(xy, ends, h, f, v):  # pragma: no cover - numba
+    """Start angle and (positive) width of the wedge at end ``v`` of film ``f`` that holds the whole arc.
+
+    Seen from an end, the points of a circular arc sweep monotonically from the tangent
+    direction to the chord direction, so the arc (and any polyline through its points) lies
+    in the wedge between them (the tangent deviates from the chord by the half angle).
+    """
+    a, b = ends[f, 0], ends[f, 1]
+    dx, dy = xy[b, 0] - xy[a, 0], xy[b, 1] - xy[a, 1]
+    c = np.sqrt(dx * dx + dy * dy)
+    theta = 2.0 * np.arctan2(2.0 * h[f], c) if c > 0 else 0.0
+    phi = np.arctan2(dy, dx)
+    if v == a:
+        lo, hi = phi - theta, phi
+    else:
+        lo, hi = phi + np.pi, phi + np.pi + theta
+    if lo > hi:
+        lo, hi = hi, lo
+    return lo, hi - lo
+
+
+@njit(cache=True)
+def _may_cross(xy, ends, h, pairs, margin):  # pragma: no cover - numba
+    """False for pairs that provably cannot cross: disjoint wedges at their one shared vertex, or disjoint boxes.
+
+    The box of an arc with |height| <= chord / 2 is that of its chord swept by the height (the circular
+    segment lies in that rectangle); taller arcs and films sharing both ends are always tested.
+    """
+    out = np.ones(pairs.shape[0], np.bool_)
+    two_pi = 2.0 * np.pi
+    for k in range(pairs.shape[0]):
+        i, j = pairs[k, 0], pairs[k, 1]
+        shared = -1
+        n_shared = 0
+        for a in range(2):
+            for b in range(2):
+                if ends[i, a] == ends[j, b]:
+                    shared = ends[i, a]
+                    n_shared += 1
+        if n_shared == 2:
+            continue
+        if n_shared == 1:
+            si, wi = _wedge(xy, ends, h, i, shared)
+            sj, wj = _wedge(xy, ends, h, j, shared)
+            if wi < np.pi - margin and wj < np.pi - margin:
+                d = (sj - si) % two_pi
+                if d > wi + margin and d + wj < two_pi - margin:
+                    out[k] = False
+            continue
+        lo = np.empty((2, 2))
+        hi = np.empty((2, 2))
+        tall = False
+        for m in range(2):
+            f = i if m == 0 else j
+            a, b = ends[f, 0], ends[f, 1]
+            dx, dy = xy[b, 0] - xy[a, 0], xy[b, 1] - xy[a, 1]
+            c = np.sqrt(dx * dx + dy * dy)
+            if c <= 0 or abs(h[f]) > 0.5 * c:
+                tall = True
+                break
+            ox, oy = h[f] * dy / c, -h[f] * dx / c  # the bulge: height times the unit normal to the right
+            for d in range(2):
+                o = ox if d == 0 else oy
+                va, vb = xy[a, d], xy[b, d]
+                lo[m, d] = min(va, vb, va + o, vb + o)
+                hi[m, d] = max(va, vb, va + o, vb + o)
+        if tall:
+            continue
+        apart_x = lo[0, 0] > hi[1, 0] + margin or lo[1, 0] > hi[0, 0] + margin
+        apart_y = lo[0, 1] > hi[1, 1] + margin or lo[1, 1] > hi[0, 1] + margin
+        if apart_x or apart_y:
+            out[k] = False
+    return out
+
+
 def candidate_pairs(mesh: fm.FoamMesh) -> np.ndarray:
     """Pairs ``(f, g)`` (f < g) of live films that border one face, as an ``(k, 2)`` int array."""
     fids = mesh.film_ids()
@@ -135,11 +213,8 @@ def candidate_pairs(mesh: fm.FoamMesh) -> np.ndarray:
     cnt = end - pos - 1
     left = np.repeat(pos, cnt)
     right = np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt) + np.repeat(pos + 1, cnt)
-    pairs = np.sort(np.column_stack([film[left], film[right]]), axis=1)
-    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
-    key = np.unique(pairs[:, 0] * (int(fids.max()) + 1 if fids.size else 1) + pairs[:, 1])
-    n = int(fids.max()) + 1 if fids.size else 1
-    return np.column_stack([key // n, key % n]).astype(np.int64)
+    pairs = np.column_stack([film[left], film[right]]).astype(np.int64)
+    return pairs[pairs[:, 0] != pairs[:, 1]]  # two films on two common faces appear twice: harmless
 
 
 def crossing_films(mesh: fm.FoamMesh, pairs: np.ndarray | None = None, points_per_film: int = 24) -> np.ndarray:
@@ -149,10 +224,14 @@ def crossing_films(mesh: fm.FoamMesh, pairs: np.ndarray | None = None, points_pe
     if pairs.size == 0:
         return pairs.reshape(0, 2)
     ends = mesh.he_origin.reshape(-1, 2)
-    pts = _sample(mesh.xy, ends, mesh.height, points_per_film)
+    pairs = pairs[_may_cross(mesh.xy, ends, mesh.height, pairs.astype(np.int64), 1e-9)]
+    if pairs.size == 0:
+        return pairs.reshape(0, 2)
+    films, rows = np.unique(pairs, return_inverse=True)
+    pts = _sample(mesh.xy, ends[films], mesh.height[films], points_per_film)
     v = mesh.vertex_ids()
     scale = max(float(np.ptp(mesh.xy[v], axis=0).max()), 1e-300) if v.size else 1.0
-    hit = _crossing(pts, ends, mesh.xy, pairs.astype(np.int64), 1e-9 * scale)
+    hit = _crossing(pts, ends[films], mesh.xy, rows.reshape(-1, 2).astype(np.int64), 1e-9 * scale)
     return pairs[hit]
 
 

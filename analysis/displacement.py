@@ -67,8 +67,8 @@ class CycleDisplacement:
     """Per-cycle displacement measures, arrays (n_cycles, nv) unless noted.
 
     ``cycles (nc,)`` cycle numbers; ``r0`` distance of the vertex from the active site at the
-    cycle's first frame; ``peak`` max |u| over the cycle; ``peak_radial`` max u_r;
-    ``peak_tangential`` max |u_t|; ``non_closing`` |x_last - x_first|.
+    cycle's first frame; ``peak`` max ``|u|`` over the cycle; ``peak_radial`` max ``u_r``;
+    ``peak_tangential`` max ``|u_t|``; ``non_closing`` ``|x_last - x_first|``.
     """
 
     cycles: np.ndarray

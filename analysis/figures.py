@@ -1,7 +1,7 @@
 """The paper's figures from :func:`analysis.pipeline.measure`'s results (matplotlib, Agg; PNG + SVG).
 
 Laid out as the paper's figures where the data allow: Fig. 2 (displacement field: pathlines,
-drive, |u| vs r with the power-law fit and the potential-flow prediction, path classes,
+drive, ``|u|`` vs r with the power-law fit and the potential-flow prediction, path classes,
 non-closing and 1/AR vs r per cycle), SI Fig. 7 (potential-flow pathlines over the measured
 ones), Fig. 4 (T1s: tangential field with events, density vs distance, counts vs time, reversible
 vs irreversible per cycle), Fig. 5 (swirl maps over the foam, flip map, flips per cycle, flips vs

@@ -2,7 +2,7 @@
 
 Positions are taken at the first frame of each cycle (the stroboscopic samples), the mean
 displacement of the tracked bubbles at each sample (the background drift, SI) is subtracted,
-and MSD(k) = < |x_i(c + k) - x_i(c)|^2 > over bubbles i and time origins c; lag k in cycles,
+and ``MSD(k) = < |x_i(c + k) - x_i(c)|^2 >`` over bubbles i and time origins c; lag k in cycles,
 MSD in length². Radial bins group bubbles by their initial distance from the active site.
 """
 

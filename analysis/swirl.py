@@ -7,10 +7,11 @@ mean over the cycle and project it on the two references over one period T, omeg
     A = integral z e^{+i omega t} dt   (z / P_CW with P_CW = e^{-i omega t})
     B = integral z e^{-i omega t} dt   (z / P_CCW)
 
-|A| is the amplitude of the clockwise first harmonic, |B| of the counter-clockwise one. The swirl
-is **+1 = CW when |A| > |B|** and **-1 = CCW when |B| > |A|** (the paper's |C| = |A/B| > 1; the
-sign or phase of C itself carries no direction), 0 when undecided. The first-harmonic path is an
-ellipse of signed area pi (|B|^2 - |A|^2) / T^2 (CCW > 0, as :func:`analysis.hysteresis.signed_area`),
+``|A|`` is the amplitude of the clockwise first harmonic, ``|B|`` of the counter-clockwise one. The
+swirl is **+1 = CW when** ``|A| > |B|`` and **-1 = CCW when** ``|B| > |A|`` (the paper's
+``|C| = |A/B| > 1``; the sign or phase of C itself carries no direction), 0 when undecided. The
+first-harmonic path is an ellipse of signed area ``pi (|B|^2 - |A|^2) / T^2`` (CCW > 0, as
+:func:`analysis.hysteresis.signed_area`),
 so swirl = -sign(area) for a loop. Sign convention of the maps: CW = +1, CCW = -1 (the paper's).
 """
 
@@ -61,8 +62,8 @@ def lock_in(t: np.ndarray, xy: np.ndarray, period: float | None = None) -> tuple
 
 
 def swirl_sign(a: np.ndarray, b: np.ndarray, rel_tol: float = 0.0) -> np.ndarray:
-    """+1 (CW) where |A| > |B|, -1 (CCW) where |B| > |A|, 0 where
-    ||A| - |B|| <= rel_tol (|A| + |B|) or not finite."""
+    """+1 (CW) where ``|A| > |B|``, -1 (CCW) where ``|B| > |A|``, 0 where
+    ``||A| - |B|| <= rel_tol (|A| + |B|)`` or not finite."""
     ma, mb = np.abs(a), np.abs(b)
     s = np.where(ma > mb, CW, CCW)
     with np.errstate(invalid="ignore"):
@@ -71,7 +72,7 @@ def swirl_sign(a: np.ndarray, b: np.ndarray, rel_tol: float = 0.0) -> np.ndarray
 
 
 def harmonic_area(a: np.ndarray, b: np.ndarray, period: float) -> np.ndarray:
-    """Signed area pi (|B|^2 - |A|^2) / T^2 of the first-harmonic ellipse (CCW > 0), length²."""
+    """Signed area ``pi (|B|^2 - |A|^2) / T^2`` of the first-harmonic ellipse (CCW > 0), length²."""
     return np.pi * (np.abs(b) ** 2 - np.abs(a) ** 2) / period**2
 
 

@@ -79,25 +79,22 @@ class Network:
 
 
 @njit(cache=True)
-def _classify(lab: np.ndarray, line: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Row, column, count of distinct neighbour regions and their sorted labels (n, 8) per skeleton pixel."""
+def _classify(lab: np.ndarray, line: int, n: int):  # pragma: no cover - numba
+    """Per skeleton pixel (``n`` of them, padded image): row, column, count of distinct neighbour regions,
+    the two smallest of them ``(n, 2)``; and all of them, sorted, ``(m, 8)`` for the ``m`` branch pixels."""
     rows, cols = lab.shape
-    n = 0
-    for r in range(1, rows - 1):
-        for c in range(1, cols - 1):
-            if lab[r, c] == line:
-                n += 1
     pr = np.empty(n, np.int64)
     pc = np.empty(n, np.int64)
     cnt = np.zeros(n, np.int64)
-    labs = np.full((n, 8), _NONE, np.int64)
+    two = np.full((n, 2), _NONE, np.int64)
+    many = np.empty((n // 4 + 16, 8), np.int64)
+    buf = np.empty(8, np.int64)
     k = 0
+    nm = 0
     for r in range(1, rows - 1):
         for c in range(1, cols - 1):
             if lab[r, c] != line:
                 continue
-            pr[k] = r
-            pc[k] = c
             m = 0
             for dr in range(-1, 2):
                 for dc in range(-1, 2):
@@ -106,16 +103,31 @@ def _classify(lab: np.ndarray, line: int) -> tuple[np.ndarray, np.ndarray, np.nd
                         continue
                     seen = False
                     for j in range(m):
-                        if labs[k, j] == v:
+                        if buf[j] == v:
                             seen = True
                             break
-                    if not seen:
-                        labs[k, m] = v
+                    if not seen:  # insert in order (at most 8 values)
+                        j = m
+                        while j > 0 and buf[j - 1] > v:
+                            buf[j] = buf[j - 1]
+                            j -= 1
+                        buf[j] = v
                         m += 1
-            labs[k, :m].sort()
+            pr[k] = r
+            pc[k] = c
             cnt[k] = m
+            for j in range(min(m, 2)):
+                two[k, j] = buf[j]
+            if m >= 3:
+                if nm == many.shape[0]:
+                    grown = np.empty((2 * nm, 8), np.int64)
+                    grown[:nm] = many
+                    many = grown
+                many[nm, :] = _NONE
+                many[nm, :m] = buf[:m]
+                nm += 1
             k += 1
-    return pr, pc, cnt, labs
+    return pr, pc, cnt, two, many[:nm]
 
 
 def _group_index(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -254,7 +266,7 @@ def extract_network(
     up to four times.
     """
     lab = np.pad(labels.astype(np.int32, copy=False), 1, constant_values=OUTSIDE)
-    pr, pc, cnt, labs = _classify(lab, LINE)
+    pr, pc, cnt, labs2, jl = _classify(lab, LINE, int(np.count_nonzero(lab[1:-1, 1:-1] == LINE)))
     rows, cols = lab.shape
     # --- vertices: touching branch pixels
     jmask = np.zeros((rows, cols), dtype=bool)
@@ -272,15 +284,14 @@ def extract_network(
         )
         / np.maximum(jn, 1)[:, None]
     )
-    jl = labs[isj]
     big = int(max(lab.max(), 1)) + 2
     pk = np.repeat(jid, 8) * big + (jl.ravel() + 1)
     pk = np.unique(pk[jl.ravel() != _NONE])
     pairs = np.column_stack([pk // big, pk % big - 1])
-    vlab = [list(pairs[pairs[:, 0] == j, 1]) for j in range(nj)] if nj < 64 else _split_sorted(pairs, nj)
+    vlab: list = [None] * nj  # regions at each vertex: None = those in ``pairs``; lists for changed/new vertices
     # --- films: skeleton pixels between exactly two regions, grouped by the pair
     isf = cnt == 2
-    fa, fb = labs[isf, 0], labs[isf, 1]
+    fa, fb = labs2[isf, 0], labs2[isf, 1]
     pkeys, pid = _group_index((fa + 1) * big + (fb + 1))
     fr, fc = pr[isf], pc[isf]
     contacts = []
@@ -344,9 +355,14 @@ def extract_network(
     theta = 2.0 * np.arctan2(2.0 * h, np.where(c > 0, c, 1.0))
     curv = np.where(c > 0, 2.0 * np.sin(theta) / np.where(c > 0, c, 1.0), 0.0)
     vl = np.full((nv, 8), _NONE, dtype=np.int64)
+    pos = np.arange(pairs.shape[0]) - np.searchsorted(pairs[:, 0], pairs[:, 0])
+    first8 = pos < 8
+    vl[pairs[first8, 0], pos[first8]] = pairs[first8, 1]
     for j, ls in enumerate(vlab):
-        ls = sorted(ls)[:8]
-        vl[j, : len(ls)] = ls
+        if ls is not None:
+            ls = sorted(ls)[:8]
+            vl[j] = _NONE
+            vl[j, : len(ls)] = ls
     return Network(jxy, vl, fold[:nv], film_pair, ends, offsets, pix, c, h, curv, arc_rms, chord_rms, bad, uncertain)
 
 
@@ -453,11 +469,6 @@ def _seg_dist(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     d = b - a
     t = np.clip(((p - a) @ d) / max(float(d @ d), 1e-12), 0.0, 1.0)
     return np.hypot(*(p - a - t[:, None] * d).T)
-
-
-def _split_sorted(pairs: np.ndarray, nj: int) -> list[list[int]]:
-    starts = np.searchsorted(pairs[:, 0], np.arange(nj + 1))
-    return [list(pairs[starts[j] : starts[j + 1], 1]) for j in range(nj)]
 
 
 def _split_junctions(

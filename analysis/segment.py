@@ -301,6 +301,42 @@ def _divide_blocks(grey: np.ndarray, bg: np.ndarray, f: int, floor: np.float32) 
     return out
 
 
+@njit(cache=True)
+def _quantize(g: np.ndarray, inv_step: np.float32) -> np.ndarray:  # pragma: no cover - numba
+    """``g / step`` clipped to 0..65535 as uint16."""
+    out = np.empty(g.shape, np.uint16)
+    for r in range(g.shape[0]):
+        for c in range(g.shape[1]):
+            out[r, c] = np.uint16(min(max(g[r, c] * inv_step, np.float32(0.0)), np.float32(65535.0)))
+    return out
+
+
+@njit(cache=True)
+def _interior(g, t, hat, th, step, mask):  # pragma: no cover - numba
+    """Bubble interior: brighter than ``t``, not on a thin film (top-hat ``hat * step < th``), inside ``mask``."""
+    out = np.empty(g.shape, np.bool_)
+    use_hat = hat.shape == g.shape
+    for r in range(g.shape[0]):
+        for c in range(g.shape[1]):
+            ok = g[r, c] > t and mask[r, c]
+            if ok and use_hat:
+                ok = np.float32(hat[r, c]) * np.float32(step) < th
+            out[r, c] = ok
+    return out
+
+
+@njit(cache=True)
+def _remap(markers: np.ndarray, remap: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover - numba
+    """Relabel ``markers`` in place through ``remap``; returns the pixel count of each new label 0..n."""
+    count = np.zeros(n + 1)
+    for r in range(markers.shape[0]):
+        for c in range(markers.shape[1]):
+            v = remap[markers[r, c]]
+            markers[r, c] = v
+            count[v] += 1.0
+    return count
+
+
 def segment(
     image: np.ndarray,
     *,
@@ -348,10 +384,11 @@ def segment(
     mask = roi_mask(roi, grey.shape)
     if not mask.any():
         raise SegmentationError("the region of interest is empty")
-    span = float(np.ptp(grey[mask]))
+    inside = grey[mask] if roi is not None else grey
+    span = float(np.ptp(inside))
     if span < 1e-3:
         raise SegmentationError(f"the image is uniform (grey levels span {span:.2g}): no films to segment")
-    pol = detect_polarity(grey[mask].reshape(1, -1)) if films == "auto" else films
+    pol = detect_polarity(inside.reshape(1, -1)) if films == "auto" else films
     if pol not in ("dark", "bright"):
         raise SegmentationError(f"films must be 'auto', 'dark' or 'bright', not {films!r}")
     g = grey.astype(np.float32) if pol == "dark" else np.float32(1.0) - grey.astype(np.float32)
@@ -361,24 +398,23 @@ def segment(
         g = gaussian(g, smooth)
     vals = (g[mask] if roi is not None else g.ravel())[:: max(1, mask.size // 500000)]
     t = float(threshold_otsu(vals)) if np.ptp(vals) > 0 else float(vals.max())
-    interior = g > t
+    lo, hi = (float(v) for v in np.percentile(vals, [0.1, 99.9]))
     if film_size:
         # thin dark lines of any contrast: the black top-hat (closing minus image)
         size = max(3, int(film_size) | 1)
         # on 16-bit levels (half the memory traffic of float32, far finer than the noise)
-        step = max(float(np.percentile(vals, 99.9)), 1e-6) / 60000.0
-        gq = np.clip(g * np.float32(1.0 / step), 0, 65535).astype(np.uint16)
-        hat = black_tophat(gq, size).astype(np.float32) * np.float32(step)
+        step = max(hi, 1e-6) / 60000.0
+        hat = black_tophat(_quantize(g, np.float32(1.0 / step)), size)
         hv = (hat[mask] if roi is not None else hat.ravel())[:: max(1, mask.size // 200000)]
+        hv = hv.astype(np.float32) * np.float32(step)
         # films stand out of the interior noise: a robust noise threshold, or Otsu if lower
         med = float(np.median(hv))
         noise = max(1.4826 * float(np.median(np.abs(hv - med))), 0.5 * step)
         th = float(threshold_otsu(hv)) if np.ptp(hv) > 0 else np.inf
         th = min(th, med + 6.0 * noise) if noise > 0 else th
-        interior &= hat < th
     else:
-        th = np.inf
-    interior &= mask
+        th, hat, step = np.inf, np.zeros((1, 1), np.uint16), 1.0
+    interior = _interior(g, np.float32(t), hat, np.float32(th), np.float32(step), mask)
     markers, n = ndimage.label(interior, structure=_CROSS)
     if n:
         sizes = np.bincount(markers.ravel(), minlength=n + 1)
@@ -388,20 +424,20 @@ def segment(
         keep[0] = False
         remap = np.zeros(n + 1, dtype=np.int32)
         remap[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
-        markers = remap[markers]
         n = int(keep.sum())
+        marker_px = _remap(markers, remap, n)
     if n == 0:
         raise SegmentationError(f"no bubble found (no bright region of at least {min_area:g} px inside films)")
-    lo, hi = float(np.percentile(vals, 0.1)), float(np.percentile(vals, 99.9))
     levels = np.clip((hi - g) * np.float32(255.0 / max(hi - lo, 1e-12)), 0, 255).astype(np.uint8)
-    labels = markers.astype(np.int32)
-    labels[~mask] = OUTSIDE
+    labels = markers  # flooded in place
+    if roi is not None:
+        labels[~mask] = OUTSIDE
     flood_watershed(levels, labels, 256)
     area, sx, sy = _region_sums(labels, n)
     with np.errstate(invalid="ignore", divide="ignore"):
         cx = sx / area
         cy = sy / area
-        fill = np.bincount(markers.ravel(), minlength=n + 1) / area
+        fill = marker_px / area
     border = np.zeros(n + 1, dtype=bool)
     for strip in (labels[:3], labels[-3:], labels[:, :3], labels[:, -3:]):
         border[np.unique(strip[strip > 0])] = True

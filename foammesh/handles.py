@@ -75,6 +75,10 @@ class Vertex(_Handle):
         m = self.mesh
         return [Vertex(m, int(m.he_origin[h ^ 1])) for h in self.halfedges()]
 
+    def vertices(self) -> list[Vertex]:
+        """Same as :meth:`neighbors`: the vertices one film away."""
+        return self.neighbors()
+
     @property
     def degree(self) -> int:
         """Number of films at the vertex."""
@@ -151,6 +155,15 @@ class Film(_Handle):
         for v in self.vertices():
             out += [f for f in v.films() if f.id != self.id]
         return out
+
+    def neighbors(self) -> list[Film]:
+        """Same as :meth:`films`: the films sharing a vertex with this one."""
+        return self.films()
+
+    @property
+    def midpoint(self) -> np.ndarray:
+        """The point of the arc halfway along it (not the chord's midpoint)."""
+        return self.points(3)[1]
 
     def points(self, n: int = 16) -> np.ndarray:
         """``(n, 2)`` points along the arc, from ``origin[2f]`` to ``origin[2f+1]``."""

@@ -71,3 +71,14 @@ def test_bubble_ids_do_not_include_the_outside():
     assert list(m.bubble_ids()) == list(range(9))
     with pytest.raises(IndexError, match="bubble 9 does not exist"):
         m.bubble(9)
+
+
+def test_film_midpoint_lies_on_the_arc_at_the_sagitta():
+    xy = np.array([[0.0, 0.0], [2.0, 0.0]])
+    m = fm.FoamMesh.from_cycles(xy, [[0, 1]], heights=[[0.5, 0.5]])
+    f = m.film(0)
+    a, b = f.vertices()
+    chord_mid = 0.5 * (a.xy + b.xy)
+    assert np.hypot(*(f.midpoint - chord_mid)) == pytest.approx(0.5)
+    assert {v.id for v in a.vertices()} == {b.id}
+    assert {g.id for g in f.neighbors()} == {1}

@@ -431,8 +431,7 @@ def _add_corners(
     new_ends, new_pairs = [], []
     owner = owner.copy()
     nf = ends.shape[0]
-    order = np.argsort(owner, kind="stable")
-    starts = np.searchsorted(owner[order], np.arange(nf + 1))
+    order, starts = _csr(owner, nf)
     for f in films.tolist():
         idx = order[starts[f] : starts[f + 1]]
         if idx.size < 5:
@@ -487,14 +486,14 @@ def _split_junctions(
     parents: list[int] = []
     if many.size == 0:
         return jxy, ends, film_pair, vlab, parents
-    ends = ends.copy()
+    n_ends = ends.shape[0]
+    ends = np.vstack([ends, np.zeros((int((fold[many] - 3).sum()), 2), dtype=ends.dtype)])  # room for the new films
     xy = list(jxy)
     new_pairs = []
     vlab = list(vlab)
-    order = np.argsort(owner, kind="stable")
-    pix_start = np.searchsorted(owner[order], np.arange(ends.shape[0] + 1))
+    order, pix_start = _csr(owner, n_ends)
     pix_sorted = pix[order]
-    hit_f, _ = np.nonzero(np.isin(ends, many))
+    hit_f, _ = np.nonzero(np.isin(ends[:n_ends], many))
     incidence: dict[int, list[int]] = {}
     for f in np.unique(hit_f).tolist():
         for e in ends[f].tolist():
@@ -551,13 +550,14 @@ def _split_junctions(
                 ends[f] = np.where(ends[f] == j, w, ends[f])
             a, b = sector[i - 1], sector[(i + 1) % k]
             new_pairs.append(tuple(sorted((a, b))))
-            ends = np.vstack([ends, [[w, j]]])
+            ends[n_ends] = (w, j)
+            n_ends += 1
             vlab.append(sorted({sector[i - 1], sector[i], sector[(i + 1) % k]}))
             parents.append(int(j))
-            inc = [f for f in inc if f not in (fi, fj)] + [ends.shape[0] - 1]
+            inc = [f for f in inc if f not in (fi, fj)] + [n_ends - 1]
         vlab[j] = sorted(set().union(*[pair_of_f(f, film_pair, new_pairs) for f in inc]))
     fp = np.vstack([film_pair, np.array(new_pairs, dtype=np.int64).reshape(-1, 2)])
-    return np.array(xy), ends, fp, vlab, parents
+    return np.array(xy), ends[:n_ends], fp, vlab, parents
 
 
 def pair_of_f(f: int, film_pair: np.ndarray, new_pairs: list) -> set:

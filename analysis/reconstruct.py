@@ -294,7 +294,8 @@ def reconstruct(image: np.ndarray | str | Path, **options: Any) -> fm.FoamMesh:
     image : array or path
         A grey or colour image, or the path of an image file.
     **options
-        ``roi`` (rectangle ``(x0, y0, x1, y1)``, polygon or mask), ``films`` ("auto",
+        ``roi`` (rectangle ``(x0, y0, x1, y1)``, polygon, mask, or ``"auto"`` to find the
+        rectangle between cell walls and above dark bands), ``films`` ("auto",
         "dark", "bright"), ``background`` (px scale or None), ``smooth`` (px), ``film_size`` (px),
         ``min_area`` (px^2), ``max_area_factor``, ``boundary`` ("pinned" or "free").
 

@@ -92,6 +92,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--scheduler", default=None, help="dask scheduler address (default: a LocalCluster)")
     p.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: cores)")
     p.add_argument("--roi", type=float, nargs=4, metavar=("X0", "Y0", "X1", "Y1"), help="region of interest (px)")
+    p.add_argument(
+        "--auto-roi", action="store_true", help="find the region of interest per frame (cell walls, dark bands out)"
+    )
     p.add_argument("--films", choices=("auto", "dark", "bright"), default="auto", help="film polarity")
     p.add_argument("--boundary", choices=("pinned", "free"), default="pinned", help="outside of each mesh")
     p.add_argument("--fps", type=float, default=1.0, help="frames per second (times = frame / fps)")
@@ -174,8 +177,12 @@ def run(args: argparse.Namespace) -> int:
     except FrameError as exc:
         raise SystemExit(f"foam reconstruct: {exc}") from None
     options = {"films": args.films, "boundary": args.boundary}
+    if args.roi is not None and args.auto_roi:
+        raise SystemExit("foam reconstruct: give --roi or --auto-roi, not both")
     if args.roi is not None:
         options["roi"] = tuple(args.roi)
+    elif args.auto_roi:
+        options["roi"] = "auto"
     cluster = None
     if args.scheduler:
         client = Client(args.scheduler)

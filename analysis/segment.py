@@ -356,7 +356,9 @@ def segment(
     image : array
         Grey or RGB image (any numeric type).
     roi : optional
-        Region of interest, see :func:`roi_mask`; pixels outside it are label -1.
+        Region of interest, see :func:`roi_mask`; pixels outside it are label -1. ``"auto"``
+        finds the rectangle between cell walls and above dark bands (:func:`analysis.roi.detect_roi`);
+        ``stats["roi"]`` records the rectangle used.
     films : {"auto", "dark", "bright"}
         Film polarity; ``"auto"`` uses :func:`~analysis.frames.detect_polarity`.
     background : float or None
@@ -381,6 +383,12 @@ def segment(
     grey = to_grey(image)
     if grey.ndim != 2 or min(grey.shape) < 8:
         raise SegmentationError(f"image of shape {grey.shape} is too small to hold a foam")
+    if isinstance(roi, str):
+        if roi != "auto":
+            raise SegmentationError(f"region of interest must be a rectangle, polygon, mask or 'auto', not {roi!r}")
+        from .roi import detect_roi  # (roi uses this module's background correction)
+
+        roi = detect_roi(grey, films=films)
     mask = roi_mask(roi, grey.shape)
     if not mask.any():
         raise SegmentationError("the region of interest is empty")
@@ -451,6 +459,7 @@ def segment(
         "threshold": t,
         "tophat_threshold": th,
         "films": pol,
+        "roi": tuple(int(v) for v in roi) if isinstance(roi, tuple) else None,
         "n_labels": n,
         "n_border": int(border[1:].sum()),
         "n_oversize": int(oversize.sum()),

@@ -19,7 +19,9 @@ boundary = "free"        # "free" cluster in air or "pinned" container
 lloyd = 2                # voronoi: Lloyd steps (less polydisperse)
 bubble_diameter = 5e-3   # m
 # nx = 10, ny = 10       # honeycomb
-# path = "mesh.npz"      # file: a mesh saved with foammesh.save
+# path = "mesh.npz"      # file: a mesh saved with foammesh.save (e.g. by foam reconstruct)
+# scale = 2e-5           # file: metres per mesh unit (pixel size) for a reconstructed mesh;
+#                          its picture rows become y up, so the foam is the image's mirror
 
 [params]                 # any field of solvers.Params; defaults are the paper's
 tension = 0.05           # N/m
@@ -69,8 +71,8 @@ def load_config(path: Path) -> dict[str, Any]:
     return cfg
 
 
-def build_mesh(foam: dict[str, Any], base: Path):
-    """The mesh a ``[foam]`` section describes."""
+def build_mesh(foam: dict[str, Any], base: Path, gap: float = 1e-3):
+    """The mesh a ``[foam]`` section describes (``gap``, m, for a rescaled mesh from a file)."""
     import foammesh as fm
 
     d = dict(foam)
@@ -83,7 +85,20 @@ def build_mesh(foam: dict[str, Any], base: Path):
     if kind == "file":
         from foammesh.io import load
 
-        return load(base / d["path"])
+        mesh = load(base / d.pop("path"))
+        scale = d.pop("scale", None)
+        if scale is not None:
+            # A reconstructed mesh is in pixels with gap 1: put it in metres at the
+            # experiment's plate gap and atmospheric pressure before simulating it.
+            if not float(scale) > 0:
+                raise _fail(f"[foam] scale must be positive (m per mesh unit), got {scale!r}")
+            mesh.xy *= float(scale)
+            mesh.height *= float(scale)
+            mesh.gap = float(gap)
+            mesh.set_gas_from_pressure(mesh.p_ext)
+        if d:
+            raise _fail(f"[foam] unknown key {sorted(d)[0]!r} for builder 'file' (path, scale)")
+        return mesh
     raise _fail(f"[foam] builder {kind!r} unknown (voronoi, honeycomb, file)")
 
 
@@ -114,7 +129,7 @@ def simulate(args: argparse.Namespace) -> int:
             params = Params.from_dict(cfg.get("params", {}))
         except (TypeError, ValueError) as e:
             raise _fail(f"{args.config}: [params] {e}") from None
-        mesh = build_mesh(cfg.get("foam", {}), args.config.parent)
+        mesh = build_mesh(cfg.get("foam", {}), args.config.parent, gap=params.gap)
         run = cfg.get("run", {})
         if run.get("relax", True):
             relax(mesh, params)

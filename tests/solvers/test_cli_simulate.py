@@ -38,3 +38,30 @@ def test_simulate_refuses_unknown_parameter(config, tmp_path):
     config.write_text(config.read_text().replace("tension = 0.05", "tension = 0.05\nsurface_tenshun = 1"))
     with pytest.raises(SystemExit, match="surface_tenshun"):
         main(["simulate", str(config), "--out", str(tmp_path / "x"), "--no-progress"])
+
+
+def test_a_reconstructed_foam_seeds_a_simulation(config, tmp_path, capsys):
+    # A synthetic photograph -> reconstructed mesh (px) -> rescaled to metres -> relaxed and driven.
+    import foammesh as fm
+    from analysis import reconstruct
+    from analysis.synth import pixel_foam, render_foam
+
+    truth, size = pixel_foam(16, bubble_diameter=40.0, margin=12.0, seed=3)
+    mesh = reconstruct(render_foam(truth, (size, size), seed=1))
+    fm.save(mesh, tmp_path / "photo.npz")
+    px = 5e-3 / 40.0  # metres per pixel: 40 px bubbles are 5 mm bubbles
+    text = config.read_text().replace('builder = "voronoi"', 'builder = "file"\npath = "photo.npz"\nscale = 1.25e-4')
+    text = "\n".join(line for line in text.splitlines() if not line.startswith(("n_bubbles", "seed", "shape", "lloyd")))
+    text = "\n".join(line for line in text.splitlines() if not line.startswith(("boundary", "bubble_diameter")))
+    config.write_text(text)
+    out = tmp_path / "run"
+    assert main(["simulate", str(config), "--out", str(out), "--no-progress"]) == 0
+    traj = Trajectory.load(out / "trajectory.h5")
+    assert traj.n_frames >= 2
+    areas = traj.bubble_area[0][np.isfinite(traj.bubble_area[0])]
+    # The reconstructed areas, rescaled, are the synthetic foam's 5 mm bubbles (to segmentation accuracy).
+    assert np.median(areas) == pytest.approx(np.median(mesh.bubble_areas()) * px**2, rel=0.05)
+    assert np.median(areas) == pytest.approx(np.pi * 5e-3**2 / 4, rel=0.25)
+    with pytest.raises(SystemExit, match="scale"):
+        config.write_text(text.replace("scale = 1.25e-4", "scale = -1"))
+        main(["simulate", str(config), "--out", str(tmp_path / "bad"), "--no-progress"])

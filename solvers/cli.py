@@ -107,6 +107,8 @@ def simulate(args: argparse.Namespace) -> int:
     if args.example:
         print(EXAMPLE, end="")
         return 0
+    from foammesh.io import save as fm_save
+
     from .params import Params
     from .relax import relax
     from .simulation import Simulation, central_bubble, protocol_from_spec
@@ -138,11 +140,14 @@ def simulate(args: argparse.Namespace) -> int:
         active = [central_bubble(mesh)] if active == "center" else [int(b) for b in active]
         amp = {k: drive.pop(k) for k in ("fraction", "volume") if k in drive}
         proto = protocol_from_spec({"kind": drive.pop("protocol", "ramp_hold"), **drive})
+        Path(out).mkdir(parents=True, exist_ok=True)
+        fm_save(mesh, Path(out) / "initial.foam.npz")  # the relaxed start, for foam analyze
         sim = Simulation(mesh, params, proto, active=active, out=out, record_every=float(run.get("record_every", 1.0)),
                          vtk=bool(run.get("vtk", True)), progress=not args.no_progress, **amp)  # fmt: skip
         remaining = int(run.get("cycles", 1))
     traj = sim.run(remaining)
     sim.close()
+    fm_save(sim.mesh, Path(out) / "final.foam.npz")
     summary = {"out": str(out), "cycles": sim.cycles_done, "time_s": sim.t, "frames": traj.n_frames,
                "t1_count": len(traj.t1["film"]), "steps": sim.evolver.stats.steps}  # fmt: skip
     print(json.dumps(summary))

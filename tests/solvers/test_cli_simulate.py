@@ -26,6 +26,7 @@ def test_simulate_example_records_and_resumes(config, tmp_path, capsys):
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert summary["cycles"] == 1
     assert (out / "trajectory.h5").exists() and (out / "foam.pvd").exists()
+    assert (out / "initial.foam.npz").exists() and (out / "final.foam.npz").exists()
     t1 = Trajectory.load(out / "trajectory.h5")
     assert t1.n_frames == 4 and np.allclose(t1.time, [0, 1, 2, 3])
     config.write_text(config.read_text().replace("cycles = 1", "cycles = 2"))

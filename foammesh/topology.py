@@ -139,6 +139,15 @@ def t1_code(he_origin, he_next, he_prev, he_bubble, exterior, pinned, f):
     return 0
 
 
+@njit(cache=True, inline="always")
+def _splice(he_next, he_prev, p, x, n):
+    # Put half-edge x between p and n in their face cycle.
+    he_next[p] = x
+    he_prev[x] = p
+    he_next[x] = n
+    he_prev[n] = x
+
+
 @njit(cache=True)
 def t1_apply(xy, he_origin, he_next, he_prev, he_bubble, height, v_halfedge, b_halfedge, f, length):
     """Rewire an allowed T1 on film ``f`` (call ``t1_code`` first).
@@ -188,37 +197,23 @@ def t1_apply(xy, he_origin, he_next, he_prev, he_bubble, height, v_halfedge, b_h
     he_prev[t_n] = t_p
     if a < b:
         # Counter-clockwise turn: a goes to R's side, b to L's; b keeps the
-        # L|C film and takes D|L, a keeps R|D and takes C|R.
-        xy[b, 0], xy[b, 1] = mx + 0.5 * ell * nx, my + 0.5 * ell * ny
-        xy[a, 0], xy[a, 1] = mx - 0.5 * ell * nx, my - 0.5 * ell * ny
-        he_next[c_in] = h
-        he_prev[h] = c_in
-        he_next[h] = c_out
-        he_prev[c_out] = h
-        he_next[d_in] = t
-        he_prev[t] = d_in
-        he_next[t] = d_out
-        he_prev[d_out] = t
+        # L|C film and takes D|L, a keeps R|D and takes C|R; h joins C.
+        up, down = b, a
+        h_in, h_out, t_in, t_out = c_in, c_out, d_in, d_out
         he_origin[d_out] = b
         he_origin[c_out] = a
-        he_bubble[h] = C
-        he_bubble[t] = D
     else:
-        # Clockwise turn, the mirror image: a goes to L's side, b to R's.
-        xy[a, 0], xy[a, 1] = mx + 0.5 * ell * nx, my + 0.5 * ell * ny
-        xy[b, 0], xy[b, 1] = mx - 0.5 * ell * nx, my - 0.5 * ell * ny
-        he_next[d_in] = h
-        he_prev[h] = d_in
-        he_next[h] = d_out
-        he_prev[d_out] = h
-        he_next[c_in] = t
-        he_prev[t] = c_in
-        he_next[t] = c_out
-        he_prev[c_out] = t
+        # Clockwise turn, the mirror image: a goes to L's side, b to R's; h joins D.
+        up, down = a, b
+        h_in, h_out, t_in, t_out = d_in, d_out, c_in, c_out
         he_origin[h_n] = a
         he_origin[t_n] = b
-        he_bubble[h] = D
-        he_bubble[t] = C
+    xy[up, 0], xy[up, 1] = mx + 0.5 * ell * nx, my + 0.5 * ell * ny
+    xy[down, 0], xy[down, 1] = mx - 0.5 * ell * nx, my - 0.5 * ell * ny
+    _splice(he_next, he_prev, h_in, h, h_out)
+    _splice(he_next, he_prev, t_in, t, t_out)
+    he_bubble[h] = he_bubble[h_in]
+    he_bubble[t] = he_bubble[t_in]
     he_origin[h] = b
     he_origin[t] = a
     height[f] = 0.0

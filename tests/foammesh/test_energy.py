@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
 
@@ -159,6 +159,7 @@ def test_local_map_defaults_and_refusals(tmp_path: Path) -> None:
         energy.local_energy_map(m, 1e-3, grid=(np.array([1.0, 0.0]), np.array([0.0])))
 
 
+@example(rho=0.25, r=1.0, dist=5e-324, ang=0.0, k=2)  # a subnormal distance: the centred circle
 @settings(max_examples=60, deadline=None)
 @given(
     rho=st.floats(0.2, 5.0),
@@ -175,7 +176,7 @@ def test_property_circle_in_disk_closed_form(rho: float, r: float, dist: float, 
     m = _circle(rho, k=k)
     p = dist * np.array([np.cos(ang), np.sin(ang)])
     got = energy.local_energy_map(m, r, grid=(p[:1], p[1:]), normalize="none").length[0, 0]
-    if dist == 0.0:
+    if dist < 1e-9 * rho:  # (sub)normal distances: the centred circle, without dividing by ~0
         expected = 2 * np.pi * rho if r > rho else 0.0
     else:
         c = (rho**2 + dist**2 - r**2) / (2 * rho * dist)

@@ -77,28 +77,9 @@ def areas_pressures(xy, origin, face, height, b_halfedge, exterior, gas, gap, ga
 
     A bubble whose area is not positive gets pressure NaN (a runaway the caller names).
     """
-    area[:] = 0.0
-    nh = origin.shape[0]
-    for h in range(0, nh, 2):
-        a = origin[h]
-        if a < 0:
-            continue
-        b = origin[h + 1]
-        xa, ya = xy[a, 0], xy[a, 1]
-        xb, yb = xy[b, 0], xy[b, 1]
-        c = np.hypot(xb - xa, yb - ya)
-        s = 0.5 * (xa * yb - xb * ya) + c * c * arcs.area_factor(arcs.half_angle(c, height[h >> 1]))
-        area[face[h]] += s
-        area[face[h + 1]] -= s
-    for k in range(area.shape[0]):
-        if b_halfedge[k] < 0:
-            pressure[k] = 0.0
-        elif exterior[k]:
-            pressure[k] = p_ext
-        elif area[k] > 0.0:
-            pressure[k] = gas[k] / (gap * area[k]) ** gamma
-        else:
-            pressure[k] = np.nan
+    nf = height.shape[0]
+    geometry(xy, origin, face, height, np.empty(nf), np.empty(nf), area)
+    gas_pressures(area, b_halfedge, exterior, gas, gap, gamma, p_ext, pressure)
 
 
 @njit(cache=True)

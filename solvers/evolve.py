@@ -1,6 +1,6 @@
 """The production time loop: implicit BDF steps on a mesh, with T1s between steps.
 
-:class:`Evolver` advances an overdamped foam with scipy's BDF (sparse
+:class:`Evolver` advances an overdamped foam with :class:`solvers.bdf.FoamBDF` (sparse
 Jacobian pattern, see :mod:`solvers.integrate`). After every accepted step it
 looks for live interior films whose chord fell below ``params.t1_length`` and
 flips them through :meth:`foammesh.FoamMesh.t1`, giving the new film the chord
@@ -22,6 +22,7 @@ from scipy.integrate import BDF
 from foammesh import FoamMesh, T1Event
 from foammesh.topology import t1_code
 
+from .bdf import FoamBDF
 from .errors import SimulationError
 from .integrate import jacobian_sparsity
 from .params import Params
@@ -90,8 +91,8 @@ class Evolver:
         self.stats.restarts += 1
         p = self.params
         if self.structured:
-            solver = BDF(self._fun, t0, y0, t_bound, rtol=p.rtol, atol=p.atol, max_step=p.max_step,
-                         jac=sp.csc_matrix((y0.size, y0.size)))  # fmt: skip
+            solver = FoamBDF(self._fun, t0, y0, t_bound, rtol=p.rtol, atol=p.atol, max_step=p.max_step,
+                             jac=sp.csc_matrix((y0.size, y0.size)))  # fmt: skip
             install(solver, StructuredFoam(self.system, self.gas_at))
             return solver
         return BDF(

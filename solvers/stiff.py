@@ -55,6 +55,19 @@ def area_gradient(xy, origin, face, height, chord, theta, nv, rows, cols, vals):
     return k
 
 
+def drag_slope(x: np.ndarray, expo: float, u0: float) -> np.ndarray:
+    """``dw/dx`` of the regularised inverse film drag ``w = x (x^2 + x0^2)^p`` (see ``overdamped_rate``).
+
+    ``x = F / (beta_f c)`` is the rate the drag would give if it were linear (m/s),
+    ``x0 = u0^a`` and ``p = (1/a - 1) / 2``; the slope is dimensionless.
+    """
+    if expo == 1.0:
+        return np.ones_like(x)
+    p = 0.5 * (1.0 / expo - 1.0)
+    q = x * x + u0 ** (2.0 * expo)
+    return q**p + 2.0 * p * x * x * q ** (p - 1.0)
+
+
 def _cliques(groups_dof: np.ndarray, groups_key: np.ndarray, n: int) -> sp.csr_matrix:
     order = np.argsort(groups_key, kind="stable")
     dof, key = groups_dof[order], groups_key[order]
@@ -163,6 +176,13 @@ class StructuredFoam:
         self.vals = np.zeros(10 * nf)
 
     def _rate_at(self, y: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """Rates at frozen pressures ``p`` with the film drag taken linear (``x = F / (beta c)``).
+
+        The film drag's nonlinearity is applied afterwards by the chain rule
+        (:func:`drag_slope`): finite differences through the power law near rest
+        carry relative errors of ~1e-3, which the stiff pressure modes amplify by
+        ``h |lambda|`` (~1e2-1e3) until Newton's iteration stalls.
+        """
         s, m, par = self.s, self.s.mesh, self.s.params
         nv, nf = s.nv, s.nf
         xy = y[: 2 * nv].reshape(nv, 2)
@@ -172,7 +192,7 @@ class StructuredFoam:
                    s.fxy, s.fh)  # fmt: skip
         out = np.empty(2 * nv + nf)
         overdamped_rate(s.fxy, s.fh, s.chord, s.active_v, s.film_alive, par.vertex_drag, par.film_drag,
-                        par.film_drag_exponent, par.film_drag_crossover, out)  # fmt: skip
+                        1.0, par.film_drag_crossover, out)  # fmt: skip
         return out
 
     def jacobian(self, t: float, y: np.ndarray) -> StructuredJacobian:
@@ -199,6 +219,11 @@ class StructuredFoam:
             return self._rate_at(y, p)
 
         u = self.d_u(rate_p, np.zeros(nb), r0, dp)
+        # Film rows: w(x) of the linear rate x, so d w = w'(x) d x (vertex rows are linear in the force).
+        slope = np.ones(self.n)
+        slope[2 * nv :] = drag_slope(r0[2 * nv :], par.film_drag_exponent, par.film_drag_crossover)
+        row = sp.diags(slope, format="csc")
+        jloc, u = row @ jloc, row @ u
         k = area_gradient(xy, m.he_origin, m.he_bubble, h, chord, theta, nv, self.rows, self.cols, self.vals)
         r, c, v = self.rows[:k], self.cols[:k], self.vals[:k]
         keep = r < nb
@@ -216,8 +241,13 @@ def _lu(a: _Scaled):
     top = sp.hstack([sp.identity(n, format="csc") - c * j.jloc, -c * j.u])
     bottom = sp.hstack([sp.diags(j.cg) @ j.g, -sp.identity(nb, format="csc")])
     k = sp.vstack([top, bottom]).tocsc()
-    # Diagonal pivots keep COLAMD's fill-reducing order (both diagonal blocks are safely nonzero).
-    return splu(k, permc_spec="COLAMD", diag_pivot_thresh=0.0), n, nb
+    # Diagonal pivots keep the fill-reducing order of the symmetric pattern (both diagonal blocks are
+    # nonzero at any sensible state); a Newton iterate far off can still hit a zero pivot, then pivot.
+    try:
+        # SymmetricMode: the pattern is symmetric; SuperLU's column etree handling is then ~7x faster.
+        return splu(k, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True)), n, nb
+    except RuntimeError:
+        return splu(k, permc_spec="COLAMD"), n, nb
 
 
 def _solve(lu, b: np.ndarray) -> np.ndarray:

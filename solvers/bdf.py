@@ -1,0 +1,161 @@
+"""Variable-order BDF with a full-Newton fallback, for the foam's stiff and nonlinear steps.
+
+:class:`FoamBDF` is scipy's :class:`scipy.integrate.BDF` (the same predictor,
+error estimate, order and step-size control; the step loop below follows
+scipy's ``_step_impl``, BSD-3-Clause, Copyright (c) 2001-2002 Enthought, Inc.
+and 2003- SciPy Developers) with one change: the simplified Newton iteration
+of the implicit step refreshes the Jacobian *at the current iterate* when it
+converges slowly, instead of giving up and halving the step.
+
+Why: the gas makes the pressure modes ~10^3-10^4 times faster than the tension
+modes, so any relative error of the iteration matrix is amplified by
+``h |lambda|``. Bretherton's film drag is nonlinear (its slope changes across
+the step), so a Jacobian frozen at the previous step stalls the iteration
+while a fresh one converges in two or three iterations. With scipy's rule
+(halve the step) a cycle of the paper's protocol took ~3x more steps and ~5x
+more factorisations; with this one the step count is the accuracy-limited one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import BDF
+from scipy.integrate._ivp.bdf import MAX_FACTOR, MAX_ORDER, MIN_FACTOR, change_D
+from scipy.integrate._ivp.common import norm
+
+#: Newton iterations per implicit solve (scipy uses 4; refreshes restart the count of the rate only).
+NEWTON_MAXITER = 6
+
+
+class FoamBDF(BDF):
+    """scipy's BDF whose Newton iteration refreshes a slow Jacobian at the iterate.
+
+    Parameters are those of :class:`scipy.integrate.BDF`; ``jac`` must be a
+    callable. ``slow_rate`` is the contraction of successive Newton increments
+    above which the Jacobian and its factorisation are recomputed at the current
+    iterate (0.3: one refresh costs about as much as three cheap iterations).
+    """
+
+    slow_rate = 0.3
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.n_refresh = 0
+
+    def _newton(self, t_new, y_predict, c, psi, lu, scale, tol):
+        d = 0.0
+        y = y_predict.copy()
+        dy_norm_old = None
+        k = 0
+        for k in range(NEWTON_MAXITER):  # noqa: B007 (k is returned)
+            f = self.fun(t_new, y)
+            if not np.all(np.isfinite(f)):
+                break
+            dy = self.solve_lu(lu, c * f - psi - d)
+            dy_norm = norm(dy / scale)
+            rate = None if dy_norm_old is None else dy_norm / dy_norm_old
+            y += dy
+            d += dy
+            if dy_norm == 0 or (rate is not None and rate < 1 and rate / (1 - rate) * dy_norm < tol):
+                return True, k + 1, y, d, lu
+            if rate is not None and rate > self.slow_rate and k < NEWTON_MAXITER - 1:
+                jac = self.jac(t_new, y)
+                try:
+                    lu = self.lu(self.I - c * jac)
+                except RuntimeError:  # a singular matrix at a wild iterate: let the step shrink
+                    break
+                self.J = jac
+                self.n_refresh += 1
+                dy_norm_old = None
+                continue
+            dy_norm_old = dy_norm
+        return False, k + 1, y, d, lu
+
+    def _step_impl(self):
+        t = self.t
+        D = self.D
+        max_step = self.max_step
+        min_step = 10 * np.abs(np.nextafter(t, self.direction * np.inf) - t)
+        if self.h_abs > max_step:
+            h_abs = max_step
+            change_D(D, self.order, max_step / self.h_abs)
+            self.n_equal_steps = 0
+        elif self.h_abs < min_step:
+            h_abs = min_step
+            change_D(D, self.order, min_step / self.h_abs)
+            self.n_equal_steps = 0
+        else:
+            h_abs = self.h_abs
+        atol, rtol, order = self.atol, self.rtol, self.order
+        alpha, gamma, error_const = self.alpha, self.gamma, self.error_const
+        lu = self.LU
+        current_jac = False
+        step_accepted = False
+        while not step_accepted:
+            if h_abs < min_step:
+                return False, self.TOO_SMALL_STEP
+            h = h_abs * self.direction
+            t_new = t + h
+            if self.direction * (t_new - self.t_bound) > 0:
+                t_new = self.t_bound
+                change_D(D, order, np.abs(t_new - t) / h_abs)
+                self.n_equal_steps = 0
+                lu = None
+            h = t_new - t
+            h_abs = np.abs(h)
+            y_predict = np.sum(D[: order + 1], axis=0)
+            scale = atol + rtol * np.abs(y_predict)
+            psi = np.dot(D[1 : order + 1].T, gamma[1 : order + 1]) / alpha[order]
+            converged = False
+            c = h / alpha[order]
+            while not converged:
+                if lu is None:
+                    lu = self.lu(self.I - c * self.J)
+                converged, n_iter, y_new, d, lu = self._newton(t_new, y_predict, c, psi, lu, scale, self.newton_tol)
+                if not converged:
+                    if current_jac:
+                        break
+                    self.J = self.jac(t_new, y_predict)
+                    lu = None
+                    current_jac = True
+            if not converged:
+                h_abs *= 0.5
+                change_D(D, order, 0.5)
+                self.n_equal_steps = 0
+                lu = None
+                continue
+            safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
+            scale = atol + rtol * np.abs(y_new)
+            error_norm = norm(error_const[order] * d / scale)
+            if error_norm > 1:
+                factor = max(MIN_FACTOR, safety * error_norm ** (-1 / (order + 1)))
+                h_abs *= factor
+                change_D(D, order, factor)
+                self.n_equal_steps = 0
+            else:
+                step_accepted = True
+        self.n_equal_steps += 1
+        self.t = t_new
+        self.y = y_new
+        self.h_abs = h_abs
+        self.LU = lu
+        # D^{j+1} y_n = D^j y_n - D^j y_{n-1}, with d = D^{k+1} y_n (scipy's update).
+        D[order + 2] = d - D[order + 1]
+        D[order + 1] = d
+        for i in reversed(range(order + 1)):
+            D[i] += D[i + 1]
+        if self.n_equal_steps < order + 1:
+            return True, None
+        error_m_norm = norm(error_const[order - 1] * D[order] / scale) if order > 1 else np.inf
+        error_p_norm = norm(error_const[order + 1] * D[order + 2] / scale) if order < MAX_ORDER else np.inf
+        error_norms = np.array([error_m_norm, error_norm, error_p_norm])
+        with np.errstate(divide="ignore"):
+            factors = error_norms ** (-1 / np.arange(order, order + 3))
+        order += int(np.argmax(factors)) - 1
+        self.order = order
+        factor = min(MAX_FACTOR, safety * np.max(factors))
+        self.h_abs *= factor
+        change_D(D, order, factor)
+        self.n_equal_steps = 0
+        self.LU = None
+        return True, None

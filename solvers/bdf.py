@@ -34,9 +34,12 @@ class FoamBDF(BDF):
     callable. ``slow_rate`` is the contraction of successive Newton increments
     above which the Jacobian and its factorisation are recomputed at the current
     iterate (0.3: one refresh costs about as much as three cheap iterations).
+    ``min_growth``: a step-size increase smaller than this factor is not taken, so
+    the factorisation is kept (1.5, as CVODE).
     """
 
     slow_rate = 0.3
+    min_growth = 1.5
 
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
@@ -59,7 +62,8 @@ class FoamBDF(BDF):
             if dy_norm == 0 or (rate is not None and rate < 1 and rate / (1 - rate) * dy_norm < tol):
                 return True, k + 1, y, d, lu
             if rate is not None and rate > self.slow_rate and k < NEWTON_MAXITER - 1:
-                jac = self.jac(t_new, y)
+                update = getattr(self, "jac_update", None)
+                jac = self.jac(t_new, y) if update is None else update(t_new, y, self.J)
                 try:
                     lu = self.lu(self.I - c * jac)
                 except RuntimeError:  # a singular matrix at a wild iterate: let the step shrink
@@ -151,9 +155,14 @@ class FoamBDF(BDF):
         error_norms = np.array([error_m_norm, error_norm, error_p_norm])
         with np.errstate(divide="ignore"):
             factors = error_norms ** (-1 / np.arange(order, order + 3))
-        order += int(np.argmax(factors)) - 1
-        self.order = order
+        delta_order = int(np.argmax(factors)) - 1
         factor = min(MAX_FACTOR, safety * np.max(factors))
+        if delta_order == 0 and 1.0 <= factor < self.min_growth:
+            # A small gain is not worth a new factorisation (CVODE's rule): keep h, keep the LU.
+            self.n_equal_steps = 0
+            return True, None
+        order += delta_order
+        self.order = order
         self.h_abs *= factor
         change_D(D, order, factor)
         self.n_equal_steps = 0

@@ -32,11 +32,13 @@ from .system import FoamSystem
 
 @dataclass
 class StepStats:
-    """Counters of an evolution: accepted steps, right-hand-side evaluations, solver restarts."""
+    """Counters of an evolution: accepted steps, rate evaluations, solver restarts, Jacobians, LU factorisations."""
 
     steps: int = 0
     rate_evals: int = 0
     restarts: int = 0
+    jacobians: int = 0
+    factorisations: int = 0
 
 
 class Evolver:
@@ -89,6 +91,10 @@ class Evolver:
 
     def _solver(self, t0: float, y0: np.ndarray, t_bound: float) -> BDF:
         self.stats.restarts += 1
+        self._live = self._make_solver(t0, y0, t_bound)
+        return self._live
+
+    def _make_solver(self, t0: float, y0: np.ndarray, t_bound: float) -> BDF:
         p = self.params
         if self.structured:
             solver = FoamBDF(self._fun, t0, y0, t_bound, rtol=p.rtol, atol=p.atol, max_step=p.max_step,
@@ -153,6 +159,18 @@ class Evolver:
         self._t1s(self.system.state(), t0)  # films already below the threshold flip before the first step
         y = self.system.state()
         solver = self._solver(t0, y, t1)
+        try:
+            return self._run(solver, t1, rec, on_record)
+        finally:
+            self._count(self._live)
+
+    def _count(self, solver: BDF) -> None:
+        self.stats.jacobians += solver.njev
+        self.stats.factorisations += solver.nlu
+
+    def _run(self, solver: BDF, t1: float, rec: list[float], on_record: Callable[[float], None] | None) -> float:
+        ri = 0
+        flipped_last = False
         while True:
             t_prev, y_prev = solver.t, solver.y.copy()
             if solver.status != "running":
@@ -179,9 +197,14 @@ class Evolver:
                 self.gas_at(solver.t, self.mesh.gas)
             if self._t1s(solver.y, solver.t):
                 if solver.t < t1:
+                    self._count(solver)
                     solver = self._solver(solver.t, self.system.state(), t1)
-                continue
-        self.system.load(solver.y)
+                    continue
+                # A T1 on the segment's last step: the mesh holds the flipped state, not solver.y.
+                flipped_last = True
+                break
+        if not flipped_last:
+            self.system.load(solver.y)
         if self.gas_at is not None:
             self.gas_at(t1, self.mesh.gas)
         return t1

@@ -231,7 +231,30 @@ class StructuredFoam:
         cg = np.zeros(nb)
         ok = (m.b_halfedge[:nb] >= 0) & (area[:nb] > 0)
         cg[ok] = -par.gamma * p0[:nb][ok] / area[:nb][ok]
-        return StructuredJacobian(jloc, u, cg, g)
+        jac = StructuredJacobian(jloc, u, cg, g)
+        jac.slope = slope
+        return jac
+
+    def reslope(self, t: float, y: np.ndarray, jac: StructuredJacobian) -> StructuredJacobian:
+        """``jac`` with its film rows rescaled to the drag slopes at ``(t, y)``: a cheap Jacobian refresh.
+
+        Within a Newton iteration the geometry barely moves but the power-law drag's
+        slope ``w'(x)`` can change by a factor of a few on the fast films; this
+        updates just that factor (one force evaluation instead of a full colouring).
+        """
+        s, m, par = self.s, self.s.mesh, self.s.params
+        if self.gas_at is not None:
+            self.gas_at(t, m.gas)
+        nv = s.nv
+        geometry(y[: 2 * nv].reshape(nv, 2), m.he_origin, m.he_bubble, y[2 * nv :], s.chord, s.theta, s.area)
+        gas_pressures(s.area, m.b_halfedge, m.exterior, m.gas, par.gap, par.gamma, par.p_ext, self.p)
+        r = self._rate_at(y, self.p)
+        slope = np.ones(self.n)
+        slope[2 * nv :] = drag_slope(r[2 * nv :], par.film_drag_exponent, par.film_drag_crossover)
+        row = sp.diags(slope / jac.slope, format="csc")
+        out = StructuredJacobian(row @ jac.jloc, row @ jac.u, jac.cg, jac.g)
+        out.slope = slope
+        return out
 
 
 def _lu(a: _Scaled):
@@ -257,8 +280,23 @@ def _solve(lu, b: np.ndarray) -> np.ndarray:
 
 def install(solver, foam: StructuredFoam) -> None:
     """Make a ``scipy.integrate.BDF`` solver use the structured Jacobian and the augmented LU."""
-    solver.jac = foam.jacobian
-    solver.J = foam.jacobian(solver.t, solver.y)
-    solver.lu = _lu
+
+    def jac(t: float, y: np.ndarray) -> StructuredJacobian:
+        solver.njev += 1
+        return foam.jacobian(t, y)
+
+    def lu(a: _Scaled):
+        solver.nlu += 1
+        return _lu(a)
+
+    def jac_update(t: float, y: np.ndarray, j: StructuredJacobian) -> StructuredJacobian:
+        solver.n_reslope += 1
+        return foam.reslope(t, y, j)
+
+    solver.jac = jac
+    solver.jac_update = jac_update
+    solver.n_reslope = 0
+    solver.J = jac(solver.t, solver.y)
+    solver.lu = lu
     solver.solve_lu = _solve
     solver.I = _Identity(foam.n)

@@ -146,10 +146,6 @@ def test_driven_t1s_are_logged_with_context_and_written_to_the_trajectory(relaxe
         assert disk.phase[frame] == proto.phase(disk.time[frame]) and disk.cycle[frame] == 0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="Evolver.advance reloads the pre-T1 state (system.load(solver.y)) after a T1 on its last step",
-)
 def test_t1_on_the_last_step_of_a_segment_survives_the_end_of_the_segment(relaxed):
     """A T1 that happens on the step ending a segment must leave the post-T1 geometry in the mesh.
 

@@ -153,7 +153,6 @@ class Evolver:
         Record times outside ``(t0, t1]`` are ignored. Returns ``t1``.
         """
         rec = sorted(float(r) for r in record_times if t0 < r <= t1)
-        ri = 0
         if self.gas_at is not None:
             self.gas_at(t0, self.mesh.gas)
         self._t1s(self.system.state(), t0)  # films already below the threshold flip before the first step

@@ -74,7 +74,8 @@ def relax(
         and tolerances are tightened to reach ``ftol``.
     ftol : float
         Stop when the largest force on a vertex or film is below
-        ``ftol * tension * gap`` (dimensionless, relative to a film's tension force).
+        ``ftol * tension * gap`` (dimensionless, relative to a film's tension force),
+        or below the round-off floor :func:`roundoff_force` if that is larger.
     max_time : float
         Largest pseudo-time (s) to integrate before giving up (``converged=False``).
     t1 : bool
@@ -91,7 +92,7 @@ def relax(
                 rtol=1e-4, atol=1e-9, max_step=max_time, max_speed=1e12)  # fmt: skip
     ev = Evolver(mesh, p, t1=t1)
     e0 = mesh_free_energy(mesh, p)
-    target = ftol * p.tension * p.gap
+    target = max(ftol * p.tension * p.gap, roundoff_force(mesh, p))
     t, span = 0.0, 0.5
     res = ev.system.residual()
     while res > target and t < max_time:
@@ -110,6 +111,22 @@ def relax(
         t1_count=ev.t1_count,
         energy_drop=float(e0 - mesh_free_energy(mesh, p)),
     )
+
+
+def roundoff_force(mesh: FoamMesh, params: Params) -> float:
+    """The force (N) below which a residual is round-off, not disequilibrium.
+
+    The pressure forces ``P g dA/dx`` on a film are ~``P0 g c`` (~0.3 N at 1 atm)
+    and cancel across it to leave the ~1e-5 N of tension; a position known to
+    ``eps |x|`` shifts them by ``eps |x| P g``. The floor is 64 times that, with
+    ``|x|`` the largest coordinate and ``P`` the largest pressure (~1e-13 N for
+    1000 bubbles of 5 mm at 1 atm, 2e-9 of a film's tension force).
+    """
+    extent = float(np.nanmax(np.abs(mesh.xy))) if mesh.xy.size else 0.0
+    nb = mesh.n_bubble_slots
+    live = mesh.b_halfedge[:nb] >= 0
+    pmax = max(params.p_ext, float(np.nanmax(mesh.bubble_pressures(params.gamma)[live], initial=0.0)))
+    return 64.0 * np.finfo(float).eps * extent * pmax * params.gap
 
 
 def _polish(system: FoamSystem, target: float, iters: int = 30) -> bool:

@@ -63,10 +63,10 @@ class FoamBDF(BDF):
                 return True, k + 1, y, d, lu
             if rate is not None and rate > self.slow_rate and k < NEWTON_MAXITER - 1:
                 update = getattr(self, "jac_update", None)
-                jac = self.jac(t_new, y) if update is None else update(t_new, y, self.J)
                 try:
+                    jac = self.jac(t_new, y) if update is None else update(t_new, y, self.J)
                     lu = self.lu(self.I - c * jac)
-                except RuntimeError:  # a singular matrix at a wild iterate: let the step shrink
+                except RuntimeError:  # a singular or non-finite matrix at a wild iterate: let the step shrink
                     break
                 self.J = jac
                 self.n_refresh += 1

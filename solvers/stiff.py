@@ -264,6 +264,8 @@ def _lu(a: _Scaled):
     top = sp.hstack([sp.identity(n, format="csc") - c * j.jloc, -c * j.u])
     bottom = sp.hstack([sp.diags(j.cg) @ j.g, -sp.identity(nb, format="csc")])
     k = sp.vstack([top, bottom]).tocsc()
+    if not np.all(np.isfinite(k.data)):
+        raise RuntimeError("non-finite entries in the implicit step's matrix")
     # Diagonal pivots keep the fill-reducing order of the symmetric pattern (both diagonal blocks are
     # nonzero at any sensible state); a Newton iterate far off can still hit a zero pivot, then pivot.
     try:

@@ -53,7 +53,7 @@ def run_demo(
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     mesh = default_foam(n_bubbles, seed)
-    relax(mesh)
+    relax(mesh, method="continuation")
     fm.save(mesh, out / "initial.foam.npz")
     mesh0 = mesh.copy()
     t1 = time.perf_counter()

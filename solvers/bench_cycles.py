@@ -28,7 +28,7 @@ def run_cycles(args: argparse.Namespace) -> int:
     """Relax a foam (untimed), then time the cycles; the last line printed is one JSON object."""
     mesh = fm.voronoi_foam(args.bubbles, seed=args.seed, shape="disk", boundary="free", lloyd=2)
     t0 = time.perf_counter()
-    rep = relax(mesh)
+    rep = relax(mesh, method="continuation")
     relax_s = time.perf_counter() - t0
     params = Params()
     sim = Simulation(mesh, params, RampHold(period=32.0, ramp_fraction=0.25), fraction=args.fraction,

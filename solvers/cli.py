@@ -37,7 +37,7 @@ active = "center"        # "center" or a list of bubble ids
 [run]
 cycles = 2
 record_every = 1.0       # s between frames
-relax = true             # relax to equilibrium before driving
+relax = true             # relax to equilibrium before driving: true (= "flow"), "continuation" (faster), false
 vtk = true               # also write a ParaView series
 """
 
@@ -133,8 +133,11 @@ def simulate(args: argparse.Namespace) -> int:
             raise _fail(f"{args.config}: [params] {e}") from None
         mesh = build_mesh(cfg.get("foam", {}), args.config.parent, gap=params.gap)
         run = cfg.get("run", {})
-        if run.get("relax", True):
-            relax(mesh, params)
+        how = run.get("relax", True)
+        if how not in (True, False, "flow", "continuation"):
+            raise _fail(f'{args.config}: [run] relax must be true, false, "flow" or "continuation", got {how!r}')
+        if how:
+            relax(mesh, params, method="flow" if how is True else how)
         drive = dict(cfg.get("drive", {}))
         active = drive.pop("active", "center")
         active = [central_bubble(mesh)] if active == "center" else [int(b) for b in active]

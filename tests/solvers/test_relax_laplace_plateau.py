@@ -83,13 +83,26 @@ def test_double_bubble_from_two_squares_is_the_standard_double_bubble(polys):
     assert abs(kappa) == pytest.approx(abs(kappa_mid), rel=1e-3, abs=1e-6)
 
 
-def test_relaxed_voronoi_foam_obeys_plateau_and_laplace():
+@pytest.mark.parametrize("method", ["flow", "continuation"])
+def test_relaxed_voronoi_foam_obeys_plateau_and_laplace(method):
     m = fm.voronoi_foam(25, seed=2, boundary="free")
-    assert relax(m).converged
+    e0 = mesh_free_energy(m, Params(model="variational"))
+    rep = relax(m, method=method)
+    assert rep.converged
+    assert rep.energy_drop > 0 and mesh_free_energy(m, Params(model="variational")) < e0
+    m.check(geometry=True)
     ang = np.degrees(m.vertex_angles())
     assert np.nanmax(np.abs(ang - 120)) < 0.5
     scale = LAM / np.sqrt(np.nanmean(m.bubble_areas()) / np.pi)  # lambda / R of a typical bubble
     assert np.nanmax(np.abs(laplace_residuals(m))) < 1e-3 * scale
+
+
+def test_relax_refuses_an_unknown_method_by_name():
+    m = fm.voronoi_foam(9, seed=1, boundary="free")
+    before = m.xy.copy()
+    with pytest.raises(ValueError, match="newton"):
+        relax(m, method="newton")
+    assert np.array_equal(m.xy, before, equal_nan=True)
 
 
 def test_film_length_never_increases_at_fixed_gas():

@@ -1,4 +1,4 @@
-"""``foam bench forces`` and ``foam bench cycles``: the solver's figures, last line one JSON object."""
+"""``foam bench forces``, ``cycles`` and ``step``: the solver's figures, last line one JSON object."""
 
 from __future__ import annotations
 
@@ -11,18 +11,20 @@ import numpy as np
 import foammesh as fm
 
 from .bench_cycles import add_cycles
+from .bench_step import add_step
 from .params import Params
 from .system import FoamSystem
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``forces`` and ``cycles`` to ``foam bench``."""
+    """Add ``forces``, ``cycles`` and ``step`` to ``foam bench``."""
     p = subparsers.add_parser("forces", help="one evaluation of all forces, areas and pressures: ns per film")
     p.add_argument("--bubbles", type=int, default=10_000, help="bubbles of the Voronoi foam")
     p.add_argument("--model", choices=("paper", "variational"), default="paper", help="force model")
     p.add_argument("--repeat", type=int, default=0, help="evaluations to time (default: about 1 s worth)")
     p.set_defaults(func=run_forces)
     add_cycles(subparsers)
+    add_step(subparsers)
 
 
 def run_forces(args: argparse.Namespace) -> int:

@@ -1,0 +1,23 @@
+"""The solver's benchmarks keep their contract: the last line printed is one JSON object with the named keys."""
+
+import json
+
+import pytest
+
+from foammesh.cli import main
+
+
+@pytest.mark.parametrize(
+    ("argv", "keys"),
+    [
+        (["bench", "forces", "--bubbles", "40", "--repeat", "3"], {"ns_per_film", "films"}),
+        (["bench", "step", "--bubbles", "40"], {"jacobian_ms", "lu_ms", "solve_ms", "rate_ms", "unknowns"}),
+    ],
+    ids=["forces", "step"],
+)
+def test_bench_prints_one_json_object_last(argv, keys, capsys):
+    assert main(argv) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    figures = json.loads(last)
+    assert keys <= set(figures)
+    assert all(figures[k] > 0 for k in keys)

@@ -12,7 +12,12 @@ and its two vertices), ``U = d rate / d P`` (``n x nb``), ``G = dA / d state``
 implicit step's system ``(I - c J) x = r`` is solved as the augmented sparse
 system ``[[I - c J_loc, -c U], [diag(dP/dA) G, -I]] [x; z] = [r; 0]``, whose
 factors stay sparse (``z`` is the pressure change). :func:`install` plugs this
-into a ``scipy.integrate.BDF`` solver object.
+into a ``scipy.integrate.BDF`` solver object (:class:`solvers.bdf.FoamBDF`).
+
+The film drag's nonlinearity is not differenced: ``J_loc`` and ``U`` are taken
+with the drag linear and their film rows scaled by the drag's slope
+(:func:`drag_slope`), which :meth:`StructuredFoam.reslope` updates alone (one
+force evaluation) when Newton's iteration needs a fresher Jacobian.
 """
 
 from __future__ import annotations
@@ -222,8 +227,8 @@ class StructuredFoam:
         # Film rows: w(x) of the linear rate x, so d w = w'(x) d x (vertex rows are linear in the force).
         slope = np.ones(self.n)
         slope[2 * nv :] = drag_slope(r0[2 * nv :], par.film_drag_exponent, par.film_drag_crossover)
-        row = sp.diags(slope, format="csc")
-        jloc, u = row @ jloc, row @ u
+        jloc.data *= slope[jloc.indices]  # row scaling in place (CSC: indices are rows)
+        u.data *= slope[u.indices]
         k = area_gradient(xy, m.he_origin, m.he_bubble, h, chord, theta, nv, self.rows, self.cols, self.vals)
         r, c, v = self.rows[:k], self.cols[:k], self.vals[:k]
         keep = r < nb
@@ -251,8 +256,11 @@ class StructuredFoam:
         r = self._rate_at(y, self.p)
         slope = np.ones(self.n)
         slope[2 * nv :] = drag_slope(r[2 * nv :], par.film_drag_exponent, par.film_drag_crossover)
-        row = sp.diags(slope / jac.slope, format="csc")
-        out = StructuredJacobian(row @ jac.jloc, row @ jac.u, jac.cg, jac.g)
+        ratio = slope / jac.slope
+        jloc, u = jac.jloc.copy(), jac.u.copy()
+        jloc.data *= ratio[jloc.indices]
+        u.data *= ratio[u.indices]
+        out = StructuredJacobian(jloc, u, jac.cg, jac.g)
         out.slope = slope
         return out
 
@@ -263,7 +271,7 @@ def _lu(a: _Scaled):
     nb = j.cg.size
     top = sp.hstack([sp.identity(n, format="csc") - c * j.jloc, -c * j.u])
     bottom = sp.hstack([sp.diags(j.cg) @ j.g, -sp.identity(nb, format="csc")])
-    k = sp.vstack([top, bottom]).tocsc()
+    k = sp.vstack([top, bottom]).tocsc()  # the sums drop the colouring pattern's exact zeros (less fill)
     if not np.all(np.isfinite(k.data)):
         raise RuntimeError("non-finite entries in the implicit step's matrix")
     # Diagonal pivots keep the fill-reducing order of the symmetric pattern (both diagonal blocks are

@@ -114,7 +114,14 @@ class FoamBDF(BDF):
             c = h / alpha[order]
             while not converged:
                 if lu is None:
-                    lu = self.lu(self.I - c * self.J)
+                    try:
+                        lu = self.lu(self.I - c * self.J)
+                    except RuntimeError:  # a singular or non-finite matrix: a Jacobian at the last good state
+                        if current_jac:
+                            break
+                        self.J = self.jac(t, self.y)
+                        current_jac = True
+                        continue
                 converged, n_iter, y_new, d, lu = self._newton(t_new, y_predict, c, psi, lu, scale, self.newton_tol)
                 if not converged:
                     if current_jac:

@@ -172,6 +172,14 @@ class Drive:
         if not np.all(np.isfinite(self.dv)):
             raise ValueError(f"drive amplitude must be finite, got {amp.tolist()}")
 
+    @classmethod
+    def restored(cls, protocol: Protocol, bubbles: Sequence[int], gas0, p0, v0, dv, gamma: float = 1.0) -> Drive:
+        """The drive of a checkpoint, from its reference arrays (an active bubble may since have vanished by T2)."""
+        d = cls.__new__(cls)
+        d.protocol, d.bubbles, d.gamma = protocol, np.asarray(bubbles, dtype=np.int64).ravel(), gamma
+        d.gas0, d.p0, d.v0, d.dv = (np.asarray(a, dtype=float) for a in (gas0, p0, v0, dv))
+        return d
+
     def gas_at(self, t: float, gas: np.ndarray) -> None:
         """Write the active bubbles' gas content (J) at time ``t`` (s) into ``gas``."""
         s = self.protocol.profile(t)

@@ -4,8 +4,11 @@
 Jacobian pattern, see :mod:`solvers.integrate`). After every accepted step it
 looks for live interior films whose chord fell below ``params.t1_length`` and
 flips them through :meth:`foammesh.FoamMesh.t1`, giving the new film the chord
-``params.t1_new_length`` (the length hysteresis); the implicit solver is then
-restarted from the new topology. A step whose state or rate is non-finite, or
+``params.t1_new_length`` (the length hysteresis); a short film that cannot flip
+because its bubble has three sides removes that bubble by a T2 instead. After
+either, the films around the bubbles involved are re-bent so that every bubble
+keeps its area (:func:`solvers.conserve.restore_areas`: a T1 moves films, not
+gas), and the implicit solver is restarted from the new topology. A step whose state or rate is non-finite, or
 moves anything faster than ``params.max_speed``, raises
 :class:`solvers.SimulationError` naming the element, with the last good mesh.
 """
@@ -19,10 +22,11 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.integrate import BDF
 
-from foammesh import FoamMesh, T1Event
+from foammesh import FoamMesh, T1Error, T1Event, T2Event
 from foammesh.topology import t1_code
 
 from .bdf import FoamBDF
+from .conserve import restore_areas
 from .errors import SimulationError
 from .integrate import jacobian_sparsity
 from .params import Params
@@ -57,6 +61,9 @@ class Evolver:
         Do automatic T1s (default True).
     on_t1 : callable, optional
         Called as ``on_t1(event, t)`` for each T1 done.
+    on_t2 : callable, optional
+        Called as ``on_t2(event, t)`` for each T2: a three-sided bubble one of whose
+        films fell below ``params.t1_length`` (it cannot T1) vanishes into a vertex.
     structured : bool
         Solve the implicit steps with the structured Jacobian and its augmented LU
         (:mod:`solvers.stiff`, default) rather than a finite-difference Jacobian with
@@ -72,6 +79,7 @@ class Evolver:
         t1: bool = True,
         on_t1: Callable[[T1Event, float], None] | None = None,
         structured: bool = True,
+        on_t2: Callable[[T2Event, float], None] | None = None,
     ) -> None:
         self.mesh = mesh
         self.params = params
@@ -79,6 +87,8 @@ class Evolver:
         self.gas_at = gas_at
         self.do_t1 = t1
         self.on_t1 = on_t1
+        self.on_t2 = on_t2
+        self.t2_count = 0
         self.stats = StepStats()
         self.t1_count = 0
         self.structured = structured
@@ -127,13 +137,36 @@ class Evolver:
             return False
         codes = [t1_code(m.he_origin, m.he_next, m.he_prev, m.he_bubble, m.exterior, m.pinned, int(f)) for f in short]
         todo = [int(f) for f, c in zip(short, codes, strict=True) if c == 0]
-        if not todo:
+        # A short film of a three-sided bubble cannot T1 (the bubble would keep two sides): the bubble vanishes (T2).
+        sides = m.bubble_sides() if len(todo) < short.size else None
+        nb = m.n_bubble_slots
+        dying = sorted({int(b) for f, c in zip(short, codes, strict=True) if c != 0
+                        for b in (m.he_bubble[2 * f], m.he_bubble[2 * f + 1]) if b < nb and sides[b] == 3})  # fmt: skip
+        if not todo and not dying:
             return False
         self.system.load(y)
         done = False
+        for b in dying:
+            around = [int(m.he_bubble[h ^ 1]) for h in m.bubble(b).halfedges()]
+            before = m.bubble_areas()[[f for f in around if f < nb]]
+            try:
+                ev2 = m.t2(b)
+            except T1Error:
+                continue
+            restore_areas(m, [f for f in around if f < nb], before)
+            self.t2_count += 1
+            done = True
+            if self.on_t2 is not None:
+                self.on_t2(ev2, t)
+        if done:
+            self.system.refresh()
+            todo = [f for f in todo if m.he_origin[2 * f] >= 0]
         for f in sorted(todo, key=lambda f: chord[f]):
             if m.can_t1(f):  # an earlier T1 of this batch may have changed its neighbourhood
+                before = m.bubble_areas()
                 ev = m.t1(f, length=self.params.t1_new_length)
+                faces = [int(x) for x in (*ev.lost, *ev.gained) if 0 <= x < nb]
+                restore_areas(m, faces, before[faces])  # a T1 moves films, not gas
                 self.t1_count += 1
                 done = True
                 if self.on_t1 is not None:

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from tqdm.auto import tqdm
 
-from foammesh import FoamMesh, T1Event
+from foammesh import FoamMesh, T1Event, T2Event
 from foammesh.trajectory import Trajectory, TrajectoryWriter
 
 from .drive import Drive, Protocol, RampHold, Sine
@@ -36,6 +36,16 @@ class T1Record:
     cycle: int
     phase: int
     event: T1Event
+
+
+@dataclass
+class T2Record:
+    """One logged T2: time (s), cycle, phase label and the mesh's event."""
+
+    time: float
+    cycle: int
+    phase: int
+    event: T2Event
 
 
 def central_bubble(mesh: FoamMesh) -> int:
@@ -117,7 +127,13 @@ class Simulation:
             fraction = 0.5
         if not record_every > 0:
             raise ValueError(f"record_every must be positive (s), got {record_every!r}")
-        self.drive = Drive(mesh, self.protocol, self.active, volume=volume, fraction=fraction, gamma=self.params.gamma)
+        if _resume is not None:
+            z = _resume["data"]
+            self.drive = Drive.restored(self.protocol, self.active, z["drive_gas0"], z["drive_p0"], z["drive_v0"],
+                                        z["drive_dv"], gamma=self.params.gamma)  # fmt: skip
+        else:
+            self.drive = Drive(mesh, self.protocol, self.active, volume=volume, fraction=fraction,
+                               gamma=self.params.gamma)  # fmt: skip
         self.period = float(getattr(self.protocol, "period", 0.0))
         if self.period <= 0:
             raise ValueError("the protocol needs a period to run by cycles")
@@ -126,7 +142,8 @@ class Simulation:
         self.t = 0.0
         self.cycles_done = 0
         self.t1_log: list[T1Record] = []
-        self.evolver = Evolver(mesh, self.params, self.drive.gas_at, on_t1=self._on_t1)
+        self.t2_log: list[T2Record] = []
+        self.evolver = Evolver(mesh, self.params, self.drive.gas_at, on_t1=self._on_t1, on_t2=self._on_t2)
         self.out = None if out is None else Path(out)
         self._frames: list[tuple[float, FoamMesh]] = []
         self.writer: TrajectoryWriter | None = None
@@ -152,6 +169,9 @@ class Simulation:
         self.t1_log.append(rec)
         if self.writer is not None:
             self.writer.add_t1(ev, time=t, cycle=rec.cycle, phase=rec.phase)
+
+    def _on_t2(self, ev: T2Event, t: float) -> None:
+        self.t2_log.append(T2Record(t, self.drive.cycle(t), self.drive.phase(t), ev))
 
     def _record(self, t: float) -> None:
         cyc, ph = self.drive.cycle(t), self.drive.phase(t)
@@ -213,6 +233,8 @@ class Simulation:
             t=self.t, cycles_done=self.cycles_done, gap=m.gap, p_ext=m.p_ext, boundary=m.boundary,
             params=self.params.to_dict(), protocol=_protocol_spec(self.protocol), active=self.active,
             record_every=self.record_every, t1_count=len(self.t1_log),
+            t2=[[r.time, r.cycle, r.phase, r.event.bubble, r.event.vertex, list(r.event.removed_vertices),
+                 list(r.event.removed_films), list(r.event.neighbors), r.event.position.tolist()] for r in self.t2_log],
             n_frames=self.writer.n_frames if self.writer else 0, n_t1=self.writer.n_t1 if self.writer else 0,
             vtk_frames=self.series.frames if self.series is not None else [],
         )  # fmt: skip
@@ -249,6 +271,10 @@ class Simulation:
         d = self.drive
         d.gas0, d.p0, d.v0, d.dv = data["drive_gas0"], data["drive_p0"], data["drive_v0"], data["drive_dv"]
         self.evolver.t1_count = int(meta["t1_count"])
+        self.t2_log = [T2Record(float(t), int(c), int(ph), T2Event(int(b), int(v), tuple(rv), tuple(rf), tuple(nb),
+                                                                      np.array(pos)))
+                       for t, c, ph, b, v, rv, rf, nb, pos in meta.get("t2", [])]  # fmt: skip
+        self.evolver.t2_count = len(self.t2_log)
         if self.writer is not None:
             self.writer.truncate(meta["n_frames"], meta["n_t1"])
         if self.series is not None:

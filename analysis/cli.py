@@ -2,10 +2,13 @@
 
 ``foam analyze RUN_DIR [--out DIR]`` reads ``RUN_DIR/trajectory.h5`` and, when present, the
 run's initial mesh (``initial.foam.npz``; also ``*initial*.npz``) and final mesh
-(``final.foam.npz``; also ``*final*.npz``; else the mesh of a simulation's ``checkpoint.npz``),
+(``final.foam.npz``; also ``*final*.npz``; else the mesh of a simulation's ``checkpoint.npz``;
+for a reconstruction, else the first and last of ``meshes/frame_NNNNN.foam.npz``),
 runs every measurement, and writes ``DIR/summary.json`` and the figures in ``DIR/figures/``
-(default ``DIR = RUN_DIR``). ``foam demo`` simulates the built-in default run and analyzes it
-(see :mod:`analysis.demo`).
+(default ``DIR = RUN_DIR``). For a reconstructed run, the source frames listed in
+``RUN_DIR/frames.csv`` (written by ``foam reconstruct``; or given with ``--frames``) are
+averaged stroboscopically (``figures/figS_strobe_frames``) and drawn under Fig. 2a.
+``foam demo`` simulates the built-in default run and analyzes it (see :mod:`analysis.demo`).
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ def _checkpoint_mesh(path: Path) -> Any:
 
 
 def _fail(cmd: str, msg: str) -> int:
+    msg = " ".join(msg.split())  # one line, even for a library's multi-line message
     print(f"foam {cmd}: {msg}", file=sys.stderr)
     return 2
 
@@ -75,13 +79,35 @@ def run_analyze(args: argparse.Namespace) -> int:
             return _fail("analyze", str(e))
     if meshes[1] is None and (run / "checkpoint.npz").is_file():
         meshes[1] = _checkpoint_mesh(run / "checkpoint.npz")
+    frame_meshes = sorted((run / "meshes").glob("frame_*.foam.npz"))  # a reconstruction's per-frame meshes
+    for i, p in ((0, frame_meshes[:1]), (1, frame_meshes[-1:])):
+        if meshes[i] is None and p:
+            try:
+                meshes[i] = fm.load(p[0])
+            except FoamFormatError as e:
+                return _fail("analyze", str(e))
     if traj.n_frames < 3:
         return _fail("analyze", f"{h5} has {traj.n_frames} frames: too few to measure")
+    from analysis.frames import FrameError, list_frames
     from analysis.pipeline import analyze
+    from analysis.reconstruct_cli import FRAMES_FILE, read_frame_list
 
+    frames = None
+    try:
+        if args.frames:
+            frames = list_frames(args.frames)
+        elif (run / FRAMES_FILE).is_file():
+            frames = read_frame_list(run / FRAMES_FILE)
+    except FrameError as e:
+        return _fail("analyze", str(e))
+    if frames is not None and len(frames) != traj.n_frames:
+        src = "--frames" if args.frames else str(run / FRAMES_FILE)
+        return _fail("analyze", f"{src} gives {len(frames)} frames but {h5} has {traj.n_frames}")
     out = Path(args.out) if args.out else run
     try:
-        summary = analyze(traj, out, meshes[0], meshes[1], progress=not args.quiet)
+        summary = analyze(traj, out, meshes[0], meshes[1], progress=not args.quiet, frames=frames)
+    except FrameError as e:
+        return _fail("analyze", str(e))
     except ValueError as e:
         return _fail("analyze", f"{h5}: {e}")
     print(report(summary, out))
@@ -112,6 +138,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("run_dir", metavar="RUN_DIR", help="directory holding trajectory.h5 (and the initial mesh)")
     p.add_argument("--out", default=None, help="output directory (default RUN_DIR)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.add_argument(
+        "--frames",
+        nargs="+",
+        default=None,
+        metavar="FRAMES",
+        help="the run's source frames, one per trajectory frame (default: RUN_DIR/frames.csv if present)",
+    )
     p.set_defaults(func=run_analyze)
     from analysis.demo import add_demo
 

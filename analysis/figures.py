@@ -1,13 +1,17 @@
 """The paper's figures from :func:`analysis.pipeline.measure`'s results (matplotlib, Agg; PNG + SVG).
 
-Laid out as the paper's figures where the data allow: Fig. 2 (displacement field: pathlines,
-drive, ``|u|`` vs r with the power-law fit and the potential-flow prediction, path classes,
-non-closing and 1/AR vs r per cycle), SI Fig. 7 (potential-flow pathlines over the measured
-ones), Fig. 4 (T1s: tangential field with events, density vs distance, counts vs time, reversible
-vs irreversible per cycle), Fig. 5 (swirl maps over the foam, flip map, flips per cycle, flips vs
+Laid out as the paper's figures where the data allow: Fig. 2 (displacement field: the segmented
+foam with its vertices, over the first photograph for a reconstruction; pathlines, drive, ``|u|``
+vs r with the power-law fit and the potential-flow prediction, path classes, non-closing and 1/AR
+vs r per cycle), SI Fig. 7 (potential-flow pathlines over the measured ones), Fig. 4 (T1s:
+tangential field with events, density vs distance, an example event's four bubbles before and
+after, the paths near a reversible and an irreversible one, counts vs time, reversible vs
+irreversible per cycle), Fig. 5 (swirl maps over the foam, flip map, flips per cycle, flips vs
 distance, sign correlation), Fig. 6 (global energy vs time and per cycle, local energy maps over
-the foam), and the SI's MSD, structure and stroboscopic figures. All maps are drawn y up (image
-data mirrored), distances in mean bubble diameters D.
+the foam), and the SI's MSD, structure and stroboscopic figures (Fig. 1d: the rendered vertices
+and, for a reconstruction, the photographs). All maps are drawn y up (image data mirrored),
+distances in mean bubble diameters D. Fig. 3 (the three-film vertex model), Fig. 5g-h (the
+four-bubble model) and Fig. 6a-e (the statistical edge model) are models, not trajectory data.
 """
 
 from __future__ import annotations
@@ -71,14 +75,52 @@ def _frame_foam(ax: plt.Axes, res: dict[str, Any], which: int = 0) -> None:
         draw_foam(ax, mesh, res["meta"].get("y_axis", "up"))
 
 
+def _panel_segmentation(ax: plt.Axes, res: dict[str, Any]) -> None:
+    """Fig. 2a: the first frame as segmented and tracked: films (the first mesh), vertices (red)
+    and bubble centroids (blue), over the first photograph (``res["photo0"]``) when the run is a
+    reconstruction in pixels with image rows downwards."""
+    y_axis = res["meta"].get("y_axis", "up")
+    traj = res.get("traj")
+    photo = res.get("photo0")
+    over = photo is not None and res["meta"].get("units") == "px" and y_axis == "down"
+    if over:
+        h, w = photo.shape[:2]  # pixel (row, col) has its centre at (x, y) = (col, row): y up is -row
+        ax.imshow(photo, cmap="gray", extent=(-0.5, w - 0.5, -(h - 0.5), 0.5), interpolation="nearest", zorder=-1)
+    mesh = res.get("mesh0") if res.get("mesh0") is not None else res.get("mesh1")
+    if mesh is not None:
+        draw_foam(ax, mesh, y_axis, color="tab:cyan" if over else "0.35", lw=0.6)
+    v = to_y_up(traj.vertex_xy[0], y_axis) if traj is not None else res["xy"][0]
+    b = to_y_up(traj.bubble_xy[0], y_axis) if traj is not None else np.empty((0, 2))
+    ms = 2.0 if len(v) < 5000 else 1.0
+    ax.plot(*v.T, ".", color="red", ms=ms, label="vertices")
+    ax.plot(*b.T, "+", color="tab:blue", ms=ms + 1, mew=0.6, label="bubble centroids")
+    ax.plot(*res["center"], "k+" if not over else "y+", ms=14, mew=1.5)
+    ax.set(aspect="equal", xticks=[], yticks=[])
+    ax.set_title("(a) segmented foam, first frame" + (" (over the photograph)" if over else ""))
+    ax.legend(fontsize=8, loc="upper right", markerscale=2)
+
+
+def _shade_phases(ax: plt.Axes, t: np.ndarray, phase: np.ndarray) -> None:
+    """Shade inflation (orange) and deflation (cyan) frames, each from its time to the next frame's."""
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
+    ends = np.r_[t[1:], t[-1] + dt]
+    for k, col in ((0, "tab:orange"), (2, "tab:cyan")):
+        m = np.r_[False, np.asarray(phase) == k, False].astype(np.int8)
+        for i, j in zip(np.flatnonzero(np.diff(m) == 1), np.flatnonzero(np.diff(m) == -1), strict=True):
+            ax.axvspan(t[i], ends[j - 1], color=col, alpha=0.2, lw=0)
+
+
 def fig2_displacement(res: dict[str, Any], out: Path) -> list[Path]:
-    """The paper's Fig. 2 (b-g)."""
+    """The paper's Fig. 2 (a-g)."""
     from analysis.pipeline import fit_range
 
     D, c, spans, disp = res["diameter"], res["center"], res["spans"], res["disp"]
     nc = len(spans)
     cols = _cmap_cycles(nc)
-    fig, ax = plt.subplots(2, 3, figsize=(15, 9.5))
+    fig = plt.figure(figsize=(21, 9.5))
+    gs = fig.add_gridspec(2, 4, width_ratios=(1.4, 1, 1, 1))
+    _panel_segmentation(fig.add_subplot(gs[:, 0]), res)
+    ax = np.array([[fig.add_subplot(gs[r, k + 1]) for k in range(3)] for r in range(2)])
     s0 = spans[0]
     a = ax[0, 0]
     sel = _near(res, s0.start, 3.0)
@@ -90,12 +132,12 @@ def fig2_displacement(res: dict[str, Any], out: Path) -> list[Path]:
     a.set_title(f"(b) vertex pathlines, cycle {s0.cycle}")
     a = ax[0, 1]
     t = res["time"]
+    _shade_phases(a, t, res["phase"])
     if res["drive"] is not None:
         a.plot(t, res["drive"] / res["drive"][0], "k-")
-        for k, col in ((0, "tab:orange"), (2, "tab:cyan")):
-            m = res["phase"] == k
-            a.fill_between(t, 0, 1, where=m, transform=a.get_xaxis_transform(), color=col, alpha=0.2, lw=0)
         a.set(xlabel="time (s)", ylabel="active area / initial", title="(c) drive (inflation / deflation shaded)")
+    else:  # e.g. a reconstruction: the phases come from the period, no active bubble is tracked
+        a.set(xlabel="time (s)", yticks=[], title="(c) drive phases (no drive recorded)")
     a = ax[0, 2]
     lo, hi = fit_range(res)
     for i in (0, nc - 1):
@@ -191,13 +233,94 @@ def _t1_paths(ax: plt.Axes, res: dict[str, Any], reversible: bool, label: str) -
     ax.set_xlabel(f"cycle {s.cycle}; dots: start of the cycle, x: the event")
 
 
+def _bubble_column(traj: Any, ids: np.ndarray) -> np.ndarray:
+    """Columns of bubble ``ids`` in the trajectory's bubble arrays, -1 for an id not in it (or -1)."""
+    bid = np.asarray(traj.bubble_ids)
+    col = np.minimum(np.searchsorted(bid, ids), len(bid) - 1)
+    return np.where((np.asarray(ids) >= 0) & (bid[col] == ids), col, -1)
+
+
+def t1_example(res: dict[str, Any], radius_d: float = 3.0) -> dict[str, Any] | None:
+    """The T1 drawn as Fig. 4d: the first event whose four bubbles (lost pair, then gained pair)
+    are inside the foam with finite centroids in the frames just before and at/after it.
+
+    Returns None if there is none, else ``event`` (index in ``t1``), ``frames`` (before, after:
+    the last frame earlier than the event and the first frame at or after it), ``ids`` (4,),
+    ``xy`` (2, 4, 2) the four centroids in those frames (y up), ``at`` (2,) the event (y up) and
+    ``others`` the indices of the other events of the same after-frame within ``radius_d`` D."""
+    traj, raw = res.get("traj"), res["t1_raw"]
+    if traj is None or len(raw["time"]) == 0:
+        return None
+    y_axis = res["meta"].get("y_axis", "up")
+    time = res["time"]
+    t = np.asarray(raw["time"], dtype=float)
+    after = np.minimum(np.searchsorted(time, t, side="left"), len(time) - 1)
+    at = to_y_up(np.asarray(raw["xy"], dtype=float).reshape(-1, 2), y_axis)
+    for e in range(len(t)):
+        k1 = int(after[e])
+        if k1 == 0:
+            continue
+        ids = np.r_[np.asarray(raw["lost"][e]), np.asarray(raw["gained"][e])].astype(np.int64)
+        col = _bubble_column(traj, ids)
+        if np.any(col < 0):
+            continue
+        xy = to_y_up(traj.bubble_xy[[k1 - 1, k1]][:, col], y_axis)
+        if not np.all(np.isfinite(xy)):
+            continue
+        near = np.hypot(*(at - at[e]).T) <= radius_d * res["diameter"]
+        others = np.flatnonzero((after == k1) & near & (np.arange(len(t)) != e))
+        return {"event": e, "frames": (k1 - 1, k1), "ids": ids, "xy": xy, "at": at[e], "others": others}
+    return None
+
+
+def _t1_neighbourhood(ax: plt.Axes, res: dict[str, Any], ex: dict[str, Any], which: int) -> None:
+    """One side (0 before, 1 after) of Fig. 4d: the bubble adjacency (centroid links) around the
+    four bubbles, the lost (red) or gained (blue) contact, the four bubbles and the event (x)."""
+    traj, D = res["traj"], res["diameter"]
+    y_axis = res["meta"].get("y_axis", "up")
+    k = ex["frames"][which]
+    c = to_y_up(traj.bubble_xy[k], y_axis)
+    pairs, _ = traj.films(k)
+    cols = _bubble_column(traj, np.asarray(pairs).ravel()).reshape(-1, 2)
+    cols = cols[np.all(cols >= 0, axis=1)]
+    p = ex["xy"][which]
+    a0 = p.mean(axis=0)  # the view: the four bubbles and a diameter around them
+    half = max(2.0 * D, float(np.max(np.hypot(*(p - a0).T))) + D)
+    seg = c[cols]
+    mid = seg.mean(axis=1)
+    keep = np.all(np.isfinite(seg), axis=(1, 2)) & (np.hypot(*(mid - a0).T) < 1.5 * half)
+    ax.add_collection(LineCollection(seg[keep], colors="0.6", linewidths=0.8, zorder=0))
+    pair, col, name = (p[:2], "tab:red", "lost") if which == 0 else (p[2:], "tab:blue", "gained")
+    ax.plot(*pair.T, "-", color=col, lw=3, label=f"contact {name} in the T1")
+    ax.plot(*p[:2].T, "o", color="tab:red", ms=7)
+    ax.plot(*p[2:].T, "s", color="tab:blue", ms=7)
+    for q, i in zip(p, ex["ids"], strict=True):
+        ax.annotate(str(int(i)), q, textcoords="offset points", xytext=(5, 5), fontsize=8)
+    raw = res["t1_raw"]
+    if which == 1 and len(ex["others"]):
+        o = to_y_up(np.asarray(raw["xy"], dtype=float).reshape(-1, 2)[ex["others"]], y_axis)
+        ax.plot(*o.T, "o", mfc="none", mec="magenta", ms=14, mew=1.5, label="other T1s, same frame")
+    ax.plot(*ex["at"], "x", color="k", ms=9)
+    ax.set(xlim=(a0[0] - half, a0[0] + half), ylim=(a0[1] - half, a0[1] + half), aspect="equal")
+    side = "before" if which == 0 else "after"
+    ax.set_title(f"(d) T1 at t = {float(raw['time'][ex['event']]):.4g} s: {side} (frame {k})")
+    ax.legend(fontsize=8, loc="upper right")
+
+
 def fig4_t1(res: dict[str, Any], out: Path) -> list[Path]:
-    """The paper's Fig. 4 (a, c, e, f, h) and reversible vs irreversible T1s per cycle."""
+    """The paper's Fig. 4 (a, c, d, e, f, h) and reversible vs irreversible T1s per cycle."""
     D, c, s0, t1 = res["diameter"], res["center"], res["spans"][0], res["t1"]
     raw = res["t1_raw"]
-    fig, ax = plt.subplots(2, 3, figsize=(18, 10))
+    fig, ax = plt.subplots(2, 4, figsize=(24, 10))
     for a, rev, label in ((ax[0, 2], True, "(e) reversible"), (ax[1, 2], False, "(f) irreversible")):
         _t1_paths(a, res, rev, label)
+    ex = t1_example(res)
+    for which, a in enumerate(ax[:, 3]):
+        if ex is None:
+            a.text(0.5, 0.5, "no T1 with four tracked bubbles", transform=a.transAxes, ha="center")
+            a.set_title("(d) a T1: the four bubbles")
+        else:
+            _t1_neighbourhood(a, res, ex, which)
     ax = ax[:, :2]
     a = ax[0, 0]
     p = res["xy"][s0.start : s0.stop]
@@ -387,12 +510,40 @@ def fig_strobe(image: np.ndarray, out: Path) -> list[Path]:
     return save(fig, out, "figS_strobe")
 
 
-def draw_all(res: dict[str, Any], out: Path, progress: bool = True, strobe: np.ndarray | None = None) -> list[Path]:
-    """Every figure into ``out``; returns the files written."""
+def fig_frames_strobe(windows: list[Any], out: Path) -> list[Path]:
+    """Fig. 1d for an experiment: the stroboscopic forward average of its own frames (the first
+    frame of successive cycles), one panel per window (:class:`analysis.strobe.StrobeWindow`)."""
+    if not windows:
+        return []
+    lo = min(float(w.image.min()) for w in windows)
+    hi = max(float(w.image.max()) for w in windows)
+    fig, ax = plt.subplots(1, len(windows), figsize=(6.5 * len(windows), 6.5), squeeze=False)
+    for a, w in zip(ax[0], windows, strict=True):
+        a.imshow(w.image, cmap="gray", vmin=lo, vmax=max(hi, lo + 1e-12), interpolation="nearest")
+        a.set(xticks=[], yticks=[])
+        frames = ", ".join(str(int(k)) for k in w.frames)
+        a.set_title(f"start of cycles {w.cycles[0]}-{w.cycles[-1]}: mean of frames {frames}", fontsize=10)
+    fig.suptitle("stroboscopic forward average of the frames (first frame of successive cycles)")
+    fig.tight_layout()
+    return save(fig, out, "figS_strobe_frames")
+
+
+def draw_all(
+    res: dict[str, Any],
+    out: Path,
+    progress: bool = True,
+    strobe: np.ndarray | None = None,
+    frames_strobe: list[Any] | None = None,
+) -> list[Path]:
+    """Every figure into ``out``; returns the files written. ``strobe`` is the rendered-vertex
+    forward average (:func:`analysis.strobe.trajectory_strobe`), ``frames_strobe`` the windows of
+    the experiment's own frames (:func:`analysis.strobe.frames_strobe`)."""
     jobs = [fig2_displacement, fig_potential_flow, fig4_t1, fig5_swirl, fig6_energy, fig_msd, fig_structure]
     files: list[Path] = []
     for f in tqdm(jobs, desc="figures", disable=not progress, leave=False):
         files += f(res, out)
     if strobe is not None and len(strobe):
         files += fig_strobe(strobe[-1], out)
+    if frames_strobe:
+        files += fig_frames_strobe(frames_strobe, out)
     return files

@@ -11,6 +11,7 @@ trajectory's units (``meta["units"]``).
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +32,7 @@ def measure(traj: Any, mesh0: Any = None, mesh1: Any = None, progress: bool = Tr
     give the local energy maps and the foam drawn under the maps."""
     steps = ["cycles", "displacement", "hysteresis", "swirl", "t1", "msd", "structure", "energy"]
     bar = tqdm(steps, desc="analysis", disable=not progress, leave=False)
-    res: dict[str, Any] = {"meta": dict(traj.meta), "mesh0": mesh0, "mesh1": mesh1}
+    res: dict[str, Any] = {"meta": dict(traj.meta), "mesh0": mesh0, "mesh1": mesh1, "traj": traj}
     for step in bar:
         bar.set_postfix_str(step)
         if step == "cycles":
@@ -205,21 +206,45 @@ def summarize(res: dict[str, Any]) -> dict[str, Any]:
 
 
 def analyze(
-    traj: Any, out_dir: str | Path, mesh0: Any = None, mesh1: Any = None, progress: bool = True
+    traj: Any,
+    out_dir: str | Path,
+    mesh0: Any = None,
+    mesh1: Any = None,
+    progress: bool = True,
+    frames: Sequence[Any] | None = None,
 ) -> dict[str, Any]:
     """Measure ``traj``, draw all figures into ``out_dir/figures`` and write ``out_dir/summary.json``;
-    returns the summary (with the list of figure files under ``"figures"``)."""
+    returns the summary (with the list of figure files under ``"figures"``).
+
+    ``frames`` are the experiment's source frames, one :class:`~analysis.frames.FrameRef` per
+    trajectory frame (a reconstructed run's ``frames.csv``): their stroboscopic forward average
+    (:func:`analysis.strobe.frames_strobe`, the first and the last window of
+    :data:`~analysis.strobe.FRAMES_WINDOW` cycles) is drawn as ``figS_strobe_frames``, listed in
+    the summary under ``"frames_strobe"``, and the first frame is drawn under the segmented foam
+    of Fig. 2a. They are read before anything is measured, so an unreadable frame fails at once
+    with a :class:`~analysis.frames.FrameError` naming its file."""
     from analysis import figures
+    from analysis.strobe import frames_strobe, trajectory_strobe
 
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    from analysis.strobe import trajectory_strobe
+    windows = photo = None
+    if frames is not None:
+        from analysis.frames import read_frame
 
+        cyc, _ = label_trajectory(traj)
+        windows = frames_strobe(frames, cyc)
+        photo = read_frame(frames[0])
+    out.mkdir(parents=True, exist_ok=True)
     res = measure(traj, mesh0, mesh1, progress)
+    res["photo0"] = photo
     summary = summarize(res)
+    if windows is not None:
+        summary["frames_strobe"] = [
+            {"frames": w.frames.tolist(), "cycles": w.cycles.tolist(), "mode": "mean"} for w in windows
+        ]
     fig_dir = out / "figures"
     fig_dir.mkdir(exist_ok=True)
-    files = figures.draw_all(res, fig_dir, progress=progress, strobe=trajectory_strobe(traj))
+    files = figures.draw_all(res, fig_dir, progress=progress, strobe=trajectory_strobe(traj), frames_strobe=windows)
     summary["figures"] = sorted(f"figures/{Path(f).name}" for f in files)
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     return summary

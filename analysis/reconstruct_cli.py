@@ -5,9 +5,14 @@ default, ``--scheduler ADDRESS`` for a running cluster), then tracked and
 searched for T1s. DIR receives ``meshes/frame_NNNNN.foam.npz`` (native,
 :func:`foammesh.save`), ``vtk/frames.pvd`` with one ``.vtu`` per frame,
 ``tracks.csv`` (bubble id, frame, centroid, area, flags), ``vertices.csv``,
-``t1.csv``, ``trajectory.h5`` and ``overlays/frame_NNNNN.png``. Everything is
-written to ``DIR.partial`` and renamed to DIR only when complete, so an
-interrupted or failed run never leaves a directory that looks finished.
+``t1.csv``, ``trajectory.h5``, ``frames.csv`` (the source frame of each
+trajectory frame: file and page, so ``foam analyze`` can average the photographs
+stroboscopically) and ``overlays/frame_NNNNN.png``. With ``--period`` every frame
+and T1 is labelled with its cycle and phase (ramp-hold, a quarter period each)
+and, with ``--active X Y``, the active site is recorded: the run can then be
+measured by ``foam analyze DIR``. Everything is written to ``DIR.partial`` and
+renamed to DIR only when complete, so an interrupted or failed run never leaves
+a directory that looks finished.
 """
 
 from __future__ import annotations
@@ -22,6 +27,9 @@ from typing import Any
 import numpy as np
 
 import foammesh as fm
+
+#: The list of source frames in a reconstructed run directory (columns frame, path, index).
+FRAMES_FILE = "frames.csv"
 
 
 def draw_overlay(
@@ -98,6 +106,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--films", choices=("auto", "dark", "bright"), default="auto", help="film polarity")
     p.add_argument("--boundary", choices=("pinned", "free"), default="pinned", help="outside of each mesh")
     p.add_argument("--fps", type=float, default=1.0, help="frames per second (times = frame / fps)")
+    p.add_argument(
+        "--period", type=float, default=None, help="drive period (s, times = frame / fps): label cycles and phases"
+    )
+    p.add_argument("--active", type=float, nargs=2, metavar=("X", "Y"), help="the active site (px)")
     p.add_argument("--persistence", type=int, default=2, help="T1 filter: frames the swap must persist each side")
     p.add_argument("--no-overlays", action="store_true", help="skip the overlay PNGs")
     p.set_defaults(func=run)
@@ -110,8 +122,57 @@ def _write_csv(path: Path, header: list[str], rows: list[list[Any]]) -> None:
         w.writerows(rows)
 
 
+def write_frame_list(path: Path, refs: list[Any]) -> None:
+    """Write the source frames ``refs`` (:class:`~analysis.frames.FrameRef`, one per trajectory
+    frame) as CSV: frame number, absolute file path, page/video index (empty for a single image)."""
+    rows = [[k, str(r.path.resolve()), "" if r.index is None else r.index] for k, r in enumerate(refs)]
+    _write_csv(path, ["frame", "path", "index"], rows)
+
+
+def read_frame_list(path: Path) -> list[Any]:
+    """The source frames listed by :func:`write_frame_list`, in frame order; relative paths are
+    taken relative to the file's directory. :class:`~analysis.frames.FrameError` names the file
+    if it is not such a list."""
+    from .frames import FrameError, FrameRef
+
+    try:
+        with open(path, newline="") as fh:
+            rows = list(csv.DictReader(fh))
+        refs = []
+        for k, r in enumerate(rows):
+            if int(r["frame"]) != k:
+                raise ValueError(f"row {k + 2} is frame {r['frame']}, expected {k}")
+            p = Path(r["path"])
+            refs.append(FrameRef(p if p.is_absolute() else path.parent / p, int(r["index"]) if r["index"] else None))
+    except (OSError, KeyError, TypeError, ValueError) as exc:
+        raise FrameError(f"{path}: not a list of source frames (frame, path, index): {exc}") from None
+    return refs
+
+
+def label_cycles(traj: Any, period: float | None, active: Any = None) -> None:
+    """Label the frames and T1s of a reconstructed ``traj`` in place with their cycle and phase
+    (ramp-hold of ``period`` s from the first frame, a quarter period each) and record
+    ``meta["period"]``; ``active`` (x, y) px becomes ``meta["active_xy"]``."""
+    from .cycles import cycles_from_period, phases_from_period
+
+    if active is not None:
+        traj.meta["active_xy"] = [float(active[0]), float(active[1])]
+    if period is None:
+        return
+    if not period > 0:
+        raise ValueError(f"--period must be > 0 s, got {period}")
+    t0 = float(traj.time[0])
+    traj.cycle = cycles_from_period(traj.time, period, t0)
+    traj.phase = phases_from_period(traj.time, period, t0=t0)
+    t = np.asarray(traj.t1["time"], dtype=float)
+    traj.t1["cycle"] = cycles_from_period(t, period, t0)
+    traj.t1["phase"] = phases_from_period(t, period, t0=t0)
+    traj.meta["period"] = float(period)
+
+
 def write_outputs(seq: Any, refs: list[Any], out: Path, *, overlays: bool = True) -> dict[str, int]:
-    """Write meshes, VTK series, trajectory, CSV tables and overlays of a tracked sequence into ``out``."""
+    """Write meshes, VTK series, trajectory, source frame list, CSV tables and overlays of a
+    tracked sequence into ``out``."""
     from tqdm import tqdm
 
     from .frames import read_frame
@@ -158,6 +219,7 @@ def write_outputs(seq: Any, refs: list[Any], out: Path, *, overlays: bool = True
     header = ["frame", "time", "lost_a", "lost_b", "gained_c", "gained_d", "film", "x_px", "y_px"]
     _write_csv(out / "t1.csv", header, rows)
     seq.trajectory.save(out / "trajectory.h5")
+    write_frame_list(out / FRAMES_FILE, refs)
     return {"frames": len(seq.meshes), "t1": len(seq.events), "bubble_tracks": int(seq.stats["n_bubble_tracks"])}
 
 
@@ -176,6 +238,8 @@ def run(args: argparse.Namespace) -> int:
         refs = list_frames(args.frames)
     except FrameError as exc:
         raise SystemExit(f"foam reconstruct: {exc}") from None
+    if args.period is not None and not args.period > 0:
+        raise SystemExit(f"foam reconstruct: --period must be > 0 s, got {args.period}")
     options = {"films": args.films, "boundary": args.boundary}
     if args.roi is not None and args.auto_roi:
         raise SystemExit("foam reconstruct: give --roi or --auto-roi, not both")
@@ -211,6 +275,7 @@ def run(args: argparse.Namespace) -> int:
                 f"differs from {shape} of {refs[0].path}"
             )
     seq = track_sequence(results, fps=args.fps, persistence=args.persistence)
+    label_cycles(seq.trajectory, args.period, args.active)
     partial = out.with_name(out.name + ".partial")
     if partial.exists():
         shutil.rmtree(partial)

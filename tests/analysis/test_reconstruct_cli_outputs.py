@@ -1,5 +1,6 @@
-"""`foam reconstruct` writes complete outputs (meshes that load, VTK series, CSV tables, overlays),
-names a bad frame, and leaves nothing that looks complete when it fails."""
+"""`foam reconstruct` writes complete outputs (meshes that load, VTK series, CSV tables, overlays,
+the source frame list, cycle labels from --period), names a bad frame, and leaves nothing that
+looks complete when it fails."""
 
 import csv
 
@@ -8,8 +9,10 @@ import numpy as np
 import pytest
 
 import foammesh as fm
-from analysis.reconstruct_cli import register, run
+from analysis.frames import FrameRef
+from analysis.reconstruct_cli import FRAMES_FILE, read_frame_list, register, run
 from analysis.synth import pixel_foam, render_foam
+from foammesh.trajectory import Trajectory
 
 
 def _args(argv):
@@ -35,7 +38,7 @@ def frames(tmp_path_factory):
 def test_outputs_are_complete_and_consistent(frames, tmp_path):
     d, mesh = frames
     out = tmp_path / "out"
-    assert run(_args([str(d), "--out", str(out), "--workers", "1"])) == 0
+    assert run(_args([str(d), "--out", str(out), "--workers", "1", "--period", "2", "--active", "50", "60"])) == 0
     for k in range(3):
         m = fm.load(out / "meshes" / f"frame_{k:05d}.foam.npz")
         assert m.n_bubbles == mesh.n_bubbles
@@ -46,6 +49,12 @@ def test_outputs_are_complete_and_consistent(frames, tmp_path):
     assert len(ids) == mesh.n_bubbles  # one id per bubble across the three frames
     assert list(csv.DictReader((out / "t1.csv").read_text().splitlines())) == []
     assert not (tmp_path / "out.partial").exists()
+    # the source of every frame, for foam analyze's stroboscopic average of the photographs
+    assert read_frame_list(out / FRAMES_FILE) == [FrameRef((d / f"f{k}.png").resolve()) for k in range(3)]
+    # --period 2 (s, 1 frame per s): frames 0, 1 are cycle 0 (inflation, deflation), frame 2 starts cycle 1
+    traj = Trajectory.load(out / "trajectory.h5")
+    assert traj.cycle.tolist() == [0, 0, 1] and traj.phase.tolist() == [0, 2, 0]
+    assert traj.meta["period"] == 2.0 and traj.meta["active_xy"] == [50.0, 60.0]
 
 
 def test_existing_output_and_bad_frames_fail_cleanly(frames, tmp_path):
@@ -54,6 +63,8 @@ def test_existing_output_and_bad_frames_fail_cleanly(frames, tmp_path):
     out.mkdir()
     with pytest.raises(SystemExit, match="already exists"):
         run(_args([str(d / "f0.png"), "--out", str(out)]))
+    with pytest.raises(SystemExit, match="--period must be > 0"):
+        run(_args([str(d / "f0.png"), "--out", str(tmp_path / "o1"), "--period", "0"]))
     with pytest.raises(SystemExit, match="missing.png"):
         run(_args([str(d / "missing.png"), "--out", str(tmp_path / "o2")]))
     blank = tmp_path / "blank.png"

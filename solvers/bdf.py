@@ -56,6 +56,8 @@ class FoamBDF(BDF):
                 break
             dy = self.solve_lu(lu, c * f - psi - d)
             dy_norm = norm(dy / scale)
+            if not np.isfinite(dy_norm):
+                break
             rate = None if dy_norm_old is None else dy_norm / dy_norm_old
             y += dy
             d += dy
@@ -138,6 +140,12 @@ class FoamBDF(BDF):
             safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
             scale = atol + rtol * np.abs(y_new)
             error_norm = norm(error_const[order] * d / scale)
+            if not np.isfinite(error_norm):  # NaN compares false: never accept it
+                h_abs *= 0.5
+                change_D(D, order, 0.5)
+                self.n_equal_steps = 0
+                lu = None
+                continue
             if error_norm > 1:
                 factor = max(MIN_FACTOR, safety * error_norm ** (-1 / (order + 1)))
                 h_abs *= factor

@@ -225,12 +225,15 @@ def write_vtk(
     written under a temporary name and renamed, so ``path`` never holds a
     half-written file. Returns the path.
     """
-    import meshio
-
     path = Path(path)
     if path.suffix.lower() != ".vtu":
         raise ValueError(f"write_vtk writes .vtu files; {path} has suffix {path.suffix!r}")
-    m = to_meshio(mesh, points_per_film=points_per_film)
+    return _write_vtu(to_meshio(mesh, points_per_film=points_per_film), path, compression)
+
+
+def _write_vtu(m, path: Path, compression: str | None) -> Path:
+    import meshio
+
     fd, tmp = tempfile.mkstemp(prefix=path.stem + ".", suffix=".tmp.vtu", dir=path.parent)
     os.close(fd)
     try:
@@ -251,10 +254,21 @@ class SeriesWriter:
     at any moment it is a complete collection of the frames written so far.
     Times (s, or frame number) must be finite and increasing. Use as a context
     manager, or call :meth:`close`.
+
+    With ``background=True`` the compression and the file writes run in one
+    worker thread (zlib releases the GIL), in order, while the caller goes on; the
+    foam is converted to a meshio mesh at once, so it may change right after
+    :meth:`write` returns. :meth:`flush` waits for the pending frames, and an error
+    in the worker is raised by the next :meth:`write`, :meth:`flush` or :meth:`close`.
     """
 
     def __init__(
-        self, pvd_path: str | os.PathLike[str], points_per_film: int = 16, compression: str | None = "zlib"
+        self,
+        pvd_path: str | os.PathLike[str],
+        points_per_film: int = 16,
+        compression: str | None = "zlib",
+        *,
+        background: bool = False,
     ) -> None:
         self.path = Path(pvd_path)
         if self.path.suffix.lower() != ".pvd":
@@ -264,6 +278,12 @@ class SeriesWriter:
         self.compression = compression
         self.frames: list[tuple[float, str]] = []
         self.closed = False
+        self._pool = None
+        self._pending: list = []
+        if background:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="vtu")
 
     def write(self, mesh: FoamMesh, time: float) -> Path:
         """Write one frame at ``time`` and update the ``.pvd``; returns the ``.vtu`` path."""
@@ -275,17 +295,37 @@ class SeriesWriter:
         if self.frames and t <= self.frames[-1][0]:
             raise ValueError(f"frame times must increase: {t} after {self.frames[-1][0]}")
         name = f"{self.path.stem}_{len(self.frames):06d}.vtu"
-        vtu = write_vtk(
-            mesh, self.path.parent / name, points_per_film=self.points_per_film, compression=self.compression
-        )
+        vtu = self.path.parent / name
+        m = to_meshio(mesh, points_per_film=self.points_per_film)
         self.frames.append((t, name))
-        self._write_pvd()
+        frames = list(self.frames)
+        if self._pool is None:
+            _write_vtu(m, vtu, self.compression)
+            self._write_pvd(frames)
+            return vtu
+        self._reap(wait=False)
+        self._pending.append(self._pool.submit(self._write_frame, m, vtu, frames))
         return vtu
 
-    def _write_pvd(self) -> None:
+    def _write_frame(self, m, vtu: Path, frames: list[tuple[float, str]]) -> None:
+        _write_vtu(m, vtu, self.compression)
+        self._write_pvd(frames)
+
+    def _reap(self, wait: bool) -> None:
+        done = [f for f in self._pending if wait or f.done()]
+        self._pending = [f for f in self._pending if f not in done]
+        for f in done:
+            f.result()  # raises the worker's error, if any
+
+    def flush(self) -> None:
+        """Wait until every frame given to :meth:`write` is on disk (a no-op without ``background``)."""
+        if self._pending:
+            self._reap(wait=True)
+
+    def _write_pvd(self, frames: list[tuple[float, str]] | None = None) -> None:
         root = ET.Element("VTKFile", type="Collection", version="0.1", byte_order="LittleEndian")
         coll = ET.SubElement(root, "Collection")
-        for t, name in self.frames:
+        for t, name in self.frames if frames is None else frames:
             ET.SubElement(coll, "DataSet", timestep=repr(t), group="", part="0", file=name)
         ET.indent(root)
         fd, tmp = tempfile.mkstemp(prefix=self.path.name + ".", suffix=".tmp", dir=self.path.parent)
@@ -300,8 +340,13 @@ class SeriesWriter:
     def close(self) -> None:
         """Finish the series (writes the ``.pvd`` even if no frame was written)."""
         if not self.closed:
-            self._write_pvd()
-            self.closed = True
+            try:
+                self.flush()
+            finally:
+                if self._pool is not None:
+                    self._pool.shutdown(wait=True)
+                self._write_pvd()
+                self.closed = True
 
     def __enter__(self) -> SeriesWriter:
         return self

@@ -157,7 +157,8 @@ class Simulation:
             if vtk:
                 from foammesh.vtk import SeriesWriter
 
-                self.series = SeriesWriter(self.out / "foam.pvd")
+                # Compressing the frames in a worker thread overlaps it with the solver (~0.2 s a frame at 10^3).
+                self.series = SeriesWriter(self.out / "foam.pvd", background=True)
         if _resume is not None:
             self._restore(_resume)
         else:
@@ -228,6 +229,8 @@ class Simulation:
     # ---------------------------------------------------------- checkpoints
     def checkpoint(self, path: str | Path) -> None:
         """Write the full state (mesh arrays, time, drive, counters) to ``path`` (.npz)."""
+        if self.series is not None:
+            self.series.flush()  # the checkpoint lists only frames that are on disk
         m = self.mesh
         meta = dict(
             t=self.t, cycles_done=self.cycles_done, gap=m.gap, p_ext=m.p_ext, boundary=m.boundary,

@@ -214,3 +214,29 @@ def test_series_writer_refuses_bad_input(tmp_path: Path) -> None:
         vtk.write_vtk(m, tmp_path / "x.vtk")
     with pytest.raises(ValueError, match="points_per_film"):
         vtk.to_meshio(m, 1)
+
+
+def test_series_writer_in_the_background_writes_the_same_files(tmp_path: Path) -> None:
+    out = {}
+    for bg in (False, True):
+        m = fm.voronoi_foam(20, seed=3)
+        d = tmp_path / ("bg" if bg else "fg")
+        w = vtk.SeriesWriter(d / "foam.pvd", background=bg)
+        for k in range(3):
+            w.write(m, float(k))
+            m.xy[:] += 1e-4  # the foam moves on at once: the frame already taken must not see it
+        w.close()
+        out[bg] = {p.name: p.read_bytes() for p in sorted(d.iterdir())}
+    assert out[True] == out[False] and len(out[True]) == 4
+
+
+def test_series_writer_background_error_surfaces(tmp_path: Path, monkeypatch) -> None:
+
+    def broken(m, path, compression):
+        raise OSError(f"disk full writing {path.name}")
+
+    monkeypatch.setattr(vtk, "_write_vtu", broken)
+    w = vtk.SeriesWriter(tmp_path / "foam.pvd", background=True)
+    w.write(fm.voronoi_foam(9, seed=1), 0.0)
+    with pytest.raises(OSError, match="foam_000000.vtu"):
+        w.flush()

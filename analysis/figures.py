@@ -16,6 +16,8 @@ four-bubble model) and Fig. 6a-e (the statistical edge model) are models, not tr
 
 from __future__ import annotations
 
+import multiprocessing as mp
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -534,14 +536,22 @@ def draw_all(
     progress: bool = True,
     strobe: np.ndarray | None = None,
     frames_strobe: list[Any] | None = None,
+    workers: int = 1,
 ) -> list[Path]:
     """Every figure into ``out``; returns the files written. ``strobe`` is the rendered-vertex
     forward average (:func:`analysis.strobe.trajectory_strobe`), ``frames_strobe`` the windows of
-    the experiment's own frames (:func:`analysis.strobe.frames_strobe`)."""
+    the experiment's own frames (:func:`analysis.strobe.frames_strobe`). ``workers`` > 1 draws the
+    figures in that many forked processes (matplotlib is single-threaded; ~2x on two cores)."""
     jobs = [fig2_displacement, fig_potential_flow, fig4_t1, fig5_swirl, fig6_energy, fig_msd, fig_structure]
     files: list[Path] = []
-    for f in tqdm(jobs, desc="figures", disable=not progress, leave=False):
-        files += f(res, out)
+    if workers > 1 and "fork" in mp.get_all_start_methods():
+        with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
+            futures = [pool.submit(f, res, out) for f in jobs]
+            for fut in tqdm(futures, desc="figures", disable=not progress, leave=False):
+                files += fut.result()
+    else:
+        for f in tqdm(jobs, desc="figures", disable=not progress, leave=False):
+            files += f(res, out)
     if strobe is not None and len(strobe):
         files += fig_strobe(strobe[-1], out)
     if frames_strobe:

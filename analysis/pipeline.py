@@ -11,6 +11,7 @@ trajectory's units (``meta["units"]``).
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -244,7 +245,8 @@ def analyze(
         ]
     fig_dir = out / "figures"
     fig_dir.mkdir(exist_ok=True)
-    files = figures.draw_all(res, fig_dir, progress=progress, strobe=trajectory_strobe(traj), frames_strobe=windows)
+    files = figures.draw_all(res, fig_dir, progress=progress, strobe=trajectory_strobe(traj), frames_strobe=windows,
+                             workers=min(2, os.cpu_count() or 1))  # fmt: skip
     summary["figures"] = sorted(f"figures/{Path(f).name}" for f in files)
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     return summary

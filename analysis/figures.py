@@ -430,6 +430,19 @@ def fig5_swirl(res: dict[str, Any], out: Path) -> list[Path]:
     return save(fig, out, "fig5_swirl")
 
 
+def fig5c_swirl_cycles(res: dict[str, Any], out: Path) -> list[Path]:
+    """The paper's Fig. 5c: the swirl map in each of the first five cycles, and in the last one."""
+    spans = res["spans"]
+    nc = len(spans)
+    ks = list(range(min(5, nc))) + ([nc - 1] if nc > 5 else [])
+    fig, ax = plt.subplots(1, len(ks), figsize=(4.2 * len(ks), 4.6), squeeze=False)
+    for a, k in zip(ax[0], ks, strict=True):
+        _swirl_map(a, res, k, f"cycle {spans[k].cycle}")
+    fig.suptitle("(c) swirl per cycle: CW and CCW regions and their boundaries")
+    fig.tight_layout()
+    return save(fig, out, "fig5c_swirl_cycles")
+
+
 def _energy_map(ax: plt.Axes, fig: plt.Figure, res: dict[str, Any], key: str, title: str) -> None:
     from analysis.energy_series import map_arrays
 
@@ -542,7 +555,8 @@ def draw_all(
     forward average (:func:`analysis.strobe.trajectory_strobe`), ``frames_strobe`` the windows of
     the experiment's own frames (:func:`analysis.strobe.frames_strobe`). ``workers`` > 1 draws the
     figures in that many forked processes (matplotlib is single-threaded; ~2x on two cores)."""
-    jobs = [fig2_displacement, fig_potential_flow, fig4_t1, fig5_swirl, fig6_energy, fig_msd, fig_structure]
+    jobs = [fig2_displacement, fig_potential_flow, fig4_t1, fig5_swirl, fig5c_swirl_cycles, fig6_energy, fig_msd,
+            fig_structure]  # fmt: skip
     files: list[Path] = []
     if workers > 1 and "fork" in mp.get_all_start_methods():
         with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:

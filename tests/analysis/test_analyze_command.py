@@ -42,7 +42,8 @@ def test_analyze_writes_figures_and_known_summary(run_dir, capsys):
     # the loops' lock-in sense and their enclosed-area sign agree everywhere
     assert s["swirl_area_sign_agreement"] == 1.0
     assert s["swirl_flips_per_cycle"] == [0]
-    for name in ("fig2_displacement", "fig4_t1", "fig5_swirl", "fig6_energy", "figS_msd", "figS_structure"):
+    for name in ("fig2_displacement", "fig4_t1", "fig5_swirl", "fig5c_swirl_cycles", "fig6_energy", "figS_msd",
+                 "figS_structure"):  # fmt: skip
         for ext in ("png", "svg"):
             assert (out / "figures" / f"{name}.{ext}").stat().st_size > 1000
     assert "displacement exponent" in capsys.readouterr().out

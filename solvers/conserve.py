@@ -15,13 +15,16 @@ import numpy as np
 
 from foammesh import FoamMesh
 
+from .forces import geometry, seg_dh
+
 
 def restore_areas(mesh: FoamMesh, bubbles, target, *, iters: int = 4, rtol: float = 1e-12) -> float:
     """Adjust the heights of the films around ``bubbles`` so their areas equal ``target`` (m^2).
 
     The change of heights is the smallest (least squares) that meets the areas to
-    first order, iterated (Gauss-Newton) until the largest relative area error is
-    below ``rtol``. Films facing only other bubbles, vertex positions and topology
+    first order (the arc geometry's exact area derivative, as in
+    :func:`solvers.stiff.area_gradient`), iterated (Gauss-Newton) until the
+    largest relative area error is below ``rtol``. Films facing only other bubbles, vertex positions and topology
     are left alone. Dead or exterior faces in ``bubbles`` are ignored.
 
     Returns
@@ -36,26 +39,21 @@ def restore_areas(mesh: FoamMesh, bubbles, target, *, iters: int = 4, rtol: floa
         return 0.0
     bub = np.array([b for b, _ in pairs])
     goal = np.array([a for _, a in pairs])
-    faces = mesh.he_bubble
-    films = np.unique(np.flatnonzero(np.isin(faces, bub)) >> 1)
+    films = np.unique(np.flatnonzero(np.isin(mesh.he_bubble, bub)) >> 1)
     films = films[mesh.he_origin[2 * films] >= 0]
+    # d area / d height of each (bubble, film): +c seg_dh(theta) on the face of half-edge 2f, minus on the other.
+    sign = (mesh.he_bubble[2 * films][None, :] == bub[:, None]) * 1.0 - (
+        mesh.he_bubble[2 * films + 1][None, :] == bub[:, None])  # fmt: skip
+    chord, theta = np.zeros(mesh.height.size), np.zeros(mesh.height.size)
+    area = np.zeros(mesh.b_halfedge.size)
+    xy = np.nan_to_num(mesh.xy)
     err = np.inf
     for _ in range(iters + 1):
-        area = mesh.bubble_areas()[bub]
-        err = float(np.max(np.abs(area - goal) / goal))
+        geometry(xy, mesh.he_origin, mesh.he_bubble, mesh.height, chord, theta, area)
+        err = float(np.max(np.abs(area[bub] - goal) / goal))
         if err <= rtol:
             break
-        # d area / d height, by the arc geometry's own differences (a few films: exact enough for Gauss-Newton).
-        step = 1e-9 * max(1.0, float(np.sqrt(np.mean(goal))) / 1e-3)
-        jac = np.empty((bub.size, films.size))
-        for k, f in enumerate(films):
-            h0 = mesh.height[f]
-            mesh.height[f] = h0 + step
-            up = mesh.bubble_areas()[bub]
-            mesh.height[f] = h0 - step
-            down = mesh.bubble_areas()[bub]
-            mesh.height[f] = h0
-            jac[:, k] = (up - down) / (2 * step)
-        dh, *_ = np.linalg.lstsq(jac, goal - area, rcond=None)
+        jac = sign * np.array([chord[f] * seg_dh(theta[f]) for f in films])[None, :]
+        dh, *_ = np.linalg.lstsq(jac, goal - area[bub], rcond=None)
         mesh.height[films] += dh
     return err

@@ -41,10 +41,6 @@ class FoamBDF(BDF):
     slow_rate = 0.3
     min_growth = 1.5
 
-    def __init__(self, *args, **kwargs) -> None:
-        super().__init__(*args, **kwargs)
-        self.n_refresh = 0
-
     def _newton(self, t_new, y_predict, c, psi, lu, scale, tol):
         d = 0.0
         y = y_predict.copy()
@@ -71,7 +67,6 @@ class FoamBDF(BDF):
                 except RuntimeError:  # a singular or non-finite matrix at a wild iterate: let the step shrink
                     break
                 self.J = jac
-                self.n_refresh += 1
                 dy_norm_old = None
                 continue
             dy_norm_old = dy_norm

@@ -8,8 +8,8 @@ flips them through :meth:`foammesh.FoamMesh.t1`, giving the new film the chord
 because its bubble has three sides removes that bubble by a T2 instead. After
 either, the films around the bubbles involved are re-bent so that every bubble
 keeps its area (:func:`solvers.conserve.restore_areas`: a T1 moves films, not
-gas), and the implicit solver is restarted from the new topology. A step whose state or rate is non-finite, or
-moves anything faster than ``params.max_speed``, raises
+gas), and the implicit solver is restarted from the new topology. A step whose
+state or rate is non-finite, or moves anything faster than ``params.max_speed``, raises
 :class:`solvers.SimulationError` naming the element, with the last good mesh.
 """
 
@@ -147,13 +147,13 @@ class Evolver:
         self.system.load(y)
         done = False
         for b in dying:
-            around = [int(m.he_bubble[h ^ 1]) for h in m.bubble(b).halfedges()]
-            before = m.bubble_areas()[[f for f in around if f < nb]]
+            around = [int(m.he_bubble[h ^ 1]) for h in m.bubble(b).halfedges() if m.he_bubble[h ^ 1] < nb]
+            before = m.bubble_areas()[around]
             try:
                 ev2 = m.t2(b)
             except T1Error:
                 continue
-            restore_areas(m, [f for f in around if f < nb], before)
+            restore_areas(m, around, before)
             self.t2_count += 1
             done = True
             if self.on_t2 is not None:

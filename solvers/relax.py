@@ -139,6 +139,15 @@ def roundoff_force(mesh: FoamMesh, params: Params) -> float:
     return 64.0 * np.finfo(float).eps * extent * pmax * params.gap
 
 
+def _backward_euler(system: FoamSystem, foam: StructuredFoam, eye: _Identity, y: np.ndarray, h: float) -> np.ndarray:
+    """The linearised backward-Euler step ``dy`` of the flow: ``(I - h J) dy = h rate(y)``.
+
+    Raises RuntimeError if the matrix is singular or not finite.
+    """
+    r = system.rate(0.0, y)
+    return _solve(_lu(eye - h * foam.jacobian(0.0, y)), h * r)
+
+
 def _continuation(ev: Evolver, target: float, h0: float = 0.1, max_iter: int = 400):
     """Pseudo-transient continuation: backward-Euler steps of the gradient flow, growing while the energy falls.
 
@@ -163,12 +172,10 @@ def _continuation(ev: Evolver, target: float, h0: float = 0.1, max_iter: int = 4
     for _ in range(max_iter):
         if res <= target:
             break
-        r = system.rate(0.0, y)
         try:
-            dy = _solve(_lu(eye - h * foam.jacobian(0.0, y)), h * r)
+            y_new = y + _backward_euler(system, foam, eye, y, h)
         except RuntimeError:
-            dy = np.full_like(y, np.nan)
-        y_new = y + dy
+            y_new = np.full_like(y, np.nan)
         e_new = np.inf
         if np.all(np.isfinite(y_new)):
             system.load(y_new)
@@ -206,12 +213,10 @@ def _polish(system: FoamSystem, target: float, iters: int = 30) -> bool:
     eye = _Identity(y.size)
     h = 1e3
     for _ in range(iters):
-        r = system.rate(0.0, y)
         try:
-            lu = _lu(eye - h * foam.jacobian(0.0, y))
+            y = y + _backward_euler(system, foam, eye, y, h)
         except RuntimeError:
             break
-        y = y + _solve(lu, h * r)
         if not np.all(np.isfinite(y)):
             break
         system.load(y)

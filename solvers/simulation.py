@@ -268,11 +268,9 @@ class Simulation:
         return sim
 
     def _restore(self, r: dict[str, Any]) -> None:
-        meta, data = r["meta"], r["data"]
+        meta = r["meta"]
         self.t = float(meta["t"])
         self.cycles_done = int(meta["cycles_done"])
-        d = self.drive
-        d.gas0, d.p0, d.v0, d.dv = data["drive_gas0"], data["drive_p0"], data["drive_v0"], data["drive_dv"]
         self.evolver.t1_count = int(meta["t1_count"])
         self.t2_log = [T2Record(float(t), int(c), int(ph), T2Event(int(b), int(v), tuple(rv), tuple(rf), tuple(nb),
                                                                       np.array(pos)))

@@ -121,8 +121,11 @@ class ColoredDifference:
 class StructuredJacobian:
     """``J_loc + U diag(cg) G`` at one state (see the module docstring)."""
 
-    def __init__(self, jloc: sp.csc_matrix, u: sp.csc_matrix, cg: np.ndarray, g: sp.csc_matrix) -> None:
+    def __init__(
+        self, jloc: sp.csc_matrix, u: sp.csc_matrix, cg: np.ndarray, g: sp.csc_matrix, slope: np.ndarray | None = None
+    ) -> None:
         self.jloc, self.u, self.cg, self.g = jloc, u, cg, g
+        self.slope = np.ones(jloc.shape[0]) if slope is None else slope  # drag slopes the film rows carry
         self.shape = jloc.shape
 
     def __rmul__(self, c: float) -> _Scaled:
@@ -203,13 +206,10 @@ class StructuredFoam:
     def jacobian(self, t: float, y: np.ndarray) -> StructuredJacobian:
         """The structured Jacobian at time ``t`` and state ``y``."""
         s, m, par = self.s, self.s.mesh, self.s.params
-        if self.gas_at is not None:
-            self.gas_at(t, m.gas)
+        self._pressures_at(t, y)
         nv = s.nv
         xy = y[: 2 * nv].reshape(nv, 2)
         h = y[2 * nv :]
-        geometry(xy, m.he_origin, m.he_bubble, h, s.chord, s.theta, s.area)
-        gas_pressures(s.area, m.b_halfedge, m.exterior, m.gas, par.gap, par.gamma, par.p_ext, self.p)
         area = s.area.copy()
         chord, theta = s.chord.copy(), s.theta.copy()
         p0 = self.p.copy()
@@ -225,10 +225,9 @@ class StructuredFoam:
 
         u = self.d_u(rate_p, np.zeros(nb), r0, dp)
         # Film rows: w(x) of the linear rate x, so d w = w'(x) d x (vertex rows are linear in the force).
-        slope = np.ones(self.n)
-        slope[2 * nv :] = drag_slope(r0[2 * nv :], par.film_drag_exponent, par.film_drag_crossover)
-        jloc.data *= slope[jloc.indices]  # row scaling in place (CSC: indices are rows)
-        u.data *= slope[u.indices]
+        slope = self._slopes(r0)
+        _scale_rows(jloc, slope)
+        _scale_rows(u, slope)
         k = area_gradient(xy, m.he_origin, m.he_bubble, h, chord, theta, nv, self.rows, self.cols, self.vals)
         r, c, v = self.rows[:k], self.cols[:k], self.vals[:k]
         keep = r < nb
@@ -236,9 +235,23 @@ class StructuredFoam:
         cg = np.zeros(nb)
         ok = (m.b_halfedge[:nb] >= 0) & (area[:nb] > 0)
         cg[ok] = -par.gamma * p0[:nb][ok] / area[:nb][ok]
-        jac = StructuredJacobian(jloc, u, cg, g)
-        jac.slope = slope
-        return jac
+        return StructuredJacobian(jloc, u, cg, g, slope)
+
+    def _pressures_at(self, t: float, y: np.ndarray) -> None:
+        """The gas at ``t``, the geometry at ``y`` (into the system's scratch) and the pressures (into ``self.p``)."""
+        s, m, par = self.s, self.s.mesh, self.s.params
+        if self.gas_at is not None:
+            self.gas_at(t, m.gas)
+        nv = s.nv
+        geometry(y[: 2 * nv].reshape(nv, 2), m.he_origin, m.he_bubble, y[2 * nv :], s.chord, s.theta, s.area)
+        gas_pressures(s.area, m.b_halfedge, m.exterior, m.gas, par.gap, par.gamma, par.p_ext, self.p)
+
+    def _slopes(self, rate: np.ndarray) -> np.ndarray:
+        """Per-row drag slopes for linear-drag rates ``rate``: 1 on vertex rows, ``w'(x)`` on film rows."""
+        par, m = self.s.params, 2 * self.s.nv
+        slope = np.ones(self.n)
+        slope[m:] = drag_slope(rate[m:], par.film_drag_exponent, par.film_drag_crossover)
+        return slope
 
     def reslope(self, t: float, y: np.ndarray, jac: StructuredJacobian) -> StructuredJacobian:
         """``jac`` with its film rows rescaled to the drag slopes at ``(t, y)``: a cheap Jacobian refresh.
@@ -247,22 +260,17 @@ class StructuredFoam:
         slope ``w'(x)`` can change by a factor of a few on the fast films; this
         updates just that factor (one force evaluation instead of a full colouring).
         """
-        s, m, par = self.s, self.s.mesh, self.s.params
-        if self.gas_at is not None:
-            self.gas_at(t, m.gas)
-        nv = s.nv
-        geometry(y[: 2 * nv].reshape(nv, 2), m.he_origin, m.he_bubble, y[2 * nv :], s.chord, s.theta, s.area)
-        gas_pressures(s.area, m.b_halfedge, m.exterior, m.gas, par.gap, par.gamma, par.p_ext, self.p)
-        r = self._rate_at(y, self.p)
-        slope = np.ones(self.n)
-        slope[2 * nv :] = drag_slope(r[2 * nv :], par.film_drag_exponent, par.film_drag_crossover)
-        ratio = slope / jac.slope
+        self._pressures_at(t, y)
+        slope = self._slopes(self._rate_at(y, self.p))
         jloc, u = jac.jloc.copy(), jac.u.copy()
-        jloc.data *= ratio[jloc.indices]
-        u.data *= ratio[u.indices]
-        out = StructuredJacobian(jloc, u, jac.cg, jac.g)
-        out.slope = slope
-        return out
+        _scale_rows(jloc, slope / jac.slope)
+        _scale_rows(u, slope / jac.slope)
+        return StructuredJacobian(jloc, u, jac.cg, jac.g, slope)
+
+
+def _scale_rows(a: sp.csc_matrix, factor: np.ndarray) -> None:
+    """``diag(factor) @ a`` in place (CSC: ``indices`` are rows), keeping the pattern."""
+    a.data *= factor[a.indices]
 
 
 def _lu(a: _Scaled):
@@ -299,13 +307,8 @@ def install(solver, foam: StructuredFoam) -> None:
         solver.nlu += 1
         return _lu(a)
 
-    def jac_update(t: float, y: np.ndarray, j: StructuredJacobian) -> StructuredJacobian:
-        solver.n_reslope += 1
-        return foam.reslope(t, y, j)
-
     solver.jac = jac
-    solver.jac_update = jac_update
-    solver.n_reslope = 0
+    solver.jac_update = foam.reslope
     solver.J = jac(solver.t, solver.y)
     solver.lu = lu
     solver.solve_lu = _solve

@@ -57,7 +57,7 @@ def run_step(args: argparse.Namespace) -> int:
     out = {
         "bubbles": mesh.n_bubbles,
         "unknowns": int(y.size + mesh.n_bubble_slots),
-        "lu_fill": int(lu[0].L.nnz + lu[0].U.nnz),
+        "lu_fill": _fill(lu[0]),
         "rate_ms": 1e3 * t_rate,
         "jacobian_ms": 1e3 * t_jac,
         "lu_ms": 1e3 * t_lu,
@@ -68,3 +68,10 @@ def run_step(args: argparse.Namespace) -> int:
           f"solve {out['solve_ms']:.2f} ms")  # fmt: skip
     print(json.dumps(out))
     return 0
+
+
+def _fill(f) -> int:
+    """Entries in the factors of a SuperLU or PARDISO factorisation."""
+    if hasattr(f, "L"):
+        return int(f.L.nnz + f.U.nnz)
+    return f.owner.nnz_factors()

@@ -92,6 +92,8 @@ class Evolver:
         self.stats = StepStats()
         self.t1_count = 0
         self.structured = structured
+        self._foam: StructuredFoam | None = None
+        self._foam_topology: tuple[bytes, ...] = ()
 
     def _fun(self, t: float, y: np.ndarray) -> np.ndarray:
         if self.gas_at is not None:
@@ -109,12 +111,26 @@ class Evolver:
         if self.structured:
             solver = FoamBDF(self._fun, t0, y0, t_bound, rtol=p.rtol, atol=p.atol, max_step=p.max_step,
                              jac=sp.csc_matrix((y0.size, y0.size)))  # fmt: skip
-            install(solver, StructuredFoam(self.system, self.gas_at))
+            install(solver, self._structured_foam())
             return solver
         return BDF(
             self._fun, t0, y0, t_bound, rtol=p.rtol, atol=p.atol, max_step=p.max_step,
             jac_sparsity=jacobian_sparsity(self.mesh),
         )  # fmt: skip
+
+    def _structured_foam(self) -> StructuredFoam:
+        """The structured Jacobian's builder, kept across segments while the topology stays the same.
+
+        Its colouring and its matrix pattern's analysis (ordering, symbolic LU) cost
+        about as much as tens of steps, and the drive's corners restart the solver
+        four times per cycle without any T1.
+        """
+        m = self.mesh
+        key = (m.he_origin.tobytes(), m.he_bubble.tobytes(), m.pinned.tobytes(), m.v_halfedge.tobytes())
+        if self._foam is None or key != self._foam_topology:
+            self._foam = StructuredFoam(self.system, self.gas_at)
+            self._foam_topology = key
+        return self._foam
 
     def _fail(self, msg: str, element: str, t: float, y_good: np.ndarray) -> SimulationError:
         self.system.load(y_good)

@@ -28,7 +28,8 @@ from numba import njit
 from scipy.optimize._numdiff import group_columns
 from scipy.sparse.linalg import splu
 
-from .forces import force_pass, gas_pressures, geometry, seg_dc, seg_dh
+from . import pardiso
+from .forces import PAPER, force_pass, gas_pressures, geometry, seg_dc, seg_dh
 from .system import FoamSystem, overdamped_rate
 
 
@@ -73,15 +74,10 @@ def drag_slope(x: np.ndarray, expo: float, u0: float) -> np.ndarray:
     return q**p + 2.0 * p * x * x * q ** (p - 1.0)
 
 
-def _cliques(groups_dof: np.ndarray, groups_key: np.ndarray, n: int) -> sp.csr_matrix:
-    order = np.argsort(groups_key, kind="stable")
-    dof, key = groups_dof[order], groups_key[order]
-    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
-    ends = np.r_[starts[1:], key.size]
-    rows = [np.repeat(dof[s:e], e - s) for s, e in zip(starts, ends, strict=True)]
-    cols = [np.tile(dof[s:e], e - s) for s, e in zip(starts, ends, strict=True)]
-    r = np.concatenate(rows + [np.arange(n)])
-    c = np.concatenate(cols + [np.arange(n)])
+def _rows_pattern(rows: np.ndarray, cols: np.ndarray, n: int) -> sp.csr_matrix:
+    """The ``n x n`` pattern of ones at ``(rows, cols)`` and on the diagonal."""
+    r = np.concatenate([rows, np.arange(n)])
+    c = np.concatenate([cols, np.arange(n)])
     m = sp.csr_matrix((np.ones(r.size), (r, c)), shape=(n, n))
     m.data[:] = 1.0
     return m
@@ -118,15 +114,62 @@ class ColoredDifference:
         return sp.csc_matrix((data, self.indices, self.indptr), shape=self.shape)
 
 
+class AugmentedLayout:
+    """The augmented step matrix's pattern, fixed for one topology, and where each block lands in it.
+
+    The pattern (CSR, sorted, structurally symmetric: the transpose's entries are
+    stored as zeros) is the union of the identity, ``J_loc``'s and ``U``'s
+    colouring patterns and ``G``'s structural pattern, so it does not change
+    from step to step and a factorisation's analysis (ordering, symbolic
+    factors) is done once per topology. The matrix for the step coefficient
+    ``c`` is then ``data0 + c data1`` over this pattern.
+    """
+
+    def __init__(self, loc: ColoredDifference, u: ColoredDifference, g_rows: np.ndarray, g_cols: np.ndarray) -> None:
+        n, nb = loc.shape[0], u.shape[1]
+        self.n, self.nb = n, nb
+        size = n + nb
+        lr, lc = loc.indices, loc.cols
+        ur, uc = u.indices, u.cols + n
+        gr, gc = g_rows + n, g_cols
+        d = np.arange(size)
+        r = np.concatenate([lr, ur, gr, d])
+        c = np.concatenate([lc, uc, gc, d])
+        pat = sp.coo_matrix((np.ones(2 * r.size), (np.r_[r, c], np.r_[c, r])), shape=(size, size)).tocsr()
+        pat.sum_duplicates()
+        pat.sort_indices()
+        self.indptr, self.indices = pat.indptr, pat.indices
+        self.row = np.repeat(np.arange(size), np.diff(pat.indptr))
+        self._keys = self.row.astype(np.int64) * size + self.indices
+        self.at_loc = self.where(lr, lc)
+        self.at_u = self.where(ur, uc)
+        self.at_top = self.where(d[:n], d[:n])
+        self.at_bottom = self.where(d[n:], d[n:])
+        self.top_row = self.row < n
+        self.solver = None  # a PARDISO handle bound to this pattern, made at the first factorisation
+
+    def where(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """Positions in the pattern's data of the entries ``(rows, cols)`` (all must be in the pattern)."""
+        return np.searchsorted(self._keys, rows.astype(np.int64) * (self.n + self.nb) + cols)
+
+    def matrix(self, data: np.ndarray) -> sp.csr_matrix:
+        """The pattern with values ``data`` as a CSR matrix."""
+        size = self.n + self.nb
+        return sp.csr_matrix((data, self.indices, self.indptr), shape=(size, size))
+
+
 class StructuredJacobian:
-    """``J_loc + U diag(cg) G`` at one state (see the module docstring)."""
+    """``J_loc + U diag(cg) G`` at one state (see the module docstring), laid out for the augmented matrix."""
 
     def __init__(
-        self, jloc: sp.csc_matrix, u: sp.csc_matrix, cg: np.ndarray, g: sp.csc_matrix, slope: np.ndarray | None = None
-    ) -> None:
+        self, jloc: sp.csc_matrix, u: sp.csc_matrix, cg: np.ndarray, g: sp.csc_matrix, slope: np.ndarray | None = None,
+        layout: AugmentedLayout | None = None, d0: np.ndarray | None = None, d1: np.ndarray | None = None,
+    ) -> None:  # fmt: skip
         self.jloc, self.u, self.cg, self.g = jloc, u, cg, g
         self.slope = np.ones(jloc.shape[0]) if slope is None else slope  # drag slopes the film rows carry
         self.shape = jloc.shape
+        # The augmented matrix is d0 + c d1 over layout's pattern: d0 = [[I, 0], [cg G, -I]], d1 = [[-J_loc, -U], 0].
+        self.layout, self.d0, self.d1 = layout, d0, d1
 
     def __rmul__(self, c: float) -> _Scaled:
         return _Scaled(float(c), self)
@@ -158,25 +201,40 @@ class StructuredFoam:
         v = m.he_origin[live]
         w = m.he_origin[live ^ 1]
         f = live >> 1
-        # Frozen-pressure rates: a vertex sees its films and their far ends; a film its two ends.
-        dof = np.concatenate([2 * v, 2 * v + 1, 2 * w, 2 * w + 1, 2 * nv + f])
-        key = np.concatenate([v, v, v, v, v])
+        # Frozen-pressure rates: a vertex's force depends on it, its films' far ends and their heights;
+        # a film's on its two ends and its height (both force models).
+        vx, vy = 2 * v, 2 * v + 1
+        vrows = np.concatenate([vx] * 5 + [vy] * 5)
+        vcols = np.concatenate([vx, vy, 2 * w, 2 * w + 1, 2 * nv + f] * 2)
         fl = np.flatnonzero(m.he_origin[0::2] >= 0)
         a, b = m.he_origin[2 * fl], m.he_origin[2 * fl + 1]
-        dof2 = np.concatenate([2 * a, 2 * a + 1, 2 * b, 2 * b + 1, 2 * nv + fl])
-        key2 = np.concatenate([fl, fl, fl, fl, fl]) + nv
-        self.d_loc = ColoredDifference(_cliques(np.r_[dof, dof2], np.r_[key, key2], n))
+        frows = np.concatenate([2 * nv + fl] * 5)
+        fcols = np.concatenate([2 * a, 2 * a + 1, 2 * b, 2 * b + 1, 2 * nv + fl])
+        self.d_loc = ColoredDifference(_rows_pattern(np.r_[vrows, frows], np.r_[vcols, fcols], n))
         nb = m.n_bubble_slots
         self.bub = np.flatnonzero(m.b_halfedge[:nb] >= 0)
-        # U's pattern: a rate depends on the pressure of every bubble it borders.
+        # U's pattern: a rate depends on the pressure of every bubble it borders (the paper's vertex
+        # force is the tangents' alone: no pressure in it).
         fc = m.he_bubble[live]
         inner = fc < nb
-        hv = np.concatenate([2 * v[inner], 2 * v[inner] + 1, 2 * nv + f[inner]])
-        hb = np.concatenate([fc[inner]] * 3)
+        hv = [2 * nv + f[inner]]
+        if system.model != PAPER:
+            hv += [2 * v[inner], 2 * v[inner] + 1]
+        hb = np.concatenate([fc[inner]] * len(hv))
+        hv = np.concatenate(hv)
         sp_u = sp.csc_matrix((np.ones(hv.size), (hv, hb)), shape=(n, nb))
         sp_u.data[:] = 1.0
         self.d_u = ColoredDifference(sp_u)
         self.nb = nb
+        ga, gb = m.he_origin[2 * fl], m.he_origin[2 * fl + 1]
+        g_rows, g_cols = [], []
+        for side in range(2):
+            fc = m.he_bubble[2 * fl + side]
+            inner = fc < nb
+            for q in (2 * ga, 2 * ga + 1, 2 * gb, 2 * gb + 1, 2 * nv + fl):
+                g_rows.append(fc[inner])
+                g_cols.append(q[inner])
+        self.layout = AugmentedLayout(self.d_loc, self.d_u, np.concatenate(g_rows), np.concatenate(g_cols))
         nfc = m.b_halfedge.shape[0]
         self.p = np.zeros(nfc)
         self.rows = np.zeros(10 * nf, dtype=np.int64)
@@ -235,7 +293,15 @@ class StructuredFoam:
         cg = np.zeros(nb)
         ok = (m.b_halfedge[:nb] >= 0) & (area[:nb] > 0)
         cg[ok] = -par.gamma * p0[:nb][ok] / area[:nb][ok]
-        return StructuredJacobian(jloc, u, cg, g, slope)
+        lay = self.layout
+        d0 = np.zeros(lay.row.size)
+        d0[lay.at_top] = 1.0
+        d0[lay.at_bottom] = -1.0
+        np.add.at(d0, lay.where(r[keep] + self.n, c[keep]), cg[r[keep]] * v[keep])
+        d1 = np.zeros(lay.row.size)
+        d1[lay.at_loc] = -jloc.data
+        d1[lay.at_u] = -u.data
+        return StructuredJacobian(jloc, u, cg, g, slope, lay, d0, d1)
 
     def _pressures_at(self, t: float, y: np.ndarray) -> None:
         """The gas at ``t``, the geometry at ``y`` (into the system's scratch) and the pressures (into ``self.p``)."""
@@ -265,7 +331,9 @@ class StructuredFoam:
         jloc, u = jac.jloc.copy(), jac.u.copy()
         _scale_rows(jloc, slope / jac.slope)
         _scale_rows(u, slope / jac.slope)
-        return StructuredJacobian(jloc, u, jac.cg, jac.g, slope)
+        lay = jac.layout
+        d1 = jac.d1 * (slope / jac.slope)[np.minimum(lay.row, lay.n - 1)]  # d1 is zero on the bottom rows
+        return StructuredJacobian(jloc, u, jac.cg, jac.g, slope, lay, jac.d0, d1)
 
 
 def _scale_rows(a: sp.csc_matrix, factor: np.ndarray) -> None:
@@ -273,22 +341,33 @@ def _scale_rows(a: sp.csc_matrix, factor: np.ndarray) -> None:
     a.data *= factor[a.indices]
 
 
-def _lu(a: _Scaled):
+def _lu(a: _Scaled, backend: str = "auto"):
+    """Factor the augmented matrix of ``I - c J``: by PARDISO where MKL is installed, else by SuperLU.
+
+    ``backend`` is ``"auto"``, ``"pardiso"`` or ``"superlu"``.
+    """
     c, j = a.c, a.j
-    n = j.shape[0]
-    nb = j.cg.size
-    top = sp.hstack([sp.identity(n, format="csc") - c * j.jloc, -c * j.u])
-    bottom = sp.hstack([sp.diags(j.cg) @ j.g, -sp.identity(nb, format="csc")])
-    k = sp.vstack([top, bottom]).tocsc()  # the sums drop the colouring pattern's exact zeros (less fill)
-    if not np.all(np.isfinite(k.data)):
+    lay = j.layout
+    data = j.d0 + c * j.d1
+    if not np.all(np.isfinite(data)):
         raise RuntimeError("non-finite entries in the implicit step's matrix")
+    if backend == "pardiso" or (backend == "auto" and pardiso.available()):
+        if lay.solver is None:
+            lay.solver = pardiso.Pardiso(lay.indptr, lay.indices)
+        try:
+            return lay.solver.factor(data), lay.n, lay.nb
+        except pardiso.PardisoError as err:
+            raise RuntimeError(str(err)) from err
+    k = lay.matrix(data).tocsc()
+    k.eliminate_zeros()  # the pattern's stored zeros would only add fill
     # Diagonal pivots keep the fill-reducing order of the symmetric pattern (both diagonal blocks are
     # nonzero at any sensible state); a Newton iterate far off can still hit a zero pivot, then pivot.
     try:
         # SymmetricMode: the pattern is symmetric; SuperLU's column etree handling is then ~7x faster.
-        return splu(k, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True)), n, nb
+        lu = splu(k, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+        return lu, lay.n, lay.nb
     except RuntimeError:
-        return splu(k, permc_spec="COLAMD"), n, nb
+        return splu(k, permc_spec="COLAMD"), lay.n, lay.nb
 
 
 def _solve(lu, b: np.ndarray) -> np.ndarray:

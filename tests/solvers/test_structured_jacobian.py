@@ -4,13 +4,16 @@ import numpy as np
 import pytest
 
 import foammesh as fm
-from solvers import Params, relax
+from solvers import Params, pardiso, relax
 from solvers.stiff import StructuredFoam, _Identity, _lu, _solve
 from solvers.system import FoamSystem
 
+BACKENDS = ["superlu", pytest.param("pardiso", marks=pytest.mark.skipif(not pardiso.available(), reason="no MKL"))]
 
+
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("model", ["paper", "variational"])
-def test_structured_jacobian_matches_central_differences_and_solves(model):
+def test_structured_jacobian_matches_central_differences_and_solves(model, backend):
     m = fm.voronoi_foam(12, seed=1, boundary="free", lloyd=1)
     relax(m)
     m.height[:] *= 1.3  # off equilibrium
@@ -23,5 +26,5 @@ def test_structured_jacobian_matches_central_differences_and_solves(model):
     assert np.abs(dense - fd).max() < 1e-4 * np.abs(fd).max()
     c = 0.01
     r = np.random.default_rng(0).normal(size=y.size)
-    x = _solve(_lu(_Identity(y.size) - c * j), r)
+    x = _solve(_lu(_Identity(y.size) - c * j, backend), r)
     assert np.allclose((np.eye(y.size) - c * dense) @ x, r, atol=1e-8 * np.abs(r).max())

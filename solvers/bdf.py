@@ -35,13 +35,18 @@ class FoamBDF(BDF):
     above which the Jacobian and its factorisation are recomputed at the current
     iterate (0.3: one refresh costs about as much as three cheap iterations).
     ``min_growth``: a step-size increase smaller than this factor is not taken, so
-    the factorisation is kept (1.5, as CVODE).
+    the factorisation is kept (1.5, as CVODE). After Newton's iteration fails at a
+    step ``h``, steps are capped at ``newton_cap * h`` (0.8), a cap that grows by
+    ``cap_growth`` (1.03) per accepted step.
     """
 
     slow_rate = 0.3
     min_growth = 1.5
+    newton_cap = 0.8
+    cap_growth = 1.03
+    _h_cap = np.inf
 
-    def _newton(self, t_new, y_predict, c, psi, lu, scale, tol):
+    def _newton(self, t_new, y_predict, c, psi, lu, scale, tol, fresh=False):
         d = 0.0
         y = y_predict.copy()
         dy_norm_old = None
@@ -59,6 +64,10 @@ class FoamBDF(BDF):
             d += dy
             if dy_norm == 0 or (rate is not None and rate < 1 and rate / (1 - rate) * dy_norm < tol):
                 return True, k + 1, y, d, lu
+            if rate is not None and rate >= 1 and not fresh:
+                # Diverging on an old Jacobian: a refresh at this iterate starts from a worse point
+                # than the caller's full Jacobian at the predictor does.
+                break
             if rate is not None and rate > self.slow_rate and k < NEWTON_MAXITER - 1:
                 update = getattr(self, "jac_update", None)
                 try:
@@ -119,7 +128,9 @@ class FoamBDF(BDF):
                         self.J = self.jac(t, self.y)
                         current_jac = True
                         continue
-                converged, n_iter, y_new, d, lu = self._newton(t_new, y_predict, c, psi, lu, scale, self.newton_tol)
+                converged, n_iter, y_new, d, lu = self._newton(
+                    t_new, y_predict, c, psi, lu, scale, self.newton_tol, current_jac
+                )
                 if not converged:
                     if current_jac:
                         break
@@ -127,6 +138,9 @@ class FoamBDF(BDF):
                     lu = None
                     current_jac = True
             if not converged:
+                # Newton's failure, not the error, limits h here: without a cap the controller
+                # grows straight back to the failing step (seen in the holds, every other step).
+                self._h_cap = min(self._h_cap, self.newton_cap * h_abs)
                 h_abs *= 0.5
                 change_D(D, order, 0.5)
                 self.n_equal_steps = 0
@@ -149,6 +163,7 @@ class FoamBDF(BDF):
             else:
                 step_accepted = True
         self.n_equal_steps += 1
+        self._h_cap *= self.cap_growth
         self.t = t_new
         self.y = y_new
         self.h_abs = h_abs
@@ -167,6 +182,8 @@ class FoamBDF(BDF):
             factors = error_norms ** (-1 / np.arange(order, order + 3))
         delta_order = int(np.argmax(factors)) - 1
         factor = min(MAX_FACTOR, safety * np.max(factors))
+        if factor > 1.0:
+            factor = max(1.0, min(factor, self._h_cap / self.h_abs))
         if delta_order == 0 and 1.0 <= factor < self.min_growth:
             # A small gain is not worth a new factorisation (CVODE's rule): keep h, keep the LU.
             self.n_equal_steps = 0

@@ -58,6 +58,7 @@ def run_step(args: argparse.Namespace) -> int:
         "bubbles": mesh.n_bubbles,
         "unknowns": int(y.size + mesh.n_bubble_slots),
         "lu_fill": _fill(lu[0]),
+        "lu_backend": "superlu" if hasattr(lu[0], "L") else "pardiso",
         "rate_ms": 1e3 * t_rate,
         "jacobian_ms": 1e3 * t_jac,
         "lu_ms": 1e3 * t_lu,

@@ -30,6 +30,7 @@ from .conserve import restore_areas
 from .errors import SimulationError
 from .integrate import jacobian_sparsity
 from .params import Params
+from .pardiso import quiet_blas
 from .stiff import StructuredFoam, install
 from .system import FoamSystem
 
@@ -208,7 +209,8 @@ class Evolver:
         y = self.system.state()
         solver = self._solver(t0, y, t1)
         try:
-            return self._run(solver, t1, rec, on_record)
+            with quiet_blas():
+                return self._run(solver, t1, rec, on_record)
         finally:
             self._count(self._live)
 

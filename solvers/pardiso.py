@@ -56,6 +56,23 @@ def available() -> bool:
     return bool(_load())
 
 
+def quiet_blas() -> contextlib.AbstractContextManager:
+    """A context in which OpenBLAS runs on one thread, so it does not fight PARDISO's OpenMP threads.
+
+    Between factorisations MKL's threads spin-wait for the next parallel region; a
+    multi-threaded OpenBLAS ``dot`` or norm in the meantime gets no core (measured:
+    one cycle at 10^4 bubbles 71 s with both pools, 49 s with OpenBLAS on one thread).
+    A null context where MKL is absent.
+    """
+    if not available():
+        return contextlib.nullcontext()
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    # threadpoolctl keys a limit by user API or library prefix (libopenblas, libscipy_openblas, ...)
+    prefixes = {lib["prefix"] for lib in threadpool_info() if lib["internal_api"] == "openblas"}
+    return threadpool_limits(limits=dict.fromkeys(prefixes, 1))
+
+
 class PardisoError(RuntimeError):
     """PARDISO returned a nonzero error code (a zero pivot, out of memory, ...)."""
 

@@ -19,6 +19,7 @@ from foammesh import FoamMesh
 
 from .evolve import Evolver
 from .params import Params
+from .pardiso import quiet_blas
 from .stiff import StructuredFoam, _Identity, _lu, _solve
 from .system import FoamSystem
 
@@ -102,12 +103,15 @@ def relax(
     ev = Evolver(mesh, p, t1=t1)
     e0 = mesh_free_energy(mesh, p)
     target = max(ftol * p.tension * p.gap, roundoff_force(mesh, p))
-    t, steps = _continuation(ev, target) if method == "continuation" else (0.0, 0)
+    with quiet_blas():
+        t, steps = _continuation(ev, target) if method == "continuation" else (0.0, 0)
     span = 0.5
     res = ev.system.residual()
     while res > target and t < max_time:
         # Flow (with T1s) until the forces are small, then polish with damped Newton steps.
-        if res < 1e-4 * p.tension * p.gap and _polish(ev.system, target):
+        with quiet_blas():
+            polished = res < 1e-4 * p.tension * p.gap and _polish(ev.system, target)
+        if polished:
             res = ev.system.residual()
             break
         t = ev.advance(t, t + span)

@@ -11,8 +11,11 @@ and its two vertices), ``U = d rate / d P`` (``n x nb``), ``G = dA / d state``
 (``nb x n``, exact, from the arc geometry) and ``dP/dA = -gamma P / A``. The
 implicit step's system ``(I - c J) x = r`` is solved as the augmented sparse
 system ``[[I - c J_loc, -c U], [diag(dP/dA) G, -I]] [x; z] = [r; 0]``, whose
-factors stay sparse (``z`` is the pressure change). :func:`install` plugs this
-into a ``scipy.integrate.BDF`` solver object (:class:`solvers.bdf.FoamBDF`).
+factors stay sparse (``z`` is the pressure change). Its pattern is fixed for a
+topology (:class:`AugmentedLayout`), so MKL's PARDISO (:mod:`solvers.pardiso`)
+orders and analyses it once and then only refactors; SuperLU is the fallback
+where MKL is absent. :func:`install` plugs this into a ``scipy.integrate.BDF``
+solver object (:class:`solvers.bdf.FoamBDF`).
 
 The film drag's nonlinearity is not differenced: ``J_loc`` and ``U`` are taken
 with the drag linear and their film rows scaled by the drag's slope
@@ -235,6 +238,7 @@ class StructuredFoam:
                 g_rows.append(fc[inner])
                 g_cols.append(q[inner])
         self.layout = AugmentedLayout(self.d_loc, self.d_u, np.concatenate(g_rows), np.concatenate(g_cols))
+        self._g_at = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
         nfc = m.b_halfedge.shape[0]
         self.p = np.zeros(nfc)
         self.rows = np.zeros(10 * nf, dtype=np.int64)
@@ -297,7 +301,10 @@ class StructuredFoam:
         d0 = np.zeros(lay.row.size)
         d0[lay.at_top] = 1.0
         d0[lay.at_bottom] = -1.0
-        np.add.at(d0, lay.where(r[keep] + self.n, c[keep]), cg[r[keep]] * v[keep])
+        gr, gc = r[keep], c[keep]
+        if not (np.array_equal(self._g_at[0], gr) and np.array_equal(self._g_at[1], gc)):
+            self._g_at = (gr.copy(), gc.copy(), lay.where(gr + self.n, gc))  # the same until a film's chord is 0
+        d0 += np.bincount(self._g_at[2], weights=cg[gr] * v[keep], minlength=d0.size)  # films share (bubble, vertex)
         d1 = np.zeros(lay.row.size)
         d1[lay.at_loc] = -jloc.data
         d1[lay.at_u] = -u.data

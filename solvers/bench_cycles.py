@@ -44,6 +44,8 @@ def run_cycles(args: argparse.Namespace) -> int:
         "steps": st.steps,
         "rate_evals": st.rate_evals,
         "restarts": st.restarts,
+        "jacobians": st.jacobians,
+        "factorisations": st.factorisations,
         "t1_count": len(sim.t1_log),
         "t1_per_cycle": len(sim.t1_log) / max(1, args.cycles),
         "passive_dV_over_V": passive_volume_change(traj, sim.active),

@@ -1,9 +1,10 @@
 """``foam bench step``: the cost of one implicit step's parts (Jacobian, LU, solve, rate) vs foam size.
 
 A cycle of the paper's protocol takes about the same number of steps at any
-size (~270 at rtol 1e-6, atol 1e-9 m, for 200 and for 1000 bubbles), each with
-about one factorisation, so these per-step figures give the growth of a cycle's
-cost from 10^3 to 10^5 bubbles without running one.
+size (~270-290 at rtol 1e-6, atol 1e-9 m, for 10^3 and for 10^4 bubbles), with
+0.7-1.1 factorisations and ~4 solves per step, so these per-step figures give
+the growth of a cycle's cost from 10^3 to 10^5 bubbles without running one.
+``lu_backend`` says which sparse LU did the work (PARDISO or SuperLU).
 """
 
 from __future__ import annotations

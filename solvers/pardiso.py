@@ -77,6 +77,8 @@ class PardisoError(RuntimeError):
     """PARDISO returned a nonzero error code (a zero pivot, out of memory, ...)."""
 
 
+_DOMAIN_PARDISO = 4  # MKL_DOMAIN_PARDISO in mkl_service.h
+
 _ERRORS = {-1: "input inconsistent", -2: "not enough memory", -3: "reordering problem",
            -4: "zero pivot, numerical factorisation failed", -7: "diagonal matrix is singular"}  # fmt: skip
 
@@ -93,15 +95,15 @@ class Pardiso:
         The pattern (CSR). It must hold ``(j, i)`` wherever it holds ``(i, j)``
         (store zeros where needed), and the whole diagonal.
     threads : int
-        OpenMP threads for MKL (MKL's own default, the physical cores, when 0).
+        OpenMP threads PARDISO uses for this pattern; 0 (default) is MKL's default, the
+        physical cores. The analysis is made for this count, and each call sets it
+        (factoring with another count than the analysis's gives NaNs).
     """
 
     def __init__(self, indptr: np.ndarray, indices: np.ndarray, threads: int = 0) -> None:
         lib = _load()
         if not lib:
             raise RuntimeError("MKL's PARDISO is not available: install the 'mkl' package (x86-64)")
-        if threads > 0:
-            lib.MKL_Set_Num_Threads(ctypes.c_int(threads))
         self.pt = np.zeros(64, dtype=np.int64)
         self.iparm = np.zeros(64, dtype=np.int32)
         ip = self.iparm
@@ -111,7 +113,6 @@ class Pardiso:
         ip[9] = 13  # pivot perturbation 1e-13
         ip[10] = 0  # no scaling ...
         ip[12] = 0  # ... nor weighted matching (the step matrices are diagonally dominant)
-        ip[23] = 1  # two-level parallel factorisation (~20% faster on two cores)
         ip[17] = -1  # report the factors' size
         ip[34] = 1  # zero-based indices
         n = indptr.size - 1
@@ -119,6 +120,10 @@ class Pardiso:
         if (pat != pat.T).nnz or np.any(pat.diagonal() == 0):
             raise ValueError("Pardiso: the pattern must be structurally symmetric and hold the whole diagonal")
         self.n = n
+        self.threads = int(threads)
+        # Two-level parallel factorisation: ~20% faster on two cores; with one thread it made the
+        # cycle's implicit steps fail at a drive corner (measured), so it is off there.
+        ip[23] = 0 if self.threads == 1 else 1
         self.indptr = np.ascontiguousarray(indptr, dtype=np.int32)
         self.indices = np.ascontiguousarray(indices, dtype=np.int32)
         self.generation = 0
@@ -128,6 +133,7 @@ class Pardiso:
         self._live = True
 
     def _call(self, phase: int, data: np.ndarray, b: np.ndarray | None = None) -> np.ndarray | None:
+        _lib.MKL_Domain_Set_Num_Threads(ctypes.c_int(self.threads), ctypes.c_int(_DOMAIN_PARDISO))
         i32 = ctypes.c_int32
         err = i32(0)
         one = i32(1)

@@ -29,6 +29,14 @@ def test_factor_solves_a_nonsymmetric_system_to_roundoff():
     assert solver.nnz_factors() >= a.nnz  # the factors hold at least the matrix
 
 
+@pytest.mark.parametrize("threads", [1, 2])
+def test_one_or_two_threads_give_the_same_solution(threads):
+    a = _grid_laplacian_plus_drift(60, 0.4)
+    b = np.random.default_rng(1).normal(size=a.shape[0])
+    x = pardiso.Pardiso(a.indptr, a.indices, threads=threads).factor(a.data).solve(b)
+    assert np.abs(a @ x - b).max() < 1e-10 * np.abs(b).max()
+
+
 def test_refactoring_new_values_reuses_the_pattern_and_retires_the_old_factor():
     a = _grid_laplacian_plus_drift(12, 0.2)
     solver = pardiso.Pardiso(a.indptr, a.indices)

@@ -22,11 +22,12 @@ import ctypes
 import glob
 import os
 import sys
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
 
-_lib = None
+_lib: Any = None  # the loaded library, False once it was not found
 
 
 def _load():
@@ -66,7 +67,7 @@ def quiet_blas() -> contextlib.AbstractContextManager:
     """
     if not available():
         return contextlib.nullcontext()
-    from threadpoolctl import threadpool_info, threadpool_limits
+    from threadpoolctl import threadpool_info, threadpool_limits  # type: ignore[import-untyped]
 
     # threadpoolctl keys a limit by user API or library prefix (libopenblas, libscipy_openblas, ...)
     prefixes = {lib["prefix"] for lib in threadpool_info() if lib["internal_api"] == "openblas"}
@@ -132,7 +133,8 @@ class Pardiso:
         self._call(11, self._data)
         self._live = True
 
-    def _call(self, phase: int, data: np.ndarray, b: np.ndarray | None = None) -> np.ndarray | None:
+    def _call(self, phase: int, data: np.ndarray, b: np.ndarray | None = None) -> np.ndarray:
+        """One PARDISO phase; returns the solution (phase 33) or a dummy."""
         _lib.MKL_Domain_Set_Num_Threads(ctypes.c_int(self.threads), ctypes.c_int(_DOMAIN_PARDISO))
         i32 = ctypes.c_int32
         err = i32(0)
@@ -147,7 +149,7 @@ class Pardiso:
                      x.ctypes.data, ctypes.byref(err))  # fmt: skip
         if err.value != 0:
             raise PardisoError(f"PARDISO phase {phase}: error {err.value} ({_ERRORS.get(err.value, 'see MKL docs')})")
-        return None if b is None else x
+        return x
 
     def factor(self, data: np.ndarray) -> PardisoLU:
         """Factor the matrix of this pattern with values ``data`` (the CSR data array); the older factor dies."""

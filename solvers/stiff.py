@@ -148,8 +148,7 @@ class AugmentedLayout:
         self.at_u = self.where(ur, uc)
         self.at_top = self.where(d[:n], d[:n])
         self.at_bottom = self.where(d[n:], d[n:])
-        self.top_row = self.row < n
-        self.solver = None  # a PARDISO handle bound to this pattern, made at the first factorisation
+        self.solver: pardiso.Pardiso | None = None  # bound to this pattern, made at the first factorisation
 
     def where(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """Positions in the pattern's data of the entries ``(rows, cols)`` (all must be in the pattern)."""
@@ -165,11 +164,11 @@ class StructuredJacobian:
     """``J_loc + U diag(cg) G`` at one state (see the module docstring), laid out for the augmented matrix."""
 
     def __init__(
-        self, jloc: sp.csc_matrix, u: sp.csc_matrix, cg: np.ndarray, g: sp.csc_matrix, slope: np.ndarray | None = None,
-        layout: AugmentedLayout | None = None, d0: np.ndarray | None = None, d1: np.ndarray | None = None,
+        self, jloc: sp.csc_matrix, u: sp.csc_matrix, cg: np.ndarray, g: sp.csc_matrix, slope: np.ndarray,
+        layout: AugmentedLayout, d0: np.ndarray, d1: np.ndarray,
     ) -> None:  # fmt: skip
         self.jloc, self.u, self.cg, self.g = jloc, u, cg, g
-        self.slope = np.ones(jloc.shape[0]) if slope is None else slope  # drag slopes the film rows carry
+        self.slope = slope  # drag slopes the film rows carry
         self.shape = jloc.shape
         # The augmented matrix is d0 + c d1 over layout's pattern: d0 = [[I, 0], [cg G, -I]], d1 = [[-J_loc, -U], 0].
         self.layout, self.d0, self.d1 = layout, d0, d1
@@ -220,11 +219,11 @@ class StructuredFoam:
         # force is the tangents' alone: no pressure in it).
         fc = m.he_bubble[live]
         inner = fc < nb
-        hv = [2 * nv + f[inner]]
+        rows = [2 * nv + f[inner]]
         if system.model != PAPER:
-            hv += [2 * v[inner], 2 * v[inner] + 1]
-        hb = np.concatenate([fc[inner]] * len(hv))
-        hv = np.concatenate(hv)
+            rows += [2 * v[inner], 2 * v[inner] + 1]
+        hb = np.concatenate([fc[inner]] * len(rows))
+        hv = np.concatenate(rows)
         sp_u = sp.csc_matrix((np.ones(hv.size), (hv, hb)), shape=(n, nb))
         sp_u.data[:] = 1.0
         self.d_u = ColoredDifference(sp_u)

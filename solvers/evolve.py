@@ -112,14 +112,14 @@ class Evolver:
         if self.structured:
             solver = FoamBDF(self._fun, t0, y0, t_bound, rtol=p.rtol, atol=p.atol, max_step=p.max_step,
                              jac=sp.csc_matrix((y0.size, y0.size)))  # fmt: skip
-            install(solver, self._structured_foam())
+            install(solver, self.structured_foam())
             return solver
         return BDF(
             self._fun, t0, y0, t_bound, rtol=p.rtol, atol=p.atol, max_step=p.max_step,
             jac_sparsity=jacobian_sparsity(self.mesh),
         )  # fmt: skip
 
-    def _structured_foam(self) -> StructuredFoam:
+    def structured_foam(self) -> StructuredFoam:
         """The structured Jacobian's builder, kept across segments while the topology stays the same.
 
         Its colouring and its matrix pattern's analysis (ordering, symbolic LU) cost

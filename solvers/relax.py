@@ -110,7 +110,7 @@ def relax(
     while res > target and t < max_time:
         # Flow (with T1s) until the forces are small, then polish with damped Newton steps.
         with quiet_blas():
-            polished = res < 1e-4 * p.tension * p.gap and _polish(ev.system, target)
+            polished = res < 1e-4 * p.tension * p.gap and _polish(ev, target)
         if polished:
             res = ev.system.residual()
             break
@@ -167,7 +167,7 @@ def _continuation(ev: Evolver, target: float, h0: float = 0.1, max_iter: int = 4
     from .energy import mesh_free_energy
 
     system, p = ev.system, ev.params
-    foam = StructuredFoam(system)
+    foam = ev.structured_foam()
     eye = _Identity(system.n)
     y = system.state()
     res = system.residual()
@@ -194,7 +194,7 @@ def _continuation(ev: Evolver, target: float, h0: float = 0.1, max_iter: int = 4
         steps += 1
         y, energy = y_new, e_new
         if ev._t1s(y, t):
-            foam = StructuredFoam(system)  # the pattern changed with the topology
+            foam = ev.structured_foam()  # the pattern changed with the topology
             y = system.state()
             energy = mesh_free_energy(system.mesh, p)
         res = system.residual()
@@ -202,7 +202,7 @@ def _continuation(ev: Evolver, target: float, h0: float = 0.1, max_iter: int = 4
     return t, steps
 
 
-def _polish(system: FoamSystem, target: float, iters: int = 30) -> bool:
+def _polish(ev: Evolver, target: float, iters: int = 30) -> bool:
     """Backward-Euler steps with a long pseudo-time step (a regularised Newton) until the forces < ``target``.
 
     The free cluster's rigid motions make the force Jacobian singular; the
@@ -211,9 +211,10 @@ def _polish(system: FoamSystem, target: float, iters: int = 30) -> bool:
     (:mod:`solvers.stiff`). Returns success; on failure the mesh is left at its
     state before polishing.
     """
+    system = ev.system
     y0 = system.state()
     y = y0.copy()
-    foam = StructuredFoam(system)
+    foam = ev.structured_foam()  # the evolver's, kept while the topology is the same
     eye = _Identity(y.size)
     h = 1e3
     for _ in range(iters):

@@ -148,11 +148,17 @@ class AugmentedLayout:
         self.at_u = self.where(ur, uc)
         self.at_top = self.where(d[:n], d[:n])
         self.at_bottom = self.where(d[n:], d[n:])
+        self.loc_pattern = (loc.indices, loc.indptr, loc.shape)
+        self.u_pattern = (u.indices, u.indptr, u.shape)
         self.solver: pardiso.Pardiso | None = None  # bound to this pattern, made at the first factorisation
 
     def where(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """Positions in the pattern's data of the entries ``(rows, cols)`` (all must be in the pattern)."""
         return np.searchsorted(self._keys, rows.astype(np.int64) * (self.n + self.nb) + cols)
+
+    def row_factor(self, top: np.ndarray) -> np.ndarray:
+        """Per-entry factors that scale the top block's rows by ``top`` (length ``n``) and leave the bottom rows."""
+        return np.r_[top, np.ones(self.nb)][self.row]
 
     def matrix(self, data: np.ndarray) -> sp.csr_matrix:
         """The pattern with values ``data`` as a CSR matrix."""
@@ -161,17 +167,40 @@ class AugmentedLayout:
 
 
 class StructuredJacobian:
-    """``J_loc + U diag(cg) G`` at one state (see the module docstring), laid out for the augmented matrix."""
+    """``J_loc + U diag(cg) G`` at one state (see the module docstring), laid out for the augmented matrix.
+
+    Only the augmented matrix's data are kept: ``d0 + c d1`` over ``layout``'s pattern,
+    ``d0 = [[I, 0], [cg G, -I]]`` and ``d1 = [[-J_loc, -U], 0]``; the blocks
+    ``jloc``, ``u`` and ``g`` are read back from them on demand.
+    """
 
     def __init__(
-        self, jloc: sp.csc_matrix, u: sp.csc_matrix, cg: np.ndarray, g: sp.csc_matrix, slope: np.ndarray,
-        layout: AugmentedLayout, d0: np.ndarray, d1: np.ndarray,
+        self, layout: AugmentedLayout, d0: np.ndarray, d1: np.ndarray, cg: np.ndarray, slope: np.ndarray,
+        g_entries: tuple[np.ndarray, np.ndarray, np.ndarray],
     ) -> None:  # fmt: skip
-        self.jloc, self.u, self.cg, self.g = jloc, u, cg, g
-        self.slope = slope  # drag slopes the film rows carry
-        self.shape = jloc.shape
-        # The augmented matrix is d0 + c d1 over layout's pattern: d0 = [[I, 0], [cg G, -I]], d1 = [[-J_loc, -U], 0].
         self.layout, self.d0, self.d1 = layout, d0, d1
+        self.cg = cg
+        self.slope = slope  # drag slopes the film rows carry
+        self._g_entries = g_entries  # (bubble rows, state columns, dA/dstate) of G
+        self.shape = (layout.n, layout.n)
+
+    @property
+    def jloc(self) -> sp.csc_matrix:
+        """``J_loc`` (CSC, the colouring pattern's layout)."""
+        indices, indptr, shape = self.layout.loc_pattern
+        return sp.csc_matrix((-self.d1[self.layout.at_loc], indices, indptr), shape=shape)
+
+    @property
+    def u(self) -> sp.csc_matrix:
+        """``U = d rate / d P`` (CSC)."""
+        indices, indptr, shape = self.layout.u_pattern
+        return sp.csc_matrix((-self.d1[self.layout.at_u], indices, indptr), shape=shape)
+
+    @property
+    def g(self) -> sp.csc_matrix:
+        """``G = dA / d state`` (CSC, bubbles x state)."""
+        r, c, v = self._g_entries
+        return sp.csc_matrix((v, (r, c)), shape=(self.cg.size, self.layout.n))
 
     def __rmul__(self, c: float) -> _Scaled:
         return _Scaled(float(c), self)
@@ -228,12 +257,11 @@ class StructuredFoam:
         sp_u.data[:] = 1.0
         self.d_u = ColoredDifference(sp_u)
         self.nb = nb
-        ga, gb = m.he_origin[2 * fl], m.he_origin[2 * fl + 1]
         g_rows, g_cols = [], []
         for side in range(2):
             fc = m.he_bubble[2 * fl + side]
             inner = fc < nb
-            for q in (2 * ga, 2 * ga + 1, 2 * gb, 2 * gb + 1, 2 * nv + fl):
+            for q in (2 * a, 2 * a + 1, 2 * b, 2 * b + 1, 2 * nv + fl):
                 g_rows.append(fc[inner])
                 g_cols.append(q[inner])
         self.layout = AugmentedLayout(self.d_loc, self.d_u, np.concatenate(g_rows), np.concatenate(g_cols))
@@ -285,14 +313,9 @@ class StructuredFoam:
             return self._rate_at(y, p)
 
         u = self.d_u(rate_p, np.zeros(nb), r0, dp)
-        # Film rows: w(x) of the linear rate x, so d w = w'(x) d x (vertex rows are linear in the force).
-        slope = self._slopes(r0)
-        _scale_rows(jloc, slope)
-        _scale_rows(u, slope)
         k = area_gradient(xy, m.he_origin, m.he_bubble, h, chord, theta, nv, self.rows, self.cols, self.vals)
         r, c, v = self.rows[:k], self.cols[:k], self.vals[:k]
         keep = r < nb
-        g = sp.csc_matrix((v[keep], (r[keep], c[keep])), shape=(nb, self.n))
         cg = np.zeros(nb)
         ok = (m.b_halfedge[:nb] >= 0) & (area[:nb] > 0)
         cg[ok] = -par.gamma * p0[:nb][ok] / area[:nb][ok]
@@ -307,7 +330,10 @@ class StructuredFoam:
         d1 = np.zeros(lay.row.size)
         d1[lay.at_loc] = -jloc.data
         d1[lay.at_u] = -u.data
-        return StructuredJacobian(jloc, u, cg, g, slope, lay, d0, d1)
+        # Film rows: w(x) of the linear rate x, so d w = w'(x) d x (vertex rows are linear in the force).
+        slope = self._slopes(r0)
+        d1 *= lay.row_factor(slope)
+        return StructuredJacobian(lay, d0, d1, cg, slope, (gr, gc, v[keep]))
 
     def _pressures_at(self, t: float, y: np.ndarray) -> None:
         """The gas at ``t``, the geometry at ``y`` (into the system's scratch) and the pressures (into ``self.p``)."""
@@ -334,17 +360,8 @@ class StructuredFoam:
         """
         self._pressures_at(t, y)
         slope = self._slopes(self._rate_at(y, self.p))
-        jloc, u = jac.jloc.copy(), jac.u.copy()
-        _scale_rows(jloc, slope / jac.slope)
-        _scale_rows(u, slope / jac.slope)
-        lay = jac.layout
-        d1 = jac.d1 * (slope / jac.slope)[np.minimum(lay.row, lay.n - 1)]  # d1 is zero on the bottom rows
-        return StructuredJacobian(jloc, u, jac.cg, jac.g, slope, lay, jac.d0, d1)
-
-
-def _scale_rows(a: sp.csc_matrix, factor: np.ndarray) -> None:
-    """``diag(factor) @ a`` in place (CSC: ``indices`` are rows), keeping the pattern."""
-    a.data *= factor[a.indices]
+        d1 = jac.d1 * jac.layout.row_factor(slope / jac.slope)
+        return StructuredJacobian(jac.layout, jac.d0, d1, jac.cg, slope, jac._g_entries)
 
 
 def _lu(a: _Scaled, backend: str = "auto"):

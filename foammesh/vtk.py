@@ -300,8 +300,7 @@ class SeriesWriter:
         self.frames.append((t, name))
         frames = list(self.frames)
         if self._pool is None:
-            _write_vtu(m, vtu, self.compression)
-            self._write_pvd(frames)
+            self._write_frame(m, vtu, frames)
             return vtu
         self._reap(wait=False)
         self._pending.append(self._pool.submit(self._write_frame, m, vtu, frames))

@@ -31,7 +31,7 @@ def _find(run: Path, names: tuple[str, ...], pattern: str) -> Path | None:
 
 
 def _checkpoint_mesh(path: Path) -> Any:
-    """The mesh of a :class:`solvers.simulation.Simulation` checkpoint (the run's last cycle end),
+    """The mesh of a :class:`solvers.dynamics.simulation.Simulation` checkpoint (the run's last cycle end),
     or None if the file is not one."""
     import json
 
@@ -88,9 +88,9 @@ def run_analyze(args: argparse.Namespace) -> int:
                 return _fail("analyze", str(e))
     if traj.n_frames < 3:
         return _fail("analyze", f"{h5} has {traj.n_frames} frames: too few to measure")
-    from analysis.frames import FrameError, list_frames
-    from analysis.pipeline import analyze
-    from analysis.reconstruct_cli import FRAMES_FILE, read_frame_list
+    from analysis.measure.pipeline import analyze, report
+    from analysis.reconstruction.cli import FRAMES_FILE, read_frame_list
+    from analysis.reconstruction.frames import FrameError, list_frames
 
     frames = None
     try:
@@ -112,24 +112,6 @@ def run_analyze(args: argparse.Namespace) -> int:
         return _fail("analyze", f"{h5}: {e}")
     print(report(summary, out))
     return 0
-
-
-def report(s: dict[str, Any], out: Path) -> str:
-    """A few lines summarising ``summary.json`` for the terminal."""
-    t1 = s["t1_per_cycle"]
-    return "\n".join(
-        [
-            f"{s['n_cycles']} cycles, {s['n_frames']} frames, {s['n_vertices']} vertices, "
-            f"D = {s['mean_bubble_diameter']:.4g} {s['units']}",
-            f"displacement exponent {s['displacement_exponent']:.3f} +- {s['displacement_exponent_stderr']:.3f}",
-            f"T1 per cycle: reversible {t1['reversible']}, irreversible {t1['irreversible']}",
-            f"  inflation {t1['inflation']}, deflation {t1['deflation']}",
-            f"swirl flips per cycle {s['swirl_flips_per_cycle']}",
-            f"energy per cycle ({s['energy_unit']}): {', '.join(f'{x:.6g}' for x in s['energy_per_cycle'])}"
-            f" (last vs first {s['energy_relative_change']:+.3g})",
-            f"wrote summary.json and {len(s['figures'])} figure files in figures/ to {out}",
-        ]
-    )
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

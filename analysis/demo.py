@@ -3,10 +3,10 @@
 A polydisperse Voronoi foam (default 1000 bubbles, a free disk-shaped cluster, one Lloyd step),
 relaxed to equilibrium, then the paper's protocol on its central bubble: ramp-hold-de-ramp-hold
 over 32 s (ramps of 8 s), amplitude one bubble volume, 10 cycles, overdamped
-(:class:`solvers.simulation.Simulation`), recorded every second. The run directory then holds
+(:class:`solvers.dynamics.simulation.Simulation`), recorded every second. The run directory then holds
 ``trajectory.h5``, the ParaView series ``foam.pvd`` (+ one ``.vtu`` per frame), the relaxed
 ``initial.foam.npz`` and the ``final.foam.npz`` meshes, and the analysis: ``summary.json`` and
-``figures/`` (see :mod:`analysis.pipeline`), exactly as ``foam analyze`` would write them.
+``figures/`` (see :mod:`analysis.measure.pipeline`), exactly as ``foam analyze`` would write them.
 """
 
 from __future__ import annotations
@@ -43,11 +43,11 @@ def run_demo(
     import json
 
     import foammesh as fm
-    from analysis.pipeline import analyze
-    from solvers.drive import RampHold
-    from solvers.params import Params
-    from solvers.relax import relax
-    from solvers.simulation import Simulation
+    from analysis.measure.pipeline import analyze
+    from solvers.dynamics.drive import RampHold
+    from solvers.dynamics.params import Params
+    from solvers.dynamics.relax import relax
+    from solvers.dynamics.simulation import Simulation
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -97,7 +97,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     """``foam demo``: 0 on success; bad options give one line and exit code 2."""
     import sys
 
-    from analysis.cli import report
+    from analysis.measure.pipeline import report
 
     for name, val, ok in (
         ("--bubbles", args.bubbles, args.bubbles >= 10),

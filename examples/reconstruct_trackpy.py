@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis import read_frame, reconstruct_sequence
-from analysis.reconstruct_cli import draw_overlay
+from analysis.reconstruction.cli import draw_overlay
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "trackpy-foam"
 ROI = (48, 0, 735, 640)  # x0, y0, x1, y1 in pixels

@@ -17,9 +17,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from solvers.four_bubble import four_bubble
-from solvers.springs import spring_network
-from solvers.three_film import three_film
+from solvers.models.four_bubble import four_bubble
+from solvers.models.springs import spring_network
+from solvers.models.three_film import three_film
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "example_output")
 out.mkdir(parents=True, exist_ok=True)

@@ -11,9 +11,9 @@ import sys
 from pathlib import Path
 
 import foammesh as fm
-from solvers.edge_model import EdgeLengthModel
-from solvers.edge_model_figures import figure_6
-from solvers.sweep_cli import run_spec
+from solvers.models.edge_model import EdgeLengthModel
+from solvers.models.edge_model_figures import figure_6
+from solvers.sweeps.cli import run_spec
 
 
 def main(out: Path) -> None:

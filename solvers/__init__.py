@@ -2,24 +2,33 @@
 
 Public API: :class:`Params` (SI parameters), :func:`relax` (equilibrium at fixed
 gas content, with T1s), :class:`Simulation` (drive protocols, automatic T1/T2,
-recording), the force kernels (:mod:`solvers.forces`), the paper's small models
-(:mod:`solvers.three_film`, :mod:`solvers.four_bubble`, :mod:`solvers.springs`), the
-statistical edge-length model (:class:`EdgeLengthModel`) and Dask parameter sweeps
-(:func:`sweep`; the module is :mod:`solvers.sweep`).
+recording), the paper's small models (:func:`three_film`, :func:`four_bubble`,
+:func:`spring_network`), the statistical edge-length model (:class:`EdgeLengthModel`)
+and Dask parameter sweeps (:func:`sweep`).
+
+Where things live: :mod:`solvers.dynamics` is the engine (parameters, forces, Jacobian and
+linear algebra, integrators, the time loop, relaxation, drives, conservation after topology
+changes); :mod:`solvers.models` the paper's reduced models; :mod:`solvers.sweeps` the sweeps
+and ``foam sweep``; :mod:`solvers.cli` is ``foam simulate``. Benchmarks sit next to what they
+measure (``foam bench forces|step|cycles`` in :mod:`solvers.dynamics.bench`, ``foam bench
+sweep`` in :mod:`solvers.sweeps.cli`).
+
+Imports :mod:`foammesh`, never :mod:`analysis`; inside, ``models`` and ``sweeps`` build on
+``dynamics``, never the other way round.
 """
 
 from __future__ import annotations
 
-from .drive import Custom, Drive, RampHold, Sine
-from .edge_model import EdgeLengthModel, EdgeModelResult
-from .errors import SimulationError
-from .four_bubble import four_bubble, four_bubble_phase_diagram
-from .params import Params
-from .relax import RelaxReport, relax
-from .simulation import Simulation
-from .springs import spring_network
-from .sweep import read_results, sweep
-from .three_film import three_film, three_film_monte_carlo
+from solvers.dynamics.drive import Custom, Drive, RampHold, Sine
+from solvers.dynamics.errors import SimulationError
+from solvers.dynamics.params import Params
+from solvers.dynamics.relax import RelaxReport, relax
+from solvers.dynamics.simulation import Simulation
+from solvers.models.edge_model import EdgeLengthModel, EdgeModelResult
+from solvers.models.four_bubble import four_bubble, four_bubble_phase_diagram
+from solvers.models.springs import spring_network
+from solvers.models.three_film import three_film, three_film_monte_carlo
+from solvers.sweeps.runner import read_results, sweep
 
 __all__ = [
     "Custom",

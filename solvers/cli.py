@@ -108,10 +108,9 @@ def simulate(args: argparse.Namespace) -> int:
         print(EXAMPLE, end="")
         return 0
     from foammesh.io import save as fm_save
-
-    from .params import Params
-    from .relax import relax
-    from .simulation import Simulation, central_bubble, protocol_from_spec
+    from solvers.dynamics.params import Params
+    from solvers.dynamics.relax import relax
+    from solvers.dynamics.simulation import Simulation, central_bubble, protocol_from_spec
 
     if args.resume:
         out = args.out or (args.config.with_suffix("") if args.config else None)

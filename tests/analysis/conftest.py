@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import foammesh as fm
-from analysis.cycles import cycles_from_period, phases_from_period
-from analysis.displacement import potential_flow_pathlines, ramp_hold
+from analysis.measure.cycles import cycles_from_period, phases_from_period
+from analysis.measure.displacement import potential_flow_pathlines, ramp_hold
 from foammesh.trajectory import Trajectory, frame_record
 
 PERIOD, NPC = 32.0, 16

@@ -50,7 +50,7 @@ def test_analyze_writes_figures_and_known_summary(run_dir, capsys):
 
 
 def test_image_coordinates_give_the_same_swirl_map(make_synthetic):
-    from analysis.swirl import trajectory_swirl
+    from analysis.measure.swirl import trajectory_swirl
 
     up, _, sense = make_synthetic(n_bubbles=40, n_cycles=1)
     down, _, _ = make_synthetic(n_bubbles=40, n_cycles=1, y_axis="down")

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-pytest.importorskip("solvers.simulation")
+pytest.importorskip("solvers.dynamics.simulation")
 
 from foammesh.cli import main  # noqa: E402
 

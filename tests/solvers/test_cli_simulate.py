@@ -45,7 +45,7 @@ def test_a_reconstructed_foam_seeds_a_simulation(config, tmp_path, capsys):
     # A synthetic photograph -> reconstructed mesh (px) -> rescaled to metres -> relaxed and driven.
     import foammesh as fm
     from analysis import reconstruct
-    from analysis.synth import pixel_foam, render_foam
+    from analysis.reconstruction.synth import pixel_foam, render_foam
 
     truth, size = pixel_foam(16, bubble_diameter=40.0, margin=12.0, seed=3)
     mesh = reconstruct(render_foam(truth, (size, size), seed=1))

@@ -1,0 +1,293 @@
+"""`foam reconstruct FRAMES... --out DIR`: photographs to tracked meshes, tables and overlays.
+
+Frames are reconstructed in parallel with dask.distributed (a LocalCluster by
+default, ``--scheduler ADDRESS`` for a running cluster), then tracked and
+searched for T1s. DIR receives ``meshes/frame_NNNNN.foam.npz`` (native,
+:func:`foammesh.save`), ``vtk/frames.pvd`` with one ``.vtu`` per frame,
+``tracks.csv`` (bubble id, frame, centroid, area, flags), ``vertices.csv``,
+``t1.csv``, ``trajectory.h5``, ``frames.csv`` (the source frame of each
+trajectory frame: file and page, so ``foam analyze`` can average the photographs
+stroboscopically) and ``overlays/frame_NNNNN.png``. With ``--period`` every frame
+and T1 is labelled with its cycle and phase (ramp-hold, a quarter period each)
+and, with ``--active X Y``, the active site is recorded: the run can then be
+measured by ``foam analyze DIR``. Everything is written to ``DIR.partial`` and
+renamed to DIR only when complete, so an interrupted or failed run never leaves
+a directory that looks finished.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import shutil
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import foammesh as fm
+
+#: The list of source frames in a reconstructed run directory (columns frame, path, index).
+FRAMES_FILE = "frames.csv"
+
+
+def draw_overlay(
+    image: np.ndarray,
+    labels: np.ndarray,
+    path: str | Path,
+    *,
+    mesh: fm.FoamMesh | None = None,
+    centroids: np.ndarray | None = None,
+    t1_xy: np.ndarray | None = None,
+    title: str = "",
+) -> None:
+    """Write a PNG of ``image`` with the watershed skeleton (red), mesh films (cyan), vertices
+    (yellow; four-fold split vertices are ordinary vertices here), bubble centroids (green) and T1s (magenta rings)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows, cols = labels.shape
+    dpi = 100
+    scale = max(1.0, 1000.0 / max(rows, cols))
+    fig = plt.figure(figsize=(cols * scale / dpi, rows * scale / dpi), dpi=dpi)
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.imshow(image, cmap="gray", interpolation="nearest")
+    rgba = np.zeros((rows, cols, 4))
+    rgba[labels == 0] = (1.0, 0.1, 0.1, 0.55)
+    rgba[labels < 0] = (0.0, 0.0, 0.6, 0.25)
+    ax.imshow(rgba, interpolation="nearest")
+    if mesh is not None:
+        pts = mesh.sample_films(8)
+        for f in mesh.film_ids():
+            ax.plot(pts[f, :, 0], pts[f, :, 1], "-", color="cyan", lw=0.6)
+        v = mesh.vertex_ids()
+        ax.plot(mesh.xy[v, 0], mesh.xy[v, 1], ".", color="yellow", ms=2.5)
+    if centroids is not None and len(centroids):
+        ax.plot(centroids[:, 0], centroids[:, 1], "+", color="lime", ms=3, mew=0.6)
+    if t1_xy is not None and len(t1_xy):
+        ax.plot(t1_xy[:, 0], t1_xy[:, 1], "o", mfc="none", mec="magenta", ms=12, mew=1.5)
+    if title:
+        ax.text(5, 15, title, color="yellow", fontsize=9, backgroundcolor=(0, 0, 0, 0.5))
+    ax.set_xlim(-0.5, cols - 0.5)
+    ax.set_ylim(rows - 0.5, -0.5)
+    ax.axis("off")
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
+def _reconstruct_ref(ref: Any, options: dict[str, Any]) -> Any:
+    """Worker task: read and reconstruct one frame; errors come back as one line naming the frame."""
+    from analysis.reconstruction.frames import FrameError, read_frame
+    from analysis.reconstruction.reconstruct import reconstruct_frame
+    from analysis.reconstruction.segment import SegmentationError
+
+    try:
+        return reconstruct_frame(read_frame(ref), **options)
+    except (FrameError, SegmentationError, fm.TopologyError) as exc:
+        return f"{ref.path}{'' if ref.index is None else f' frame {ref.index}'}: {exc}"
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``reconstruct`` to ``foam``."""
+    p = subparsers.add_parser(
+        "reconstruct", help="foam photographs -> tracked meshes, T1 events, tables and overlays (pixel units)"
+    )
+    p.add_argument("frames", nargs="+", help="image files, folders of images, multi-page TIFFs or videos, in order")
+    p.add_argument("--out", required=True, type=Path, help="output directory (must not exist yet)")
+    p.add_argument("--scheduler", default=None, help="dask scheduler address (default: a LocalCluster)")
+    p.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: cores)")
+    p.add_argument("--roi", type=float, nargs=4, metavar=("X0", "Y0", "X1", "Y1"), help="region of interest (px)")
+    p.add_argument(
+        "--auto-roi", action="store_true", help="find the region of interest per frame (cell walls, dark bands out)"
+    )
+    p.add_argument("--films", choices=("auto", "dark", "bright"), default="auto", help="film polarity")
+    p.add_argument("--boundary", choices=("pinned", "free"), default="pinned", help="outside of each mesh")
+    p.add_argument("--fps", type=float, default=1.0, help="frames per second (times = frame / fps)")
+    p.add_argument(
+        "--period", type=float, default=None, help="drive period (s, times = frame / fps): label cycles and phases"
+    )
+    p.add_argument("--active", type=float, nargs=2, metavar=("X", "Y"), help="the active site (px)")
+    p.add_argument("--persistence", type=int, default=2, help="T1 filter: frames the swap must persist each side")
+    p.add_argument("--no-overlays", action="store_true", help="skip the overlay PNGs")
+    p.set_defaults(func=run)
+
+
+def _write_csv(path: Path, header: list[str], rows: list[list[Any]]) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        w.writerows(rows)
+
+
+def write_frame_list(path: Path, refs: list[Any]) -> None:
+    """Write the source frames ``refs`` (:class:`~analysis.reconstruction.frames.FrameRef`, one per trajectory
+    frame) as CSV: frame number, absolute file path, page/video index (empty for a single image)."""
+    rows = [[k, str(r.path.resolve()), "" if r.index is None else r.index] for k, r in enumerate(refs)]
+    _write_csv(path, ["frame", "path", "index"], rows)
+
+
+def read_frame_list(path: Path) -> list[Any]:
+    """The source frames listed by :func:`write_frame_list`, in frame order; relative paths are
+    taken relative to the file's directory. :class:`~analysis.reconstruction.frames.FrameError` names the file
+    if it is not such a list."""
+    from analysis.reconstruction.frames import FrameError, FrameRef
+
+    try:
+        with open(path, newline="") as fh:
+            rows = list(csv.DictReader(fh))
+        refs = []
+        for k, r in enumerate(rows):
+            if int(r["frame"]) != k:
+                raise ValueError(f"row {k + 2} is frame {r['frame']}, expected {k}")
+            p = Path(r["path"])
+            refs.append(FrameRef(p if p.is_absolute() else path.parent / p, int(r["index"]) if r["index"] else None))
+    except (OSError, KeyError, TypeError, ValueError) as exc:
+        raise FrameError(f"{path}: not a list of source frames (frame, path, index): {exc}") from None
+    return refs
+
+
+def label_cycles(traj: Any, period: float | None, active: Any = None) -> None:
+    """Label the frames and T1s of a reconstructed ``traj`` in place with their cycle and phase
+    (ramp-hold of ``period`` s from the first frame, a quarter period each) and record
+    ``meta["period"]``; ``active`` (x, y) px becomes ``meta["active_xy"]``."""
+    from analysis.measure.cycles import cycles_from_period, phases_from_period
+
+    if active is not None:
+        traj.meta["active_xy"] = [float(active[0]), float(active[1])]
+    if period is None:
+        return
+    if not period > 0:
+        raise ValueError(f"--period must be > 0 s, got {period}")
+    t0 = float(traj.time[0])
+    traj.cycle = cycles_from_period(traj.time, period, t0)
+    traj.phase = phases_from_period(traj.time, period, t0=t0)
+    t = np.asarray(traj.t1["time"], dtype=float)
+    traj.t1["cycle"] = cycles_from_period(t, period, t0)
+    traj.t1["phase"] = phases_from_period(t, period, t0=t0)
+    traj.meta["period"] = float(period)
+
+
+def write_outputs(seq: Any, refs: list[Any], out: Path, *, overlays: bool = True) -> dict[str, int]:
+    """Write meshes, VTK series, trajectory, source frame list, CSV tables and overlays of a
+    tracked sequence into ``out``."""
+    from tqdm import tqdm
+
+    from analysis.reconstruction.frames import read_frame
+
+    (out / "meshes").mkdir(parents=True)
+    if overlays:
+        (out / "overlays").mkdir()
+    by_frame: dict[int, list[np.ndarray]] = {}
+    for e in seq.events:
+        by_frame.setdefault(e["frame"], []).append(e["xy"])
+    tracks, verts = [], []
+    with fm.vtk.SeriesWriter(out / "vtk" / "frames.pvd") as vw:
+        for k, (fr, mesh) in enumerate(tqdm(list(zip(seq.frames, seq.meshes, strict=True)), desc="write")):
+            fm.save(mesh, out / "meshes" / f"frame_{k:05d}.foam.npz")
+            vw.write(mesh, float(seq.times[k]))
+            seg = fr.segmentation
+            bid = seq.bubble_ids[k]
+            in_mesh = np.zeros(seg.n_labels + 1, dtype=bool)
+            in_mesh[fr.bubble_label] = True
+            for lab in range(1, seg.n_labels + 1):
+                x, y = seg.centroid[lab]
+                tracks.append(
+                    [int(bid[lab]), k, f"{seq.times[k]:.6g}", f"{x:.3f}", f"{y:.3f}", int(seg.area[lab]),
+                     int(seg.border[lab]), int(seg.oversize[lab]), int(in_mesh[lab])]
+                )  # fmt: skip
+            for v in mesh.vertex_ids():
+                verts.append([int(v), k, f"{mesh.xy[v, 0]:.3f}", f"{mesh.xy[v, 1]:.3f}"])
+            if overlays:
+                img = read_frame(refs[k])
+                xy = np.array(by_frame.get(k, [])).reshape(-1, 2)
+                draw_overlay(
+                    img, seg.labels, out / "overlays" / f"frame_{k:05d}.png", mesh=mesh,
+                    centroids=mesh.bubble_centroids()[mesh.bubble_ids()], t1_xy=xy,
+                    title=f"{refs[k].name}: {mesh.n_bubbles} bubbles, {mesh.n_vertices} vertices, {len(xy)} T1",
+                )  # fmt: skip
+    header = ["bubble_id", "frame", "time", "x_px", "y_px", "area_px2", "border", "oversize", "in_mesh"]
+    _write_csv(out / "tracks.csv", header, tracks)
+    _write_csv(out / "vertices.csv", ["vertex_id", "frame", "x_px", "y_px"], verts)
+    rows = [
+        [e["frame"], f"{seq.times[e['frame']]:.6g}", *e["lost"], *e["gained"], e.get("film", -1),
+         f"{e['xy'][0]:.3f}", f"{e['xy'][1]:.3f}"]
+        for e in seq.events
+    ]  # fmt: skip
+    header = ["frame", "time", "lost_a", "lost_b", "gained_c", "gained_d", "film", "x_px", "y_px"]
+    _write_csv(out / "t1.csv", header, rows)
+    seq.trajectory.save(out / "trajectory.h5")
+    write_frame_list(out / FRAMES_FILE, refs)
+    return {"frames": len(seq.meshes), "t1": len(seq.events), "bubble_tracks": int(seq.stats["n_bubble_tracks"])}
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``foam reconstruct``; returns the exit code."""
+    from dask.distributed import Client, LocalCluster, as_completed
+    from tqdm import tqdm
+
+    from analysis.reconstruction.frames import FrameError, list_frames
+    from analysis.reconstruction.track import track_sequence
+
+    out: Path = args.out
+    if out.exists():
+        raise SystemExit(f"foam reconstruct: output directory {out} already exists; choose a new one")
+    try:
+        refs = list_frames(args.frames)
+    except FrameError as exc:
+        raise SystemExit(f"foam reconstruct: {exc}") from None
+    if args.period is not None and not args.period > 0:
+        raise SystemExit(f"foam reconstruct: --period must be > 0 s, got {args.period}")
+    options = {"films": args.films, "boundary": args.boundary}
+    if args.roi is not None and args.auto_roi:
+        raise SystemExit("foam reconstruct: give --roi or --auto-roi, not both")
+    if args.roi is not None:
+        options["roi"] = tuple(args.roi)
+    elif args.auto_roi:
+        options["roi"] = "auto"
+    cluster = None
+    if args.scheduler:
+        client = Client(args.scheduler)
+    else:
+        cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    try:
+        futures = client.map(_reconstruct_ref, refs, options=options, pure=False)
+        index = {f.key: i for i, f in enumerate(futures)}
+        results: list[Any] = [None] * len(refs)
+        for fut in tqdm(as_completed(futures), total=len(futures), desc="reconstruct"):
+            r = fut.result()
+            if isinstance(r, str):
+                client.cancel(futures)
+                raise SystemExit(f"foam reconstruct: {r}")
+            results[index[fut.key]] = r
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    shape = results[0].segmentation.labels.shape
+    for ref, r in zip(refs, results, strict=True):
+        if r.segmentation.labels.shape != shape:
+            raise SystemExit(
+                f"foam reconstruct: {ref.path}: frame size {r.segmentation.labels.shape} "
+                f"differs from {shape} of {refs[0].path}"
+            )
+    seq = track_sequence(results, fps=args.fps, persistence=args.persistence)
+    label_cycles(seq.trajectory, args.period, args.active)
+    partial = out.with_name(out.name + ".partial")
+    if partial.exists():
+        shutil.rmtree(partial)
+    try:
+        counts = write_outputs(seq, refs, partial, overlays=not args.no_overlays)
+    except BaseException:
+        shutil.rmtree(partial, ignore_errors=True)
+        raise
+    partial.rename(out)
+    print(
+        f"foam reconstruct: {counts['frames']} frames, {counts['bubble_tracks']} bubble tracks, "
+        f"{counts['t1']} T1 events -> {out}",
+        file=sys.stdout,
+    )
+    return 0

@@ -1,0 +1,136 @@
+"""Fast image filters for the segmentation: square grey-scale max/min filters and a separable Gaussian.
+
+These give the same values as :func:`scipy.ndimage.maximum_filter` /
+:func:`~scipy.ndimage.minimum_filter` with a square ``size`` (any border mode that
+repeats or mirrors border pixels gives the same max/min) and
+:func:`scipy.ndimage.gaussian_filter` with ``mode="reflect"`` (to float32
+rounding), several times faster on large frames: the square filters combine
+windows of doubling length (``log2(size)`` array operations per axis instead of a
+sliding-window pass along each strided column), the Gaussian is one numba pass
+per axis that walks the image row by row.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numba import njit
+
+
+def _window_along(a: np.ndarray, size: int, fn: Callable, axis: int) -> np.ndarray:
+    """``fn`` (np.maximum or np.minimum) over a centred window of ``size`` samples along ``axis``, edges clamped."""
+    r = size // 2
+    pad = [(0, 0), (0, 0)]
+    pad[axis] = (r, size - 1 - r)
+    x = np.pad(a, pad, mode="edge")
+    n = a.shape[axis]
+    w, cur = 1, x
+    while 2 * w <= size:
+        m = cur.shape[axis] - w
+        cur = fn(cur[:, :m], cur[:, w : w + m]) if axis == 1 else fn(cur[:m], cur[w : w + m])
+        w *= 2
+    s = size - w  # a window of length size = two overlapping windows of length w
+    return fn(cur[:, :n], cur[:, s : s + n]) if axis == 1 else fn(cur[:n], cur[s : s + n])
+
+
+def square_max(a: np.ndarray, size: int) -> np.ndarray:
+    """Grey-scale dilation of a 2D array by a ``size`` x ``size`` square (same dtype)."""
+    return _window_along(_window_along(a, size, np.maximum, 1), size, np.maximum, 0)
+
+
+def square_min(a: np.ndarray, size: int) -> np.ndarray:
+    """Grey-scale erosion of a 2D array by a ``size`` x ``size`` square (same dtype)."""
+    return _window_along(_window_along(a, size, np.minimum, 1), size, np.minimum, 0)
+
+
+def black_tophat(a: np.ndarray, size: int) -> np.ndarray:
+    """Closing minus image with a ``size`` x ``size`` square: thin dark lines become bright (same dtype, >= 0)."""
+    return square_min(square_max(a, size), size) - a
+
+
+@njit(cache=True)
+def _gauss_rows_cols(a: np.ndarray, w: np.ndarray) -> np.ndarray:  # pragma: no cover - numba
+    rows, cols = a.shape
+    r = (w.size - 1) // 2
+    tmp = np.zeros((rows, cols), np.float32)
+    for i in range(rows):
+        for k in range(-r, r + 1):
+            j = i + k
+            while j < 0 or j >= rows:  # mirror about the edge (d c b a | a b c d)
+                j = -j - 1 if j < 0 else 2 * rows - j - 1
+            wk = w[k + r]
+            for c in range(cols):
+                tmp[i, c] += wk * a[j, c]
+    out = np.empty((rows, cols), np.float32)
+    line = np.empty(cols + 2 * r, np.float32)
+    for i in range(rows):
+        for c in range(cols + 2 * r):
+            j = c - r
+            while j < 0 or j >= cols:
+                j = -j - 1 if j < 0 else 2 * cols - j - 1
+            line[c] = tmp[i, j]
+        for c in range(cols):
+            s = np.float32(0.0)
+            for k in range(2 * r + 1):
+                s += w[k] * line[c + k]
+            out[i, c] = s
+    return out
+
+
+def gaussian(a: np.ndarray, sigma: float, truncate: float = 4.0) -> np.ndarray:
+    """Gaussian smoothing (standard deviation ``sigma`` px, kernel radius ``truncate * sigma``) as float32.
+
+    Same kernel and mirrored borders as :func:`scipy.ndimage.gaussian_filter`.
+    """
+    if sigma <= 0:
+        return np.asarray(a, dtype=np.float32)
+    r = int(truncate * float(sigma) + 0.5)
+    x = np.arange(-r, r + 1, dtype=np.float64)
+    k = np.exp(-0.5 * x * x / float(sigma) ** 2)
+    return _gauss_rows_cols(np.ascontiguousarray(a, dtype=np.float32), (k / k.sum()).astype(np.float32))
+
+
+def correct_background(grey: np.ndarray, scale: float) -> np.ndarray:
+    """Divide out slow illumination changes: ``grey / background`` (films dark, bubbles bright).
+
+    The background is the local maximum over ``scale`` px (the bubble interiors' brightness,
+    films removed), smoothed over ``scale`` px, estimated on a 4x reduced image.
+    """
+    f = 4 if min(grey.shape) >= 64 else 1
+    small = _block_max(np.ascontiguousarray(grey, dtype=np.float32), f)
+    size = max(3, int(round(scale / f)))
+    bg = gaussian(square_max(small, size), size / 2.0)
+    return _divide_blocks(grey, bg, f, np.float32(1e-3 + 1e-3 * float(grey.max())))
+
+
+@njit(cache=True)
+def _block_max(grey: np.ndarray, f: int) -> np.ndarray:  # pragma: no cover - numba
+    """Maximum over each whole ``f`` x ``f`` block (the ragged last rows/columns are left out)."""
+    nr, nc = grey.shape[0] // f, grey.shape[1] // f
+    out = np.empty((nr, nc), np.float32)
+    for br in range(nr):
+        for cb in range(nc):
+            m = grey[br * f, cb * f]
+            for r in range(br * f, br * f + f):
+                for c in range(cb * f, cb * f + f):
+                    m = max(m, grey[r, c])
+            out[br, cb] = m
+    return out
+
+
+@njit(cache=True)
+def _divide_blocks(grey: np.ndarray, bg: np.ndarray, f: int, floor: np.float32) -> np.ndarray:  # pragma: no cover
+    """``grey / max(bg, floor)`` with ``bg`` on an ``f``-times reduced grid (nearest block, edges extended)."""
+    rows, cols = grey.shape
+    out = np.empty((rows, cols), np.float32)
+    nr, nc = bg.shape
+    inv = np.empty(cols, np.float32)
+    for r in range(rows):
+        if r % f == 0 or r == rows - 1:
+            br = min(r // f, nr - 1)
+            for c in range(cols):
+                inv[c] = np.float32(1.0) / max(bg[br, min(c // f, nc - 1)], floor)
+        for c in range(cols):
+            out[r, c] = grey[r, c] * inv[c]
+    return out

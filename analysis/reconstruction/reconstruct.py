@@ -1,0 +1,316 @@
+"""One photograph to one `FoamMesh` (pixel units): segmentation, skeleton, arc fits, assembly.
+
+The mesh holds the whole bubbles (not cut by the image border or the region of
+interest, not oversize, with a boundary that reads as one closed chain of films);
+the films they share with excluded regions form its outside, pinned by default
+(the rest of the foam holds them) or free. Bubble ``k`` of the mesh is region
+``FrameResult.bubble_label[k]`` of the segmentation; mesh vertex ``i`` is network
+vertex ``FrameResult.vertex_index[i]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numba import njit
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+import foammesh as fm
+from analysis.reconstruction.frames import read_frame
+from analysis.reconstruction.segment import Segmentation, SegmentationError, check_film_network, segment
+from analysis.reconstruction.skeleton import Network, extract_network
+from analysis.reconstruction.untangle import untangle
+
+
+@dataclass
+class FrameResult:
+    """Everything reconstructed from one frame.
+
+    Attributes
+    ----------
+    segmentation : Segmentation
+    network : Network
+    mesh : FoamMesh
+        Pixel units; bubble k is region ``bubble_label[k]``, vertex i is ``vertex_index[i]``.
+    bubble_label : (nb,) int
+    vertex_index : (nv,) int
+    film_index : (nf,) int
+        Network film of each mesh film.
+    stats : dict
+        Counts for reports.
+    """
+
+    segmentation: Segmentation
+    network: Network
+    mesh: fm.FoamMesh
+    bubble_label: np.ndarray
+    vertex_index: np.ndarray
+    film_index: np.ndarray
+    stats: dict[str, Any] = field(default_factory=dict)
+
+
+@njit(cache=True)
+def _walk_cycles(fp, ends, cand, xy, h):  # pragma: no cover - numba
+    """Boundary cycle of every candidate region, counter-clockwise (numba).
+
+    Returns flat arrays ``(vert, film, forward)`` over all cycles, ``offsets``, the
+    region of each cycle and the regions that failed (a vertex not met by exactly two of
+    its films, or more than one loop).
+    """
+    nf = fp.shape[0]
+    nl = cand.shape[0]
+    cnt = np.zeros(nl + 1, np.int64)
+    for f in range(nf):
+        for s in range(2):
+            b = fp[f, s]
+            if b > 0 and b < nl and cand[b]:
+                cnt[b + 1] += 1
+    start = np.cumsum(cnt)
+    fill = start[:-1].copy()
+    inc = np.empty(start[-1], np.int64)
+    for f in range(nf):
+        for s in range(2):
+            b = fp[f, s]
+            if b > 0 and b < nl and cand[b]:
+                inc[fill[b]] = f
+                fill[b] += 1
+    nv = xy.shape[0]
+    at0 = np.full(nv, -1, np.int64)
+    at1 = np.full(nv, -1, np.int64)
+    vert = np.empty(start[-1], np.int64)
+    film = np.empty(start[-1], np.int64)
+    fwd = np.empty(start[-1], np.bool_)
+    offsets = [0]
+    owner = []
+    failed = []
+    k = 0
+    for b in range(1, nl):
+        if not cand[b]:
+            continue
+        s0, s1 = start[b], start[b + 1]
+        m = s1 - s0
+        if m < 2:
+            failed.append(b)
+            continue
+        ok = True
+        for i in range(s0, s1):
+            f = inc[i]
+            for e in range(2):
+                v = ends[f, e]
+                if at0[v] < 0:
+                    at0[v] = f
+                elif at1[v] < 0:
+                    at1[v] = f
+                else:
+                    ok = False
+        if ok:
+            for i in range(s0, s1):
+                f = inc[i]
+                for e in range(2):
+                    if at1[ends[f, e]] < 0:
+                        ok = False
+        if ok:
+            f = inc[s0]
+            cur = ends[f, 1]
+            vert[k] = ends[f, 0]
+            film[k] = f
+            fwd[k] = True
+            n = 1
+            while n < m:
+                g = at0[cur] if at0[cur] != film[k + n - 1] else at1[cur]
+                if g == inc[s0]:
+                    break
+                vert[k + n] = cur
+                film[k + n] = g
+                fwd[k + n] = ends[g, 0] == cur
+                cur = ends[g, 1] if ends[g, 0] == cur else ends[g, 0]
+                n += 1
+            if n != m or cur != vert[k]:
+                ok = False
+        for i in range(s0, s1):
+            f = inc[i]
+            at0[ends[f, 0]] = -1
+            at1[ends[f, 0]] = -1
+            at0[ends[f, 1]] = -1
+            at1[ends[f, 1]] = -1
+        if not ok:
+            failed.append(b)
+            continue
+        # orientation: the vertex polygon, or through the arc midpoints for two-sided regions
+        area2 = 0.0
+        for i in range(m):
+            p = xy[vert[k + i]]
+            q = xy[vert[k + (i + 1) % m]]
+            if m == 2:
+                f = film[k + i]
+                dx, dy = q[0] - p[0], q[1] - p[1]
+                c = max(np.sqrt(dx * dx + dy * dy), 1e-9)
+                sg = h[f] if fwd[k + i] else -h[f]
+                mx = 0.5 * (p[0] + q[0]) + sg * dy / c
+                my = 0.5 * (p[1] + q[1]) - sg * dx / c
+                area2 += p[0] * my - mx * p[1] + mx * q[1] - q[0] * my
+            else:
+                area2 += p[0] * q[1] - q[0] * p[1]
+        if area2 < 0:
+            # reverse: edge i (v_i -> v_{i+1}) becomes v_{i+1} -> v_i, in reversed order
+            tv = vert[k : k + m].copy()
+            tf = film[k : k + m].copy()
+            tw = fwd[k : k + m].copy()
+            for i in range(m):
+                j = m - 1 - i
+                vert[k + i] = tv[(j + 1) % m]
+                film[k + i] = tf[j]
+                fwd[k + i] = not tw[j]
+        k += m
+        offsets.append(k)
+        owner.append(b)
+    return (
+        vert[:k],
+        film[:k],
+        fwd[:k],
+        np.array(offsets),
+        np.array(owner, dtype=np.int64),
+        np.array(failed, dtype=np.int64),
+    )
+
+
+def _largest_cluster(net: Network, labels: np.ndarray) -> np.ndarray:
+    """The labels of the largest set of bubbles connected through shared films (one mesh component)."""
+    if labels.size < 2:
+        return labels
+    fp = net.film_pair
+    ok = np.isin(fp[:, 0], labels) & np.isin(fp[:, 1], labels)
+    a = np.searchsorted(labels, fp[ok, 0])
+    b = np.searchsorted(labels, fp[ok, 1])
+    g = coo_matrix((np.ones(a.size), (a, b)), shape=(labels.size, labels.size))
+    _, comp = connected_components(g, directed=False)
+    return labels[comp == np.bincount(comp).argmax()]
+
+
+def build_mesh(
+    seg: Segmentation, net: Network, *, boundary: str = "pinned"
+) -> tuple[fm.FoamMesh, np.ndarray, np.ndarray, np.ndarray, dict[str, int]]:
+    """Assemble the mesh of the whole bubbles; returns ``(mesh, bubble_label, vertex_index, film_index, counts)``.
+
+    Heights are the fitted arc heights, scaled down towards the chord for films whose arcs
+    would cross (see :mod:`analysis.reconstruction.untangle`), so the mesh passes ``check(geometry=True)``
+    unless ``counts["n_still_crossing"]`` is positive; each cycle is oriented counter-clockwise in (x, y)
+    so "positive = bulging away from the bubble" is "to the right of the directed edge".
+    """
+    cand = np.array(sorted(set(seg.bubbles.tolist()) - net.bad_labels), dtype=np.int64)
+    # regions at a vertex that could not be made three-fold are dropped too
+    deg = np.bincount(net.film_ends.ravel(), minlength=net.vertex_xy.shape[0])
+    over = np.flatnonzero(deg > 3)
+    if over.size:
+        hit = np.isin(net.film_ends, over).any(axis=1)
+        cand = np.setdiff1d(cand, net.film_pair[hit].ravel())
+    mask = np.zeros(seg.n_labels + 1, dtype=bool)
+    mask[cand] = True
+    vert, film, fwd, offsets, owner, failed = _walk_cycles(
+        net.film_pair, net.film_ends, mask, net.vertex_xy, net.height
+    )
+    labels = _largest_cluster(net, np.sort(owner))
+    if labels.size == 0:
+        raise SegmentationError(
+            f"no whole bubble with a closed film boundary ({seg.n_labels} regions, "
+            f"{seg.stats['n_border']} cut by the border, {seg.stats['n_oversize']} oversize)"
+        )
+    n_other = owner.size - labels.size
+    keep_c = np.flatnonzero(np.isin(owner, labels))
+    keep_c = keep_c[np.argsort(owner[keep_c])]
+    lens = np.diff(offsets)[keep_c]
+    sel = np.concatenate([np.arange(offsets[c], offsets[c + 1]) for c in keep_c])
+    vert, film, fwd = vert[sel], film[sel], fwd[sel]
+    used_v, vloc = np.unique(vert, return_inverse=True)
+    hh = np.where(fwd, net.height[film], -net.height[film])
+    cuts = np.cumsum(lens)[:-1]
+    cycles = np.split(vloc.ravel(), cuts)
+    heights = np.split(hh, cuts)
+    eids = np.split(film, cuts)
+    xy = net.vertex_xy
+    mesh = fm.FoamMesh.from_cycles(xy[used_v], cycles, heights=heights, edge_ids=eids, boundary=boundary, gap=1.0)
+    mesh.check()
+    flat = untangle(mesh)  # arcs fitted across a neighbouring film are flattened until none cross
+    # mesh film f was created in first-seen order of the edge labels: recover the network film
+    film_index = np.unique(film)
+    counts = {
+        "n_cycle_failures": int(failed.size),
+        "n_dropped_at_vertex": int(over.size),
+        "n_outside_main_cluster": n_other,
+        **flat,
+    }
+    return mesh, np.sort(owner[keep_c]), used_v.astype(np.int64), film_index, counts
+
+
+def reconstruct_frame(
+    image: np.ndarray | str | Path,
+    *,
+    roi: Any = None,
+    films: str = "auto",
+    background: float | None = 64.0,
+    smooth: float = 1.0,
+    film_size: float | None = 9.0,
+    min_area: float = 12.0,
+    max_area_factor: float = 25.0,
+    boundary: str = "pinned",
+) -> FrameResult:
+    """Reconstruct one frame: segmentation, network and mesh (see :func:`reconstruct`)."""
+    img = read_frame(image) if isinstance(image, (str, Path)) else image
+    seg = segment(
+        img,
+        roi=roi,
+        films=films,
+        background=background,
+        smooth=smooth,
+        film_size=film_size,
+        min_area=min_area,
+        max_area_factor=max_area_factor,
+    )
+    check_film_network(seg)
+    net = extract_network(seg.labels, seg.centroid, excluded=seg.border | seg.oversize)
+    mesh, labels, vidx, fidx, counts = build_mesh(seg, net, boundary=boundary)
+    stats = {
+        **seg.stats,
+        **counts,
+        "n_bubbles": int(mesh.n_bubbles),
+        "n_films": int(mesh.n_films),
+        "n_vertices": int(mesh.n_vertices),
+        "n_four_fold": net.n_four_fold,
+        "n_bad_regions": len(net.bad_labels),
+    }
+    return FrameResult(seg, net, mesh, labels, vidx, fidx, stats)
+
+
+def reconstruct(image: np.ndarray | str | Path, **options: Any) -> fm.FoamMesh:
+    """The `FoamMesh` of one foam photograph, in pixel units (x = column, y = row, y down).
+
+    Parameters
+    ----------
+    image : array or path
+        A grey or colour image, or the path of an image file.
+    **options
+        ``roi`` (rectangle ``(x0, y0, x1, y1)``, polygon, mask, or ``"auto"`` to find the
+        rectangle between cell walls and above dark bands), ``films`` ("auto",
+        "dark", "bright"), ``background`` (px scale or None), ``smooth`` (px), ``film_size`` (px),
+        ``min_area`` (px^2), ``max_area_factor``, ``boundary`` ("pinned" or "free").
+
+    Returns
+    -------
+    FoamMesh
+        The whole bubbles of the frame, films with their fitted arc heights (px, positive
+        bulging away from the bubble that lists the film counter-clockwise), passing ``check()``.
+        Its gap is 1 (areas are px^2, "volumes" px^3).
+
+    Raises
+    ------
+    analysis.reconstruction.frames.FrameError
+        An unreadable or missing file (named).
+    analysis.reconstruction.segment.SegmentationError
+        A uniform or empty image, no bubble found; :class:`NoFilmNetworkError` when the
+        bubbles are not packed by a connected film network.
+    """
+    return reconstruct_frame(image, **options).mesh

@@ -1,0 +1,565 @@
+"""From the one-pixel watershed skeleton to vertices and films (SI "Vertex/Edge Identification").
+
+Every skeleton pixel is classified by its 3x3 neighbourhood: a pixel that sees
+exactly two regions lies on the film between them; one that sees three or more
+lies at a vertex (branch point). Touching branch pixels form one vertex, placed
+at their centroid; a vertex where four or more films meet (a T1 in progress, or
+two vertices closer than the film width) is recognised and split into
+three-fold vertices joined by a zero-length film between the two closest
+opposite bubbles, as the mesh has three-fold vertices only. The pixels of a film
+form its chain between its two vertices; each film is fitted both as a straight
+chord and as a circular arc through its two vertices (signed arc height,
+curvature and RMS residuals). Coordinates are pixels, x = column, y = row.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+from scipy import ndimage
+
+from analysis.reconstruction.segment import LINE, OUTSIDE
+
+_NONE = np.iinfo(np.int64).max
+_OFFSETS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
+
+
+@dataclass
+class Network:
+    """The film network of one frame.
+
+    Attributes
+    ----------
+    vertex_xy : (nv, 2) float
+        Vertex positions (px).
+    vertex_labels : (nv, 8) int64
+        The regions meeting at each vertex (sorted, padded with a large sentinel; -1 = outside).
+    vertex_fold : (nv,) int
+        How many films met at the branch point before splitting (4 = a four-fold junction).
+    film_pair : (nf, 2) int64
+        The two regions a film separates (sorted).
+    film_ends : (nf, 2) int64
+        Its two vertices ``u, v``.
+    pix_offsets : (nf + 1,) int64, pix_xy : (n, 2) float
+        The film's pixel chain ``pix_xy[pix_offsets[f]:pix_offsets[f+1]]``, ordered from u to v.
+    chord, height, curvature : (nf,) float
+        Chord length (px); arc height (px), positive bulging to the right of ``u -> v``
+        (x right, y down: to the right as seen on the screen turned upside down, i.e. the
+        mesh convention in these coordinates); signed curvature 2 sin(theta)/c (1/px).
+    arc_residual, chord_residual : (nf,) float
+        RMS distance (px) of the chain pixels from the fitted arc and from the chord.
+    bad_labels : set of int
+        Regions whose boundary could not be read as one closed chain of films.
+    uncertain : set of (int, int)
+        Region pairs whose contact is below the resolution: opposite regions at a four-fold
+        vertex (one pair got the zero-length film, the other did not; either may be true).
+    """
+
+    vertex_xy: np.ndarray
+    vertex_labels: np.ndarray
+    vertex_fold: np.ndarray
+    film_pair: np.ndarray
+    film_ends: np.ndarray
+    pix_offsets: np.ndarray
+    pix_xy: np.ndarray
+    chord: np.ndarray
+    height: np.ndarray
+    curvature: np.ndarray
+    arc_residual: np.ndarray
+    chord_residual: np.ndarray
+    bad_labels: set[int] = field(default_factory=set)
+    uncertain: set[tuple[int, int]] = field(default_factory=set)
+
+    @property
+    def n_four_fold(self) -> int:
+        """Number of branch points where four or more films met."""
+        return int((self.vertex_fold >= 4).sum())
+
+
+@njit(cache=True)
+def _classify(lab: np.ndarray, line: int, n: int):  # pragma: no cover - numba
+    """Per skeleton pixel (``n`` of them, padded image): row, column, count of distinct neighbour regions,
+    the two smallest of them ``(n, 2)``; and all of them, sorted, ``(m, 8)`` for the ``m`` branch pixels."""
+    rows, cols = lab.shape
+    pr = np.empty(n, np.int64)
+    pc = np.empty(n, np.int64)
+    cnt = np.zeros(n, np.int64)
+    two = np.full((n, 2), _NONE, np.int64)
+    many = np.empty((n // 4 + 16, 8), np.int64)
+    buf = np.empty(8, np.int64)
+    k = 0
+    nm = 0
+    for r in range(1, rows - 1):
+        for c in range(1, cols - 1):
+            if lab[r, c] != line:
+                continue
+            m = 0
+            for dr in range(-1, 2):
+                for dc in range(-1, 2):
+                    v = lab[r + dr, c + dc]
+                    if v == line:
+                        continue
+                    seen = False
+                    for j in range(m):
+                        if buf[j] == v:
+                            seen = True
+                            break
+                    if not seen:  # insert in order (at most 8 values)
+                        j = m
+                        while j > 0 and buf[j - 1] > v:
+                            buf[j] = buf[j - 1]
+                            j -= 1
+                        buf[j] = v
+                        m += 1
+            pr[k] = r
+            pc[k] = c
+            cnt[k] = m
+            for j in range(min(m, 2)):
+                two[k, j] = buf[j]
+            if m >= 3:
+                if nm == many.shape[0]:
+                    grown = np.empty((2 * nm, 8), np.int64)
+                    grown[:nm] = many
+                    many = grown
+                many[nm, :] = _NONE
+                many[nm, :m] = buf[:m]
+                nm += 1
+            k += 1
+    return pr, pc, cnt, two, many[:nm]
+
+
+def _group_index(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    uniq, inv = np.unique(keys, return_inverse=True)
+    return uniq, inv.ravel()
+
+
+@njit(cache=True)
+def _csr(owner: np.ndarray, nf: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - numba
+    """Counting sort of pixel indices by film: ``order[start[f]:start[f+1]]`` are film f's pixels, stable."""
+    start = np.zeros(nf + 1, np.int64)
+    for i in range(owner.size):
+        start[owner[i] + 1] += 1
+    for f in range(nf):
+        start[f + 1] += start[f]
+    fill = start[:-1].copy()
+    order = np.empty(owner.size, np.int64)
+    for i in range(owner.size):
+        f = owner[i]
+        order[fill[f]] = i
+        fill[f] += 1
+    return order, start
+
+
+@njit(cache=True)
+def _fit_films(pix, order, start, p, q, iters):  # pragma: no cover - numba
+    nf = p.shape[0]
+    h_out = np.zeros(nf)
+    arc_rms = np.zeros(nf)
+    chord_rms = np.zeros(nf)
+    for f in range(nf):
+        s0, s1 = start[f], start[f + 1]
+        m = s1 - s0
+        if m == 0:
+            continue
+        dx, dy = q[f, 0] - p[f, 0], q[f, 1] - p[f, 1]
+        c = np.sqrt(dx * dx + dy * dy)
+        cs = c if c > 0 else 1.0
+        tx, ty = dx / cs, dy / cs
+        nx, ny = ty, -tx  # right of p -> q
+        mx, my = 0.5 * (p[f, 0] + q[f, 0]), 0.5 * (p[f, 1] + q[f, 1])
+        aa = cs * cs / 4.0
+        xs = np.empty(m)
+        ys = np.empty(m)
+        gy, gg, yy = 0.0, 0.0, 0.0
+        for i in range(m):
+            k = order[s0 + i]
+            rx, ry = pix[k, 0] - mx, pix[k, 1] - my
+            x = rx * tx + ry * ty
+            y = rx * nx + ry * ny
+            xs[i], ys[i] = x, y
+            g = max(1.0 - x * x / aa, 0.0)
+            gg += g * g
+            gy += g * y
+            yy += y * y
+        h = gy / gg if gg > 1e-9 else 0.0
+        h = min(max(h, -0.45 * cs), 0.45 * cs)
+        den0 = h * h - aa
+        kap = 2.0 * h / (den0 if abs(den0) > 1e-12 else -1e-12)
+        eps = 1e-4 / cs
+        for _ in range(iters):
+            num, den = 0.0, 0.0
+            for i in range(m):
+                x, y = xs[i], ys[i]
+                r0 = (kap * (x * x + y * y - aa) - 2.0 * y) / (
+                    np.sqrt((kap * x) ** 2 + (kap * y - 1.0) ** 2) + np.sqrt(1.0 + kap * kap * aa)
+                )
+                k1 = kap + eps
+                r1 = (k1 * (x * x + y * y - aa) - 2.0 * y) / (
+                    np.sqrt((k1 * x) ** 2 + (k1 * y - 1.0) ** 2) + np.sqrt(1.0 + k1 * k1 * aa)
+                )
+                dr = (r1 - r0) / eps
+                num += r0 * dr
+                den += dr * dr
+            if den > 0:
+                kap -= num / den
+        h_out[f] = -(aa * kap) / (1.0 + np.sqrt(1.0 + aa * kap * kap))
+        ss = 0.0
+        for i in range(m):
+            x, y = xs[i], ys[i]
+            r0 = (kap * (x * x + y * y - aa) - 2.0 * y) / (
+                np.sqrt((kap * x) ** 2 + (kap * y - 1.0) ** 2) + np.sqrt(1.0 + kap * kap * aa)
+            )
+            ss += r0 * r0
+        arc_rms[f] = np.sqrt(ss / m)
+        chord_rms[f] = np.sqrt(yy / m)
+    return h_out, arc_rms, chord_rms
+
+
+@njit(cache=True)
+def _chain_order(pix, owner, p, q):  # pragma: no cover - numba
+    """Pixel order grouping films and, within a film, along its chord from p to q; and the film offsets."""
+    order, start = _csr(owner, p.shape[0])
+    for f in range(p.shape[0]):
+        s0, s1 = start[f], start[f + 1]
+        if s1 - s0 < 2:
+            continue
+        idx = order[s0:s1].copy()
+        t = (pix[idx, 0] - p[f, 0]) * (q[f, 0] - p[f, 0]) + (pix[idx, 1] - p[f, 1]) * (q[f, 1] - p[f, 1])
+        order[s0:s1] = idx[np.argsort(t, kind="mergesort")]
+    return order, start
+
+
+def fit_arcs(
+    pix_xy: np.ndarray, owner: np.ndarray, p: np.ndarray, q: np.ndarray, iters: int = 4
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fit circular arcs through the end points ``p[f] -> q[f]`` to the pixels of each film.
+
+    ``owner[i]`` is the film of pixel ``pix_xy[i]``. The one free parameter per film, the
+    signed curvature, starts from the least-squares parabola and is refined by Gauss-Newton
+    on the exact geometric distance to the circle. Returns ``(height, arc_rms, chord_rms)``:
+    the arc height (positive to the right of ``p -> q``) and the RMS distances of the pixels
+    from the arc and from the chord. Films without pixels get height 0.
+    """
+    nf = p.shape[0]
+    order, start = _csr(np.asarray(owner, dtype=np.int64), nf)
+    return _fit_films(
+        np.ascontiguousarray(pix_xy, dtype=np.float64), order, start,
+        np.ascontiguousarray(p, dtype=np.float64), np.ascontiguousarray(q, dtype=np.float64), int(iters),
+    )  # fmt: skip
+
+
+def extract_network(
+    labels: np.ndarray,
+    centroid: np.ndarray | None = None,
+    excluded: np.ndarray | None = None,
+    max_residual: float = 1.0,
+) -> Network:
+    """Vertices and films of a label image (0 = one-pixel skeleton, -1 = outside, > 0 regions).
+
+    ``centroid[label]`` (x, y) chooses how four-fold vertices are split (the two closest
+    opposite bubbles get the new zero-length film); without it, the first pairing is used.
+    ``excluded[label]`` marks regions that will be the mesh's outside: a film along one of
+    them whose pixels stray more than ``max_residual`` px (RMS) from one arc is cut at its
+    farthest pixel into films joined by a two-fold corner vertex (allowed on the outside),
+    up to four times.
+    """
+    lab = np.pad(labels.astype(np.int32, copy=False), 1, constant_values=OUTSIDE)
+    pr, pc, cnt, labs2, jl = _classify(lab, LINE, int(np.count_nonzero(lab[1:-1, 1:-1] == LINE)))
+    rows, cols = lab.shape
+    # --- vertices: touching branch pixels
+    jmask = np.zeros((rows, cols), dtype=bool)
+    isj = cnt >= 3
+    jmask[pr[isj], pc[isj]] = True
+    jimg, nj = ndimage.label(jmask, structure=np.ones((3, 3), dtype=bool))
+    jid = jimg[pr[isj], pc[isj]] - 1
+    jn = np.bincount(jid, minlength=nj).astype(float)
+    jxy = (
+        np.column_stack(
+            [
+                np.bincount(jid, weights=pc[isj] - 1.0, minlength=nj),
+                np.bincount(jid, weights=pr[isj] - 1.0, minlength=nj),
+            ]
+        )
+        / np.maximum(jn, 1)[:, None]
+    )
+    big = int(max(lab.max(), 1)) + 2
+    pk = np.repeat(jid, 8) * big + (jl.ravel() + 1)
+    pk = np.unique(pk[jl.ravel() != _NONE])
+    pairs = np.column_stack([pk // big, pk % big - 1])
+    vlab: list = [None] * nj  # regions at each vertex: None = those in ``pairs``; lists for changed/new vertices
+    # --- films: skeleton pixels between exactly two regions, grouped by the pair
+    isf = cnt == 2
+    fa, fb = labs2[isf, 0], labs2[isf, 1]
+    pkeys, pid = _group_index((fa + 1) * big + (fb + 1))
+    fr, fc = pr[isf], pc[isf]
+    contacts = []
+    for dr, dc in _OFFSETS:
+        j = jimg[fr + dr, fc + dc] - 1
+        ok = j >= 0
+        contacts.append(pid[ok] * (nj + 1) + j[ok])
+    ck = np.unique(np.concatenate(contacts))
+    con = np.column_stack([ck // (nj + 1), ck % (nj + 1)])
+    ncon = np.bincount(con[:, 0], minlength=pkeys.size)
+    good_pair = ncon == 2
+    bad: set[int] = set()
+    for k in np.flatnonzero(~good_pair):
+        bad.update({int(pkeys[k] // big - 1), int(pkeys[k] % big - 1)})
+    # films = good pairs; endpoints from the contact list
+    gp = np.flatnonzero(good_pair)
+    remap = np.full(pkeys.size, -1, dtype=np.int64)
+    remap[gp] = np.arange(gp.size)
+    cg = con[good_pair[con[:, 0]]]
+    ends = cg[:, 1].reshape(-1, 2)  # con is sorted by pair, two rows per good pair
+    film_pair = np.column_stack([pkeys[gp] // big - 1, pkeys[gp] % big - 1])
+    owner = remap[pid]
+    keep = owner >= 0
+    pix = np.column_stack([fc[keep] - 1.0, fr[keep] - 1.0])
+    owner = owner[keep]
+    jxy0 = jxy
+    jxy = refine_vertices(jxy, ends, pix, owner)
+    # two nearby branch points whose refined positions swapped sides would make their films cross: keep them put
+    flip = ((jxy[ends[:, 1]] - jxy[ends[:, 0]]) * (jxy0[ends[:, 1]] - jxy0[ends[:, 0]])).sum(axis=1) <= 0
+    if flip.any():
+        jxy[ends[flip].ravel()] = jxy0[ends[flip].ravel()]
+    # --- split vertices where four or more films meet
+    fold = np.bincount(ends.ravel(), minlength=nj)
+    uncertain: set[tuple[int, int]] = set()
+    jxy, ends, film_pair, vlab, parents = _split_junctions(
+        jxy, ends, film_pair, vlab, fold, pix, owner, centroid, uncertain
+    )
+    nv = jxy.shape[0]
+    fold = np.concatenate([fold, fold[np.asarray(parents, dtype=np.int64)]]) if nv > nj else fold
+    # --- fit; films along excluded regions (the outside) that are no single arc get corners
+    p, q = jxy[ends[:, 0]], jxy[ends[:, 1]]
+    h, arc_rms, chord_rms = fit_arcs(pix, owner, p, q)
+    for _ in range(4):
+        bent = arc_rms > max_residual
+        if excluded is not None:
+            out = (film_pair < 0) | excluded[np.clip(film_pair, 0, excluded.size - 1)]
+            bent &= out.any(axis=1)
+        else:
+            bent &= (film_pair < 0).any(axis=1)
+        if not bent.any():
+            break
+        jxy, ends, film_pair, owner = _add_corners(np.flatnonzero(bent), jxy, ends, film_pair, pix, owner, vlab)
+        fold = np.concatenate([fold, np.full(jxy.shape[0] - fold.size, 2)])
+        p, q = jxy[ends[:, 0]], jxy[ends[:, 1]]
+        h, arc_rms, chord_rms = fit_arcs(pix, owner, p, q)
+    nv = jxy.shape[0]
+    # --- order each chain from u to v
+    order, offsets = _chain_order(pix, owner, p, q)
+    pix, owner = pix[order], owner[order]
+    c = np.hypot(*(q - p).T)
+    theta = 2.0 * np.arctan2(2.0 * h, np.where(c > 0, c, 1.0))
+    curv = np.where(c > 0, 2.0 * np.sin(theta) / np.where(c > 0, c, 1.0), 0.0)
+    vl = np.full((nv, 8), _NONE, dtype=np.int64)
+    pos = np.arange(pairs.shape[0]) - np.searchsorted(pairs[:, 0], pairs[:, 0])
+    first8 = pos < 8
+    vl[pairs[first8, 0], pos[first8]] = pairs[first8, 1]
+    for j, ls in enumerate(vlab):
+        if ls is not None:
+            ls = sorted(ls)[:8]
+            vl[j] = _NONE
+            vl[j, : len(ls)] = ls
+    return Network(jxy, vl, fold[:nv], film_pair, ends, offsets, pix, c, h, curv, arc_rms, chord_rms, bad, uncertain)
+
+
+def refine_vertices(
+    vxy: np.ndarray, ends: np.ndarray, pix: np.ndarray, owner: np.ndarray, near: float = 1.5, far: float = 8.0
+) -> np.ndarray:
+    """Move each vertex to the least-squares crossing of its films' tangent lines.
+
+    Each film's pixels between ``near`` and ``far`` px of an end vertex give a line
+    (mean point, principal direction); the vertex goes to the point closest to all its
+    lines. The pixel centroid of the branch point is kept where the lines are nearly
+    parallel or the move would exceed 2 px.
+    """
+    nv = vxy.shape[0]
+    out = vxy.copy()
+    acc_a = np.zeros((nv, 2, 2))
+    acc_b = np.zeros((nv, 2))
+    nf = ends.shape[0]
+    for side in (0, 1):
+        v = ends[owner, side]
+        d = pix - vxy[v]
+        r = np.hypot(d[:, 0], d[:, 1])
+        sel = (r >= near) & (r <= far)
+        key = owner[sel] * 2 + side
+        n = np.bincount(key, minlength=2 * nf).astype(float)
+        mx = np.bincount(key, weights=pix[sel, 0], minlength=2 * nf)
+        my = np.bincount(key, weights=pix[sel, 1], minlength=2 * nf)
+        sxx = np.bincount(key, weights=pix[sel, 0] ** 2, minlength=2 * nf)
+        syy = np.bincount(key, weights=pix[sel, 1] ** 2, minlength=2 * nf)
+        sxy = np.bincount(key, weights=pix[sel, 0] * pix[sel, 1], minlength=2 * nf)
+        g = np.flatnonzero(n >= 3)
+        g = g[g % 2 == side]
+        nn = n[g]
+        cx, cy = mx[g] / nn, my[g] / nn
+        cxx, cyy, cxy = sxx[g] / nn - cx * cx, syy[g] / nn - cy * cy, sxy[g] / nn - cx * cy
+        ang = 0.5 * np.arctan2(2 * cxy, cxx - cyy)
+        t = np.column_stack([np.cos(ang), np.sin(ang)])
+        proj = np.eye(2)[None] - t[:, :, None] * t[:, None, :]
+        vv = ends[g // 2, side]
+        np.add.at(acc_a, vv, proj)
+        np.add.at(acc_b, vv, np.einsum("kij,kj->ki", proj, np.column_stack([cx, cy])))
+    det = acc_a[:, 0, 0] * acc_a[:, 1, 1] - acc_a[:, 0, 1] * acc_a[:, 1, 0]
+    ok = det > 0.3
+    sol = np.linalg.solve(acc_a[ok] + 1e-12 * np.eye(2)[None], acc_b[ok][:, :, None])[:, :, 0]
+    move = np.hypot(*(sol - vxy[ok]).T)
+    idx = np.flatnonzero(ok)[move <= 2.0]
+    out[idx] = sol[move <= 2.0]
+    return out
+
+
+def _add_corners(
+    films: np.ndarray,
+    vxy: np.ndarray,
+    ends: np.ndarray,
+    film_pair: np.ndarray,
+    pix: np.ndarray,
+    owner: np.ndarray,
+    vlab: list,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Cut each of ``films`` at its pixel farthest from its chord (a new two-fold vertex there).
+
+    The pixels go to whichever of the two new chords is nearer; ``vlab`` gets the new vertices' regions.
+    """
+    vxy = list(vxy)
+    ends = ends.copy()
+    new_ends, new_pairs = [], []
+    owner = owner.copy()
+    nf = ends.shape[0]
+    order, starts = _csr(owner, nf)
+    for f in films.tolist():
+        idx = order[starts[f] : starts[f + 1]]
+        if idx.size < 5:
+            continue
+        u, v = ends[f]
+        a, b = np.asarray(vxy[u]), np.asarray(vxy[v])
+        pts = pix[idx]
+        d = b - a
+        c = max(float(np.hypot(*d)), 1e-9)
+        dist = np.abs((pts[:, 0] - a[0]) * d[1] - (pts[:, 1] - a[1]) * d[0]) / c
+        far = np.hypot(*(pts - a).T) + np.hypot(*(pts - b).T) - c + dist  # off the chord, or beyond its ends
+        k = int(np.argmax(far))
+        s = pts[k]
+        w = len(vxy)
+        vxy.append(s.astype(float))
+        vlab.append(sorted(int(x) for x in film_pair[f]))
+        g = nf + len(new_ends)
+        new_ends.append([w, v])
+        new_pairs.append(film_pair[f])
+        ends[f] = [u, w]
+        d1 = _seg_dist(pts, a, s)
+        d2 = _seg_dist(pts, s, b)
+        second = d2 < d1
+        second[k] = False
+        owner[idx[second]] = g
+    if not new_ends:
+        return np.array(vxy), ends, film_pair, owner
+    ends = np.vstack([ends, np.array(new_ends, dtype=np.int64)])
+    film_pair = np.vstack([film_pair, np.array(new_pairs, dtype=np.int64)])
+    return np.array(vxy), ends, film_pair, owner
+
+
+def _seg_dist(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    d = b - a
+    t = np.clip(((p - a) @ d) / max(float(d @ d), 1e-12), 0.0, 1.0)
+    return np.hypot(*(p - a - t[:, None] * d).T)
+
+
+def _split_junctions(
+    jxy: np.ndarray,
+    ends: np.ndarray,
+    film_pair: np.ndarray,
+    vlab: list,
+    fold: np.ndarray,
+    pix: np.ndarray,
+    owner: np.ndarray,
+    centroid: np.ndarray | None,
+    uncertain: set[tuple[int, int]],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list, list]:
+    """Split every vertex of four or more films into three-fold vertices (see the module docstring)."""
+    many = np.flatnonzero(fold >= 4)
+    parents: list[int] = []
+    if many.size == 0:
+        return jxy, ends, film_pair, vlab, parents
+    n_ends = ends.shape[0]
+    ends = np.vstack([ends, np.zeros((int((fold[many] - 3).sum()), 2), dtype=ends.dtype)])  # room for the new films
+    xy = list(jxy)
+    new_pairs = []
+    vlab = list(vlab)
+    order, pix_start = _csr(owner, n_ends)
+    pix_sorted = pix[order]
+    hit_f, _ = np.nonzero(np.isin(ends[:n_ends], many))
+    incidence: dict[int, list[int]] = {}
+    for f in np.unique(hit_f).tolist():
+        for e in ends[f].tolist():
+            incidence.setdefault(e, []).append(f)
+    for j in many:
+        inc = sorted(set(incidence.get(int(j), [])))
+        while len(inc) > 3:
+            # direction of each incident film at the vertex: its pixels within 6 px
+            ang = []
+            for f in inc:
+                pts = pix_sorted[pix_start[f] : pix_start[f + 1]] if f < film_pair.shape[0] else pix_sorted[:0]
+                if pts.shape[0] == 0:
+                    o = ends[f, 1] if ends[f, 0] == j else ends[f, 0]
+                    vec = xy[o] - xy[j]
+                else:
+                    dd = np.hypot(*(pts - xy[j]).T)
+                    vec = (pts[dd <= max(6.0, dd.min() + 1)] - xy[j]).mean(axis=0)
+                ang.append(np.arctan2(vec[1], vec[0]))
+            inc = [inc[i] for i in np.argsort(ang)]
+            pair_of = [
+                set(film_pair[f]) if f < film_pair.shape[0] else set(new_pairs[f - film_pair.shape[0]]) for f in inc
+            ]
+            k = len(inc)
+            sector = []
+            for i in range(k):
+                s = pair_of[i] & pair_of[(i + 1) % k]
+                sector.append(next(iter(s)) if len(s) == 1 else None)
+            if any(s is None for s in sector):
+                break  # inconsistent around the vertex: leave it, its bubbles fail
+            if len(inc) == fold[j]:  # first split here: every non-neighbouring pair of sectors is uncertain
+                for i1 in range(k):
+                    for i2 in range(i1 + 2, k):
+                        if not (i1 == 0 and i2 == k - 1):
+                            uncertain.add((min(sector[i1], sector[i2]), max(sector[i1], sector[i2])))
+            best, best_d = 0, np.inf
+            for i in range(k):
+                a, b = sector[i - 1], sector[(i + 1) % k]
+                d = np.inf if centroid is None or a < 0 or b < 0 else float(np.hypot(*(centroid[a] - centroid[b])))
+                if d < best_d or (best_d == np.inf and i == 0):
+                    best, best_d = i, d
+            i = best
+            fi, fj = inc[i], inc[(i + 1) % k]
+            w = len(xy)
+            dirs = []
+            for f in (fi, fj):
+                o = ends[f, 1] if ends[f, 0] == j else ends[f, 0]
+                v = xy[o] - xy[j]
+                dirs.append(v / max(np.hypot(*v), 1e-9))
+            m = dirs[0] + dirs[1]
+            m = m / max(np.hypot(*m), 1e-9)
+            xy.append(xy[j] + 0.5 * m)
+            xy[j] = xy[j] - 0.5 * m
+            for f in (fi, fj):
+                ends[f] = np.where(ends[f] == j, w, ends[f])
+            a, b = sector[i - 1], sector[(i + 1) % k]
+            new_pairs.append(tuple(sorted((a, b))))
+            ends[n_ends] = (w, j)
+            n_ends += 1
+            vlab.append(sorted({sector[i - 1], sector[i], sector[(i + 1) % k]}))
+            parents.append(int(j))
+            inc = [f for f in inc if f not in (fi, fj)] + [n_ends - 1]
+        vlab[j] = sorted(set().union(*[pair_of_f(f, film_pair, new_pairs) for f in inc]))
+    fp = np.vstack([film_pair, np.array(new_pairs, dtype=np.int64).reshape(-1, 2)])
+    return np.array(xy), ends[:n_ends], fp, vlab, parents
+
+
+def pair_of_f(f: int, film_pair: np.ndarray, new_pairs: list) -> set:
+    """The two regions of film ``f`` (an original or a newly created one)."""
+    return set(film_pair[f]) if f < film_pair.shape[0] else set(new_pairs[f - film_pair.shape[0]])

@@ -1,0 +1,78 @@
+"""``foam bench step``: the cost of one implicit step's parts (Jacobian, LU, solve, rate) vs foam size.
+
+A cycle of the paper's protocol takes about the same number of steps at any
+size (~270-290 at rtol 1e-6, atol 1e-9 m, for 10^3 and for 10^4 bubbles), with
+0.7-1.1 factorisations and ~4 solves per step, so these per-step figures give
+the growth of a cycle's cost from 10^3 to 10^5 bubbles without running one.
+``lu_backend`` says which sparse LU did the work (PARDISO or SuperLU).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+import foammesh as fm
+from solvers.dynamics.params import Params
+from solvers.dynamics.stiff import StructuredFoam, _Identity, _lu, _solve
+from solvers.dynamics.system import FoamSystem
+
+
+def add_step(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``step`` to ``foam bench``."""
+    p = subparsers.add_parser("step", help="one implicit step's Jacobian, LU, solve and rate: ms each")
+    p.add_argument("--bubbles", type=int, default=10_000, help="bubbles of the free Voronoi disk")
+    p.add_argument("--h", type=float, default=0.05, help="step (s) in the matrix I - h J")
+    p.set_defaults(func=run_step)
+
+
+def _best(fn, repeat: int) -> float:
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def run_step(args: argparse.Namespace) -> int:
+    """Time the parts of an implicit step (best of a few, one core); the last line is one JSON object."""
+    mesh = fm.voronoi_foam(args.bubbles, seed=0, shape="disk", boundary="free", lloyd=1)
+    system = FoamSystem(mesh, Params())
+    foam = StructuredFoam(system)
+    y = system.state()
+    eye = _Identity(y.size)
+    system.rate(0.0, y)  # compile / warm
+    jac = foam.jacobian(0.0, y)
+    repeat = 5 if args.bubbles <= 20_000 else 2
+    t_rate = _best(lambda: system.rate(0.0, y), 3 * repeat)
+    t_jac = _best(lambda: foam.jacobian(0.0, y), repeat)
+    t_lu = _best(lambda: _lu(eye - args.h * jac), repeat)
+    lu = _lu(eye - args.h * jac)
+    b = system.rate(0.0, y)
+    t_solve = _best(lambda: _solve(lu, b), 3 * repeat)
+    out = {
+        "bubbles": mesh.n_bubbles,
+        "unknowns": int(y.size + mesh.n_bubble_slots),
+        "lu_fill": _fill(lu[0]),
+        "lu_backend": "superlu" if hasattr(lu[0], "L") else "pardiso",
+        "rate_ms": 1e3 * t_rate,
+        "jacobian_ms": 1e3 * t_jac,
+        "lu_ms": 1e3 * t_lu,
+        "solve_ms": 1e3 * t_solve,
+    }
+    print(f"{out['bubbles']} bubbles, {out['unknowns']} unknowns: rate {out['rate_ms']:.2f} ms, "
+          f"Jacobian {out['jacobian_ms']:.1f} ms, LU {out['lu_ms']:.1f} ms (fill {out['lu_fill']}), "
+          f"solve {out['solve_ms']:.2f} ms")  # fmt: skip
+    print(json.dumps(out))
+    return 0
+
+
+def _fill(f) -> int:
+    """Entries in the factors of a SuperLU or PARDISO factorisation."""
+    if hasattr(f, "L"):
+        return int(f.L.nnz + f.U.nnz)
+    return f.owner.nnz_factors()

@@ -1,0 +1,259 @@
+"""The production time loop: implicit BDF steps on a mesh, with T1s between steps.
+
+:class:`Evolver` advances an overdamped foam with :class:`solvers.dynamics.bdf.FoamBDF` (sparse
+Jacobian pattern, see :mod:`solvers.dynamics.integrate`). After every accepted step it
+looks for live interior films whose chord fell below ``params.t1_length`` and
+flips them through :meth:`foammesh.FoamMesh.t1`, giving the new film the chord
+``params.t1_new_length`` (the length hysteresis); a short film that cannot flip
+because its bubble has three sides removes that bubble by a T2 instead. After
+either, the films around the bubbles involved are re-bent so that every bubble
+keeps its area (:func:`solvers.dynamics.conserve.restore_areas`: a T1 moves films, not
+gas), and the implicit solver is restarted from the new topology. A step whose
+state or rate is non-finite, or moves anything faster than ``params.max_speed``, raises
+:class:`solvers.SimulationError` naming the element, with the last good mesh.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.integrate import BDF
+
+from foammesh import FoamMesh, T1Error, T1Event, T2Event
+from foammesh.topology import t1_code
+from solvers.dynamics.bdf import FoamBDF
+from solvers.dynamics.conserve import restore_areas
+from solvers.dynamics.errors import SimulationError
+from solvers.dynamics.integrate import jacobian_sparsity
+from solvers.dynamics.params import Params
+from solvers.dynamics.pardiso import quiet_blas
+from solvers.dynamics.stiff import StructuredFoam, install
+from solvers.dynamics.system import FoamSystem
+
+
+@dataclass
+class StepStats:
+    """Counters of an evolution: accepted steps, rate evaluations, solver restarts, Jacobians, LU factorisations."""
+
+    steps: int = 0
+    rate_evals: int = 0
+    restarts: int = 0
+    jacobians: int = 0
+    factorisations: int = 0
+
+
+class Evolver:
+    """Advance ``mesh`` in place under ``params`` (overdamped), with automatic T1s.
+
+    Parameters
+    ----------
+    mesh : FoamMesh
+        The foam; its positions, heights and topology are updated in place.
+    params : Params
+        Physical and numerical parameters.
+    gas_at : callable, optional
+        ``gas_at(t, gas)`` writes the gas content (J) at time ``t`` (s) into the
+        array ``gas`` (the drive); default: the gas stays as it is.
+    t1 : bool
+        Do automatic T1s (default True).
+    on_t1 : callable, optional
+        Called as ``on_t1(event, t)`` for each T1 done.
+    on_t2 : callable, optional
+        Called as ``on_t2(event, t)`` for each T2: a three-sided bubble one of whose
+        films fell below ``params.t1_length`` (it cannot T1) vanishes into a vertex.
+    structured : bool
+        Solve the implicit steps with the structured Jacobian and its augmented LU
+        (:mod:`solvers.dynamics.stiff`, default) rather than a finite-difference Jacobian with
+        the bubble-clique sparsity pattern.
+    """
+
+    def __init__(
+        self,
+        mesh: FoamMesh,
+        params: Params,
+        gas_at: Callable[[float, np.ndarray], None] | None = None,
+        *,
+        t1: bool = True,
+        on_t1: Callable[[T1Event, float], None] | None = None,
+        structured: bool = True,
+        on_t2: Callable[[T2Event, float], None] | None = None,
+    ) -> None:
+        self.mesh = mesh
+        self.params = params
+        self.system = FoamSystem(mesh, params)
+        self.gas_at = gas_at
+        self.do_t1 = t1
+        self.on_t1 = on_t1
+        self.on_t2 = on_t2
+        self.t2_count = 0
+        self.stats = StepStats()
+        self.t1_count = 0
+        self.structured = structured
+        self._foam: StructuredFoam | None = None
+        self._foam_topology: tuple[bytes, ...] = ()
+
+    def _fun(self, t: float, y: np.ndarray) -> np.ndarray:
+        if self.gas_at is not None:
+            self.gas_at(t, self.mesh.gas)
+        self.stats.rate_evals += 1
+        return self.system.rate(t, y)
+
+    def _solver(self, t0: float, y0: np.ndarray, t_bound: float) -> BDF:
+        self.stats.restarts += 1
+        self._live = self._make_solver(t0, y0, t_bound)
+        return self._live
+
+    def _make_solver(self, t0: float, y0: np.ndarray, t_bound: float) -> BDF:
+        p = self.params
+        if self.structured:
+            solver = FoamBDF(self._fun, t0, y0, t_bound, rtol=p.rtol, atol=p.atol, max_step=p.max_step,
+                             jac=sp.csc_matrix((y0.size, y0.size)))  # fmt: skip
+            install(solver, self.structured_foam())
+            return solver
+        return BDF(
+            self._fun, t0, y0, t_bound, rtol=p.rtol, atol=p.atol, max_step=p.max_step,
+            jac_sparsity=jacobian_sparsity(self.mesh),
+        )  # fmt: skip
+
+    def structured_foam(self) -> StructuredFoam:
+        """The structured Jacobian's builder, kept across segments while the topology stays the same.
+
+        Its colouring and its matrix pattern's analysis (ordering, symbolic LU) cost
+        about as much as tens of steps, and the drive's corners restart the solver
+        four times per cycle without any T1.
+        """
+        m = self.mesh
+        key = (m.he_origin.tobytes(), m.he_bubble.tobytes(), m.pinned.tobytes(), m.v_halfedge.tobytes())
+        if self._foam is None or key != self._foam_topology:
+            self._foam = StructuredFoam(self.system, self.gas_at)
+            self._foam_topology = key
+        return self._foam
+
+    def _fail(self, msg: str, element: str, t: float, y_good: np.ndarray) -> SimulationError:
+        self.system.load(y_good)
+        good = self.mesh.copy()
+        return SimulationError(f"{msg} at t = {t:.6g} s: {element}", element=element, time=t, last_good=good)
+
+    def _t1s(self, y: np.ndarray, t: float) -> bool:
+        """Flip the films that fell below the threshold; True if any was flipped."""
+        if not self.do_t1:
+            return False
+        nv = self.system.nv
+        m = self.mesh
+        a, b = m.he_origin[0::2], m.he_origin[1::2]
+        xy = y[: 2 * nv].reshape(nv, 2)
+        live = a >= 0
+        chord = np.full(a.size, np.inf)
+        chord[live] = np.hypot(*(xy[b[live]] - xy[a[live]]).T)
+        short = np.flatnonzero(chord < self.params.t1_length)
+        if short.size == 0:
+            return False
+        codes = [t1_code(m.he_origin, m.he_next, m.he_prev, m.he_bubble, m.exterior, m.pinned, int(f)) for f in short]
+        todo = [int(f) for f, c in zip(short, codes, strict=True) if c == 0]
+        # A short film of a three-sided bubble cannot T1 (the bubble would keep two sides): the bubble vanishes (T2).
+        sides = m.bubble_sides() if len(todo) < short.size else None
+        nb = m.n_bubble_slots
+        dying = sorted({int(b) for f, c in zip(short, codes, strict=True) if c != 0
+                        for b in (m.he_bubble[2 * f], m.he_bubble[2 * f + 1]) if b < nb and sides[b] == 3})  # fmt: skip
+        if not todo and not dying:
+            return False
+        self.system.load(y)
+        done = False
+        for b in dying:
+            around = [int(m.he_bubble[h ^ 1]) for h in m.bubble(b).halfedges() if m.he_bubble[h ^ 1] < nb]
+            before = m.bubble_areas()[around]
+            try:
+                ev2 = m.t2(b)
+            except T1Error:
+                continue
+            restore_areas(m, around, before)
+            self.t2_count += 1
+            done = True
+            if self.on_t2 is not None:
+                self.on_t2(ev2, t)
+        if done:
+            self.system.refresh()
+            todo = [f for f in todo if m.he_origin[2 * f] >= 0]
+        for f in sorted(todo, key=lambda f: chord[f]):
+            if m.can_t1(f):  # an earlier T1 of this batch may have changed its neighbourhood
+                before = m.bubble_areas()
+                ev = m.t1(f, length=self.params.t1_new_length)
+                faces = [int(x) for x in (*ev.lost, *ev.gained) if 0 <= x < nb]
+                restore_areas(m, faces, before[faces])  # a T1 moves films, not gas
+                self.t1_count += 1
+                done = True
+                if self.on_t1 is not None:
+                    self.on_t1(ev, t)
+        return done
+
+    def advance(
+        self,
+        t0: float,
+        t1: float,
+        *,
+        record_times: Sequence[float] = (),
+        on_record: Callable[[float], None] | None = None,
+    ) -> float:
+        """Advance from ``t0`` to ``t1`` (s); ``on_record(t)`` is called with the mesh at each record time.
+
+        Record times outside ``(t0, t1]`` are ignored. Returns ``t1``.
+        """
+        rec = sorted(float(r) for r in record_times if t0 < r <= t1)
+        if self.gas_at is not None:
+            self.gas_at(t0, self.mesh.gas)
+        self._t1s(self.system.state(), t0)  # films already below the threshold flip before the first step
+        y = self.system.state()
+        solver = self._solver(t0, y, t1)
+        try:
+            with quiet_blas():
+                return self._run(solver, t1, rec, on_record)
+        finally:
+            self._count(self._live)
+
+    def _count(self, solver: BDF) -> None:
+        self.stats.jacobians += solver.njev
+        self.stats.factorisations += solver.nlu
+
+    def _run(self, solver: BDF, t1: float, rec: list[float], on_record: Callable[[float], None] | None) -> float:
+        ri = 0
+        flipped_last = False
+        while True:
+            t_prev, y_prev = solver.t, solver.y.copy()
+            if solver.status != "running":
+                break
+            msg = solver.step()
+            if solver.status == "failed":
+                raise self._fail(f"implicit step failed ({msg})", self.system.first_bad(y_prev), t_prev, y_prev)
+            self.stats.steps += 1
+            dt = solver.t - t_prev
+            speed = (solver.y - y_prev) / dt if dt > 0 else None
+            bad = self.system.first_bad(solver.y, speed)
+            if bad:
+                raise self._fail("non-finite or runaway step", bad, t_prev, y_prev)
+            if ri < len(rec) and rec[ri] <= solver.t:
+                dense = solver.dense_output()
+                while ri < len(rec) and rec[ri] <= solver.t:
+                    self.system.load(dense(rec[ri]))
+                    if self.gas_at is not None:
+                        self.gas_at(rec[ri], self.mesh.gas)
+                    if on_record is not None:
+                        on_record(rec[ri])
+                    ri += 1
+            if self.gas_at is not None:
+                self.gas_at(solver.t, self.mesh.gas)
+            if self._t1s(solver.y, solver.t):
+                if solver.t < t1:
+                    self._count(solver)
+                    solver = self._solver(solver.t, self.system.state(), t1)
+                    continue
+                # A T1 on the segment's last step: the mesh holds the flipped state, not solver.y.
+                flipped_last = True
+                break
+        if not flipped_last:
+            self.system.load(solver.y)
+        if self.gas_at is not None:
+            self.gas_at(t1, self.mesh.gas)
+        return t1

@@ -1,0 +1,118 @@
+"""Physical and numerical parameters of the dynamic model, in SI units.
+
+Defaults match the paper's experiment (Kroo, Bull, Prakash, "Active Foam"):
+5 mm bubbles in a 1 mm Hele-Shaw gap, a soap film of tension twice a surface
+tension of ~25 mN/m, atmospheric gas (ideal, isothermal), and plate drags that
+give relaxation times of 0.1-1 s (the paper's range). With these drags a
+vertex on films of length ``l`` relaxes in ``tau_v ~ vertex_drag * l / (lambda g)``
+(0.3 s at l = 3 mm) and a film's bulge in ``tau_f ~ film_drag c^2 |dh/dt|^(-1/3) / (8 lambda g)``
+(with Bretherton's 2/3 drag, ~0.1 s for a 3 mm film moving at 1 mm/s).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+#: Force models (see :mod:`solvers.dynamics.forces`).
+MODELS = ("paper", "variational")
+
+
+@dataclass
+class Params:
+    """Parameters of the force model and the integration (SI units).
+
+    Attributes
+    ----------
+    tension : float
+        Film tension lambda (N/m), twice the liquid's surface tension (two faces).
+    gap : float
+        Plate gap g (m); bubble volume is ``gap * area``. Overrides the mesh's.
+    p_ext : float
+        Pressure outside the foam (Pa): the atmosphere around a free cluster, and
+        beyond the boundary films of a pinned container (see :mod:`solvers.dynamics.forces`).
+    gamma : float
+        Polytropic exponent of the gas, ``P V**gamma = gas``; 1 is isothermal (the paper).
+    vertex_drag : float
+        Linear plate drag on a vertex, beta_v (N s/m): force ``-beta_v * velocity``.
+    film_drag : float
+        Film drag coefficient beta_f (N s**a / m**(1+a), a = ``film_drag_exponent``):
+        force ``-beta_f * c * |dh/dt|**a * sign(dh/dt)`` on a film of chord c (the
+        default gives a 3 mm film's bulge a ~0.1 s relaxation at 1 mm/s).
+    film_drag_exponent : float
+        Exponent a of the film drag: 2/3 is Bretherton's law (the paper), 1 is linear.
+    film_drag_crossover : float
+        Speed u0 (m/s) below which the film drag turns linear (the secant of the power
+        law at u0): ``D(w) = beta_f c w (w^2 + u0^2)^((a - 1) / 2)``. Bretherton's law holds
+        at finite capillary number; at rest a pure power law would make the overdamped
+        rate non-smooth. 1e-5 m/s is ~1% of the drive's speed near the active bubble.
+    vertex_mass : float
+        Vertex mass m_v (kg), inertial model only.
+    film_mass : float
+        Film mass m_f (kg), inertial model only.
+    model : {"paper", "variational"}
+        ``"paper"``: the SI's force balance (vertex: tensions along the arc tangents;
+        film: pressure on the chord minus the tension's normal component).
+        ``"variational"``: minus the exact gradient of the free energy (same equilibria).
+    t1_length : float
+        A film whose chord falls below this (m) is flipped by a T1.
+    t1_new_length : float
+        Chord (m) given to a film after its T1: larger than ``t1_length`` so it does
+        not flip back at once (the length hysteresis).
+    rtol, atol : float
+        Relative tolerance and absolute tolerance (m) of the adaptive integrators.
+    max_step : float
+        Largest time step (s) the adaptive integrators may take.
+    max_speed : float
+        A vertex or film faster than this (m/s) is a runaway: the step raises
+        :class:`solvers.SimulationError`.
+    """
+
+    tension: float = 0.05
+    gap: float = 1e-3
+    p_ext: float = 101325.0
+    gamma: float = 1.0
+    vertex_drag: float = 5e-3
+    film_drag: float = 0.5
+    film_drag_exponent: float = 2.0 / 3.0
+    film_drag_crossover: float = 1e-5
+    vertex_mass: float = 1e-7
+    film_mass: float = 1e-7
+    model: str = "paper"
+    t1_length: float = 1e-4
+    t1_new_length: float = 3e-4
+    rtol: float = 1e-6
+    atol: float = 1e-9
+    max_step: float = 1.0
+    max_speed: float = 100.0
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first parameter out of range."""
+        positive = ("tension", "gap", "gamma", "vertex_drag", "film_drag", "film_drag_exponent", "vertex_mass",
+                    "film_drag_crossover")  # fmt: skip
+        for name in positive + ("film_mass", "t1_length", "rtol", "atol", "max_step", "max_speed"):
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and v == v and v > 0 and v != float("inf")):
+                raise ValueError(f"parameter {name} must be a positive finite number, got {v!r}")
+        if not self.p_ext >= 0:
+            raise ValueError(f"parameter p_ext must be >= 0 Pa, got {self.p_ext!r}")
+        if self.t1_new_length <= self.t1_length:
+            raise ValueError(f"parameter t1_new_length ({self.t1_new_length}) must exceed t1_length ({self.t1_length})")
+        if self.model not in MODELS:
+            raise ValueError(f"parameter model must be one of {MODELS}, got {self.model!r}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict (for TOML/JSON/HDF5 metadata)."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Params:
+        """Build from a dict, refusing unknown keys by name."""
+        known = {f.name for f in fields(cls)}
+        bad = sorted(set(d) - known)
+        if bad:
+            raise ValueError(f"unknown parameter {bad[0]!r} (known: {', '.join(sorted(known))})")
+        return cls(**d)

@@ -1,0 +1,184 @@
+"""A sparse LU by Intel MKL's PARDISO (through ``ctypes``), with the analysis kept across factorisations.
+
+The implicit step factors a matrix of one fixed sparsity pattern hundreds of
+times per cycle, and the pattern changes only at a T1. PARDISO splits the work
+into an analysis (fill-reducing nested-dissection order and symbolic
+factorisation, phase 11), a numeric factorisation (phase 22) and solves (phase
+33); :class:`Pardiso` keeps the analysis while the pattern stays the same and
+redoes it when the pattern changes. The matrix is taken as structurally
+symmetric (PARDISO's ``mtype = 1``), which the augmented step matrix of
+:mod:`solvers.dynamics.stiff` is, so no weighted matching is needed.
+
+Only the newest factorisation of a :class:`Pardiso` is live (PARDISO holds one
+factor per handle); solving with an older :class:`PardisoLU` raises. MKL comes
+from the ``mkl`` wheel on x86-64; :func:`available` is false elsewhere and the
+callers fall back to SuperLU.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import glob
+import os
+import sys
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+
+_lib: Any = None  # the loaded library, False once it was not found
+
+
+def _load():
+    global _lib
+    if _lib is None:
+        names = sorted(glob.glob(os.path.join(sys.prefix, "lib", "libmkl_rt.so*")), key=len)
+        for name in names + ["libmkl_rt.so"]:
+            try:
+                _lib = ctypes.CDLL(name)
+                break
+            except OSError:
+                continue
+        else:
+            _lib = False
+        if _lib:
+            i32p = ctypes.POINTER(ctypes.c_int32)
+            vp = ctypes.c_void_p
+            # pt, maxfct, mnum, mtype, phase, n, a, ia, ja, perm, nrhs, iparm, msglvl, b, x, error
+            _lib.pardiso.argtypes = [ctypes.POINTER(ctypes.c_int64), i32p, i32p, i32p, i32p, i32p, vp,
+                                     i32p, i32p, i32p, i32p, i32p, i32p, vp, vp, i32p]  # fmt: skip
+            _lib.pardiso.restype = None
+    return _lib
+
+
+def available() -> bool:
+    """Whether MKL's PARDISO could be loaded (the ``mkl`` wheel is installed on x86-64)."""
+    return bool(_load())
+
+
+def quiet_blas() -> contextlib.AbstractContextManager:
+    """A context in which OpenBLAS runs on one thread, so it does not fight PARDISO's OpenMP threads.
+
+    Between factorisations MKL's threads spin-wait for the next parallel region; a
+    multi-threaded OpenBLAS ``dot`` or norm in the meantime gets no core (measured:
+    one cycle at 10^4 bubbles 71 s with both pools, 49 s with OpenBLAS on one thread).
+    A null context where MKL is absent.
+    """
+    if not available():
+        return contextlib.nullcontext()
+    from threadpoolctl import threadpool_info, threadpool_limits  # type: ignore[import-untyped]
+
+    # threadpoolctl keys a limit by user API or library prefix (libopenblas, libscipy_openblas, ...)
+    prefixes = {lib["prefix"] for lib in threadpool_info() if lib["internal_api"] == "openblas"}
+    return threadpool_limits(limits=dict.fromkeys(prefixes, 1))
+
+
+class PardisoError(RuntimeError):
+    """PARDISO returned a nonzero error code (a zero pivot, out of memory, ...)."""
+
+
+_DOMAIN_PARDISO = 4  # MKL_DOMAIN_PARDISO in mkl_service.h
+
+_ERRORS = {-1: "input inconsistent", -2: "not enough memory", -3: "reordering problem",
+           -4: "zero pivot, numerical factorisation failed", -7: "diagonal matrix is singular"}  # fmt: skip
+
+
+class Pardiso:
+    """One PARDISO handle bound to one structurally symmetric sparsity pattern (CSR, sorted, zero-based).
+
+    The analysis is done here, once; :meth:`factor` does the numeric
+    factorisation of a matrix with this pattern and the given values.
+
+    Parameters
+    ----------
+    indptr, indices : ndarray
+        The pattern (CSR). It must hold ``(j, i)`` wherever it holds ``(i, j)``
+        (store zeros where needed), and the whole diagonal.
+    threads : int
+        OpenMP threads PARDISO uses for this pattern; 0 (default) is MKL's default, the
+        physical cores. The analysis is made for this count, and each call sets it
+        (factoring with another count than the analysis's gives NaNs).
+    """
+
+    def __init__(self, indptr: np.ndarray, indices: np.ndarray, threads: int = 0) -> None:
+        lib = _load()
+        if not lib:
+            raise RuntimeError("MKL's PARDISO is not available: install the 'mkl' package (x86-64)")
+        self.pt = np.zeros(64, dtype=np.int64)
+        self.iparm = np.zeros(64, dtype=np.int32)
+        ip = self.iparm
+        ip[0] = 1  # the settings below, not PARDISO's defaults
+        ip[1] = 2  # METIS nested dissection
+        ip[7] = 0  # no iterative refinement: Newton's iteration refines
+        ip[9] = 13  # pivot perturbation 1e-13
+        ip[10] = 0  # no scaling ...
+        ip[12] = 0  # ... nor weighted matching (the step matrices are diagonally dominant)
+        ip[17] = -1  # report the factors' size
+        ip[34] = 1  # zero-based indices
+        n = indptr.size - 1
+        pat = sp.csr_matrix((np.ones(indices.size), indices, indptr), shape=(n, n))
+        if (pat != pat.T).nnz or np.any(pat.diagonal() == 0):
+            raise ValueError("Pardiso: the pattern must be structurally symmetric and hold the whole diagonal")
+        self.n = n
+        self.threads = int(threads)
+        # Two-level parallel factorisation: ~20% faster on two cores; with one thread it made the
+        # cycle's implicit steps fail at a drive corner (measured), so it is off there.
+        ip[23] = 0 if self.threads == 1 else 1
+        self.indptr = np.ascontiguousarray(indptr, dtype=np.int32)
+        self.indices = np.ascontiguousarray(indices, dtype=np.int32)
+        self.generation = 0
+        self._data = np.ones(self.indices.size)
+        self._live = False
+        self._call(11, self._data)
+        self._live = True
+
+    def _call(self, phase: int, data: np.ndarray, b: np.ndarray | None = None) -> np.ndarray:
+        """One PARDISO phase; returns the solution (phase 33) or a dummy."""
+        _lib.MKL_Domain_Set_Num_Threads(ctypes.c_int(self.threads), ctypes.c_int(_DOMAIN_PARDISO))
+        i32 = ctypes.c_int32
+        err = i32(0)
+        one = i32(1)
+        rhs = np.zeros(1) if b is None else b
+        x = np.zeros_like(rhs)
+        _lib.pardiso(self.pt.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)), ctypes.byref(one), ctypes.byref(one),
+                     ctypes.byref(i32(1)), ctypes.byref(i32(phase)), ctypes.byref(i32(self.n)),
+                     data.ctypes.data, self.indptr.ctypes.data_as(ctypes.POINTER(i32)),
+                     self.indices.ctypes.data_as(ctypes.POINTER(i32)), None, ctypes.byref(one),
+                     self.iparm.ctypes.data_as(ctypes.POINTER(i32)), ctypes.byref(i32(0)), rhs.ctypes.data,
+                     x.ctypes.data, ctypes.byref(err))  # fmt: skip
+        if err.value != 0:
+            raise PardisoError(f"PARDISO phase {phase}: error {err.value} ({_ERRORS.get(err.value, 'see MKL docs')})")
+        return x
+
+    def factor(self, data: np.ndarray) -> PardisoLU:
+        """Factor the matrix of this pattern with values ``data`` (the CSR data array); the older factor dies."""
+        data = np.ascontiguousarray(data, dtype=np.float64)
+        if data.size != self.indices.size:
+            raise ValueError(f"factor: {data.size} values for a pattern of {self.indices.size} entries")
+        self.generation += 1  # even if this fails, the old factors are gone
+        self._call(22, data)
+        self._data = data  # PARDISO may read the matrix again in the solve phase
+        return PardisoLU(self, self.generation)
+
+    def nnz_factors(self) -> int:
+        """Entries in the factors (PARDISO's ``iparm(18)``), after a factorisation."""
+        return int(self.iparm[17])
+
+    def __del__(self) -> None:
+        if _lib and getattr(self, "_live", False):
+            with contextlib.suppress(Exception):  # nothing to be done at interpreter shutdown
+                self._call(-1, self._data)
+
+
+class PardisoLU:
+    """A factorisation held by a :class:`Pardiso` handle; valid until the handle factors again."""
+
+    def __init__(self, owner: Pardiso, generation: int) -> None:
+        self.owner, self.generation = owner, generation
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        """``x`` with ``A x = b`` for the factored ``A``."""
+        if self.generation != self.owner.generation:
+            raise RuntimeError("this PARDISO factorisation was replaced by a newer one")
+        return self.owner._call(33, self.owner._data, np.ascontiguousarray(b, dtype=np.float64))

@@ -1,0 +1,417 @@
+"""The structured Jacobian of the overdamped foam and its augmented sparse LU, for scipy's BDF.
+
+The gas couples every degree of freedom on a bubble's boundary to every other
+one through the bubble's pressure, so the plain Jacobian has a dense block per
+bubble and its LU fills in badly. Written out, the Jacobian is
+
+``J = J_loc + U diag(dP/dA) G``
+
+with ``J_loc`` the derivative of the rates at frozen pressures (local: a film
+and its two vertices), ``U = d rate / d P`` (``n x nb``), ``G = dA / d state``
+(``nb x n``, exact, from the arc geometry) and ``dP/dA = -gamma P / A``. The
+implicit step's system ``(I - c J) x = r`` is solved as the augmented sparse
+system ``[[I - c J_loc, -c U], [diag(dP/dA) G, -I]] [x; z] = [r; 0]``, whose
+factors stay sparse (``z`` is the pressure change). Its pattern is fixed for a
+topology (:class:`AugmentedLayout`), so MKL's PARDISO (:mod:`solvers.dynamics.pardiso`)
+orders and analyses it once and then only refactors; SuperLU is the fallback
+where MKL is absent. :func:`install` plugs this into a ``scipy.integrate.BDF``
+solver object (:class:`solvers.dynamics.bdf.FoamBDF`).
+
+The film drag's nonlinearity is not differenced: ``J_loc`` and ``U`` are taken
+with the drag linear and their film rows scaled by the drag's slope
+(:func:`drag_slope`), which :meth:`StructuredFoam.reslope` updates alone (one
+force evaluation) when Newton's iteration needs a fresher Jacobian.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from numba import njit
+from scipy.optimize._numdiff import group_columns
+from scipy.sparse.linalg import splu
+
+from solvers.dynamics import pardiso
+from solvers.dynamics.forces import PAPER, force_pass, gas_pressures, geometry, seg_dc, seg_dh
+from solvers.dynamics.system import FoamSystem, overdamped_rate
+
+
+@njit(cache=True)
+def area_gradient(xy, origin, face, height, chord, theta, nv, rows, cols, vals):
+    """COO entries of ``dA_face / d state`` (m^2 per m): 10 per film (5 dofs x its 2 faces)."""
+    k = 0
+    for f in range(height.shape[0]):
+        c = chord[f]
+        a = origin[2 * f]
+        if a < 0 or c == 0.0:
+            continue
+        b = origin[2 * f + 1]
+        xa, ya = xy[a, 0], xy[a, 1]
+        xb, yb = xy[b, 0], xy[b, 1]
+        ux, uy = (xb - xa) / c, (yb - ya) / c
+        sdc = c * seg_dc(theta[f])
+        sdh = c * seg_dh(theta[f])
+        d = (0.5 * yb - sdc * ux, -0.5 * xb - sdc * uy, -0.5 * ya + sdc * ux, 0.5 * xa + sdc * uy, sdh)
+        q = (2 * a, 2 * a + 1, 2 * b, 2 * b + 1, 2 * nv + f)
+        for side in range(2):
+            fc = face[2 * f + side]
+            sg = 1.0 if side == 0 else -1.0
+            for j in range(5):
+                rows[k] = fc
+                cols[k] = q[j]
+                vals[k] = sg * d[j]
+                k += 1
+    return k
+
+
+def drag_slope(x: np.ndarray, expo: float, u0: float) -> np.ndarray:
+    """``dw/dx`` of the regularised inverse film drag ``w = x (x^2 + x0^2)^p`` (see ``overdamped_rate``).
+
+    ``x = F / (beta_f c)`` is the rate the drag would give if it were linear (m/s),
+    ``x0 = u0^a`` and ``p = (1/a - 1) / 2``; the slope is dimensionless.
+    """
+    if expo == 1.0:
+        return np.ones_like(x)
+    p = 0.5 * (1.0 / expo - 1.0)
+    q = x * x + u0 ** (2.0 * expo)
+    return q**p + 2.0 * p * x * x * q ** (p - 1.0)
+
+
+def _rows_pattern(rows: np.ndarray, cols: np.ndarray, n: int) -> sp.csr_matrix:
+    """The ``n x n`` pattern of ones at ``(rows, cols)`` and on the diagonal."""
+    r = np.concatenate([rows, np.arange(n)])
+    c = np.concatenate([cols, np.arange(n)])
+    m = sp.csr_matrix((np.ones(r.size), (r, c)), shape=(n, n))
+    m.data[:] = 1.0
+    return m
+
+
+class ColoredDifference:
+    """Forward-difference Jacobian of a vector function with a known sparsity pattern, by column colouring.
+
+    Columns of one colour share no row, so one evaluation per colour gives
+    all of their entries; the result is a CSC matrix with the pattern's layout.
+    """
+
+    def __init__(self, pattern: sp.spmatrix) -> None:
+        pat = sp.csc_matrix(pattern)
+        pat.sort_indices()
+        self.shape = pat.shape
+        self.indptr, self.indices = pat.indptr, pat.indices
+        self.colour = group_columns(pat)
+        cols = np.repeat(np.arange(pat.shape[1]), np.diff(pat.indptr))
+        self.cols = cols
+        order = np.argsort(self.colour[cols], kind="stable")
+        bounds = np.searchsorted(self.colour[cols][order], np.arange(self.colour.max() + 2))
+        self.members = [np.flatnonzero(self.colour == g) for g in range(self.colour.max() + 1)]
+        self.entries = [order[bounds[g] : bounds[g + 1]] for g in range(self.colour.max() + 1)]
+
+    def __call__(self, fun, x: np.ndarray, f0: np.ndarray, step: float) -> sp.csc_matrix:
+        """``d fun / d x`` at ``x`` (``f0 = fun(x)``) with absolute step ``step``."""
+        data = np.empty(self.indices.size)
+        for cols, ent in zip(self.members, self.entries, strict=True):
+            xp = x.copy()
+            xp[cols] += step
+            df = (fun(xp) - f0) / step
+            data[ent] = df[self.indices[ent]]
+        return sp.csc_matrix((data, self.indices, self.indptr), shape=self.shape)
+
+
+class AugmentedLayout:
+    """The augmented step matrix's pattern, fixed for one topology, and where each block lands in it.
+
+    The pattern (CSR, sorted, structurally symmetric: the transpose's entries are
+    stored as zeros) is the union of the identity, ``J_loc``'s and ``U``'s
+    colouring patterns and ``G``'s structural pattern, so it does not change
+    from step to step and a factorisation's analysis (ordering, symbolic
+    factors) is done once per topology. The matrix for the step coefficient
+    ``c`` is then ``data0 + c data1`` over this pattern.
+    """
+
+    def __init__(self, loc: ColoredDifference, u: ColoredDifference, g_rows: np.ndarray, g_cols: np.ndarray) -> None:
+        n, nb = loc.shape[0], u.shape[1]
+        self.n, self.nb = n, nb
+        size = n + nb
+        lr, lc = loc.indices, loc.cols
+        ur, uc = u.indices, u.cols + n
+        gr, gc = g_rows + n, g_cols
+        d = np.arange(size)
+        r = np.concatenate([lr, ur, gr, d])
+        c = np.concatenate([lc, uc, gc, d])
+        pat = sp.coo_matrix((np.ones(2 * r.size), (np.r_[r, c], np.r_[c, r])), shape=(size, size)).tocsr()
+        pat.sum_duplicates()
+        pat.sort_indices()
+        self.indptr, self.indices = pat.indptr, pat.indices
+        self.row = np.repeat(np.arange(size), np.diff(pat.indptr))
+        self._keys = self.row.astype(np.int64) * size + self.indices
+        self.at_loc = self.where(lr, lc)
+        self.at_u = self.where(ur, uc)
+        self.at_top = self.where(d[:n], d[:n])
+        self.at_bottom = self.where(d[n:], d[n:])
+        self.loc_pattern = (loc.indices, loc.indptr, loc.shape)
+        self.u_pattern = (u.indices, u.indptr, u.shape)
+        self.solver: pardiso.Pardiso | None = None  # bound to this pattern, made at the first factorisation
+
+    def where(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """Positions in the pattern's data of the entries ``(rows, cols)`` (all must be in the pattern)."""
+        return np.searchsorted(self._keys, rows.astype(np.int64) * (self.n + self.nb) + cols)
+
+    def row_factor(self, top: np.ndarray) -> np.ndarray:
+        """Per-entry factors that scale the top block's rows by ``top`` (length ``n``) and leave the bottom rows."""
+        return np.r_[top, np.ones(self.nb)][self.row]
+
+    def matrix(self, data: np.ndarray) -> sp.csr_matrix:
+        """The pattern with values ``data`` as a CSR matrix."""
+        size = self.n + self.nb
+        return sp.csr_matrix((data, self.indices, self.indptr), shape=(size, size))
+
+
+class StructuredJacobian:
+    """``J_loc + U diag(cg) G`` at one state (see the module docstring), laid out for the augmented matrix.
+
+    Only the augmented matrix's data are kept: ``d0 + c d1`` over ``layout``'s pattern,
+    ``d0 = [[I, 0], [cg G, -I]]`` and ``d1 = [[-J_loc, -U], 0]``; the blocks
+    ``jloc``, ``u`` and ``g`` are read back from them on demand.
+    """
+
+    def __init__(
+        self, layout: AugmentedLayout, d0: np.ndarray, d1: np.ndarray, cg: np.ndarray, slope: np.ndarray,
+        g_entries: tuple[np.ndarray, np.ndarray, np.ndarray],
+    ) -> None:  # fmt: skip
+        self.layout, self.d0, self.d1 = layout, d0, d1
+        self.cg = cg
+        self.slope = slope  # drag slopes the film rows carry
+        self._g_entries = g_entries  # (bubble rows, state columns, dA/dstate) of G
+        self.shape = (layout.n, layout.n)
+
+    @property
+    def jloc(self) -> sp.csc_matrix:
+        """``J_loc`` (CSC, the colouring pattern's layout)."""
+        indices, indptr, shape = self.layout.loc_pattern
+        return sp.csc_matrix((-self.d1[self.layout.at_loc], indices, indptr), shape=shape)
+
+    @property
+    def u(self) -> sp.csc_matrix:
+        """``U = d rate / d P`` (CSC)."""
+        indices, indptr, shape = self.layout.u_pattern
+        return sp.csc_matrix((-self.d1[self.layout.at_u], indices, indptr), shape=shape)
+
+    @property
+    def g(self) -> sp.csc_matrix:
+        """``G = dA / d state`` (CSC, bubbles x state)."""
+        r, c, v = self._g_entries
+        return sp.csc_matrix((v, (r, c)), shape=(self.cg.size, self.layout.n))
+
+    def __rmul__(self, c: float) -> _Scaled:
+        return _Scaled(float(c), self)
+
+
+class _Scaled:
+    def __init__(self, c: float, j: StructuredJacobian) -> None:
+        self.c, self.j = c, j
+
+
+class _Identity:
+    def __init__(self, n: int) -> None:
+        self.n = n
+
+    def __sub__(self, other: _Scaled) -> _Scaled:
+        return other
+
+
+class StructuredFoam:
+    """Builds :class:`StructuredJacobian` for a :class:`FoamSystem` (overdamped) at a state."""
+
+    def __init__(self, system: FoamSystem, gas_at=None) -> None:
+        self.s = system
+        self.gas_at = gas_at
+        m = system.mesh
+        nv, nf, n = system.nv, system.nf, system.n
+        self.n = n
+        live = np.flatnonzero(m.he_origin >= 0)
+        v = m.he_origin[live]
+        w = m.he_origin[live ^ 1]
+        f = live >> 1
+        # Frozen-pressure rates: a vertex's force depends on it, its films' far ends and their heights;
+        # a film's on its two ends and its height (both force models).
+        vx, vy = 2 * v, 2 * v + 1
+        vrows = np.concatenate([vx] * 5 + [vy] * 5)
+        vcols = np.concatenate([vx, vy, 2 * w, 2 * w + 1, 2 * nv + f] * 2)
+        fl = np.flatnonzero(m.he_origin[0::2] >= 0)
+        a, b = m.he_origin[2 * fl], m.he_origin[2 * fl + 1]
+        frows = np.concatenate([2 * nv + fl] * 5)
+        fcols = np.concatenate([2 * a, 2 * a + 1, 2 * b, 2 * b + 1, 2 * nv + fl])
+        self.d_loc = ColoredDifference(_rows_pattern(np.r_[vrows, frows], np.r_[vcols, fcols], n))
+        nb = m.n_bubble_slots
+        self.bub = np.flatnonzero(m.b_halfedge[:nb] >= 0)
+        # U's pattern: a rate depends on the pressure of every bubble it borders (the paper's vertex
+        # force is the tangents' alone: no pressure in it).
+        fc = m.he_bubble[live]
+        inner = fc < nb
+        rows = [2 * nv + f[inner]]
+        if system.model != PAPER:
+            rows += [2 * v[inner], 2 * v[inner] + 1]
+        hb = np.concatenate([fc[inner]] * len(rows))
+        hv = np.concatenate(rows)
+        sp_u = sp.csc_matrix((np.ones(hv.size), (hv, hb)), shape=(n, nb))
+        sp_u.data[:] = 1.0
+        self.d_u = ColoredDifference(sp_u)
+        self.nb = nb
+        g_rows, g_cols = [], []
+        for side in range(2):
+            fc = m.he_bubble[2 * fl + side]
+            inner = fc < nb
+            for q in (2 * a, 2 * a + 1, 2 * b, 2 * b + 1, 2 * nv + fl):
+                g_rows.append(fc[inner])
+                g_cols.append(q[inner])
+        self.layout = AugmentedLayout(self.d_loc, self.d_u, np.concatenate(g_rows), np.concatenate(g_cols))
+        self._g_at = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
+        nfc = m.b_halfedge.shape[0]
+        self.p = np.zeros(nfc)
+        self.rows = np.zeros(10 * nf, dtype=np.int64)
+        self.cols = np.zeros(10 * nf, dtype=np.int64)
+        self.vals = np.zeros(10 * nf)
+
+    def _rate_at(self, y: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """Rates at frozen pressures ``p`` with the film drag taken linear (``x = F / (beta c)``).
+
+        The film drag's nonlinearity is applied afterwards by the chain rule
+        (:func:`drag_slope`): finite differences through the power law near rest
+        carry relative errors of ~1e-3, which the stiff pressure modes amplify by
+        ``h |lambda|`` (~1e2-1e3) until Newton's iteration stalls.
+        """
+        s, m, par = self.s, self.s.mesh, self.s.params
+        nv, nf = s.nv, s.nf
+        xy = y[: 2 * nv].reshape(nv, 2)
+        h = y[2 * nv :]
+        geometry(xy, m.he_origin, m.he_bubble, h, s.chord, s.theta, s.area)
+        force_pass(xy, m.he_origin, m.he_bubble, h, m.pinned, par.tension, par.gap, s.model, p, s.chord, s.theta,
+                   s.fxy, s.fh)  # fmt: skip
+        out = np.empty(2 * nv + nf)
+        overdamped_rate(s.fxy, s.fh, s.chord, s.active_v, s.film_alive, par.vertex_drag, par.film_drag,
+                        1.0, par.film_drag_crossover, out)  # fmt: skip
+        return out
+
+    def jacobian(self, t: float, y: np.ndarray) -> StructuredJacobian:
+        """The structured Jacobian at time ``t`` and state ``y``."""
+        s, m, par = self.s, self.s.mesh, self.s.params
+        self._pressures_at(t, y)
+        nv = s.nv
+        xy = y[: 2 * nv].reshape(nv, 2)
+        h = y[2 * nv :]
+        area = s.area.copy()
+        chord, theta = s.chord.copy(), s.theta.copy()
+        p0 = self.p.copy()
+        r0 = self._rate_at(y, p0)
+        jloc = self.d_loc(lambda z: self._rate_at(z, p0), y, r0, 1e-9)
+        nb = self.nb
+        dp = 1e-3 * par.tension / np.sqrt(np.nanmean(np.abs(area[self.bub])) / np.pi)
+
+        def rate_p(q: np.ndarray) -> np.ndarray:
+            p = p0.copy()
+            p[:nb] += q
+            return self._rate_at(y, p)
+
+        u = self.d_u(rate_p, np.zeros(nb), r0, dp)
+        k = area_gradient(xy, m.he_origin, m.he_bubble, h, chord, theta, nv, self.rows, self.cols, self.vals)
+        r, c, v = self.rows[:k], self.cols[:k], self.vals[:k]
+        keep = r < nb
+        cg = np.zeros(nb)
+        ok = (m.b_halfedge[:nb] >= 0) & (area[:nb] > 0)
+        cg[ok] = -par.gamma * p0[:nb][ok] / area[:nb][ok]
+        lay = self.layout
+        d0 = np.zeros(lay.row.size)
+        d0[lay.at_top] = 1.0
+        d0[lay.at_bottom] = -1.0
+        gr, gc = r[keep], c[keep]
+        if not (np.array_equal(self._g_at[0], gr) and np.array_equal(self._g_at[1], gc)):
+            self._g_at = (gr.copy(), gc.copy(), lay.where(gr + self.n, gc))  # the same until a film's chord is 0
+        d0 += np.bincount(self._g_at[2], weights=cg[gr] * v[keep], minlength=d0.size)  # films share (bubble, vertex)
+        d1 = np.zeros(lay.row.size)
+        d1[lay.at_loc] = -jloc.data
+        d1[lay.at_u] = -u.data
+        # Film rows: w(x) of the linear rate x, so d w = w'(x) d x (vertex rows are linear in the force).
+        slope = self._slopes(r0)
+        d1 *= lay.row_factor(slope)
+        return StructuredJacobian(lay, d0, d1, cg, slope, (gr, gc, v[keep]))
+
+    def _pressures_at(self, t: float, y: np.ndarray) -> None:
+        """The gas at ``t``, the geometry at ``y`` (into the system's scratch) and the pressures (into ``self.p``)."""
+        s, m, par = self.s, self.s.mesh, self.s.params
+        if self.gas_at is not None:
+            self.gas_at(t, m.gas)
+        nv = s.nv
+        geometry(y[: 2 * nv].reshape(nv, 2), m.he_origin, m.he_bubble, y[2 * nv :], s.chord, s.theta, s.area)
+        gas_pressures(s.area, m.b_halfedge, m.exterior, m.gas, par.gap, par.gamma, par.p_ext, self.p)
+
+    def _slopes(self, rate: np.ndarray) -> np.ndarray:
+        """Per-row drag slopes for linear-drag rates ``rate``: 1 on vertex rows, ``w'(x)`` on film rows."""
+        par, m = self.s.params, 2 * self.s.nv
+        slope = np.ones(self.n)
+        slope[m:] = drag_slope(rate[m:], par.film_drag_exponent, par.film_drag_crossover)
+        return slope
+
+    def reslope(self, t: float, y: np.ndarray, jac: StructuredJacobian) -> StructuredJacobian:
+        """``jac`` with its film rows rescaled to the drag slopes at ``(t, y)``: a cheap Jacobian refresh.
+
+        Within a Newton iteration the geometry barely moves but the power-law drag's
+        slope ``w'(x)`` can change by a factor of a few on the fast films; this
+        updates just that factor (one force evaluation instead of a full colouring).
+        """
+        self._pressures_at(t, y)
+        slope = self._slopes(self._rate_at(y, self.p))
+        d1 = jac.d1 * jac.layout.row_factor(slope / jac.slope)
+        return StructuredJacobian(jac.layout, jac.d0, d1, jac.cg, slope, jac._g_entries)
+
+
+def _lu(a: _Scaled, backend: str = "auto"):
+    """Factor the augmented matrix of ``I - c J``: by PARDISO where MKL is installed, else by SuperLU.
+
+    ``backend`` is ``"auto"``, ``"pardiso"`` or ``"superlu"``.
+    """
+    c, j = a.c, a.j
+    lay = j.layout
+    data = j.d0 + c * j.d1
+    if not np.all(np.isfinite(data)):
+        raise RuntimeError("non-finite entries in the implicit step's matrix")
+    if backend == "pardiso" or (backend == "auto" and pardiso.available()):
+        if lay.solver is None:
+            lay.solver = pardiso.Pardiso(lay.indptr, lay.indices)
+        try:
+            return lay.solver.factor(data), lay.n, lay.nb
+        except pardiso.PardisoError as err:
+            raise RuntimeError(str(err)) from err
+    k = lay.matrix(data).tocsc()
+    k.eliminate_zeros()  # the pattern's stored zeros would only add fill
+    # Diagonal pivots keep the fill-reducing order of the symmetric pattern (both diagonal blocks are
+    # nonzero at any sensible state); a Newton iterate far off can still hit a zero pivot, then pivot.
+    try:
+        # SymmetricMode: the pattern is symmetric; SuperLU's column etree handling is then ~7x faster.
+        lu = splu(k, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+        return lu, lay.n, lay.nb
+    except RuntimeError:
+        return splu(k, permc_spec="COLAMD"), lay.n, lay.nb
+
+
+def _solve(lu, b: np.ndarray) -> np.ndarray:
+    f, n, nb = lu
+    return f.solve(np.concatenate([b, np.zeros(nb)]))[:n]
+
+
+def install(solver, foam: StructuredFoam) -> None:
+    """Make a ``scipy.integrate.BDF`` solver use the structured Jacobian and the augmented LU."""
+
+    def jac(t: float, y: np.ndarray) -> StructuredJacobian:
+        solver.njev += 1
+        return foam.jacobian(t, y)
+
+    def lu(a: _Scaled):
+        solver.nlu += 1
+        return _lu(a)
+
+    solver.jac = jac
+    solver.jac_update = foam.reslope
+    solver.J = jac(solver.t, solver.y)
+    solver.lu = lu
+    solver.solve_lu = _solve
+    solver.I = _Identity(foam.n)

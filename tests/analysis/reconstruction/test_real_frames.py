@@ -1,0 +1,63 @@
+"""Real photographs (../shared/data, skipped where absent): a dry foam is reconstructed and tracked,
+epithelium skeletons give meshes directly, a bubbly liquid is refused as having no film network."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from analysis import NoFilmNetworkError, reconstruct_frame, reconstruct_sequence
+
+DATA = Path(__file__).resolve().parents[3].parent / "shared" / "data"
+
+
+def _files(name, pattern):
+    files = sorted((DATA / name).glob(pattern))
+    if not files:
+        pytest.skip(f"real data {name} not available")
+    return files
+
+
+@pytest.fixture(scope="module")
+def trackpy_seq():
+    files = _files("trackpy-foam", "*.tif")
+    # the region of interest leaves out the cell walls (x < 48, x > 735) and the liquid and band below
+    return reconstruct_sequence(files, roi=(48, 0, 735, 640))
+
+
+def test_trackpy_foam_bubbles_are_found_and_tracked_over_nine_frames(trackpy_seq):
+    seq = trackpy_seq
+    assert len(seq.meshes) == 9
+    counts = [m.n_bubbles for m in seq.meshes]
+    # by eye (overlays) nearly every whole bubble of the foam region gets a centroid: ~500 per frame
+    assert min(counts) >= 450 and max(counts) - min(counts) <= 20
+    for m in seq.meshes:
+        m.check(geometry=True)  # positive areas, no two films cross
+        assert (m.vertex_degrees()[m.vertex_ids()] <= 3).all()
+    full = np.isfinite(seq.trajectory.bubble_area).all(axis=0)
+    assert full.sum() >= 0.9 * min(counts)  # the same ids in all nine frames
+    # the foam drifts slowly: a tracked bubble moves by less than 2 px per frame
+    step = np.hypot(*np.diff(seq.trajectory.bubble_xy[:, full], axis=0).T)
+    assert np.median(step) < 2.0
+    # no rearrangement is visible in these nine frames; the raw candidates (slivers between
+    # doubled film images, the liquid region, flicker in the wet bottom row) are filtered out
+    assert len(seq.events) <= 1
+
+
+def test_forsys_skeletons_give_meshes_directly():
+    files = _files("forsys-skeletons", "t_*.tif")
+    res = reconstruct_frame(files[0], smooth=0.0, background=None)
+    assert res.segmentation.films == "bright"
+    # about 50 cells in the tissue; all whole cells (not the space around it) are in the mesh
+    assert 40 <= res.mesh.n_bubbles <= 60
+    res.mesh.check(geometry=True)  # t_0 had two arcs fitted across each other: flattened until they do not cross
+    seq = reconstruct_sequence(files, smooth=0.0, background=None)
+    assert all(m.n_bubbles >= 40 for m in seq.meshes)
+    for m in seq.meshes:
+        m.check(geometry=True)
+
+
+def test_sparkling_wine_has_no_connected_film_network():
+    files = _files("sparkling-wine-surface", "*.jpg")
+    with pytest.raises(NoFilmNetworkError, match="no connected film network"):
+        reconstruct_frame(files[0])

@@ -1,0 +1,59 @@
+"""The evolver's implicit solver (FoamBDF, structured Jacobian, sparse LU) integrates the same ODE as an independent
+high-accuracy integrator (scipy's Radau with a finite-difference Jacobian) to within the tolerance it was asked for."""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import foammesh as fm
+from solvers import Params, relax
+from solvers.dynamics.evolve import Evolver
+from solvers.dynamics.system import FoamSystem
+
+
+def _driven(mesh: fm.FoamMesh):
+    g0 = mesh.gas.copy()
+
+    def gas_at(t: float, gas: np.ndarray) -> None:
+        gas[:] = g0
+        gas[0] = g0[0] * (1.0 + 0.3 * np.sin(np.pi * t / 4.0))  # one bubble inflated smoothly by 30%
+
+    return gas_at
+
+
+@pytest.mark.parametrize("model", ["paper", "variational"])
+def test_driven_foam_matches_an_independent_tight_integrator(model):
+    mesh = fm.voronoi_foam(16, seed=3, boundary="free", lloyd=1)
+    params = Params(model=model)
+    relax(mesh, params)
+    ref_mesh = mesh.copy()
+    t1 = 3.0
+
+    ev = Evolver(mesh, params, _driven(mesh), t1=False)
+    ev.advance(0.0, t1)
+
+    system = FoamSystem(ref_mesh, params)
+    gas_at = _driven(ref_mesh)
+
+    def rate(t: float, y: np.ndarray) -> np.ndarray:
+        gas_at(t, ref_mesh.gas)
+        return system.rate(t, y)
+
+    sol = solve_ivp(rate, (0.0, t1), system.state(), method="Radau", rtol=1e-9, atol=1e-13)
+    assert sol.success
+    system.load(sol.y[:, -1])
+
+    alive = mesh.v_halfedge >= 0
+    moved = np.abs(ref_mesh.xy[alive] - _start_xy(ref_mesh, sol)).max()
+    assert moved > 1e-5  # the drive moved the foam by far more than the tolerance below
+    err_xy = np.abs(mesh.xy[alive] - ref_mesh.xy[alive]).max()
+    err_h = np.abs(mesh.height - ref_mesh.height).max()
+    # Asked: rtol 1e-6 of coordinates ~1e-2 m, atol 1e-9 m per step; allow a global error of 20 steps' worth.
+    assert err_xy < 2e-7, err_xy
+    assert err_h < 2e-7, err_h
+
+
+def _start_xy(mesh: fm.FoamMesh, sol) -> np.ndarray:
+    """The vertex positions at the start of the reference run."""
+    nv = mesh.xy.shape[0]
+    return sol.y[: 2 * nv, 0].reshape(nv, 2)[mesh.v_halfedge >= 0]

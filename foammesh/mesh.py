@@ -513,7 +513,7 @@ class FoamMesh:
         _check(self, geometry=geometry)
 
     def can_t1(self, film: int) -> bool:
-        """Whether :meth:`t1` would accept ``film``."""
+        """Whether :meth:`t1` would accept ``film`` (boundary films of a free cluster included)."""
         return topology.t1_refusal(self, film) is None
 
     def t1(self, film: int, length: float | None = None) -> T1Event:

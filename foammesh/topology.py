@@ -18,6 +18,40 @@ The film turns 90 degrees about its midpoint, counter-clockwise when
 ``2f`` then starts at the other vertex. A second T1 on the same film therefore
 turns it back: the connectivity and, at the same length, the vertex positions
 are restored exactly, so vertex trajectories stay continuous.
+
+**Boundary T1s.** The outside of a free cluster (an exterior face) is one of
+the four faces ``L, R, C, D`` like any other, as in Surface Evolver's pop; at
+most one of the four may be the outside. Two configurations, each the other's
+inverse:
+
+- *leaving the boundary*: ``R`` (or ``L``) is the outside, so the film lies on
+  the cluster's edge. The bubble on its other side leaves the boundary (it must
+  keep at least three sides), its two neighbours along the boundary ``C`` and
+  ``D`` gain a film, and the outside loses one side. The vertex turned to the
+  outside's side stays on the boundary (faces ``C, D`` and the outside); the
+  other becomes interior.
+- *joining the boundary*: ``C`` (or ``D``) is the outside, so the film joins two
+  bubbles ``L, R`` and one of its ends is on the cluster's edge. ``L`` and ``R``
+  lose contact (each must keep at least three sides), and the bubble at the
+  interior end (which must not touch the outside yet) gains a film with the
+  outside.
+
+Refused: a film with two of its four faces outside, i.e. one joining two
+bubbles with both ends on the edge (a bridge: the T1 would cut the cluster in
+two) or one touching two boundary loops; and everything an interior T1 refuses.
+
+**Walls.** In a container (``boundary="pinned"``) the wall vertices are pinned,
+and a T1 never moves a pinned vertex: a film on the wall (both ends pinned) and
+a film from an interior vertex to a wall vertex are refused, with reason "an
+end vertex is pinned". The wall is not a sliding boundary: a wall film keeps
+its ends, and a film ending on the wall may shrink but does not T1 (nor does
+a T2 remove a bubble with a pinned vertex). The rules read
+``pinned`` and the exterior flags only, not ``mesh.boundary``: unpinned
+vertices on a container's outside T1 as a free cluster's do.
+
+Geometry: the other films keep their heights, so a T1 on a long, strongly
+curved film (for instance at a cluster's corner) can make films cross; a T1
+on a short film (the solver's, below its threshold length) does not.
 """
 
 from __future__ import annotations
@@ -35,12 +69,12 @@ if TYPE_CHECKING:
 
 _T1_REASONS = {
     1: "film {f} does not exist or has been removed",
-    2: "film {f} faces the outside (a boundary film)",
+    2: "two of the four faces around film {f} are the outside (the T1 would cut the cluster in two)",
     3: "an end vertex of film {f} is not trivalent",
-    4: "an end vertex of film {f} is pinned",
-    5: "the four bubbles around film {f} are not distinct",
+    4: "an end vertex of film {f} is pinned (films on a container wall, or ending on it, do not T1)",
+    5: "the four faces around film {f} are not distinct",
     6: "a bubble sharing film {f} has three or fewer sides and would lose one",
-    7: "the bubbles at the ends of film {f} already share a film",
+    7: "the faces at the ends of film {f} already share a film",
 }
 
 
@@ -57,6 +91,9 @@ class T1Event(NamedTuple):
         The two faces that shared the film before and lose contact.
     gained : tuple of int
         The two faces at the film's ends that now share it.
+
+    A face id ``>= mesh.n_bubble_slots`` is the outside (a boundary T1); at
+    most one of the four is.
     position : numpy.ndarray
         Midpoint of the film (mesh units), unchanged by the T1.
     """
@@ -105,8 +142,6 @@ def t1_code(he_origin, he_next, he_prev, he_bubble, exterior, pinned, f):
     t = h + 1
     L = he_bubble[h]
     R = he_bubble[t]
-    if exterior[L] or exterior[R]:
-        return 2
     a = he_origin[h]
     b = he_origin[t]
     h_n = he_next[h]
@@ -123,15 +158,22 @@ def t1_code(he_origin, he_next, he_prev, he_bubble, exterior, pinned, f):
         return 4
     C = he_bubble[h_n ^ 1]
     D = he_bubble[t_n ^ 1]
+    # The outside is one of the four faces like any other, but only one of them.
+    if exterior[L] + exterior[R] + exterior[C] + exterior[D] > 1:
+        return 2
     if L in (R, C, D) or C == D or R in (C, D):
         return 5
-    if _face_len_at_most(he_next, h, 4) <= 3 or _face_len_at_most(he_next, t, 4) <= 3:
+    if (not exterior[L] and _face_len_at_most(he_next, h, 4) <= 3) or (
+        not exterior[R] and _face_len_at_most(he_next, t, 4) <= 3
+    ):
         return 6
-    # C and D must not already be neighbours; walk C's cycle looking for D across.
-    h0 = h_n ^ 1
+    # C and D must not already share a film: walk the cycle of one that is a
+    # bubble (short, unlike the outside's) looking for the other across.
+    h0 = (t_n ^ 1) if exterior[C] else (h_n ^ 1)
+    other = C if exterior[C] else D
     g = h0
     while True:
-        if he_bubble[g ^ 1] == D:
+        if he_bubble[g ^ 1] == other:
             return 7
         g = he_next[g]
         if g == h0:
@@ -291,10 +333,12 @@ def t1_refusal(mesh: FoamMesh, film: int) -> str | None:
 def t1(mesh: FoamMesh, film: int, length: float | None = None) -> T1Event:
     """Neighbour swap (T1) on ``film``, in place.
 
-    Preconditions: the film is alive and does not face the outside; both ends
-    are trivalent and not pinned; the four faces around it are distinct; the
-    two bubbles sharing it have at least four sides each; the two faces at
-    its ends do not already share a film.
+    Preconditions: the film is alive; both ends are trivalent and not pinned;
+    the four faces around it are distinct and at most one of them is the
+    outside; the bubbles sharing it (not the outside) have at least four sides
+    each; the two faces at its ends do not already share a film. A film on
+    the outside of a free cluster, or with an end on it, T1s as described in
+    the module docstring (boundary T1s); films on or at a pinned wall do not.
 
     The film keeps its id and its two vertices; it is turned by 90 degrees
     about its midpoint, straightened (height 0) and given ``length`` (mesh
@@ -318,7 +362,8 @@ def t1_many(mesh: FoamMesh, films: np.ndarray, length: float | None = None) -> t
     """T1s on many films in one compiled loop; refused ones are skipped.
 
     Returns ``(done, quads)``: a bool per film and ``(n, 4)`` faces
-    ``(L, R, C, D)`` (lost, lost, gained, gained), -1 where refused.
+    ``(L, R, C, D)`` (lost, lost, gained, gained), -1 where refused. Boundary
+    T1s are included; the outside appears as its exterior face id.
     """
     films = np.ascontiguousarray(films, dtype=np.int64)
     codes, quads = t1_batch(*_t1_arrays(mesh), films, -1.0 if length is None else float(length))

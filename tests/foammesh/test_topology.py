@@ -73,9 +73,9 @@ def test_t1_length_sets_the_new_film():
 def test_refused_t1s_name_the_reason_and_change_nothing():
     m = fm.voronoi_foam(120, seed=9)
     snap = snapshot(m)
-    boundary = next(f.id for f in m.films() if f.on_boundary)
-    with pytest.raises(fm.T1Error, match="outside"):
-        m.t1(boundary)
+    wall = next(f.id for f in m.films() if f.on_boundary and all(v.degree == 3 for v in f.vertices()))
+    with pytest.raises(fm.T1Error, match=f"film {wall} is pinned .*container wall"):
+        m.t1(wall)
     pinned_end = next(f.id for f in m.films() if not f.on_boundary and any(v.pinned for v in f.vertices()))
     with pytest.raises(fm.T1Error, match="pinned"):
         m.t1(pinned_end)

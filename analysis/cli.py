@@ -80,10 +80,10 @@ def run_analyze(args: argparse.Namespace) -> int:
     if meshes[1] is None and (run / "checkpoint.npz").is_file():
         meshes[1] = _checkpoint_mesh(run / "checkpoint.npz")
     frame_meshes = sorted((run / "meshes").glob("frame_*.foam.npz"))  # a reconstruction's per-frame meshes
-    for i, p in ((0, frame_meshes[:1]), (1, frame_meshes[-1:])):
-        if meshes[i] is None and p:
+    for i, ends in ((0, frame_meshes[:1]), (1, frame_meshes[-1:])):
+        if meshes[i] is None and ends:
             try:
-                meshes[i] = fm.load(p[0])
+                meshes[i] = fm.load(ends[0])
             except FoamFormatError as e:
                 return _fail("analyze", str(e))
     if traj.n_frames < 3:

@@ -48,7 +48,7 @@ def draw_foam(ax: plt.Axes, mesh: Any, y_axis: str = "up", color: str = "0.6", l
     """Draw the films of ``mesh`` (sampled arcs) on ``ax``, converted to y up."""
     seg = to_y_up(mesh.sample_films(8), y_axis)
     seg = seg[np.all(np.isfinite(seg), axis=(1, 2))]
-    ax.add_collection(LineCollection(seg, colors=color, linewidths=lw, zorder=0, rasterized=len(seg) > 2000))
+    ax.add_collection(LineCollection(list(seg), colors=color, linewidths=lw, zorder=0, rasterized=len(seg) > 2000))
 
 
 def binned(x: np.ndarray, y: np.ndarray, bins: np.ndarray, stat: str = "median") -> np.ndarray:
@@ -85,7 +85,7 @@ def _panel_segmentation(ax: plt.Axes, res: dict[str, Any]) -> None:
     traj = res.get("traj")
     photo = res.get("photo0")
     over = photo is not None and res["meta"].get("units") == "px" and y_axis == "down"
-    if over:
+    if over and photo is not None:
         h, w = photo.shape[:2]  # pixel (row, col) has its centre at (x, y) = (col, row): y up is -row
         ax.imshow(photo, cmap="gray", extent=(-0.5, w - 0.5, -(h - 0.5), 0.5), interpolation="nearest", zorder=-1)
     mesh = res.get("mesh0") if res.get("mesh0") is not None else res.get("mesh1")
@@ -214,10 +214,9 @@ def fig_potential_flow(res: dict[str, Any], out: Path) -> list[Path]:
 def _t1_paths(ax: plt.Axes, res: dict[str, Any], reversible: bool, label: str) -> None:
     """Paths, over the event's cycle, of the 6 vertices nearest the first (reversible or not) T1."""
     t1, raw = res["t1"], res["t1_raw"]
-    cand = np.flatnonzero(t1["reversible"] == reversible)
     ax.set(aspect="equal", title=f"{label} T1: nearby vertex paths")
     spans = {s.cycle: s for s in res["spans"]}
-    cand = [e for e in cand if int(raw["cycle"][e]) in spans]
+    cand = [int(e) for e in np.flatnonzero(t1["reversible"] == reversible) if int(raw["cycle"][e]) in spans]
     if not cand:
         ax.text(0.5, 0.5, "no such event", transform=ax.transAxes, ha="center")
         return
@@ -377,8 +376,8 @@ def _swirl_map(ax: plt.Axes, res: dict[str, Any], i: int, title: str) -> None:
     p = res["xy"][s.start]
     _frame_foam(ax, res, which=int(i == len(res["spans"]) - 1))
     for val, col, lab in ((swirl.CW, CW_COLOR, "CW"), (swirl.CCW, CCW_COLOR, "CCW")):
-        m = sw == val
-        ax.scatter(*p[m].T, s=5, color=col, label=lab)
+        x, y = p[sw == val].T
+        ax.scatter(x, y, s=5, color=col, label=lab)
     ax.plot(*res["center"], "k+", ms=12)
     ax.set(aspect="equal", title=title)
     ax.legend(fontsize=8, loc="upper right", markerscale=2)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import time
 
 import numpy as np
@@ -46,6 +47,9 @@ def run(args: argparse.Namespace) -> int:
         res = reconstruct_frame(img)
         times.append(time.perf_counter() - t0)
         cpu.append(time.process_time() - c0)
+    if res is None:
+        print(f"foam bench reconstruct: --repeat must be at least 1, got {args.repeat}", file=sys.stderr)
+        return 2
     t = float(np.median(times))
     tc = float(np.median(cpu))
     load = 0.5 * (load0 + os.getloadavg()[0])

@@ -129,11 +129,11 @@ def read_frame(ref: FrameRef | str | Path) -> np.ndarray:
 
 def iter_frames(refs: Iterable[FrameRef]) -> Iterable[tuple[FrameRef, np.ndarray]]:
     """Yield ``(ref, image)`` for each frame, checking that all frames have one size."""
-    shape = None
-    first = None
+    shape: tuple[int, ...] | None = None
+    first: FrameRef | None = None
     for ref in refs:
         img = read_frame(ref)
-        if shape is None:
+        if shape is None or first is None:
             shape, first = img.shape, ref
         elif img.shape != shape:
             raise FrameError(f"{ref.path}: frame size {img.shape} differs from {shape} of {first.path}")

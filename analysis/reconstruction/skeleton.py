@@ -426,9 +426,10 @@ def _add_corners(
 
     The pixels go to whichever of the two new chords is nearer; ``vlab`` gets the new vertices' regions.
     """
-    vxy = list(vxy)
+    xy: list[np.ndarray] = list(vxy)
     ends = ends.copy()
-    new_ends, new_pairs = [], []
+    new_ends: list[list[int]] = []
+    new_pairs: list[np.ndarray] = []
     owner = owner.copy()
     nf = ends.shape[0]
     order, starts = _csr(owner, nf)
@@ -437,7 +438,7 @@ def _add_corners(
         if idx.size < 5:
             continue
         u, v = ends[f]
-        a, b = np.asarray(vxy[u]), np.asarray(vxy[v])
+        a, b = np.asarray(xy[u]), np.asarray(xy[v])
         pts = pix[idx]
         d = b - a
         c = max(float(np.hypot(*d)), 1e-9)
@@ -445,8 +446,8 @@ def _add_corners(
         far = np.hypot(*(pts - a).T) + np.hypot(*(pts - b).T) - c + dist  # off the chord, or beyond its ends
         k = int(np.argmax(far))
         s = pts[k]
-        w = len(vxy)
-        vxy.append(s.astype(float))
+        w = len(xy)
+        xy.append(s.astype(float))
         vlab.append(sorted(int(x) for x in film_pair[f]))
         g = nf + len(new_ends)
         new_ends.append([w, v])
@@ -458,10 +459,10 @@ def _add_corners(
         second[k] = False
         owner[idx[second]] = g
     if not new_ends:
-        return np.array(vxy), ends, film_pair, owner
+        return np.array(xy), ends, film_pair, owner
     ends = np.vstack([ends, np.array(new_ends, dtype=np.int64)])
     film_pair = np.vstack([film_pair, np.array(new_pairs, dtype=np.int64)])
-    return np.array(vxy), ends, film_pair, owner
+    return np.array(xy), ends, film_pair, owner
 
 
 def _seg_dist(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -489,7 +490,7 @@ def _split_junctions(
     n_ends = ends.shape[0]
     ends = np.vstack([ends, np.zeros((int((fold[many] - 3).sum()), 2), dtype=ends.dtype)])  # room for the new films
     xy = list(jxy)
-    new_pairs = []
+    new_pairs: list[tuple[int, ...]] = []
     vlab = list(vlab)
     order, pix_start = _csr(owner, n_ends)
     pix_sorted = pix[order]
@@ -517,11 +518,13 @@ def _split_junctions(
                 set(film_pair[f]) if f < film_pair.shape[0] else set(new_pairs[f - film_pair.shape[0]]) for f in inc
             ]
             k = len(inc)
-            sector = []
+            sector: list[int] = []  # the bubble between films i and i + 1
             for i in range(k):
                 s = pair_of[i] & pair_of[(i + 1) % k]
-                sector.append(next(iter(s)) if len(s) == 1 else None)
-            if any(s is None for s in sector):
+                if len(s) != 1:
+                    break
+                sector.append(next(iter(s)))
+            if len(sector) < k:
                 break  # inconsistent around the vertex: leave it, its bubbles fail
             if len(inc) == fold[j]:  # first split here: every non-neighbouring pair of sectors is uncertain
                 for i1 in range(k):

@@ -10,6 +10,7 @@ rendered frames can be compared with the truth.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TypedDict, Unpack
 
 import numpy as np
 from scipy import ndimage
@@ -29,6 +30,17 @@ def _film_samples(mesh: fm.FoamMesh, spacing: float) -> np.ndarray:
         a, b = ends[f]
         out.append(fm.arcs.sample_arc(mesh.xy[a], mesh.xy[b], mesh.height[f], int(n)))
     return np.concatenate(out)
+
+
+class RenderOptions(TypedDict, total=False):
+    """Keyword options of :func:`render_foam` other than the seed (see there)."""
+
+    film_width: float
+    blur: float
+    noise: float
+    gradient: float
+    contrast: float
+    films: str
 
 
 def render_foam(
@@ -136,7 +148,7 @@ def scripted_t1s(
     bubble_diameter: float = 40.0,
     drift: float = 0.7,
     seed: int = 0,
-    **render: float,
+    **render: Unpack[RenderOptions],
 ) -> ScriptedT1s:
     """A Voronoi foam drifting by ``drift`` px per frame with ``per_frame`` T1s at each of ``t1_frames``.
 
@@ -165,7 +177,9 @@ def scripted_t1s(
                     continue
                 ev = mesh.t1(int(f), max(6.0, 0.6 * float(lengths[f])))
                 used |= four
-                events.append((k, tuple(sorted(ev.lost)), tuple(sorted(ev.gained)), np.asarray(ev.position)))
+                a, b = sorted(ev.lost)
+                c, d = sorted(ev.gained)
+                events.append((k, (a, b), (c, d), np.asarray(ev.position)))
                 done += 1
         m = mesh.copy()
         m.xy += drift * k

@@ -79,13 +79,13 @@ def detect_t1(
         adjacency = eff
     nbrs: list[dict[int, set[int]]] = []
     for adj in adjacency:
-        d: dict[int, set[int]] = {}
+        nb: dict[int, set[int]] = {}
         for i, j in adj:
-            d.setdefault(i, set()).add(j)
-            d.setdefault(j, set()).add(i)
-        nbrs.append(d)
-    lost = [set()] + [adjacency[k - 1] - adjacency[k] for k in range(1, nt)]
-    gained = [set()] + [adjacency[k] - adjacency[k - 1] for k in range(1, nt)]
+            nb.setdefault(i, set()).add(j)
+            nb.setdefault(j, set()).add(i)
+        nbrs.append(nb)
+    lost: list[set[Pair]] = [set()] + [adjacency[k - 1] - adjacency[k] for k in range(1, nt)]
+    gained: list[set[Pair]] = [set()] + [adjacency[k] - adjacency[k - 1] for k in range(1, nt)]
     events = []
     used: set[tuple[int, Pair]] = set()
     for k in range(1, nt):

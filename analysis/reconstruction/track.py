@@ -327,7 +327,8 @@ def track_sequence(
         min_area=min_t1_area * float(np.median([r.segmentation.stats["median_area"] for r in results])),
     )  # fmt: skip
     for e in events:
-        e["film"] = film_between(meshes[e["frame"]], *e["gained"], near=e["xy"])
+        c, d = e["gained"]
+        e["film"] = film_between(meshes[e["frame"]], c, d, near=e["xy"])
     t1 = t1_arrays(events, times, films=[e["film"] for e in events])
     traj = Trajectory.from_meshes(
         meshes, times, t1_events=t1, meta={"units": "px", "y_axis": "down", "source": "reconstruction", "period": 0.0}

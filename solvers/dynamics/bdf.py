@@ -18,6 +18,8 @@ more factorisations; with this one the step count is the accuracy-limited one.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from scipy.integrate import BDF
 from scipy.integrate._ivp.bdf import MAX_FACTOR, MAX_ORDER, MIN_FACTOR, change_D
@@ -45,6 +47,13 @@ class FoamBDF(BDF):
     newton_cap = 0.8
     cap_growth = 1.03
     _h_cap = np.inf
+    # State set by scipy's untyped BDF.__init__ and updated by the step below (annotations only).
+    t: float
+    y: np.ndarray
+    h_abs: float
+    order: int
+    LU: Any
+    J: Any
 
     def _newton(self, t_new, y_predict, c, psi, lu, scale, tol, fresh=False):
         d = 0.0

@@ -143,21 +143,24 @@ class Evolver:
             return False
         nv = self.system.nv
         m = self.mesh
-        a, b = m.he_origin[0::2], m.he_origin[1::2]
+        tail, head = m.he_origin[0::2], m.he_origin[1::2]
         xy = y[: 2 * nv].reshape(nv, 2)
-        live = a >= 0
-        chord = np.full(a.size, np.inf)
-        chord[live] = np.hypot(*(xy[b[live]] - xy[a[live]]).T)
+        live = tail >= 0
+        chord = np.full(tail.size, np.inf)
+        chord[live] = np.hypot(*(xy[head[live]] - xy[tail[live]]).T)
         short = np.flatnonzero(chord < self.params.t1_length)
         if short.size == 0:
             return False
         codes = [t1_code(m.he_origin, m.he_next, m.he_prev, m.he_bubble, m.exterior, m.pinned, int(f)) for f in short]
         todo = [int(f) for f, c in zip(short, codes, strict=True) if c == 0]
         # A short film of a three-sided bubble cannot T1 (the bubble would keep two sides): the bubble vanishes (T2).
-        sides = m.bubble_sides() if len(todo) < short.size else None
         nb = m.n_bubble_slots
-        dying = sorted({int(b) for f, c in zip(short, codes, strict=True) if c != 0
-                        for b in (m.he_bubble[2 * f], m.he_bubble[2 * f + 1]) if b < nb and sides[b] == 3})  # fmt: skip
+        dying: list[int] = []
+        if len(todo) < short.size:
+            sides = m.bubble_sides()
+            dying = sorted({int(b) for f, c in zip(short, codes, strict=True) if c != 0
+                            for b in (m.he_bubble[2 * f], m.he_bubble[2 * f + 1])
+                            if b < nb and sides[b] == 3})  # fmt: skip
         if not todo and not dying:
             return False
         self.system.load(y)

@@ -93,7 +93,8 @@ def dopri(
     y = np.array(y0, dtype=float)
     t = float(t0)
     span = t1 - t0
-    k = [fun(t, y)] + [None] * 6
+    # Stage derivatives; entries 1..6 are placeholders until stage i writes k[i] (read only for j < i).
+    k: list[np.ndarray] = [fun(t, y)] * 7
     if h0 is None:
         scale = atol + rtol * np.abs(y)
         d0 = np.sqrt(np.mean((y / scale) ** 2))

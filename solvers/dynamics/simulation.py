@@ -207,7 +207,7 @@ class Simulation:
         """The frames recorded so far (read back from the HDF5 file when there is one)."""
         if self.writer is not None:
             self.writer._f.flush()
-            return Trajectory.load(self.out / "trajectory.h5")
+            return Trajectory.load(self.writer.path)
         times = [t for t, _ in self._frames]
         return Trajectory.from_meshes(
             [m for _, m in self._frames], times,

@@ -17,6 +17,8 @@ i.e. on the left of film ``i`` and on the right of film ``i + 1``.
 
 from __future__ import annotations
 
+from typing import TypedDict, Unpack
+
 import numpy as np
 from numba import njit
 
@@ -161,13 +163,24 @@ def three_film(
     return out
 
 
+class ThreeFilmOptions(TypedDict, total=False):
+    """Keyword options of :func:`three_film` passed on by :func:`three_film_monte_carlo` (see there)."""
+
+    dp: float
+    hold: float
+    dt: float
+    vertex_mass: float
+    film_mass: float
+    params: Params | None
+
+
 def three_film_monte_carlo(
     disorders: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3, 0.4),
     n: int = 1000,
     *,
     mean_length: float = 3e-3,
     seed: int = 0,
-    **kwargs: float,
+    **kwargs: Unpack[ThreeFilmOptions],
 ) -> dict[str, np.ndarray]:
     """Enclosed path area against disorder over random structures (the paper's Fig. 3e,f).
 
@@ -180,7 +193,8 @@ def three_film_monte_carlo(
     for i, d in enumerate(disorders):
         for k in range(n):
             L = mean_length * np.clip(1 + d * rng.standard_normal(3), 0.2, None)
-            areas[i, k] = abs(three_film(tuple(L), **kwargs)["enclosed_area"])  # type: ignore[arg-type]
+            area = three_film((float(L[0]), float(L[1]), float(L[2])), **kwargs)["enclosed_area"]
+            areas[i, k] = abs(float(area))
     return {
         "disorder": np.asarray(disorders, dtype=float),
         "mean_abs_area": areas.mean(1),

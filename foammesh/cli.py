@@ -78,3 +78,7 @@ def _export(args: argparse.Namespace) -> int:
     write_vtk(mesh, out)
     print(f"wrote {out} ({mesh.n_bubbles} bubbles, {mesh.n_films} films)")
     return 0
+
+
+if __name__ == "__main__":  # `python -m foammesh.cli ...`, the same as `foam ...`
+    sys.exit(main())

@@ -2,7 +2,8 @@
 
 Public API: :class:`Params` (SI parameters), :func:`relax` (equilibrium at fixed
 gas content, with T1s), :class:`Simulation` (drive protocols, automatic T1/T2,
-recording), the paper's small models (:func:`three_film`, :func:`four_bubble`,
+recording), :func:`coarsen` (quasi-static coarsening by gas diffusion) and
+:func:`von_neumann_rate`, the paper's small models (:func:`three_film`, :func:`four_bubble`,
 :func:`spring_network`), the statistical edge-length model (:class:`EdgeLengthModel`)
 and Dask parameter sweeps (:func:`sweep`).
 
@@ -19,9 +20,11 @@ Imports :mod:`foammesh`, never :mod:`analysis`; inside, ``models`` and ``sweeps`
 
 from __future__ import annotations
 
+from solvers.dynamics.coarsen import coarsen
 from solvers.dynamics.drive import Custom, Drive, RampHold, Sine
 from solvers.dynamics.errors import SimulationError
 from solvers.dynamics.params import Params
+from solvers.dynamics.permeation import von_neumann_rate
 from solvers.dynamics.relax import RelaxReport, relax
 from solvers.dynamics.simulation import Simulation
 from solvers.models.edge_model import EdgeLengthModel, EdgeModelResult
@@ -41,6 +44,7 @@ __all__ = [
     "Simulation",
     "SimulationError",
     "Sine",
+    "coarsen",
     "four_bubble",
     "four_bubble_phase_diagram",
     "read_results",
@@ -49,4 +53,5 @@ __all__ = [
     "sweep",
     "three_film",
     "three_film_monte_carlo",
+    "von_neumann_rate",
 ]

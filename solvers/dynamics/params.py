@@ -66,6 +66,11 @@ class Params:
     max_speed : float
         A vertex or film faster than this (m/s) is a runaway: the step raises
         :class:`solvers.SimulationError`.
+    permeability : float
+        Gas permeability k of the films (m/s): gas flux per film area per pressure
+        difference, ``d(n R T)/dt = k (l g) (P_other - P_own)`` through a film of arc
+        length ``l`` (Princen and Mason's k; ~1e-4 to 1e-3 m/s for air through soap films).
+        0 (the default) is an impermeable foam; see :mod:`solvers.dynamics.permeation`.
     """
 
     tension: float = 0.05
@@ -85,6 +90,7 @@ class Params:
     atol: float = 1e-9
     max_step: float = 1.0
     max_speed: float = 100.0
+    permeability: float = 0.0
 
     def __post_init__(self) -> None:
         self.validate()
@@ -97,6 +103,9 @@ class Params:
             v = getattr(self, name)
             if not (isinstance(v, int | float) and v == v and v > 0 and v != float("inf")):
                 raise ValueError(f"parameter {name} must be a positive finite number, got {v!r}")
+        k = self.permeability
+        if not (isinstance(k, int | float) and k == k and 0 <= k < float("inf")):
+            raise ValueError(f"parameter permeability must be a finite number >= 0 (m/s), got {k!r}")
         if not self.p_ext >= 0:
             raise ValueError(f"parameter p_ext must be >= 0 Pa, got {self.p_ext!r}")
         if self.t1_new_length <= self.t1_length:

@@ -1,0 +1,383 @@
+"""Quasi-static coarsening: relax, let gas cross the films for a step, relax again.
+
+Gas diffusion is slow next to the films' mechanics (a bubble's area changes in
+``A / kappa`` ~ hours, the foam relaxes in ~1 s), so the foam is at mechanical
+equilibrium at every instant and only the gas contents evolve:
+
+1. at equilibrium, every bubble's ``d(gas)/dt`` follows from the film fluxes
+   (:func:`solvers.dynamics.permeation.face_gas_rates`);
+2. the gas takes an explicit step ``dt``;
+3. :func:`solvers.relax` finds the new equilibrium at the new contents, with the T1s
+   of the films that shrink on the way and the T2s of the bubbles that vanish.
+
+The step. Between topological changes von Neumann's law makes each bubble's
+``d(gas)/dt = (pi / 3) k g lambda (n - 6)`` depend on its number of sides only, so an
+explicit step of the gas is exact for as long as the topology holds (up to the ~1e-4
+pressure corrections of :func:`~solvers.dynamics.permeation.von_neumann_rate`). The step
+size therefore only bounds how late a T1 or T2 is seen: ``dt = step_fraction <A> / kappa``
+with ``<A>`` the mean bubble area, so no bubble's area changes by more than
+``|n - 6| step_fraction <A>`` before its new topology is taken into account, and the
+number of steps per e-folding of ``<A>`` is constant in the scaling state.
+
+Vanishing bubbles. A shrinking bubble that would fall below ``vanish_fraction <A>``
+within the step hands its gas to its neighbours at once, in proportion to its outflows
+through each film (the route the gas would take), keeping only the gas of a bubble of
+area ``t1_length^2 / 4``; the relaxation then squeezes it: its films fall below the T1
+length, so a four- or five-sided bubble loses sides by T1s until it is three-sided,
+and a T2 removes it (:meth:`foammesh.FoamMesh.t2`). The T2 discards the little gas left,
+which is then given to its surviving neighbours: the total gas is conserved to
+round-off through every T1 and T2 (T1s move films, not gas). Bubbles on the boundary
+(a film on the outside or a pinned vertex) cannot be removed that way; once one would
+fall below the threshold its films are closed to gas (both sides' fluxes vanish, so the
+total is still conserved) and it stays.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from foammesh import FoamMesh, T1Error
+from foammesh.trajectory import Trajectory, TrajectoryWriter
+from solvers.dynamics.params import Params
+from solvers.dynamics.permeation import (
+    check_permeable,
+    face_gas_rates,
+    face_pressures,
+    film_fluxes,
+    interior_bubbles,
+    von_neumann_rate,
+)
+from solvers.dynamics.relax import relax
+
+_T2_KEYS = ("time", "bubble", "sides", "xy")
+
+
+def coarsen(
+    mesh: FoamMesh,
+    params: Params,
+    duration: float,
+    *,
+    record_every: float | None = None,
+    out: str | Path | None = None,
+    step_fraction: float = 0.01,
+    vanish_fraction: float = 0.03,
+    vtk: bool = True,
+    progress: bool = True,
+    relax_method: str | None = None,
+) -> Trajectory:
+    """Coarsen ``mesh`` in place quasi-statically for ``duration`` seconds.
+
+    Parameters
+    ----------
+    mesh : FoamMesh
+        The foam; relaxed first, then its gas, geometry and topology evolve in place.
+    params : Params
+        ``permeability`` (m/s, > 0), tension, gap, ``p_ext``, T1 lengths; ``gamma`` must
+        be 1 (an isothermal gas, whose content ``n R T`` is what diffuses).
+    duration : float
+        Physical time (s) to coarsen for.
+    record_every : float, optional
+        Interval (s) between recorded frames (default: ``duration / 20``); the first frame
+        is the relaxed start, the last the end.
+    out : str or Path, optional
+        Directory for ``trajectory.h5`` (frames, T1s, and a ``t2`` group of the T2 log),
+        ``foam.pvd`` + ``.vtu`` frames (if ``vtk``) and ``coarsening.json`` (the
+        summary); default: frames kept in memory.
+    step_fraction : float
+        Gas step as a fraction of ``<A> / kappa`` (see the module docstring).
+    vanish_fraction : float
+        A shrinking interior bubble whose area would fall below this fraction of the mean
+        area within a step vanishes in that step.
+    vtk : bool
+        With ``out``, also write the ParaView series.
+    progress : bool
+        Show a tqdm bar over the physical time.
+    relax_method : str, optional
+        ``method`` passed to :func:`solvers.relax` (default: relax's own).
+
+    Returns
+    -------
+    Trajectory
+        The recorded frames and T1s (found by comparing each film's two faces before and
+        after every relaxation; a film flipped and flipped back within one is not seen).
+        ``meta["t2"]`` is the T2 log (``time`` s, ``bubble`` id, ``sides`` when it was
+        doomed, ``xy`` m where it vanished); ``meta["coarsen"]`` the summary: steps,
+        T1/T2 counts, gas in the bubbles at the start and end (J), gas given to the
+        outside of a free cluster (J), relative drift of the total, unconverged
+        relaxations, refused removals, ``kappa`` (m^2/s).
+
+    Raises
+    ------
+    ValueError
+        For a non-positive duration or interval, or parameters that cannot coarsen.
+    """
+    check_permeable(params)
+    if not duration > 0:
+        raise ValueError(f"coarsen duration must be positive (s), got {duration!r}")
+    rec_dt = duration / 20.0 if record_every is None else float(record_every)
+    if not rec_dt > 0:
+        raise ValueError(f"record_every must be positive (s), got {record_every!r}")
+    if not 0 < step_fraction <= 0.5 or not 0 < vanish_fraction < 1:
+        raise ValueError(f"step_fraction must be in (0, 0.5] and vanish_fraction in (0, 1), got "
+                         f"{step_fraction!r}, {vanish_fraction!r}")  # fmt: skip
+    run = _Run(mesh, params, out, vtk, {} if relax_method is None else {"method": relax_method})
+    run.relax()
+    run.record(0.0)
+    bar = tqdm(total=duration, unit="s", disable=not progress, desc="coarsen")
+    t, next_rec = 0.0, rec_dt
+    while t < duration * (1 - 1e-12):
+        dt = min(run.step_length(step_fraction), duration - t, next_rec - t)
+        run.step(t, dt, vanish_fraction)
+        t = next_rec if next_rec - (t + dt) <= 1e-12 * duration else t + dt
+        if t >= next_rec * (1 - 1e-12) or t >= duration * (1 - 1e-12):
+            run.record(t)
+            next_rec = t + rec_dt
+        bar.update(dt)
+        bar.set_postfix(bubbles=mesh.n_bubbles, T2=len(run.t2["time"]))
+    bar.close()
+    return run.finish(t)
+
+
+class _Run:
+    """The state of one coarsening run: gas ledger, logs, writers."""
+
+    def __init__(self, mesh: FoamMesh, params: Params, out: str | Path | None, vtk: bool,
+                 relax_kw: dict[str, Any]) -> None:  # fmt: skip
+        self.mesh, self.params, self.relax_kw = mesh, params, relax_kw
+        self.kappa = von_neumann_rate(params)
+        self.nb = mesh.n_bubble_slots
+        self.gas_start = float(mesh.gas[: self.nb].sum())
+        self.outside = 0.0  # gas (J) given to the atmosphere around a free cluster
+        self.steps = self.unconverged = self.relax_t1 = self.refused = 0
+        self.t1: dict[str, list[Any]] = {k: [] for k in ("time", "cycle", "phase", "film", "lost", "gained", "xy")}
+        self.t2: dict[str, list[Any]] = {k: [] for k in _T2_KEYS}
+        self.out = None if out is None else Path(out)
+        self.frames: list[tuple[float, FoamMesh]] = []
+        self.writer: TrajectoryWriter | None = None
+        self.series = None
+        if self.out is not None:
+            self.out.mkdir(parents=True, exist_ok=True)
+            meta = dict(units="m", y_axis="up", period=0.0, source="coarsening", params=params.to_dict())
+            self.writer = TrajectoryWriter(self.out / "trajectory.h5", meta)
+            if vtk:
+                from foammesh.vtk import SeriesWriter
+
+                self.series = SeriesWriter(self.out / "foam.pvd", background=True)
+
+    # ------------------------------------------------------------ one step
+    def relax(self) -> None:
+        rep = relax(self.mesh, self.params, **self.relax_kw)
+        self.unconverged += not rep.converged
+        self.relax_t1 += rep.t1_count
+
+    def step_length(self, step_fraction: float) -> float:
+        """``step_fraction <A> / kappa`` (s)."""
+        return step_fraction * float(np.nanmean(self.mesh.bubble_areas())) / self.kappa
+
+    def step(self, t: float, dt: float, vanish_fraction: float) -> None:
+        """Exchange gas for ``dt`` (s) from the equilibrium at ``t``, doom the vanishing bubbles, relax."""
+        m, p, nb = self.mesh, self.params, self.nb
+        area = m.bubble_areas()
+        live = np.isfinite(area)
+        P = face_pressures(m, p)
+        rates = face_gas_rates(m, p)
+        with np.errstate(invalid="ignore"):
+            dadt = rates[:nb] / (P[:nb] * p.gap)  # d(gas)/dt at fixed pressure: the area's rate to ~1e-4
+            low = live & (dadt < 0) & (area + dt * dadt < vanish_fraction * np.nanmean(area))
+        doomed = low & interior_bubbles(m)
+        q_open = film_fluxes(m, p)
+        if low.any():  # doomed bubbles empty at once below; boundary ones stop exchanging
+            rates = face_gas_rates(m, p, low)
+        m.gas[:nb] += dt * rates[:nb]
+        self.outside += dt * float(rates[nb:].sum())
+        sides = m.bubble_sides()
+        for b in np.flatnonzero(doomed):
+            self._vanish(int(b), q_open, t + dt, int(sides[b]))
+        # Relax, and account for the T1s it did and any T2 of a bubble its flow squeezed out.
+        pairs = np.sort(m.he_bubble.reshape(-1, 2), axis=1)
+        live = m.b_halfedge[:nb] >= 0
+        gas_before = m.gas[:nb].copy()
+        sides = m.bubble_sides()
+        he = np.flatnonzero(m.he_origin >= 0)
+        adj_face, adj_other = m.he_bubble[he], m.he_bubble[he ^ 1]
+        centre = m.bubble_centroids()
+        self.relax()
+        self.steps += 1
+        for b in np.flatnonzero(live & (m.b_halfedge[:nb] < 0)):
+            others = adj_other[adj_face == b]
+            self._hand_over(int(b), gas_before[b], others, centre[b])
+            self._log_t2(t + dt, int(b), int(sides[b]), centre[b])
+        self._log_t1s(pairs, t + dt)
+
+    def _log_t2(self, t: float, b: int, sides: int, xy: np.ndarray) -> None:
+        for k, v in zip(_T2_KEYS, (t, b, sides, [float(xy[0]), float(xy[1])]), strict=True):
+            self.t2[k].append(v)
+
+    def _vanish(self, b: int, q: np.ndarray, t: float, sides: int) -> bool:
+        """Shrink bubble ``b`` to a point: squeeze it below the T1 length, T1s to three sides, T2.
+
+        Its gas goes to its neighbours in proportion to its outflows through each film
+        (``q``, :func:`~solvers.dynamics.permeation.film_fluxes` before the step), the
+        outside's share to the outside. Returns False (gas untouched, bubble left
+        unchanged) if a T1 or the T2 is refused.
+        """
+        m, p, nb = self.mesh, self.params, self.nb
+        he = self._halfedges(b)
+        other = m.he_bubble[he ^ 1]
+        outflow = np.where(he % 2 == 0, -q[he >> 1], q[he >> 1])
+        w = np.where((other < nb) | (m.boundary == "free"), np.maximum(outflow, 0.0), 0.0)
+        if not w.sum() > 0:
+            w = (other < nb).astype(float)
+        saved = {n: getattr(m, n).copy() for n in FoamMesh.ARRAYS}
+        centre = m.bubble_centroids()[b]
+        verts = m.he_origin[he]
+        r = float(np.max(np.hypot(*(m.xy[verts] - centre).T)))
+        m.xy[verts] = centre + min(1.0, 0.25 * p.t1_length / r) * (m.xy[verts] - centre)
+        m.height[he >> 1] = 0.0
+        t1s = []
+        try:
+            while m.bubble_sides()[b] > 3:
+                films = self._halfedges(b) >> 1
+                films = films[np.argsort(m.film_arcs()[0][films])]
+                f = next((int(f) for f in films if m.can_t1(int(f))), None)
+                if f is None:
+                    raise T1Error(f"no film of bubble {b} can T1")
+                t1s.append(m.t1(f))
+            gas = float(m.gas[b])
+            ev2 = m.t2(b)
+        except T1Error:
+            for n, a in saved.items():
+                getattr(m, n)[...] = a
+            self.refused += 1
+            return False
+        for ev in t1s:
+            self._log_t1(t, ev.film, ev.lost, ev.gained, ev.position)
+        self._share(gas, other, w)
+        self._log_t2(t, b, sides, ev2.position)
+        return True
+
+    def _halfedges(self, b: int) -> np.ndarray:
+        m = self.mesh
+        out = [int(m.b_halfedge[b])]
+        while True:
+            h = int(m.he_next[out[-1]])
+            if h == out[0]:
+                return np.array(out, dtype=np.int64)
+            out.append(h)
+
+    def _share(self, amount: float, faces: np.ndarray, weights: np.ndarray) -> None:
+        """Give ``amount`` (J) to ``faces`` in proportion to ``weights``; exterior faces' share goes outside."""
+        nb = self.nb
+        part = amount * weights / weights.sum()
+        inside = faces < nb
+        np.add.at(self.mesh.gas, faces[inside], part[inside])
+        self.outside += float(part[~inside].sum())
+
+    def _hand_over(self, b: int, gas: float, nbrs: np.ndarray, centre: np.ndarray) -> None:
+        """Give the gas a T2 discarded to the live bubbles among ``b``'s former neighbours (or the nearest)."""
+        m, nb = self.mesh, self.nb
+        alive = np.array([f < nb and m.b_halfedge[f] >= 0 for f in nbrs])
+        if alive.any():
+            self._share(gas, nbrs[alive], np.ones(int(alive.sum())))
+            return
+        c = m.bubble_centroids()
+        d = np.where(np.isfinite(c[:, 0]), np.hypot(*(c - centre).T), np.inf)
+        m.gas[int(np.argmin(d))] += gas
+
+    def _log_t1s(self, pairs: np.ndarray, t: float) -> None:
+        """Log the films whose two faces differ from ``pairs`` (the relaxation's T1s)."""
+        m = self.mesh
+        now = np.sort(m.he_bubble.reshape(-1, 2), axis=1)
+        flip = np.flatnonzero((m.he_origin[0::2] >= 0) & (pairs[:, 0] >= 0) & np.any(now != pairs, axis=1))
+        mid = 0.5 * (m.xy[m.he_origin[2 * flip]] + m.xy[m.he_origin[2 * flip + 1]])
+        for f, x in zip(flip, mid, strict=True):
+            self._log_t1(t, int(f), pairs[f], now[f], x)
+
+    def _log_t1(self, t: float, f: int, lost: Any, gained: Any, xy: np.ndarray) -> None:
+        nb = self.nb
+        row = {"time": t, "cycle": -1, "phase": -1, "film": f, "lost": [int(x) if x < nb else -1 for x in lost],
+               "gained": [int(x) if x < nb else -1 for x in gained], "xy": [float(xy[0]), float(xy[1])]}  # fmt: skip
+        for k, v in row.items():
+            self.t1[k].append(v)
+
+    # ------------------------------------------------------------ recording
+    def record(self, t: float) -> None:
+        if self.writer is not None:
+            self.writer.add_t1_arrays(self._t1_arrays())
+            self._t1_written = len(self.t1["time"])
+            self.writer.append(self.mesh, time=t)
+            if self.series is not None:
+                self.series.write(self.mesh, t)
+        else:
+            self.frames.append((t, self.mesh.copy()))
+
+    _t1_written = 0
+
+    def _t1_arrays(self, start: int | None = None) -> dict[str, np.ndarray]:
+        s = self._t1_written if start is None else start
+        shapes = {"lost": (-1, 2), "gained": (-1, 2), "xy": (-1, 2)}
+        return {k: np.asarray(v[s:], dtype=float if k in ("time", "xy") else np.int64).reshape(shapes.get(k, (-1,)))
+                for k, v in self.t1.items()}  # fmt: skip
+
+    def summary(self, t: float) -> dict[str, Any]:
+        """The run's figures (see :func:`coarsen`)."""
+        gas_end = float(self.mesh.gas[: self.nb].sum())
+        drift = (gas_end + self.outside - self.gas_start) / self.gas_start
+        return dict(duration=float(t), steps=self.steps, t1_count=len(self.t1["time"]), relax_t1_count=self.relax_t1,
+                    t2_count=len(self.t2["time"]), bubbles=self.mesh.n_bubbles, gas_start=self.gas_start,
+                    gas_end=gas_end, gas_outside=float(self.outside), gas_drift=float(drift),
+                    unconverged=self.unconverged, refused=self.refused, kappa=self.kappa)  # fmt: skip
+
+    def t2_arrays(self) -> dict[str, np.ndarray]:
+        """The T2 log as arrays (``xy`` is ``(n, 2)``)."""
+        return {"time": np.asarray(self.t2["time"], dtype=float),
+                "bubble": np.asarray(self.t2["bubble"], dtype=np.int64),
+                "sides": np.asarray(self.t2["sides"], dtype=np.int64),
+                "xy": np.asarray(self.t2["xy"], dtype=float).reshape(-1, 2)}  # fmt: skip
+
+    def finish(self, t: float) -> Trajectory:
+        summary = self.summary(t)
+        t2 = self.t2_arrays()
+        if self.writer is not None:
+            assert self.out is not None
+            self.writer.add_t1_arrays(self._t1_arrays())
+            self.writer.close()
+            if self.series is not None:
+                self.series.close()
+            write_t2(self.out / "trajectory.h5", t2, summary)
+            (self.out / "coarsening.json").write_text(json.dumps(summary, indent=1) + "\n")
+            traj = Trajectory.load(self.out / "trajectory.h5")
+        else:
+            times = [f[0] for f in self.frames]
+            traj = Trajectory.from_meshes([f[1] for f in self.frames], times, t1_events=self._t1_arrays(0),
+                                          meta=dict(period=0.0, source="coarsening"))  # fmt: skip
+        traj.meta = {**traj.meta, "t2": t2, "coarsen": summary}
+        return traj
+
+
+def write_t2(path: Path, t2: dict[str, np.ndarray], summary: dict[str, Any]) -> None:
+    """Add the T2 log (group ``t2``) and the summary (attribute ``coarsen``, JSON) to a trajectory file."""
+    import h5py
+
+    with h5py.File(path, "a") as f:
+        if "t2" in f:
+            del f["t2"]
+        g = f.create_group("t2")
+        for k, v in t2.items():
+            g.create_dataset(k, data=v)
+        f.attrs["coarsen"] = json.dumps(summary)
+
+
+def read_t2(path: str | Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """The T2 log and the summary :func:`write_t2` stored in a trajectory file (empty if none)."""
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        t2 = {k: f["t2"][k][()] for k in f["t2"]} if "t2" in f else {}
+        summary = json.loads(f.attrs["coarsen"]) if "coarsen" in f.attrs else {}
+    return t2, summary

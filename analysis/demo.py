@@ -34,12 +34,17 @@ def run_demo(
     n_bubbles: int = 1000,
     n_cycles: int = 10,
     seed: int = 0,
-    fraction: float = 1.0,
+    fraction: float | None = None,
     record_every: float = 1.0,
     progress: bool = True,
+    radius_change: float | None = None,
 ) -> dict[str, Any]:
     """Build, relax, drive and analyze the default foam in ``out``; returns the summary
-    (with ``timing_s``: wall seconds of the relaxation, the simulation and the analysis)."""
+    (with ``timing_s``: wall seconds of the relaxation, the simulation and the analysis).
+
+    The amplitude is ``fraction`` (active-bubble volumes) or ``radius_change`` (growth of the
+    active bubble's equivalent radius in mean bubble diameters, see
+    :class:`solvers.dynamics.drive.Drive`); with neither, ``fraction=1``."""
     import json
 
     import foammesh as fm
@@ -57,8 +62,12 @@ def run_demo(
     fm.save(mesh, out / "initial.foam.npz")
     mesh0 = mesh.copy()
     t1 = time.perf_counter()
-    sim = Simulation(mesh, Params(), RampHold(period=32.0, ramp_fraction=0.25), fraction=fraction, out=out,
-                     record_every=record_every, vtk=True, progress=progress)  # fmt: skip
+    if fraction is not None and radius_change is not None:
+        raise ValueError("give the demo's amplitude as fraction or radius_change, not both")
+    if radius_change is None and fraction is None:
+        fraction = 1.0
+    sim = Simulation(mesh, Params(), RampHold(period=32.0, ramp_fraction=0.25), out=out, fraction=fraction,
+                     radius_change=radius_change, record_every=record_every, vtk=True, progress=progress)  # fmt: skip
     try:
         traj = sim.run(n_cycles)
     finally:
@@ -72,7 +81,9 @@ def run_demo(
         "bubbles": int(mesh0.n_bubbles),
         "cycles": int(n_cycles),
         "seed": int(seed),
-        "fraction": float(fraction),
+        "fraction": fraction,
+        "radius_change": radius_change,
+        "active_dV_m3": float(sim.drive.dv[0]),
         "record_every_s": float(record_every),
         "period_s": 32.0,
     }
@@ -87,7 +98,10 @@ def add_demo(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--bubbles", type=int, default=1000, help="number of bubbles (default 1000)")
     p.add_argument("--cycles", type=int, default=10, help="number of 32 s cycles (default 10)")
     p.add_argument("--seed", type=int, default=0, help="foam seed (default 0)")
-    p.add_argument("--fraction", type=float, default=1.0, help="amplitude in active-bubble volumes (default 1)")
+    amp = p.add_mutually_exclusive_group()
+    amp.add_argument("--fraction", type=float, default=None, help="amplitude in active-bubble volumes")
+    amp.add_argument("--radius-change", type=float, default=None,
+                     help="amplitude: growth of the active bubble's radius, in mean bubble diameters")  # fmt: skip
     p.add_argument("--record-every", type=float, default=1.0, help="seconds between recorded frames (default 1)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=cmd_demo)
@@ -102,15 +116,17 @@ def cmd_demo(args: argparse.Namespace) -> int:
     for name, val, ok in (
         ("--bubbles", args.bubbles, args.bubbles >= 10),
         ("--cycles", args.cycles, args.cycles >= 1),
-        ("--fraction", args.fraction, args.fraction > 0),
+        ("--fraction", args.fraction, args.fraction is None or args.fraction > 0),
+        ("--radius-change", args.radius_change, args.radius_change is None or args.radius_change > 0),
         ("--record-every", args.record_every, 0 < args.record_every <= 8),
     ):
         if not ok:
             print(f"foam demo: {name} {val} is out of range (bubbles >= 10, cycles >= 1, fraction > 0, "
-                  "0 < record-every <= 8 s)", file=sys.stderr)  # fmt: skip
+                  "radius-change > 0, 0 < record-every <= 8 s)", file=sys.stderr)  # fmt: skip
             return 2
     t = time.perf_counter()
-    s = run_demo(args.out, args.bubbles, args.cycles, args.seed, args.fraction, args.record_every, not args.quiet)
+    s = run_demo(args.out, args.bubbles, args.cycles, args.seed, args.fraction, args.record_every, not args.quiet,
+                 radius_change=args.radius_change)  # fmt: skip
     print(report(s, Path(args.out)))
     tm = s["timing_s"]
     print(f"wall {time.perf_counter() - t:.1f} s (relax {tm['relax']:.1f}, simulate {tm['simulate']:.1f}, "

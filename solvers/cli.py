@@ -31,7 +31,8 @@ gap = 1e-3               # m
 protocol = "ramp_hold"   # "ramp_hold" or "sine"
 period = 32.0            # s
 ramp_fraction = 0.25     # ramp_hold: each ramp's share of the period
-fraction = 1.0           # amplitude / active bubble volume (or: volume = 2e-8, m^3)
+fraction = 1.0           # amplitude / active bubble volume (or: volume = 2e-8, m^3; or: radius_change = 1.0,
+#                          the active bubble's equivalent radius grows by that many mean bubble diameters)
 active = "center"        # "center" or a list of bubble ids
 
 [run]
@@ -140,12 +141,16 @@ def simulate(args: argparse.Namespace) -> int:
         drive = dict(cfg.get("drive", {}))
         active = drive.pop("active", "center")
         active = [central_bubble(mesh)] if active == "center" else [int(b) for b in active]
-        amp = {k: drive.pop(k) for k in ("fraction", "volume") if k in drive}
+        amp = {k: drive.pop(k) for k in ("fraction", "volume", "radius_change") if k in drive}
         proto = protocol_from_spec({"kind": drive.pop("protocol", "ramp_hold"), **drive})
         Path(out).mkdir(parents=True, exist_ok=True)
         fm_save(mesh, Path(out) / "initial.foam.npz")  # the relaxed start, for foam analyze
-        sim = Simulation(mesh, params, proto, active=active, out=out, record_every=float(run.get("record_every", 1.0)),
-                         vtk=bool(run.get("vtk", True)), progress=not args.no_progress, **amp)  # fmt: skip
+        try:
+            sim = Simulation(mesh, params, proto, active=active, out=out,
+                             record_every=float(run.get("record_every", 1.0)), vtk=bool(run.get("vtk", True)),
+                             progress=not args.no_progress, **amp)  # fmt: skip
+        except ValueError as e:
+            raise _fail(f"{args.config}: [drive] {e}") from None
         remaining = int(run.get("cycles", 1))
     traj = sim.run(remaining)
     sim.close()

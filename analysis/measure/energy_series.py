@@ -77,3 +77,30 @@ def map_arrays(emap: Any, y_axis: str = "up") -> tuple[np.ndarray, np.ndarray, n
     if y_axis == "down":
         y, v = -y[::-1], v[::-1]
     return np.asarray(emap.x, dtype=float), y, v
+
+
+#: Radii (mean diameters) of the disks about the active site whose film length per area is compared.
+SITE_RADII = (3.0, 6.0)
+
+
+def site_energy(mesh0: Any, mesh1: Any, center: np.ndarray, diameter: float, y_axis: str = "up") -> dict[str, Any]:
+    """Film length per area (1/length, the local energy in units of tension x gap) within
+    :data:`SITE_RADII` mean diameters of the active site, in the first and the last mesh, and
+    its relative change (negative: the neighbourhood of the site annealed, the paper's Fig. 6).
+
+    ``center`` is y up (as the measurements); the meshes are in their own convention ``y_axis``.
+    """
+    from foammesh import energy
+
+    c = np.asarray(center, dtype=float).copy()
+    if y_axis == "down":
+        c[1] = -c[1]
+    grid = (np.array([c[0]]), np.array([c[1]]))
+    out: dict[str, Any] = {"radii_diameters": list(SITE_RADII), "before": [], "after": [], "relative_change": []}
+    for r in SITE_RADII:
+        e0, e1 = (float(energy.local_energy_map(m, r * diameter, grid=grid, normalize="density").values.ravel()[0])
+                  for m in (mesh0, mesh1))  # fmt: skip
+        out["before"].append(e0)
+        out["after"].append(e1)
+        out["relative_change"].append(e1 / e0 - 1.0 if e0 else float("nan"))
+    return out

@@ -213,25 +213,20 @@ def fig_potential_flow(res: dict[str, Any], out: Path) -> list[Path]:
 
 def _t1_paths(ax: plt.Axes, res: dict[str, Any], reversible: bool, label: str) -> None:
     """Paths, over the event's cycle, of the 6 vertices nearest the first (reversible or not) T1."""
-    t1, raw = res["t1"], res["t1_raw"]
     ax.set(aspect="equal", title=f"{label} T1: nearby vertex paths")
-    spans = {s.cycle: s for s in res["spans"]}
-    cand = [int(e) for e in np.flatnonzero(t1["reversible"] == reversible) if int(raw["cycle"][e]) in spans]
-    if not cand:
+    ev = res["t1_paths"]["reversible" if reversible else "irreversible"]
+    if ev is None:
         ax.text(0.5, 0.5, "no such event", transform=ax.transAxes, ha="center")
         return
-    e = cand[0]
-    s = spans[int(raw["cycle"][e])]
-    xy = to_y_up(np.asarray(raw["xy"][e], dtype=float), res["meta"].get("y_axis", "up"))
-    p = res["xy"][s.start : s.stop]
-    d = np.hypot(*(p[0] - xy).T)
-    d[~np.all(np.isfinite(p), axis=(0, 2))] = np.inf
-    near = np.argsort(d)[:6]
-    for v in near:
-        ax.plot(*p[:, v].T, "-", lw=1.2)
-        ax.plot(*p[0, v], "ko", ms=3)
+    p = ev["paths"]
+    for k in range(p.shape[1]):
+        ax.plot(*p[:, k].T, "-", lw=1.2)
+        ax.plot(*p[0, k], "ko", ms=3)
+    xy = to_y_up(np.asarray(res["t1_raw"]["xy"][ev["event"]], dtype=float), res["meta"].get("y_axis", "up"))
     ax.plot(*xy, "bx", ms=8)
-    ax.set_xlabel(f"cycle {s.cycle}; dots: start of the cycle, x: the event")
+    ax.set_xlabel(f"cycle {ev['cycle']}; dots: start of the cycle, x: the event; "
+                  f"median 1/AR {np.nanmedian(ev['inverse_aspect_ratio']):.2f}, "
+                  f"closure {np.nanmedian(ev['closure']):.2f}")  # fmt: skip
 
 
 def _bubble_column(traj: Any, ids: np.ndarray) -> np.ndarray:

@@ -73,6 +73,9 @@ def measure(traj: Any, mesh0: Any = None, mesh1: Any = None, progress: bool = Tr
             res["t1"] = t1stats.trajectory_t1_stats(traj, n_cycles=None)
             res["t1"]["counts"] = t1stats.t1_counts_per_cycle(traj.t1, np.array([s.cycle for s in spans]))
             res["t1_raw"] = traj.t1
+            ev = dict(traj.t1, xy=dsp.to_y_up(np.asarray(traj.t1["xy"], dtype=float).reshape(-1, 2), y_axis))
+            res["t1_paths"] = {name: t1stats.event_paths(res["xy"], spans, ev, res["t1"]["reversible"], kind)
+                               for name, kind in (("reversible", True), ("irreversible", False))}  # fmt: skip
         elif step == "msd":
             res["msd"] = msd.trajectory_msd(traj, n_bins=4)
         elif step == "structure":
@@ -85,6 +88,9 @@ def measure(traj: Any, mesh0: Any = None, mesh1: Any = None, progress: bool = Tr
                 m0 = res.get("energy_map0")
                 grid = None if m0 is None else (m0.x, m0.y)
                 res["energy_map1"] = energy_series.local_energy(mesh1, 3 * res["diameter"], grid=grid)
+            if mesh0 is not None and mesh1 is not None and energy_series.local_energy_available():
+                res["site_energy"] = energy_series.site_energy(mesh0, mesh1, res["center"], res["diameter"],
+                                                               res["meta"].get("y_axis", "up"))  # fmt: skip
     return res
 
 
@@ -126,6 +132,24 @@ def _f(x: Any) -> Any:
     if isinstance(x, float) and not np.isfinite(x):
         return None
     return x
+
+
+def _distance_histogram(dist: np.ndarray, rev: np.ndarray) -> dict[str, Any]:
+    """T1 counts per 1-D-wide distance bin (mean diameters from the site), all and by class."""
+    d = np.asarray(dist, dtype=float)
+    edges = np.arange(0.0, max(np.nanmax(d) if len(d) else 0.0, 1.0) + 1.0 + 1e-9, 1.0)
+    rev = np.asarray(rev, dtype=bool)
+    return {"edges": edges, "all": np.histogram(d, edges)[0], "reversible": np.histogram(d[rev], edges)[0],
+            "irreversible": np.histogram(d[~rev], edges)[0]}  # fmt: skip
+
+
+def _paths_summary(ev: dict[str, Any] | None) -> dict[str, Any] | None:
+    """The JSON part of :func:`analysis.measure.t1stats.event_paths`: event, cycle, vertices, medians."""
+    if ev is None:
+        return None
+    return {"event": ev["event"], "cycle": ev["cycle"], "vertices": ev["vertices"],
+            "inverse_aspect_ratio_median": float(np.nanmedian(ev["inverse_aspect_ratio"])),
+            "closure_median": float(np.nanmedian(ev["closure"]))}  # fmt: skip
 
 
 def summarize(res: dict[str, Any]) -> dict[str, Any]:
@@ -171,6 +195,9 @@ def summarize(res: dict[str, Any]) -> dict[str, Any]:
         "t1_total": int(len(t1["distance"])),
         "t1_region_of_influence_diameters": t1["region_of_influence"],
         "t1_median_distance_diameters": float(np.median(t1["distance"])) if len(t1["distance"]) else None,
+        "t1_distance_histogram_diameters": _distance_histogram(t1["distance"], t1["reversible"]),
+        "t1_paths": {k: _paths_summary(v) for k, v in res["t1_paths"].items()},
+        "local_energy_density_near_site": res.get("site_energy"),
         "displacement_exponent": pooled["exponent"],
         "displacement_exponent_stderr": pooled["stderr"],
         "displacement_prefactor": pooled["prefactor"],

@@ -1,11 +1,9 @@
 """T1 statistics: per cycle, inflation vs deflation, reversible vs irreversible, vs distance.
 
-A T1 is identified by the two bubbles that lose contact (``lost``) and the two that gain it
-(``gained``), so the measure works on simulated and on reconstructed events alike. Within one
-cycle, an event that swaps back what an earlier event of the same cycle swapped (its lost pair is
-the earlier one's gained pair and vice versa) *undoes* it: both events are **reversible**. Every
-other event is **irreversible**: it changes the topology between the cycle's start and end. The
-inflation half of a cycle is phases 0-1 (ramp up, hold), the deflation half phases 2-3.
+Reversible (undone within the cycle) and irreversible events are told apart by
+:func:`foammesh.t1pairs.reversible_mask` (re-exported here), on the bubbles that lose and gain
+contact, so the measure works on simulated and on reconstructed events alike. The inflation
+half of a cycle is phases 0-1 (ramp up, hold), the deflation half phases 2-3.
 Distances are in mean bubble diameters D = mean sqrt(4 A / pi) of the passive bubbles.
 """
 
@@ -16,34 +14,7 @@ from typing import Any
 import numpy as np
 
 from analysis.measure.displacement import active_center, to_y_up
-
-
-def _key(pair: np.ndarray) -> tuple[int, int]:
-    a, b = int(pair[0]), int(pair[1])
-    return (a, b) if a <= b else (b, a)
-
-
-def reversible_mask(t1: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    """``(reversible (n,) bool, partner (n,) int)`` for the events in ``t1`` (dict with
-    ``time, cycle, lost, gained``): an event undone later in the same cycle and the event that
-    undoes it are reversible and each other's partner (-1 for none). Events are matched in time
-    order, each undo taking the latest open event it reverses."""
-    n = len(t1["time"])
-    rev = np.zeros(n, dtype=bool)
-    partner = np.full(n, -1, dtype=np.int64)
-    order = np.lexsort((np.arange(n), np.asarray(t1["time"]), np.asarray(t1["cycle"])))
-    open_: dict[tuple[int, tuple[int, int], tuple[int, int]], list[int]] = {}
-    for e in order:
-        c = int(t1["cycle"][e])
-        lost, gained = _key(t1["lost"][e]), _key(t1["gained"][e])
-        stack = open_.get((c, gained, lost))
-        if stack:
-            o = stack.pop()
-            rev[e] = rev[o] = True
-            partner[e], partner[o] = o, e
-        else:
-            open_.setdefault((c, lost, gained), []).append(int(e))
-    return rev, partner
+from foammesh.t1pairs import reversible_mask
 
 
 def t1_counts_per_cycle(t1: dict[str, np.ndarray], cycles: np.ndarray | None = None) -> dict[str, np.ndarray]:
@@ -128,3 +99,58 @@ def trajectory_t1_stats(traj: Any, n_cycles: int | None = None, fraction: float 
         "diameter": diam,
         "region_of_influence": region_of_influence(dist, fraction) if len(dist) else float("nan"),
     }
+
+
+def event_paths(
+    xy: np.ndarray, spans: list[Any], t1: dict[str, Any], reversible: np.ndarray, kind: bool, n_near: int = 6
+) -> dict[str, Any] | None:
+    """Vertex paths around the first reversible (``kind`` True) or irreversible T1 of a trajectory.
+
+    The paths of the ``n_near`` vertices nearest the event at the start of its cycle (the paper's
+    Fig. 4e-f: square-like loops next to a reversible T1, open L-shaped paths next to an
+    irreversible one), over that cycle.
+
+    Parameters
+    ----------
+    xy : numpy.ndarray
+        Vertex positions (nt, nv, 2), y up, in the events' units.
+    spans : list of CycleSpan
+        The complete cycles (frames of each).
+    t1 : dict
+        The events (``time, cycle, xy`` with ``xy`` y up).
+    reversible : numpy.ndarray
+        Each event's flag, from :func:`reversible_mask`.
+    kind : bool
+        Which class of event.
+    n_near : int
+        Vertices to follow.
+
+    Returns
+    -------
+    dict or None
+        None without such an event in a complete cycle; else ``event`` (index), ``cycle``,
+        ``vertices`` (n_near,), ``paths`` (frames, n_near, 2), ``inverse_aspect_ratio``
+        (n_near,) of each path (1 for an isotropic loop such as a square, 0 for a straight
+        back-and-forth path) and ``closure`` (n_near,): the distance from the path's end to its
+        start over its largest excursion (0 for a closed loop, ~1 for an L that does not come back).
+    """
+    from analysis.measure.hysteresis import inverse_aspect_ratio, path_extent
+
+    by_cycle = {s.cycle: s for s in spans}
+    cyc = np.asarray(t1["cycle"], dtype=np.int64)
+    cand = [int(e) for e in np.flatnonzero(np.asarray(reversible, dtype=bool) == kind) if int(cyc[e]) in by_cycle]
+    if not cand:
+        return None
+    e = min(cand, key=lambda k: float(t1["time"][k]))
+    s = by_cycle[int(cyc[e])]
+    p = np.asarray(xy[s.start : s.stop], dtype=float)
+    at = np.asarray(t1["xy"][e], dtype=float)
+    d = np.hypot(*(p[0] - at).T)
+    d[~np.all(np.isfinite(p), axis=(0, 2))] = np.inf
+    near = np.argsort(d)[: min(n_near, int(np.isfinite(d).sum()))]
+    q = p[:, near]
+    ext = path_extent(q)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        closure = np.linalg.norm(q[-1] - q[0], axis=-1) / ext
+    return {"event": e, "cycle": int(s.cycle), "vertices": near, "paths": q,
+            "inverse_aspect_ratio": inverse_aspect_ratio(q), "closure": closure}  # fmt: skip

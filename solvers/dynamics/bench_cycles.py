@@ -1,12 +1,26 @@
-"""``foam bench cycles``: the paper's protocol (32 s ramp-hold, one bubble volume) on a relaxed free cluster."""
+"""``foam bench cycles``: the paper's protocol (32 s ramp-hold) on a relaxed Voronoi foam.
+
+The amplitude is one active-bubble volume (``--fraction``, default) or the paper's
+displacement of the active bubble's boundary in mean bubble diameters (``--radius-change``,
+see :class:`solvers.dynamics.drive.Drive`). Besides wall time and solver counters the JSON
+line holds the T1 counts (``t1_count``, ``t1_reversible``, ``t1_irreversible``, and per
+cycle: reversible, irreversible, inflation = phases 0-1, deflation = phases 2-3), the median
+distance of the T1s from the active bubble in mean diameters, and the T2 count. With
+``--seeds K`` it runs seeds ``seed .. seed + K - 1`` and adds their per-seed figures and pooled
+ratios (``seeds``).
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
 import time
+from typing import Any
+
+import numpy as np
 
 import foammesh as fm
+from foammesh.t1pairs import reversible_mask
 from solvers.dynamics.drive import RampHold
 from solvers.dynamics.params import Params
 from solvers.dynamics.relax import relax
@@ -16,44 +30,140 @@ from solvers.dynamics.simulation import Simulation, passive_volume_change
 def add_cycles(subparsers: argparse._SubParsersAction) -> None:
     """Add ``cycles`` to ``foam bench``."""
     p = subparsers.add_parser("cycles", help="overdamped cycles of the paper's protocol: wall time, steps, T1s")
-    p.add_argument("--bubbles", type=int, default=1000, help="bubbles of the free Voronoi disk")
+    p.add_argument("--bubbles", type=int, default=1000, help="bubbles of the Voronoi disk")
     p.add_argument("--cycles", type=int, default=10, help="cycles of 32 s")
-    p.add_argument("--fraction", type=float, default=1.0, help="amplitude as a fraction of the active bubble's volume")
+    amp = p.add_mutually_exclusive_group()
+    amp.add_argument("--fraction", type=float, default=None,
+                     help="amplitude as a fraction of the active bubble's volume (default 1)")  # fmt: skip
+    amp.add_argument("--radius-change", type=float, default=None,
+                     help="amplitude: growth of the active bubble's radius, in mean bubble diameters")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="foam seed")
+    p.add_argument("--seeds", type=int, default=1, help="run this many seeds from --seed and pool the T1 figures")
+    p.add_argument("--period", type=float, default=32.0, help="cycle period (s); ramps take a quarter each")
+    p.add_argument("--boundary", choices=("free", "pinned"), default="free",
+                   help="a free cluster in atmosphere or a pinned container")  # fmt: skip
+    p.add_argument("--lloyd", type=int, default=2, help="Lloyd steps of the Voronoi seeds (fewer: more disorder)")
+    p.add_argument("--t1-length", type=float, default=None, help="T1 threshold chord (m), default Params'")
+    p.add_argument("--t1-new-length", type=float, default=None, help="new film's chord after a T1 (m)")
     p.set_defaults(func=run_cycles)
 
 
-def run_cycles(args: argparse.Namespace) -> int:
-    """Relax a foam (untimed), then time the cycles; the last line printed is one JSON object."""
-    mesh = fm.voronoi_foam(args.bubbles, seed=args.seed, shape="disk", boundary="free", lloyd=2)
+def t1_figures(sim: Simulation, n_cycles: int, center: np.ndarray, diameter: float) -> dict[str, Any]:
+    """T1 counts of a finished run: total, reversible, irreversible, per cycle (also by half
+    cycle), and the median distance (mean diameters ``diameter``, m) from ``center`` (m), the
+    active bubble's starting centroid."""
+    log = sim.t1_log
+    t1 = {"time": [r.time for r in log], "cycle": [r.cycle for r in log],
+          "lost": [r.event.lost for r in log], "gained": [r.event.gained for r in log]}  # fmt: skip
+    rev, _ = reversible_mask(t1)
+    cyc = np.array(t1["cycle"], dtype=np.int64)
+    infl = np.array([r.phase in (0, 1) for r in log], dtype=bool)
+
+    def per(mask: np.ndarray) -> list[int]:
+        return [int(np.sum(mask & (cyc == c))) for c in range(n_cycles)]
+
+    pos = np.array([r.event.position for r in log], dtype=float).reshape(-1, 2)
+    dist = np.hypot(*(pos - center).T) / diameter
+    return {
+        "t1_count": len(log),
+        "t1_reversible": int(rev.sum()),
+        "t1_irreversible": int((~rev).sum()),
+        "t1_per_cycle": per(np.ones(len(log), dtype=bool)),
+        "t1_reversible_per_cycle": per(rev),
+        "t1_irreversible_per_cycle": per(~rev),
+        "t1_inflation_per_cycle": per(infl),
+        "t1_deflation_per_cycle": per(~infl),
+        "t1_median_distance_diameters": float(np.median(dist)) if len(dist) else None,
+        "t1_inflation_over_deflation": float(infl.sum() / max(1, (~infl).sum())) if len(log) else None,
+        "t2_count": len(sim.t2_log),
+    }
+
+
+def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
+    """Relax one foam (untimed), drive it for ``args.cycles`` cycles (timed); the figures as a dict."""
+    mesh = fm.voronoi_foam(args.bubbles, seed=seed, shape="disk", boundary=args.boundary, lloyd=args.lloyd)
     t0 = time.perf_counter()
     rep = relax(mesh, method="continuation")
     relax_s = time.perf_counter() - t0
     params = Params()
-    sim = Simulation(mesh, params, RampHold(period=32.0, ramp_fraction=0.25), fraction=args.fraction,
-                     record_every=4.0, progress=True)  # fmt: skip
+    if args.t1_length is not None:
+        params.t1_length = args.t1_length
+    if args.t1_new_length is not None:
+        params.t1_new_length = args.t1_new_length
+    params.validate()
+    rc = args.radius_change
+    frac = None if rc is not None else (args.fraction or 1.0)
+    amp = {"radius_change": rc} if rc is not None else {"fraction": frac}
+    sim = Simulation(mesh, params, RampHold(period=args.period, ramp_fraction=0.25), record_every=args.period / 8,
+                     progress=True, fraction=frac, radius_change=rc)  # fmt: skip
+    gas0 = mesh.gas.copy()
+    center = mesh.bubble_centroids()[sim.active[0]].copy()
     t0 = time.perf_counter()
     traj = sim.run(args.cycles)
     wall = time.perf_counter() - t0
     st = sim.evolver.stats
+    passive = np.ones(gas0.size, dtype=bool)
+    passive[sim.active] = False
     out = {
         "bubbles": mesh.n_bubbles,
         "cycles": args.cycles,
+        "seed": seed,
+        "boundary": args.boundary,
+        "amplitude": amp,
+        "active_dV_m3": float(sim.drive.dv[0]),
         "wall_s": wall,
         "steps": st.steps,
         "rate_evals": st.rate_evals,
         "restarts": st.restarts,
         "jacobians": st.jacobians,
         "factorisations": st.factorisations,
-        "t1_count": len(sim.t1_log),
-        "t1_per_cycle": len(sim.t1_log) / max(1, args.cycles),
+        **t1_figures(sim, args.cycles, center, sim.drive.diameter),
+        "passive_gas_drift": float(np.max(np.abs(mesh.gas[passive] - gas0[passive]))),
         "passive_dV_over_V": passive_volume_change(traj, sim.active),
         "rtol": params.rtol,
         "atol_m": params.atol,
+        "t1_length_m": params.t1_length,
+        "t1_new_length_m": params.t1_new_length,
         "relax_s": relax_s,
         "relax_t1": rep.t1_count,
     }
-    print(f"{args.cycles} cycles on {mesh.n_bubbles} bubbles: {wall:.1f} s wall, {st.steps} BDF steps "
-          f"(rtol {params.rtol:g}, atol {params.atol:g} m), {len(sim.t1_log)} T1s")  # fmt: skip
+    print(f"{args.cycles} cycles on {mesh.n_bubbles} bubbles (seed {seed}): {wall:.1f} s wall, {st.steps} BDF steps "
+          f"(rtol {params.rtol:g}, atol {params.atol:g} m), {out['t1_count']} T1s "
+          f"({out['t1_reversible']} reversible), {out['t2_count']} T2s")  # fmt: skip
+    return out
+
+
+def pooled(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """Figures over seeds: per seed, the irreversible T1s of the last three cycles over those of
+    the first, the reversible T1s of the last three cycles; pooled median distance and the
+    inflation / deflation ratio."""
+    late = [sum(r["t1_irreversible_per_cycle"][-3:]) / 3 for r in runs]
+    first = [r["t1_irreversible_per_cycle"][0] for r in runs]
+    infl = sum(sum(r["t1_inflation_per_cycle"]) for r in runs)
+    defl = sum(sum(r["t1_deflation_per_cycle"]) for r in runs)
+    med = [r["t1_median_distance_diameters"] for r in runs if r["t1_median_distance_diameters"] is not None]
+    return {
+        "n": len(runs),
+        "irreversible_first_cycle": first,
+        "irreversible_last3_mean_per_cycle": late,
+        "late_over_first": [a / b if b else None for a, b in zip(late, first, strict=True)],
+        "reversible_last3": [sum(r["t1_reversible_per_cycle"][-3:]) for r in runs],
+        "median_distance_diameters_per_seed": med,
+        "median_distance_diameters": float(np.median(med)) if med else None,
+        "inflation_over_deflation": infl / defl if defl else None,
+        "wall_s": [r["wall_s"] for r in runs],
+    }
+
+
+def run_cycles(args: argparse.Namespace) -> int:
+    """Relax a foam (untimed), then time the cycles; the last line printed is one JSON object."""
+    if args.bubbles < 10 or args.cycles < 1 or args.seeds < 1 or not args.period > 0:
+        raise SystemExit(f"foam bench cycles: need --bubbles >= 10, --cycles >= 1, --seeds >= 1, --period > 0; got "
+                         f"{args.bubbles}, {args.cycles}, {args.seeds}, {args.period}")  # fmt: skip
+    runs = [one_run(args, args.seed + k) for k in range(args.seeds)]
+    out = dict(runs[0])
+    if args.seeds > 1:
+        out["seeds"] = pooled(runs)
+        out["runs"] = runs
     print(json.dumps(out))
     return 0

@@ -7,6 +7,17 @@ the bubble's initial pressure ``P_b0`` has been injected (a syringe pump), so
 that at the initial pressure the bubble's volume would be ``V_b0 + s dV``.
 Phases follow :mod:`foammesh.trajectory`: 0 inflation, 1 hold after inflation,
 2 deflation, 3 hold after deflation, -1 unknown.
+
+The amplitude ``dV`` is given one of three ways: a volume (m^3), a fraction of the
+bubble's initial volume, or (the paper's "amplitude of the order of the average bubble
+diameter") ``radius_change``: the displacement of the active bubble's boundary in mean
+bubble diameters. Precisely, with ``A0`` the bubble's initial area, ``R0 = sqrt(A0 / pi)``
+its equivalent-circle radius and ``D`` the mean equivalent diameter ``sqrt(4 A / pi)`` of
+the passive bubbles, the bubble is inflated to the area ``pi (R0 + radius_change D)^2``:
+``dV = g (pi (R0 + radius_change D)^2 - A0)``, injected as gas at the bubble's initial
+pressure (``gas0 / V0**gamma``). The foam's back-pressure (the Laplace pressure falls as the
+bubble grows, the other bubbles compress by ~dV / (n V)) makes the reached radius differ from
+the target by a relative ~1e-3.
 """
 
 from __future__ import annotations
@@ -125,6 +136,17 @@ class Custom:
 Protocol = RampHold | Sine | Custom
 
 
+def passive_diameter(mesh: FoamMesh, active: Sequence[int] | np.ndarray = ()) -> float:
+    """Mean equivalent diameter ``sqrt(4 A / pi)`` (m) of the live bubbles not in ``active``."""
+    a = mesh.face_areas()
+    ok = (mesh.b_halfedge >= 0) & ~mesh.exterior
+    ok[np.asarray(active, dtype=np.int64)] = False
+    ok &= np.isfinite(a) & (a > 0)
+    if not ok.any():
+        raise ValueError("the mesh has no passive bubble to measure a mean diameter on")
+    return float(np.mean(np.sqrt(4 * a[ok] / np.pi)))
+
+
 class Drive:
     """The gas content of the active bubbles under a protocol.
 
@@ -139,7 +161,11 @@ class Drive:
     volume : float or sequence of float, optional
         Amplitude ``dV`` (m^3) per active bubble.
     fraction : float or sequence of float, optional
-        Amplitude as a fraction of each active bubble's initial volume (give one of the two).
+        Amplitude as a fraction of each active bubble's initial volume.
+    radius_change : float or sequence of float, optional
+        Amplitude as the growth of each active bubble's equivalent-circle radius, in mean
+        passive bubble diameters (see the module docstring); give exactly one of
+        ``volume``, ``fraction``, ``radius_change``.
     gamma : float
         Gas exponent (for the reference pressure ``gas / V**gamma``).
     """
@@ -152,6 +178,7 @@ class Drive:
         *,
         volume: float | Sequence[float] | None = None,
         fraction: float | Sequence[float] | None = None,
+        radius_change: float | Sequence[float] | None = None,
         gamma: float = 1.0,
     ) -> None:
         self.protocol = protocol
@@ -160,17 +187,33 @@ class Drive:
         for b in self.bubbles:
             if not 0 <= b < nb or mesh.b_halfedge[b] < 0 or mesh.exterior[b]:
                 raise ValueError(f"active bubble {int(b)} is not a live bubble of the mesh")
-        if (volume is None) == (fraction is None):
-            raise ValueError("give the drive amplitude as exactly one of volume= (m^3) or fraction=")
-        v0 = mesh.gap * mesh.face_areas()[self.bubbles]
+        given = {k: v for k, v in (("volume", volume), ("fraction", fraction), ("radius_change", radius_change))
+                 if v is not None}  # fmt: skip
+        if len(given) != 1:
+            raise ValueError("give the drive amplitude as exactly one of volume= (m^3), fraction= or radius_change= "
+                             f"(mean diameters), got {sorted(given) or 'none'}")  # fmt: skip
+        ((kind, value),) = given.items()
+        area = mesh.face_areas()
+        v0 = mesh.gap * area[self.bubbles]
         self.gas0 = mesh.gas[self.bubbles].copy()
         self.p0 = self.gas0 / v0**gamma
         self.v0 = v0
         self.gamma = gamma
-        amp = np.broadcast_to(np.asarray(volume if volume is not None else fraction, dtype=float), self.bubbles.shape)
-        self.dv = amp * (v0 if fraction is not None else 1.0)
-        if not np.all(np.isfinite(self.dv)):
-            raise ValueError(f"drive amplitude must be finite, got {amp.tolist()}")
+        amp = np.broadcast_to(np.asarray(value, dtype=float), self.bubbles.shape)
+        if not np.all(np.isfinite(amp)):
+            raise ValueError(f"drive amplitude {kind} must be finite, got {amp.tolist()}")
+        #: Mean equivalent diameter (m) of the passive bubbles at the start (the unit of ``radius_change``).
+        self.diameter = passive_diameter(mesh, self.bubbles)
+        if kind == "radius_change":
+            r0 = np.sqrt(area[self.bubbles] / np.pi)
+            r1 = r0 + amp * self.diameter
+            if np.any(r1 <= 0):
+                bad = int(self.bubbles[np.argmax(r1 <= 0)])
+                raise ValueError(f"radius_change {amp.tolist()} would shrink active bubble {bad} "
+                                 f"(radius {r0.min():.4g} m) below zero radius")  # fmt: skip
+            self.dv = mesh.gap * (np.pi * r1**2 - area[self.bubbles])
+        else:
+            self.dv = amp * (v0 if kind == "fraction" else 1.0)
 
     @classmethod
     def restored(cls, protocol: Protocol, bubbles: Sequence[int], gas0, p0, v0, dv, gamma: float = 1.0) -> Drive:

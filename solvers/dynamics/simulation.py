@@ -89,9 +89,10 @@ class Simulation:
         Time profile of the drive (default ``RampHold()``: 32 s, ramps of 8 s).
     active : sequence of int, optional
         Active bubble ids (default: the central bubble).
-    volume, fraction : float, optional
-        Amplitude as a volume (m^3) or as a fraction of each active bubble's
-        volume (default ``fraction=0.5``).
+    volume, fraction, radius_change : float, optional
+        Amplitude as a volume (m^3), as a fraction of each active bubble's
+        volume, or as the growth of its equivalent radius in mean bubble diameters
+        (see :class:`solvers.dynamics.drive.Drive`; default ``fraction=0.5``).
     out : str or Path, optional
         Output directory (trajectory, ParaView series, checkpoint); default: keep
         the frames in memory.
@@ -112,6 +113,7 @@ class Simulation:
         active: list[int] | None = None,
         volume: float | None = None,
         fraction: float | None = None,
+        radius_change: float | None = None,
         out: str | Path | None = None,
         record_every: float = 1.0,
         vtk: bool = True,
@@ -122,7 +124,7 @@ class Simulation:
         self.params = params or Params()
         self.protocol = protocol or RampHold()
         self.active = [central_bubble(mesh)] if active is None else [int(b) for b in active]
-        if volume is None and fraction is None:
+        if volume is None and fraction is None and radius_change is None:
             fraction = 0.5
         if not record_every > 0:
             raise ValueError(f"record_every must be positive (s), got {record_every!r}")
@@ -132,7 +134,7 @@ class Simulation:
                                         z["drive_dv"], gamma=self.params.gamma)  # fmt: skip
         else:
             self.drive = Drive(mesh, self.protocol, self.active, volume=volume, fraction=fraction,
-                               gamma=self.params.gamma)  # fmt: skip
+                               radius_change=radius_change, gamma=self.params.gamma)  # fmt: skip
         self.period = float(getattr(self.protocol, "period", 0.0))
         if self.period <= 0:
             raise ValueError("the protocol needs a period to run by cycles")

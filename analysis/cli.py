@@ -8,6 +8,8 @@ runs every measurement, and writes ``DIR/summary.json`` and the figures in ``DIR
 (default ``DIR = RUN_DIR``). For a reconstructed run, the source frames listed in
 ``RUN_DIR/frames.csv`` (written by ``foam reconstruct``; or given with ``--frames``) are
 averaged stroboscopically (``figures/figS_strobe_frames``) and drawn under Fig. 2a.
+A coarsening run (``foam simulate`` with a ``[coarsen]`` table) gets the coarsening
+measurements and figures instead (:mod:`analysis.measure.coarsening_figures`).
 ``foam demo`` simulates the built-in default run and analyzes it (see :mod:`analysis.demo`).
 """
 
@@ -70,6 +72,8 @@ def run_analyze(args: argparse.Namespace) -> int:
         traj = Trajectory.load(h5)
     except FoamFormatError as e:
         return _fail("analyze", str(e))
+    if traj.meta.get("source") == "coarsening":
+        return _analyze_coarsening(traj, run, Path(args.out) if args.out else run)
     meshes: list[Any] = []
     for names, pat in ((INITIAL_NAMES, "*initial*.npz"), (FINAL_NAMES, "*final*.npz")):
         p = _find(run, names, pat)
@@ -111,6 +115,16 @@ def run_analyze(args: argparse.Namespace) -> int:
     except ValueError as e:
         return _fail("analyze", f"{h5}: {e}")
     print(report(summary, out))
+    return 0
+
+
+def _analyze_coarsening(traj: Any, run: Path, out: Path) -> int:
+    """``foam analyze`` on a ``foam simulate`` run with a ``[coarsen]`` table."""
+    from analysis.measure.coarsening_figures import analyze_coarsening, report
+
+    if traj.n_frames < 2:
+        return _fail("analyze", f"{run / 'trajectory.h5'} has {traj.n_frames} frame: too few to measure coarsening")
+    print(report(analyze_coarsening(traj, run, out), out))
     return 0
 
 

@@ -1,4 +1,8 @@
-"""``foam simulate CONFIG.toml [--out DIR] [--resume]`` and ``foam simulate --example``."""
+"""``foam simulate CONFIG.toml [--out DIR] [--resume]`` and ``foam simulate --example [coarsen]``.
+
+A configuration with a ``[coarsen]`` table (instead of ``[drive]``) is a quasi-static
+coarsening run (:mod:`solvers.coarsen_config`).
+"""
 
 from __future__ import annotations
 
@@ -42,7 +46,7 @@ relax = true             # relax to equilibrium before driving: true (= "flow"),
 vtk = true               # also write a ParaView series
 """
 
-_SECTIONS = {"foam", "params", "drive", "run"}
+_SECTIONS = {"foam", "params", "drive", "run", "coarsen"}
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -51,7 +55,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("config", nargs="?", type=Path, help="TOML configuration (see --example)")
     p.add_argument("--out", type=Path, default=None, help="output directory (default: CONFIG without .toml)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
-    p.add_argument("--example", action="store_true", help="print an example configuration and exit")
+    p.add_argument("--example", nargs="?", const="drive", choices=("drive", "coarsen"), default=None,
+                   help="print an example configuration (a driven run, or a coarsening run) and exit")  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=simulate)
 
@@ -103,10 +108,30 @@ def build_mesh(foam: dict[str, Any], base: Path, gap: float = 1e-3):
     raise _fail(f"[foam] builder {kind!r} unknown (voronoi, honeycomb, file)")
 
 
+def _coarsen(cfg: dict[str, Any], args: argparse.Namespace, mesh: Any, params: Any, out: Path,
+             run: dict[str, Any]) -> int:  # fmt: skip
+    """The ``[coarsen]`` run of a configuration; prints its JSON summary as the last line."""
+    from foammesh.io import save as fm_save
+    from solvers.coarsen_config import run_coarsen
+
+    out.mkdir(parents=True, exist_ok=True)
+    fm_save(mesh, out / "initial.foam.npz")
+    try:
+        summary = run_coarsen(mesh, params, cfg["coarsen"], out, vtk=bool(run.get("vtk", True)),
+                              progress=not args.no_progress)  # fmt: skip
+    except ValueError as e:
+        raise _fail(f"{args.config}: [coarsen] {e}") from None
+    fm_save(mesh, out / "final.foam.npz")
+    print(json.dumps(summary))
+    return 0
+
+
 def simulate(args: argparse.Namespace) -> int:
     """Run (or resume) a simulation from a configuration; prints a JSON summary as the last line."""
     if args.example:
-        print(EXAMPLE, end="")
+        from solvers.coarsen_config import EXAMPLE as COARSEN_EXAMPLE
+
+        print(COARSEN_EXAMPLE if args.example == "coarsen" else EXAMPLE, end="")
         return 0
     from foammesh.io import save as fm_save
     from solvers.dynamics.params import Params
@@ -117,6 +142,8 @@ def simulate(args: argparse.Namespace) -> int:
         out = args.out or (args.config.with_suffix("") if args.config else None)
         if out is None:
             raise _fail("--resume needs --out DIR (or the CONFIG it was started from)")
+        if (Path(out) / "coarsening.json").is_file():
+            raise _fail(f"{out} is a coarsening run, which cannot be resumed (run it again with a longer duration)")
         sim = Simulation.resume(out, progress=not args.no_progress)
         cycles = None
         if args.config is not None:
@@ -131,6 +158,17 @@ def simulate(args: argparse.Namespace) -> int:
             params = Params.from_dict(cfg.get("params", {}))
         except (TypeError, ValueError) as e:
             raise _fail(f"{args.config}: [params] {e}") from None
+        if "coarsen" in cfg:
+            from solvers.coarsen_config import coarsen_settings
+
+            if "drive" in cfg:
+                raise _fail(
+                    f"{args.config}: [coarsen] and [drive] together are not supported (coarsening is quasi-static)"
+                )
+            try:
+                coarsen_settings(cfg["coarsen"], params)  # refuse bad input before building anything
+            except ValueError as e:
+                raise _fail(f"{args.config}: [coarsen] {e}") from None
         mesh = build_mesh(cfg.get("foam", {}), args.config.parent, gap=params.gap)
         run = cfg.get("run", {})
         how = run.get("relax", True)
@@ -138,6 +176,8 @@ def simulate(args: argparse.Namespace) -> int:
             raise _fail(f'{args.config}: [run] relax must be true, false, "flow" or "continuation", got {how!r}')
         if how:
             relax(mesh, params, method="flow" if how is True else how)
+        if "coarsen" in cfg:
+            return _coarsen(cfg, args, mesh, params, Path(out), run)
         drive = dict(cfg.get("drive", {}))
         active = drive.pop("active", "center")
         active = [central_bubble(mesh)] if active == "center" else [int(b) for b in active]

@@ -26,10 +26,12 @@ area ``t1_length^2 / 4``; the relaxation then squeezes it: its films fall below 
 length, so a four- or five-sided bubble loses sides by T1s until it is three-sided,
 and a T2 removes it (:meth:`foammesh.FoamMesh.t2`). The T2 discards the little gas left,
 which is then given to its surviving neighbours: the total gas is conserved to
-round-off through every T1 and T2 (T1s move films, not gas). Bubbles on the boundary
-(a film on the outside or a pinned vertex) cannot be removed that way; once one would
-fall below the threshold its films are closed to gas (both sides' fluxes vanish, so the
-total is still conserved) and it stays.
+round-off through every T1 and T2 (T1s move films, not gas). Bubbles on a pinned
+container's wall cannot be removed that way (their vertices cannot move; a free
+cluster's edge bubbles can, by boundary T1s); once one would fall below the threshold its
+films are closed to gas (both sides' fluxes vanish, so the total is still conserved) and
+it stays. A relaxation that fails (a film shrinking to nothing against the wall) is
+retaken with the bubbles around that film closed to gas from then on.
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ from tqdm.auto import tqdm
 
 from foammesh import FoamMesh, T1Error
 from foammesh.trajectory import Trajectory, TrajectoryWriter
+from solvers.dynamics.errors import SimulationError
 from solvers.dynamics.params import Params
 from solvers.dynamics.permeation import (
     check_permeable,
@@ -109,22 +112,19 @@ def coarsen(
         doomed, ``xy`` m where it vanished); ``meta["coarsen"]`` the summary: steps,
         T1/T2 counts, gas in the bubbles at the start and end (J), gas given to the
         outside of a free cluster (J), relative drift of the total, unconverged
-        relaxations, refused removals, ``kappa`` (m^2/s).
+        relaxations, refused removals, failed (retaken) relaxations, bubbles frozen after them,
+        ``kappa`` (m^2/s).
 
     Raises
     ------
     ValueError
         For a non-positive duration or interval, or parameters that cannot coarsen.
+    SimulationError
+        If a step's relaxation still fails after closing the bubbles where it failed
+        (see :meth:`_Run.step`), with the mesh at the start of that step.
     """
-    check_permeable(params)
-    if not duration > 0:
-        raise ValueError(f"coarsen duration must be positive (s), got {duration!r}")
+    check_coarsen_args(params, duration, record_every, step_fraction, vanish_fraction)
     rec_dt = duration / 20.0 if record_every is None else float(record_every)
-    if not rec_dt > 0:
-        raise ValueError(f"record_every must be positive (s), got {record_every!r}")
-    if not 0 < step_fraction <= 0.5 or not 0 < vanish_fraction < 1:
-        raise ValueError(f"step_fraction must be in (0, 0.5] and vanish_fraction in (0, 1), got "
-                         f"{step_fraction!r}, {vanish_fraction!r}")  # fmt: skip
     run = _Run(mesh, params, out, vtk, {} if relax_method is None else {"method": relax_method})
     run.relax()
     run.record(0.0)
@@ -143,6 +143,25 @@ def coarsen(
     return run.finish(t)
 
 
+def check_coarsen_args(
+    params: Params,
+    duration: float,
+    record_every: float | None = None,
+    step_fraction: float = 0.01,
+    vanish_fraction: float = 0.03,
+) -> None:
+    """Raise ``ValueError`` naming the first argument of :func:`coarsen` out of range."""
+    check_permeable(params)
+    if not duration > 0:
+        raise ValueError(f"coarsen duration must be positive (s), got {duration!r}")
+    if record_every is not None and not record_every > 0:
+        raise ValueError(f"record_every must be positive (s), got {record_every!r}")
+    if not 0 < step_fraction <= 0.5:
+        raise ValueError(f"step_fraction must be in (0, 0.5], got {step_fraction!r}")
+    if not 0 < vanish_fraction < 1:
+        raise ValueError(f"vanish_fraction must be in (0, 1), got {vanish_fraction!r}")
+
+
 class _Run:
     """The state of one coarsening run: gas ledger, logs, writers."""
 
@@ -153,7 +172,8 @@ class _Run:
         self.nb = mesh.n_bubble_slots
         self.gas_start = float(mesh.gas[: self.nb].sum())
         self.outside = 0.0  # gas (J) given to the atmosphere around a free cluster
-        self.steps = self.unconverged = self.relax_t1 = self.refused = 0
+        self.steps = self.unconverged = self.relax_t1 = self.refused = self.failures = 0
+        self.frozen = np.zeros(self.nb, dtype=bool)  # bubbles whose films were closed after a failed relaxation
         self.t1: dict[str, list[Any]] = {k: [] for k in ("time", "cycle", "phase", "film", "lost", "gained", "xy")}
         self.t2: dict[str, list[Any]] = {k: [] for k in _T2_KEYS}
         self.out = None if out is None else Path(out)
@@ -179,8 +199,37 @@ class _Run:
         """``step_fraction <A> / kappa`` (s)."""
         return step_fraction * float(np.nanmean(self.mesh.bubble_areas())) / self.kappa
 
-    def step(self, t: float, dt: float, vanish_fraction: float) -> None:
-        """Exchange gas for ``dt`` (s) from the equilibrium at ``t``, doom the vanishing bubbles, relax."""
+    def step(self, t: float, dt: float, vanish_fraction: float, retries: int = 8) -> None:
+        """One gas step and relaxation; if the relaxation fails, close the bubbles around the film it failed on.
+
+        A relaxation fails where a film shrinks to nothing and cannot flip (a film with
+        an end on a pinned wall, or one whose T1 would cut a free cluster). The step is
+        then undone, the (up to four) bubbles around the shortest film of the failed
+        state stop exchanging gas for the rest of the run (:attr:`frozen`), and the step
+        is retaken, up to ``retries`` times.
+        """
+        m = self.mesh
+        saved = {n: getattr(m, n).copy() for n in FoamMesh.ARRAYS}
+        ledger = (self.outside, self.refused, {k: len(v) for k, v in self.t1.items()}, len(self.t2["time"]))
+        for _ in range(retries + 1):
+            try:
+                self._step(t, dt, vanish_fraction)
+                return
+            except SimulationError as e:
+                bad = e.last_good if e.last_good is not None else m
+                for n, a in saved.items():
+                    getattr(m, n)[...] = a
+                self.outside, self.refused = ledger[0], ledger[1]
+                for k, n_k in ledger[2].items():
+                    del self.t1[k][n_k:]
+                for k in _T2_KEYS:
+                    del self.t2[k][ledger[3] :]
+                self.frozen[_faces_of_shortest_film(bad)] = True
+                self.failures += 1
+        raise SimulationError(f"coarsening step at t = {t:.6g} s: the relaxation failed {retries + 1} times",
+                              time=t, last_good=m.copy())  # fmt: skip
+
+    def _step(self, t: float, dt: float, vanish_fraction: float) -> None:
         m, p, nb = self.mesh, self.params, self.nb
         area = m.bubble_areas()
         live = np.isfinite(area)
@@ -189,9 +238,11 @@ class _Run:
         with np.errstate(invalid="ignore"):
             dadt = rates[:nb] / (P[:nb] * p.gap)  # d(gas)/dt at fixed pressure: the area's rate to ~1e-4
             low = live & (dadt < 0) & (area + dt * dadt < vanish_fraction * np.nanmean(area))
-        doomed = low & interior_bubbles(m)
+        removable = interior_bubbles(m) if m.boundary == "pinned" else live  # a free edge can T1 (boundary T1s)
+        doomed = low & removable & ~self.frozen
+        low |= self.frozen
         q_open = film_fluxes(m, p)
-        if low.any():  # doomed bubbles empty at once below; boundary ones stop exchanging
+        if low.any():  # doomed bubbles empty at once below; boundary and frozen ones stop exchanging
             rates = face_gas_rates(m, p, low)
         m.gas[:nb] += dt * rates[:nb]
         self.outside += dt * float(rates[nb:].sum())
@@ -331,7 +382,8 @@ class _Run:
         return dict(duration=float(t), steps=self.steps, t1_count=len(self.t1["time"]), relax_t1_count=self.relax_t1,
                     t2_count=len(self.t2["time"]), bubbles=self.mesh.n_bubbles, gas_start=self.gas_start,
                     gas_end=gas_end, gas_outside=float(self.outside), gas_drift=float(drift),
-                    unconverged=self.unconverged, refused=self.refused, kappa=self.kappa)  # fmt: skip
+                    unconverged=self.unconverged, refused=self.refused, failed_relaxations=self.failures,
+                    frozen=int(self.frozen.sum()), kappa=self.kappa)  # fmt: skip
 
     def t2_arrays(self) -> dict[str, np.ndarray]:
         """The T2 log as arrays (``xy`` is ``(n, 2)``)."""
@@ -358,6 +410,16 @@ class _Run:
                                           meta=dict(period=0.0, source="coarsening"))  # fmt: skip
         traj.meta = {**traj.meta, "t2": t2, "coarsen": summary}
         return traj
+
+
+def _faces_of_shortest_film(mesh: FoamMesh) -> np.ndarray:
+    """Bubble ids around the shortest live film of ``mesh``: its two faces and the two at its ends."""
+    nb = mesh.n_bubble_slots
+    f = mesh.film_ids()
+    g = int(f[np.argmin(mesh.film_arcs()[0][f])])
+    faces = [mesh.he_bubble[2 * g], mesh.he_bubble[2 * g + 1],
+             mesh.he_bubble[mesh.he_next[2 * g] ^ 1], mesh.he_bubble[mesh.he_next[2 * g + 1] ^ 1]]  # fmt: skip
+    return np.array([int(x) for x in faces if 0 <= x < nb], dtype=np.int64)
 
 
 def write_t2(path: Path, t2: dict[str, np.ndarray], summary: dict[str, Any]) -> None:

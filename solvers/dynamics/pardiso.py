@@ -99,9 +99,14 @@ class Pardiso:
         OpenMP threads PARDISO uses for this pattern; 0 (default) is MKL's default, the
         physical cores. The analysis is made for this count, and each call sets it
         (factoring with another count than the analysis's gives NaNs).
+    mtype : {1, -2}
+        1: structurally symmetric (the full pattern). -2: real symmetric indefinite,
+        ``indptr, indices`` the upper triangle (diagonal included); Bunch-Kaufman
+        pivoting within supernodes, pivots perturbed to 1e-8 of the norm where they
+        vanish, and :meth:`inertia` reports the signs of the factored matrix's eigenvalues.
     """
 
-    def __init__(self, indptr: np.ndarray, indices: np.ndarray, threads: int = 0) -> None:
+    def __init__(self, indptr: np.ndarray, indices: np.ndarray, threads: int = 0, mtype: int = 1) -> None:
         lib = _load()
         if not lib:
             raise RuntimeError("MKL's PARDISO is not available: install the 'mkl' package (x86-64)")
@@ -111,14 +116,20 @@ class Pardiso:
         ip[0] = 1  # the settings below, not PARDISO's defaults
         ip[1] = 2  # METIS nested dissection
         ip[7] = 0  # no iterative refinement: Newton's iteration refines
-        ip[9] = 13  # pivot perturbation 1e-13
+        if mtype not in (1, -2):
+            raise ValueError(f"Pardiso: mtype must be 1 or -2, got {mtype!r}")
+        self.mtype = int(mtype)
+        ip[9] = 13 if mtype == 1 else 8  # pivot perturbation 1e-13 (1e-8 symmetric indefinite)
         ip[10] = 0  # no scaling ...
         ip[12] = 0  # ... nor weighted matching (the step matrices are diagonally dominant)
         ip[17] = -1  # report the factors' size
         ip[34] = 1  # zero-based indices
         n = indptr.size - 1
         pat = sp.csr_matrix((np.ones(indices.size), indices, indptr), shape=(n, n))
-        if (pat != pat.T).nnz or np.any(pat.diagonal() == 0):
+        if mtype == -2:
+            if sp.tril(pat, -1).nnz or np.any(pat.diagonal() == 0):
+                raise ValueError("Pardiso: a symmetric pattern must be the upper triangle with the whole diagonal")
+        elif (pat != pat.T).nnz or np.any(pat.diagonal() == 0):
             raise ValueError("Pardiso: the pattern must be structurally symmetric and hold the whole diagonal")
         self.n = n
         self.threads = int(threads)
@@ -142,7 +153,7 @@ class Pardiso:
         rhs = np.zeros(1) if b is None else b
         x = np.zeros_like(rhs)
         _lib.pardiso(self.pt.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)), ctypes.byref(one), ctypes.byref(one),
-                     ctypes.byref(i32(1)), ctypes.byref(i32(phase)), ctypes.byref(i32(self.n)),
+                     ctypes.byref(i32(self.mtype)), ctypes.byref(i32(phase)), ctypes.byref(i32(self.n)),
                      data.ctypes.data, self.indptr.ctypes.data_as(ctypes.POINTER(i32)),
                      self.indices.ctypes.data_as(ctypes.POINTER(i32)), None, ctypes.byref(one),
                      self.iparm.ctypes.data_as(ctypes.POINTER(i32)), ctypes.byref(i32(0)), rhs.ctypes.data,
@@ -160,6 +171,16 @@ class Pardiso:
         self._call(22, data)
         self._data = data  # PARDISO may read the matrix again in the solve phase
         return PardisoLU(self, self.generation)
+
+    def inertia(self) -> tuple[int, int, int]:
+        """``(positive, negative, perturbed)`` pivots of the last factorisation (``mtype=-2`` only).
+
+        Without perturbed pivots these are the numbers of positive and negative
+        eigenvalues of the matrix (Sylvester's law of inertia).
+        """
+        if self.mtype != -2:
+            raise RuntimeError("Pardiso.inertia: only for symmetric indefinite matrices (mtype=-2)")
+        return int(self.iparm[21]), int(self.iparm[22]), int(self.iparm[13])
 
     def nnz_factors(self) -> int:
         """Entries in the factors (PARDISO's ``iparm(18)``), after a factorisation."""

@@ -1,0 +1,474 @@
+"""Equilibrium as a minimum: Newton's method on the exact Hessian of the arc geometry, with T1s.
+
+Unknowns ``q``: the positions of the free (live, unpinned) vertices and the arc
+heights of the live films. The minimised function, in the units of the mesh,
+
+``Phi(q) = L(q) + sum_k psi_k(A_k(q))`` (times ``lambda g``, J)
+
+with ``L`` the total arc length and ``A_k`` the exact bubble areas
+(:mod:`solvers.dynamics.hessian` gives both film by film, with exact second
+derivatives), and a convex ``psi_k`` per bubble:
+
+fixed gas
+    ``psi_k = [U(gas_k, g A_k) + p_ext g A_k] / (lambda g)``: ``Phi`` is the free
+    energy of :func:`solvers.dynamics.forces.free_energy` over ``lambda g``, and
+    ``-psi_k' = (P_k - p_ext) / lambda`` is the bubble's Laplace curvature;
+fixed areas (targets ``T_k``)
+    the augmented Lagrangian ``psi_k = -mu_k (A_k - T_k) + rho/2 (A_k - T_k)^2`` of
+    ``min L`` subject to ``A_k = T_k`` (Evolver's volume constraints): each
+    minimisation is followed by the multiplier update ``mu_k <- mu_k - rho (A_k - T_k)``
+    until every area is within ``area_rtol`` of its target; ``lambda mu_k`` is then
+    the bubble's pressure over ``p_ext`` (the Lagrange multiplier of its area).
+
+Newton's step solves the augmented (KKT-like) system
+
+``[[W + delta I, G^T], [G, -1/psi'']] [dq; w] = [-grad Phi; 0]``
+
+with ``W = grad^2 L + sum_k psi_k' grad^2 A_k`` (film-local), ``G = dA/dq`` and
+``psi''`` the bubbles' stiffness: its Schur complement on ``dq`` is the exact
+Hessian ``W + G^T diag(psi'') G`` without its dense bubble blocks. The matrix is
+factored by PARDISO as symmetric indefinite (SuperLU where MKL is absent); the
+inertia tells whether the Hessian is positive definite, and if not (a saddle,
+near a T1) ``delta`` grows until it is (IPOPT's inertia correction). The step is
+capped by a trust radius (in bubble sizes) and by the first film that would
+shrink below half the T1 length; a backtracking line search keeps ``Phi``
+decreasing (evaluated in differences, so round-off does not hide a rise). Films
+whose chord falls below ``params.t1_length`` are flipped (:meth:`FoamMesh.t1`, new
+chord ``params.t1_new_length``), and Newton goes on in the new topology.
+
+Everything is computed in scaled units (lengths over the mean bubble size
+``l0 = sqrt(mean area)``, energies over ``lambda g l0``), so one code serves foams in
+metres, pixels or Evolver's unit-area bubbles.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import splu
+
+from foammesh import FoamMesh, T1Error
+from solvers.dynamics import pardiso
+from solvers.dynamics.errors import SimulationError
+from solvers.dynamics.hessian import film_derivatives, film_values, height_area_gradient
+from solvers.dynamics.params import Params
+
+
+@dataclass
+class NewtonResult:
+    """What :func:`minimise` did (see :class:`solvers.dynamics.relax.RelaxReport` for the fields)."""
+
+    converged: bool = False
+    residual: float = np.inf  # largest |grad E| (N)
+    iterations: int = 0
+    factorisations: int = 0
+    t1_count: int = 0
+    t2_count: int = 0
+    outer: int = 0  # multiplier updates (fixed areas)
+    overpressure: np.ndarray = field(default_factory=lambda: np.zeros(0))  # per bubble slot (Pa), fixed areas
+
+
+class _Layout:
+    """Degrees of freedom of one topology and the augmented matrix's pattern (upper triangle, CSR)."""
+
+    def __init__(self, mesh: FoamMesh) -> None:
+        nv = mesh.xy.shape[0]
+        free = (mesh.v_halfedge >= 0) & ~mesh.pinned
+        self.free = np.flatnonzero(free)
+        vdof = np.full(nv, -1, dtype=np.int64)
+        vdof[self.free] = 2 * np.arange(self.free.size)
+        self.films = mesh.film_ids()
+        nfl = self.films.size
+        self.n = n = 2 * self.free.size + nfl
+        ends = mesh.he_origin.reshape(-1, 2)[self.films]
+        va, vb = vdof[ends[:, 0]], vdof[ends[:, 1]]
+        idx = np.column_stack([va, np.where(va >= 0, va + 1, -1), vb, np.where(vb >= 0, vb + 1, -1),
+                               2 * self.free.size + np.arange(nfl)])  # fmt: skip
+        self.idx = idx
+        self.bubbles = mesh.bubble_ids()
+        self.nb = nb = self.bubbles.size
+        bmap = np.full(mesh.b_halfedge.size, -1, dtype=np.int64)
+        bmap[self.bubbles] = np.arange(nb)
+        faces = mesh.he_bubble.reshape(-1, 2)[self.films]
+        self.left, self.right = bmap[faces[:, 0]], bmap[faces[:, 1]]
+        size = n + nb
+        # W: the 25 (j, k) pairs of every film with both dofs free, upper triangle.
+        r = np.repeat(idx, 5, axis=1)
+        c = np.tile(idx, (1, 5))
+        self.w_mask = (r >= 0) & (c >= 0) & (r <= c)
+        wr, wc = r[self.w_mask], c[self.w_mask]
+        # G^T in the upper right: (dof, n + bubble) for each side of every film.
+        g_rows, g_cols, self.g_masks = [], [], []
+        for side in (self.left, self.right):
+            m = (idx >= 0) & (side >= 0)[:, None]
+            self.g_masks.append(m)
+            g_rows.append(idx[m])
+            g_cols.append(n + np.broadcast_to(side[:, None], idx.shape)[m])
+        d = np.arange(size)
+        rows = np.concatenate([wr, *g_rows, d])
+        cols = np.concatenate([wc, *g_cols, d])
+        keys = np.unique(rows * size + cols)
+        self.indptr = np.searchsorted(keys // size, np.arange(size + 1)).astype(np.int64)
+        self.indices = (keys % size).astype(np.int64)
+        self.pos_w = np.searchsorted(keys, wr * size + wc)
+        self.pos_g = [np.searchsorted(keys, r_ * size + c_) for r_, c_ in zip(g_rows, g_cols, strict=True)]
+        self.pos_d = np.searchsorted(keys, d * size + d)
+        self.size = size
+        self.solver = pardiso.Pardiso(self.indptr, self.indices, mtype=-2) if pardiso.available() else None
+
+    def solve(self, data: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray | None, bool]:
+        """Solve ``K x = rhs``; returns ``(x or None, inertia_ok)``: ``inertia_ok`` is False if the
+        reduced Hessian is not positive definite (more than ``nb`` negative pivots)."""
+        if self.solver is not None:
+            try:
+                lu = self.solver.factor(data)
+            except pardiso.PardisoError:
+                return None, False
+            pos, neg, _ = self.solver.inertia()
+            if neg != self.nb or pos != self.n:
+                return None, False
+            x = lu.solve(rhs)
+            return (x if np.all(np.isfinite(x)) else None), True
+        upper = sp.csr_matrix((data, self.indices, self.indptr), shape=(self.size, self.size))
+        k = (upper + sp.triu(upper, 1).T).tocsc()
+        try:
+            x = splu(k).solve(rhs)
+        except RuntimeError:
+            return None, False
+        return (x if np.all(np.isfinite(x)) else None), True
+
+
+class _Foam:
+    """The scaled state of a mesh and ``Phi``'s pieces at it, for one topology."""
+
+    def __init__(self, mesh: FoamMesh, params: Params, x0: np.ndarray, l0: float, targets: np.ndarray | None) -> None:
+        self.m, self.p, self.x0, self.l0 = mesh, params, x0, l0
+        self.targets = targets  # scaled areas per bubble slot, or None (fixed gas)
+        self.lay = _Layout(mesh)
+        self.read()
+
+    def read(self) -> None:
+        """Scaled positions and heights from the mesh."""
+        self.X = np.nan_to_num((self.m.xy - self.x0) / self.l0)
+        self.H = self.m.height / self.l0
+
+    def write(self) -> None:
+        """The scaled state back into the mesh (free vertices and live films only)."""
+        lay = self.lay
+        self.m.xy[lay.free] = self.x0 + self.l0 * self.X[lay.free]
+        self.m.height[lay.films] = self.l0 * self.H[lay.films]
+
+    def values(self, X: np.ndarray, H: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Film lengths and the bubbles' areas (scaled) at ``(X, H)``."""
+        lay = self.lay
+        length, seg = film_values(X, self.m.he_origin, H, lay.films, np.empty(lay.films.size),
+                                  np.empty(lay.films.size))  # fmt: skip
+        area = np.zeros(lay.nb + 1)
+        np.add.at(area, lay.left, seg)
+        np.subtract.at(area, lay.right, seg)
+        return length, area[: lay.nb]  # index -1 (the outside) lands in the spare last slot
+
+    def psi(self, area: np.ndarray, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``psi'`` and ``psi''`` of every bubble at scaled areas ``area``."""
+        if self.targets is not None:
+            t = self.targets[self.lay.bubbles]
+            rho = self.rho
+            return -mu + rho * (area - t), np.full(area.size, rho)
+        p, l0 = self.p, self.l0
+        pres = self._pressure(area)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return -(pres - p.p_ext) * l0 / p.tension, l0 * p.gamma * pres / (p.tension * area)
+
+    def _pressure(self, area: np.ndarray) -> np.ndarray:
+        p = self.p
+        v = p.gap * self.l0**2 * area
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(area > 0, self.m.gas[self.lay.bubbles] / v**p.gamma, np.nan)
+
+    def dpsi(self, a0: np.ndarray, a1: np.ndarray, mu: np.ndarray) -> float:
+        """``sum_k psi_k(a1) - psi_k(a0)``, from the differences (no cancellation of large terms)."""
+        da = a1 - a0
+        if self.targets is not None:
+            t = self.targets[self.lay.bubbles]
+            return float(np.sum(da * (-mu + 0.5 * self.rho * (a0 + a1 - 2.0 * t))))
+        if not np.all(a1 > 0):
+            return np.inf
+        p, l0 = self.p, self.l0
+        scale = p.tension * p.gap * l0
+        gas = self.m.gas[self.lay.bubbles]
+        lx = np.log1p(da / a0)
+        v0 = p.gap * l0**2 * a0
+        du = -gas * lx if p.gamma == 1.0 else gas * v0 ** (1 - p.gamma) * np.expm1((1 - p.gamma) * lx) / (p.gamma - 1)
+        return float(np.sum(du + p.p_ext * p.gap * l0**2 * da) / scale)
+
+    rho = 1e4  # the augmented Lagrangian's penalty (scaled units: area changes per bubble size^2)
+
+    def assemble(self, mu: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Gradient of ``Phi`` (scaled), the augmented matrix's data without ``delta``, areas, ``psi'``, ``psi''``."""
+        lay = self.lay
+        nfl = lay.films.size
+        gl, gs = np.empty((nfl, 5)), np.empty((nfl, 5))
+        hl, hs = np.empty((nfl, 5, 5)), np.empty((nfl, 5, 5))
+        film_derivatives(self.X, self.m.he_origin, self.H, lay.films, gl, gs, hl, hs)
+        _, area = self.values(self.X, self.H)
+        d1, d2 = self.psi(area, mu)
+        d1e = np.r_[d1, 0.0]
+        k = d1e[lay.left] - d1e[lay.right]
+        grad_local = gl + k[:, None] * gs
+        grad = np.zeros(lay.n + 1)
+        np.add.at(grad, lay.idx.ravel(), grad_local.ravel())  # fixed dofs (-1) land in the spare slot
+        w = (hl + k[:, None, None] * hs).reshape(nfl, 25)
+        data = np.zeros(lay.indices.size)
+        data += np.bincount(lay.pos_w, weights=w[lay.w_mask], minlength=data.size)
+        for sign, mask, pos in zip((1.0, -1.0), lay.g_masks, lay.pos_g, strict=True):
+            data += np.bincount(pos, weights=sign * gs[mask], minlength=data.size)
+        data[lay.pos_d[lay.n :]] -= 1.0 / d2
+        return grad[: lay.n], data, area, d1, d2
+
+    def trial(self, dq: np.ndarray, alpha: float, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Scaled positions, heights, film lengths and bubble lengths after ``alpha * dq``, areas corrected to ``goal``.
+
+        The second-order correction: the step is linear in the areas, but the areas are
+        not, and the bubbles' stiffness (``psi''``, ~1e4 at 1 atm) turns an area error of
+        the step's second order into pressure errors that make the Hessian indefinite. So
+        the heights are then moved by the least-norm change that brings the areas to the
+        linear model's prediction ``goal`` (two Gauss-Newton passes, as
+        :func:`solvers.dynamics.conserve.restore_areas`).
+        """
+        lay = self.lay
+        X, H = self.X.copy(), self.H.copy()
+        nfree = lay.free.size
+        X[lay.free] += alpha * dq[: 2 * nfree].reshape(nfree, 2)
+        H[lay.films] += alpha * dq[2 * nfree :]
+        for _ in range(2):
+            length, area = self.values(X, H)
+            err = goal - area
+            if not np.all(np.isfinite(err)) or np.abs(err).max(initial=0.0) < 1e-14:
+                break
+            gh = height_area_gradient(X, self.m.he_origin, H, lay.films, np.empty(lay.films.size))
+            cols = np.arange(gh.size)
+            rows = np.r_[lay.left, lay.right]
+            rows[rows < 0] = lay.nb  # the outside: a spare row, dropped
+            g = sp.csr_matrix((np.r_[gh, -gh], (rows, np.r_[cols, cols])), shape=(lay.nb + 1, gh.size))[: lay.nb]
+            try:
+                y = splu((g @ g.T).tocsc()).solve(err)
+            except RuntimeError:
+                break
+            H[lay.films] += g.T @ y
+        length, area = self.values(X, H)
+        return X, H, length, area
+
+
+def _step_cap(foam: _Foam, dq: np.ndarray, floor: float) -> tuple[float, int]:
+    """Largest ``alpha <= 1`` keeping every film's chord above ``floor`` along ``alpha dq``, and the film
+    (layout index) that limits it (-1 if none)."""
+    lay = foam.lay
+    nfree = lay.free.size
+    dX = np.zeros_like(foam.X)
+    dX[lay.free] = dq[: 2 * nfree].reshape(nfree, 2)
+    ends = foam.m.he_origin.reshape(-1, 2)[lay.films]
+    d0 = foam.X[ends[:, 1]] - foam.X[ends[:, 0]]
+    dd = dX[ends[:, 1]] - dX[ends[:, 0]]
+    # |d0 + a dd|^2 = floor^2: a^2 |dd|^2 + 2 a d0.dd + |d0|^2 - floor^2 = 0, smallest positive root.
+    qa, qb, qc = (dd * dd).sum(1), 2 * (d0 * dd).sum(1), (d0 * d0).sum(1) - floor**2
+    disc = qb * qb - 4 * qa * qc
+    hit = np.flatnonzero((qc > 0) & (disc > 0) & (qb < 0) & (qa > 0))
+    if not hit.size:
+        return 1.0, -1
+    roots = (-qb[hit] - np.sqrt(disc[hit])) / (2 * qa[hit])
+    i = int(np.argmin(roots))
+    return (float(roots[i]), int(hit[i])) if roots[i] < 1.0 else (1.0, -1)
+
+
+def minimise(
+    mesh: FoamMesh,
+    params: Params,
+    *,
+    targets: np.ndarray | None = None,
+    ftol: float = 1e-10,
+    area_rtol: float = 1e-11,
+    max_iter: int = 500,
+    t1: bool = True,
+    progress=None,
+) -> NewtonResult:
+    """Newton's method to the nearest minimum of ``Phi`` (module docstring), in place, with T1s.
+
+    Parameters
+    ----------
+    mesh : FoamMesh
+        The foam; free vertices, heights and (through T1s) the topology change in place.
+    params : Params
+        Tension, gap, gas exponent, outside pressure, T1 lengths.
+    targets : ndarray, optional
+        Target area of every bubble slot (mesh units squared; ignored on dead slots):
+        minimise the film length at these areas. Default: fixed gas.
+    ftol : float
+        Stop when the largest gradient component is below ``ftol * lambda g`` (N),
+        or below the round-off floor if that is larger.
+    area_rtol : float
+        Fixed areas: largest relative area error accepted.
+    max_iter : int
+        Newton iterations (all topologies and multiplier updates together).
+    t1 : bool
+        Flip films shorter than ``params.t1_length``.
+    progress : callable, optional
+        Called as ``progress(iteration, residual)`` after every iteration.
+
+    Raises
+    ------
+    SimulationError
+        A film that cannot flip shrinks to nothing (no equilibrium in its
+        topology); names the film. The mesh is left at the last accepted iterate.
+    """
+    res = NewtonResult()
+    bub = mesh.bubble_ids()
+    l0 = float(np.sqrt(np.nanmean(mesh.bubble_areas()[bub]))) if bub.size else 1.0
+    x0 = np.nanmean(mesh.xy[mesh.vertex_ids()], axis=0)
+    tg = None if targets is None else np.asarray(targets, dtype=float) / l0**2
+    lg = params.tension * params.gap
+    t1_len, t1_floor = params.t1_length / l0, 0.5 * params.t1_length / l0
+    foam = _Foam(mesh, params, x0, l0, tg)
+    mu = np.zeros(foam.lay.nb)
+    mu_slot = np.zeros(mesh.b_halfedge.size)
+    delta_last, radius = 0.0, 0.25
+    stuck: dict[int, int] = {}  # films that cannot flip, held at the chord floor: how many steps in a row
+    while res.iterations < max_iter:
+        grad, data, area, d1, d2 = foam.assemble(mu)
+        gmax = float(np.abs(grad).max(initial=0.0))
+        res.residual = gmax * lg
+        eps = 64 * np.finfo(float).eps
+        floor = eps * (1.0 + np.abs(foam.X).max(initial=0.0)) * (1.0 + np.abs(d1).max(initial=0.0))
+        if tg is None:
+            floor += eps * np.nanmax(foam._pressure(area), initial=0.0) * l0 / params.tension
+        if gmax <= max(ftol, floor):
+            if tg is None:
+                res.converged = True
+                break
+            t = tg[foam.lay.bubbles]
+            if np.max(np.abs(area - t) / t) <= area_rtol:
+                res.converged = True
+                break
+            mu = mu - foam.rho * (area - t)  # the multiplier update
+            res.outer += 1
+            res.iterations += 1
+            continue
+        res.iterations += 1
+        lay = foam.lay
+        step = _newton_step(lay, data, grad, d2, delta_last, res)
+        if step is None:
+            break
+        dq, gdq, delta_last = step
+        # Trust radius (bubble sizes) and the first film to shrink below half the T1 length.
+        cap, limiting = _step_cap(foam, dq, t1_floor)
+        alpha = min(1.0, radius / max(float(np.abs(dq).max()), 1e-300), cap)
+        length0, _ = foam.values(foam.X, foam.H)
+        slope = float(grad @ dq)
+        for _ in range(30):
+            X, H, length1, area1 = foam.trial(dq, alpha, area + alpha * gdq)
+            dphi = float(np.sum(length1 - length0)) + foam.dpsi(area, area1, mu)
+            noise = 1e-13 * (1.0 + float(np.sum(length0)))
+            if dphi <= 1e-4 * alpha * slope or (dphi <= noise and alpha == 1.0 and gmax < 1e-6):
+                break
+            alpha *= 0.5
+        else:
+            radius *= 0.1
+            continue
+        foam.X, foam.H = X, H
+        foam.write()
+        moved = alpha * float(np.abs(dq).max())
+        radius = min(1.0, max(radius, 2.0 * moved)) if alpha == 1.0 else max(moved, 1e-6)
+        if progress is not None:
+            progress(res.iterations, res.residual)
+        if limiting >= 0 and alpha == cap:
+            f = int(lay.films[limiting])
+            stuck[f] = stuck.get(f, 0) + 1 if not (t1 and mesh.can_t1(f)) else 0
+            if stuck[f] >= 3:
+                _no_equilibrium(mesh, f, foam.l0 * _chords(foam)[limiting])
+        if t1 and _flip_short(mesh, params, foam, t1_len, res, fixed_area=tg is not None):
+            mu_slot[:] = 0.0
+            mu_slot[foam.lay.bubbles] = mu
+            foam = _Foam(mesh, params, x0, l0, tg)
+            mu = mu_slot[foam.lay.bubbles]
+            delta_last, radius = 0.0, 0.25
+    if tg is not None:
+        _, area = foam.values(foam.X, foam.H)
+        d1, _ = foam.psi(area, mu)
+        res.overpressure = np.full(mesh.n_bubble_slots, np.nan)
+        res.overpressure[foam.lay.bubbles] = -d1 * params.tension / l0
+    return res
+
+
+def _chords(foam: _Foam) -> np.ndarray:
+    ends = foam.m.he_origin.reshape(-1, 2)[foam.lay.films]
+    return np.hypot(*(foam.X[ends[:, 1]] - foam.X[ends[:, 0]]).T)
+
+
+def _newton_step(lay: _Layout, data: np.ndarray, grad: np.ndarray, d2: np.ndarray, delta_last: float,
+                 res: NewtonResult) -> tuple[np.ndarray, np.ndarray, float] | None:  # fmt: skip
+    """Newton's step ``dq``, the areas' change ``G dq`` it predicts, and the Hessian shift used.
+
+    Inertia correction (IPOPT): first without shift (but 1e-10, for a free cluster's
+    rigid motions); if the reduced Hessian is not positive definite, or the step is
+    not a descent direction, shift by ``max(1e-4, delta_last / 3)`` and then 8 times
+    more each time. None if no shift below 1e12 works.
+    """
+    rhs = np.r_[-grad, np.zeros(lay.nb)]
+    delta = 1e-10
+    while delta < 1e12:
+        d = data.copy()
+        d[lay.pos_d[: lay.n]] += delta
+        x, _ = lay.solve(d, rhs)
+        res.factorisations += 1
+        if x is not None and float(grad @ x[: lay.n]) < 0:
+            return x[: lay.n], x[lay.n :] / d2, (delta if delta > 1e-10 else 0.0)
+        delta = max(1e-4, delta_last / 3.0) if delta == 1e-10 else 8.0 * delta
+    return None
+
+
+def _no_equilibrium(mesh: FoamMesh, f: int, chord: float) -> None:
+    from foammesh.topology import t1_refusal
+
+    why = t1_refusal(mesh, f) or "T1s are off"
+    raise SimulationError(
+        f"relax: film {f} shrinks to nothing (chord {chord:.3g}) and cannot flip ({why}): "
+        "no equilibrium in this topology",
+        element=f"film {f}",
+        last_good=mesh.copy(),
+    )
+
+
+def _flip_short(mesh: FoamMesh, params: Params, foam: _Foam, t1_len: float, res: NewtonResult, *,
+                fixed_area: bool) -> bool:  # fmt: skip
+    """T1 on every film whose (scaled) chord is below ``t1_len``; True if the topology changed.
+
+    A short film of a three-sided bubble cannot flip (the bubble would keep two sides):
+    at fixed gas the bubble vanishes (T2, as :class:`solvers.dynamics.evolve.Evolver` does);
+    at fixed areas it is held and, if it keeps shrinking, named in the error of
+    :func:`minimise`.
+    """
+    chords = _chords(foam)
+    short = np.flatnonzero(chords < t1_len)
+    done = False
+    nb = mesh.n_bubble_slots
+    for i in short[np.argsort(chords[short])]:
+        f = int(foam.lay.films[i])
+        if mesh.he_origin[2 * f] < 0:
+            continue
+        if mesh.can_t1(f):
+            mesh.t1(f, length=params.t1_new_length)
+            res.t1_count += 1
+            done = True
+        elif not fixed_area:
+            sides = mesh.bubble_sides()
+            for b in (int(mesh.he_bubble[2 * f]), int(mesh.he_bubble[2 * f + 1])):
+                if b < nb and sides[b] == 3:
+                    try:
+                        mesh.t2(b)
+                    except T1Error:  # a T2 refused leaves the mesh as it was
+                        continue
+                    res.t2_count += 1
+                    done = True
+                    break
+    return done

@@ -42,7 +42,7 @@ active = "center"        # "center" or a list of bubble ids
 [run]
 cycles = 2
 record_every = 1.0       # s between frames
-relax = true             # relax to equilibrium before driving: true (= "flow"), "continuation" (faster), false
+relax = true             # relax to equilibrium before driving: true (= "newton"), "flow", "continuation", false
 vtk = true               # also write a ParaView series
 """
 
@@ -172,10 +172,11 @@ def simulate(args: argparse.Namespace) -> int:
         mesh = build_mesh(cfg.get("foam", {}), args.config.parent, gap=params.gap)
         run = cfg.get("run", {})
         how = run.get("relax", True)
-        if how not in (True, False, "flow", "continuation"):
-            raise _fail(f'{args.config}: [run] relax must be true, false, "flow" or "continuation", got {how!r}')
+        if how not in (True, False, "newton", "flow", "continuation"):
+            msg = f'relax must be true, false, "newton", "flow" or "continuation", got {how!r}'
+            raise _fail(f"{args.config}: [run] {msg}")
         if how:
-            relax(mesh, params, method="flow" if how is True else how)
+            relax(mesh, params, method="newton" if how is True else how)
         if "coarsen" in cfg:
             return _coarsen(cfg, args, mesh, params, Path(out), run)
         drive = dict(cfg.get("drive", {}))

@@ -14,11 +14,13 @@ fixed gas
     energy of :func:`solvers.dynamics.forces.free_energy` over ``lambda g``, and
     ``-psi_k' = (P_k - p_ext) / lambda`` is the bubble's Laplace curvature;
 fixed areas (targets ``T_k``)
-    the augmented Lagrangian ``psi_k = -mu_k (A_k - T_k) + rho/2 (A_k - T_k)^2`` of
-    ``min L`` subject to ``A_k = T_k`` (Evolver's volume constraints): each
-    minimisation is followed by the multiplier update ``mu_k <- mu_k - rho (A_k - T_k)``
-    until every area is within ``area_rtol`` of its target; ``lambda mu_k`` is then
-    the bubble's pressure over ``p_ext`` (the Lagrange multiplier of its area).
+    a modified-barrier augmented Lagrangian of ``min L`` subject to ``A_k = T_k``
+    (Evolver's volume constraints), ``psi_k = -mu_k (A_k - T_k) + rho T_k (A_k/T_k - 1 -
+    ln(A_k/T_k))``: convex, infinite at ``A_k = 0`` (no bubble is squeezed out) and as
+    stiff as a gas at ``rho`` times the Laplace pressure; each minimisation is followed
+    by the multiplier update ``mu_k <- -psi_k'`` until every area is within
+    ``area_rtol`` of its target; ``lambda mu_k`` is then the bubble's pressure over
+    ``p_ext`` (the Lagrange multiplier of its area).
 
 Newton's step solves the augmented (KKT-like) system
 
@@ -51,6 +53,7 @@ from scipy.sparse.linalg import splu
 
 from foammesh import FoamMesh, T1Error
 from solvers.dynamics import pardiso
+from solvers.dynamics.conserve import restore_areas
 from solvers.dynamics.errors import SimulationError
 from solvers.dynamics.hessian import film_derivatives, film_values, height_area_gradient
 from solvers.dynamics.params import Params
@@ -67,6 +70,7 @@ class NewtonResult:
     t1_count: int = 0
     t2_count: int = 0
     outer: int = 0  # multiplier updates (fixed areas)
+    boundary_t1_count: int = 0  # T1s of films with the outside on one side
     overpressure: np.ndarray = field(default_factory=lambda: np.zeros(0))  # per bubble slot (Pa), fixed areas
 
 
@@ -174,8 +178,8 @@ class _Foam:
         """``psi'`` and ``psi''`` of every bubble at scaled areas ``area``."""
         if self.targets is not None:
             t = self.targets[self.lay.bubbles]
-            rho = self.rho
-            return -mu + rho * (area - t), np.full(area.size, rho)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                return -mu + self.rho * (1.0 - t / area), self.rho * t / area**2
         p, l0 = self.p, self.l0
         pres = self._pressure(area)
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -190,11 +194,11 @@ class _Foam:
     def dpsi(self, a0: np.ndarray, a1: np.ndarray, mu: np.ndarray) -> float:
         """``sum_k psi_k(a1) - psi_k(a0)``, from the differences (no cancellation of large terms)."""
         da = a1 - a0
-        if self.targets is not None:
-            t = self.targets[self.lay.bubbles]
-            return float(np.sum(da * (-mu + 0.5 * self.rho * (a0 + a1 - 2.0 * t))))
         if not np.all(a1 > 0):
             return np.inf
+        if self.targets is not None:
+            t = self.targets[self.lay.bubbles]
+            return float(np.sum(-mu * da + self.rho * (da - t * np.log1p(da / a0))))
         p, l0 = self.p, self.l0
         scale = p.tension * p.gap * l0
         gas = self.m.gas[self.lay.bubbles]
@@ -203,7 +207,7 @@ class _Foam:
         du = -gas * lx if p.gamma == 1.0 else gas * v0 ** (1 - p.gamma) * np.expm1((1 - p.gamma) * lx) / (p.gamma - 1)
         return float(np.sum(du + p.p_ext * p.gap * l0**2 * da) / scale)
 
-    rho = 1e4  # the augmented Lagrangian's penalty (scaled units: area changes per bubble size^2)
+    rho = 1e4  # the fixed areas' stiffness, in units of the Laplace pressure lambda / l0
 
     def assemble(self, mu: np.ndarray) -> tuple[np.ndarray, ...]:
         """Gradient of ``Phi`` (scaled), the augmented matrix's data without ``delta``, areas, ``psi'``, ``psi''``."""
@@ -227,7 +231,9 @@ class _Foam:
         data[lay.pos_d[lay.n :]] -= 1.0 / d2
         return grad[: lay.n], data, area, d1, d2
 
-    def trial(self, dq: np.ndarray, alpha: float, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def trial(
+        self, dq: np.ndarray, alpha: float, goal: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Scaled positions, heights, film lengths and bubble lengths after ``alpha * dq``, areas corrected to ``goal``.
 
         The second-order correction: the step is linear in the areas, but the areas are
@@ -261,9 +267,9 @@ class _Foam:
         return X, H, length, area
 
 
-def _step_cap(foam: _Foam, dq: np.ndarray, floor: float) -> tuple[float, int]:
-    """Largest ``alpha <= 1`` keeping every film's chord above ``floor`` along ``alpha dq``, and the film
-    (layout index) that limits it (-1 if none)."""
+def _step_cap(foam: _Foam, dq: np.ndarray, floor: np.ndarray) -> tuple[float, int]:
+    """Largest ``alpha <= 1`` keeping every film's chord above its ``floor`` along ``alpha dq``, and the
+    film (layout index) that limits it (-1 if none)."""
     lay = foam.lay
     nfree = lay.free.size
     dX = np.zeros_like(foam.X)
@@ -350,7 +356,7 @@ def minimise(
             if np.max(np.abs(area - t) / t) <= area_rtol:
                 res.converged = True
                 break
-            mu = mu - foam.rho * (area - t)  # the multiplier update
+            mu = -d1  # the multiplier update: the pressures at this minimum
             res.outer += 1
             res.iterations += 1
             continue
@@ -361,7 +367,8 @@ def minimise(
             break
         dq, gdq, delta_last = step
         # Trust radius (bubble sizes) and the first film to shrink below half the T1 length.
-        cap, limiting = _step_cap(foam, dq, t1_floor)
+        chord0 = _chords(foam)
+        cap, limiting = _step_cap(foam, dq, np.minimum(t1_floor, 0.5 * chord0))
         alpha = min(1.0, radius / max(float(np.abs(dq).max()), 1e-300), cap)
         length0, _ = foam.values(foam.X, foam.H)
         slope = float(grad @ dq)
@@ -381,12 +388,15 @@ def minimise(
         radius = min(1.0, max(radius, 2.0 * moved)) if alpha == 1.0 else max(moved, 1e-6)
         if progress is not None:
             progress(res.iterations, res.residual)
-        if limiting >= 0 and alpha == cap:
+        if limiting >= 0 and not (t1 and mesh.can_t1(int(lay.films[limiting]))):
+            # A film that cannot flip keeps limiting the step: its topology has no equilibrium.
             f = int(lay.films[limiting])
-            stuck[f] = stuck.get(f, 0) + 1 if not (t1 and mesh.can_t1(f)) else 0
-            if stuck[f] >= 3:
+            stuck = {f: stuck.get(f, 0) + 1}
+            if stuck[f] >= 8 or chord0[limiting] < 1e-3 * t1_len:
                 _no_equilibrium(mesh, f, foam.l0 * _chords(foam)[limiting])
-        if t1 and _flip_short(mesh, params, foam, t1_len, res, fixed_area=tg is not None):
+        else:
+            stuck = {}
+        if t1 and _flip_short(mesh, params, foam, t1_len, chord0, res, fixed_area=tg is not None):
             mu_slot[:] = 0.0
             mu_slot[foam.lay.bubbles] = mu
             foam = _Foam(mesh, params, x0, l0, tg)
@@ -439,9 +449,11 @@ def _no_equilibrium(mesh: FoamMesh, f: int, chord: float) -> None:
     )
 
 
-def _flip_short(mesh: FoamMesh, params: Params, foam: _Foam, t1_len: float, res: NewtonResult, *,
-                fixed_area: bool) -> bool:  # fmt: skip
-    """T1 on every film whose (scaled) chord is below ``t1_len``; True if the topology changed.
+def _flip_short(mesh: FoamMesh, params: Params, foam: _Foam, t1_len: float, before: np.ndarray, res: NewtonResult,
+                *, fixed_area: bool) -> bool:  # fmt: skip
+    """T1 on every film whose (scaled) chord is below ``t1_len`` and shrank in the last step (chords
+    ``before``); True if the topology changed. A short film that grows is left alone (a T1 on it
+    would flip back and forth).
 
     A short film of a three-sided bubble cannot flip (the bubble would keep two sides):
     at fixed gas the bubble vanishes (T2, as :class:`solvers.dynamics.evolve.Evolver` does);
@@ -449,7 +461,7 @@ def _flip_short(mesh: FoamMesh, params: Params, foam: _Foam, t1_len: float, res:
     :func:`minimise`.
     """
     chords = _chords(foam)
-    short = np.flatnonzero(chords < t1_len)
+    short = np.flatnonzero((chords < t1_len) & (chords < before))
     done = False
     nb = mesh.n_bubble_slots
     for i in short[np.argsort(chords[short])]:
@@ -457,17 +469,27 @@ def _flip_short(mesh: FoamMesh, params: Params, foam: _Foam, t1_len: float, res:
         if mesh.he_origin[2 * f] < 0:
             continue
         if mesh.can_t1(f):
-            mesh.t1(f, length=params.t1_new_length)
+            outside = bool(mesh.exterior[mesh.he_bubble[2 * f]] or mesh.exterior[mesh.he_bubble[2 * f + 1]])
+            before = mesh.bubble_areas()
+            ev = mesh.t1(f, length=params.t1_new_length)
+            faces = [int(x) for x in ev.bubbles if 0 <= x < nb]
+            restore_areas(mesh, faces, before[faces])  # a T1 moves films, not gas
             res.t1_count += 1
+            res.boundary_t1_count += outside
             done = True
         elif not fixed_area:
             sides = mesh.bubble_sides()
             for b in (int(mesh.he_bubble[2 * f]), int(mesh.he_bubble[2 * f + 1])):
                 if b < nb and sides[b] == 3:
+                    around = [
+                        int(mesh.he_bubble[h ^ 1]) for h in mesh.bubble(b).halfedges() if mesh.he_bubble[h ^ 1] < nb
+                    ]
+                    before = mesh.bubble_areas()[around]
                     try:
                         mesh.t2(b)
                     except T1Error:  # a T2 refused leaves the mesh as it was
                         continue
+                    restore_areas(mesh, around, before)
                     res.t2_count += 1
                     done = True
                     break

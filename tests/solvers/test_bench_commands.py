@@ -12,8 +12,9 @@ from foammesh.cli import main
     [
         (["bench", "forces", "--bubbles", "40", "--repeat", "3"], {"ns_per_film", "films"}),
         (["bench", "step", "--bubbles", "40"], {"jacobian_ms", "lu_ms", "solve_ms", "rate_ms", "unknowns"}),
+        (["bench", "relax", "--bubbles", "30"], {"wall_s", "newton_iterations", "energy", "bubbles"}),
     ],
-    ids=["forces", "step"],
+    ids=["forces", "step", "relax"],
 )
 def test_bench_prints_one_json_object_last(argv, keys, capsys):
     assert main(argv) == 0

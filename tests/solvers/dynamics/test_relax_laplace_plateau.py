@@ -64,9 +64,13 @@ def standard_double_bubble(a1, a2):
     ],
     ids=["equal", "unequal"],
 )
-def test_double_bubble_from_two_squares_is_the_standard_double_bubble(polys):
+@pytest.mark.parametrize("fixed", ["gas", "area"])
+def test_double_bubble_from_two_squares_is_the_standard_double_bubble(polys, fixed):
     m = fm.from_polygons(polys, boundary="free")
-    assert relax(m).converged
+    a0 = m.bubble_areas()
+    assert relax(m, fixed=fixed).converged
+    if fixed == "area":
+        assert m.bubble_areas() == pytest.approx(a0, rel=1e-9)
     a = m.bubble_areas()
     big = int(np.argmax(a))
     perimeter, kappa_mid = standard_double_bubble(a[big], a[1 - big])
@@ -83,7 +87,7 @@ def test_double_bubble_from_two_squares_is_the_standard_double_bubble(polys):
     assert abs(kappa) == pytest.approx(abs(kappa_mid), rel=1e-3, abs=1e-6)
 
 
-@pytest.mark.parametrize("method", ["flow", "continuation"])
+@pytest.mark.parametrize("method", ["newton", "flow", "continuation"])
 def test_relaxed_voronoi_foam_obeys_plateau_and_laplace(method):
     m = fm.voronoi_foam(25, seed=2, boundary="free")
     e0 = mesh_free_energy(m, Params(model="variational"))
@@ -101,7 +105,7 @@ def test_relax_refuses_an_unknown_method_by_name():
     m = fm.voronoi_foam(9, seed=1, boundary="free")
     before = m.xy.copy()
     with pytest.raises(ValueError, match="newton"):
-        relax(m, method="newton")
+        relax(m, method="bogus")
     assert np.array_equal(m.xy, before, equal_nan=True)
 
 

@@ -31,12 +31,15 @@ def hexagon_rhombi(centre=(0.0, 0.0)):
     return [[tuple(centre), v[2 * i], v[2 * i + 1], v[(2 * i + 2) % 6]] for i in range(3)]
 
 
-def relaxed_triple_bubble(centre=(0.0, 0.0), gas_factors=(1.0, 1.0, 1.0)):
+def relaxed_triple_bubble(centre=(0.0, 0.0), gas_factors=(1.0, 1.0, 1.0), fixed="gas"):
     m = fm.from_polygons(hexagon_rhombi(centre), boundary="free")
     assert (m.n_bubbles, m.n_films, m.n_vertices) == (3, 6, 4)  # the free boundary merged the two-film corners
     m.gas[: m.n_bubble_slots] *= np.asarray(gas_factors)
-    rep = relax(m, PARAMS)
+    a0 = m.bubble_areas()
+    rep = relax(m, PARAMS, fixed=fixed)
     assert rep.converged
+    if fixed == "area":  # the areas held, the gas rewritten so the pressures are the multipliers
+        assert m.bubble_areas() == pytest.approx(a0, rel=1e-9)
     m.check(geometry=True)
     return m
 
@@ -145,8 +148,9 @@ def standard_triple_bubble(area):
     return 3 * L + 3 * 2 * R * theta, R
 
 
-def test_equal_triple_bubble_is_the_standard_one():
-    m = relaxed_triple_bubble()
+@pytest.mark.parametrize("fixed", ["gas", "area"])
+def test_equal_triple_bubble_is_the_standard_one(fixed):
+    m = relaxed_triple_bubble(fixed=fixed)
     a = m.bubble_areas()
     assert a == pytest.approx(np.full(3, a.mean()), rel=1e-9)  # the symmetry keeps the areas equal
     perimeter, R = standard_triple_bubble(a.mean())
@@ -171,8 +175,9 @@ def test_equal_triple_bubble_is_the_standard_one():
     assert P - PARAMS.p_ext == pytest.approx(np.full(3, LAM / R), rel=1e-4)
 
 
-def test_unequal_triple_bubble_obeys_plateau_and_laplace():
-    m = relaxed_triple_bubble(centre=(1.2e-3, 0.7e-3), gas_factors=(1.0, 1.3, 0.8))
+@pytest.mark.parametrize("fixed", ["gas", "area"])
+def test_unequal_triple_bubble_obeys_plateau_and_laplace(fixed):
+    m = relaxed_triple_bubble(centre=(1.2e-3, 0.7e-3), gas_factors=(1.0, 1.3, 0.8), fixed=fixed)
     a = m.bubble_areas()
     assert a.max() / a.min() > 1.5  # genuinely unequal
     assert_plateau(m)

@@ -12,7 +12,7 @@ from importlib.metadata import PackageNotFoundError, version
 from . import arcs, energy, evolver, graphs, trajectory, vtk
 from .builders import from_polygons, honeycomb, voronoi_foam
 from .errors import FoamError, FoamFormatError, T1Error, TopologyError
-from .evolver import write_evolver
+from .evolver import read_evolver, write_evolver
 from .handles import Bubble, Film, Vertex
 from .io import load, save
 from .mesh import GAP, P_ATM, FoamMesh
@@ -49,6 +49,7 @@ __all__ = [
     "from_polygons",
     "honeycomb",
     "load",
+    "read_evolver",
     "save",
     "t1_many",
     "trajectory",

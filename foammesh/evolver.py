@@ -216,7 +216,9 @@ def read_evolver(
     foam's export); otherwise they differ from it by about ``dp / p_ext``,
     and a fixed-area relaxation with :func:`read_evolver_data`'s ``volumes``
     reaches them exactly. The atmosphere ``p_ext`` (same pressure units as
-    ``tension / scale``) sets only the gas's compressibility.
+    ``tension / scale``) sets only the gas's compressibility: with
+    ``p_ext = 0`` the gas is as soft as the films and only fixed areas hold
+    the target volumes.
 
     Parameters
     ----------

@@ -160,7 +160,11 @@ def run_cycles(args: argparse.Namespace) -> int:
     if args.bubbles < 10 or args.cycles < 1 or args.seeds < 1 or not args.period > 0:
         raise SystemExit(f"foam bench cycles: need --bubbles >= 10, --cycles >= 1, --seeds >= 1, --period > 0; got "
                          f"{args.bubbles}, {args.cycles}, {args.seeds}, {args.period}")  # fmt: skip
-    runs = [one_run(args, args.seed + k) for k in range(args.seeds)]
+    runs = []
+    for k in range(args.seeds):
+        runs.append(one_run(args, args.seed + k))
+        if args.seeds > 1:
+            print(json.dumps(runs[-1]), flush=True)  # each seed's figures as they come; the pooled line last
     out = dict(runs[0])
     if args.seeds > 1:
         out["seeds"] = pooled(runs)

@@ -1,12 +1,14 @@
 """Keep the gas's volumes through a topology change: bubble areas restored by the smallest change of film heights.
 
-A T1 replaces a short film by a straight one of another length, which moves
-area between the four bubbles around it (~1e-3 of a bubble's area at the default
-T1 lengths). At 1 atm that is a pressure jump of ~100 Pa, ten times the Laplace
-pressures, and the foam answers with a pressure transient of ~1e-4 s at up to
-metres per second: physical for a sudden area change, but not what a T1 is (the
-films rearrange at constant volumes). :func:`restore_areas` undoes it before the
-integration goes on.
+A T1 replaces a short film by a straight one of another length, rotated by 90 degrees: its two
+vertices jump by about half the new length across the films that meet there, which moves the
+area ``~ c * t1_new_length / 2`` (c a neighbouring film's chord) between the four faces around
+it, 3-6 % of a 5 mm bubble at the default lengths (measured in driven runs). At 1 atm that is a
+pressure jump of kPa, a hundred times the Laplace pressures, and the foam would answer with a
+pressure transient of ~1e-4 s at up to metres per second: physical for a sudden area change, but
+not what a T1 is (the films rearrange at constant volumes). :func:`restore_areas` undoes it
+before the integration goes on, bending only the films among the four faces (their union keeps
+its area through the T1), so no other bubble's area or pressure moves.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from foammesh import FoamMesh
 from solvers.dynamics.forces import geometry, seg_dh
 
 
-def restore_areas(mesh: FoamMesh, bubbles, target, *, iters: int = 4, rtol: float = 1e-12) -> float:
+def restore_areas(mesh: FoamMesh, bubbles, target, *, within=None, iters: int = 8, rtol: float = 1e-12) -> float:
     """Adjust the heights of the films around ``bubbles`` so their areas equal ``target`` (m^2).
 
     The change of heights is the smallest (least squares) that meets the areas to
@@ -25,6 +27,17 @@ def restore_areas(mesh: FoamMesh, bubbles, target, *, iters: int = 4, rtol: floa
     :func:`solvers.dynamics.stiff.area_gradient`), iterated (Gauss-Newton) until the
     largest relative area error is below ``rtol``. Films facing only other bubbles, vertex positions and topology
     are left alone. Dead or exterior faces in ``bubbles`` are ignored.
+
+    Parameters
+    ----------
+    within : sequence of int, optional
+        Faces (bubbles or exterior faces): only films both of whose sides are among them are
+        re-bent, so no other bubble's area changes. A T1 moves area only among its four
+        faces (their union keeps its area), so ``within`` = the four faces restores all four
+        exactly and leaves every neighbour alone; without it the films the four share with
+        their neighbours take part and each neighbour's area moves (by 0.4-1 % at a T1 with
+        the default lengths, a ~10^3 Pa pressure jump at 1 atm). If the films within cannot
+        meet the areas (error above 1e-9), all films around ``bubbles`` are used.
 
     Returns
     -------
@@ -40,6 +53,20 @@ def restore_areas(mesh: FoamMesh, bubbles, target, *, iters: int = 4, rtol: floa
     goal = np.array([a for _, a in pairs])
     films = np.unique(np.flatnonzero(np.isin(mesh.he_bubble, bub)) >> 1)
     films = films[mesh.he_origin[2 * films] >= 0]
+    if within is not None:
+        faces = np.asarray(list(within), dtype=np.int64)
+        inside = np.isin(mesh.he_bubble[2 * films], faces) & np.isin(mesh.he_bubble[2 * films + 1], faces)
+        if inside.any():
+            h0 = mesh.height.copy()
+            err = _solve(mesh, bub, goal, films[inside], iters, rtol)
+            if err <= 1e-9:
+                return err
+            mesh.height[:] = h0
+    return _solve(mesh, bub, goal, films, iters, rtol)
+
+
+def _solve(mesh: FoamMesh, bub: np.ndarray, goal: np.ndarray, films: np.ndarray, iters: int, rtol: float) -> float:
+    """Gauss-Newton on the heights of ``films`` for the areas ``goal`` of bubbles ``bub``."""
     # d area / d height of each (bubble, film): +c seg_dh(theta) on the face of half-edge 2f, minus on the other.
     sign = (mesh.he_bubble[2 * films][None, :] == bub[:, None]) * 1.0 - (
         mesh.he_bubble[2 * films + 1][None, :] == bub[:, None])  # fmt: skip

@@ -2,13 +2,15 @@
 
 :class:`Evolver` advances an overdamped foam with :class:`solvers.dynamics.bdf.FoamBDF` (sparse
 Jacobian pattern, see :mod:`solvers.dynamics.integrate`). After every accepted step it
-looks for live interior films whose chord fell below ``params.t1_length`` and
-flips them through :meth:`foammesh.FoamMesh.t1`, giving the new film the chord
+looks for live films (interior, or on a free cluster's boundary) whose chord fell below
+``params.t1_length`` (the Plateau border's size, see :class:`solvers.dynamics.params.Params`)
+and flips them through :meth:`foammesh.FoamMesh.t1`, giving the new film the chord
 ``params.t1_new_length`` (the length hysteresis); a short film that cannot flip
-because its bubble has three sides removes that bubble by a T2 instead. After
-either, the films around the bubbles involved are re-bent so that every bubble
-keeps its area (:func:`solvers.dynamics.conserve.restore_areas`: a T1 moves films, not
-gas), and the implicit solver is restarted from the new topology. A step whose
+because its bubble has three sides removes that bubble by a T2 instead. After a T1
+the films among its four faces are re-bent so that each keeps its area and no other
+bubble's area moves; after a T2 the films around the vanished bubble's neighbours
+(:func:`solvers.dynamics.conserve.restore_areas`: a T1 moves films, not gas). Then the
+implicit solver is restarted from the new topology. A step whose
 state or rate is non-finite, or moves anything faster than ``params.max_speed``, raises
 :class:`solvers.SimulationError` naming the element, with the last good mesh.
 """
@@ -185,7 +187,8 @@ class Evolver:
                 before = m.bubble_areas()
                 ev = m.t1(f, length=self.params.t1_new_length)
                 faces = [int(x) for x in (*ev.lost, *ev.gained) if 0 <= x < nb]
-                restore_areas(m, faces, before[faces])  # a T1 moves films, not gas
+                # A T1 moves films, not gas: the four faces get their areas back from the films among them.
+                restore_areas(m, faces, before[faces], within=(*ev.lost, *ev.gained))
                 self.t1_count += 1
                 done = True
                 if self.on_t1 is not None:

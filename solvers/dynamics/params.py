@@ -55,10 +55,21 @@ class Params:
         film: pressure on the chord minus the tension's normal component).
         ``"variational"``: minus the exact gradient of the free energy (same equilibria).
     t1_length : float
-        A film whose chord falls below this (m) is flipped by a T1.
+        A film whose chord falls below this (m) is flipped by a T1. Physically the
+        critical length of a wet foam's T1: a film shorter than about the Plateau
+        border's radius r_pb cannot stand between two borders (they touch and merge
+        into a four-fold vertex, which is unstable). In the paper's dry Hele-Shaw
+        foam (liquid fraction of a few per cent, 5 mm bubbles, 1 mm gap) r_pb is
+        ~0.1-0.5 mm; the default 0.1 mm is the dry end, 1/50 of a bubble diameter.
+        Measured (400 bubbles, radius change 1 D): 7 T1s in 4 cycles at 0.1 mm, 9
+        at 0.3 mm, 14 at 0.5 mm.
     t1_new_length : float
         Chord (m) given to a film after its T1: larger than ``t1_length`` so it does
-        not flip back at once (the length hysteresis).
+        not flip back at once (the length hysteresis): the two borders separate at
+        about their own size, and the new film then grows on the vertices'
+        relaxation time (0.1-1 s) far faster than the drive (8 s ramps) shortens
+        it. Measured: new films reach 1-5 mm within ~0.3 s, and 0.15 mm instead of
+        0.3 mm changes no T1 of the run above.
     rtol, atol : float
         Relative tolerance and absolute tolerance (m) of the adaptive integrators.
     max_step : float

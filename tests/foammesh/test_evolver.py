@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import re
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -14,18 +11,6 @@ import foammesh as fm
 from foammesh.evolver import write_evolver
 
 SQUARES = [[(0, 0), (1, 0), (1, 1), (0, 1)], [(1, 0), (2, 0), (2, 1), (1, 1)]]
-needs_evolver = pytest.mark.skipif(shutil.which("evolver") is None, reason="Surface Evolver (evolver) not installed")
-
-
-def _run(fe: Path, commands: list[str]) -> dict[str, float]:
-    """Run Evolver in batch on ``fe``; return the values printed as ``printf "NAME %g"`` lines."""
-    script = "\n".join([*commands, "q", "q", ""])
-    out = subprocess.run(
-        ["evolver", "-x", str(fe)], input=script, capture_output=True, text=True, timeout=60, check=False
-    )
-    text = out.stdout + out.stderr
-    assert "ERROR" not in text, text[-2000:]
-    return {k: float(v) for k, v in re.findall(r"^RESULT_(\w+) (\S+)$", text, flags=re.M)}
 
 
 def _printf(name: str, expr: str) -> str:
@@ -94,15 +79,14 @@ def test_refusals(tmp_path: Path) -> None:
     assert not (tmp_path / "x.fe").exists()
 
 
-@needs_evolver
-def test_double_bubble_relaxes_to_the_standard_double_bubble(tmp_path: Path) -> None:
+def test_double_bubble_relaxes_to_the_standard_double_bubble(run_evolver, tmp_path: Path) -> None:
     m = fm.from_polygons(SQUARES)  # boundary free: a cluster of two unit areas in air
     fe = write_evolver(m, tmp_path / "db.fe", unit=1.0)
     cmds = ["g 10", "r", "g 10", "r", "g 10", "hessian", "hessian"]
     cmds += ["r", "hessian", "hessian"] * 3  # 128 edges per film, Newton-converged
     cmds += [_printf("L", "total_energy"), _printf("A1", "body[1].volume"), _printf("P1", "body[1].pressure")]
     cmds += [_printf("P2", "body[2].pressure")]
-    res = _run(fe, cmds)
+    res = run_evolver(fe, cmds)
     L, R = _standard_double_bubble_length(1.0)
     # Polygonal arcs with N edges exceed the circle by ~pi^2/(6 N^2) relative: ~1e-4 here.
     assert res["L"] == pytest.approx(L, rel=2e-4)
@@ -113,21 +97,19 @@ def test_double_bubble_relaxes_to_the_standard_double_bubble(tmp_path: Path) -> 
     assert res["P2"] == pytest.approx(res["P1"], rel=1e-6)
 
 
-@needs_evolver
-def test_pinned_honeycomb_is_already_in_equilibrium(tmp_path: Path) -> None:
+def test_pinned_honeycomb_is_already_in_equilibrium(run_evolver, tmp_path: Path) -> None:
     # Straight films meeting at 120 degrees with equal pressures: Evolver finds nothing to lower.
     m = fm.honeycomb(4, 3)  # SI units, 5 mm bubbles, pinned container
     fe = write_evolver(m, tmp_path / "hc.fe", segments_per_film=2)  # default unit = mean diameter = 5 mm
-    res = _run(fe, ["g 20", "hessian", "hessian", _printf("L", "total_energy")])
+    res = run_evolver(fe, ["g 20", "hessian", "hessian", _printf("L", "total_energy")])
     assert res["L"] * 5e-3 == pytest.approx(m.total_film_length(), rel=1e-9)
 
 
-@needs_evolver
-def test_perturbed_foam_relaxes_to_lower_length(tmp_path: Path) -> None:
+def test_perturbed_foam_relaxes_to_lower_length(run_evolver, tmp_path: Path) -> None:
     m = fm.voronoi_foam(30, seed=2)
     fe = write_evolver(m, tmp_path / "v.fe", segments_per_film=2)
     unit = float(np.sqrt(4 * np.nanmean(m.bubble_areas()) / np.pi))
-    res = _run(
+    res = run_evolver(
         fe, [_printf("L0", "total_energy"), "g 50", _printf("L", "total_energy"), _printf("V", "body[3].volume")]
     )
     # Start: the exported polygon; a relaxed Voronoi foam is shorter but not by much.

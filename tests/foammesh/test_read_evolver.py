@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import re
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -12,8 +9,6 @@ import pytest
 
 import foammesh as fm
 from foammesh.evolver import read_evolver_data, write_evolver
-
-needs_evolver = pytest.mark.skipif(shutil.which("evolver") is None, reason="Surface Evolver (evolver) not installed")
 
 # The unit disc cut by its vertical diameter and the radius to (1, 0): a half disc and two
 # quarter discs, written as an Evolver user writes it, every film refined into two or
@@ -207,32 +202,20 @@ def test_fixed_vertices_make_a_container(tmp_path: Path) -> None:
     m.check()
 
 
-def _run(fe: Path, commands: list[str]) -> dict[str, float]:
-    script = "\n".join([*commands, "q", "q", ""])
-    out = subprocess.run(
-        ["evolver", "-x", str(fe)], input=script, capture_output=True, text=True, timeout=60, check=False
-    )
-    text = out.stdout + out.stderr
-    assert "ERROR" not in text, text[-2000:]
-    return {k: float(v) for k, v in re.findall(r"^RESULT_(\w+) (\S+)$", text, flags=re.M)}
-
-
-@needs_evolver
-def test_the_hand_written_file_is_one_evolver_runs(tmp_path: Path) -> None:
+def test_the_hand_written_file_is_one_evolver_runs(run_evolver, tmp_path: Path) -> None:
     fe = write(tmp_path, TRIPLE)
-    res = _run(
+    res = run_evolver(
         fe, ["g 20", 'printf "RESULT_V3 %.15g\\n", body[3].volume', 'printf "RESULT_V1 %.15g\\n", body[1].volume']
     )
     assert res["V3"] == pytest.approx(0.8, rel=1e-6) and res["V1"] == pytest.approx(1.6, rel=1e-6)
 
 
-@needs_evolver
-def test_an_evolver_dump_of_the_double_bubble_reads_as_the_standard_double_bubble(tmp_path: Path) -> None:
+def test_an_evolver_dump_of_the_double_bubble_reads_as_the_standard_double_bubble(run_evolver, tmp_path: Path) -> None:
     m = fm.from_polygons([[(0, 0), (1, 0), (1, 1), (0, 1)], [(1, 0), (2, 0), (2, 1), (1, 1)]])
     fe = write_evolver(m, tmp_path / "db.fe", unit=1.0)
     dump = tmp_path / "db.dmp"
     cmds = ["g 10", "r", "g 10", "r", "g 10", "hessian", "hessian"] + ["r", "hessian", "hessian"] * 2
-    _run(fe, [*cmds, f'dump "{dump}"'])
+    run_evolver(fe, [*cmds, f'dump "{dump}"'])
     d = read_evolver_data(dump)
     r = d.mesh
     r.check(geometry=True)
@@ -243,3 +226,30 @@ def test_an_evolver_dump_of_the_double_bubble_reads_as_the_standard_double_bubbl
     assert d.pressures == pytest.approx(1 / R, rel=1e-3)  # arcs fitted to 32 edges per film
     assert r.total_film_length() == pytest.approx((8 * np.pi / 3 + np.sqrt(3)) * R, rel=1e-3)
     assert np.degrees(r.vertex_angles()[r.vertex_ids()]) == pytest.approx(120, abs=0.1)
+
+
+def test_the_double_bubble_of_two_squares_reads_as_two_arcs_and_a_straight_film() -> None:
+    # Two unit squares, target areas 1 (a datafile from outside the project, with a 'read'
+    # section). The outer corners meet two edges each: each bubble's three outer sides are one
+    # film, the circle through its four corners (centre half-way out, radius sqrt(1/2)).
+    d = read_evolver_data(Path(__file__).parent / "data" / "double_bubble_2d.fe")
+    m = d.mesh
+    m.check(geometry=True)
+    assert (m.n_vertices, m.n_films, m.n_bubbles) == (2, 3, 2)
+    assert np.sort(np.abs(m.height)) == pytest.approx([0, 0.5 + np.sqrt(0.5), 0.5 + np.sqrt(0.5)], abs=1e-15)
+    assert m.bubble_areas() == pytest.approx(3 * np.pi / 8 + 0.25, rel=1e-14)
+    assert d.volumes == pytest.approx([1, 1]) and d.pressures == pytest.approx(np.sqrt(2), rel=1e-14)
+
+
+def test_a_lone_bubble_with_no_junction_becomes_two_half_circles(tmp_path: Path) -> None:
+    # Eight points on the unit circle, keywords in capitals, Windows line ends.
+    ang = 2 * np.pi * np.arange(8) / 8
+    lines = ["STRING", "SPACE_DIMENSION 2", "VERTICES"]
+    lines += [f"{i + 1} {float(np.cos(a))!r} {float(np.sin(a))!r}" for i, a in enumerate(ang)]
+    lines += ["EDGES"] + [f"{i + 1} {i + 1} {(i + 1) % 8 + 1}" for i in range(8)]
+    lines += ["FACES", "1 " + " ".join(str(i + 1) for i in range(8)), "BODIES", "1 1 VOLUME 3"]
+    d = read_evolver_data(write(tmp_path, "\r\n".join(lines) + "\r\n"))
+    d.mesh.check(geometry=True)
+    assert (d.mesh.n_vertices, d.mesh.n_films) == (2, 2)
+    assert d.mesh.height == pytest.approx([1, 1], abs=1e-15)
+    assert d.mesh.bubble_areas() == pytest.approx([np.pi], rel=1e-14) and d.pressures == pytest.approx([1.0])

@@ -4,7 +4,7 @@ A polydisperse Voronoi foam (default 1000 bubbles, a free disk-shaped cluster, o
 relaxed to equilibrium, then the paper's protocol on its central bubble: ramp-hold-de-ramp-hold
 over 32 s (ramps of 8 s), amplitude one bubble volume, 10 cycles, overdamped
 (:class:`solvers.dynamics.simulation.Simulation`), recorded every second. The run directory then holds
-``trajectory.h5``, the ParaView series ``foam.pvd`` (+ one ``.vtu`` per frame), the relaxed
+``trajectory.h5``, the ParaView series ``foam.vtkhdf`` (or ``foam.pvd`` + one ``.vtu`` per frame), the relaxed
 ``initial.foam.npz`` and the ``final.foam.npz`` meshes, and the analysis: ``summary.json`` and
 ``figures/`` (see :mod:`analysis.measure.pipeline`), exactly as ``foam analyze`` would write them.
 """
@@ -38,13 +38,15 @@ def run_demo(
     record_every: float = 1.0,
     progress: bool = True,
     radius_change: float | None = None,
+    vtk_format: str = "vtkhdf",
 ) -> dict[str, Any]:
     """Build, relax, drive and analyze the default foam in ``out``; returns the summary
     (with ``timing_s``: wall seconds of the relaxation, the simulation and the analysis).
 
     The amplitude is ``fraction`` (active-bubble volumes) or ``radius_change`` (growth of the
     active bubble's equivalent radius in mean bubble diameters, see
-    :class:`solvers.dynamics.drive.Drive`); with neither, ``fraction=1``."""
+    :class:`solvers.dynamics.drive.Drive`); with neither, ``fraction=1``. ``vtk_format`` is the
+    ParaView series' (``"vtkhdf"`` or ``"pvd"``, see :class:`solvers.dynamics.simulation.Simulation`)."""
     import json
 
     import foammesh as fm
@@ -67,7 +69,8 @@ def run_demo(
     if radius_change is None and fraction is None:
         fraction = 1.0
     sim = Simulation(mesh, Params(), RampHold(period=32.0, ramp_fraction=0.25), out=out, fraction=fraction,
-                     radius_change=radius_change, record_every=record_every, vtk=True, progress=progress)  # fmt: skip
+                     radius_change=radius_change, record_every=record_every, vtk=True, vtk_format=vtk_format,
+                     progress=progress)  # fmt: skip
     try:
         traj = sim.run(n_cycles)
     finally:
@@ -103,6 +106,8 @@ def add_demo(subparsers: argparse._SubParsersAction) -> None:
     amp.add_argument("--radius-change", type=float, default=None,
                      help="amplitude: growth of the active bubble's radius, in mean bubble diameters")  # fmt: skip
     p.add_argument("--record-every", type=float, default=1.0, help="seconds between recorded frames (default 1)")
+    fmt_help = "ParaView series: one foam.vtkhdf (default; ParaView >= 5.12) or foam.pvd + .vtu frames"
+    p.add_argument("--vtk-format", choices=("vtkhdf", "pvd"), default="vtkhdf", help=fmt_help)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=cmd_demo)
 
@@ -126,9 +131,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
             return 2
     t = time.perf_counter()
     s = run_demo(args.out, args.bubbles, args.cycles, args.seed, args.fraction, args.record_every, not args.quiet,
-                 radius_change=args.radius_change)  # fmt: skip
+                 radius_change=args.radius_change, vtk_format=args.vtk_format)  # fmt: skip
     print(report(s, Path(args.out)))
     tm = s["timing_s"]
     print(f"wall {time.perf_counter() - t:.1f} s (relax {tm['relax']:.1f}, simulate {tm['simulate']:.1f}, "
-          f"analyze {tm['analyze']:.1f}); ParaView: {Path(args.out) / 'foam.pvd'}")  # fmt: skip
+          f"analyze {tm['analyze']:.1f}); ParaView: {Path(args.out) / ('foam.' + args.vtk_format)}")  # fmt: skip
     return 0

@@ -1,8 +1,8 @@
 """Cyclically inflate and deflate the central bubble of a small free foam; write a ParaView series.
 
 The paper's protocol (ramp, hold, de-ramp, hold; period 32 s) drives the central bubble by half
-its volume. The run directory gets trajectory.h5 (every vertex by id), foam.pvd with one .vtu per
-frame (open foam.pvd in ParaView), and the script prints the displacement of the vertices.
+its volume. The run directory gets trajectory.h5 (every vertex by id), foam.vtkhdf with every
+frame (open it in ParaView 5.12 or later), and the script prints the displacement of the vertices.
 
 Run: python examples/inflate_cycles.py [OUTPUT_DIR]
 """
@@ -34,4 +34,4 @@ a0, a1 = traj.bubble_area[0, active] * 1e6, np.nanmax(traj.bubble_area[:, active
 print(f"active bubble {active}: area {a0:.2f} -> {a1:.2f} mm^2")
 d_near, d_far = np.nanmedian(peak[near]) * 1e6, np.nanmedian(peak[far]) * 1e6
 print(f"peak vertex displacement: {d_near:.1f} um near the site, {d_far:.1f} um far")
-print(f"wrote {out / 'trajectory.h5'} and {out / 'foam.pvd'}")
+print(f"wrote {out / 'trajectory.h5'} and {out / 'foam.vtkhdf'}")

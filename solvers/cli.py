@@ -44,6 +44,7 @@ cycles = 2
 record_every = 1.0       # s between frames
 relax = true             # relax to equilibrium before driving: true (= "newton"), "flow", "continuation", false
 vtk = true               # also write a ParaView series
+vtk_format = "vtkhdf"    # "vtkhdf": one foam.vtkhdf (ParaView >= 5.12); "pvd": foam.pvd + a .vtu per frame
 """
 
 _SECTIONS = {"foam", "params", "drive", "run", "coarsen"}
@@ -58,6 +59,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--example", nargs="?", const="drive", choices=("drive", "coarsen"), default=None,
                    help="print an example configuration (a driven run, or a coarsening run) and exit")  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    fmt_help = "ParaView series: one foam.vtkhdf (default) or foam.pvd + .vtu frames; overrides [run] vtk_format"
+    p.add_argument("--vtk-format", choices=("vtkhdf", "pvd"), default=None, help=fmt_help)
     p.set_defaults(func=simulate)
 
 
@@ -171,6 +174,9 @@ def simulate(args: argparse.Namespace) -> int:
                 raise _fail(f"{args.config}: [coarsen] {e}") from None
         mesh = build_mesh(cfg.get("foam", {}), args.config.parent, gap=params.gap)
         run = cfg.get("run", {})
+        fmt = args.vtk_format or run.get("vtk_format", "vtkhdf")
+        if fmt not in ("vtkhdf", "pvd"):
+            raise _fail(f'{args.config}: [run] vtk_format must be "vtkhdf" or "pvd", got {fmt!r}')
         how = run.get("relax", True)
         if how not in (True, False, "newton", "flow", "continuation"):
             msg = f'relax must be true, false, "newton", "flow" or "continuation", got {how!r}'
@@ -189,7 +195,7 @@ def simulate(args: argparse.Namespace) -> int:
         try:
             sim = Simulation(mesh, params, proto, active=active, out=out,
                              record_every=float(run.get("record_every", 1.0)), vtk=bool(run.get("vtk", True)),
-                             progress=not args.no_progress, **amp)  # fmt: skip
+                             vtk_format=fmt, progress=not args.no_progress, **amp)  # fmt: skip
         except ValueError as e:
             raise _fail(f"{args.config}: [drive] {e}") from None
         remaining = int(run.get("cycles", 1))

@@ -5,9 +5,10 @@ the overdamped foam (the implicit :class:`solvers.dynamics.evolve.Evolver`) cycl
 cycle. The integrator restarts at every kink of the protocol and at every T1,
 so a run resumed from a checkpoint (written at the end of each cycle) takes
 exactly the steps of an uninterrupted one. With ``out=DIR`` it writes
-``DIR/trajectory.h5`` (:class:`foammesh.trajectory.TrajectoryWriter`),
-``DIR/foam.pvd`` + ``.vtu`` frames (:class:`foammesh.vtk.SeriesWriter`) and
-``DIR/checkpoint.npz``.
+``DIR/trajectory.h5`` (:class:`foammesh.trajectory.TrajectoryWriter`), the
+ParaView series ``DIR/foam.vtkhdf`` (one file, :class:`foammesh.vtkhdf.VTKHDFWriter`;
+or, with ``vtk_format="pvd"``, ``DIR/foam.pvd`` + one ``.vtu`` per frame,
+:class:`foammesh.vtk.SeriesWriter`) and ``DIR/checkpoint.npz``.
 """
 
 from __future__ import annotations
@@ -25,6 +26,9 @@ from foammesh.trajectory import Trajectory, TrajectoryWriter
 from solvers.dynamics.drive import Drive, Protocol, RampHold, Sine
 from solvers.dynamics.evolve import Evolver
 from solvers.dynamics.params import Params
+
+#: Formats of the ParaView series a :class:`Simulation` writes (the first is the default).
+VTK_FORMATS = ("vtkhdf", "pvd")
 
 
 @dataclass
@@ -100,6 +104,10 @@ class Simulation:
         Interval (s) between recorded frames.
     vtk : bool
         Also write the ParaView series (with ``out``).
+    vtk_format : {"vtkhdf", "pvd"}
+        The series' format: ``"vtkhdf"`` (default) one ``foam.vtkhdf`` file (ParaView
+        5.12 or later) that stores each topology once and the moving points per frame;
+        ``"pvd"`` a ``foam.pvd`` collection of one ``.vtu`` per frame (any ParaView).
     progress : bool
         Show a tqdm bar over cycles.
     """
@@ -117,6 +125,7 @@ class Simulation:
         out: str | Path | None = None,
         record_every: float = 1.0,
         vtk: bool = True,
+        vtk_format: str = "vtkhdf",
         progress: bool = True,
         _resume: dict[str, Any] | None = None,
     ) -> None:
@@ -128,6 +137,9 @@ class Simulation:
             fraction = 0.5
         if not record_every > 0:
             raise ValueError(f"record_every must be positive (s), got {record_every!r}")
+        if vtk_format not in VTK_FORMATS:
+            raise ValueError(f"vtk_format must be one of {', '.join(VTK_FORMATS)}, got {vtk_format!r}")
+        self.vtk_format = vtk_format
         if _resume is not None:
             z = _resume["data"]
             self.drive = Drive.restored(self.protocol, self.active, z["drive_gas0"], z["drive_p0"], z["drive_v0"],
@@ -148,14 +160,18 @@ class Simulation:
         self.out = None if out is None else Path(out)
         self._frames: list[tuple[float, FoamMesh]] = []
         self.writer: TrajectoryWriter | None = None
-        self.series = None
+        self.series: Any = None
         if self.out is not None:
             self.out.mkdir(parents=True, exist_ok=True)
             meta = dict(units="m", y_axis="up", period=self.period, active_bubbles=self.active,
                         active_xy=mesh.bubble_centroids()[self.active[0]].tolist(), source="simulation",
                         params=self.params.to_dict(), protocol=_protocol_spec(self.protocol))  # fmt: skip
             self.writer = TrajectoryWriter(self.out / "trajectory.h5", meta, append=_resume is not None)
-            if vtk:
+            if vtk and vtk_format == "vtkhdf":
+                from foammesh.vtkhdf import VTKHDFWriter
+
+                self.series = VTKHDFWriter(self.out / "foam.vtkhdf", append=_resume is not None)
+            elif vtk:
                 from foammesh.vtk import SeriesWriter
 
                 # Compressing the frames in a worker thread overlaps it with the solver (~0.2 s a frame at 10^3).
@@ -240,7 +256,8 @@ class Simulation:
             t2=[[r.time, r.cycle, r.phase, r.event.bubble, r.event.vertex, list(r.event.removed_vertices),
                  list(r.event.removed_films), list(r.event.neighbors), r.event.position.tolist()] for r in self.t2_log],
             n_frames=self.writer.n_frames if self.writer else 0, n_t1=self.writer.n_t1 if self.writer else 0,
-            vtk_frames=self.series.frames if self.series is not None else [],
+            vtk_format=self.vtk_format, vtk_frames=getattr(self.series, "frames", []),
+            vtkhdf_frames=self.series.n_frames if self.vtk_format == "vtkhdf" and self.series is not None else 0,
         )  # fmt: skip
         arrays = {f"mesh_{n}": getattr(m, n) for n in FoamMesh.ARRAYS}
         arrays.update(
@@ -264,7 +281,8 @@ class Simulation:
                         boundary=meta["boundary"])  # fmt: skip
         proto = protocol_from_spec(meta["protocol"])
         sim = cls(mesh, Params.from_dict(meta["params"]), proto, active=meta["active"], volume=1.0, out=out,
-                  record_every=meta["record_every"], vtk=vtk, progress=progress,
+                  record_every=meta["record_every"], vtk=vtk, vtk_format=meta.get("vtk_format", "pvd"),
+                  progress=progress,
                   _resume={"meta": meta, "data": data})  # fmt: skip
         return sim
 
@@ -279,7 +297,9 @@ class Simulation:
         self.evolver.t2_count = len(self.t2_log)
         if self.writer is not None:
             self.writer.truncate(meta["n_frames"], meta["n_t1"])
-        if self.series is not None:
+        if self.series is not None and self.vtk_format == "vtkhdf":
+            self.series.truncate(meta["vtkhdf_frames"])
+        elif self.series is not None:
             self.series.frames = [tuple(f) for f in meta["vtk_frames"]]
 
 

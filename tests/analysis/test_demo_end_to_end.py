@@ -13,9 +13,8 @@ def test_small_demo(tmp_path, capsys):
     out = tmp_path / "demo"
     args = ["demo", "--out", str(out), "--bubbles", "100", "--cycles", "2", "--record-every", "2", "--quiet"]
     assert main(args) == 0
-    for name in ("trajectory.h5", "foam.pvd", "initial.foam.npz", "final.foam.npz", "summary.json"):
+    for name in ("trajectory.h5", "foam.vtkhdf", "initial.foam.npz", "final.foam.npz", "summary.json"):
         assert (out / name).is_file(), name
-    assert len(list(out.glob("foam_*.vtu"))) >= 2 * 16
     s = json.loads((out / "summary.json").read_text())
     t1 = s["t1_per_cycle"]
     for key in ("reversible", "irreversible", "inflation", "deflation"):

@@ -2,6 +2,7 @@
 
 import json
 
+import h5py
 import numpy as np
 import pytest
 
@@ -25,7 +26,7 @@ def test_simulate_example_records_and_resumes(config, tmp_path, capsys):
     assert main(["simulate", str(config), "--out", str(out), "--no-progress"]) == 0
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert summary["cycles"] == 1
-    assert (out / "trajectory.h5").exists() and (out / "foam.pvd").exists()
+    assert (out / "trajectory.h5").exists() and (out / "foam.vtkhdf").exists()
     assert (out / "initial.foam.npz").exists() and (out / "final.foam.npz").exists()
     t1 = Trajectory.load(out / "trajectory.h5")
     assert t1.n_frames == 4 and np.allclose(t1.time, [0, 1, 2, 3])
@@ -33,6 +34,8 @@ def test_simulate_example_records_and_resumes(config, tmp_path, capsys):
     assert main(["simulate", str(config), "--out", str(out), "--resume", "--no-progress"]) == 0
     t2 = Trajectory.load(out / "trajectory.h5")
     assert t2.n_frames == 7 and np.array_equal(t2.vertex_xy[:4], t1.vertex_xy)
+    with h5py.File(out / "foam.vtkhdf") as f:  # the ParaView series resumed with the trajectory: one frame a record
+        assert np.allclose(f["VTKHDF/Steps/Values"][:], t2.time)
 
 
 def test_simulate_refuses_unknown_parameter(config, tmp_path):

@@ -39,7 +39,8 @@ print(f"wrote {out / 'three_film_paths.png'}")
 
 for ratio in (1.0, 1.3):
     res = four_bubble(ratio=ratio, period=10.0, samples=100)
-    print(f"four-bubble, gas ratio {ratio}: " + ", ".join(f"{k} = {v:.3g}" for k, v in res.items()))
+    print(f"four-bubble, gas ratio {ratio}: " + ", ".join(f"{k} = {v:.3g}" for k, v in res.items()
+                                                        if isinstance(v, float)))  # fmt: skip
 
 res = spring_network(60, seed=1, samples=100)
 print("spring network: " + ", ".join(f"{k} = {v:.3g}" for k, v in res.items()))

@@ -17,7 +17,9 @@ Variants (keyword arguments of :func:`four_bubble`):
   held where they are, as a cluster confined between walls; the outer films still
   bulge against the atmosphere);
 - ``swirl_frame``: ``"lab"`` or ``"centroid"`` (A's and B's paths relative to the
-  cluster's area centroid, which removes the cluster's rigid-body drift);
+  cluster's area centroid, which removes the cluster's rigid-body drift; the centroid also
+  moves as the left bubble grows, and a loop's sign in a moving frame depends on which point
+  is the origin);
 - ``dynamics``: ``"overdamped"`` (the production implicit solver) or ``"inertial"``
   (the paper's second-order model integrated by classic RK4 with the masses of
   ``params``, :mod:`solvers.models.inertial_rk4`).

@@ -105,6 +105,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--films", choices=("auto", "dark", "bright"), default="auto", help="film polarity")
     p.add_argument("--boundary", choices=("pinned", "free"), default="pinned", help="outside of each mesh")
+    p.add_argument(
+        "--bubble-diameter", type=float, default=None, help="bubble diameter (px; default: estimated per frame)"
+    )
+    p.add_argument("--film-width", type=float, default=None, help="film width (px; default: estimated per frame)")
     p.add_argument("--fps", type=float, default=1.0, help="frames per second (times = frame / fps)")
     p.add_argument(
         "--period", type=float, default=None, help="drive period (s, times = frame / fps): label cycles and phases"
@@ -240,7 +244,12 @@ def run(args: argparse.Namespace) -> int:
         raise SystemExit(f"foam reconstruct: {exc}") from None
     if args.period is not None and not args.period > 0:
         raise SystemExit(f"foam reconstruct: --period must be > 0 s, got {args.period}")
-    options = {"films": args.films, "boundary": args.boundary}
+    options: dict[str, Any] = {"films": args.films, "boundary": args.boundary}
+    for name in ("bubble_diameter", "film_width"):
+        v = getattr(args, name)
+        if v is not None and not v > 0:
+            raise SystemExit(f"foam reconstruct: --{name.replace('_', '-')} must be > 0 px, got {v}")
+        options[name] = v
     if args.roi is not None and args.auto_roi:
         raise SystemExit("foam reconstruct: give --roi or --auto-roi, not both")
     if args.roi is not None:

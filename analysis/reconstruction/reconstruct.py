@@ -251,12 +251,14 @@ def reconstruct_frame(
     *,
     roi: Any = None,
     films: str = "auto",
-    background: float | None = 64.0,
+    background: float | str | None = "auto",
     smooth: float = 1.0,
-    film_size: float | None = 9.0,
-    min_area: float = 12.0,
+    film_size: float | str | None = "auto",
+    min_area: float | str = "auto",
     max_area_factor: float = 25.0,
     boundary: str = "pinned",
+    bubble_diameter: float | None = None,
+    film_width: float | None = None,
 ) -> FrameResult:
     """Reconstruct one frame: segmentation, network and mesh (see :func:`reconstruct`)."""
     img = read_frame(image) if isinstance(image, (str, Path)) else image
@@ -269,6 +271,8 @@ def reconstruct_frame(
         film_size=film_size,
         min_area=min_area,
         max_area_factor=max_area_factor,
+        bubble_diameter=bubble_diameter,
+        film_width=film_width,
     )
     check_film_network(seg)
     net = extract_network(seg.labels, seg.centroid, excluded=seg.border | seg.oversize)
@@ -295,8 +299,12 @@ def reconstruct(image: np.ndarray | str | Path, **options: Any) -> fm.FoamMesh:
     **options
         ``roi`` (rectangle ``(x0, y0, x1, y1)``, polygon, mask, or ``"auto"`` to find the
         rectangle between cell walls and above dark bands), ``films`` ("auto",
-        "dark", "bright"), ``background`` (px scale or None), ``smooth`` (px), ``film_size`` (px),
-        ``min_area`` (px^2), ``max_area_factor``, ``boundary`` ("pinned" or "free").
+        "dark", "bright"), ``bubble_diameter`` and ``film_width`` (px; estimated from the
+        image when not given, see :mod:`analysis.reconstruction.scale`), ``background``
+        (px scale, "auto" or None), ``smooth`` (px), ``film_size`` (px or "auto"),
+        ``min_area`` (px^2 or "auto"), ``max_area_factor``, ``boundary`` ("pinned" or "free").
+        The "auto" values follow from the bubble diameter (see
+        :func:`analysis.reconstruction.segment.segment`).
 
     Returns
     -------

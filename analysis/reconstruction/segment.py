@@ -19,11 +19,18 @@ import numpy as np
 from numba import njit
 from scipy import ndimage
 from skimage.draw import polygon as draw_polygon
-from skimage.filters import threshold_otsu
 
 from analysis.reconstruction.frames import detect_polarity, to_grey
 from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian
 from analysis.reconstruction.roi import detect_roi
+from analysis.reconstruction.scale import ScaleError, block_mean, estimate_scale
+from analysis.reconstruction.thresholds import (
+    block_reduce,
+    brightness_threshold,
+    local_extreme,
+    noise_map,
+    tophat_threshold,
+)
 
 OUTSIDE = -1
 LINE = 0
@@ -58,7 +65,7 @@ class Segmentation:
     oversize : (n + 1,) bool
         Label larger than ``max_area_factor`` times the median bubble area.
     fill : (n + 1,) float
-        Fraction of each region covered by its bright interior (the rest is film).
+        Fraction of each region brighter than half the local film depth (the rest is film or liquid).
     stats : dict
         Thresholds and counts, for reports.
     """
@@ -268,20 +275,6 @@ def _quantize(g: np.ndarray, inv_step: np.float32) -> np.ndarray:  # pragma: no 
 
 
 @njit(cache=True)
-def _interior(g, t, hat, th, step, mask):  # pragma: no cover - numba
-    """Bubble interior: brighter than ``t``, not on a thin film (top-hat ``hat * step < th``), inside ``mask``."""
-    out = np.empty(g.shape, np.bool_)
-    use_hat = hat.shape == g.shape
-    for r in range(g.shape[0]):
-        for c in range(g.shape[1]):
-            ok = g[r, c] > t and mask[r, c]
-            if ok and use_hat:
-                ok = np.float32(hat[r, c]) * np.float32(step) < th
-            out[r, c] = ok
-    return out
-
-
-@njit(cache=True)
 def _remap(markers: np.ndarray, remap: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover - numba
     """Relabel ``markers`` in place through ``remap``; returns the pixel count of each new label 0..n."""
     count = np.zeros(n + 1)
@@ -293,19 +286,64 @@ def _remap(markers: np.ndarray, remap: np.ndarray, n: int) -> np.ndarray:  # pra
     return count
 
 
+def working_factor(bubble_diameter: float) -> int:
+    """Block size of the working image: bubbles larger than 48 px are segmented at about 32 px per diameter."""
+    return 1 if bubble_diameter <= 48.0 else max(1, int(round(bubble_diameter / 32.0)))
+
+
+def _upsample_levels(levels: np.ndarray, f: int, shape: tuple[int, int]) -> np.ndarray:
+    """Bilinear interpolation of block-centred ``levels`` (blocks of ``f`` px) onto the full ``shape`` (uint8)."""
+    out = levels.astype(np.float32)
+    for axis, n in ((0, shape[0]), (1, shape[1])):
+        x = (np.arange(n, dtype=np.float32) - 0.5 * (f - 1)) / f
+        m = out.shape[axis]
+        i0 = np.clip(np.floor(x).astype(np.int64), 0, m - 1)
+        i1 = np.minimum(i0 + 1, m - 1)
+        t = np.clip(x - i0, 0.0, 1.0).astype(np.float32)
+        a, b = np.take(out, i0, axis=axis), np.take(out, i1, axis=axis)
+        t = t[:, None] if axis == 0 else t[None, :]
+        out = a + t * (b - a)
+    return np.clip(out + 0.5, 0, 255).astype(np.uint8)
+
+
+def _upsample_markers(markers: np.ndarray, f: int, shape: tuple[int, int]) -> np.ndarray:
+    """Markers of the working image repeated onto the full ``shape``; the ragged edge is left to flood (0)."""
+    out = np.zeros(shape, dtype=np.int32)
+    r, c = markers.shape
+    out[: r * f, : c * f] = np.repeat(np.repeat(markers, f, axis=0), f, axis=1)
+    return out
+
+
+def _auto(value: Any, derived: float, per: float) -> float | None:
+    """``derived`` (working px) for "auto", None for None, else the given value in full-resolution px / ``per``."""
+    if isinstance(value, str):
+        if value != "auto":
+            raise SegmentationError(f"expected a number, None or 'auto', got {value!r}")
+        return derived
+    return None if value is None else float(value) / per
+
+
 def segment(
     image: np.ndarray,
     *,
     roi: Any = None,
     films: str = "auto",
-    background: float | None = 64.0,
+    background: float | str | None = "auto",
     smooth: float = 1.0,
-    film_size: float | None = 9.0,
-    min_area: float = 12.0,
+    film_size: float | str | None = "auto",
+    min_area: float | str = "auto",
     min_area_fraction: float = 0.1,
     max_area_factor: float = 25.0,
+    bubble_diameter: float | None = None,
+    film_width: float | None = None,
 ) -> Segmentation:
     """Segment one photograph into bubbles separated by a one-pixel watershed skeleton.
+
+    The pixel scale is read from the image (:func:`analysis.reconstruction.scale.estimate_scale`)
+    unless ``bubble_diameter`` and ``film_width`` are given; every "auto" parameter follows from it,
+    so the result does not depend on the magnification. Frames with bubbles over 48 px are
+    segmented on an image reduced by :func:`working_factor` (markers and flooding levels), and
+    flooded at full resolution from there, so the labels and skeleton have the input's size.
 
     Parameters
     ----------
@@ -317,19 +355,22 @@ def segment(
         ``stats["roi"]`` records the rectangle used.
     films : {"auto", "dark", "bright"}
         Film polarity; ``"auto"`` uses :func:`~analysis.reconstruction.frames.detect_polarity`.
-    background : float or None
-        Scale (px, about a bubble diameter or more) of the background correction; None skips it.
+    background : float, "auto" or None
+        Scale (px) of the background correction; "auto" is 2.4 bubble diameters; None skips it.
     smooth : float
-        Gaussian smoothing (px) before thresholding and flooding; 0 for binary skeletons.
-    film_size : float or None
-        Widest film (px) picked up by a black top-hat, so that faint thin films count
-        as film whatever their contrast; None uses the global (Otsu) threshold only.
+        Gaussian smoothing (px of the working image) before thresholding and flooding; 0 for binary skeletons.
+    film_size : float, "auto" or None
+        Widest film (px) picked up by a black top-hat, so that faint thin films count as film
+        whatever their contrast; "auto" is a third of a bubble diameter (at least twice the film
+        width plus one); None turns the top-hat off.
     min_area, min_area_fraction : float
-        Bubble interiors smaller than ``min_area`` (px^2) or than ``min_area_fraction`` of the
-        median interior are noise (specks, slivers between doubled film images) and get no
-        bubble of their own.
+        Bubble interiors smaller than ``min_area`` (px^2; "auto" is 1/60 of a bubble diameter
+        squared) or than ``min_area_fraction`` of the median interior are noise (specks, slivers
+        between doubled film images) and get no bubble of their own.
     max_area_factor : float
         Regions larger than this times the median bubble area are flagged ``oversize``.
+    bubble_diameter, film_width : float, optional
+        The scale (px), overriding the estimate from the image.
 
     Raises
     ------
@@ -354,53 +395,77 @@ def segment(
     pol = detect_polarity(inside.reshape(1, -1)) if films == "auto" else films
     if pol not in ("dark", "bright"):
         raise SegmentationError(f"films must be 'auto', 'dark' or 'bright', not {films!r}")
-    g = grey.astype(np.float32) if pol == "dark" else np.float32(1.0) - grey.astype(np.float32)
-    if background:
-        g = correct_background(g, background)
+    g_full = grey.astype(np.float32) if pol == "dark" else np.float32(1.0) - grey.astype(np.float32)
+    del grey
+    try:
+        sc = estimate_scale(g_full, bubble_diameter=bubble_diameter, film_width=film_width, mask=mask)
+    except ScaleError as exc:
+        raise SegmentationError(str(exc)) from None
+    f = working_factor(sc.bubble_diameter)
+    d_w, w_w = sc.bubble_diameter / f, max(1.0, sc.film_width / f)
+    g = block_mean(g_full, f)
+    mask_w = mask if f == 1 else block_reduce(mask, f, "min")[: g.shape[0], : g.shape[1]]
+    bg = _auto(background, 2.4 * d_w, f)
+    if bg:
+        g = correct_background(g, bg)
+    noise = noise_map(g, d_w, smooth)
     if smooth > 0:
         g = gaussian(g, smooth)
-    vals = (g[mask] if roi is not None else g.ravel())[:: max(1, mask.size // 500000)]
-    t = float(threshold_otsu(vals)) if np.ptp(vals) > 0 else float(vals.max())
+    vals = (g[mask_w] if roi is not None else g.ravel())[:: max(1, mask_w.size // 500000)]
     lo, hi = (float(v) for v in np.percentile(vals, [0.1, 99.9]))
-    if film_size:
+    noise = np.maximum(noise, np.float32(1e-4 * max(hi, 1e-6)))
+    t_map = brightness_threshold(g, d_w, noise)
+    fs = _auto(film_size, max(d_w / 3.0, 2.0 * w_w + 1.0), f)
+    interior = (g > t_map) & mask_w
+    half = interior
+    th = np.inf
+    if fs:
         # thin dark lines of any contrast: the black top-hat (closing minus image)
-        size = max(3, int(film_size) | 1)
+        size = max(3, int(fs) | 1)
         # on 16-bit levels (half the memory traffic of float32, far finer than the noise)
         step = max(hi, 1e-6) / 60000.0
         hat = black_tophat(_quantize(g, np.float32(1.0 / step)), size)
-        hv = (hat[mask] if roi is not None else hat.ravel())[:: max(1, mask.size // 200000)]
-        hv = hv.astype(np.float32) * np.float32(step)
-        # films stand out of the interior noise: a robust noise threshold, or Otsu if lower
-        med = float(np.median(hv))
-        noise = max(1.4826 * float(np.median(np.abs(hv - med))), 0.5 * step)
-        th = float(threshold_otsu(hv)) if np.ptp(hv) > 0 else np.inf
-        th = min(th, med + 6.0 * noise) if noise > 0 else th
-    else:
-        th, hat, step = np.inf, np.zeros((1, 1), np.uint16), 1.0
-    interior = _interior(g, np.float32(t), hat, np.float32(th), np.float32(step), mask)
+        hatf = hat.astype(np.float32) * np.float32(step)
+        del hat
+        th_map = tophat_threshold(noise)
+        # the films' share at half their local depth tells thin films (a foam) from liquid between bubbles
+        half = interior & (hatf < np.float32(0.5) * local_extreme(hatf, d_w, "max"))
+        interior &= hatf < th_map
+        th = float(np.median(th_map[:: max(1, th_map.shape[0] // 256), :: max(1, th_map.shape[1] // 256)]))
+        del hatf, th_map
+    del t_map
     markers, n = ndimage.label(interior, structure=_CROSS)
+    floor = _auto(min_area, d_w * d_w / 60.0, f * f) or 0.0
     if n:
         sizes = np.bincount(markers.ravel(), minlength=n + 1)
-        big = sizes[1:][sizes[1:] >= min_area]
-        floor = max(min_area, min_area_fraction * float(np.median(big))) if big.size else min_area
+        big = sizes[1:][sizes[1:] >= floor]
+        floor = max(floor, min_area_fraction * float(np.median(big))) if big.size else floor
         keep = sizes >= floor
         keep[0] = False
         remap = np.zeros(n + 1, dtype=np.int32)
         remap[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
         n = int(keep.sum())
-        marker_px = _remap(markers, remap, n)
+        _remap(markers, remap, n)
     if n == 0:
-        raise SegmentationError(f"no bubble found (no bright region of at least {min_area:g} px inside films)")
+        raise SegmentationError(f"no bubble found (no bright region of at least {floor * f * f:g} px inside films)")
     levels = np.clip((hi - g) * np.float32(255.0 / max(hi - lo, 1e-12)), 0, 255).astype(np.uint8)
+    del g
+    if f > 1:
+        levels = _upsample_levels(levels, f, g_full.shape)
+        markers = _upsample_markers(markers, f, g_full.shape)
+        half = _upsample_markers(half.astype(np.int32), f, g_full.shape) > 0
+    del g_full
     labels = markers  # flooded in place
     if roi is not None:
         labels[~mask] = OUTSIDE
     flood_watershed(levels, labels, 256)
     area, sx, sy = _region_sums(labels, n)
+    half_px = np.bincount(labels[half & (labels > 0)], minlength=n + 1)[: n + 1].astype(float)
+    del half
     with np.errstate(invalid="ignore", divide="ignore"):
         cx = sx / area
         cy = sy / area
-        fill = marker_px / area
+        fill = half_px / area
     border = np.zeros(n + 1, dtype=bool)
     for strip in (labels[:3], labels[-3:], labels[:, :3], labels[:, -3:]):
         border[np.unique(strip[strip > 0])] = True
@@ -411,7 +476,11 @@ def segment(
     oversize = area > max_area_factor * med
     oversize[0] = False
     stats = {
-        "threshold": t,
+        "bubble_diameter": sc.bubble_diameter,
+        "film_width": sc.film_width,
+        "scale_source": sc.source,
+        "working_factor": f,
+        "noise": float(np.median(noise)),
         "tophat_threshold": th,
         "films": pol,
         "roi": tuple(int(v) for v in roi) if isinstance(roi, tuple) else None,
@@ -423,12 +492,16 @@ def segment(
     return Segmentation(labels, pol, area, np.column_stack([cx, cy]), border, oversize, fill, stats)
 
 
-def check_film_network(seg: Segmentation, *, min_fill: float = 0.45, min_bubbles: int = 3) -> None:
+def check_film_network(seg: Segmentation, *, min_fill: float = 0.72, min_bubbles: int = 3) -> None:
     """Raise :class:`NoFilmNetworkError` unless the bubbles are packed against each other by thin films.
 
-    In a foam each watershed cell is mostly bubble interior with thin films around it
-    (median ``fill`` well above one half, dry foams 0.7-0.95); bubbles dispersed in liquid
-    leave most of each cell to the liquid, and a dark field gives no bubbles at all.
+    In a foam each watershed cell is mostly bubble interior with thin films around it: the
+    median ``fill`` (the share of a cell brighter than half the local film depth) is 0.87-0.92
+    on the development foam at x0.5 to x4 and on its crops, 0.76-0.89 on rendered foams with
+    films of 1-4 px at 30 px bubbles; bubbles dispersed in liquid leave more of each cell to the
+    liquid (0.68-0.75 on the sparkling-wine frames), and a dark field gives no bubbles at all.
+    Wet foams are refused, not reconstructed: a mesh of thin films would misplace their
+    vertices by the Plateau borders' size.
     """
     ok = seg.bubbles
     if ok.size < min_bubbles:

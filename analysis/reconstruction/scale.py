@@ -1,0 +1,179 @@
+"""The scale of a foam photograph from the image itself: bubble diameter and film width (px).
+
+Every pixel-scale parameter of the segmentation (top-hat size, background scale,
+area floors, the working resolution) is derived from these two numbers, so the
+reconstruction does not depend on the camera's magnification.
+
+Method (measured against the alternatives on the development frames resized x0.5
+to x4 and on rendered foams of 12 to 250 px bubbles):
+
+* The image (films dark) is reduced by block means to at most 1024 px a side and
+  normalised by its local mean and standard deviation over a window of about two
+  bubbles (box filters, linear time). Films are the pixels half a local standard
+  deviation below the local mean: this decision depends on the neighbourhood only,
+  not on what else is in the frame (walls, liquid, a dark band).
+* Each connected region between films that does not touch the image border gets
+  the maximum of its distance transform: twice it is the diameter of the largest
+  disc inside the region. The median over regions, weighted by the inscribed disc's
+  area (the slivers between doubled film images are many but small), times
+  :data:`EQUIVALENT_PER_INSCRIBED` is the bubble diameter: the constant turns the
+  inscribed diameter inside the films' dark band into the equivalent-circle diameter
+  ``sqrt(4 A / pi)`` of polygonal bubbles (calibrated on rendered Voronoi foams with
+  films of 1-6 px, blur 0.8 px: within 8% from 12 to 250 px). The first window is half
+  the shorter side; it is then set to three inscribed diameters (a window smaller than
+  a bubble sees only noise inside it) and the estimate repeated once.
+* The film width is the median of twice the distance transform of the film mask along
+  its skeleton (:func:`skimage.morphology.skeletonize`), minus one pixel, on a central
+  full-resolution crop of at least 512 px or four bubble diameters.
+
+The autocorrelation of the normalised image was tried first: its first peak follows the
+bubble spacing on monodisperse foams, but on polydisperse cells (the epithelium of
+``forsys-skeletons``) it has no peak, whereas the distance-transform median holds.
+
+Figures (one core, idle): 0.1 s for a 768^2 frame, 0.5 s for 3072^2, about 1 s for 8192^2
+(the reduction dominates; the reduced image and the crop are at most ~1 M px each).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+from skimage.morphology import skeletonize
+
+#: Median equivalent-circle diameter of polygonal bubbles per median inscribed diameter
+#: measured inside the films' dark band (rendered Voronoi foams, 12-250 px bubbles).
+EQUIVALENT_PER_INSCRIBED = 1.33
+
+#: Longest side (px) of the reduced image on which the bubble diameter is measured.
+MAX_SIDE = 1024
+
+
+class ScaleError(ValueError):
+    """No bubble scale can be read from the image (no closed regions between films)."""
+
+
+@dataclass(frozen=True)
+class Scale:
+    """The pixel scale of one frame.
+
+    Attributes
+    ----------
+    bubble_diameter : float
+        Median equivalent-circle bubble diameter (px).
+    film_width : float
+        Width of a film's dark band (px).
+    source : str
+        ``"image"`` (both estimated), ``"given"`` (both given) or ``"mixed"``.
+    """
+
+    bubble_diameter: float
+    film_width: float
+    source: str = "image"
+
+
+def block_mean(a: np.ndarray, f: int) -> np.ndarray:
+    """Mean over ``f`` x ``f`` blocks as float32 (ragged last rows/columns are left out); ``f = 1`` copies nothing."""
+    a = np.asarray(a, dtype=np.float32)
+    if f <= 1:
+        return a
+    r, c = a.shape[0] // f, a.shape[1] // f
+    return a[: r * f, : c * f].reshape(r, f, c, f).mean(axis=(1, 3), dtype=np.float32)
+
+
+def _local_z(g: np.ndarray, window: float) -> np.ndarray:
+    """``(g - local mean) / local std`` over a ``window`` px box (reflecting borders)."""
+    size = max(3, int(round(window)) | 1)
+    m = ndimage.uniform_filter(g, size, mode="reflect")
+    v = ndimage.uniform_filter(g * g, size, mode="reflect") - m * m
+    return (g - m) / np.sqrt(np.maximum(v, 1e-10))
+
+
+def _film_mask(g: np.ndarray, window: float) -> np.ndarray:
+    """Pixels half a local standard deviation darker than the local mean (films, films dark)."""
+    return _local_z(g, window) < -0.5
+
+
+def inscribed_diameter(g: np.ndarray, window: float) -> float:
+    """Median inscribed-disc diameter (px) of the regions between films of ``g`` (films dark); NaN if none."""
+    film = _film_mask(g, window)
+    lab, n = ndimage.label(~film)
+    if n == 0:
+        return float("nan")
+    dt = ndimage.distance_transform_edt(~film)
+    mx = np.asarray(ndimage.maximum(dt, lab, np.arange(1, n + 1)), dtype=float)
+    edge = np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))
+    ok = np.ones(n, dtype=bool)
+    ok[edge[edge > 0] - 1] = False
+    d = np.sort(2.0 * mx[ok])
+    d = d[d >= 3.0]
+    if d.size < 3:
+        return float("nan")
+    # weighted by the inscribed disc's area: the slivers between doubled film images are many but small
+    cw = np.cumsum(d * d)
+    return float(d[np.searchsorted(cw, 0.5 * cw[-1])])
+
+
+def film_width_of(g: np.ndarray, bubble_diameter: float) -> float:
+    """Width (px) of the films' dark band of ``g`` (films dark), given the bubble diameter (px)."""
+    film = _film_mask(g, max(2.0 * bubble_diameter, 6.0))
+    sk = skeletonize(film)
+    if not sk.any():
+        return 1.0
+    dtf = ndimage.distance_transform_edt(film)
+    return float(max(1.0, np.median(2.0 * dtf[sk]) - 1.0))
+
+
+def estimate_scale(
+    g: np.ndarray,
+    *,
+    bubble_diameter: float | None = None,
+    film_width: float | None = None,
+    mask: np.ndarray | None = None,
+) -> Scale:
+    """Bubble diameter and film width (px) of a foam image ``g`` with dark films.
+
+    Parameters
+    ----------
+    g : (rows, cols) array
+        Grey image, films dark (invert bright-film images first).
+    bubble_diameter, film_width : float, optional
+        Known values (px); each one given is used as is, the other is estimated.
+    mask : (rows, cols) bool, optional
+        The region of interest: the estimate uses its bounding box.
+
+    Raises
+    ------
+    ScaleError
+        When no closed region between films is found (an empty, uniform or foam-free image).
+    """
+    for name, v in (("bubble_diameter", bubble_diameter), ("film_width", film_width)):
+        if v is not None and not (np.isfinite(v) and v > 0):
+            raise ScaleError(f"{name} must be a positive number of pixels, got {v!r}")
+    if bubble_diameter is not None and film_width is not None:
+        return Scale(float(bubble_diameter), float(film_width), "given")
+    g = np.asarray(g, dtype=np.float32)
+    if mask is not None and mask.any() and not mask.all():
+        rr, cc = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+        g = g[rr[0] : rr[-1] + 1, cc[0] : cc[-1] + 1]
+    d = float(bubble_diameter) if bubble_diameter is not None else float("nan")
+    if bubble_diameter is None:
+        f = max(1, int(np.ceil(max(g.shape) / MAX_SIDE)))
+        small = block_mean(g, f)
+        window = min(small.shape) / 2.0
+        for _ in range(2):
+            din = inscribed_diameter(small, window)
+            if not np.isfinite(din):
+                raise ScaleError(
+                    f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: no closed region between films"
+                )
+            window = max(3.0 * din, 6.0)
+        d = EQUIVALENT_PER_INSCRIBED * din * f
+    w = film_width
+    if w is None:
+        c = int(min(g.shape[0], g.shape[1], max(512, 4 * d)))
+        r0, c0 = (g.shape[0] - c) // 2, (g.shape[1] - c) // 2
+        w = film_width_of(g[r0 : r0 + c, c0 : c0 + c], d)
+    src = "image" if bubble_diameter is None and film_width is None else "mixed"
+    return Scale(float(d), float(w), src)

@@ -10,15 +10,20 @@ come from the same run. Variants:
   costly (steps of ~2 us), so only at period 1 s and, at ratio 1, periods up to 10 s;
 - ``heavy``: the same with masses of 1e-5 kg (a hundred times the documented ones; the paper
   says its paths are robust to large changes of the masses), on the whole grid;
+- ``left``: the disorder ratio made by changing the left's gas instead of the top's;
 - ``split``: the disorder ratio made by changing both the top's and the left's gas;
 - ``swapped``: bottom and right gas asymmetry reversed (bottom 1.15, right 0.85);
 - ``mild``: a milder bottom/right asymmetry (bottom 0.95, right 1.05).
 
-Writes ``four_bubble_variants.json`` (every point's signed areas) and
+By default a quick look (ratios 1 and 0.4 x periods 1 and 5 s; free, pinned and heavy);
+``--full`` runs the grid ratio {1, 0.9, 0.7, 0.4, 0.2} x period {1, 2, 5, 10, 20} s and every
+variant (about 10 min of one core for the overdamped variants, plus ~1 h for ``inertial``
+under load; points already in the table are kept). Writes ``four_bubble_variants.json``
+(every point's signed areas) and
 ``four_bubble_variants.png`` (one panel per variant and frame: red = compete, blue = cooperate,
 white = a zero area) to OUTPUT_DIR.
 
-Run: python examples/four_bubble_variants.py [OUTPUT_DIR] [--only NAME ...]
+Run: python examples/four_bubble_variants.py [OUTPUT_DIR] [--full] [--only NAME ...]
 """
 
 import argparse
@@ -42,14 +47,20 @@ VARIANTS = {
     "pinned": {"boundary": "pinned"},
     "inertial": {"dynamics": "inertial"},
     "heavy": {"dynamics": "inertial", "params": Params(vertex_mass=1e-5, film_mass=1e-5)},
+    "left": {"disorder": "left"},
     "split": {"disorder": "split"},
     "swapped": {"bottom_gas": 1.15, "right_gas": 0.85},
     "mild": {"bottom_gas": 0.95, "right_gas": 1.05},
 }
 
 
-def points(name: str) -> list[tuple[float, float]]:
+QUICK = ("free", "pinned", "heavy")
+
+
+def points(name: str, full: bool) -> list[tuple[float, float]]:
     """The grid points a variant runs (the inertial one at the documented masses only a few)."""
+    if not full:
+        return [(r, p) for r in (1.0, 0.4) for p in (1.0, 5.0)]
     grid = [(r, p) for r in RATIOS for p in PERIODS]
     if name == "inertial":
         return [(r, p) for r, p in grid if p == 1.0 or (r == 1.0 and p <= 10.0)]
@@ -59,14 +70,16 @@ def points(name: str) -> list[tuple[float, float]]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("out", nargs="?", default="example_output", type=Path)
-    ap.add_argument("--only", nargs="*", default=list(VARIANTS), choices=list(VARIANTS))
+    ap.add_argument("--full", action="store_true", help="the whole grid and every variant")
+    ap.add_argument("--only", nargs="*", default=None, choices=list(VARIANTS), help="these variants only")
     args = ap.parse_args()
+    names = args.only if args.only is not None else list(VARIANTS) if args.full else list(QUICK)
     args.out.mkdir(parents=True, exist_ok=True)
     table = args.out / "four_bubble_variants.json"
     rows = json.loads(table.read_text()) if table.exists() else []
     done = {(r["variant"], r["ratio"], r["period"]) for r in rows}
-    for name in args.only:
-        for ratio, period in points(name):
+    for name in names:
+        for ratio, period in points(name, args.full):
             if (name, ratio, period) in done:
                 continue
             t0 = time.perf_counter()

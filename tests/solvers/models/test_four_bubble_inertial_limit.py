@@ -19,7 +19,10 @@ def test_inertial_paths_approach_the_overdamped_limit_linearly_in_the_mass():
         assert run["vertex_xy"].shape == ref["vertex_xy"].shape
         dev.append(float(np.abs(run["vertex_xy"] - ref["vertex_xy"]).max()))
     assert dev[1] < 0.01 * span
-    assert 3.0 < dev[0] / dev[1] < 4.5  # first order in the mass
+    # First order in the mass. Not exactly 4: the overdamped rate inverts a slightly different
+    # regularisation of the film drag near its crossover speed (up to ~3% apart there), a
+    # mass-independent floor of ~5e-7 m here.
+    assert 3.0 < dev[0] / dev[1] < 4.5
 
 
 def test_rk4_step_above_the_stability_limit_is_refused():

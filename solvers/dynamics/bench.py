@@ -1,4 +1,4 @@
-"""``foam bench forces``, ``cycles``, ``step`` and ``relax``: the solver's figures, last line one JSON object."""
+"""``foam bench forces``, ``cycles``, ``step``, ``relax`` and ``coarsen``: the solver's figures, last line one JSON object."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import time
 import numpy as np
 
 import foammesh as fm
+from solvers.dynamics.bench_coarsen import add_coarsen
 from solvers.dynamics.bench_cycles import add_cycles
 from solvers.dynamics.bench_relax import add_relax
 from solvers.dynamics.bench_step import add_step
@@ -17,7 +18,7 @@ from solvers.dynamics.system import FoamSystem
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``forces``, ``cycles``, ``step`` and ``relax`` to ``foam bench``."""
+    """Add ``forces``, ``cycles``, ``step``, ``relax`` and ``coarsen`` to ``foam bench``."""
     p = subparsers.add_parser("forces", help="one evaluation of all forces, areas and pressures: ns per film")
     p.add_argument("--bubbles", type=int, default=10_000, help="bubbles of the Voronoi foam")
     p.add_argument("--model", choices=("paper", "variational"), default="paper", help="force model")
@@ -26,6 +27,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_cycles(subparsers)
     add_step(subparsers)
     add_relax(subparsers)
+    add_coarsen(subparsers)
 
 
 def run_forces(args: argparse.Namespace) -> int:

@@ -72,6 +72,7 @@ def coarsen(
     vtk: bool = True,
     progress: bool = True,
     relax_method: str | None = None,
+    stop_bubbles: int | None = None,
 ) -> Trajectory:
     """Coarsen ``mesh`` in place quasi-statically for ``duration`` seconds.
 
@@ -102,6 +103,8 @@ def coarsen(
         Show a tqdm bar over the physical time.
     relax_method : str, optional
         ``method`` passed to :func:`solvers.relax` (default: relax's own).
+    stop_bubbles : int, optional
+        Stop early (recording the frame) once this few bubbles or fewer are left.
 
     Returns
     -------
@@ -134,11 +137,14 @@ def coarsen(
         dt = min(run.step_length(step_fraction), duration - t, next_rec - t)
         run.step(t, dt, vanish_fraction)
         t = next_rec if next_rec - (t + dt) <= 1e-12 * duration else t + dt
-        if t >= next_rec * (1 - 1e-12) or t >= duration * (1 - 1e-12):
+        done = stop_bubbles is not None and mesh.n_bubbles <= stop_bubbles
+        if done or t >= next_rec * (1 - 1e-12) or t >= duration * (1 - 1e-12):
             run.record(t)
             next_rec = t + rec_dt
         bar.update(dt)
         bar.set_postfix(bubbles=mesh.n_bubbles, T2=len(run.t2["time"]))
+        if done:
+            break
     bar.close()
     return run.finish(t)
 

@@ -66,6 +66,9 @@ class Evolver:
     on_t2 : callable, optional
         Called as ``on_t2(event, t)`` for each T2: a three-sided bubble one of whose
         films fell below ``params.t1_length`` (it cannot T1) vanishes into a vertex.
+    on_step : callable, optional
+        Called as ``on_step(t)`` after every accepted step, with the mesh holding the
+        step's state (the gas exchange of a permeable foam re-anchors there).
     structured : bool
         Solve the implicit steps with the structured Jacobian and its augmented LU
         (:mod:`solvers.dynamics.stiff`, default) rather than a finite-difference Jacobian with
@@ -82,6 +85,7 @@ class Evolver:
         on_t1: Callable[[T1Event, float], None] | None = None,
         structured: bool = True,
         on_t2: Callable[[T2Event, float], None] | None = None,
+        on_step: Callable[[float], None] | None = None,
     ) -> None:
         self.mesh = mesh
         self.params = params
@@ -90,6 +94,7 @@ class Evolver:
         self.do_t1 = t1
         self.on_t1 = on_t1
         self.on_t2 = on_t2
+        self.on_step = on_step
         self.t2_count = 0
         self.stats = StepStats()
         self.t1_count = 0
@@ -248,6 +253,9 @@ class Evolver:
                     if on_record is not None:
                         on_record(rec[ri])
                     ri += 1
+            if self.on_step is not None:
+                self.system.load(solver.y)
+                self.on_step(solver.t)
             if self.gas_at is not None:
                 self.gas_at(solver.t, self.mesh.gas)
             if self._t1s(solver.y, solver.t):

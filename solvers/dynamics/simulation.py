@@ -25,6 +25,7 @@ from foammesh import FoamMesh, T1Event, T2Event
 from foammesh.trajectory import Trajectory, TrajectoryWriter
 from solvers.dynamics.drive import Drive, Protocol, RampHold, Sine
 from solvers.dynamics.evolve import Evolver
+from solvers.dynamics.gas_exchange import GasExchange
 from solvers.dynamics.params import Params
 
 #: Formats of the ParaView series a :class:`Simulation` writes (the first is the default).
@@ -110,6 +111,10 @@ class Simulation:
         ``"pvd"`` a ``foam.pvd`` collection of one ``.vtu`` per frame (any ParaView).
     progress : bool
         Show a tqdm bar over cycles.
+
+    With ``params.permeability > 0`` the gas also diffuses through the films
+    (:class:`solvers.dynamics.gas_exchange.GasExchange`, attribute ``exchange``: its
+    ``outside`` is what a free cluster gave the air), active bubbles included.
     """
 
     def __init__(
@@ -156,7 +161,11 @@ class Simulation:
         self.cycles_done = 0
         self.t1_log: list[T1Record] = []
         self.t2_log: list[T2Record] = []
-        self.evolver = Evolver(mesh, self.params, self.drive.gas_at, on_t1=self._on_t1, on_t2=self._on_t2)
+        # A permeable foam's gas diffuses through the films (solvers.dynamics.gas_exchange); the drive rides on it.
+        self.exchange = GasExchange(mesh, self.params, self.drive) if self.params.permeability > 0 else None
+        gas_at = self.drive.gas_at if self.exchange is None else self.exchange.gas_at
+        on_step = None if self.exchange is None else self.exchange.update
+        self.evolver = Evolver(mesh, self.params, gas_at, on_t1=self._on_t1, on_t2=self._on_t2, on_step=on_step)
         self.out = None if out is None else Path(out)
         self._frames: list[tuple[float, FoamMesh]] = []
         self.writer: TrajectoryWriter | None = None
@@ -189,6 +198,8 @@ class Simulation:
             self.writer.add_t1(ev, time=t, cycle=rec.cycle, phase=rec.phase)
 
     def _on_t2(self, ev: T2Event, t: float) -> None:
+        if self.exchange is not None:
+            self.exchange.t2(ev, t)
         self.t2_log.append(T2Record(t, self.drive.cycle(t), self.drive.phase(t), ev))
 
     def _record(self, t: float) -> None:
@@ -263,6 +274,8 @@ class Simulation:
         arrays.update(
             drive_gas0=self.drive.gas0, drive_p0=self.drive.p0, drive_v0=self.drive.v0, drive_dv=self.drive.dv
         )
+        if self.exchange is not None:
+            arrays.update(self.exchange.state())
         tmp = Path(path).with_suffix(".tmp.npz")
         np.savez(tmp, meta=np.array(json.dumps(meta)), **arrays)
         tmp.replace(path)
@@ -295,6 +308,8 @@ class Simulation:
                                                                       np.array(pos)))
                        for t, c, ph, b, v, rv, rf, nb, pos in meta.get("t2", [])]  # fmt: skip
         self.evolver.t2_count = len(self.t2_log)
+        if self.exchange is not None:
+            self.exchange.restore(r["data"])
         if self.writer is not None:
             self.writer.truncate(meta["n_frames"], meta["n_t1"])
         if self.series is not None and self.vtk_format == "vtkhdf":

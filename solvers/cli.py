@@ -112,7 +112,7 @@ def build_mesh(foam: dict[str, Any], base: Path, gap: float = 1e-3):
 
 
 def _coarsen(cfg: dict[str, Any], args: argparse.Namespace, mesh: Any, params: Any, out: Path,
-             run: dict[str, Any]) -> int:  # fmt: skip
+             run: dict[str, Any], fmt: str) -> int:  # fmt: skip
     """The ``[coarsen]`` run of a configuration; prints its JSON summary as the last line."""
     from foammesh.io import save as fm_save
     from solvers.coarsen_config import run_coarsen
@@ -120,7 +120,7 @@ def _coarsen(cfg: dict[str, Any], args: argparse.Namespace, mesh: Any, params: A
     out.mkdir(parents=True, exist_ok=True)
     fm_save(mesh, out / "initial.foam.npz")
     try:
-        summary = run_coarsen(mesh, params, cfg["coarsen"], out, vtk=bool(run.get("vtk", True)),
+        summary = run_coarsen(mesh, params, cfg["coarsen"], out, vtk=bool(run.get("vtk", True)), vtk_format=fmt,
                               progress=not args.no_progress)  # fmt: skip
     except ValueError as e:
         raise _fail(f"{args.config}: [coarsen] {e}") from None
@@ -165,9 +165,8 @@ def simulate(args: argparse.Namespace) -> int:
             from solvers.coarsen_config import coarsen_settings
 
             if "drive" in cfg:
-                raise _fail(
-                    f"{args.config}: [coarsen] and [drive] together are not supported (coarsening is quasi-static)"
-                )
+                raise _fail(f"{args.config}: [coarsen] is quasi-static and takes no [drive]; for gas diffusion "
+                            "under a drive, set [params] permeability (m/s) with [drive] instead")  # fmt: skip
             try:
                 coarsen_settings(cfg["coarsen"], params)  # refuse bad input before building anything
             except ValueError as e:
@@ -184,7 +183,7 @@ def simulate(args: argparse.Namespace) -> int:
         if how:
             relax(mesh, params, method="newton" if how is True else how)
         if "coarsen" in cfg:
-            return _coarsen(cfg, args, mesh, params, Path(out), run)
+            return _coarsen(cfg, args, mesh, params, Path(out), run, fmt)
         drive = dict(cfg.get("drive", {}))
         active = drive.pop("active", "center")
         active = [central_bubble(mesh)] if active == "center" else [int(b) for b in active]

@@ -3,8 +3,8 @@
 Keys: ``permeability`` (m/s; overrides ``[params]``), ``duration`` (s), ``record_every``
 (s, default ``duration / 20``), and optionally ``step_fraction`` and ``vanish_fraction``
 (see :func:`solvers.dynamics.coarsen.coarsen`). The run directory gets ``trajectory.h5``
-(with its ``t2`` group), ``foam.pvd``, ``coarsening.json``; ``foam analyze DIR`` draws
-the coarsening figures.
+(with its ``t2`` group), ``foam.vtkhdf`` (or ``foam.pvd``, ``[run] vtk_format``) and
+``coarsening.json``; ``foam analyze DIR`` draws the coarsening figures.
 """
 
 from __future__ import annotations
@@ -59,12 +59,19 @@ def coarsen_settings(table: dict[str, Any], params: Params) -> tuple[Params, flo
 
 
 def run_coarsen(
-    mesh: FoamMesh, params: Params, table: dict[str, Any], out: Path, *, vtk: bool = True, progress: bool = True
+    mesh: FoamMesh,
+    params: Params,
+    table: dict[str, Any],
+    out: Path,
+    *,
+    vtk: bool = True,
+    vtk_format: str = "vtkhdf",
+    progress: bool = True,
 ) -> dict[str, Any]:
     """Run the ``[coarsen]`` table on ``mesh`` into ``out``; returns the run's summary (JSON-ready).
 
     Raises ``ValueError`` naming the key for an unknown key or a bad value.
     """
     p, duration, kw = coarsen_settings(table, params)
-    traj = coarsen(mesh, p, duration, out=out, vtk=vtk, progress=progress, **kw)
+    traj = coarsen(mesh, p, duration, out=out, vtk=vtk, vtk_format=vtk_format, progress=progress, **kw)
     return {"out": str(out), "frames": traj.n_frames, **traj.meta["coarsen"]}

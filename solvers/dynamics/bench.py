@@ -1,4 +1,4 @@
-"""``foam bench forces``, ``cycles``, ``step``, ``relax`` and ``coarsen``: the solver's figures, last line one JSON object."""
+"""``foam bench forces|cycles|step|relax|coarsen``: the solver's figures, last line one JSON object."""
 
 from __future__ import annotations
 

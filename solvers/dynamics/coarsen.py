@@ -73,6 +73,7 @@ def coarsen(
     progress: bool = True,
     relax_method: str | None = None,
     stop_bubbles: int | None = None,
+    vtk_format: str = "vtkhdf",
 ) -> Trajectory:
     """Coarsen ``mesh`` in place quasi-statically for ``duration`` seconds.
 
@@ -90,8 +91,9 @@ def coarsen(
         is the relaxed start, the last the end.
     out : str or Path, optional
         Directory for ``trajectory.h5`` (frames, T1s, and a ``t2`` group of the T2 log),
-        ``foam.pvd`` + ``.vtu`` frames (if ``vtk``) and ``coarsening.json`` (the
-        summary); default: frames kept in memory.
+        the ParaView series (if ``vtk``: ``foam.vtkhdf``, or ``foam.pvd`` + ``.vtu`` frames
+        with ``vtk_format="pvd"``) and ``coarsening.json`` (the summary); default: frames
+        kept in memory.
     step_fraction : float
         Gas step as a fraction of ``<A> / kappa`` (see the module docstring).
     vanish_fraction : float
@@ -105,6 +107,8 @@ def coarsen(
         ``method`` passed to :func:`solvers.relax` (default: relax's own).
     stop_bubbles : int, optional
         Stop early (recording the frame) once this few bubbles or fewer are left.
+    vtk_format : {"vtkhdf", "pvd"}
+        The ParaView series' format (as :class:`solvers.Simulation`'s).
 
     Returns
     -------
@@ -127,8 +131,10 @@ def coarsen(
         (see :meth:`_Run.step`), with the mesh at the start of that step.
     """
     check_coarsen_args(params, duration, record_every, step_fraction, vanish_fraction)
+    if vtk_format not in ("vtkhdf", "pvd"):
+        raise ValueError(f"vtk_format must be 'vtkhdf' or 'pvd', got {vtk_format!r}")
     rec_dt = duration / 20.0 if record_every is None else float(record_every)
-    run = _Run(mesh, params, out, vtk, {} if relax_method is None else {"method": relax_method})
+    run = _Run(mesh, params, out, vtk and vtk_format, {} if relax_method is None else {"method": relax_method})
     run.relax()
     run.record(0.0)
     bar = tqdm(total=duration, unit="s", disable=not progress, desc="coarsen")
@@ -171,7 +177,7 @@ def check_coarsen_args(
 class _Run:
     """The state of one coarsening run: gas ledger, logs, writers."""
 
-    def __init__(self, mesh: FoamMesh, params: Params, out: str | Path | None, vtk: bool,
+    def __init__(self, mesh: FoamMesh, params: Params, out: str | Path | None, vtk: str | bool,
                  relax_kw: dict[str, Any]) -> None:  # fmt: skip
         self.mesh, self.params, self.relax_kw = mesh, params, relax_kw
         self.kappa = von_neumann_rate(params)
@@ -185,12 +191,16 @@ class _Run:
         self.out = None if out is None else Path(out)
         self.frames: list[tuple[float, FoamMesh]] = []
         self.writer: TrajectoryWriter | None = None
-        self.series = None
+        self.series: Any = None
         if self.out is not None:
             self.out.mkdir(parents=True, exist_ok=True)
             meta = dict(units="m", y_axis="up", period=0.0, source="coarsening", params=params.to_dict())
             self.writer = TrajectoryWriter(self.out / "trajectory.h5", meta)
-            if vtk:
+            if vtk == "vtkhdf":
+                from foammesh.vtkhdf import VTKHDFWriter
+
+                self.series = VTKHDFWriter(self.out / "foam.vtkhdf")
+            elif vtk:
                 from foammesh.vtk import SeriesWriter
 
                 self.series = SeriesWriter(self.out / "foam.pvd", background=True)

@@ -27,7 +27,7 @@ def test_coarsening_run_end_to_end(config, tmp_path, capsys):
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert summary["frames"] == 3 and summary["duration"] == pytest.approx(8e3)
     assert abs(summary["gas_drift"]) < 1e-12
-    for f in ("trajectory.h5", "foam.pvd", "coarsening.json", "initial.foam.npz", "final.foam.npz"):
+    for f in ("trajectory.h5", "foam.vtkhdf", "coarsening.json", "initial.foam.npz", "final.foam.npz"):
         assert (out / f).exists(), f
     tr = Trajectory.load(out / "trajectory.h5")
     assert tr.meta["source"] == "coarsening" and tr.meta["params"]["permeability"] == 1e-3

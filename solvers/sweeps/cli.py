@@ -61,6 +61,7 @@ MODELS = {
     "four_bubble": "solvers.models.four_bubble:four_bubble",
     "three_film_mc": "solvers.sweeps.cli:three_film_sample",
     "dynamics": "solvers.sweeps.cli:dynamic_run",
+    "coarsening": "solvers.sweeps.coarsening:coarsening_run",
 }
 
 

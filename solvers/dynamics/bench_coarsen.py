@@ -1,5 +1,10 @@
 """``foam bench coarsen``: a Voronoi foam coarsened quasi-statically until a tenth of its bubbles remain.
 
+The default foam is a free raft closed to the gas (``open_outside=False``): its total gas is
+conserved and every bubble can vanish (edge ones by boundary T1s), the closest this code
+comes to the periodic foams of the scaling-state literature (``--air`` lets it lose gas to
+the atmosphere; ``--boundary pinned`` keeps a wall whose bubbles cannot vanish).
+
 JSON keys: ``wall_s`` (the coarsening, after the first relaxation), ``t2_count``,
 ``bubbles_left``, ``mu2`` (side-number variance of the bubbles with no film on the
 outside, at the end), ``von_neumann_rel_error`` (the largest ``|dA/dt - kappa (n - 6)| / kappa``
@@ -14,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from typing import Any
 
@@ -32,7 +38,9 @@ def add_coarsen(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--bubbles", type=int, default=10_000, help="bubbles of the Voronoi foam at the start")
     p.add_argument("--left", type=float, default=0.1, help="stop when this fraction of the bubbles is left")
     p.add_argument("--boundary", choices=("free", "pinned"), default="free",
-                   help="a free cluster (every bubble can vanish) or a pinned container closed to the gas")  # fmt: skip
+                   help="a free raft (any bubble can vanish) or a pinned container (wall bubbles cannot)")  # fmt: skip
+    p.add_argument("--air", action="store_true",
+                   help="let a free raft lose gas to the air (it evaporates in a few <A>/kappa)")  # fmt: skip
     p.add_argument("--lloyd", type=int, default=0, help="Lloyd steps of the Voronoi seeds (0: Poisson-Voronoi)")
     p.add_argument("--seed", type=int, default=0, help="foam seed")
     p.add_argument("--step-fraction", type=float, default=0.01, help="gas step in units of <A> / kappa")
@@ -81,7 +89,8 @@ def run_coarsen_bench(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     traj = coarsen(mesh, params, 1e3 * a0 / kappa, record_every=0.1 * a0 / kappa, out=args.out,
                    vtk=args.out is not None, progress=not args.no_progress, step_fraction=args.step_fraction,
-                   relax_method=args.relax_method, stop_bubbles=int(np.ceil(args.left * n0)))  # fmt: skip
+                   relax_method=args.relax_method, stop_bubbles=int(np.ceil(args.left * n0)),
+                   open_outside=bool(args.air))  # fmt: skip
     wall = time.perf_counter() - t0
     s = traj.meta["coarsen"]
     mean_area = np.array([np.nanmean(a) for a in traj.bubble_area])
@@ -89,7 +98,8 @@ def run_coarsen_bench(args: argparse.Namespace) -> int:
     fit: Any = np.polyfit(traj.time[late], mean_area[late], 1) if late.sum() >= 3 else [np.nan, np.nan]
     r2 = float(np.corrcoef(traj.time[late], mean_area[late])[0, 1] ** 2) if late.sum() >= 3 else float("nan")
     out = {
-        "bubbles": n0, "boundary": args.boundary, "wall_s": wall, "relax_s": relax_s, "steps": s["steps"],
+        "bubbles": n0, "boundary": args.boundary, "air": bool(args.air), "load": os.getloadavg()[0],
+        "wall_s": wall, "relax_s": relax_s, "steps": s["steps"],
         "t2_count": s["t2_count"], "t1_count": s["t1_count"], "bubbles_left": mesh.n_bubbles,
         "mu2_start": mu2_0, "mu2": interior_mu2(mesh), "von_neumann_rel_error": vn,
         "growth_over_kappa": float(fit[0] / kappa), "growth_r2": r2, "time_s": float(traj.time[-1]),

@@ -74,6 +74,7 @@ def coarsen(
     relax_method: str | None = None,
     stop_bubbles: int | None = None,
     vtk_format: str = "vtkhdf",
+    open_outside: bool | None = None,
 ) -> Trajectory:
     """Coarsen ``mesh`` in place quasi-statically for ``duration`` seconds.
 
@@ -109,6 +110,11 @@ def coarsen(
         Stop early (recording the frame) once this few bubbles or fewer are left.
     vtk_format : {"vtkhdf", "pvd"}
         The ParaView series' format (as :class:`solvers.Simulation`'s).
+    open_outside : bool, optional
+        Whether the films on the outside pass gas (default: a free cluster's do, to the air,
+        a pinned container's do not). ``False`` on a free cluster makes a gas-tight raft:
+        its total gas is conserved and every bubble, edge ones included (boundary T1s), can
+        vanish, the setting for the long-run scaling state.
 
     Returns
     -------
@@ -135,6 +141,7 @@ def coarsen(
         raise ValueError(f"vtk_format must be 'vtkhdf' or 'pvd', got {vtk_format!r}")
     rec_dt = duration / 20.0 if record_every is None else float(record_every)
     run = _Run(mesh, params, out, vtk and vtk_format, {} if relax_method is None else {"method": relax_method})
+    run.open_outside = open_outside
     run.relax()
     run.record(0.0)
     bar = tqdm(total=duration, unit="s", disable=not progress, desc="coarsen")
@@ -185,6 +192,7 @@ class _Run:
         self.gas_start = float(mesh.gas[: self.nb].sum())
         self.outside = 0.0  # gas (J) given to the atmosphere around a free cluster
         self.steps = self.unconverged = self.relax_t1 = self.refused = self.failures = 0
+        self.open_outside: bool | None = None
         self.frozen = np.zeros(self.nb, dtype=bool)  # bubbles whose films were closed after a failed relaxation
         self.t1: dict[str, list[Any]] = {k: [] for k in ("time", "cycle", "phase", "film", "lost", "gained", "xy")}
         self.t2: dict[str, list[Any]] = {k: [] for k in _T2_KEYS}
@@ -250,16 +258,16 @@ class _Run:
         area = m.bubble_areas()
         live = np.isfinite(area)
         P = face_pressures(m, p)
-        rates = face_gas_rates(m, p)
+        rates = face_gas_rates(m, p, open_outside=self.open_outside)
         with np.errstate(invalid="ignore"):
             dadt = rates[:nb] / (P[:nb] * p.gap)  # d(gas)/dt at fixed pressure: the area's rate to ~1e-4
             low = live & (dadt < 0) & (area + dt * dadt < vanish_fraction * np.nanmean(area))
         removable = interior_bubbles(m) if m.boundary == "pinned" else live  # a free edge can T1 (boundary T1s)
         doomed = low & removable & ~self.frozen
         low |= self.frozen
-        q_open = film_fluxes(m, p)
+        q_open = film_fluxes(m, p, open_outside=self.open_outside)
         if low.any():  # doomed bubbles empty at once below; boundary and frozen ones stop exchanging
-            rates = face_gas_rates(m, p, low)
+            rates = face_gas_rates(m, p, low, self.open_outside)
         m.gas[:nb] += dt * rates[:nb]
         self.outside += dt * float(rates[nb:].sum())
         sides = m.bubble_sides()
@@ -297,7 +305,7 @@ class _Run:
         he = self._halfedges(b)
         other = m.he_bubble[he ^ 1]
         outflow = np.where(he % 2 == 0, -q[he >> 1], q[he >> 1])
-        w = np.where((other < nb) | (m.boundary == "free"), np.maximum(outflow, 0.0), 0.0)
+        w = np.maximum(outflow, 0.0)  # zero through closed films
         if not w.sum() > 0:
             w = (other < nb).astype(float)
         saved = {n: getattr(m, n).copy() for n in FoamMesh.ARRAYS}

@@ -13,7 +13,9 @@ film area per second. Which films pass gas:
 
 - films between two bubbles, always;
 - films between a bubble and the outside of a **free cluster**: the atmosphere at
-  ``params.p_ext`` takes the gas (an infinite reservoir; the amount is reported);
+  ``params.p_ext`` takes the gas (an infinite reservoir; the amount is reported), unless the
+  caller closes them (``open_outside=False``: a gas-tight raft, whose bubbles all coarsen
+  among themselves);
 - films on the boundary of a **pinned container** do not: the container is closed to the
   gas, so the total gas content is conserved to round-off.
 
@@ -84,12 +86,15 @@ def face_pressures(mesh: FoamMesh, params: Params) -> np.ndarray:
     return P
 
 
-def film_fluxes(mesh: FoamMesh, params: Params, closed: np.ndarray | None = None) -> np.ndarray:
+def film_fluxes(
+    mesh: FoamMesh, params: Params, closed: np.ndarray | None = None, open_outside: bool | None = None
+) -> np.ndarray:
     """Gas flux (J/s, ``d(gas)/dt``) through every film slot, positive into the face of half-edge ``2f``.
 
     ``k l g (P[bubble[2f + 1]] - P[bubble[2f]])`` for a live film of arc length ``l``;
-    zero for dead films, for films on a pinned container's boundary, and for films of a
-    bubble in ``closed`` (a bool mask over bubble slots: bubbles whose films pass no gas).
+    zero for dead films, for films on the outside unless ``open_outside`` (default: a free
+    cluster's are open, a pinned container's closed), and for films of a bubble in
+    ``closed`` (a bool mask over bubble slots: bubbles whose films pass no gas).
     """
     nb = mesh.n_bubble_slots
     P = face_pressures(mesh, params)
@@ -98,7 +103,7 @@ def film_fluxes(mesh: FoamMesh, params: Params, closed: np.ndarray | None = None
     q = np.zeros(mesh.height.shape[0])
     lf = mesh.film_lengths()
     q[live] = params.permeability * params.gap * lf[live] * (P[right[live]] - P[left[live]])
-    if mesh.boundary == "pinned":
+    if not (mesh.boundary == "free" if open_outside is None else open_outside):
         q[live & ((left >= nb) | (right >= nb))] = 0.0
     if closed is not None:
         shut = np.r_[np.asarray(closed, dtype=bool), np.zeros(mesh.b_halfedge.size - nb, dtype=bool)]
@@ -106,13 +111,15 @@ def film_fluxes(mesh: FoamMesh, params: Params, closed: np.ndarray | None = None
     return q
 
 
-def face_gas_rates(mesh: FoamMesh, params: Params, closed: np.ndarray | None = None) -> np.ndarray:
+def face_gas_rates(
+    mesh: FoamMesh, params: Params, closed: np.ndarray | None = None, open_outside: bool | None = None
+) -> np.ndarray:
     """``d(gas)/dt`` (J/s) of every face slot from :func:`film_fluxes`; exterior faces get the outside's share.
 
     The entries sum to zero up to round-off: what bubbles lose, other bubbles or the
     outside gain.
     """
-    q = film_fluxes(mesh, params, closed)
+    q = film_fluxes(mesh, params, closed, open_outside)
     live = np.flatnonzero(mesh.he_origin[0::2] >= 0)
     n = mesh.b_halfedge.size
     return np.bincount(mesh.he_bubble[2 * live], q[live], n) - np.bincount(mesh.he_bubble[2 * live + 1], q[live], n)

@@ -13,8 +13,12 @@ from foammesh.cli import main
         (["bench", "forces", "--bubbles", "40", "--repeat", "3"], {"ns_per_film", "films"}),
         (["bench", "step", "--bubbles", "40"], {"jacobian_ms", "lu_ms", "solve_ms", "rate_ms", "unknowns"}),
         (["bench", "relax", "--bubbles", "30"], {"wall_s", "newton_iterations", "energy", "bubbles"}),
+        (
+            ["bench", "coarsen", "--bubbles", "40", "--left", "0.8", "--no-progress"],
+            {"wall_s", "t2_count", "bubbles_left", "mu2", "von_neumann_rel_error"},
+        ),
     ],
-    ids=["forces", "step", "relax"],
+    ids=["forces", "step", "relax", "coarsen"],
 )
 def test_bench_prints_one_json_object_last(argv, keys, capsys):
     assert main(argv) == 0

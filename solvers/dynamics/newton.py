@@ -83,6 +83,7 @@ class _Layout:
         self.free = np.flatnonzero(free)
         vdof = np.full(nv, -1, dtype=np.int64)
         vdof[self.free] = 2 * np.arange(self.free.size)
+        self.gauge = _gauge(mesh, self.free) if not (mesh.pinned & (mesh.v_halfedge >= 0)).any() else []
         self.films = mesh.film_ids()
         nfl = self.films.size
         self.n = n = 2 * self.free.size + nfl
@@ -90,6 +91,9 @@ class _Layout:
         va, vb = vdof[ends[:, 0]], vdof[ends[:, 1]]
         idx = np.column_stack([va, np.where(va >= 0, va + 1, -1), vb, np.where(vb >= 0, vb + 1, -1),
                                2 * self.free.size + np.arange(nfl)])  # fmt: skip
+        self.idx_all = idx.copy()  # every free dof (the gradient)
+        for d in self.gauge:  # held still: out of the matrix (a zero step there)
+            idx[idx == d] = -1
         self.idx = idx
         self.bubbles = mesh.bubble_ids()
         self.nb = nb = self.bubbles.size
@@ -111,6 +115,7 @@ class _Layout:
             g_rows.append(idx[m])
             g_cols.append(n + np.broadcast_to(side[:, None], idx.shape)[m])
         d = np.arange(size)
+        self.unit_rows = np.array(self.gauge, dtype=np.int64)  # identity rows of the gauge dofs
         rows = np.concatenate([wr, *g_rows, d])
         cols = np.concatenate([wc, *g_cols, d])
         keys = np.unique(rows * size + cols)
@@ -222,13 +227,14 @@ class _Foam:
         k = d1e[lay.left] - d1e[lay.right]
         grad_local = gl + k[:, None] * gs
         grad = np.zeros(lay.n + 1)
-        np.add.at(grad, lay.idx.ravel(), grad_local.ravel())  # fixed dofs (-1) land in the spare slot
+        np.add.at(grad, lay.idx_all.ravel(), grad_local.ravel())  # fixed dofs (-1) land in the spare slot
         w = (hl + k[:, None, None] * hs).reshape(nfl, 25)
         data = np.zeros(lay.indices.size)
         data += np.bincount(lay.pos_w, weights=w[lay.w_mask], minlength=data.size)
         for sign, mask, pos in zip((1.0, -1.0), lay.g_masks, lay.pos_g, strict=True):
             data += np.bincount(pos, weights=sign * gs[mask], minlength=data.size)
         data[lay.pos_d[lay.n :]] -= 1.0 / d2
+        data[lay.pos_d[lay.unit_rows]] = 1.0
         return grad[: lay.n], data, area, d1, d2
 
     def trial(
@@ -265,6 +271,19 @@ class _Foam:
             H[lay.films] += g.T @ y
         length, area = self.values(X, H)
         return X, H, length, area
+
+
+def _gauge(mesh: FoamMesh, free: np.ndarray) -> list[int]:
+    """Dofs that hold a free cluster's rigid motions: both coordinates of one vertex and the coordinate of a
+    far vertex across the line between them (the energy does not change under rigid motions, so its minimum
+    does not move; Newton's matrix is then not singular)."""
+    if free.size < 2:
+        return []
+    xy = mesh.xy[free]
+    i = int(np.argmin(xy[:, 0] + xy[:, 1]))
+    j = int(np.argmax(np.hypot(*(xy - xy[i]).T)))
+    dx, dy = np.abs(xy[j] - xy[i])
+    return [2 * i, 2 * i + 1, 2 * j + (1 if dx >= dy else 0)]
 
 
 def _step_cap(foam: _Foam, dq: np.ndarray, floor: np.ndarray) -> tuple[float, int]:
@@ -362,7 +381,7 @@ def minimise(
             continue
         res.iterations += 1
         lay = foam.lay
-        step = _newton_step(lay, data, grad, d2, delta_last, res)
+        step = _newton_step(lay, data, grad, d2, delta_last, foam.X, res)
         if step is None:
             break
         dq, gdq, delta_last = step
@@ -416,25 +435,43 @@ def _chords(foam: _Foam) -> np.ndarray:
 
 
 def _newton_step(lay: _Layout, data: np.ndarray, grad: np.ndarray, d2: np.ndarray, delta_last: float,
-                 res: NewtonResult) -> tuple[np.ndarray, np.ndarray, float] | None:  # fmt: skip
+                 X: np.ndarray, res: NewtonResult) -> tuple[np.ndarray, np.ndarray, float] | None:  # fmt: skip
     """Newton's step ``dq``, the areas' change ``G dq`` it predicts, and the Hessian shift used.
 
-    Inertia correction (IPOPT): first without shift (but 1e-10, for a free cluster's
-    rigid motions); if the reduced Hessian is not positive definite, or the step is
-    not a descent direction, shift by ``max(1e-4, delta_last / 3)`` and then 8 times
-    more each time. None if no shift below 1e12 works.
+    Inertia correction (IPOPT's): first with the last shift over 3 (0 after an
+    unshifted step); if the reduced Hessian is not positive definite, or the step is
+    not a descent direction, with ``max(1e-4, delta_last / 3)`` and then 8 times more
+    each time. None if no shift below 1e12 works.
     """
     rhs = np.r_[-grad, np.zeros(lay.nb)]
-    delta = 1e-10
+    rhs[lay.unit_rows] = 0.0  # the gauge does not move in the solve
+    delta = 0.0
+    first = True
     while delta < 1e12:
         d = data.copy()
         d[lay.pos_d[: lay.n]] += delta
         x, _ = lay.solve(d, rhs)
         res.factorisations += 1
         if x is not None and float(grad @ x[: lay.n]) < 0:
-            return x[: lay.n], x[lay.n :] / d2, (delta if delta > 1e-10 else 0.0)
-        delta = max(1e-4, delta_last / 3.0) if delta == 1e-10 else 8.0 * delta
+            return _unrigid(lay, x[: lay.n], X), x[lay.n :] / d2, delta
+        delta = max(1e-4, delta_last / 3.0, delta) if first else 8.0 * delta
+        first = False
     return None
+
+
+def _unrigid(lay: _Layout, dq: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """``dq`` less its rigid part (a free cluster's gauge holds three coordinates, which the rest then moves
+    around): the least-squares translation and infinitesimal rotation of the vertices' moves is taken out."""
+    if not lay.gauge:
+        return dq
+    nfree = lay.free.size
+    d = dq[: 2 * nfree].reshape(nfree, 2)
+    r = X[lay.free] - X[lay.free].mean(axis=0)
+    t = d.mean(axis=0)
+    w = float(np.sum(r[:, 0] * d[:, 1] - r[:, 1] * d[:, 0]) / max(float(np.sum(r * r)), 1e-300))
+    out = dq.copy()
+    out[: 2 * nfree] = (d - t - w * np.column_stack([-r[:, 1], r[:, 0]])).ravel()
+    return out
 
 
 def _no_equilibrium(mesh: FoamMesh, f: int, chord: float) -> None:

@@ -49,6 +49,7 @@ def write_evolver(
     tension: float = 1.0,
     segments_per_film: int = 4,
     unit: float | None = None,
+    volumes: np.ndarray | None = None,
 ) -> Path:
     """Write ``mesh`` as a Surface Evolver 2D string-model datafile; returns the path.
 
@@ -65,6 +66,9 @@ def write_evolver(
         Length unit of the written coordinates, in mesh units; default the
         mean bubble diameter ``sqrt(4 mean(A) / pi)``. Areas are written in
         ``unit**2``.
+    volumes : ndarray, optional
+        Body volumes (target areas, mesh units squared), one per bubble slot
+        (indexed by bubble id); default the bubbles' exact current areas.
 
     Raises
     ------
@@ -88,6 +92,17 @@ def write_evolver(
     bad = np.flatnonzero(~(areas > 0))
     if bad.size:
         raise ValueError(f"bubble {bids[bad[0]]} has area {areas[bad[0]]!r}; Evolver needs positive areas")
+    if volumes is not None:
+        volumes = np.asarray(volumes, dtype=float)
+        if volumes.shape != (mesh.n_bubble_slots,):
+            raise ValueError(
+                f"volumes must have one value per bubble slot ({mesh.n_bubble_slots}), got {volumes.shape}"
+            )
+        bad = np.flatnonzero(~(np.isfinite(volumes[bids]) & (volumes[bids] > 0)))
+        if bad.size:
+            raise ValueError(
+                f"volume of bubble {bids[bad[0]]} must be positive and finite, got {volumes[bids[bad[0]]]!r}"
+            )
     if unit is None:
         unit = float(np.sqrt(4.0 * areas.mean() / np.pi))
     unit = float(unit)
@@ -143,7 +158,8 @@ def write_evolver(
         lines.append(f"{i + 1} " + " ".join(str(int(e)) for e in loop) + f"  // foam bubble {bids[i]}")
     lines += ["", "bodies"]
     for i in range(bids.size):
-        lines.append(f"{i + 1} {i + 1}  volume {float(areas[i]) / unit**2:.17g}")
+        vol = float(areas[i] if volumes is None else volumes[bids[i]])
+        lines.append(f"{i + 1} {i + 1}  volume {vol / unit**2:.17g}")
     lines.append("")
     path = Path(path)
     path.write_text("\n".join(lines))

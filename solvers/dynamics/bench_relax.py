@@ -1,11 +1,17 @@
-"""``foam bench relax``: Newton's relaxation of a free cluster.
+"""``foam bench relax``: Newton's relaxation of a free cluster, optionally side by side with Surface Evolver.
 
 The input is Surface Evolver users' first exercise: a free cluster of ``N``
 bubbles given as polygons, the Voronoi cells of a hexagonal lattice whose seeds
 are moved by a quarter spacing in random directions (:func:`jittered_hex_polygons`),
 5 mm bubbles, gas set so every bubble's target is the mean area (``--gas mean``,
 default) or its polygon's own area (``--gas own``); ``--input voronoi`` takes a
-Voronoi foam with two Lloyd steps instead. Last line: one JSON object.
+Voronoi foam with two Lloyd steps instead. ``--input evolver-cluster`` relaxes the
+hexagonal cluster at fixed areas (the targets) and also with Surface Evolver
+(:func:`solvers.dynamics.surface_evolver.compare`): both times (foammesh's wall
+time, Evolver's CPU clock refined twice), the relative energy difference to Evolver's
+energy extrapolated to infinitely many segments, the films where the final
+topologies differ, and Evolver started at foammesh's equilibrium (same topology)
+for the energy difference there. Last line: one JSON object.
 """
 
 from __future__ import annotations
@@ -63,8 +69,10 @@ def add_relax(subparsers: argparse._SubParsersAction) -> None:
     """Add ``relax`` to ``foam bench``."""
     p = subparsers.add_parser("relax", help="Newton relaxation of a free cluster")
     p.add_argument("--bubbles", type=int, default=1000, help="bubbles in the cluster")
-    p.add_argument("--input", choices=("hex", "voronoi"), default="hex",
-                   help="hex: a jittered hexagonal cluster; voronoi: a free Voronoi foam, 2 Lloyd steps")  # fmt: skip
+    p.add_argument("--input", choices=("hex", "evolver-cluster", "voronoi"), default="hex",
+                   help="hex: a jittered hexagonal cluster; evolver-cluster: the same at fixed areas, also relaxed "
+                        "by Surface Evolver; voronoi: a free Voronoi foam, 2 Lloyd steps")  # fmt: skip
+    p.add_argument("--refinements", type=int, default=3, help="Evolver: refinements after the first relaxation")
     p.add_argument("--gas", choices=("mean", "own"), default="mean", help="targets: the mean area, or each its own")
     p.add_argument("--fixed", choices=("gas", "area"), default="gas", help="what relax holds")
     p.add_argument("--seed", type=int, default=0, help="jitter / Voronoi seed")
@@ -77,16 +85,25 @@ def run_relax(args: argparse.Namespace) -> int:
         mesh = fm.voronoi_foam(args.bubbles, seed=args.seed, boundary="free", lloyd=2)
     else:
         mesh = hex_cluster(args.bubbles, args.gas, args.seed)
+    start = mesh.copy()
+    evolver = args.input == "evolver-cluster"
+    targets = None
+    if evolver or args.fixed == "area":  # the targets the gas was set for: the mean area, or each its own
+        a = mesh.bubble_areas()
+        targets = np.full(a.size, np.nanmean(a)) if args.gas == "mean" and args.input != "voronoi" else a
     params = Params()
     relax(fm.voronoi_foam(9, seed=0, boundary="free"), params)  # compile the kernels outside the timing
     t0 = time.perf_counter()
-    rep = relax(mesh, params, fixed=args.fixed, progress=True)
+    cpu0 = time.process_time()
+    rep = relax(mesh, params, areas=targets, progress=True)
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - cpu0
     out = {
         "bubbles": mesh.n_bubbles,
         "input": args.input,
-        "fixed": args.fixed,
+        "fixed": "gas" if targets is None else "area",
         "wall_s": wall,
+        "cpu_s": cpu,
         "converged": rep.converged,
         "t1_count": rep.t1_count,
         "boundary_t1_count": rep.boundary_t1_count,
@@ -101,5 +118,11 @@ def run_relax(args: argparse.Namespace) -> int:
     print(f"relax {mesh.n_bubbles} bubbles: {wall:.3f} s, {rep.newton_iterations} Newton iterations, "
           f"{rep.t1_count} T1s, angles within {rep.max_angle_error_deg:.2g} deg, "
           f"Laplace {rep.max_laplace_error:.2g}")  # fmt: skip
+    if evolver:
+        from solvers.dynamics.surface_evolver import compare
+
+        out.update(compare(start, mesh, targets, wall, refinements=args.refinements))
+        print(f"Surface Evolver: {out['evolver_refined_twice_s']:.3f} s CPU refined twice, energy difference "
+              f"{out['energy_rel_diff']:.3g} (same topology: {out['energy_rel_diff_same_topology']:.3g})")  # fmt: skip
     print(json.dumps(out))
     return 0

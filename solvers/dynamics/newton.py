@@ -101,6 +101,8 @@ class _Layout:
         bmap[self.bubbles] = np.arange(nb)
         faces = mesh.he_bubble.reshape(-1, 2)[self.films]
         self.left, self.right = bmap[faces[:, 0]], bmap[faces[:, 1]]
+        self.left_slot = np.where(self.left >= 0, self.left, nb)  # the outside in a spare slot nb
+        self.right_slot = np.where(self.right >= 0, self.right, nb)
         size = n + nb
         # W: the 25 (j, k) pairs of every film with both dofs free, upper triangle.
         r = np.repeat(idx, 5, axis=1)
@@ -118,9 +120,10 @@ class _Layout:
         self.unit_rows = np.array(self.gauge, dtype=np.int64)  # identity rows of the gauge dofs
         rows = np.concatenate([wr, *g_rows, d])
         cols = np.concatenate([wc, *g_cols, d])
-        keys = np.unique(rows * size + cols)
-        self.indptr = np.searchsorted(keys // size, np.arange(size + 1)).astype(np.int64)
-        self.indices = (keys % size).astype(np.int64)
+        pat = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(size, size))
+        pat.sum_duplicates()  # sorted, unique
+        self.indptr, self.indices = pat.indptr.astype(np.int64), pat.indices.astype(np.int64)
+        keys = np.repeat(np.arange(size, dtype=np.int64), np.diff(self.indptr)) * size + self.indices
         self.pos_w = np.searchsorted(keys, wr * size + wc)
         self.pos_g = [np.searchsorted(keys, r_ * size + c_) for r_, c_ in zip(g_rows, g_cols, strict=True)]
         self.pos_d = np.searchsorted(keys, d * size + d)
@@ -136,10 +139,8 @@ class _Layout:
             except pardiso.PardisoError:
                 return None, False
             pos, neg, _ = self.solver.inertia()
-            if neg != self.nb or pos != self.n:
-                return None, False
             x = lu.solve(rhs)
-            return (x if np.all(np.isfinite(x)) else None), True
+            return (x if np.all(np.isfinite(x)) else None), (neg == self.nb and pos == self.n)
         upper = sp.csr_matrix((data, self.indices, self.indptr), shape=(self.size, self.size))
         k = (upper + sp.triu(upper, 1).T).tocsc()
         try:
@@ -174,10 +175,9 @@ class _Foam:
         lay = self.lay
         length, seg = film_values(X, self.m.he_origin, H, lay.films, np.empty(lay.films.size),
                                   np.empty(lay.films.size))  # fmt: skip
-        area = np.zeros(lay.nb + 1)
-        np.add.at(area, lay.left, seg)
-        np.subtract.at(area, lay.right, seg)
-        return length, area[: lay.nb]  # index -1 (the outside) lands in the spare last slot
+        nb = lay.nb
+        area = np.bincount(lay.left_slot, seg, nb + 1) - np.bincount(lay.right_slot, seg, nb + 1)
+        return length, area[:nb]  # the outside lands in the spare last slot
 
     def psi(self, area: np.ndarray, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``psi'`` and ``psi''`` of every bubble at scaled areas ``area``."""
@@ -226,8 +226,8 @@ class _Foam:
         d1e = np.r_[d1, 0.0]
         k = d1e[lay.left] - d1e[lay.right]
         grad_local = gl + k[:, None] * gs
-        grad = np.zeros(lay.n + 1)
-        np.add.at(grad, lay.idx_all.ravel(), grad_local.ravel())  # fixed dofs (-1) land in the spare slot
+        slots = np.where(lay.idx_all >= 0, lay.idx_all, lay.n).ravel()  # fixed dofs land in the spare slot n
+        grad = np.bincount(slots, grad_local.ravel(), lay.n + 1)
         w = (hl + k[:, None, None] * hs).reshape(nfl, 25)
         data = np.zeros(lay.indices.size)
         data += np.bincount(lay.pos_w, weights=w[lay.w_mask], minlength=data.size)
@@ -237,39 +237,42 @@ class _Foam:
         data[lay.pos_d[lay.unit_rows]] = 1.0
         return grad[: lay.n], data, area, d1, d2
 
-    def trial(
-        self, dq: np.ndarray, alpha: float, goal: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Scaled positions, heights, film lengths and bubble lengths after ``alpha * dq``, areas corrected to ``goal``.
+    def corrector(self) -> tuple[sp.csr_matrix, object] | None:
+        """``G_h`` (d areas / d heights) at the current state and the LU of ``G_h G_h^T``, for :meth:`trial`."""
+        lay = self.lay
+        gh = height_area_gradient(self.X, self.m.he_origin, self.H, lay.films, np.empty(lay.films.size))
+        cols = np.arange(gh.size)
+        rows = np.r_[lay.left_slot, lay.right_slot]  # the outside: a spare row nb, dropped
+        g = sp.csr_matrix((np.r_[gh, -gh], (rows, np.r_[cols, cols])), shape=(lay.nb + 1, gh.size))[: lay.nb]
+        try:
+            return g, splu((g @ g.T).tocsc())
+        except RuntimeError:
+            return None
+
+    def trial(self, dq: np.ndarray, alpha: float, goal: np.ndarray, corrector) -> tuple[np.ndarray, ...]:
+        """Scaled positions, heights, film lengths and bubble areas after ``alpha * dq``, areas corrected to ``goal``.
 
         The second-order correction: the step is linear in the areas, but the areas are
         not, and the bubbles' stiffness (``psi''``, ~1e4 at 1 atm) turns an area error of
         the step's second order into pressure errors that make the Hessian indefinite. So
         the heights are then moved by the least-norm change that brings the areas to the
-        linear model's prediction ``goal`` (two Gauss-Newton passes, as
-        :func:`solvers.dynamics.conserve.restore_areas`).
+        linear model's prediction ``goal``: up to three passes with ``corrector``'s
+        ``G_h`` (taken at the step's start; a simplified Gauss-Newton).
         """
         lay = self.lay
         X, H = self.X.copy(), self.H.copy()
         nfree = lay.free.size
         X[lay.free] += alpha * dq[: 2 * nfree].reshape(nfree, 2)
         H[lay.films] += alpha * dq[2 * nfree :]
-        for _ in range(2):
+        length, area = self.values(X, H)
+        err = goal - area
+        for _ in range(3):
+            if corrector is None or not np.all(np.isfinite(err)) or np.abs(err).max(initial=0.0) < 1e-14:
+                break
+            g, lu = corrector
+            H[lay.films] += g.T @ lu.solve(err)
             length, area = self.values(X, H)
             err = goal - area
-            if not np.all(np.isfinite(err)) or np.abs(err).max(initial=0.0) < 1e-14:
-                break
-            gh = height_area_gradient(X, self.m.he_origin, H, lay.films, np.empty(lay.films.size))
-            cols = np.arange(gh.size)
-            rows = np.r_[lay.left, lay.right]
-            rows[rows < 0] = lay.nb  # the outside: a spare row, dropped
-            g = sp.csr_matrix((np.r_[gh, -gh], (rows, np.r_[cols, cols])), shape=(lay.nb + 1, gh.size))[: lay.nb]
-            try:
-                y = splu((g @ g.T).tocsc()).solve(err)
-            except RuntimeError:
-                break
-            H[lay.films] += g.T @ y
-        length, area = self.values(X, H)
         return X, H, length, area
 
 
@@ -391,8 +394,10 @@ def minimise(
         alpha = min(1.0, radius / max(float(np.abs(dq).max()), 1e-300), cap)
         length0, _ = foam.values(foam.X, foam.H)
         slope = float(grad @ dq)
+        alpha0 = alpha
+        corrector = foam.corrector()
         for _ in range(30):
-            X, H, length1, area1 = foam.trial(dq, alpha, area + alpha * gdq)
+            X, H, length1, area1 = foam.trial(dq, alpha, area + alpha * gdq, corrector)
             dphi = float(np.sum(length1 - length0)) + foam.dpsi(area, area1, mu)
             noise = 1e-13 * (1.0 + float(np.sum(length0)))
             if dphi <= 1e-4 * alpha * slope or (dphi <= noise and alpha == 1.0 and gmax < 1e-6):
@@ -404,7 +409,8 @@ def minimise(
         foam.X, foam.H = X, H
         foam.write()
         moved = alpha * float(np.abs(dq).max())
-        radius = min(1.0, max(radius, 2.0 * moved)) if alpha == 1.0 else max(moved, 1e-6)
+        # The trust radius grows while the line search takes the whole (capped) step, shrinks to what it took.
+        radius = min(1.0, max(radius, 2.0 * moved)) if alpha == alpha0 else max(moved, 1e-6)
         if progress is not None:
             progress(res.iterations, res.residual)
         if limiting >= 0 and not (t1 and mesh.can_t1(int(lay.films[limiting]))):
@@ -419,8 +425,7 @@ def minimise(
             mu_slot[:] = 0.0
             mu_slot[foam.lay.bubbles] = mu
             foam = _Foam(mesh, params, x0, l0, tg)
-            mu = mu_slot[foam.lay.bubbles]
-            delta_last, radius = 0.0, 0.25
+            mu = mu_slot[foam.lay.bubbles]  # the shift and the trust radius carry over
     if tg is not None:
         _, area = foam.values(foam.X, foam.H)
         d1, _ = foam.psi(area, mu)
@@ -438,24 +443,22 @@ def _newton_step(lay: _Layout, data: np.ndarray, grad: np.ndarray, d2: np.ndarra
                  X: np.ndarray, res: NewtonResult) -> tuple[np.ndarray, np.ndarray, float] | None:  # fmt: skip
     """Newton's step ``dq``, the areas' change ``G dq`` it predicts, and the Hessian shift used.
 
-    Inertia correction (IPOPT's): first with the last shift over 3 (0 after an
-    unshifted step); if the reduced Hessian is not positive definite, or the step is
-    not a descent direction, with ``max(1e-4, delta_last / 3)`` and then 8 times more
-    each time. None if no shift below 1e12 works.
+    Inertia correction (after IPOPT's): first without shift; if the reduced Hessian
+    is not positive definite, or the step is not a descent direction, with
+    ``max(1e-4, delta_last / 3)`` (the shifts needed lately, fading) and then 8 times
+    more each time. Returns the shift to remember. None if no shift below 1e12 works.
     """
     rhs = np.r_[-grad, np.zeros(lay.nb)]
     rhs[lay.unit_rows] = 0.0  # the gauge does not move in the solve
     delta = 0.0
-    first = True
     while delta < 1e12:
         d = data.copy()
         d[lay.pos_d[: lay.n]] += delta
-        x, _ = lay.solve(d, rhs)
+        x, ok = lay.solve(d, rhs)
         res.factorisations += 1
-        if x is not None and float(grad @ x[: lay.n]) < 0:
-            return _unrigid(lay, x[: lay.n], X), x[lay.n :] / d2, delta
-        delta = max(1e-4, delta_last / 3.0, delta) if first else 8.0 * delta
-        first = False
+        if x is not None and ok and float(grad @ x[: lay.n]) < 0:
+            return _unrigid(lay, x[: lay.n], X), x[lay.n :] / d2, max(delta, delta_last / 3.0)
+        delta = max(1e-4, delta_last / 3.0) if delta == 0.0 else 8.0 * delta
     return None
 
 

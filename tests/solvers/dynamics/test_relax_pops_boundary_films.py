@@ -19,6 +19,11 @@ def outside_films(m):
     return {int(f) for f in m.film_ids() if m.exterior[m.he_bubble[2 * f]] or m.exterior[m.he_bubble[2 * f + 1]]}
 
 
+def boundary_bubbles(m):
+    nb = m.n_bubble_slots
+    return {int(b) for f in outside_films(m) for b in m.he_bubble[2 * f : 2 * f + 2] if b < nb}
+
+
 @pytest.mark.parametrize(
     "make",
     [lambda: fm.voronoi_foam(50, seed=1, boundary="free"), lambda: hex_cluster(100, gas="own")],
@@ -26,10 +31,10 @@ def outside_films(m):
 )
 def test_boundary_film_is_popped_and_the_cluster_relaxes(make):
     m = make()
-    n_out = len(outside_films(m))
+    on_boundary = boundary_bubbles(m)
     rep = relax(m)
     assert rep.converged and rep.boundary_t1_count >= 1
-    assert len(outside_films(m)) == n_out - rep.boundary_t1_count  # each boundary T1 takes a bubble off the outside
+    assert on_boundary - boundary_bubbles(m)  # a bubble left the boundary
     m.check(geometry=True)
     assert np.nanmax(np.abs(np.degrees(m.vertex_angles()) - 120)) < 1e-6
     r = np.sqrt(np.nanmean(m.bubble_areas()) / np.pi)

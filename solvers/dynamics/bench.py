@@ -12,6 +12,7 @@ import foammesh as fm
 from solvers.dynamics.bench_coarsen import add_coarsen
 from solvers.dynamics.bench_cycles import add_cycles
 from solvers.dynamics.bench_relax import add_relax
+from solvers.dynamics.bench_soak import add_soak
 from solvers.dynamics.bench_step import add_step
 from solvers.dynamics.params import Params
 from solvers.dynamics.system import FoamSystem
@@ -26,6 +27,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run_forces)
     add_cycles(subparsers)
     add_step(subparsers)
+    add_soak(subparsers)
     add_relax(subparsers)
     add_coarsen(subparsers)
 

@@ -4,7 +4,10 @@ A cycle of the paper's protocol takes about the same number of steps at any
 size (~270-290 at rtol 1e-6, atol 1e-9 m, for 10^3 and for 10^4 bubbles), with
 0.7-1.1 factorisations and ~4 solves per step, so these per-step figures give
 the growth of a cycle's cost from 10^3 to 10^5 bubbles without running one.
-``lu_backend`` says which sparse LU did the work (PARDISO or SuperLU).
+``lu_backend`` says which sparse LU did the work (PARDISO or SuperLU). With
+``--solver iterative`` or ``both`` it also times the iterative solve
+(:mod:`solvers.dynamics.krylov`): the incomplete LU (``ilu_ms``) and one GMRES
+solve (``gmres_solve_ms``, ``gmres_iterations``, ``gmres_rel_error`` against the LU).
 """
 
 from __future__ import annotations
@@ -26,6 +29,8 @@ def add_step(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("step", help="one implicit step's Jacobian, LU, solve and rate: ms each")
     p.add_argument("--bubbles", type=int, default=10_000, help="bubbles of the free Voronoi disk")
     p.add_argument("--h", type=float, default=0.05, help="step (s) in the matrix I - h J")
+    p.add_argument("--solver", choices=("direct", "iterative", "both"), default="direct",
+                   help="linear solve(s) to time: the sparse LU, GMRES on an incomplete LU, or both")  # fmt: skip
     p.set_defaults(func=run_step)
 
 
@@ -50,23 +55,32 @@ def run_step(args: argparse.Namespace) -> int:
     repeat = 5 if args.bubbles <= 20_000 else 2
     t_rate = _best(lambda: system.rate(0.0, y), 3 * repeat)
     t_jac = _best(lambda: foam.jacobian(0.0, y), repeat)
-    t_lu = _best(lambda: _lu(eye - args.h * jac), repeat)
-    lu = _lu(eye - args.h * jac)
     b = system.rate(0.0, y)
-    t_solve = _best(lambda: _solve(lu, b), 3 * repeat)
-    out = {
-        "bubbles": mesh.n_bubbles,
-        "unknowns": int(y.size + mesh.n_bubble_slots),
-        "lu_fill": _fill(lu[0]),
-        "lu_backend": "superlu" if hasattr(lu[0], "L") else "pardiso",
-        "rate_ms": 1e3 * t_rate,
-        "jacobian_ms": 1e3 * t_jac,
-        "lu_ms": 1e3 * t_lu,
-        "solve_ms": 1e3 * t_solve,
-    }
-    print(f"{out['bubbles']} bubbles, {out['unknowns']} unknowns: rate {out['rate_ms']:.2f} ms, "
-          f"Jacobian {out['jacobian_ms']:.1f} ms, LU {out['lu_ms']:.1f} ms (fill {out['lu_fill']}), "
-          f"solve {out['solve_ms']:.2f} ms")  # fmt: skip
+    out: dict[str, object] = {"bubbles": mesh.n_bubbles, "unknowns": int(y.size + mesh.n_bubble_slots),
+                              "rate_ms": 1e3 * t_rate, "jacobian_ms": 1e3 * t_jac}  # fmt: skip
+    x_lu = None
+    if args.solver in ("direct", "both"):
+        t_lu = _best(lambda: _lu(eye - args.h * jac), repeat)
+        lu = _lu(eye - args.h * jac)
+        t_solve = _best(lambda: _solve(lu, b), 3 * repeat)
+        x_lu = _solve(lu, b)
+        out.update(lu_fill=_fill(lu[0]), lu_backend="superlu" if hasattr(lu[0], "L") else "pardiso",
+                   lu_ms=1e3 * t_lu, solve_ms=1e3 * t_solve)  # fmt: skip
+        print(f"{out['bubbles']} bubbles, {out['unknowns']} unknowns: rate {t_rate * 1e3:.2f} ms, "
+              f"Jacobian {t_jac * 1e3:.1f} ms, LU {t_lu * 1e3:.1f} ms (fill {out['lu_fill']}), "
+              f"solve {t_solve * 1e3:.2f} ms")  # fmt: skip
+    if args.solver in ("iterative", "both"):
+        t_ilu = _best(lambda: _lu(eye - args.h * jac, "iterative"), 1)
+        it = _lu(eye - args.h * jac, "iterative")
+        t0 = time.perf_counter()
+        x_it = _solve(it, b)
+        t_gmres = time.perf_counter() - t0
+        out.update(ilu_ms=1e3 * t_ilu, ilu_fill=it[0].nnz(), gmres_solve_ms=1e3 * t_gmres,
+                   gmres_iterations=it[0].iterations)  # fmt: skip
+        if x_lu is not None:
+            out["gmres_rel_error"] = float(np.abs(x_it - x_lu).max() / np.abs(x_lu).max())
+        print(f"iterative: incomplete LU {t_ilu * 1e3:.1f} ms (fill {out['ilu_fill']}), GMRES solve "
+              f"{t_gmres * 1e3:.1f} ms in {it[0].iterations} iterations")  # fmt: skip
     print(json.dumps(out))
     return 0
 

@@ -18,6 +18,10 @@ from typing import Any
 MODELS = ("paper", "variational")
 
 
+#: Choices of :attr:`Params.linear_solver`.
+LINEAR_SOLVERS = ("auto", "direct", "iterative")
+
+
 @dataclass
 class Params:
     """Parameters of the force model and the integration (SI units).
@@ -82,6 +86,12 @@ class Params:
         difference, ``d(n R T)/dt = k (l g) (P_other - P_own)`` through a film of arc
         length ``l`` (Princen and Mason's k; ~1e-4 to 1e-3 m/s for air through soap films).
         0 (the default) is an impermeable foam; see :mod:`solvers.dynamics.permeation`.
+    linear_solver : {"auto", "direct", "iterative"}
+        The implicit step's linear solve (:mod:`solvers.dynamics.stiff`): ``"direct"``
+        sparse LU (PARDISO; SuperLU without MKL), ``"iterative"`` GMRES preconditioned
+        by an incomplete LU of the same matrix; ``"auto"`` chooses by size, and picks the
+        direct LU at every size measured (10^3 to 10^5 bubbles: the iterative solve was
+        slower at each, see :data:`solvers.dynamics.krylov.ITERATIVE_FROM`).
     """
 
     tension: float = 0.05
@@ -102,6 +112,7 @@ class Params:
     max_step: float = 1.0
     max_speed: float = 100.0
     permeability: float = 0.0
+    linear_solver: str = "auto"
 
     def __post_init__(self) -> None:
         self.validate()
@@ -123,6 +134,8 @@ class Params:
             raise ValueError(f"parameter t1_new_length ({self.t1_new_length}) must exceed t1_length ({self.t1_length})")
         if self.model not in MODELS:
             raise ValueError(f"parameter model must be one of {MODELS}, got {self.model!r}")
+        if self.linear_solver not in LINEAR_SOLVERS:
+            raise ValueError(f"parameter linear_solver must be one of {LINEAR_SOLVERS}, got {self.linear_solver!r}")
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (for TOML/JSON/HDF5 metadata)."""

@@ -14,6 +14,7 @@ or, with ``vtk_format="pvd"``, ``DIR/foam.pvd`` + one ``.vtu`` per frame,
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -212,8 +213,11 @@ class Simulation:
             self._frames.append((t, self.mesh.copy()))
 
     # ----------------------------------------------------------------- run
-    def run(self, n_cycles: int) -> Trajectory:
-        """Advance ``n_cycles`` more cycles; returns the whole trajectory recorded so far."""
+    def run(self, n_cycles: int, on_cycle: Callable[[Simulation], None] | None = None) -> Trajectory:
+        """Advance ``n_cycles`` more cycles; returns the whole trajectory recorded so far.
+
+        ``on_cycle(sim)``, if given, is called at the end of every cycle, after its checkpoint.
+        """
         bar = tqdm(total=n_cycles, unit="cycle", disable=not self.progress, desc="simulate")
         for _ in range(int(n_cycles)):
             t0 = self.t
@@ -227,6 +231,8 @@ class Simulation:
             self.cycles_done += 1
             if self.out is not None:
                 self.checkpoint(self.out / "checkpoint.npz")
+            if on_cycle is not None:
+                on_cycle(self)
             bar.update(1)
             bar.set_postfix(t=f"{self.t:.0f}s", T1=len(self.t1_log))
         bar.close()

@@ -31,7 +31,7 @@ from numba import njit
 from scipy.optimize._numdiff import group_columns
 from scipy.sparse.linalg import splu
 
-from solvers.dynamics import pardiso
+from solvers.dynamics import krylov, pardiso
 from solvers.dynamics.forces import PAPER, force_pass, gas_pressures, geometry, seg_dc, seg_dh
 from solvers.dynamics.system import FoamSystem, overdamped_rate
 
@@ -367,13 +367,16 @@ class StructuredFoam:
 def _lu(a: _Scaled, backend: str = "auto"):
     """Factor the augmented matrix of ``I - c J``: by PARDISO where MKL is installed, else by SuperLU.
 
-    ``backend`` is ``"auto"``, ``"pardiso"`` or ``"superlu"``.
+    ``backend`` is ``"auto"``, ``"pardiso"`` or ``"superlu"`` (a complete LU), or
+    ``"iterative"`` (GMRES on an incomplete LU, :class:`solvers.dynamics.krylov.IterativeLU`).
     """
     c, j = a.c, a.j
     lay = j.layout
     data = j.d0 + c * j.d1
     if not np.all(np.isfinite(data)):
         raise RuntimeError("non-finite entries in the implicit step's matrix")
+    if backend == "iterative":
+        return krylov.IterativeLU(lay.matrix(data)), lay.n, lay.nb
     if backend == "pardiso" or (backend == "auto" and pardiso.available()):
         if lay.solver is None:
             lay.solver = pardiso.Pardiso(lay.indptr, lay.indices)
@@ -399,15 +402,21 @@ def _solve(lu, b: np.ndarray) -> np.ndarray:
 
 
 def install(solver, foam: StructuredFoam) -> None:
-    """Make a ``scipy.integrate.BDF`` solver use the structured Jacobian and the augmented LU."""
+    """Make a ``scipy.integrate.BDF`` solver use the structured Jacobian and the augmented LU.
+
+    The linear solve is the one ``Params.linear_solver`` of the foam's system chooses
+    (:func:`solvers.dynamics.krylov.choose`).
+    """
 
     def jac(t: float, y: np.ndarray) -> StructuredJacobian:
         solver.njev += 1
         return foam.jacobian(t, y)
 
+    backend = "iterative" if krylov.choose(foam.s.params.linear_solver, foam.n + foam.nb) == "iterative" else "auto"
+
     def lu(a: _Scaled):
         solver.nlu += 1
-        return _lu(a)
+        return _lu(a, backend)
 
     solver.jac = jac
     solver.jac_update = foam.reslope

@@ -17,8 +17,12 @@ from foammesh.cli import main
             ["bench", "coarsen", "--bubbles", "40", "--left", "0.8", "--no-progress"],
             {"wall_s", "t2_count", "bubbles_left", "mu2", "von_neumann_rel_error"},
         ),
+        (
+            ["bench", "step", "--bubbles", "40", "--solver", "both"],
+            {"lu_ms", "ilu_ms", "gmres_solve_ms", "gmres_iterations", "gmres_rel_error"},
+        ),
     ],
-    ids=["forces", "step", "relax", "coarsen"],
+    ids=["forces", "step", "relax", "coarsen", "step-both"],
 )
 def test_bench_prints_one_json_object_last(argv, keys, capsys):
     assert main(argv) == 0
@@ -26,3 +30,5 @@ def test_bench_prints_one_json_object_last(argv, keys, capsys):
     figures = json.loads(last)
     assert keys <= set(figures)
     assert all(figures[k] > 0 for k in keys)
+    if "gmres_rel_error" in figures:  # the iterative solve reaches the LU's solution
+        assert figures["gmres_rel_error"] < 1e-8

@@ -1,5 +1,8 @@
 """The evolver's implicit solver (FoamBDF, structured Jacobian, sparse LU) integrates the same ODE as an independent
-high-accuracy integrator (scipy's Radau with a finite-difference Jacobian) to within the tolerance it was asked for."""
+high-accuracy integrator (scipy's Radau with a finite-difference Jacobian) to within the tolerance it was asked for,
+with the direct LU and with the iterative (GMRES + incomplete LU) linear solve."""
+
+import functools
 
 import numpy as np
 import pytest
@@ -9,6 +12,8 @@ import foammesh as fm
 from solvers import Params, relax
 from solvers.dynamics.evolve import Evolver
 from solvers.dynamics.system import FoamSystem
+
+T1 = 3.0  # s of driven motion compared
 
 
 def _driven(mesh: fm.FoamMesh):
@@ -21,17 +26,13 @@ def _driven(mesh: fm.FoamMesh):
     return gas_at
 
 
-@pytest.mark.parametrize("model", ["paper", "variational"])
-def test_driven_foam_matches_an_independent_tight_integrator(model):
+@functools.cache
+def _reference(model: str) -> tuple[fm.FoamMesh, fm.FoamMesh, np.ndarray]:
+    """The relaxed start, the Radau solution at T1 (as a mesh) and the start's vertex positions."""
     mesh = fm.voronoi_foam(16, seed=3, boundary="free", lloyd=1)
     params = Params(model=model)
     relax(mesh, params)
     ref_mesh = mesh.copy()
-    t1 = 3.0
-
-    ev = Evolver(mesh, params, _driven(mesh), t1=False)
-    ev.advance(0.0, t1)
-
     system = FoamSystem(ref_mesh, params)
     gas_at = _driven(ref_mesh)
 
@@ -39,12 +40,23 @@ def test_driven_foam_matches_an_independent_tight_integrator(model):
         gas_at(t, ref_mesh.gas)
         return system.rate(t, y)
 
-    sol = solve_ivp(rate, (0.0, t1), system.state(), method="Radau", rtol=1e-9, atol=1e-13)
+    sol = solve_ivp(rate, (0.0, T1), system.state(), method="Radau", rtol=1e-9, atol=1e-13)
     assert sol.success
     system.load(sol.y[:, -1])
+    return mesh, ref_mesh, _start_xy(ref_mesh, sol)
+
+
+@pytest.mark.parametrize(
+    ("model", "linear_solver"), [("paper", "direct"), ("variational", "direct"), ("paper", "iterative")]
+)
+def test_driven_foam_matches_an_independent_tight_integrator(model, linear_solver):
+    start, ref_mesh, xy0 = _reference(model)
+    mesh = start.copy()
+    ev = Evolver(mesh, Params(model=model, linear_solver=linear_solver), _driven(mesh), t1=False)
+    ev.advance(0.0, T1)
 
     alive = mesh.v_halfedge >= 0
-    moved = np.abs(ref_mesh.xy[alive] - _start_xy(ref_mesh, sol)).max()
+    moved = np.abs(ref_mesh.xy[alive] - xy0).max()
     assert moved > 1e-5  # the drive moved the foam by far more than the tolerance below
     err_xy = np.abs(mesh.xy[alive] - ref_mesh.xy[alive]).max()
     err_h = np.abs(mesh.height - ref_mesh.height).max()

@@ -126,7 +126,7 @@ def coarsen(
         T1/T2 counts, gas in the bubbles at the start and end (J), gas given to the
         outside of a free cluster (J), relative drift of the total, unconverged
         relaxations, refused removals, failed (retaken) relaxations, bubbles frozen after them,
-        ``kappa`` (m^2/s).
+        the relaxations' Newton iterations, ``kappa`` (m^2/s).
 
     Raises
     ------
@@ -191,7 +191,7 @@ class _Run:
         self.nb = mesh.n_bubble_slots
         self.gas_start = float(mesh.gas[: self.nb].sum())
         self.outside = 0.0  # gas (J) given to the atmosphere around a free cluster
-        self.steps = self.unconverged = self.relax_t1 = self.refused = self.failures = 0
+        self.steps = self.unconverged = self.relax_t1 = self.refused = self.failures = self.newton = 0
         self.open_outside: bool | None = None
         self.frozen = np.zeros(self.nb, dtype=bool)  # bubbles whose films were closed after a failed relaxation
         self.t1: dict[str, list[Any]] = {k: [] for k in ("time", "cycle", "phase", "film", "lost", "gained", "xy")}
@@ -218,6 +218,7 @@ class _Run:
         rep = relax(self.mesh, self.params, **self.relax_kw)
         self.unconverged += not rep.converged
         self.relax_t1 += rep.t1_count
+        self.newton += int(getattr(rep, "newton_iterations", 0))
 
     def step_length(self, step_fraction: float) -> float:
         """``step_fraction <A> / kappa`` (s)."""
@@ -407,7 +408,7 @@ class _Run:
                     t2_count=len(self.t2["time"]), bubbles=self.mesh.n_bubbles, gas_start=self.gas_start,
                     gas_end=gas_end, gas_outside=float(self.outside), gas_drift=float(drift),
                     unconverged=self.unconverged, refused=self.refused, failed_relaxations=self.failures,
-                    frozen=int(self.frozen.sum()), kappa=self.kappa)  # fmt: skip
+                    frozen=int(self.frozen.sum()), newton_iterations=self.newton, kappa=self.kappa)  # fmt: skip
 
     def t2_arrays(self) -> dict[str, np.ndarray]:
         """The T2 log as arrays (``xy`` is ``(n, 2)``)."""

@@ -77,7 +77,7 @@ class NewtonResult:
 class _Layout:
     """Degrees of freedom of one topology and the augmented matrix's pattern (upper triangle, CSR)."""
 
-    def __init__(self, mesh: FoamMesh) -> None:
+    def __init__(self, mesh: FoamMesh, perm: np.ndarray | None = None) -> None:
         nv = mesh.xy.shape[0]
         free = (mesh.v_halfedge >= 0) & ~mesh.pinned
         self.free = np.flatnonzero(free)
@@ -128,7 +128,8 @@ class _Layout:
         self.pos_g = [np.searchsorted(keys, r_ * size + c_) for r_, c_ in zip(g_rows, g_cols, strict=True)]
         self.pos_d = np.searchsorted(keys, d * size + d)
         self.size = size
-        self.solver = pardiso.Pardiso(self.indptr, self.indices, mtype=-2) if pardiso.available() else None
+        # A T1 changes a few entries: the previous topology's fill-reducing order (``perm``) still serves.
+        self.solver = pardiso.Pardiso(self.indptr, self.indices, mtype=-2, perm=perm) if pardiso.available() else None
 
     def solve(self, data: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray | None, bool]:
         """Solve ``K x = rhs``; returns ``(x or None, inertia_ok)``: ``inertia_ok`` is False if the
@@ -153,10 +154,11 @@ class _Layout:
 class _Foam:
     """The scaled state of a mesh and ``Phi``'s pieces at it, for one topology."""
 
-    def __init__(self, mesh: FoamMesh, params: Params, x0: np.ndarray, l0: float, targets: np.ndarray | None) -> None:
+    def __init__(self, mesh: FoamMesh, params: Params, x0: np.ndarray, l0: float, targets: np.ndarray | None,
+                 perm: np.ndarray | None = None) -> None:  # fmt: skip
         self.m, self.p, self.x0, self.l0 = mesh, params, x0, l0
         self.targets = targets  # scaled areas per bubble slot, or None (fixed gas)
-        self.lay = _Layout(mesh)
+        self.lay = _Layout(mesh, perm)
         self.read()
 
     def read(self) -> None:
@@ -360,7 +362,7 @@ def minimise(
     foam = _Foam(mesh, params, x0, l0, tg)
     mu = np.zeros(foam.lay.nb)
     mu_slot = np.zeros(mesh.b_halfedge.size)
-    delta_last, radius = 0.0, 0.25
+    delta_last, radius, rebuilds = 0.0, 0.25, 0
     stuck: dict[int, int] = {}  # films that cannot flip, held at the chord floor: how many steps in a row
     while res.iterations < max_iter:
         grad, data, area, d1, d2 = foam.assemble(mu)
@@ -424,7 +426,10 @@ def minimise(
         if t1 and _flip_short(mesh, params, foam, t1_len, chord0, res, fixed_area=tg is not None):
             mu_slot[:] = 0.0
             mu_slot[foam.lay.bubbles] = mu
-            foam = _Foam(mesh, params, x0, l0, tg)
+            rebuilds += 1
+            solver = foam.lay.solver
+            perm = solver.perm if solver is not None and rebuilds % 8 else None  # METIS afresh now and then
+            foam = _Foam(mesh, params, x0, l0, tg, perm)
             mu = mu_slot[foam.lay.bubbles]  # the shift and the trust radius carry over
     if tg is not None:
         _, area = foam.values(foam.X, foam.H)
@@ -502,35 +507,36 @@ def _flip_short(mesh: FoamMesh, params: Params, foam: _Foam, t1_len: float, befo
     """
     chords = _chords(foam)
     short = np.flatnonzero((chords < t1_len) & (chords < before))
-    done = False
+    if not short.size:
+        return False
     nb = mesh.n_bubble_slots
+    areas = mesh.bubble_areas()  # every T1 and T2 of the batch moves films, not gas: restored after them
+    touched: set[int] = set()
     for i in short[np.argsort(chords[short])]:
         f = int(foam.lay.films[i])
         if mesh.he_origin[2 * f] < 0:
             continue
         if mesh.can_t1(f):
             outside = bool(mesh.exterior[mesh.he_bubble[2 * f]] or mesh.exterior[mesh.he_bubble[2 * f + 1]])
-            before = mesh.bubble_areas()
             ev = mesh.t1(f, length=params.t1_new_length)
-            faces = [int(x) for x in ev.bubbles if 0 <= x < nb]
-            restore_areas(mesh, faces, before[faces])  # a T1 moves films, not gas
+            touched.update(int(x) for x in ev.bubbles if 0 <= x < nb)
             res.t1_count += 1
             res.boundary_t1_count += outside
-            done = True
         elif not fixed_area:
             sides = mesh.bubble_sides()
             for b in (int(mesh.he_bubble[2 * f]), int(mesh.he_bubble[2 * f + 1])):
                 if b < nb and sides[b] == 3:
-                    around = [
-                        int(mesh.he_bubble[h ^ 1]) for h in mesh.bubble(b).halfedges() if mesh.he_bubble[h ^ 1] < nb
-                    ]
-                    before = mesh.bubble_areas()[around]
+                    around = {int(mesh.he_bubble[h ^ 1]) for h in mesh.bubble(b).halfedges()}
                     try:
                         mesh.t2(b)
                     except T1Error:  # a T2 refused leaves the mesh as it was
                         continue
-                    restore_areas(mesh, around, before)
+                    touched.discard(b)
+                    touched.update(x for x in around if x < nb)
                     res.t2_count += 1
-                    done = True
                     break
+    done = bool(touched)
+    if done:
+        faces = sorted(b for b in touched if mesh.b_halfedge[b] >= 0)
+        restore_areas(mesh, faces, areas[faces])
     return done

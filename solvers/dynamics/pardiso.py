@@ -104,9 +104,14 @@ class Pardiso:
         ``indptr, indices`` the upper triangle (diagonal included); Bunch-Kaufman
         pivoting within supernodes, pivots perturbed to 1e-8 of the norm where they
         vanish, and :meth:`inertia` reports the signs of the factored matrix's eigenvalues.
+    perm : ndarray, optional
+        A fill-reducing order to use instead of METIS's (e.g. :attr:`perm` of a
+        handle for a nearly equal pattern: a T1 changes a few entries, and the
+        analysis then skips the nested dissection). :attr:`perm` holds the order used.
     """
 
-    def __init__(self, indptr: np.ndarray, indices: np.ndarray, threads: int = 0, mtype: int = 1) -> None:
+    def __init__(self, indptr: np.ndarray, indices: np.ndarray, threads: int = 0, mtype: int = 1,
+                 perm: np.ndarray | None = None) -> None:  # fmt: skip
         lib = _load()
         if not lib:
             raise RuntimeError("MKL's PARDISO is not available: install the 'mkl' package (x86-64)")
@@ -124,6 +129,13 @@ class Pardiso:
         ip[12] = 0  # ... nor weighted matching (the step matrices are diagonally dominant)
         ip[17] = -1  # report the factors' size
         ip[34] = 1  # zero-based indices
+        n0 = indptr.size - 1
+        if perm is not None and np.asarray(perm).shape == (n0,):
+            ip[4] = 1  # the caller's order
+            self.perm = np.ascontiguousarray(perm, dtype=np.int32).copy()
+        else:
+            ip[4] = 2  # METIS's, returned in perm
+            self.perm = np.zeros(n0, dtype=np.int32)
         n = indptr.size - 1
         pat = sp.csr_matrix((np.ones(indices.size), indices, indptr), shape=(n, n))
         if mtype == -2:
@@ -155,7 +167,8 @@ class Pardiso:
         _lib.pardiso(self.pt.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)), ctypes.byref(one), ctypes.byref(one),
                      ctypes.byref(i32(self.mtype)), ctypes.byref(i32(phase)), ctypes.byref(i32(self.n)),
                      data.ctypes.data, self.indptr.ctypes.data_as(ctypes.POINTER(i32)),
-                     self.indices.ctypes.data_as(ctypes.POINTER(i32)), None, ctypes.byref(one),
+                     self.indices.ctypes.data_as(ctypes.POINTER(i32)), self.perm.ctypes.data_as(ctypes.POINTER(i32)),
+                     ctypes.byref(one),
                      self.iparm.ctypes.data_as(ctypes.POINTER(i32)), ctypes.byref(i32(0)), rhs.ctypes.data,
                      x.ctypes.data, ctypes.byref(err))  # fmt: skip
         if err.value != 0:

@@ -118,7 +118,7 @@ def run_relax(args: argparse.Namespace) -> int:
     print(f"relax {mesh.n_bubbles} bubbles: {wall:.3f} s, {rep.newton_iterations} Newton iterations, "
           f"{rep.t1_count} T1s, angles within {rep.max_angle_error_deg:.2g} deg, "
           f"Laplace {rep.max_laplace_error:.2g}")  # fmt: skip
-    if evolver:
+    if evolver and targets is not None:
         from solvers.dynamics.surface_evolver import compare
 
         out.update(compare(start, mesh, targets, wall, refinements=args.refinements))

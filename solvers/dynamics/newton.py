@@ -92,8 +92,8 @@ class _Layout:
         idx = np.column_stack([va, np.where(va >= 0, va + 1, -1), vb, np.where(vb >= 0, vb + 1, -1),
                                2 * self.free.size + np.arange(nfl)])  # fmt: skip
         self.idx_all = idx.copy()  # every free dof (the gradient)
-        for d in self.gauge:  # held still: out of the matrix (a zero step there)
-            idx[idx == d] = -1
+        for dof in self.gauge:  # held still: out of the matrix (a zero step there)
+            idx[idx == dof] = -1
         self.idx = idx
         self.bubbles = mesh.bubble_ids()
         self.nb = nb = self.bubbles.size

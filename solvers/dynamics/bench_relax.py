@@ -7,8 +7,8 @@ are moved by a quarter spacing in random directions (:func:`jittered_hex_polygon
 default) or its polygon's own area (``--gas own``); ``--input voronoi`` takes a
 Voronoi foam with two Lloyd steps instead. ``--input evolver-cluster`` relaxes the
 hexagonal cluster at fixed areas (the targets) and also with Surface Evolver
-(:func:`solvers.dynamics.surface_evolver.compare`): both times (foammesh's wall
-time, Evolver's CPU clock refined twice), the relative energy difference to Evolver's
+(:func:`solvers.dynamics.surface_evolver.compare`): both times (foammesh's wall and
+CPU time, Evolver's CPU clock refined twice), the relative energy difference to Evolver's
 energy extrapolated to infinitely many segments, the films where the final
 topologies differ, and Evolver started at foammesh's equilibrium (same topology)
 for the energy difference there. Last line: one JSON object.
@@ -121,7 +121,7 @@ def run_relax(args: argparse.Namespace) -> int:
     if evolver and targets is not None:
         from solvers.dynamics.surface_evolver import compare
 
-        out.update(compare(start, mesh, targets, wall, refinements=args.refinements))
+        out.update(compare(start, mesh, targets, cpu, refinements=args.refinements))
         print(f"Surface Evolver: {out['evolver_refined_twice_s']:.3f} s CPU refined twice, energy difference "
               f"{out['energy_rel_diff']:.3g} (same topology: {out['energy_rel_diff_same_topology']:.3g})")  # fmt: skip
     print(json.dumps(out))

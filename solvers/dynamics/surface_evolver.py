@@ -138,15 +138,18 @@ def neighbour_pairs(mesh: FoamMesh) -> dict[tuple[int, int], int]:
     return out
 
 
-def compare(start: FoamMesh, relaxed: FoamMesh, targets: np.ndarray, wall_s: float, *,
+def compare(start: FoamMesh, relaxed: FoamMesh, targets: np.ndarray, cpu_s: float, *,
             refinements: int = 3) -> dict:  # fmt: skip
-    """Run Evolver on ``start`` at ``targets`` and on ``relaxed`` (relaxed by foammesh in ``wall_s`` s), and compare.
+    """Run Evolver on ``start`` at ``targets`` and on ``relaxed`` (relaxed by foammesh in ``cpu_s`` s of CPU), and
+    compare.
 
     Returns a dict: ``evolver_wall_s``, ``evolver_cpu_s`` (CPU clock per level),
     ``evolver_refined_twice_s`` (CPU clock at the second refinement), ``evolver_energy``
     (per level, mesh units of length), ``evolver_extrapolated``, ``energy_rel_diff``
     (foammesh's film length over Evolver's extrapolated one from the same start,
-    minus 1), ``speedup_vs_refined_twice``, ``topology_differs`` (the relaxed mesh's
+    minus 1), ``speedup_vs_refined_twice`` (Evolver's CPU time refined twice over
+    foammesh's: CPU against CPU, as a shared machine's load makes wall times
+    meaningless; Evolver runs on one core), ``topology_differs`` (the relaxed mesh's
     films whose bubble pair Evolver's final state lacks, and Evolver's pairs the mesh
     lacks), and, from Evolver started at foammesh's equilibrium,
     ``same_topology_kept`` and ``energy_rel_diff_same_topology``.
@@ -166,7 +169,7 @@ def compare(start: FoamMesh, relaxed: FoamMesh, targets: np.ndarray, wall_s: flo
         "evolver_segments": run.segments,
         "evolver_extrapolated": run.extrapolated,
         "energy_rel_diff": length / run.extrapolated - 1.0,
-        "speedup_vs_refined_twice": twice / wall_s,
+        "speedup_vs_refined_twice": twice / cpu_s,
         "topology_differs": {"films_only_foammesh": only_ours, "pairs_only_evolver": [list(p) for p in only_evolver]},
         "same_topology_kept": check.pairs == set(ours),
         "energy_rel_diff_same_topology": length / check.extrapolated - 1.0,

@@ -7,7 +7,9 @@ searched for T1s. DIR receives ``meshes/frame_NNNNN.foam.npz`` (native,
 ``tracks.csv`` (bubble id, frame, centroid, area, flags), ``vertices.csv``,
 ``t1.csv``, ``trajectory.h5``, ``frames.csv`` (the source frame of each
 trajectory frame: file and page, so ``foam analyze`` can average the photographs
-stroboscopically) and ``overlays/frame_NNNNN.png``. With ``--period`` every frame
+stroboscopically, and its quality report: scale, polarity, foam region, counts,
+rejected regions; :mod:`analysis.reconstruction.quality`) and
+``overlays/frame_NNNNN.png`` (with the quality report written on it). With ``--period`` every frame
 and T1 is labelled with its cycle and phase (ramp-hold, a quarter period each)
 and, with ``--active X Y``, the active site is recorded: the run can then be
 measured by ``foam analyze DIR``. Everything is written to ``DIR.partial`` and
@@ -42,8 +44,9 @@ def draw_overlay(
     t1_xy: np.ndarray | None = None,
     title: str = "",
 ) -> None:
-    """Write a PNG of ``image`` with the watershed skeleton (red), mesh films (cyan), vertices
-    (yellow; four-fold split vertices are ordinary vertices here), bubble centroids (green) and T1s (magenta rings)."""
+    """Write a PNG of ``image`` with the watershed skeleton (red), the region left out (blue), mesh films
+    (cyan), vertices (yellow; four-fold split vertices are ordinary vertices here), bubble centroids (green),
+    T1s (magenta rings) and ``title`` (lines) at the top left."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -70,7 +73,10 @@ def draw_overlay(
     if t1_xy is not None and len(t1_xy):
         ax.plot(t1_xy[:, 0], t1_xy[:, 1], "o", mfc="none", mec="magenta", ms=12, mew=1.5)
     if title:
-        ax.text(5, 15, title, color="yellow", fontsize=9, backgroundcolor=(0, 0, 0, 0.5))
+        ax.text(
+            0.005, 0.995, title, transform=ax.transAxes, va="top", color="yellow", fontsize=8,
+            backgroundcolor=(0, 0, 0, 0.5),
+        )  # fmt: skip
     ax.set_xlim(-0.5, cols - 0.5)
     ax.set_ylim(rows - 0.5, -0.5)
     ax.axis("off")
@@ -81,11 +87,11 @@ def draw_overlay(
 def _reconstruct_ref(ref: Any, options: dict[str, Any]) -> Any:
     """Worker task: read and reconstruct one frame; errors come back as one line naming the frame."""
     from analysis.reconstruction.frames import FrameError, read_frame
-    from analysis.reconstruction.reconstruct import reconstruct_frame
     from analysis.reconstruction.segment import SegmentationError
+    from analysis.reconstruction.track import reconstruct_in_sequence
 
     try:
-        return reconstruct_frame(read_frame(ref), **options)
+        return reconstruct_in_sequence(read_frame(ref), options)
     except (FrameError, SegmentationError, fm.TopologyError) as exc:
         return f"{ref.path}{'' if ref.index is None else f' frame {ref.index}'}: {exc}"
 
@@ -101,8 +107,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: cores)")
     p.add_argument("--roi", type=float, nargs=4, metavar=("X0", "Y0", "X1", "Y1"), help="region of interest (px)")
     p.add_argument(
-        "--auto-roi", action="store_true", help="find the region of interest per frame (cell walls, dark bands out)"
+        "--auto-roi", action="store_true", help="find the region of interest per frame (the default; kept for scripts)"
     )
+    p.add_argument("--whole-frame", action="store_true", help="use the whole frame (no automatic region of interest)")
     p.add_argument("--films", choices=("auto", "dark", "bright"), default="auto", help="film polarity")
     p.add_argument("--boundary", choices=("pinned", "free"), default="pinned", help="outside of each mesh")
     p.add_argument(
@@ -126,11 +133,20 @@ def _write_csv(path: Path, header: list[str], rows: list[list[Any]]) -> None:
         w.writerows(rows)
 
 
-def write_frame_list(path: Path, refs: list[Any]) -> None:
+def write_frame_list(path: Path, refs: list[Any], quality: list[dict[str, Any]] | None = None) -> None:
     """Write the source frames ``refs`` (:class:`~analysis.reconstruction.frames.FrameRef`, one per trajectory
-    frame) as CSV: frame number, absolute file path, page/video index (empty for a single image)."""
-    rows = [[k, str(r.path.resolve()), "" if r.index is None else r.index] for k, r in enumerate(refs)]
-    _write_csv(path, ["frame", "path", "index"], rows)
+    frame) as CSV: frame number, absolute file path, page/video index (empty for a single image) and, with
+    ``quality`` (one report per frame, :func:`analysis.reconstruction.quality.quality_report`), its columns."""
+    from analysis.reconstruction.quality import QUALITY_COLUMNS
+
+    cols = list(QUALITY_COLUMNS) if quality is not None else []
+    rows = [
+        [k, str(r.path.resolve()), "" if r.index is None else r.index, *[quality[k][c] for c in cols]]
+        if quality is not None
+        else [k, str(r.path.resolve()), "" if r.index is None else r.index]
+        for k, r in enumerate(refs)
+    ]
+    _write_csv(path, ["frame", "path", "index", *cols], rows)
 
 
 def read_frame_list(path: Path) -> list[Any]:
@@ -180,6 +196,7 @@ def write_outputs(seq: Any, refs: list[Any], out: Path, *, overlays: bool = True
     from tqdm import tqdm
 
     from analysis.reconstruction.frames import read_frame
+    from analysis.reconstruction.quality import quality_text
 
     (out / "meshes").mkdir(parents=True)
     if overlays:
@@ -210,7 +227,7 @@ def write_outputs(seq: Any, refs: list[Any], out: Path, *, overlays: bool = True
                 draw_overlay(
                     img, seg.labels, out / "overlays" / f"frame_{k:05d}.png", mesh=mesh,
                     centroids=mesh.bubble_centroids()[mesh.bubble_ids()], t1_xy=xy,
-                    title=f"{refs[k].name}: {mesh.n_bubbles} bubbles, {mesh.n_vertices} vertices, {len(xy)} T1",
+                    title=f"{refs[k].name}: {len(xy)} T1\n{quality_text(fr.stats['quality'])}",
                 )  # fmt: skip
     header = ["bubble_id", "frame", "time", "x_px", "y_px", "area_px2", "border", "oversize", "in_mesh"]
     _write_csv(out / "tracks.csv", header, tracks)
@@ -223,7 +240,7 @@ def write_outputs(seq: Any, refs: list[Any], out: Path, *, overlays: bool = True
     header = ["frame", "time", "lost_a", "lost_b", "gained_c", "gained_d", "film", "x_px", "y_px"]
     _write_csv(out / "t1.csv", header, rows)
     seq.trajectory.save(out / "trajectory.h5")
-    write_frame_list(out / FRAMES_FILE, refs)
+    write_frame_list(out / FRAMES_FILE, refs, [fr.stats["quality"] for fr in seq.frames])
     return {"frames": len(seq.meshes), "t1": len(seq.events), "bubble_tracks": int(seq.stats["n_bubble_tracks"])}
 
 
@@ -233,7 +250,7 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from analysis.reconstruction.frames import FrameError, list_frames
-    from analysis.reconstruction.track import track_sequence
+    from analysis.reconstruction.track import sequence_options, track_sequence
 
     out: Path = args.out
     if out.exists():
@@ -250,11 +267,13 @@ def run(args: argparse.Namespace) -> int:
         if v is not None and not v > 0:
             raise SystemExit(f"foam reconstruct: --{name.replace('_', '-')} must be > 0 px, got {v}")
         options[name] = v
-    if args.roi is not None and args.auto_roi:
-        raise SystemExit("foam reconstruct: give --roi or --auto-roi, not both")
+    if sum([args.roi is not None, args.auto_roi, args.whole_frame]) > 1:
+        raise SystemExit("foam reconstruct: give one of --roi, --auto-roi, --whole-frame")
     if args.roi is not None:
         options["roi"] = tuple(args.roi)
-    elif args.auto_roi:
+    elif args.whole_frame:
+        options["roi"] = None
+    else:
         options["roi"] = "auto"
     cluster = None
     if args.scheduler:
@@ -263,10 +282,15 @@ def run(args: argparse.Namespace) -> int:
         cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None)
         client = Client(cluster)
     try:
-        futures = client.map(_reconstruct_ref, refs, options=options, pure=False)
-        index = {f.key: i for i, f in enumerate(futures)}
-        results: list[Any] = [None] * len(refs)
-        for fut in tqdm(as_completed(futures), total=len(futures), desc="reconstruct"):
+        # the first frame fixes the foam region and the scale of the sequence (where not given)
+        first = client.submit(_reconstruct_ref, refs[0], options=options, pure=False).result()
+        if isinstance(first, str):
+            raise SystemExit(f"foam reconstruct: {first}")
+        options = sequence_options(first, options)
+        futures = client.map(_reconstruct_ref, refs[1:], options=options, pure=False)
+        index = {f.key: i + 1 for i, f in enumerate(futures)}
+        results: list[Any] = [first] + [None] * (len(refs) - 1)
+        for fut in tqdm(as_completed(futures), total=len(refs), initial=1, desc="reconstruct"):
             r = fut.result()
             if isinstance(r, str):
                 client.cancel(futures)

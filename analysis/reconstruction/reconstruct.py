@@ -21,6 +21,7 @@ from scipy.sparse.csgraph import connected_components
 
 import foammesh as fm
 from analysis.reconstruction.frames import read_frame
+from analysis.reconstruction.quality import quality_report
 from analysis.reconstruction.segment import Segmentation, SegmentationError, check_film_network, segment
 from analysis.reconstruction.skeleton import Network, extract_network
 from analysis.reconstruction.untangle import untangle
@@ -41,7 +42,8 @@ class FrameResult:
     film_index : (nf,) int
         Network film of each mesh film.
     stats : dict
-        Counts for reports.
+        Counts for reports; ``stats["quality"]`` is the frame's quality report
+        (:func:`analysis.reconstruction.quality.quality_report`).
     """
 
     segmentation: Segmentation
@@ -249,13 +251,13 @@ def build_mesh(
 def reconstruct_frame(
     image: np.ndarray | str | Path,
     *,
-    roi: Any = None,
+    roi: Any = "auto",
     films: str = "auto",
     background: float | str | None = "auto",
     smooth: float = 1.0,
     film_size: float | str | None = "auto",
     min_area: float | str = "auto",
-    max_area_factor: float = 25.0,
+    max_area_factor: float = 100.0,
     boundary: str = "pinned",
     bubble_diameter: float | None = None,
     film_width: float | None = None,
@@ -284,8 +286,10 @@ def reconstruct_frame(
         "n_films": int(mesh.n_films),
         "n_vertices": int(mesh.n_vertices),
         "n_four_fold": net.n_four_fold,
+        "n_uncertain": len(net.uncertain),
         "n_bad_regions": len(net.bad_labels),
     }
+    stats["quality"] = quality_report(stats, seg.labels.shape)
     return FrameResult(seg, net, mesh, labels, vidx, fidx, stats)
 
 
@@ -297,8 +301,9 @@ def reconstruct(image: np.ndarray | str | Path, **options: Any) -> fm.FoamMesh:
     image : array or path
         A grey or colour image, or the path of an image file.
     **options
-        ``roi`` (rectangle ``(x0, y0, x1, y1)``, polygon, mask, or ``"auto"`` to find the
-        rectangle between cell walls and above dark bands), ``films`` ("auto",
+        ``roi`` (rectangle ``(x0, y0, x1, y1)``, polygon, mask, ``None`` for the whole frame, or
+        ``"auto"``, the default, to find the rectangle between cell walls and above dark bands),
+        ``films`` ("auto",
         "dark", "bright"), ``bubble_diameter`` and ``film_width`` (px; estimated from the
         image when not given, see :mod:`analysis.reconstruction.scale`), ``background``
         (px scale, "auto" or None), ``smooth`` (px), ``film_size`` (px or "auto"),

@@ -19,16 +19,45 @@ from analysis.reconstruction.imfilters import correct_background
 
 def _longest_run(good: np.ndarray) -> tuple[int, int]:
     """Start and end (exclusive) of the longest run of True in ``good`` ((0, 0) if none)."""
-    edges = np.flatnonzero(np.diff(np.r_[0, good.astype(np.int8), 0]))
-    if edges.size == 0:
+    starts, ends = _runs(good)
+    if starts.size == 0:
         return 0, 0
-    starts, ends = edges[0::2], edges[1::2]
     k = int(np.argmax(ends - starts))
     return int(starts[k]), int(ends[k])
 
 
+def _runs(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Starts and ends (exclusive) of the runs of True in ``a``."""
+    edges = np.flatnonzero(np.diff(np.r_[0, a.astype(np.int8), 0]))
+    return edges[0::2], edges[1::2]
+
+
+def _fill_short(bad: np.ndarray, min_run: int) -> np.ndarray:
+    """Runs of ``bad`` closed over gaps shorter than ``min_run / 2`` (a textured wall), then those
+    still shorter than ``min_run`` dropped (a film along the axis, not a wall or band)."""
+    if min_run <= 1:
+        return bad
+    out = bad.copy()
+    s, e = _runs(~bad)
+    for a, b in zip(s, e, strict=True):
+        if a > 0 and b < bad.size and b - a < min_run / 2:
+            out[a:b] = True
+    s, e = _runs(out)
+    for a, b in zip(s, e, strict=True):
+        if b - a < min_run:
+            out[a:b] = False
+    return out
+
+
 def detect_roi(
-    image: np.ndarray, *, films: str = "auto", fraction: float = 0.78, margin: int = 3
+    image: np.ndarray,
+    *,
+    films: str = "auto",
+    fraction: float = 0.78,
+    margin: int = 3,
+    background: float = 64.0,
+    min_run: int = 1,
+    wall: int = 0,
 ) -> tuple[int, int, int, int]:
     """The rectangle ``(x0, y0, x1, y1)`` (px, ends exclusive) holding the foam of ``image``.
 
@@ -42,6 +71,16 @@ def detect_roi(
         Rows/columns whose median is below this fraction of the central median are walls or bands.
     margin : int
         Pixels taken off each side of the runs found (the dark edge of a wall is a few px wide).
+    background : float
+        Scale (px) of the background correction first applied (about 2.4 bubble diameters).
+    min_run : int
+        Narrower runs of dark rows or columns (px) are films along the axis, not walls or bands
+        (the segmentation uses 0.15 bubble diameters: a wall's dark edge is 8 px on the 26 px bubbles
+        of the development frames, a film 1-4 px).
+    wall : int
+        Dark runs up to this width (px) are walls' edges or a container's films: the rectangle ends
+        ``margin`` px outside them, so the bubbles they bound stay whole; wider runs (bands) are left
+        out with ``margin`` px more. 0 (the default) treats every run as a band.
 
     Returns the whole image where no wall or band is found; a rectangle of at least a quarter
     of each side otherwise (a shorter run means the profile was no guide: whole axis kept).
@@ -51,22 +90,41 @@ def detect_roi(
     if pol == "bright":
         g = 1.0 - g
     rows, cols = g.shape
-    sub = correct_background(g.astype(np.float32), 64.0)  # illumination gradients out; narrow dark lines stay
+    sub = correct_background(g.astype(np.float32), background)  # illumination gradients out; narrow dark lines stay
     mid_c = slice(cols // 4, max(cols * 3 // 4, cols // 4 + 1))
     # rows: the brightest tenth of each row is bubble interior unless the row is in a dark band
     prof_r = np.percentile(sub[:, mid_c], 90, axis=1)
-    ref = float(np.median(prof_r))
-    r0, r1 = _longest_run(prof_r >= fraction * ref)
+    ref_r = float(np.median(prof_r))
+    r0, r1 = _longest_run(~_fill_short(prof_r < fraction * ref_r, min_run))
     if r1 - r0 < rows // 4:
         r0, r1 = 0, rows
     # columns: a wall's dark edge darkens the median of its columns
     prof_c = np.median(sub[r0:r1], axis=0)
     ref = float(np.median(prof_c[mid_c]))
-    c0, c1 = _longest_run(prof_c >= fraction * ref)
+    c0, c1 = _longest_run(~_fill_short(prof_c < fraction * ref, min_run))
     if c1 - c0 < cols // 4:
         c0, c1 = 0, cols
-    y0 = 0 if r0 == 0 else r0 + margin
-    y1 = rows if r1 == rows else r1 - margin
-    x0 = 0 if c0 == 0 else c0 + margin
-    x1 = cols if c1 == cols else c1 - margin
+    good_r = ~_fill_short(prof_r < fraction * ref_r, min_run)
+    good_c = ~_fill_short(prof_c < fraction * ref, min_run)
+    y0, y1 = _edges(good_r, r0, r1, margin, wall)
+    x0, x1 = _edges(good_c, c0, c1, margin, wall)
     return x0, y0, x1, y1
+
+
+def _edges(good: np.ndarray, a: int, b: int, margin: int, wall: int) -> tuple[int, int]:
+    """The ends of the foam's run ``[a, b)`` of ``good`` rows or columns: inside a wide dark run (a band)
+    by ``margin``, outside a narrow one (at most ``wall`` px: a wall's dark edge, which bounds the bubbles
+    next to it) by ``margin``, so those bubbles stay whole."""
+    n = good.size
+    lo, hi = a, b
+    if a > 0:
+        s = a
+        while s > 0 and not good[s - 1]:
+            s -= 1
+        lo = max(0, s - margin) if a - s <= wall else a + margin
+    if b < n:
+        e = b
+        while e < n and not good[e]:
+            e += 1
+        hi = min(n, e + margin) if e - b <= wall else b - margin
+    return lo, hi

@@ -333,7 +333,7 @@ def segment(
     film_size: float | str | None = "auto",
     min_area: float | str = "auto",
     min_area_fraction: float = 0.1,
-    max_area_factor: float = 25.0,
+    max_area_factor: float = 100.0,
     bubble_diameter: float | None = None,
     film_width: float | None = None,
 ) -> Segmentation:
@@ -343,7 +343,8 @@ def segment(
     unless ``bubble_diameter`` and ``film_width`` are given; every "auto" parameter follows from it,
     so the result does not depend on the magnification. Frames with bubbles over 48 px are
     segmented on an image reduced by :func:`working_factor` (markers and flooding levels), and
-    flooded at full resolution from there, so the labels and skeleton have the input's size.
+    flooded at full resolution from there, so the labels and skeleton have the input's size;
+    bubbles under 20 px get their markers on an image interpolated to twice the size.
 
     Parameters
     ----------
@@ -368,7 +369,8 @@ def segment(
         squared) or than ``min_area_fraction`` of the median interior are noise (specks, slivers
         between doubled film images) and get no bubble of their own.
     max_area_factor : float
-        Regions larger than this times the median bubble area are flagged ``oversize``.
+        Regions larger than this times the median bubble area are flagged ``oversize`` (liquid, the
+        space around a cluster); bubbles ten times the median are kept.
     bubble_diameter, film_width : float, optional
         The scale (px), overriding the estimate from the image.
 
@@ -380,11 +382,11 @@ def segment(
     grey = to_grey(image)
     if grey.ndim != 2 or min(grey.shape) < 8:
         raise SegmentationError(f"image of shape {grey.shape} is too small to hold a foam")
-    if isinstance(roi, str):
+    auto_roi = isinstance(roi, str)
+    if auto_roi:
         if roi != "auto":
             raise SegmentationError(f"region of interest must be a rectangle, polygon, mask or 'auto', not {roi!r}")
-
-        roi = detect_roi(grey, films=films)
+        roi = None
     mask = roi_mask(roi, grey.shape)
     if not mask.any():
         raise SegmentationError("the region of interest is empty")
@@ -401,11 +403,26 @@ def segment(
         sc = estimate_scale(g_full, bubble_diameter=bubble_diameter, film_width=film_width, mask=mask)
     except ScaleError as exc:
         raise SegmentationError(str(exc)) from None
+    if auto_roi:
+        # walls and dark bands out, at this frame's scale (the polarity is that of the whole frame)
+        d = sc.bubble_diameter
+        # the strip left outside a wall's edge must hold a marker of its own (see the sliver test below)
+        m = 2 * max(1, int(round(0.06 * d))) + 3
+        roi = detect_roi(g_full, films="dark", margin=m, background=2.4 * d, min_run=max(4, int(0.15 * d)), wall=int(d))
+        if roi == (0, 0, g_full.shape[1], g_full.shape[0]):
+            roi = None
+        mask = roi_mask(roi, g_full.shape)
     f = working_factor(sc.bubble_diameter)
-    d_w, w_w = sc.bubble_diameter / f, max(1.0, sc.film_width / f)
-    g = block_mean(g_full, f)
-    mask_w = mask if f == 1 else block_reduce(mask, f, "min")[: g.shape[0], : g.shape[1]]
-    bg = _auto(background, 2.4 * d_w, f)
+    up = 2 if sc.bubble_diameter < 20.0 else 1  # small bubbles: markers found on a doubled image
+    px = f / up  # full-resolution px per working px
+    d_w, w_w = sc.bubble_diameter / px, max(1.0, sc.film_width / px)
+    if up > 1:
+        g = ndimage.zoom(g_full, up, order=1, mode="nearest", grid_mode=True)
+        mask_w = np.repeat(np.repeat(mask, up, axis=0), up, axis=1)
+    else:
+        g = block_mean(g_full, f)
+        mask_w = mask if f == 1 else block_reduce(mask, f, "min")[: g.shape[0], : g.shape[1]]
+    bg = _auto(background, 2.4 * d_w, px)
     if bg:
         g = correct_background(g, bg)
     noise = noise_map(g, d_w, smooth)
@@ -415,7 +432,7 @@ def segment(
     lo, hi = (float(v) for v in np.percentile(vals, [0.1, 99.9]))
     noise = np.maximum(noise, np.float32(1e-4 * max(hi, 1e-6)))
     t_map = brightness_threshold(g, d_w, noise)
-    fs = _auto(film_size, max(d_w / 3.0, 2.0 * w_w + 1.0), f)
+    fs = _auto(film_size, max(d_w / 3.0, 2.0 * w_w + 1.0), px)
     interior = (g > t_map) & mask_w
     half = interior
     th = np.inf
@@ -435,21 +452,36 @@ def segment(
         del hatf, th_map
     del t_map
     markers, n = ndimage.label(interior, structure=_CROSS)
-    floor = _auto(min_area, d_w * d_w / 60.0, f * f) or 0.0
+    floor = _auto(min_area, d_w * d_w / 60.0, px * px) or 0.0
     if n:
         sizes = np.bincount(markers.ravel(), minlength=n + 1)
         big = sizes[1:][sizes[1:] >= floor]
         floor = max(floor, min_area_fraction * float(np.median(big))) if big.size else floor
         keep = sizes >= floor
+        # slivers between doubled film images are thin: no pixel of theirs lies 6% of a diameter inside
+        r = max(1, int(round(0.06 * d_w)))
+        core = ndimage.binary_erosion(interior, structure=np.ones((2 * r + 1, 2 * r + 1), dtype=bool))
+        keep &= np.bincount(markers[core], minlength=n + 1)[: n + 1] > 0
         keep[0] = False
         remap = np.zeros(n + 1, dtype=np.int32)
         remap[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
         n = int(keep.sum())
         _remap(markers, remap, n)
     if n == 0:
-        raise SegmentationError(f"no bubble found (no bright region of at least {floor * f * f:g} px inside films)")
+        raise SegmentationError(f"no bubble found (no bright region of at least {floor * px * px:g} px inside films)")
     levels = np.clip((hi - g) * np.float32(255.0 / max(hi - lo, 1e-12)), 0, 255).astype(np.uint8)
     del g
+    if up > 1:
+        levels = block_mean(levels, up).astype(np.uint8)
+        markers = np.ascontiguousarray(markers[::up, ::up])
+        half = half[::up, ::up]
+        present = np.zeros(n + 1, dtype=bool)
+        present[markers.ravel()] = True
+        present[0] = False
+        remap = np.zeros(n + 1, dtype=np.int32)
+        remap[present] = np.arange(1, int(present.sum()) + 1, dtype=np.int32)
+        n = int(present.sum())
+        _remap(markers, remap, n)
     if f > 1:
         levels = _upsample_levels(levels, f, g_full.shape)
         markers = _upsample_markers(markers, f, g_full.shape)
@@ -479,7 +511,7 @@ def segment(
         "bubble_diameter": sc.bubble_diameter,
         "film_width": sc.film_width,
         "scale_source": sc.source,
-        "working_factor": f,
+        "working_factor": px,
         "noise": float(np.median(noise)),
         "tophat_threshold": th,
         "films": pol,

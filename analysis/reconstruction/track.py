@@ -231,6 +231,31 @@ def _uncertain(fr: FrameResult, bid: np.ndarray) -> set[tuple[int, int]]:
     return out
 
 
+def sequence_options(first: FrameResult, options: dict[str, Any]) -> dict[str, Any]:
+    """``options`` for the frames after ``first``: the foam region and scale found on the first frame are
+    kept for the whole sequence (where the options left them to be found), so bubbles and vertices along
+    the region's edge keep their ids."""
+    out = dict(options)
+    st = first.segmentation.stats
+    if out.get("roi", "auto") == "auto":
+        out["roi"] = st["roi"]
+    if out.get("bubble_diameter") is None and out.get("film_width") is None:
+        out["bubble_diameter"], out["film_width"] = st["bubble_diameter"], st["film_width"]
+        out["_scale_source"] = "first frame"
+    return out
+
+
+def reconstruct_in_sequence(img: Any, options: dict[str, Any]) -> FrameResult:
+    """:func:`~analysis.reconstruction.reconstruct.reconstruct_frame` of ``img`` (array or path) with
+    ``options`` from :func:`sequence_options`; the quality report says where the scale came from."""
+    opts = dict(options)
+    src = opts.pop("_scale_source", None)
+    r = reconstruct_frame(img, **opts)
+    if src is not None:
+        r.stats["quality"]["scale_source"] = src
+    return r
+
+
 def reconstruct_sequence(
     frames: Sequence[np.ndarray | str | Path | FrameResult],
     *,
@@ -259,7 +284,8 @@ def reconstruct_sequence(
     progress : bool
         Show a tqdm progress bar.
     **options
-        Passed to :func:`analysis.reconstruction.reconstruct.reconstruct_frame` (``roi``, ``films``, ...).
+        Passed to :func:`analysis.reconstruction.reconstruct.reconstruct_frame` (``roi``, ``films``, ...);
+        the foam region and the scale found on the first frame are used for all (:func:`sequence_options`).
 
     Raises
     ------
@@ -280,9 +306,10 @@ def reconstruct_sequence(
                     f"frame {k} ({f if isinstance(f, (str, Path)) else 'array'}) has size {img.shape[:2]}, "
                     f"frame 0 has {shape}"
                 )
-            r = reconstruct_frame(img, **options)
+            r = reconstruct_in_sequence(img, options)
         if shape is None:
             shape = r.segmentation.labels.shape
+            options = sequence_options(r, options)
         elif r.segmentation.labels.shape != shape:
             raise FrameError(f"frame {k} has size {r.segmentation.labels.shape}, frame 0 has {shape}")
         results.append(r)

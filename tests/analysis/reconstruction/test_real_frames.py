@@ -29,8 +29,9 @@ def test_trackpy_foam_bubbles_are_found_and_tracked_over_nine_frames(trackpy_seq
     seq = trackpy_seq
     assert len(seq.meshes) == 9
     counts = [m.n_bubbles for m in seq.meshes]
-    # by eye (overlays) nearly every whole bubble of the foam region gets a centroid: ~500 per frame
-    assert min(counts) >= 450 and max(counts) - min(counts) <= 20
+    # by eye (overlays) nearly every whole bubble of the foam region gets a centroid: ~440 per frame
+    # (the slivers between doubled film images, once counted as bubbles, are not)
+    assert min(counts) >= 430 and max(counts) - min(counts) <= 20
     for m in seq.meshes:
         m.check(geometry=True)  # positive areas, no two films cross
         assert (m.vertex_degrees()[m.vertex_ids()] <= 3).all()

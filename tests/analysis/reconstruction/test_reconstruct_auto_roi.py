@@ -38,6 +38,16 @@ def test_walls_and_band_are_left_out_and_the_foam_kept(seed):
     assert y0 <= ry0 <= y0 + 8 and y1 - 8 <= ry1 <= y1  # (the foam box has straight outer films)
 
 
+def test_walls_give_no_bubbles_by_default():
+    img, (x0, y0, x1, y1) = _foam_in_a_cell(2)
+    res = reconstruct_frame(img)  # the region of interest is found unless told otherwise
+    c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]
+    assert res.mesh.n_bubbles >= 100
+    assert ((c[:, 0] > x0) & (c[:, 0] < x1) & (c[:, 1] < y1)).all()
+    q = res.stats["quality"]  # the rectangle ends just outside the walls' 6 px dark edges, not in the walls
+    assert x0 - 16 <= q["roi_x0"] <= x0 and x1 <= q["roi_x1"] <= x1 + 16 and y1 - 8 <= q["roi_y1"] <= y1
+
+
 def test_a_frame_without_walls_is_kept_whole():
     mesh, size = pixel_foam(100, bubble_diameter=30.0, margin=-8.0, seed=3)
     img = render_foam(mesh, (size - 16, size - 16), seed=3)
@@ -58,6 +68,10 @@ def test_trackpy_frames_get_the_rectangle_read_by_eye():
     x0, y0, x1, y1 = detect_roi(read_frame(files[0]))
     assert 45 <= x0 <= 60 and 720 <= x1 <= 735 and y0 == 0 and 640 <= y1 <= 660
     res = reconstruct_frame(files[0], roi="auto")
-    assert res.segmentation.stats["roi"] == (x0, y0, x1, y1)
+    # at the frame's scale the rectangle ends outside the walls' dark edges (x ~ 37-47, 732-740), so
+    # the bubbles along the walls stay whole
+    rx0, ry0, rx1, ry1 = res.segmentation.stats["roi"]
+    assert 25 <= rx0 <= 37 and 740 <= rx1 <= 752 and ry0 == 0 and 640 <= ry1 <= 660
     assert res.mesh.n_bubbles >= 450
+    assert res.stats["quality"]["roi_x0"] == rx0
     res.mesh.check(geometry=True)

@@ -51,6 +51,15 @@ def test_outputs_are_complete_and_consistent(frames, tmp_path):
     assert not (tmp_path / "out.partial").exists()
     # the source of every frame, for foam analyze's stroboscopic average of the photographs
     assert read_frame_list(out / FRAMES_FILE) == [FrameRef((d / f"f{k}.png").resolve()) for k in range(3)]
+    # the quality report of each frame: scale, polarity, foam region, counts (truth: the drawn foam)
+    q = list(csv.DictReader((out / FRAMES_FILE).read_text().splitlines()))
+    a = mesh.bubble_areas()[mesh.bubble_ids()]
+    d_true = float(np.median(np.sqrt(4 * a / np.pi)))
+    for k, row in enumerate(q):
+        m = fm.load(out / "meshes" / f"frame_{k:05d}.foam.npz")
+        assert int(row["n_bubbles"]) == m.n_bubbles and int(row["n_vertices"]) == m.n_vertices
+        assert abs(float(row["bubble_diameter_px"]) / d_true - 1) < 0.1 and row["films"] == "dark"
+        assert row["scale_source"] == ("image" if k == 0 else "first frame") and int(row["rejected_border"]) > 0
     # --period 2 (s, 1 frame per s): frames 0, 1 are cycle 0 (inflation, deflation), frame 2 starts cycle 1
     traj = Trajectory.load(out / "trajectory.h5")
     assert traj.cycle.tolist() == [0, 0, 1] and traj.phase.tolist() == [0, 2, 0]

@@ -1,0 +1,82 @@
+"""The quality report of one reconstructed frame: scale, polarity, foam region, counts, and what was rejected.
+
+:func:`quality_report` collects it from :attr:`FrameResult.stats
+<analysis.reconstruction.reconstruct.FrameResult>` (where :func:`~analysis.reconstruction.reconstruct.reconstruct_frame`
+puts it under ``stats["quality"]``); ``foam reconstruct`` writes it as columns of ``frames.csv``
+(:data:`QUALITY_COLUMNS`) and on each overlay (:func:`quality_text`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+#: Columns of the quality report, in the order of ``frames.csv``.
+QUALITY_COLUMNS = (
+    "bubble_diameter_px",
+    "film_width_px",
+    "scale_source",
+    "films",
+    "roi_x0",
+    "roi_y0",
+    "roi_x1",
+    "roi_y1",
+    "n_bubbles",
+    "n_vertices",
+    "n_four_fold",
+    "n_uncertain",
+    "median_fill",
+    "rejected_border",
+    "rejected_oversize",
+    "rejected_open_boundary",
+    "rejected_at_vertex",
+    "rejected_outside_cluster",
+)
+
+
+def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, Any]:
+    """The quality report of a frame of ``shape`` (rows, cols) from its reconstruction ``stats``.
+
+    Keys are :data:`QUALITY_COLUMNS`: the estimated (or given) bubble diameter and film width (px)
+    and where they came from, the film polarity, the foam region used (``roi_*``, px, ends
+    exclusive; the whole frame when none), the bubbles and vertices of the mesh, four-fold
+    junctions (split into three-fold ones) and uncertain contacts (bubble pairs at a four-fold
+    junction whose contact is below the resolution), the median share of a cell that is bubble
+    interior, and the regions rejected: cut by the frame or the foam region's edge, oversize (not
+    a bubble: liquid, the space around the foam), a boundary that is not one closed chain of films,
+    at a junction that could not be made three-fold, outside the largest connected cluster.
+    """
+    roi = stats.get("roi") or (0, 0, int(shape[1]), int(shape[0]))
+    return {
+        "bubble_diameter_px": round(float(stats["bubble_diameter"]), 3),
+        "film_width_px": round(float(stats["film_width"]), 3),
+        "scale_source": stats["scale_source"],
+        "films": stats["films"],
+        "roi_x0": int(roi[0]),
+        "roi_y0": int(roi[1]),
+        "roi_x1": int(roi[2]),
+        "roi_y1": int(roi[3]),
+        "n_bubbles": int(stats["n_bubbles"]),
+        "n_vertices": int(stats["n_vertices"]),
+        "n_four_fold": int(stats["n_four_fold"]),
+        "n_uncertain": int(stats["n_uncertain"]),
+        "median_fill": round(float(stats["median_fill"]), 4),
+        "rejected_border": int(stats["n_border"]),
+        "rejected_oversize": int(stats["n_oversize"]),
+        "rejected_open_boundary": int(stats["n_bad_regions"]) + int(stats["n_cycle_failures"]),
+        "rejected_at_vertex": int(stats["n_dropped_at_vertex"]),
+        "rejected_outside_cluster": int(stats["n_outside_main_cluster"]),
+    }
+
+
+def quality_text(q: dict[str, Any]) -> str:
+    """Two lines summarising a quality report, for an overlay."""
+    rej = q["rejected_border"] + q["rejected_oversize"] + q["rejected_open_boundary"]
+    rej += q["rejected_at_vertex"] + q["rejected_outside_cluster"]
+    return (
+        f"bubble {q['bubble_diameter_px']:.1f} px, film {q['film_width_px']:.1f} px ({q['scale_source']}), "
+        f"{q['films']} films, foam region x {q['roi_x0']}-{q['roi_x1']}, y {q['roi_y0']}-{q['roi_y1']}\n"
+        f"{q['n_bubbles']} bubbles, {q['n_vertices']} vertices, {q['n_four_fold']} four-fold, "
+        f"{q['n_uncertain']} uncertain; rejected {rej}: {q['rejected_border']} cut, {q['rejected_oversize']} "
+        f"oversize, {q['rejected_open_boundary']} open, {q['rejected_at_vertex']} at vertex, "
+        f"{q['rejected_outside_cluster']} outside cluster"
+    )

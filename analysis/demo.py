@@ -1,11 +1,17 @@
 """``foam demo``: the main job on a built-in default, end to end.
 
-A polydisperse Voronoi foam (default 1000 bubbles, a free disk-shaped cluster, one Lloyd step),
-relaxed to equilibrium, then the paper's protocol on its central bubble: ramp-hold-de-ramp-hold
-over 32 s (ramps of 8 s), amplitude one bubble volume, 10 cycles, overdamped
-(:class:`solvers.dynamics.simulation.Simulation`), recorded every second. The run directory then holds
-``trajectory.h5``, the ParaView series ``foam.vtkhdf`` (or ``foam.pvd`` + one ``.vtu`` per frame), the relaxed
-``initial.foam.npz`` and the ``final.foam.npz`` meshes, and the analysis: ``summary.json`` and
+A polydisperse Voronoi foam (default 300 bubbles from Poisson seeds without Lloyd steps, a free
+disk-shaped cluster), relaxed to equilibrium, then the paper's protocol on its central bubble:
+ramp-hold-de-ramp-hold over 32 s (ramps of 8 s), 4 cycles, overdamped
+(:class:`solvers.dynamics.simulation.Simulation`), recorded every second. The amplitude is the
+paper's "of the order of the average bubble diameter" as a displacement of the active bubble's
+boundary: its equivalent radius grows by :data:`DEFAULT_RADIUS_CHANGE` = 2 mean bubble diameters.
+That default is chosen so that the run shows T1s of both kinds: at 1 D the T1s the drive causes
+are almost all irreversible (200 bubbles, seeds 0-4: 14 T1s, none reversible), at 2 D a quarter to
+a third are undone on deflation (seeds 0-3: 73 T1s, 20 reversible). The default run's T1s per
+cycle: reversible 4, 6, 6, 6 and irreversible 12, 0, 0, 0 (~110 s of CPU). The run directory then holds
+``trajectory.h5``, the ParaView series ``foam.vtkhdf`` (or ``foam.pvd`` + one ``.vtu`` per frame), the
+relaxed ``initial.foam.npz`` and the ``final.foam.npz`` meshes, and the analysis: ``summary.json`` and
 ``figures/`` (see :mod:`analysis.measure.pipeline`), exactly as ``foam analyze`` would write them.
 """
 
@@ -16,23 +22,27 @@ import time
 from pathlib import Path
 from typing import Any
 
+#: The demo's amplitude: growth of the active bubble's equivalent radius, in mean bubble diameters.
+DEFAULT_RADIUS_CHANGE = 2.0
 
-def default_foam(n_bubbles: int = 1000, seed: int = 0) -> Any:
-    """The demo's foam: ``n_bubbles`` Voronoi cells (Poisson seeds, one Lloyd step, so areas
-    stay polydisperse) in a free disk, bubbles of 5 mm, gas set from atmospheric pressure."""
+
+def default_foam(n_bubbles: int = 300, seed: int = 0) -> Any:
+    """The demo's foam: ``n_bubbles`` Voronoi cells of Poisson seeds (no Lloyd step: the areas
+    keep the Poisson-Voronoi polydispersity) in a free disk, bubbles of 5 mm, gas set from
+    atmospheric pressure."""
     import foammesh as fm
 
     if n_bubbles < 10:
         raise ValueError(f"the demo needs at least 10 bubbles, got {n_bubbles}")
-    mesh = fm.voronoi_foam(n_bubbles, seed=seed, shape="disk", boundary="free", lloyd=1)
+    mesh = fm.voronoi_foam(n_bubbles, seed=seed, shape="disk", boundary="free", lloyd=0)
     mesh.set_gas_from_pressure()
     return mesh
 
 
 def run_demo(
     out: str | Path,
-    n_bubbles: int = 1000,
-    n_cycles: int = 10,
+    n_bubbles: int = 300,
+    n_cycles: int = 4,
     seed: int = 0,
     fraction: float | None = None,
     record_every: float = 1.0,
@@ -45,8 +55,9 @@ def run_demo(
 
     The amplitude is ``fraction`` (active-bubble volumes) or ``radius_change`` (growth of the
     active bubble's equivalent radius in mean bubble diameters, see
-    :class:`solvers.dynamics.drive.Drive`); with neither, ``fraction=1``. ``vtk_format`` is the
-    ParaView series' (``"vtkhdf"`` or ``"pvd"``, see :class:`solvers.dynamics.simulation.Simulation`)."""
+    :class:`solvers.dynamics.drive.Drive`); with neither, ``radius_change`` =
+    :data:`DEFAULT_RADIUS_CHANGE`. ``vtk_format`` is the ParaView series' (``"vtkhdf"`` or ``"pvd"``,
+    see :class:`solvers.dynamics.simulation.Simulation`)."""
     import json
 
     import foammesh as fm
@@ -67,7 +78,7 @@ def run_demo(
     if fraction is not None and radius_change is not None:
         raise ValueError("give the demo's amplitude as fraction or radius_change, not both")
     if radius_change is None and fraction is None:
-        fraction = 1.0
+        radius_change = DEFAULT_RADIUS_CHANGE
     sim = Simulation(mesh, Params(), RampHold(period=32.0, ramp_fraction=0.25), out=out, fraction=fraction,
                      radius_change=radius_change, record_every=record_every, vtk=True, vtk_format=vtk_format,
                      progress=progress)  # fmt: skip
@@ -96,15 +107,15 @@ def run_demo(
 
 def add_demo(subparsers: argparse._SubParsersAction) -> None:
     """Add ``demo`` to the ``foam`` command line."""
-    p = subparsers.add_parser("demo", help="the main job: simulate the default foam for 10 cycles and analyze it")
+    p = subparsers.add_parser("demo", help="the main job: simulate the default foam for 4 cycles and analyze it")
     p.add_argument("--out", default="foam-demo", help="output directory (default ./foam-demo)")
-    p.add_argument("--bubbles", type=int, default=1000, help="number of bubbles (default 1000)")
-    p.add_argument("--cycles", type=int, default=10, help="number of 32 s cycles (default 10)")
+    p.add_argument("--bubbles", type=int, default=300, help="number of bubbles (default 300)")
+    p.add_argument("--cycles", type=int, default=4, help="number of 32 s cycles (default 4)")
     p.add_argument("--seed", type=int, default=0, help="foam seed (default 0)")
     amp = p.add_mutually_exclusive_group()
     amp.add_argument("--fraction", type=float, default=None, help="amplitude in active-bubble volumes")
     amp.add_argument("--radius-change", type=float, default=None,
-                     help="amplitude: growth of the active bubble's radius, in mean bubble diameters")  # fmt: skip
+                     help="amplitude: active bubble's radius growth in mean diameters (default 2)")  # fmt: skip
     p.add_argument("--record-every", type=float, default=1.0, help="seconds between recorded frames (default 1)")
     fmt_help = "ParaView series: one foam.vtkhdf (default; ParaView >= 5.12) or foam.pvd + .vtu frames"
     p.add_argument("--vtk-format", choices=("vtkhdf", "pvd"), default="vtkhdf", help=fmt_help)

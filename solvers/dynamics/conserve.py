@@ -31,13 +31,20 @@ def restore_areas(mesh: FoamMesh, bubbles, target, *, within=None, iters: int = 
     Parameters
     ----------
     within : sequence of int, optional
-        Faces (bubbles or exterior faces): only films both of whose sides are among them are
-        re-bent, so no other bubble's area changes. A T1 moves area only among its four
-        faces (their union keeps its area), so ``within`` = the four faces restores all four
-        exactly and leaves every neighbour alone; without it the films the four share with
-        their neighbours take part and each neighbour's area moves (by 0.4-1 % at a T1 with
-        the default lengths, a ~10^3 Pa pressure jump at 1 atm). If the films within cannot
-        meet the areas (error above 1e-9), all films around ``bubbles`` are used.
+        Faces (bubbles or exterior faces) of a local change, e.g. the four of a T1, which
+        moves area only among them. Then the bubbles in ``bubbles`` and their neighbouring
+        bubbles (held at their present areas) are the constrained set, and only films both
+        of whose sides are in it (or in ``within``) are re-bent: no bubble outside changes its
+        area, and the bend is shared by about twenty films rather than the four or five among
+        the faces alone (which at a T1 next to sub-millimetre films bends a film by a third of
+        its chord and makes films cross). Without ``within`` the films the bubbles share with
+        their neighbours bend with nothing holding the neighbours: each neighbour's area moves
+        (0.4-1 % at a T1 with the default lengths, a ~10^3 Pa pressure jump at 1 atm). If the
+        local films cannot meet the areas (error above 1e-9), all films around ``bubbles`` are
+        used, as without ``within``.
+
+    The least-squares change is weighted by chord: it minimises ``sum (dh / c)^2``, so a short
+    film takes a bend in proportion to its length.
 
     Returns
     -------
@@ -54,14 +61,19 @@ def restore_areas(mesh: FoamMesh, bubbles, target, *, within=None, iters: int = 
     films = np.unique(np.flatnonzero(np.isin(mesh.he_bubble, bub)) >> 1)
     films = films[mesh.he_origin[2 * films] >= 0]
     if within is not None:
-        faces = np.asarray(list(within), dtype=np.int64)
-        inside = np.isin(mesh.he_bubble[2 * films], faces) & np.isin(mesh.he_bubble[2 * films + 1], faces)
-        if inside.any():
-            h0 = mesh.height.copy()
-            err = _solve(mesh, bub, goal, films[inside], iters, rtol)
-            if err <= 1e-9:
-                return err
-            mesh.height[:] = h0
+        area = mesh.face_areas()
+        ring = np.setdiff1d(np.r_[mesh.he_bubble[2 * films], mesh.he_bubble[2 * films + 1]], bub)  # the neighbours
+        ring = ring[(ring < nb) & (mesh.b_halfedge[ring] >= 0)]
+        held = np.r_[bub, ring]
+        faces = np.r_[held, np.asarray(list(within), dtype=np.int64)]
+        local = np.unique(np.flatnonzero(np.isin(mesh.he_bubble, held)) >> 1)
+        local = local[mesh.he_origin[2 * local] >= 0]
+        local = local[np.isin(mesh.he_bubble[2 * local], faces) & np.isin(mesh.he_bubble[2 * local + 1], faces)]
+        h0 = mesh.height.copy()
+        err = _solve(mesh, held, np.r_[goal, area[ring]], local, iters, rtol)
+        if err <= 1e-9:
+            return err
+        mesh.height[:] = h0
     return _solve(mesh, bub, goal, films, iters, rtol)
 
 
@@ -79,7 +91,8 @@ def _solve(mesh: FoamMesh, bub: np.ndarray, goal: np.ndarray, films: np.ndarray,
         err = float(np.max(np.abs(area[bub] - goal) / goal))
         if err <= rtol:
             break
+        c = chord[films]
         jac = sign * np.array([chord[f] * seg_dh(theta[f]) for f in films])[None, :]
-        dh, *_ = np.linalg.lstsq(jac, goal - area[bub], rcond=None)
-        mesh.height[films] += dh
+        du, *_ = np.linalg.lstsq(jac * c[None, :], goal - area[bub], rcond=None)  # dh = c du
+        mesh.height[films] += c * du
     return err

@@ -11,7 +11,20 @@ from foammesh.cli import main  # noqa: E402
 
 def test_small_demo(tmp_path, capsys):
     out = tmp_path / "demo"
-    args = ["demo", "--out", str(out), "--bubbles", "100", "--cycles", "2", "--record-every", "2", "--quiet"]
+    args = [
+        "demo",
+        "--out",
+        str(out),
+        "--bubbles",
+        "100",
+        "--cycles",
+        "2",
+        "--record-every",
+        "2",
+        "--quiet",
+        "--fraction",
+        "1",
+    ]  # a small amplitude: few T1s, a fast run
     assert main(args) == 0
     for name in ("trajectory.h5", "foam.vtkhdf", "initial.foam.npz", "final.foam.npz", "summary.json"):
         assert (out / name).is_file(), name

@@ -32,3 +32,17 @@ def test_bench_prints_one_json_object_last(argv, keys, capsys):
     assert all(figures[k] > 0 for k in keys)
     if "gmres_rel_error" in figures:  # the iterative solve reaches the LU's solution
         assert figures["gmres_rel_error"] < 1e-8
+
+
+def test_bench_cycles_counts_t1s_by_class_and_pools_seeds(capsys):
+    argv = ["bench", "cycles", "--bubbles", "40", "--cycles", "1", "--radius-change", "0.5", "--period", "8",
+            "--seeds", "2"]  # fmt: skip
+    assert main(argv) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    figures = json.loads(lines[-1])
+    assert figures["t1_count"] == figures["t1_reversible"] + figures["t1_irreversible"]
+    assert sum(figures["t1_per_cycle"]) == figures["t1_count"]
+    assert [a + b for a, b in zip(figures["t1_inflation_per_cycle"], figures["t1_deflation_per_cycle"],
+                                  strict=True)] == figures["t1_per_cycle"]  # fmt: skip
+    assert figures["seeds"]["n"] == 2 and [r["seed"] for r in figures["runs"]] == [0, 1]
+    assert figures["passive_gas_drift"] == 0.0  # a T1 moves films, never gas

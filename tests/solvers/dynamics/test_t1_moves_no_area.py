@@ -1,6 +1,7 @@
 """A T1 moves films, not gas: after the flip and :func:`restore_areas`, the four faces around the
-film have their areas back, every other bubble's area is untouched (the T1 moves area only inside
-the union of the four faces, so bending the films among them suffices) and only those films bend."""
+film have their areas back and so has every other bubble (the T1 moves area only inside the union
+of the four faces, so films among the four and their neighbours, held at their areas, suffice);
+no film farther away bends, and the bends stay a small fraction of the chords."""
 
 import numpy as np
 import pytest
@@ -48,11 +49,15 @@ def test_t1_restores_the_four_and_leaves_every_other_bubble_alone(relaxed, where
     a1 = m.bubble_areas()
     assert np.abs(a1[four] / a0[four] - 1).max() < 1e-12
     others = np.setdiff1d(np.flatnonzero(np.isfinite(a0)), four)
-    assert np.abs(a1[others] / a0[others] - 1).max() < 1e-14  # no neighbour's pressure jumps
+    assert np.abs(a1[others] / a0[others] - 1).max() < 1e-12  # no neighbour's pressure jumps
     assert np.array_equal(m.gas, g0)  # gas is never touched
+    near = np.flatnonzero(np.isin(m.he_bubble[0::2], four) | np.isin(m.he_bubble[1::2], four))
+    ring = set(m.he_bubble[2 * near].tolist()) | set(m.he_bubble[2 * near + 1].tolist()) | {*ev.lost, *ev.gained}
     bent = np.flatnonzero(m.height != h0)
-    assert set(bent) <= set(_films_among(m, [*ev.lost, *ev.gained]))
+    assert bent.size and set(bent) <= set(_films_among(m, sorted(ring)))
     # the bend is a fraction of the chord (films stay shallow arcs), not a re-shaping
     c = np.hypot(*(m.xy[m.he_origin[2 * bent + 1]] - m.xy[m.he_origin[2 * bent]]).T)
-    assert np.abs(m.height[bent] - h0[bent]).max() < 0.2 * c.max()
+    # (the new film takes the largest: 0.09 of its chord inside, 0.22 on the boundary, where the
+    # shortest film of this cluster is 1.7 mm, so the flip moves ~6x the area of a 0.1 mm one)
+    assert np.abs((m.height[bent] - h0[bent]) / c).max() < 0.25
     m.check(geometry=True)

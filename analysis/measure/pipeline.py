@@ -74,8 +74,9 @@ def measure(traj: Any, mesh0: Any = None, mesh1: Any = None, progress: bool = Tr
             res["t1"]["counts"] = t1stats.t1_counts_per_cycle(traj.t1, np.array([s.cycle for s in spans]))
             res["t1_raw"] = traj.t1
             ev = dict(traj.t1, xy=dsp.to_y_up(np.asarray(traj.t1["xy"], dtype=float).reshape(-1, 2), y_axis))
-            res["t1_paths"] = {name: t1stats.event_paths(res["xy"], spans, ev, res["t1"]["reversible"], kind)
-                               for name, kind in (("reversible", True), ("irreversible", False))}  # fmt: skip
+            rev = res["t1"]["reversible"]
+            res["t1_paths"] = {"reversible": t1stats.event_paths(res["xy"], spans, ev, rev, True, last_cycle=True),
+                               "irreversible": t1stats.event_paths(res["xy"], spans, ev, rev, False)}  # fmt: skip
         elif step == "msd":
             res["msd"] = msd.trajectory_msd(traj, n_bins=4)
         elif step == "structure":

@@ -102,7 +102,13 @@ def trajectory_t1_stats(traj: Any, n_cycles: int | None = None, fraction: float 
 
 
 def event_paths(
-    xy: np.ndarray, spans: list[Any], t1: dict[str, Any], reversible: np.ndarray, kind: bool, n_near: int = 6
+    xy: np.ndarray,
+    spans: list[Any],
+    t1: dict[str, Any],
+    reversible: np.ndarray,
+    kind: bool,
+    n_near: int = 6,
+    last_cycle: bool = False,
 ) -> dict[str, Any] | None:
     """Vertex paths around the first reversible (``kind`` True) or irreversible T1 of a trajectory.
 
@@ -124,6 +130,9 @@ def event_paths(
         Which class of event.
     n_near : int
         Vertices to follow.
+    last_cycle : bool
+        Take the first such event of the last cycle that has one (for reversible T1s: the
+        steady state, after the first cycles' irreversible adaptation) instead of the first.
 
     Returns
     -------
@@ -141,6 +150,9 @@ def event_paths(
     cand = [int(e) for e in np.flatnonzero(np.asarray(reversible, dtype=bool) == kind) if int(cyc[e]) in by_cycle]
     if not cand:
         return None
+    if last_cycle:
+        last = max(int(cyc[k]) for k in cand)
+        cand = [k for k in cand if int(cyc[k]) == last]
     e = min(cand, key=lambda k: float(t1["time"][k]))
     s = by_cycle[int(cyc[e])]
     p = np.asarray(xy[s.start : s.stop], dtype=float)

@@ -41,3 +41,4 @@ def test_square_loop_and_l_path():
     # end at (a, a) from the start: sqrt(2) a, and that is the largest excursion: closure 1
     assert i["closure"][0] == pytest.approx(1.0, rel=1e-12)
     assert event_paths(xy, spans, t1, np.array([False, False]), True) is None
+    assert event_paths(xy, spans, t1, rev, True, n_near=1, last_cycle=True)["event"] == 0

@@ -74,7 +74,7 @@ def t1_figures(sim: Simulation, n_cycles: int, center: np.ndarray, diameter: flo
         "t1_inflation_per_cycle": per(infl),
         "t1_deflation_per_cycle": per(~infl),
         "t1_median_distance_diameters": float(np.median(dist)) if len(dist) else None,
-        "t1_inflation_over_deflation": float(infl.sum() / max(1, (~infl).sum())) if len(log) else None,
+        "t1_inflation_over_deflation": float(infl.sum() / (~infl).sum()) if (~infl).any() else None,
         "t2_count": len(sim.t2_log),
     }
 

@@ -3,8 +3,8 @@
 Two ways, both conserving the total gas to round-off (every film's flux leaves one
 face and enters the other; a free cluster's outflow is booked in ``outside``):
 
-:class:`GasExchange` (the production path, :class:`solvers.Simulation` with a non-zero
-``params.permeability``)
+:class:`GasExchange`
+    The production path (:class:`solvers.Simulation` with a non-zero ``params.permeability``).
     The implicit solver keeps the gas as a prescribed function of time, as it does for
     the drive: between two accepted steps each bubble's content is linear in time,
     ``gas(t) = gas(t_k) + (t - t_k) q_k``, with the rates ``q_k`` of the film fluxes at the
@@ -14,8 +14,8 @@ face and enters the other; a free cluster's outflow is booked in ``outside``):
     time scale of the drive, the gas on the scale of hours). An active bubble's gas is the
     drive's plus what diffusion has brought it. A T2 hands the vanishing bubble's gas to
     its surviving neighbours.
-:class:`PermeableSystem` (any explicit integrator, overdamped or inertial)
-    The gas contents are appended to a :class:`~solvers.dynamics.system.FoamSystem`'s
+:class:`PermeableSystem`
+    For any explicit integrator, overdamped or inertial. The gas contents are appended to a :class:`~solvers.dynamics.system.FoamSystem`'s
     state vector and their rates to its right-hand side, so RK4 or Dormand-Prince
     (:mod:`solvers.dynamics.integrate`) integrate the mechanics and the diffusion together.
 """

@@ -15,8 +15,9 @@ face and enters the other; a free cluster's outflow is booked in ``outside``):
     drive's plus what diffusion has brought it. A T2 hands the vanishing bubble's gas to
     its surviving neighbours.
 :class:`PermeableSystem`
-    For any explicit integrator, overdamped or inertial. The gas contents are appended to a :class:`~solvers.dynamics.system.FoamSystem`'s
-    state vector and their rates to its right-hand side, so RK4 or Dormand-Prince
+    For any explicit integrator, overdamped or inertial. The gas contents are appended to
+    a :class:`~solvers.dynamics.system.FoamSystem`'s state vector and their rates to its
+    right-hand side, so RK4 or Dormand-Prince
     (:mod:`solvers.dynamics.integrate`) integrate the mechanics and the diffusion together.
 """
 

@@ -18,6 +18,7 @@ more factorisations; with this one the step count is the accuracy-limited one.
 
 from __future__ import annotations
 
+import weakref
 from typing import Any
 
 import numpy as np
@@ -47,6 +48,29 @@ class FoamBDF(BDF):
     newton_cap = 0.8
     cap_growth = 1.03
     _h_cap = np.inf
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        # scipy's wrappers close over the solver, a reference cycle that keeps every finished solver
+        # (its Jacobian, history and factors) until the cyclic collector runs, which a long run's large
+        # heap makes rare: the evolver restarts a solver at every drive corner and T1, so resident memory
+        # grew by ~3 MB a cycle at 10^3 bubbles. The same wrappers on a weak proxy free it at once.
+        me: Any = weakref.proxy(self)
+
+        def fun(t: float, y: np.ndarray) -> np.ndarray:
+            me.nfev += 1
+            return me.fun_single(t, y)
+
+        def fun_vectorized(t: float, y: np.ndarray) -> np.ndarray:
+            f = np.empty_like(y)
+            for i, yi in enumerate(y.T):
+                f[:, i] = me._fun(t, yi)
+            return f
+
+        self.fun = fun
+        if not self.vectorized:
+            self.fun_vectorized = fun_vectorized
+
     # State set by scipy's untyped BDF.__init__ and updated by the step below (annotations only).
     t: float
     y: np.ndarray

@@ -1,7 +1,8 @@
 """``foam bench soak``: a long driven run's health, checked cycle by cycle.
 
-The paper's protocol (32 s ramp-hold, one active-bubble volume, as ``foam bench
-cycles``) on a relaxed free Voronoi cluster for many cycles, with at the end of
+The paper's protocol (32 s ramp-hold; amplitude the paper's, the active bubble's
+radius grown by one mean bubble diameter, so T1s happen) on a relaxed free
+Voronoi cluster for many cycles, with at the end of
 every cycle: every coordinate, height and gas content finite; the line-tension
 energy ``lambda g L`` (J) within ``--energy-band`` of the first cycle's; the passive
 bubbles' gas unchanged (the drive moves only the active one's, and it is back to
@@ -40,6 +41,8 @@ def add_soak(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--bubbles", type=int, default=10_000, help="bubbles of the free Voronoi disk")
     p.add_argument("--cycles", type=int, default=100, help="cycles of 32 s")
     p.add_argument("--seed", type=int, default=0, help="foam seed")
+    p.add_argument("--radius-change", type=float, default=1.0,
+                   help="amplitude: active bubble's radius growth, mean bubble diameters")  # fmt: skip
     p.add_argument("--energy-band", type=float, default=0.05,
                    help="largest relative change of the cycle-end line energy from the first cycle's")  # fmt: skip
     p.add_argument("--out", type=Path, default=None, help="run directory (default: a temporary one, removed)")
@@ -68,12 +71,15 @@ def soak(
     out: Path,
     *,
     seed: int = 0,
+    radius_change: float | None = 1.0,
     energy_band: float = 0.05,
     resume_check: bool = True,
     period: float = 32.0,
     progress: bool = True,
 ) -> dict[str, Any]:
-    """Drive a relaxed free cluster of ``n_bubbles`` for ``n_cycles`` cycles in ``out``; the per-cycle
+    """Drive a relaxed free cluster of ``n_bubbles`` for ``n_cycles`` cycles in ``out`` (amplitude
+    ``radius_change`` mean bubble diameters, see :class:`solvers.dynamics.drive.Drive`; None: one
+    active-bubble volume); the per-cycle
     figures (wall s and steps of the cycle, T1s and T2s so far, line energy J, largest relative
     drift of a passive bubble's gas, RSS MB) and the checks' verdicts (``ok_*``)."""
     if n_cycles < 2:
@@ -81,7 +87,8 @@ def soak(
     mesh = fm.voronoi_foam(n_bubbles, seed=seed, shape="disk", boundary="free", lloyd=2)
     relax(mesh, method="continuation")
     params = Params()
-    sim = Simulation(mesh, params, RampHold(period=period, ramp_fraction=0.25), fraction=1.0, out=out,
+    sim = Simulation(mesh, params, RampHold(period=period, ramp_fraction=0.25), radius_change=radius_change,
+                     fraction=1.0 if radius_change is None else None, out=out,
                      record_every=period / 4, vtk=False, progress=progress)  # fmt: skip
     nb = mesh.n_bubble_slots
     passive = mesh.b_halfedge[:nb] >= 0
@@ -150,8 +157,8 @@ def run_soak(args: argparse.Namespace) -> int:
         tmp = tempfile.mkdtemp(prefix="foam-soak-")
         out = Path(tmp) / "run"
     try:
-        res = soak(args.bubbles, args.cycles, Path(out), seed=args.seed, energy_band=args.energy_band,
-                   resume_check=not args.no_resume_check)  # fmt: skip
+        res = soak(args.bubbles, args.cycles, Path(out), seed=args.seed, radius_change=args.radius_change,
+                   energy_band=args.energy_band, resume_check=not args.no_resume_check)  # fmt: skip
     finally:
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)

@@ -28,6 +28,7 @@ import numpy as np
 import scipy.sparse as sp
 
 _lib: Any = None  # the loaded library, False once it was not found
+_controller: Any = None  # threadpoolctl's controller, made at the first quiet_blas
 
 
 def _load():
@@ -65,13 +66,18 @@ def quiet_blas() -> contextlib.AbstractContextManager:
     one cycle at 10^4 bubbles 71 s with both pools, 49 s with OpenBLAS on one thread).
     A null context where MKL is absent.
     """
+    global _controller
     if not available():
         return contextlib.nullcontext()
-    from threadpoolctl import threadpool_info, threadpool_limits  # type: ignore[import-untyped]
+    if _controller is None:
+        # One controller for the process: scanning the loaded libraries anew at every call left
+        # ~5000 objects in reference cycles per driven cycle (freed only by the cyclic collector).
+        from threadpoolctl import ThreadpoolController  # type: ignore[import-untyped]
 
+        _controller = ThreadpoolController()
     # threadpoolctl keys a limit by user API or library prefix (libopenblas, libscipy_openblas, ...)
-    prefixes = {lib["prefix"] for lib in threadpool_info() if lib["internal_api"] == "openblas"}
-    return threadpool_limits(limits=dict.fromkeys(prefixes, 1))
+    prefixes = {lib.prefix for lib in _controller.lib_controllers if lib.internal_api == "openblas"}
+    return _controller.limit(limits=dict.fromkeys(prefixes, 1))
 
 
 class PardisoError(RuntimeError):
@@ -151,6 +157,11 @@ class Pardiso:
         self.indptr = np.ascontiguousarray(indptr, dtype=np.int32)
         self.indices = np.ascontiguousarray(indices, dtype=np.int32)
         self.generation = 0
+        # Pointers made once: ndarray.ctypes.data_as leaves a small reference cycle at every call.
+        i32p = ctypes.POINTER(ctypes.c_int32)
+        self._pointers = (self.pt.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)), self.indptr.ctypes.data_as(i32p),
+                          self.indices.ctypes.data_as(i32p), self.iparm.ctypes.data_as(i32p),
+                          self.perm.ctypes.data_as(i32p))  # fmt: skip
         self._data = np.ones(self.indices.size)
         self._live = False
         self._call(11, self._data)
@@ -164,12 +175,10 @@ class Pardiso:
         one = i32(1)
         rhs = np.zeros(1) if b is None else b
         x = np.zeros_like(rhs)
-        _lib.pardiso(self.pt.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)), ctypes.byref(one), ctypes.byref(one),
+        _lib.pardiso(self._pointers[0], ctypes.byref(one), ctypes.byref(one),
                      ctypes.byref(i32(self.mtype)), ctypes.byref(i32(phase)), ctypes.byref(i32(self.n)),
-                     data.ctypes.data, self.indptr.ctypes.data_as(ctypes.POINTER(i32)),
-                     self.indices.ctypes.data_as(ctypes.POINTER(i32)), self.perm.ctypes.data_as(ctypes.POINTER(i32)),
-                     ctypes.byref(one),
-                     self.iparm.ctypes.data_as(ctypes.POINTER(i32)), ctypes.byref(i32(0)), rhs.ctypes.data,
+                     data.ctypes.data, self._pointers[1], self._pointers[2], self._pointers[4], ctypes.byref(one),
+                     self._pointers[3], ctypes.byref(i32(0)), rhs.ctypes.data,
                      x.ctypes.data, ctypes.byref(err))  # fmt: skip
         if err.value != 0:
             raise PardisoError(f"PARDISO phase {phase}: error {err.value} ({_ERRORS.get(err.value, 'see MKL docs')})")

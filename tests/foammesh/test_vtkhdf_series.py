@@ -18,6 +18,9 @@ from foammesh.vtkhdf import VTKHDFWriter
 vtk = pytest.importorskip("vtk")
 from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
 
+if (vtk.vtkVersion.GetVTKMajorVersion(), vtk.vtkVersion.GetVTKMinorVersion()) < (9, 3):
+    pytest.skip("VTK reads transient VTKHDF from 9.3 on", allow_module_level=True)
+
 N = 6  # samples per film
 
 

@@ -6,7 +6,7 @@ from solvers.dynamics.bench_soak import soak
 
 
 def test_four_cycles_pass_every_soak_check(tmp_path):
-    res = soak(200, 4, tmp_path / "run", progress=False)
+    res = soak(200, 4, tmp_path / "run", radius_change=None, progress=False)  # one bubble volume: cheap
     assert [r["cycle"] for r in res["per_cycle"]] == [1, 2, 3, 4]
     assert res["ok_finite"]
     assert res["gas_drift_max"] <= 1e-12 and res["ok_gas_conserved"]

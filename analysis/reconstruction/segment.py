@@ -286,6 +286,35 @@ def _remap(markers: np.ndarray, remap: np.ndarray, n: int) -> np.ndarray:  # pra
     return count
 
 
+#: A marker under 0.35 of the median marker size, more elongated than :data:`MAX_ELONGATION` (ratio of its
+#: principal standard deviations) and thinner than :data:`SLIVER_WIDTH` bubble diameters (its smaller
+#: standard deviation) lies between the two images of a doubled film: it gets no bubble. Small bubbles
+#: are round; bubbles squeezed along a wall are thicker.
+MAX_ELONGATION = 2.5
+SLIVER_WIDTH = 0.045
+
+
+def _shape(markers: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Elongation (ratio of principal standard deviations) and smaller principal standard deviation (px)
+    of each label's pixels (labels 0..n; <= 0 ignored)."""
+    r, c = np.nonzero(markers > 0)
+    lab = markers[r, c]
+    cnt = np.maximum(np.bincount(lab, minlength=n + 1)[: n + 1], 1).astype(float)
+
+    def mean(w: np.ndarray) -> np.ndarray:
+        return np.bincount(lab, weights=w, minlength=n + 1)[: n + 1] / cnt
+
+    rf, cf = r.astype(float), c.astype(float)
+    mr, mc = mean(rf), mean(cf)
+    vrr = mean(rf * rf) - mr**2 + 1.0 / 12
+    vcc = mean(cf * cf) - mc**2 + 1.0 / 12
+    vrc = mean(rf * cf) - mr * mc
+    tr, det = vrr + vcc, vrr * vcc - vrc**2
+    disc = np.sqrt(np.maximum(tr * tr / 4 - det, 0.0))
+    lo = np.sqrt(np.maximum(tr / 2 - disc, 1e-12))
+    return np.sqrt(tr / 2 + disc) / lo, lo
+
+
 def working_factor(bubble_diameter: float) -> int:
     """Block size of the working image: bubbles larger than 48 px are segmented at about 32 px per diameter."""
     return 1 if bubble_diameter <= 48.0 else max(1, int(round(bubble_diameter / 32.0)))
@@ -332,7 +361,7 @@ def segment(
     smooth: float = 1.0,
     film_size: float | str | None = "auto",
     min_area: float | str = "auto",
-    min_area_fraction: float = 0.1,
+    min_area_fraction: float = 0.02,
     max_area_factor: float = 100.0,
     bubble_diameter: float | None = None,
     film_width: float | None = None,
@@ -406,8 +435,8 @@ def segment(
     if auto_roi:
         # walls and dark bands out, at this frame's scale (the polarity is that of the whole frame)
         d = sc.bubble_diameter
-        # the strip left outside a wall's edge must hold a marker of its own (see the sliver test below)
-        m = 2 * max(1, int(round(0.06 * d))) + 3
+        # the strip left outside a wall's edge must hold a marker of its own
+        m = max(3, int(round(0.35 * d)))
         roi = detect_roi(g_full, films="dark", margin=m, background=2.4 * d, min_run=max(4, int(0.15 * d)), wall=int(d))
         if roi == (0, 0, g_full.shape[1], g_full.shape[0]):
             roi = None
@@ -458,10 +487,10 @@ def segment(
         big = sizes[1:][sizes[1:] >= floor]
         floor = max(floor, min_area_fraction * float(np.median(big))) if big.size else floor
         keep = sizes >= floor
-        # slivers between doubled film images are thin: no pixel of theirs lies 6% of a diameter inside
-        r = max(1, int(round(0.06 * d_w)))
-        core = ndimage.binary_erosion(interior, structure=np.ones((2 * r + 1, 2 * r + 1), dtype=bool))
-        keep &= np.bincount(markers[core], minlength=n + 1)[: n + 1] > 0
+        # slivers between the two images of a doubled film: small, elongated and thin markers
+        e, w = _shape(markers, n)
+        small = sizes < 0.35 * float(np.median(big)) if big.size else np.zeros(n + 1, dtype=bool)
+        keep &= ~(small & (e > MAX_ELONGATION) & (w < SLIVER_WIDTH * d_w))
         keep[0] = False
         remap = np.zeros(n + 1, dtype=np.int32)
         remap[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)

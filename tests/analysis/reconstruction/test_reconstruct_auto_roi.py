@@ -44,8 +44,9 @@ def test_walls_give_no_bubbles_by_default():
     c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]
     assert res.mesh.n_bubbles >= 100
     assert ((c[:, 0] > x0) & (c[:, 0] < x1) & (c[:, 1] < y1)).all()
-    q = res.stats["quality"]  # the rectangle ends just outside the walls' 6 px dark edges, not in the walls
-    assert x0 - 16 <= q["roi_x0"] <= x0 and x1 <= q["roi_x1"] <= x1 + 16 and y1 - 8 <= q["roi_y1"] <= y1
+    # the rectangle ends a third of a bubble outside the walls' 6 px dark edges, not deep in the 40 px walls
+    q = res.stats["quality"]
+    assert x0 - 20 <= q["roi_x0"] <= x0 and x1 <= q["roi_x1"] <= x1 + 20 and y1 - 12 <= q["roi_y1"] <= y1
 
 
 def test_a_frame_without_walls_is_kept_whole():

@@ -7,7 +7,10 @@ implicit steps (:mod:`~solvers.dynamics.stiff`, :mod:`~solvers.dynamics.pardiso`
 integrators (:mod:`~solvers.dynamics.bdf`, :mod:`~solvers.dynamics.integrate`), the time loop
 with T1/T2 (:mod:`~solvers.dynamics.evolve`), gas-area conservation after topology changes
 (:mod:`~solvers.dynamics.conserve`), drive protocols (:mod:`~solvers.dynamics.drive`),
-relaxation to equilibrium (:mod:`~solvers.dynamics.relax`) and the recorded run
+relaxation to equilibrium (:mod:`~solvers.dynamics.relax`; Newton's method in
+:mod:`~solvers.dynamics.newton` on the exact Hessian of :mod:`~solvers.dynamics.hessian`
+and the saddle-point matrix of :mod:`~solvers.dynamics.saddle`; Surface Evolver side by
+side in :mod:`~solvers.dynamics.surface_evolver`) and the recorded run
 (:mod:`~solvers.dynamics.simulation`). ``foam bench forces|step|cycles`` is
 :mod:`~solvers.dynamics.bench`.
 

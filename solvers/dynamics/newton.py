@@ -28,8 +28,9 @@ Newton's step solves the augmented (KKT-like) system
 
 with ``W = grad^2 L + sum_k psi_k' grad^2 A_k`` (film-local), ``G = dA/dq`` and
 ``psi''`` the bubbles' stiffness: its Schur complement on ``dq`` is the exact
-Hessian ``W + G^T diag(psi'') G`` without its dense bubble blocks. The matrix is
-factored by PARDISO as symmetric indefinite (SuperLU where MKL is absent); the
+Hessian ``W + G^T diag(psi'') G`` without its dense bubble blocks. The matrix
+(:class:`solvers.dynamics.saddle.SaddleLayout`) is factored by PARDISO as
+symmetric indefinite (SuperLU where MKL is absent); the
 inertia tells whether the Hessian is positive definite, and if not (a saddle,
 near a T1) ``delta`` grows until it is (IPOPT's inertia correction). The step is
 capped by a trust radius (in bubble sizes) and by the first film that would
@@ -52,11 +53,11 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from foammesh import FoamMesh, T1Error
-from solvers.dynamics import pardiso
 from solvers.dynamics.conserve import restore_areas
 from solvers.dynamics.errors import SimulationError
 from solvers.dynamics.hessian import film_derivatives, film_values, height_area_gradient
 from solvers.dynamics.params import Params
+from solvers.dynamics.saddle import SaddleLayout
 
 
 @dataclass
@@ -74,83 +75,6 @@ class NewtonResult:
     overpressure: np.ndarray = field(default_factory=lambda: np.zeros(0))  # per bubble slot (Pa), fixed areas
 
 
-class _Layout:
-    """Degrees of freedom of one topology and the augmented matrix's pattern (upper triangle, CSR)."""
-
-    def __init__(self, mesh: FoamMesh, perm: np.ndarray | None = None) -> None:
-        nv = mesh.xy.shape[0]
-        free = (mesh.v_halfedge >= 0) & ~mesh.pinned
-        self.free = np.flatnonzero(free)
-        vdof = np.full(nv, -1, dtype=np.int64)
-        vdof[self.free] = 2 * np.arange(self.free.size)
-        self.gauge = _gauge(mesh, self.free) if not (mesh.pinned & (mesh.v_halfedge >= 0)).any() else []
-        self.films = mesh.film_ids()
-        nfl = self.films.size
-        self.n = n = 2 * self.free.size + nfl
-        ends = mesh.he_origin.reshape(-1, 2)[self.films]
-        va, vb = vdof[ends[:, 0]], vdof[ends[:, 1]]
-        idx = np.column_stack([va, np.where(va >= 0, va + 1, -1), vb, np.where(vb >= 0, vb + 1, -1),
-                               2 * self.free.size + np.arange(nfl)])  # fmt: skip
-        self.idx_all = idx.copy()  # every free dof (the gradient)
-        for dof in self.gauge:  # held still: out of the matrix (a zero step there)
-            idx[idx == dof] = -1
-        self.idx = idx
-        self.bubbles = mesh.bubble_ids()
-        self.nb = nb = self.bubbles.size
-        bmap = np.full(mesh.b_halfedge.size, -1, dtype=np.int64)
-        bmap[self.bubbles] = np.arange(nb)
-        faces = mesh.he_bubble.reshape(-1, 2)[self.films]
-        self.left, self.right = bmap[faces[:, 0]], bmap[faces[:, 1]]
-        self.left_slot = np.where(self.left >= 0, self.left, nb)  # the outside in a spare slot nb
-        self.right_slot = np.where(self.right >= 0, self.right, nb)
-        size = n + nb
-        # W: the 25 (j, k) pairs of every film with both dofs free, upper triangle.
-        r = np.repeat(idx, 5, axis=1)
-        c = np.tile(idx, (1, 5))
-        self.w_mask = (r >= 0) & (c >= 0) & (r <= c)
-        wr, wc = r[self.w_mask], c[self.w_mask]
-        # G^T in the upper right: (dof, n + bubble) for each side of every film.
-        g_rows, g_cols, self.g_masks = [], [], []
-        for side in (self.left, self.right):
-            m = (idx >= 0) & (side >= 0)[:, None]
-            self.g_masks.append(m)
-            g_rows.append(idx[m])
-            g_cols.append(n + np.broadcast_to(side[:, None], idx.shape)[m])
-        d = np.arange(size)
-        self.unit_rows = np.array(self.gauge, dtype=np.int64)  # identity rows of the gauge dofs
-        rows = np.concatenate([wr, *g_rows, d])
-        cols = np.concatenate([wc, *g_cols, d])
-        pat = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(size, size))
-        pat.sum_duplicates()  # sorted, unique
-        self.indptr, self.indices = pat.indptr.astype(np.int64), pat.indices.astype(np.int64)
-        keys = np.repeat(np.arange(size, dtype=np.int64), np.diff(self.indptr)) * size + self.indices
-        self.pos_w = np.searchsorted(keys, wr * size + wc)
-        self.pos_g = [np.searchsorted(keys, r_ * size + c_) for r_, c_ in zip(g_rows, g_cols, strict=True)]
-        self.pos_d = np.searchsorted(keys, d * size + d)
-        self.size = size
-        # A T1 changes a few entries: the previous topology's fill-reducing order (``perm``) still serves.
-        self.solver = pardiso.Pardiso(self.indptr, self.indices, mtype=-2, perm=perm) if pardiso.available() else None
-
-    def solve(self, data: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray | None, bool]:
-        """Solve ``K x = rhs``; returns ``(x or None, inertia_ok)``: ``inertia_ok`` is False if the
-        reduced Hessian is not positive definite (more than ``nb`` negative pivots)."""
-        if self.solver is not None:
-            try:
-                lu = self.solver.factor(data)
-            except pardiso.PardisoError:
-                return None, False
-            pos, neg, _ = self.solver.inertia()
-            x = lu.solve(rhs)
-            return (x if np.all(np.isfinite(x)) else None), (neg == self.nb and pos == self.n)
-        upper = sp.csr_matrix((data, self.indices, self.indptr), shape=(self.size, self.size))
-        k = (upper + sp.triu(upper, 1).T).tocsc()
-        try:
-            x = splu(k).solve(rhs)
-        except RuntimeError:
-            return None, False
-        return (x if np.all(np.isfinite(x)) else None), True
-
-
 class _Foam:
     """The scaled state of a mesh and ``Phi``'s pieces at it, for one topology."""
 
@@ -158,7 +82,7 @@ class _Foam:
                  perm: np.ndarray | None = None) -> None:  # fmt: skip
         self.m, self.p, self.x0, self.l0 = mesh, params, x0, l0
         self.targets = targets  # scaled areas per bubble slot, or None (fixed gas)
-        self.lay = _Layout(mesh, perm)
+        self.lay = SaddleLayout(mesh, perm)
         self.read()
 
     def read(self) -> None:
@@ -276,19 +200,6 @@ class _Foam:
             length, area = self.values(X, H)
             err = goal - area
         return X, H, length, area
-
-
-def _gauge(mesh: FoamMesh, free: np.ndarray) -> list[int]:
-    """Dofs that hold a free cluster's rigid motions: both coordinates of one vertex and the coordinate of a
-    far vertex across the line between them (the energy does not change under rigid motions, so its minimum
-    does not move; Newton's matrix is then not singular)."""
-    if free.size < 2:
-        return []
-    xy = mesh.xy[free]
-    i = int(np.argmin(xy[:, 0] + xy[:, 1]))
-    j = int(np.argmax(np.hypot(*(xy - xy[i]).T)))
-    dx, dy = np.abs(xy[j] - xy[i])
-    return [2 * i, 2 * i + 1, 2 * j + (1 if dx >= dy else 0)]
 
 
 def _step_cap(foam: _Foam, dq: np.ndarray, floor: np.ndarray) -> tuple[float, int]:
@@ -444,7 +355,7 @@ def _chords(foam: _Foam) -> np.ndarray:
     return np.hypot(*(foam.X[ends[:, 1]] - foam.X[ends[:, 0]]).T)
 
 
-def _newton_step(lay: _Layout, data: np.ndarray, grad: np.ndarray, d2: np.ndarray, delta_last: float,
+def _newton_step(lay: SaddleLayout, data: np.ndarray, grad: np.ndarray, d2: np.ndarray, delta_last: float,
                  X: np.ndarray, res: NewtonResult) -> tuple[np.ndarray, np.ndarray, float] | None:  # fmt: skip
     """Newton's step ``dq``, the areas' change ``G dq`` it predicts, and the Hessian shift used.
 
@@ -467,7 +378,7 @@ def _newton_step(lay: _Layout, data: np.ndarray, grad: np.ndarray, d2: np.ndarra
     return None
 
 
-def _unrigid(lay: _Layout, dq: np.ndarray, X: np.ndarray) -> np.ndarray:
+def _unrigid(lay: SaddleLayout, dq: np.ndarray, X: np.ndarray) -> np.ndarray:
     """``dq`` less its rigid part (a free cluster's gauge holds three coordinates, which the rest then moves
     around): the least-squares translation and infinitesimal rotation of the vertices' moves is taken out."""
     if not lay.gauge:

@@ -204,13 +204,30 @@ def _targets(mesh: FoamMesh, areas: np.ndarray | None) -> np.ndarray:
 def _relax_newton(mesh: FoamMesh, p: Params, targets: np.ndarray | None, *, ftol: float, t1: bool, max_iter: int,
                   progress: bool) -> RelaxReport:  # fmt: skip
     e0 = _energy(mesh, p, targets)
+    t1_count = t2_count = b1_count = iters = facts = 0
     with quiet_blas(), tqdm(total=max_iter, desc="relax", unit="it", disable=not progress, leave=False) as bar:
 
         def tick(it: int, residual: float) -> None:
             bar.update(it - bar.n)
             bar.set_postfix(residual=f"{residual:.2e}", refresh=False)
 
-        r = minimise(mesh, p, targets=targets, ftol=ftol, max_iter=max_iter, t1=t1, progress=tick)
+        stages = [None] if targets is None else _target_stages(mesh, targets)
+        for k, tg in enumerate(stages):
+            last = k == len(stages) - 1
+            r = minimise(mesh, p, targets=tg, ftol=ftol if last else max(ftol, 1e-6), area_rtol=1e-11 if last else 1e-6,
+                         max_iter=max_iter, t1=t1, progress=tick)  # fmt: skip
+            if not last:
+                t1_count, t2_count, b1_count = (
+                    t1_count + r.t1_count,
+                    t2_count + r.t2_count,
+                    b1_count + r.boundary_t1_count,
+                )
+                iters, facts = iters + r.iterations, facts + r.factorisations
+        r.t1_count += t1_count
+        r.t2_count += t2_count
+        r.boundary_t1_count += b1_count
+        r.iterations += iters
+        r.factorisations += facts
     area_err = float("nan")
     if targets is not None:
         bub = mesh.bubble_ids()
@@ -239,6 +256,36 @@ def _relax_newton(mesh: FoamMesh, p: Params, targets: np.ndarray | None, *, ftol
         max_area_error=area_err,
         overpressure=r.overpressure,
     )
+
+
+def _target_stages(mesh: FoamMesh, targets: np.ndarray, step: float = 1.1) -> list[np.ndarray]:
+    """Target areas in stages (a homotopy) so that no stage changes an area by more than ``step`` times.
+
+    Far targets drive Newton's path through strongly bulged boundary films (the
+    outside does not push back), which can squeeze a three-sided bubble's film to
+    nothing; so the mesh is first dilated about its centroid by the common factor
+    ``sqrt(sum T / sum A)`` (exact for uniformly scaled targets), and what is left is
+    approached geometrically, ``A (T / A)^(s / n)``, ``s = 1 .. n``.
+    """
+    bub = mesh.bubble_ids()
+    a = mesh.bubble_areas()[bub]
+    c = float(np.sqrt(targets[bub].sum() / a.sum()))
+    if abs(c - 1.0) > 1e-12:
+        live = mesh.vertex_ids()
+        centre = mesh.xy[live].mean(axis=0)
+        free = live[~mesh.pinned[live]]
+        if free.size == live.size:  # a free cluster: dilate it (a container's walls cannot move)
+            mesh.xy[live] = centre + c * (mesh.xy[live] - centre)
+            mesh.height[mesh.film_ids()] *= c
+            a = mesh.bubble_areas()[bub]
+    ratio = targets[bub] / a
+    n = max(1, int(np.ceil(np.max(np.abs(np.log(ratio))) / np.log(step))))
+    out = []
+    for s in range(1, n + 1):
+        t = targets.copy()
+        t[bub] = a * ratio ** (s / n)
+        out.append(t)
+    return out
 
 
 def _energy(mesh: FoamMesh, p: Params, targets: np.ndarray | None) -> float:

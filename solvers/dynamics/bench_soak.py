@@ -145,6 +145,8 @@ def soak(
         other = _state(again.mesh)
         diff = [k for k in final if not np.array_equal(final[k], other[k])]
         res["resume_differs_in"] = diff
+        floats = [k for k in diff if final[k].dtype.kind == "f" and final[k].shape == other[k].shape]
+        res["resume_max_abs_diff"] = max((float(np.nanmax(np.abs(final[k] - other[k]))) for k in floats), default=0.0)
         res["ok_resume_identical"] = not diff and again.evolver.t1_count == sim.evolver.t1_count
     return res
 

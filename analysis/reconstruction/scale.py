@@ -30,8 +30,9 @@ The autocorrelation of the normalised image was tried first: its first peak foll
 bubble spacing on monodisperse foams, but on polydisperse cells (the epithelium of
 ``forsys-skeletons``) it has no peak, whereas the distance-transform median holds.
 
-Figures (one core, idle): 0.1 s for a 768^2 frame, 0.5 s for 3072^2, about 1 s for 8192^2
-(the reduction dominates; the reduced image and the crop are at most ~1 M px each).
+Figures (one core of a machine at load 14-17, so wall times are high): 0.35-0.9 s for a 768^2
+frame, 1-1.9 s for 3072^2 (the reduction and the distance transforms dominate; the reduced image and
+the crop are at most ~1 M px each, so the cost stays bounded for larger frames; 8192^2 not measured).
 """
 
 from __future__ import annotations

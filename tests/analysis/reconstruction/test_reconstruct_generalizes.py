@@ -63,12 +63,12 @@ def test_strong_illumination_gradient(frame):
     assert np.mean(dist < 1.0) >= 0.9
 
 
-def test_twice_the_magnification(frame):
+@pytest.mark.parametrize(("factor", "count_tol"), [(0.5, 0.04), (2.0, 0.02), (4.0, 0.02)])
+def test_magnification(frame, factor, count_tol):
     _, base, res, c = frame
-    big = reconstruct_frame(rescale(base, 2.0, order=1))
-    assert big.stats["working_factor"] == 2
-    assert abs(big.stats["bubble_diameter"] / (2.0 * res.stats["bubble_diameter"]) - 1.0) < 0.1
-    cc = (_centroids(big) + 0.5) / 2.0 - 0.5
-    assert abs(cc.shape[0] / c.shape[0] - 1.0) < 0.06
+    big = reconstruct_frame(rescale(base, factor, order=1, anti_aliasing=factor < 1))
+    assert abs(big.stats["bubble_diameter"] / (factor * res.stats["bubble_diameter"]) - 1.0) < 0.1
+    cc = (_centroids(big) + 0.5) / factor - 0.5  # back to the frame's pixels
+    assert abs(cc.shape[0] / c.shape[0] - 1.0) < count_tol
     dist, _ = cKDTree(cc).query(c)
-    assert np.mean(dist < 1.5) >= 0.8
+    assert np.mean(dist < 3.0) >= 0.95

@@ -279,7 +279,7 @@ def reconstruct_frame(
     check_film_network(seg)
     net = extract_network(seg.labels, seg.centroid, excluded=seg.border | seg.oversize)
     mesh, labels, vidx, fidx, counts = build_mesh(seg, net, boundary=boundary)
-    stats = {
+    stats: dict[str, Any] = {
         **seg.stats,
         **counts,
         "n_bubbles": int(mesh.n_bubbles),

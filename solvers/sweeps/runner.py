@@ -15,6 +15,7 @@ a resumed or extended grid finds its finished points whatever their order.
 from __future__ import annotations
 
 import csv
+import inspect
 import itertools
 import json
 import logging
@@ -148,15 +149,27 @@ def _same(a: Any, b: Any) -> bool:
         return False
 
 
+def _defaults(func: Callable[..., Any]) -> dict[str, Any]:
+    """The default values of ``func``'s keyword arguments (empty when it has no signature)."""
+    try:
+        sig = inspect.signature(func)
+    except (TypeError, ValueError):
+        return {}
+    return {n: p.default for n, p in sig.parameters.items() if p.default is not inspect.Parameter.empty}
+
+
 def run_point(func: Callable[..., Mapping[str, Any]], params: dict[str, Any]) -> dict[str, Any]:
     """Run one point and return its row; an exception becomes ``status = "failed"`` with the error.
 
     A summary figure named like a parameter is dropped when it equals the parameter (the
-    model echoes its input) and is an error otherwise; non-numbers are errors.
+    model echoes its input) and is an error otherwise; one named like a keyword argument the
+    point leaves at its default is dropped when it equals that default (an echoed option, such
+    as a variant's name); other non-numbers are errors.
     """
     t0 = time.perf_counter()
     row: dict[str, Any] = {"key": point_key(params), "status": "ok", "error": ""}
     try:
+        defaults = _defaults(func)
         out = func(**params)
         if not isinstance(out, Mapping):
             raise TypeError(f"the model returned {type(out).__name__}, not a dict of numbers")
@@ -164,6 +177,8 @@ def run_point(func: Callable[..., Mapping[str, Any]], params: dict[str, Any]) ->
         for k, v in out.items():
             if k in params and _same(v, params[k]):
                 continue  # the model echoes a parameter: the column is there already
+            if k not in params and k in defaults and _same(v, defaults[k]):
+                continue  # the model echoes an option left at its default
             if k in RESERVED or k in params:
                 raise ValueError(f"summary figure {k!r} clashes with a parameter or a reserved column")
             if isinstance(v, (bool, np.bool_)):

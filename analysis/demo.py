@@ -9,7 +9,7 @@ boundary: its equivalent radius grows by :data:`DEFAULT_RADIUS_CHANGE` = 2 mean 
 That default is chosen so that the run shows T1s of both kinds: at 1 D the T1s the drive causes
 are almost all irreversible (200 bubbles, seeds 0-4: 14 T1s, none reversible), at 2 D a quarter to
 a third are undone on deflation (seeds 0-3: 73 T1s, 20 reversible). The default run's T1s per
-cycle: reversible 4, 6, 6, 6 and irreversible 12, 0, 0, 0 (~110 s of CPU). The run directory then holds
+cycle: reversible 4, 6, 6, 6 and irreversible 12, 0, 0, 0 (~180 s of CPU). The run directory then holds
 ``trajectory.h5``, the ParaView series ``foam.vtkhdf`` (or ``foam.pvd`` + one ``.vtu`` per frame), the
 relaxed ``initial.foam.npz`` and the ``final.foam.npz`` meshes, and the analysis: ``summary.json`` and
 ``figures/`` (see :mod:`analysis.measure.pipeline`), exactly as ``foam analyze`` would write them.

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
-from scipy.spatial import Voronoi, cKDTree
+from scipy.spatial import QhullError, Voronoi, cKDTree
 
 from . import arcs
 from .errors import TopologyError
@@ -56,7 +56,11 @@ def voronoi_foam(
         Random seed; the same seed gives the same foam.
     shape : {"box", "disk"}
         A square of area ``n_bubbles * mean area`` with its corner at the
-        origin, or a disk of that area centred on the origin.
+        origin, or a disk of that area centred on the origin. The disk's cells
+        are bounded by the tangents to its circle in the outer seeds'
+        directions, so a disk foam covers a polygon circumscribing the circle
+        (a few per cent more area; a single bubble is a regular hexagon of the
+        disk's area, its corners merged into curved films when free).
     seeds : {"poisson", "einstein"}
         Uniform random seeds (the Poisson-Voronoi foam) or a triangular lattice
         whose points are displaced by Gaussian noise of ``disorder`` lattice
@@ -72,6 +76,11 @@ def voronoi_foam(
         Diameter (m) of the circle with the mean bubble area.
     pressure, gap, p_ext : float
         Initial bubble pressure (Pa), plate gap (m), outside pressure (Pa).
+
+    Raises
+    ------
+    ValueError
+        For a bad argument, or a disk of so few seeds that a cell is unbounded.
     """
     if n_bubbles < 1:
         raise ValueError(f"n_bubbles must be at least 1, got {n_bubbles}")
@@ -86,6 +95,13 @@ def voronoi_foam(
         pts = _poisson(rng, n_bubbles, shape, size)
     else:
         pts = _einstein(rng, n_bubbles, shape, size, disorder)
+    if shape == "disk" and n_bubbles == 1:
+        # One seed has no neighbour to bound its cell: the bubble is the disk itself, as a regular
+        # hexagon of the disk's area (a free boundary merges its corners into curved films).
+        ang = np.arange(6) * np.pi / 3
+        r6 = np.sqrt(2.0 * total / (3.0 * np.sqrt(3.0)))
+        return _assemble(np.column_stack([r6 * np.cos(ang), r6 * np.sin(ang)]), [np.arange(6)],
+                         boundary=boundary, pressure=pressure, gap=gap, p_ext=p_ext)  # fmt: skip
     for _ in range(int(lloyd)):
         xy, regions = _clipped_voronoi(pts, shape, size)
         pts = _polygon_centroids(xy, regions)
@@ -156,7 +172,12 @@ def _clipped_voronoi(pts: np.ndarray, shape: str, size: float) -> tuple[np.ndarr
             sel = r > size - band_k
             rr = np.maximum(r[sel], 1e-12 * size)
             mirrors.append(pts[sel] * ((2 * size - rr) / rr)[:, None])
-        vor = Voronoi(np.concatenate(mirrors))
+            if band_k == np.inf:
+                mirrors.append(_guard_mirrors(pts, size, np.concatenate(mirrors)))
+        try:
+            vor = Voronoi(np.concatenate(mirrors))
+        except QhullError:
+            continue
         regions = [np.asarray(vor.regions[vor.point_region[i]], dtype=np.int64) for i in range(n)]
         used = np.unique(np.concatenate(regions))
         if used.size and used[0] < 0:
@@ -165,12 +186,34 @@ def _clipped_voronoi(pts: np.ndarray, shape: str, size: float) -> tuple[np.ndarr
         if shape == "box":
             inside = ((v > -1e-9 * size) & (v < size * (1 + 1e-9))).all()
         else:
-            inside = bool((np.hypot(v[:, 0], v[:, 1]) < size * 1.2).all())
+            # The second pass also clips by the circumscribed 12-gon, so its cells are bounded and exact.
+            inside = band_k == np.inf or bool((np.hypot(v[:, 0], v[:, 1]) < size * 1.2).all())
         if inside:
             remap = np.full(len(vor.vertices), -1, dtype=np.int64)
             remap[used] = np.arange(used.size)
             return v.copy(), [remap[r] for r in regions]
+    if shape == "disk":
+        raise ValueError(
+            f"n_bubbles={n} seeds of a disk leave a cell unbounded (the outer seeds' directions have a gap of "
+            "180 degrees or more); use more bubbles, another seed, or shape='box'"
+        )
     raise TopologyError("Voronoi construction failed to enclose every cell")
+
+
+def _guard_mirrors(pts: np.ndarray, size: float, taken: np.ndarray, k: int = 12) -> np.ndarray:
+    """Every seed reflected across the ``k`` tangents of the circle of radius ``size`` at angles 2 pi j / k.
+
+    Reflected across a line that misses the disk, a seed's bisector with its image is that line, and
+    no point of the disk is nearer the image than the seed: the images clip the cells by the
+    circumscribed ``k``-gon and change nothing inside it. Images within 1e-9 ``size`` of a point of
+    ``taken`` (a radial mirror along the same direction) are dropped, as qhull needs distinct points.
+    """
+    ang = 2 * np.pi * np.arange(k) / k
+    u = np.column_stack([np.cos(ang), np.sin(ang)])  # (k, 2) outward normals of the tangents
+    depth = size - pts @ u.T  # (n, k) distance of each seed inside each tangent
+    img = (pts[:, None, :] + 2 * depth[:, :, None] * u[None, :, :]).reshape(-1, 2)
+    d, _ = cKDTree(taken).query(img)
+    return img[d > 1e-9 * size]
 
 
 def _polygon_centroids(xy: np.ndarray, regions: list[np.ndarray]) -> np.ndarray:

@@ -148,9 +148,11 @@ def check_geometry(mesh: FoamMesh, points_per_film: int = 24) -> None:
         shared = set(ends[i].tolist()) & set(ends[j].tolist())
         inter = shapely.intersection(lines[i], lines[j])
         if shared:
-            # Films meeting at a vertex touch there and nowhere else.
-            pts_shared = shapely.multipoints(mesh.xy[sorted(shared)])
-            rest = shapely.difference(inter, shapely.buffer(pts_shared, 1e-9 * scale))
-            if rest.is_empty:
+            # Films meeting at a vertex touch there and nowhere else. Every point of the intersection is
+            # compared (not a geometric difference: two collinear films meeting end to end intersect in a
+            # zero-length segment, which shapely's difference keeps).
+            xy_int = shapely.get_coordinates(inter)
+            gap = np.linalg.norm(xy_int[:, None, :] - mesh.xy[sorted(shared)][None, :, :], axis=2).min(axis=1)
+            if np.all(gap <= 1e-9 * scale):
                 continue
         raise TopologyError(f"films {fids[i]} and {fids[j]} cross")

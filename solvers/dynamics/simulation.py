@@ -116,6 +116,10 @@ class Simulation:
     With ``params.permeability > 0`` the gas also diffuses through the films
     (:class:`solvers.dynamics.gas_exchange.GasExchange`, attribute ``exchange``: its
     ``outside`` is what a free cluster gave the air), active bubbles included.
+
+    ``t1_log`` holds the T1s this object ran (after a resume, those since it);
+    ``evolver.t1_count`` and ``evolver.t2_count`` count the whole run's T1s and T2s,
+    across resumes (the checkpoint carries them).
     """
 
     def __init__(
@@ -234,7 +238,7 @@ class Simulation:
             if on_cycle is not None:
                 on_cycle(self)
             bar.update(1)
-            bar.set_postfix(t=f"{self.t:.0f}s", T1=len(self.t1_log))
+            bar.set_postfix(t=f"{self.t:.0f}s", T1=self.evolver.t1_count)
         bar.close()
         return self.trajectory()
 
@@ -269,7 +273,7 @@ class Simulation:
         meta = dict(
             t=self.t, cycles_done=self.cycles_done, gap=m.gap, p_ext=m.p_ext, boundary=m.boundary,
             params=self.params.to_dict(), protocol=_protocol_spec(self.protocol), active=self.active,
-            record_every=self.record_every, t1_count=len(self.t1_log),
+            record_every=self.record_every, t1_count=self.evolver.t1_count, t2_count=self.evolver.t2_count,
             t2=[[r.time, r.cycle, r.phase, r.event.bubble, r.event.vertex, list(r.event.removed_vertices),
                  list(r.event.removed_films), list(r.event.neighbors), r.event.position.tolist()] for r in self.t2_log],
             n_frames=self.writer.n_frames if self.writer else 0, n_t1=self.writer.n_t1 if self.writer else 0,
@@ -313,7 +317,7 @@ class Simulation:
         self.t2_log = [T2Record(float(t), int(c), int(ph), T2Event(int(b), int(v), tuple(rv), tuple(rf), tuple(nb),
                                                                       np.array(pos)))
                        for t, c, ph, b, v, rv, rf, nb, pos in meta.get("t2", [])]  # fmt: skip
-        self.evolver.t2_count = len(self.t2_log)
+        self.evolver.t2_count = int(meta.get("t2_count", len(self.t2_log)))
         if self.exchange is not None:
             self.exchange.restore(r["data"])
         if self.writer is not None:

@@ -83,3 +83,22 @@ def test_a_wall_film_squeezed_to_nothing_is_named_and_the_mesh_stays_valid():
         relax(m, areas=target)
     assert err.value.element == "film 41"
     m.check()
+
+
+def test_a_bidisperse_cluster_one_to_ten_meets_its_areas_through_t1s():
+    # Half the bubbles (at random) ten times the other half's area, the total kept: per-bubble
+    # ratios 0.18x-1.8x of the current areas, reached through the staged targets and T1s.
+    m = fm.voronoi_foam(50, seed=1, boundary="free")
+    bub = m.bubble_ids()
+    a = m.bubble_areas()
+    w = np.ones(bub.size)
+    w[np.random.default_rng(0).permutation(bub.size)[: bub.size // 2]] = 10.0
+    target = np.full(m.n_bubble_slots, np.nan)
+    target[bub] = w * a[bub].sum() / w.sum()
+    rep = relax(m, areas=target)
+    assert rep.converged
+    assert rep.t1_count > 0  # the small bubbles cannot reach their areas in the Voronoi topology
+    assert np.abs(m.bubble_areas()[bub] / target[bub] - 1).max() < 1e-9
+    m.check(geometry=True)
+    ang = np.degrees(m.vertex_angles())[~m.pinned]
+    assert np.nanmax(np.abs(ang - 120)) < 0.1

@@ -307,7 +307,7 @@ class _Run:
         unchanged) if a T1 or the T2 is refused.
         """
         m, p, nb = self.mesh, self.params, self.nb
-        he = self._halfedges(b)
+        he = np.fromiter(m.bubble(b).halfedges(), dtype=np.int64)
         other = m.he_bubble[he ^ 1]
         outflow = np.where(he % 2 == 0, -q[he >> 1], q[he >> 1])
         w = np.maximum(outflow, 0.0)  # zero through closed films
@@ -322,7 +322,7 @@ class _Run:
         t1s = []
         try:
             while m.bubble_sides()[b] > 3:
-                films = self._halfedges(b) >> 1
+                films = np.fromiter(m.bubble(b).halfedges(), dtype=np.int64) >> 1
                 films = films[np.argsort(m.film_arcs()[0][films])]
                 f = next((int(f) for f in films if m.can_t1(int(f))), None)
                 if f is None:
@@ -340,15 +340,6 @@ class _Run:
         self._share(gas, other, w)
         self._log_t2(t, b, sides, ev2.position)
         return True
-
-    def _halfedges(self, b: int) -> np.ndarray:
-        m = self.mesh
-        out = [int(m.b_halfedge[b])]
-        while True:
-            h = int(m.he_next[out[-1]])
-            if h == out[0]:
-                return np.array(out, dtype=np.int64)
-            out.append(h)
 
     def _share(self, amount: float, faces: np.ndarray, weights: np.ndarray) -> None:
         """Give ``amount`` (J) to ``faces`` in proportion to ``weights``; exterior faces' share goes outside."""

@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import imageio.v3 as iio
 import numpy as np
@@ -81,8 +82,9 @@ def list_frames(sources: str | Path | Sequence[str | Path]) -> list[FrameRef]:
     return refs
 
 
-def to_grey(image: np.ndarray, *, name: str = "image") -> np.ndarray:
-    """A 2D float64 image in [0, 1] from a grey, RGB or RGBA array of any numeric type.
+def to_grey(image: np.ndarray, *, name: str = "image", dtype: Any = np.float64, copy: bool = True) -> np.ndarray:
+    """A 2D float image in [0, 1] (``dtype``, float64 by default) from a grey, RGB or RGBA array of any
+    numeric type; a new array unless ``copy=False`` and ``image`` is already one of ``dtype`` within [0, 1].
 
     Integer images are scaled by their type's range, floats are kept (clipped to [0, 1]
     only if already within a tolerance of it, else rescaled by min/max). Raises
@@ -90,20 +92,29 @@ def to_grey(image: np.ndarray, *, name: str = "image") -> np.ndarray:
     """
     a = np.asarray(image)
     if a.ndim == 3 and a.shape[2] in (3, 4):
-        a = a[..., :3]
         scale = np.iinfo(a.dtype).max if np.issubdtype(a.dtype, np.integer) else 1.0
-        a = a.astype(np.float64).mean(axis=2) / scale
+        g = a[..., :3].mean(axis=2, dtype=np.float64).astype(dtype, copy=False)
     elif a.ndim == 2:
         scale = np.iinfo(a.dtype).max if np.issubdtype(a.dtype, np.integer) else 1.0
-        a = a.astype(np.float64) / scale
+        g = a.astype(dtype, copy=copy)
     else:
         raise FrameError(f"{name}: expected a 2D grey or RGB image, got an array of shape {a.shape}")
-    if not np.isfinite(a).all():
+    if scale != 1.0:
+        g /= scale
+    lo, hi = float(g.min()), float(g.max())  # NaN and inf show in the extremes
+    if not (np.isfinite(lo) and np.isfinite(hi)):
         raise FrameError(f"{name}: image holds non-finite values")
-    if a.min() < -1e-6 or a.max() > 1 + 1e-6:
-        lo, hi = float(a.min()), float(a.max())
-        a = (a - lo) / (hi - lo) if hi > lo else np.zeros_like(a)
-    return np.clip(a, 0.0, 1.0)
+    if g is a and lo >= 0.0 and hi <= 1.0:
+        return g
+    if g is a:
+        g = g.copy()
+    if lo < -1e-6 or hi > 1 + 1e-6:
+        if hi > lo:
+            g -= lo
+            g /= hi - lo
+        else:
+            g[...] = 0.0
+    return np.clip(g, 0.0, 1.0, out=g)
 
 
 def read_frame(ref: FrameRef | str | Path) -> np.ndarray:

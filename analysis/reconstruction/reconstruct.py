@@ -225,14 +225,17 @@ def build_mesh(
     keep_c = np.flatnonzero(np.isin(owner, labels))
     keep_c = keep_c[np.argsort(owner[keep_c])]
     lens = np.diff(offsets)[keep_c]
-    sel = np.concatenate([np.arange(offsets[c], offsets[c + 1]) for c in keep_c])
+    bounds = np.concatenate([[0], np.cumsum(lens)])
+    # the kept cycles' entries, in order: cycle c's run offsets[c]..offsets[c + 1]
+    sel = np.arange(bounds[-1]) - np.repeat(bounds[:-1] - offsets[keep_c], lens)
     vert, film, fwd = vert[sel], film[sel], fwd[sel]
     used_v, vloc = np.unique(vert, return_inverse=True)
     hh = np.where(fwd, net.height[film], -net.height[film])
-    cuts = np.cumsum(lens)[:-1]
-    cycles = np.split(vloc.ravel(), cuts)
-    heights = np.split(hh, cuts)
-    eids = np.split(film, cuts)
+    vloc = vloc.ravel()
+    runs = list(zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True))
+    cycles = [vloc[a:b] for a, b in runs]
+    heights = [hh[a:b] for a, b in runs]
+    eids = [film[a:b] for a, b in runs]
     xy = net.vertex_xy
     mesh = fm.FoamMesh.from_cycles(xy[used_v], cycles, heights=heights, edge_ids=eids, boundary=boundary, gap=1.0)
     mesh.check()

@@ -40,8 +40,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy import ndimage
 from skimage.morphology import skeletonize
+
+from analysis.reconstruction.imfilters import distance_transform
 
 #: Median equivalent-circle diameter of polygonal bubbles per median inscribed diameter
 #: measured inside the films' dark band (rendered Voronoi foams, 12-250 px bubbles).
@@ -74,26 +77,88 @@ class Scale:
     source: str = "image"
 
 
+@njit(cache=True)
+def _block_mean(a: np.ndarray, f: int) -> np.ndarray:  # pragma: no cover - numba
+    r, c = a.shape[0] // f, a.shape[1] // f
+    acc = np.zeros((r, c))
+    for i in range(r * f):
+        bi = i // f
+        for j in range(c * f):
+            acc[bi, j // f] += a[i, j]
+    return (acc / (f * f)).astype(np.float32)
+
+
 def block_mean(a: np.ndarray, f: int) -> np.ndarray:
     """Mean over ``f`` x ``f`` blocks as float32 (ragged last rows/columns are left out); ``f = 1`` copies nothing."""
-    a = np.asarray(a, dtype=np.float32)
     if f <= 1:
-        return a
-    r, c = a.shape[0] // f, a.shape[1] // f
-    return a[: r * f, : c * f].reshape(r, f, c, f).mean(axis=(1, 3), dtype=np.float32)
+        return np.asarray(a, dtype=np.float32)
+    return _block_mean(np.ascontiguousarray(a), int(f))
 
 
-def _local_z(g: np.ndarray, window: float) -> np.ndarray:
-    """``(g - local mean) / local std`` over a ``window`` px box (reflecting borders)."""
-    size = max(3, int(round(window)) | 1)
-    m = ndimage.uniform_filter(g, size, mode="reflect")
-    v = ndimage.uniform_filter(g * g, size, mode="reflect") - m * m
-    return (g - m) / np.sqrt(np.maximum(v, 1e-10))
+@njit(cache=True)
+def _reflect(i: int, n: int) -> int:  # pragma: no cover - numba
+    """Index ``i`` mirrored into ``0..n-1`` (d c b a | a b c d, as ``mode="reflect"`` of scipy.ndimage)."""
+    while i < 0 or i >= n:
+        i = -i - 1 if i < 0 else 2 * n - i - 1
+    return i
+
+
+@njit(cache=True)
+def _dark_mask(g: np.ndarray, size: int, z: float) -> np.ndarray:  # pragma: no cover - numba
+    """``(g - mean) / std < z`` with the mean and standard deviation over a ``size`` x ``size`` box
+    (mirrored borders): running sums down the columns, then along each row, in float64."""
+    rows, cols = g.shape
+    h = size // 2
+    s1 = np.zeros(cols)
+    s2 = np.zeros(cols)
+    for i in range(-h, h + 1):
+        ri = _reflect(i, rows)
+        for c in range(cols):
+            v = np.float64(g[ri, c])
+            s1[c] += v
+            s2[c] += v * v
+    out = np.empty((rows, cols), np.bool_)
+    inv = 1.0 / (size * size)
+    for r in range(rows):
+        if r > 0:
+            ra, rb = _reflect(r + h, rows), _reflect(r - h - 1, rows)
+            for c in range(cols):
+                va, vb = np.float64(g[ra, c]), np.float64(g[rb, c])
+                s1[c] += va - vb
+                s2[c] += va * va - vb * vb
+        a1 = 0.0
+        a2 = 0.0
+        for j in range(-h, h + 1):
+            cj = _reflect(j, cols)
+            a1 += s1[cj]
+            a2 += s2[cj]
+        for c in range(cols):
+            if c > 0:
+                ca, cb = _reflect(c + h, cols), _reflect(c - h - 1, cols)
+                a1 += s1[ca] - s1[cb]
+                a2 += s2[ca] - s2[cb]
+            m = a1 * inv
+            sd = np.sqrt(max(a2 * inv - m * m, 1e-10))
+            out[r, c] = (g[r, c] - m) < z * sd
+    return out
 
 
 def _film_mask(g: np.ndarray, window: float) -> np.ndarray:
-    """Pixels half a local standard deviation darker than the local mean (films, films dark)."""
-    return _local_z(g, window) < -0.5
+    """Pixels half a local standard deviation darker than the local mean over a ``window`` px box
+    (films, films dark; reflecting borders)."""
+    return _dark_mask(np.ascontiguousarray(g, dtype=np.float32), max(3, int(round(window)) | 1), -0.5)
+
+
+@njit(cache=True)
+def _label_max(lab: np.ndarray, v: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover - numba
+    """Maximum of ``v`` over each label 1..n of ``lab`` (0 where a label has no pixel)."""
+    out = np.zeros(n + 1, np.float32)
+    for r in range(lab.shape[0]):
+        for c in range(lab.shape[1]):
+            k = lab[r, c]
+            if k > 0 and v[r, c] > out[k]:
+                out[k] = v[r, c]
+    return out
 
 
 def inscribed_diameter(g: np.ndarray, window: float) -> float:
@@ -102,8 +167,7 @@ def inscribed_diameter(g: np.ndarray, window: float) -> float:
     lab, n = ndimage.label(~film)
     if n == 0:
         return float("nan")
-    dt = ndimage.distance_transform_edt(~film)
-    mx = np.asarray(ndimage.maximum(dt, lab, np.arange(1, n + 1)), dtype=float)
+    mx = _label_max(lab, distance_transform(~film), n)[1:].astype(float)
     edge = np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))
     ok = np.ones(n, dtype=bool)
     ok[edge[edge > 0] - 1] = False
@@ -122,7 +186,7 @@ def film_width_of(g: np.ndarray, bubble_diameter: float) -> float:
     sk = skeletonize(film)
     if not sk.any():
         return 1.0
-    dtf = ndimage.distance_transform_edt(film)
+    dtf = distance_transform(film)
     return float(max(1.0, np.median(2.0 * dtf[sk]) - 1.0))
 
 

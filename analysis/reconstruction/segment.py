@@ -21,21 +21,14 @@ from scipy import ndimage
 from skimage.draw import polygon as draw_polygon
 
 from analysis.reconstruction.frames import detect_polarity, to_grey
-from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian
+from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian, square_min
 from analysis.reconstruction.roi import detect_roi
 from analysis.reconstruction.scale import ScaleError, block_mean, estimate_scale
-from analysis.reconstruction.thresholds import (
-    block_reduce,
-    brightness_threshold,
-    local_extreme,
-    noise_map,
-    tophat_threshold,
-)
+from analysis.reconstruction.thresholds import block_reduce, interior_masks, noise_grid, tophat_threshold
 
 OUTSIDE = -1
 LINE = 0
 _CROSS = ndimage.generate_binary_structure(2, 1)
-_SQUARE = ndimage.generate_binary_structure(2, 2)
 
 
 class SegmentationError(ValueError):
@@ -248,20 +241,49 @@ def flood_watershed(levels: np.ndarray, labels: np.ndarray, n_levels: int) -> No
 
 
 @njit(cache=True)
-def _region_sums(labels: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Pixel count and sums of x (column) and y (row) of every label 1..n."""
-    area = np.zeros(n + 1)
-    sx = np.zeros(n + 1)
-    sy = np.zeros(n + 1)
+def _moments(labels: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - numba
+    """Moments of every label 1..n (labels <= 0 ignored): ``(m, origin)``, ``m`` (6, n + 1) the pixel
+    count and the sums of x, y, x^2, y^2, x y about ``origin`` (2, n + 1), each label's first pixel
+    (x = column, y = row; the offset keeps the variances exact)."""
+    m = np.zeros((6, n + 1))
+    o = np.zeros((2, n + 1))
     rows, cols = labels.shape
     for r in range(rows):
         for c in range(cols):
             v = labels[r, c]
             if v > 0:
-                area[v] += 1.0
-                sx[v] += c
-                sy[v] += r
-    return area, sx, sy
+                if m[0, v] == 0.0:
+                    o[0, v], o[1, v] = c, r
+                x, y = c - o[0, v], r - o[1, v]
+                m[0, v] += 1.0
+                m[1, v] += x
+                m[2, v] += y
+                m[3, v] += x * x
+                m[4, v] += y * y
+                m[5, v] += x * y
+    return m, o
+
+
+@njit(cache=True)
+def _levels(g: np.ndarray, top: np.float32, scale: np.float32) -> np.ndarray:  # pragma: no cover - numba
+    """Flooding levels ``(top - g) * scale`` clipped to 0..255 as uint8 (films high)."""
+    out = np.empty(g.shape, np.uint8)
+    for r in range(g.shape[0]):
+        for c in range(g.shape[1]):
+            out[r, c] = np.uint8(min(max((top - g[r, c]) * scale, np.float32(0.0)), np.float32(255.0)))
+    return out
+
+
+@njit(cache=True)
+def _count_where(labels: np.ndarray, where: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover - numba
+    """Pixel count of each label 0..n (labels > 0) where ``where`` is True."""
+    out = np.zeros(n + 1)
+    for r in range(labels.shape[0]):
+        for c in range(labels.shape[1]):
+            v = labels[r, c]
+            if v > 0 and where[r, c]:
+                out[v] += 1.0
+    return out
 
 
 @njit(cache=True)
@@ -297,18 +319,12 @@ SLIVER_WIDTH = 0.045
 def _shape(markers: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Elongation (ratio of principal standard deviations) and smaller principal standard deviation (px)
     of each label's pixels (labels 0..n; <= 0 ignored)."""
-    r, c = np.nonzero(markers > 0)
-    lab = markers[r, c]
-    cnt = np.maximum(np.bincount(lab, minlength=n + 1)[: n + 1], 1).astype(float)
-
-    def mean(w: np.ndarray) -> np.ndarray:
-        return np.bincount(lab, weights=w, minlength=n + 1)[: n + 1] / cnt
-
-    rf, cf = r.astype(float), c.astype(float)
-    mr, mc = mean(rf), mean(cf)
-    vrr = mean(rf * rf) - mr**2 + 1.0 / 12
-    vcc = mean(cf * cf) - mc**2 + 1.0 / 12
-    vrc = mean(rf * cf) - mr * mc
+    m, _ = _moments(markers, n)
+    cnt = np.maximum(m[0], 1.0)
+    mc, mr = m[1] / cnt, m[2] / cnt
+    vcc = m[3] / cnt - mc**2 + 1.0 / 12
+    vrr = m[4] / cnt - mr**2 + 1.0 / 12
+    vrc = m[5] / cnt - mr * mc
     tr, det = vrr + vcc, vrr * vcc - vrc**2
     disc = np.sqrt(np.maximum(tr * tr / 4 - det, 0.0))
     lo = np.sqrt(np.maximum(tr / 2 - disc, 1e-12))
@@ -408,7 +424,7 @@ def segment(
     SegmentationError
         For a uniform or empty image, an empty region of interest, or no bubble found.
     """
-    grey = to_grey(image)
+    grey = to_grey(image, dtype=np.float32)  # a new array, inverted in place for bright films
     if grey.ndim != 2 or min(grey.shape) < 8:
         raise SegmentationError(f"image of shape {grey.shape} is too small to hold a foam")
     auto_roi = isinstance(roi, str)
@@ -426,8 +442,8 @@ def segment(
     pol = detect_polarity(inside.reshape(1, -1)) if films == "auto" else films
     if pol not in ("dark", "bright"):
         raise SegmentationError(f"films must be 'auto', 'dark' or 'bright', not {films!r}")
-    g_full = grey.astype(np.float32) if pol == "dark" else np.float32(1.0) - grey.astype(np.float32)
-    del grey
+    g_full = grey if pol == "dark" else np.subtract(np.float32(1.0), grey, out=grey)
+    del grey, inside
     try:
         sc = estimate_scale(g_full, bubble_diameter=bubble_diameter, film_width=film_width, mask=mask)
     except ScaleError as exc:
@@ -454,32 +470,23 @@ def segment(
     bg = _auto(background, 2.4 * d_w, px)
     if bg:
         g = correct_background(g, bg)
-    noise = noise_map(g, d_w, smooth)
+    sig, nb = noise_grid(g, d_w, smooth)
     if smooth > 0:
         g = gaussian(g, smooth)
     vals = (g[mask_w] if roi is not None else g.ravel())[:: max(1, mask_w.size // 500000)]
     lo, hi = (float(v) for v in np.percentile(vals, [0.1, 99.9]))
-    noise = np.maximum(noise, np.float32(1e-4 * max(hi, 1e-6)))
-    t_map = brightness_threshold(g, d_w, noise)
+    sig = np.maximum(sig, np.float32(1e-4 * max(hi, 1e-6)))
     fs = _auto(film_size, max(d_w / 3.0, 2.0 * w_w + 1.0), px)
-    interior = (g > t_map) & mask_w
-    half = interior
-    th = np.inf
+    hat, step, th = None, 1.0, np.inf
     if fs:
-        # thin dark lines of any contrast: the black top-hat (closing minus image)
-        size = max(3, int(fs) | 1)
+        # thin dark lines of any contrast: the black top-hat (closing minus image),
         # on 16-bit levels (half the memory traffic of float32, far finer than the noise)
         step = max(hi, 1e-6) / 60000.0
-        hat = black_tophat(_quantize(g, np.float32(1.0 / step)), size)
-        hatf = hat.astype(np.float32) * np.float32(step)
-        del hat
-        th_map = tophat_threshold(noise)
-        # the films' share at half their local depth tells thin films (a foam) from liquid between bubbles
-        half = interior & (hatf < np.float32(0.5) * local_extreme(hatf, d_w, "max"))
-        interior &= hatf < th_map
-        th = float(np.median(th_map[:: max(1, th_map.shape[0] // 256), :: max(1, th_map.shape[1] // 256)]))
-        del hatf, th_map
-    del t_map
+        hat = black_tophat(_quantize(g, np.float32(1.0 / step)), max(3, int(fs) | 1))
+        th = float(np.median(tophat_threshold(sig)))
+    # interiors; the films' share at half their local depth tells thin films (a foam) from liquid between bubbles
+    interior, half = interior_masks(g, mask_w, d_w, (sig, nb), hat, step)
+    del hat
     markers, n = ndimage.label(interior, structure=_CROSS)
     floor = _auto(min_area, d_w * d_w / 60.0, px * px) or 0.0
     if n:
@@ -498,7 +505,7 @@ def segment(
         _remap(markers, remap, n)
     if n == 0:
         raise SegmentationError(f"no bubble found (no bright region of at least {floor * px * px:g} px inside films)")
-    levels = np.clip((hi - g) * np.float32(255.0 / max(hi - lo, 1e-12)), 0, 255).astype(np.uint8)
+    levels = _levels(g, np.float32(hi), np.float32(255.0 / max(hi - lo, 1e-12)))
     del g
     if up > 1:
         levels = block_mean(levels, up).astype(np.uint8)
@@ -520,8 +527,9 @@ def segment(
     if roi is not None:
         labels[~mask] = OUTSIDE
     flood_watershed(levels, labels, 256)
-    area, sx, sy = _region_sums(labels, n)
-    half_px = np.bincount(labels[half & (labels > 0)], minlength=n + 1)[: n + 1].astype(float)
+    mom, origin = _moments(labels, n)
+    area, sx, sy = mom[0], mom[1] + mom[0] * origin[0], mom[2] + mom[0] * origin[1]
+    half_px = _count_where(labels, half, n)
     del half
     with np.errstate(invalid="ignore", divide="ignore"):
         cx = sx / area
@@ -531,7 +539,7 @@ def segment(
     for strip in (labels[:3], labels[-3:], labels[:, :3], labels[:, -3:]):
         border[np.unique(strip[strip > 0])] = True
     if roi is not None:
-        near = ndimage.binary_dilation(~mask, structure=_SQUARE, iterations=2)
+        near = square_min(mask.view(np.uint8), 5) == 0  # within 2 px of the outside (no copy of the mask)
         border[np.unique(labels[near & (labels > 0)])] = True
     med = float(np.median(area[1:][~border[1:]])) if (~border[1:]).any() else float(np.median(area[1:]))
     oversize = area > max_area_factor * med
@@ -541,7 +549,7 @@ def segment(
         "film_width": sc.film_width,
         "scale_source": sc.source,
         "working_factor": px,
-        "noise": float(np.median(noise)),
+        "noise": float(np.median(sig)),
         "tophat_threshold": th,
         "films": pol,
         "roi": tuple(int(v) for v in roi) if isinstance(roi, tuple) else None,

@@ -11,41 +11,111 @@ except within a bubble of the crop's edge:
   image over one bubble diameter); where the local range is within the image noise (no
   film nearby: liquid, an empty cell; at least 4% of the local brightness) every pixel passes, the region is one;
 * thin films: the black top-hat at the film scale must stay below eight levels of the
-  local pixel noise (measured per block of one bubble, :func:`noise_map`), so faint films
+  local pixel noise (measured per block of one bubble, :func:`noise_grid`), so faint films
   count as film whatever their contrast, in a crop as in the full frame.
 
-The local maxima/minima are square filters on a grid reduced by block extremes (an
-eighth of the window), upsampled by repetition. Profiled on a 2048^2 frame of 5000 bubbles
-(load ~14): the block reductions 0.5 s, the noise map's per-block quantiles 0.45 s of a
-3.9 s reconstruction (scikit-image has no faster equivalent of either).
+The levels live on coarse grids: the local maxima/minima are square filters on a grid of
+block extremes (blocks of an eighth of the window), the noise one value per block of one
+window; :func:`interior_masks` reads them per pixel (nearest block) in one pass, so no
+full-size copy of a threshold is made. Profiled on a 2048^2 frame of 5000 bubbles, one core:
+the former full-size version (numpy block reductions, per-block ``np.percentile``, thresholds
+repeated to full size) took 0.39 CPU s at load 9; these numba kernels take 0.05 s
+(scikit-image / scipy.ndimage have no per-block quantile, and their maximum/minimum filters
+at a one-bubble window cost 0.2 s each at full size).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from analysis.reconstruction.imfilters import square_max, square_min
 
 
+@njit(cache=True)
+def _block_extremes(a: np.ndarray, b: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - numba
+    """Maximum and minimum over ``b`` x ``b`` blocks (the ragged last blocks over the pixels they hold)."""
+    rows, cols = a.shape
+    nr, nc = -(-rows // b), -(-cols // b)
+    hi = np.empty((nr, nc), a.dtype)
+    lo = np.empty((nr, nc), a.dtype)
+    rmax = np.empty(cols, a.dtype)
+    rmin = np.empty(cols, a.dtype)
+    for br in range(nr):
+        r0 = br * b
+        rmax[:] = a[r0]
+        rmin[:] = a[r0]
+        for r in range(r0 + 1, min(r0 + b, rows)):  # the block row's column extremes, row by row
+            for c in range(cols):
+                v = a[r, c]
+                rmax[c] = max(rmax[c], v)
+                rmin[c] = min(rmin[c], v)
+        for bc in range(nc):
+            h, lw = rmax[bc * b], rmin[bc * b]
+            for c in range(bc * b + 1, min(bc * b + b, cols)):
+                h, lw = max(h, rmax[c]), min(lw, rmin[c])
+            hi[br, bc], lo[br, bc] = h, lw
+    return hi, lo
+
+
 def block_reduce(a: np.ndarray, b: int, fn: str) -> np.ndarray:
-    """``fn`` ("max" or "min") over ``b`` x ``b`` blocks, the ragged edge padded by repetition."""
-    r, c = -(-a.shape[0] // b), -(-a.shape[1] // b)
-    p = np.pad(a, ((0, r * b - a.shape[0]), (0, c * b - a.shape[1])), mode="edge")
-    red = np.maximum.reduce if fn == "max" else np.minimum.reduce
-    # rows of blocks first (contiguous), then the columns within each block
-    return red(red(p.reshape(r, b, c * b), axis=1).reshape(r, c, b), axis=2)
+    """``fn`` ("max" or "min") over ``b`` x ``b`` blocks; the ragged last blocks reduce the pixels they hold."""
+    if a.dtype == np.bool_:
+        return block_reduce(a.view(np.uint8), b, fn).astype(bool)
+    hi, lo = _block_extremes(np.ascontiguousarray(a), int(b))
+    return hi if fn == "max" else lo
 
 
-def local_extreme(a: np.ndarray, window: float, fn: str) -> np.ndarray:
-    """Maximum (``fn="max"``) or minimum (``"min"``) of ``a`` over about ``window`` px around each pixel."""
+def extreme_grid(a: np.ndarray, window: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """Local maximum and minimum of ``a`` over about ``window`` px, on a grid of blocks.
+
+    Returns ``(hi, lo, b)``: pixel ``(r, c)`` has ``hi[r // b, c // b]`` and ``lo[r // b, c // b]``
+    (blocks of ``b`` = an eighth of the window, square filters over ``window / b`` blocks).
+    """
     b = max(1, int(window // 8))
-    small = block_reduce(a, b, fn)
+    hi, lo = _block_extremes(np.ascontiguousarray(a), b)
     size = max(3, int(round(window / b)) | 1)
-    small = square_max(small, size) if fn == "max" else square_min(small, size)
-    return np.repeat(np.repeat(small, b, axis=0), b, axis=1)[: a.shape[0], : a.shape[1]]
+    return square_max(hi, size), square_min(lo, size), b
 
 
-def noise_map(g: np.ndarray, window: float, smooth: float) -> np.ndarray:
+@njit(cache=True)
+def _lap_quartile(a: np.ndarray, b: int) -> np.ndarray:  # pragma: no cover - numba
+    """25th percentile (linear interpolation) of ``|Immerkaer's Laplacian|`` in each ``b`` x ``b`` block.
+
+    The Laplacian of the border pixels is that of their inner neighbour, ragged last blocks are
+    filled by repeating the last row/column (as ``np.pad(mode="edge")`` before the blocks).
+    """
+    rows, cols = a.shape
+    nr, nc = -(-rows // b), -(-cols // b)
+    out = np.empty((nr, nc), np.float32)
+    buf = np.empty(b * b, np.float32)
+    pos = 0.25 * (b * b - 1)
+    k = int(np.floor(pos))
+    frac = np.float32(pos - k)
+    two, four = np.float32(2.0), np.float32(4.0)
+    for br in range(nr):
+        for bc in range(nc):
+            n = 0
+            for i in range(br * b, br * b + b):
+                r = min(max(min(i, rows - 1) - 1, 0), rows - 3)
+                for j in range(bc * b, bc * b + b):
+                    c = min(max(min(j, cols - 1) - 1, 0), cols - 3)
+                    s = a[r, c] + a[r, c + 2] + a[r + 2, c] + a[r + 2, c + 2]
+                    s = s - two * (a[r, c + 1] + a[r + 2, c + 1] + a[r + 1, c] + a[r + 1, c + 2])
+                    buf[n] = abs(s + four * a[r + 1, c + 1])
+                    n += 1
+            p = np.partition(buf, k)
+            v = p[k]
+            if frac > 0:
+                w = p[k + 1]
+                for t in range(k + 2, n):
+                    w = min(w, p[t])
+                v = v + frac * (w - v)
+            out[br, bc] = v
+    return out
+
+
+def noise_grid(g: np.ndarray, window: float, smooth: float) -> tuple[np.ndarray, int]:
     """Local standard deviation of the pixel noise of ``g`` after a Gaussian smoothing of ``smooth`` px.
 
     Immerkaer's Laplacian difference (zero on lines and edges that are straight over 3 px), whose
@@ -53,37 +123,92 @@ def noise_map(g: np.ndarray, window: float, smooth: float) -> np.ndarray:
     0.3186 standard deviations; blocks are then combined by a maximum over three blocks, and the
     smoothing divides white noise by ``2 sqrt(pi) smooth``. Measured locally because the noise of a
     photograph is not uniform (saturated liquid is far smoother than the foam).
+
+    Returns ``(sigma, b)``: pixel ``(r, c)`` has noise ``sigma[r // b, c // b]`` (grey levels of ``g``).
     """
-    a = np.asarray(g, dtype=np.float32)
-    lap = np.abs(a[:-2, :-2] + a[:-2, 2:] + a[2:, :-2] + a[2:, 2:] - 2 * (a[:-2, 1:-1] + a[2:, 1:-1] + a[1:-1, :-2]
-                 + a[1:-1, 2:]) + 4 * a[1:-1, 1:-1])  # fmt: skip
-    lap = np.pad(lap, 1, mode="edge")
+    a = np.ascontiguousarray(g, dtype=np.float32)
+    if min(a.shape) < 3:
+        raise ValueError(f"noise_grid needs an image of at least 3x3 px, got {a.shape}")
     b = max(4, int(window))
-    r, c = -(-lap.shape[0] // b), -(-lap.shape[1] // b)
-    p = np.pad(lap, ((0, r * b - lap.shape[0]), (0, c * b - lap.shape[1])), mode="edge")
-    q = np.percentile(p.reshape(r, b, c, b).transpose(0, 2, 1, 3).reshape(r, c, b * b), 25, axis=2)
-    sig = square_max(q.astype(np.float32), 3) / np.float32(6.0 * 0.3186)
+    sig = square_max(_lap_quartile(a, b), 3) / np.float32(6.0 * 0.3186)
     if smooth > 0:
         sig = sig * np.float32(min(1.0, 1.0 / (2.0 * np.sqrt(np.pi) * smooth)))
-    return np.repeat(np.repeat(sig, b, axis=0), b, axis=1)[: a.shape[0], : a.shape[1]]
+    return sig, b
 
 
 #: Smallest local contrast (fraction of the local background brightness) that counts as a film nearby.
 MIN_CONTRAST = 0.04
 
-
-def brightness_threshold(g: np.ndarray, window: float, noise: np.ndarray) -> np.ndarray:
-    """Per-pixel threshold: a quarter of the way from the local dark level to the local bright one, or the dark
-    level where they differ by less than six noise levels or :data:`MIN_CONTRAST` (no film within ``window`` px)."""
-    hi = local_extreme(g, window, "max")
-    lo = local_extreme(g, window, "min")
-    mid = lo + np.float32(0.25) * (hi - lo)
-    films = hi - lo > np.maximum(np.float32(6.0) * noise, np.float32(MIN_CONTRAST * float(np.median(hi))))
-    return np.where(films, mid, lo - np.float32(1e-6))
-
-
 #: Faintest film counted (top-hat as a fraction of the local background brightness), whatever the noise.
 MIN_FILM_CONTRAST = 0.01
+
+
+@njit(cache=True)
+def _decide(g, mask, hat, step, hi, lo, be, hmax, sig, bn, contrast, use_hat):  # pragma: no cover - numba
+    rows, cols = g.shape
+    interior = np.empty((rows, cols), np.bool_)
+    half = np.empty((rows, cols), np.bool_)
+    q, six, eight = np.float32(0.25), np.float32(6.0), np.float32(8.0)
+    hf, eps, floor = np.float32(0.5), np.float32(1e-6), np.float32(MIN_FILM_CONTRAST)
+    for r in range(rows):
+        re, rn = r // be, r // bn
+        for c in range(cols):
+            h, lw = hi[re, c // be], lo[re, c // be]
+            nz = sig[rn, c // bn]
+            t = lw + q * (h - lw) if h - lw > max(six * nz, contrast) else lw - eps
+            bright = g[r, c] > t and mask[r, c]
+            if use_hat and bright:
+                hv = np.float32(hat[r, c]) * step
+                interior[r, c] = hv < max(eight * nz, floor)
+                half[r, c] = hv < hf * hmax[re, c // be]
+            else:
+                interior[r, c] = bright
+                half[r, c] = bright
+    return interior, half
+
+
+def interior_masks(
+    g: np.ndarray,
+    mask: np.ndarray,
+    window: float,
+    noise: tuple[np.ndarray, int],
+    hat: np.ndarray | None = None,
+    step: float = 1.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Bubble interior and "bright at half the local film depth" masks of the smoothed image ``g``.
+
+    Parameters
+    ----------
+    g : (rows, cols) float32
+        Background-corrected, smoothed image (films dark, interiors near 1).
+    mask : (rows, cols) bool
+        Region of interest.
+    window : float
+        Bubble diameter (px of ``g``).
+    noise : (sigma, b)
+        Noise grid of :func:`noise_grid` (already floored).
+    hat : (rows, cols) uint16, optional
+        Black top-hat at the film scale in units of ``step`` grey levels; None for none.
+
+    Returns
+    -------
+    interior, half : (rows, cols) bool
+        ``interior``: brighter than a quarter of the way from the local dark level to the local bright one
+        (or anywhere with no film within ``window``: local range under six noise levels or
+        :data:`MIN_CONTRAST` of the median local bright level) and a top-hat under eight local noise
+        levels (at least :data:`MIN_FILM_CONTRAST`); ``half``: bright and a top-hat under half its local
+        maximum (the films' share at half their local depth).
+    """
+    hi, lo, be = extreme_grid(g, window)
+    contrast = np.float32(MIN_CONTRAST * float(np.median(hi)))
+    sig, bn = noise
+    use = hat is not None
+    hat_a = hat if hat is not None else np.zeros((1, 1), np.uint16)
+    hmax = square_max(block_reduce(hat_a, be, "max"), max(3, int(round(window / be)) | 1)) if use else hi
+    return _decide(
+        np.ascontiguousarray(g, dtype=np.float32), np.ascontiguousarray(mask), hat_a, np.float32(step), hi, lo,
+        be, (hmax.astype(np.float32) * np.float32(step)) if use else hi, sig.astype(np.float32), bn, contrast, use,
+    )  # fmt: skip
 
 
 def tophat_threshold(noise: np.ndarray) -> np.ndarray:

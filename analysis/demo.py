@@ -49,6 +49,7 @@ def run_demo(
     progress: bool = True,
     radius_change: float | None = None,
     vtk_format: str = "vtkhdf",
+    initial: str = "voronoi",
 ) -> dict[str, Any]:
     """Build, relax, drive and analyze the default foam in ``out``; returns the summary
     (with ``timing_s``: wall seconds of the relaxation, the simulation and the analysis).
@@ -57,21 +58,29 @@ def run_demo(
     active bubble's equivalent radius in mean bubble diameters, see
     :class:`solvers.dynamics.drive.Drive`); with neither, ``radius_change`` =
     :data:`DEFAULT_RADIUS_CHANGE`. ``vtk_format`` is the ParaView series' (``"vtkhdf"`` or ``"pvd"``,
-    see :class:`solvers.dynamics.simulation.Simulation`)."""
+    see :class:`solvers.dynamics.simulation.Simulation`). ``initial`` is the foam's kind, one of
+    :data:`solvers.dynamics.initial.KINDS` (default ``"voronoi"``, :func:`default_foam`; see
+    :func:`solvers.dynamics.initial.initial_foam`)."""
     import json
 
     import foammesh as fm
     from analysis.measure.pipeline import analyze
     from solvers.dynamics.drive import RampHold
+    from solvers.dynamics.initial import KINDS, initial_foam
     from solvers.dynamics.params import Params
     from solvers.dynamics.relax import relax
     from solvers.dynamics.simulation import Simulation
 
+    if initial not in KINDS:
+        raise ValueError(f"the demo's initial foam must be one of {KINDS}, got {initial!r}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    mesh = default_foam(n_bubbles, seed)
-    relax(mesh, method="continuation")
+    if initial == "voronoi":
+        mesh = default_foam(n_bubbles, seed)
+        relax(mesh, method="continuation")
+    else:
+        mesh = initial_foam(n_bubbles, initial, seed=seed, progress=progress)
     fm.save(mesh, out / "initial.foam.npz")
     mesh0 = mesh.copy()
     t1 = time.perf_counter()
@@ -95,6 +104,7 @@ def run_demo(
         "bubbles": int(mesh0.n_bubbles),
         "cycles": int(n_cycles),
         "seed": int(seed),
+        "initial": initial,
         "fraction": fraction,
         "radius_change": radius_change,
         "active_dV_m3": float(sim.drive.dv[0]),
@@ -119,6 +129,9 @@ def add_demo(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--record-every", type=float, default=1.0, help="seconds between recorded frames (default 1)")
     fmt_help = "ParaView series: one foam.vtkhdf (default; ParaView >= 5.12) or foam.pvd + .vtu frames"
     p.add_argument("--vtk-format", choices=("vtkhdf", "pvd"), default="vtkhdf", help=fmt_help)
+    p.add_argument("--initial", choices=("lloyd", "voronoi", "polydisperse", "coarsened"), default="voronoi",
+                   help="initial foam (default voronoi: Poisson-Voronoi; polydisperse: log-normal areas, CV 0.8; "
+                        "coarsened: aged by gas diffusion from twice the bubbles; lloyd: 2 Lloyd steps)")  # fmt: skip
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=cmd_demo)
 
@@ -142,7 +155,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
             return 2
     t = time.perf_counter()
     s = run_demo(args.out, args.bubbles, args.cycles, args.seed, args.fraction, args.record_every, not args.quiet,
-                 radius_change=args.radius_change, vtk_format=args.vtk_format)  # fmt: skip
+                 radius_change=args.radius_change, vtk_format=args.vtk_format, initial=args.initial)  # fmt: skip
     print(report(s, Path(args.out)))
     tm = s["timing_s"]
     print(f"wall {time.perf_counter() - t:.1f} s (relax {tm['relax']:.1f}, simulate {tm['simulate']:.1f}, "

@@ -1,5 +1,11 @@
 """``foam bench cycles``: the paper's protocol (32 s ramp-hold) on a relaxed Voronoi foam.
 
+The foam is a Voronoi disk with ``--lloyd`` Lloyd steps, or with ``--initial`` one of
+:func:`solvers.dynamics.initial.initial_foam`'s kinds (``polydisperse``, ``coarsened``, ...);
+the JSON line then also holds its short-film statistics (``initial_fraction`` below
+``initial_lengths_diameters``, ``initial_area_cv``, ``initial_mu2``, see
+:func:`solvers.dynamics.initial.short_film_fraction`).
+
 The amplitude is one active-bubble volume (``--fraction``, default) or the paper's
 displacement of the active bubble's boundary in mean bubble diameters (``--radius-change``,
 see :class:`solvers.dynamics.drive.Drive`). Besides wall time and solver counters the JSON
@@ -22,6 +28,7 @@ import numpy as np
 import foammesh as fm
 from foammesh.t1pairs import reversible_mask
 from solvers.dynamics.drive import RampHold
+from solvers.dynamics.initial import KINDS, initial_foam, short_film_fraction
 from solvers.dynamics.params import Params
 from solvers.dynamics.relax import relax
 from solvers.dynamics.simulation import Simulation, passive_volume_change
@@ -43,6 +50,9 @@ def add_cycles(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--boundary", choices=("free", "pinned"), default="free",
                    help="a free cluster in atmosphere or a pinned container")  # fmt: skip
     p.add_argument("--lloyd", type=int, default=2, help="Lloyd steps of the Voronoi seeds (fewer: more disorder)")
+    p.add_argument("--initial", choices=KINDS, default=None,
+                   help="initial foam (solvers.dynamics.initial.initial_foam; overrides --lloyd): lloyd, voronoi, "
+                        "polydisperse (log-normal areas, CV 0.8) or coarsened (aged by gas diffusion)")  # fmt: skip
     p.add_argument("--t1-length", type=float, default=None, help="T1 threshold chord (m), default Params'")
     p.add_argument("--t1-new-length", type=float, default=None, help="new film's chord after a T1 (m)")
     p.set_defaults(func=run_cycles)
@@ -81,9 +91,13 @@ def t1_figures(sim: Simulation, n_cycles: int, center: np.ndarray, diameter: flo
 
 def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
     """Relax one foam (untimed), drive it for ``args.cycles`` cycles (timed); the figures as a dict."""
-    mesh = fm.voronoi_foam(args.bubbles, seed=seed, shape="disk", boundary=args.boundary, lloyd=args.lloyd)
     t0 = time.perf_counter()
-    rep = relax(mesh, method="continuation")
+    relax_t1: int | None
+    if args.initial is None:
+        mesh = fm.voronoi_foam(args.bubbles, seed=seed, shape="disk", boundary=args.boundary, lloyd=args.lloyd)
+        relax_t1 = relax(mesh, method="continuation").t1_count
+    else:
+        mesh, relax_t1 = initial_foam(args.bubbles, args.initial, seed=seed, boundary=args.boundary), None
     relax_s = time.perf_counter() - t0
     params = Params()
     if args.t1_length is not None:
@@ -97,6 +111,7 @@ def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
     sim = Simulation(mesh, params, RampHold(period=args.period, ramp_fraction=0.25), record_every=args.period / 8,
                      progress=True, fraction=frac, radius_change=rc)  # fmt: skip
     gas0 = mesh.gas.copy()
+    mesh0 = mesh.copy()
     center = mesh.bubble_centroids()[sim.active[0]].copy()
     t0 = time.perf_counter()
     traj = sim.run(args.cycles)
@@ -125,7 +140,9 @@ def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
         "t1_length_m": params.t1_length,
         "t1_new_length_m": params.t1_new_length,
         "relax_s": relax_s,
-        "relax_t1": rep.t1_count,
+        "relax_t1": relax_t1,
+        "initial": args.initial or f"voronoi, {args.lloyd} Lloyd steps",
+        **{f"initial_{k}": v for k, v in short_film_fraction(mesh0).items()},
     }
     print(f"{args.cycles} cycles on {mesh.n_bubbles} bubbles (seed {seed}): {wall:.1f} s wall, {st.steps} BDF steps "
           f"(rtol {params.rtol:g}, atol {params.atol:g} m), {out['t1_count']} T1s "

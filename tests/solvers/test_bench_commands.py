@@ -46,3 +46,13 @@ def test_bench_cycles_counts_t1s_by_class_and_pools_seeds(capsys):
                                   strict=True)] == figures["t1_per_cycle"]  # fmt: skip
     assert figures["seeds"]["n"] == 2 and [r["seed"] for r in figures["runs"]] == [0, 1]
     assert figures["passive_gas_drift"] == 0.0  # a T1 moves films, never gas
+
+
+def test_bench_cycles_initial_polydisperse_reports_its_foam(capsys):
+    argv = ["bench", "cycles", "--bubbles", "30", "--cycles", "1", "--radius-change", "0.5", "--period", "8",
+            "--initial", "polydisperse"]  # fmt: skip
+    assert main(argv) == 0
+    figures = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert figures["initial"] == "polydisperse" and figures["bubbles"] == 30
+    assert figures["initial_area_cv"] > 0.4  # log-normal CV 0.8 drawn (a Lloyd foam's is ~0.3)
+    assert figures["t1_count"] == figures["t1_reversible"] + figures["t1_irreversible"]

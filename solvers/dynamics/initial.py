@@ -1,0 +1,184 @@
+"""Relaxed initial foams of the kinds an experiment starts from, and their short-film statistics.
+
+:func:`initial_foam` builds ``n_bubbles`` bubbles of 5 mm mean diameter (1 mm gap, atmospheric
+gas) in a free disk-shaped cluster (or a pinned container) and relaxes them to mechanical
+equilibrium through T1s. Its ``kind`` is how the structure was made:
+
+``"lloyd"``
+    Voronoi cells of Poisson seeds after two Lloyd steps: near-monodisperse (area coefficient of
+    variation ~0.2), few short films (``foam bench cycles``' default foam).
+``"voronoi"``
+    Poisson-Voronoi cells without Lloyd steps (area CV ~0.5; ``foam demo``'s foam).
+``"polydisperse"``
+    A fresh, hand-made foam: every bubble of a Poisson-Voronoi foam given an independent
+    log-normal target area (``area_cv``, the area's coefficient of variation, mean kept), then
+    relaxed at those areas through T1s and its gas set to match. Neighbouring bubbles' sizes are
+    uncorrelated, as when bubbles are blown one by one with a needle (the paper's preparation:
+    polydisperse, frustrated, far from the energy minimum of an annealed foam).
+``"coarsened"``
+    An aged foam: a ``coarsen_factor`` times larger Poisson-Voronoi foam coarsened by gas
+    diffusion (:func:`solvers.dynamics.coarsen.coarsen`, a gas-tight raft for a free cluster)
+    until ``n_bubbles`` are left: the scaling state's broad size distribution, sizes correlated
+    with the number of sides (Lewis's law) and ``mu2`` well below Poisson-Voronoi's 1.78.
+
+:func:`short_film_fraction` measures what decides how many films a small strain can flip: the
+fraction of interior films whose chord is below a few per cent of a bubble diameter.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+import foammesh as fm
+from foammesh import FoamMesh
+from solvers.dynamics.params import Params
+from solvers.dynamics.relax import relax
+
+#: The kinds :func:`initial_foam` builds.
+KINDS = ("lloyd", "voronoi", "polydisperse", "coarsened")
+
+
+def initial_foam(
+    n_bubbles: int,
+    kind: str = "voronoi",
+    *,
+    seed: int = 0,
+    boundary: str = "free",
+    area_cv: float = 0.8,
+    coarsen_factor: float = 2.0,
+    params: Params | None = None,
+    progress: bool = False,
+) -> FoamMesh:
+    """A relaxed foam of about ``n_bubbles`` bubbles of the given ``kind`` (see the module docstring).
+
+    Parameters
+    ----------
+    n_bubbles : int
+        Bubbles of the returned foam (>= 10). Exact except for ``"coarsened"``, which stops at the
+        first recorded state with at most ``n_bubbles`` left.
+    kind : {"lloyd", "voronoi", "polydisperse", "coarsened"}
+        How the structure is made.
+    seed : int
+        Random seed of the Voronoi seeds (and of the target areas).
+    boundary : {"free", "pinned"}
+        A free cluster in air or a container of pinned outer vertices.
+    area_cv : float
+        ``"polydisperse"``: coefficient of variation (std / mean, > 0) of the log-normal bubble
+        areas. Hand-made 2D foams are typically 0.5-1.
+    coarsen_factor : float
+        ``"coarsened"``: the foam starts with ``coarsen_factor * n_bubbles`` bubbles (> 1).
+    params : Params, optional
+        Tension, gap, T1 lengths of the relaxations (and ``permeability`` of the coarsening;
+        default ``Params(permeability=1e-3)`` m/s, the rate only sets the time unit).
+    progress : bool
+        Show the coarsening's progress bar.
+
+    Returns
+    -------
+    FoamMesh
+        At equilibrium (Plateau's and Laplace's laws), gas set from atmospheric pressure for
+        ``"lloyd"`` / ``"voronoi"``, from the relaxed pressures otherwise.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``kind`` or ``boundary``, or ``n_bubbles``, ``area_cv``,
+        ``coarsen_factor`` out of range; nothing is built.
+    """
+    if kind not in KINDS:
+        raise ValueError(f"initial foam kind must be one of {KINDS}, got {kind!r}")
+    if boundary not in ("free", "pinned"):
+        raise ValueError(f"boundary must be 'free' or 'pinned', got {boundary!r}")
+    if n_bubbles < 10:
+        raise ValueError(f"an initial foam needs at least 10 bubbles, got {n_bubbles}")
+    if not (np.isfinite(area_cv) and area_cv > 0):
+        raise ValueError(f"area_cv must be positive and finite, got {area_cv}")
+    if not (np.isfinite(coarsen_factor) and coarsen_factor > 1):
+        raise ValueError(f"coarsen_factor must exceed 1, got {coarsen_factor}")
+    p = params or Params()
+    if kind in ("lloyd", "voronoi"):
+        mesh = fm.voronoi_foam(n_bubbles, seed=seed, shape="disk", boundary=boundary, lloyd=2 if kind == "lloyd" else 0)
+        mesh.set_gas_from_pressure()
+        relax(mesh, p, method="continuation")
+        return mesh
+    if kind == "polydisperse":
+        mesh = fm.voronoi_foam(n_bubbles, seed=seed, shape="disk", boundary=boundary, lloyd=0)
+        mesh.set_gas_from_pressure()
+        bub = mesh.bubble_ids()
+        area = mesh.bubble_areas()[bub]
+        s2 = np.log1p(area_cv**2)
+        w = np.random.default_rng([seed, 1]).lognormal(-s2 / 2, np.sqrt(s2), bub.size)
+        relax(mesh, p, areas=area.sum() * w / w.sum())
+        relax(mesh, p, method="continuation")
+        return mesh
+    return _coarsened(n_bubbles, seed, boundary, coarsen_factor, p, progress)
+
+
+def _coarsened(n_bubbles: int, seed: int, boundary: str, factor: float, p: Params, progress: bool) -> FoamMesh:
+    """``factor * n_bubbles`` Poisson-Voronoi bubbles coarsened until ``n_bubbles`` are left, relaxed."""
+    from solvers.dynamics.coarsen import coarsen
+    from solvers.dynamics.permeation import von_neumann_rate
+
+    if not p.permeability > 0:
+        p = dataclasses.replace(p, permeability=1e-3)
+    mesh = fm.voronoi_foam(int(round(factor * n_bubbles)), seed=seed, shape="disk", boundary=boundary, lloyd=0)
+    mesh.set_gas_from_pressure()
+    a0 = float(np.nanmean(mesh.bubble_areas()))
+    # <A> grows linearly in the scaling state at ~kappa per unit time; n0 / n times the area takes
+    # about (factor - 1) <A0> / kappa, more while the Poisson-Voronoi start is still transient.
+    span = 4.0 * factor * a0 / von_neumann_rate(p)
+    coarsen(mesh, p, span, record_every=span / 400, vtk=False, progress=progress, stop_bubbles=n_bubbles,
+            relax_method="continuation", open_outside=False if boundary == "free" else None)  # fmt: skip
+    relax(mesh, p, method="continuation")
+    return mesh
+
+
+def short_film_fraction(mesh: FoamMesh, lengths: Any = (0.02, 0.05, 0.1)) -> dict[str, Any]:
+    """Fraction of the interior films whose chord is below each of ``lengths`` mean bubble diameters.
+
+    Interior films are those between two bubbles (not on the cluster's outside). The mean
+    diameter is ``mean sqrt(4 A / pi)`` over the bubbles.
+
+    Parameters
+    ----------
+    mesh : FoamMesh
+        The foam.
+    lengths : sequence of float
+        Chord thresholds, in mean bubble diameters.
+
+    Returns
+    -------
+    dict
+        ``lengths_diameters``, ``fraction`` (one per threshold), ``films`` (interior films counted),
+        ``diameter_m``, ``median_chord_diameters``, ``area_cv`` (std / mean of the bubble areas)
+        and ``mu2`` (the variance of the number of sides of the interior bubbles).
+    """
+    bub = mesh.bubble_ids()
+    a = mesh.bubble_areas()[bub]
+    d = float(np.mean(np.sqrt(4 * a / np.pi)))
+    fid = mesh.film_ids()
+    ext = mesh.exterior
+    left = mesh.he_bubble[2 * fid]
+    right = mesh.he_bubble[2 * fid + 1]
+    inner = ~ext[left] & ~ext[right]
+    ends = mesh.film_ends()[fid][inner]
+    xy = mesh.xy
+    chord = np.hypot(*(xy[ends[:, 0]] - xy[ends[:, 1]]).T) / d
+    outer = np.zeros(ext.size, dtype=bool)
+    outer[left[~inner]] = True
+    outer[right[~inner]] = True
+    interior = bub[~outer[bub]]
+    n = mesh.bubble_sides()[interior]
+    thr = [float(x) for x in lengths]
+    return {
+        "lengths_diameters": thr,
+        "fraction": [float(np.mean(chord < x)) for x in thr],
+        "films": int(chord.size),
+        "diameter_m": d,
+        "median_chord_diameters": float(np.median(chord)),
+        "area_cv": float(np.std(a) / np.mean(a)),
+        "mu2": float(np.var(n)) if n.size else float("nan"),
+    }

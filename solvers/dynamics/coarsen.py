@@ -10,6 +10,12 @@ equilibrium at every instant and only the gas contents evolve:
 3. :func:`solvers.relax` finds the new equilibrium at the new contents, with the T1s
    of the films that shrink on the way and the T2s of the bubbles that vanish.
 
+Between 2 and 3 :func:`solvers.dynamics.predictor.predict` moves the foam close to the new
+equilibrium (the patches where bubbles vanished relaxed alone, then the tangent step from
+the last equilibrium), so the relaxation converges in ~3 Newton iterations with no
+inertia correction (measured on 3000 bubbles: 3 iterations and factorisations per step,
+against 5-9 iterations and 4-19 factorisations from the gas step's geometry).
+
 The step. Between topological changes von Neumann's law makes each bubble's
 ``d(gas)/dt = (pi / 3) k g lambda (n - 6)`` depend on its number of sides only, so an
 explicit step of the gas is exact for as long as the topology holds (up to the ~1e-4
@@ -59,6 +65,7 @@ from solvers.dynamics.permeation import (
     interior_bubbles,
     von_neumann_rate,
 )
+from solvers.dynamics.predictor import predict
 from solvers.dynamics.relax import relax
 
 _T2_KEYS = ("time", "bubble", "sides", "xy")
@@ -79,6 +86,7 @@ def coarsen(
     stop_bubbles: int | None = None,
     vtk_format: str = "vtkhdf",
     open_outside: bool | None = None,
+    predictor: bool = True,
 ) -> Trajectory:
     """Coarsen ``mesh`` in place quasi-statically for ``duration`` seconds.
 
@@ -119,6 +127,11 @@ def coarsen(
         a pinned container's do not). ``False`` on a free cluster makes a gas-tight raft:
         its total gas is conserved and every bubble, edge ones included (boundary T1s), can
         vanish, the setting for the long-run scaling state.
+    predictor : bool
+        Start every relaxation from :func:`solvers.dynamics.predictor.predict` (the patches
+        where bubbles vanished relaxed alone, then the tangent step from the last
+        equilibrium); ``False`` relaxes from the gas step's geometry (the same equilibria,
+        several times slower).
 
     Returns
     -------
@@ -130,7 +143,8 @@ def coarsen(
         T1/T2 counts, gas in the bubbles at the start and end (J), gas given to the
         outside of a free cluster (J), relative drift of the total, unconverged
         relaxations, refused removals, failed (retaken) relaxations, bubbles frozen after them,
-        the relaxations' Newton iterations, ``kappa`` (m^2/s).
+        the relaxations' Newton iterations, ``kappa`` (m^2/s), the predictor's tangent and
+        chord steps and its patch iterations (:func:`solvers.dynamics.predictor.predict`).
 
     Raises
     ------
@@ -145,7 +159,7 @@ def coarsen(
         raise ValueError(f"vtk_format must be 'vtkhdf' or 'pvd', got {vtk_format!r}")
     rec_dt = duration / 20.0 if record_every is None else float(record_every)
     run = _Run(mesh, params, out, vtk and vtk_format, {} if relax_method is None else {"method": relax_method})
-    run.open_outside = open_outside
+    run.open_outside, run.predict = open_outside, predictor
     run.relax()
     run.record(0.0)
     bar = tqdm(total=duration, unit="s", disable=not progress, desc="coarsen")
@@ -197,6 +211,7 @@ class _Run:
         self.outside = 0.0  # gas (J) given to the atmosphere around a free cluster
         self.steps = self.unconverged = self.relax_t1 = self.refused = self.failures = self.newton = 0
         self.open_outside: bool | None = None
+        self.predict, self.patch_iterations, self.predictor_steps = True, 0, 0
         self.frozen = np.zeros(self.nb, dtype=bool)  # bubbles whose films were closed after a failed relaxation
         self.t1: dict[str, list[Any]] = {k: [] for k in ("time", "cycle", "phase", "film", "lost", "gained", "xy")}
         self.t2: dict[str, list[Any]] = {k: [] for k in _T2_KEYS}
@@ -286,6 +301,11 @@ class _Run:
         he = np.flatnonzero(m.he_origin >= 0)
         adj_face, adj_other = m.he_bubble[he], m.he_bubble[he ^ 1]
         centre = m.bubble_centroids()
+        if self.predict:  # the geometry is at equilibrium at the start's pressures but where bubbles vanished
+            with np.errstate(invalid="ignore"):
+                done = predict(m, p, np.nan_to_num(P[:nb] * p.gap * m.bubble_areas()))
+            self.patch_iterations += done["patch_iterations"]
+            self.predictor_steps += done["steps"]
         self.relax()
         self.steps += 1
         for b in np.flatnonzero(live & (m.b_halfedge[:nb] < 0)):
@@ -314,20 +334,20 @@ class _Run:
         if not w.sum() > 0:
             w = (other < nb).astype(float)
         saved = {n: getattr(m, n).copy() for n in FoamMesh.ARRAYS}
-        centre = m.bubble_centroids()[b]
         verts = m.he_origin[he]
+        centre = m.xy[verts].mean(axis=0)  # the squeeze's centre (the T2 logs where the bubble ends)
         r = float(np.max(np.hypot(*(m.xy[verts] - centre).T)))
         m.xy[verts] = centre + min(1.0, 0.25 * p.t1_length / r) * (m.xy[verts] - centre)
         m.height[he >> 1] = 0.0
         t1s = []
         try:
-            while m.bubble_sides()[b] > 3:
-                films = np.fromiter(m.bubble(b).halfedges(), dtype=np.int64) >> 1
-                films = films[np.argsort(m.film_arcs()[0][films])]
+            while (films := np.fromiter(m.bubble(b).halfedges(), dtype=np.int64) >> 1).size > 3:
+                ends = m.xy[m.he_origin[2 * films]] - m.xy[m.he_origin[2 * films + 1]]
+                films = films[np.argsort(np.hypot(*ends.T))]  # shortest chord first (straight films)
                 f = next((int(f) for f in films if m.can_t1(int(f))), None)
                 if f is None:
                     raise T1Error(f"no film of bubble {b} can T1")
-                t1s.append(m.t1(f))
+                t1s.append(m.t1(f, length=p.t1_new_length))
             gas = float(m.gas[b])
             ev2 = m.t2(b)
         except T1Error:
@@ -403,7 +423,8 @@ class _Run:
                     t2_count=len(self.t2["time"]), bubbles=self.mesh.n_bubbles, gas_start=self.gas_start,
                     gas_end=gas_end, gas_outside=float(self.outside), gas_drift=float(drift),
                     unconverged=self.unconverged, refused=self.refused, failed_relaxations=self.failures,
-                    frozen=int(self.frozen.sum()), newton_iterations=self.newton, kappa=self.kappa)  # fmt: skip
+                    frozen=int(self.frozen.sum()), newton_iterations=self.newton, kappa=self.kappa,
+                    predictor_steps=self.predictor_steps, patch_iterations=self.patch_iterations)  # fmt: skip
 
     def t2_arrays(self) -> dict[str, np.ndarray]:
         """The T2 log as arrays (``xy`` is ``(n, 2)``)."""

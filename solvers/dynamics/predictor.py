@@ -1,0 +1,220 @@
+"""The predictor of quasi-static coarsening: local repairs, then one Newton step with the last equilibrium's pressures.
+
+After a gas step at fixed geometry every bubble's pressure is off by ``P0 dgas / gas``
+(~1e3 Pa for a 1% change at 1 atm, against Laplace pressures of ~10 Pa): the curvature
+term ``psi' grad^2 A`` of Newton's Hessian (:mod:`solvers.dynamics.newton`) is then a
+hundred times too large, the Hessian is indefinite, and :func:`solvers.relax` spends its
+first iterations on inertia corrections (shifts ~1e4) and crawls back from them. The
+equilibrium moves smoothly with the gas, though, so the tangent step from the last
+equilibrium lands close to the new one: Newton's step ``K_ref dq = -grad Phi(gas_new)``
+with the matrix ``K_ref`` assembled at the reference gas ``gas_ref = P_ref g A`` (the
+pressures of the last equilibrium at the current areas, at which the geometry is at
+equilibrium) and the gradient at the new gas (:func:`predict`). Further steps with the
+same factorisation (a chord method) follow while each halves the largest gradient.
+
+Where a bubble vanished (T1s and a T2 within the step) the geometry is far from
+equilibrium in a small patch (angles off by tens of degrees): there the linearisation
+is wrong, and a globally shifted Newton step would damp the whole foam for one patch.
+So first the vertices whose force at ``gas_ref`` is not small, and the ones a film away
+from them, are relaxed alone (:func:`_relax_patches`): Newton on their coordinates and
+the heights of their films, everything else held, with a dense reduced Hessian
+``W + G^T diag(psi'') G`` shifted only as much as that patch needs. Steps are capped so
+no film shrinks below half the T1 length, their areas are corrected to the linear
+prediction (the corrector of :meth:`_Foam.trial`, on the patch's films), and kept only if
+they lower ``Phi``; :func:`solvers.relax` then converges in a few iterations.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from foammesh import FoamMesh
+from solvers.dynamics.hessian import height_area_gradient
+from solvers.dynamics.newton import NewtonResult, _chords, _Foam, _newton_step, _step_cap, _unrigid
+from solvers.dynamics.params import Params
+from solvers.dynamics.pardiso import PardisoLU, quiet_blas
+
+
+def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, chord_steps: int = 3,
+            patch_force: float = 1e-3) -> dict[str, int]:  # fmt: skip
+    """Move ``mesh`` from the equilibrium at ``gas_ref`` towards the one at its own gas (module docstring).
+
+    Parameters
+    ----------
+    mesh : FoamMesh
+        The foam with its new gas contents; its free vertices and heights move in place.
+    params : Params
+        Tension, gap, gas exponent, outside pressure, T1 lengths.
+    gas_ref : ndarray
+        Gas (J) per bubble slot at which the current geometry is at equilibrium but for a
+        few patches (e.g. the last equilibrium's pressures times the current volumes).
+    chord_steps : int
+        Further steps with the predictor's factorisation while each halves the largest gradient.
+    patch_force : float
+        Vertices with a force above this (in film tensions ``lambda g``) at ``gas_ref``, and
+        their neighbours, are relaxed alone first.
+
+    Returns
+    -------
+    dict
+        ``patch_vertices``, ``patch_iterations`` (local Newton steps), ``steps`` (tangent and
+        chord steps taken; 0: the matrix was not positive definite or the step did not
+        lower the free energy, and the mesh is then as the patches left it).
+    """
+    out = {"patch_vertices": 0, "patch_iterations": 0, "steps": 0}
+    bub = mesh.bubble_ids()
+    if not bub.size:
+        return out
+    l0 = float(np.sqrt(np.nanmean(mesh.bubble_areas()[bub])))
+    x0 = np.nanmean(mesh.xy[mesh.vertex_ids()], axis=0)
+    gas_new = mesh.gas.copy()
+    with quiet_blas():
+        foam = _Foam(mesh, params, x0, l0, None)
+        lay = foam.lay
+        mu = np.zeros(lay.nb)
+        mesh.gas[bub] = gas_ref[bub]
+        try:
+            grad, data, area, _, d2 = foam.assemble(mu)
+            hot = _hot_vertices(foam, grad, patch_force)
+            if hot.size:
+                out["patch_vertices"] = int(hot.size)
+                out["patch_iterations"] = _relax_patches(foam, params, hot, mu)
+                _, data, _, _, d2 = foam.assemble(mu)
+        finally:
+            mesh.gas[:] = gas_new
+        grad, _, area, _, _ = foam.assemble(mu)
+        step = _newton_step(lay, data, grad, d2, 0.0, foam.X, NewtonResult())
+        if step is None:
+            return out
+        dq, gdq, _ = step
+        lu = PardisoLU(lay.solver, lay.solver.generation) if lay.solver is not None else None
+        gmax = float(np.abs(grad).max())
+        while _take(foam, params, dq, gdq, area, mu, foam.corrector()):
+            out["steps"] += 1
+            grad, _, area, _, _ = foam.assemble(mu)
+            g1 = float(np.abs(grad).max())
+            if lu is None or out["steps"] > chord_steps or not g1 < 0.5 * gmax:
+                break
+            gmax = g1
+            rhs = np.r_[-grad, np.zeros(lay.nb)]
+            rhs[lay.unit_rows] = 0.0
+            x = lu.solve(rhs)
+            if not (np.all(np.isfinite(x)) and float(grad @ x[: lay.n]) < 0):
+                break
+            dq, gdq = _unrigid(lay, x[: lay.n], foam.X), x[lay.n :] / d2
+    return out
+
+
+def _take(foam: _Foam, params: Params, dq: np.ndarray, gdq: np.ndarray, area: np.ndarray, mu: np.ndarray,
+          corrector: object, radius: float = np.inf) -> bool:  # fmt: skip
+    """Take ``dq`` (capped by ``radius`` and so no film shrinks below half the T1 length, halved until ``Phi``
+    falls) into the mesh; False if no step of up to 8 halvings lowers ``Phi``."""
+    chord0 = _chords(foam)
+    cap, _ = _step_cap(foam, dq, np.minimum(0.5 * params.t1_length / foam.l0, 0.5 * chord0))
+    alpha = min(cap, radius / max(float(np.abs(dq).max()), 1e-300))
+    length0, _ = foam.values(foam.X, foam.H)
+    for _ in range(8):
+        X, H, length1, area1 = foam.trial(dq, alpha, area + alpha * gdq, corrector)
+        if float(np.sum(length1 - length0)) + foam.dpsi(area, area1, mu) < 0:
+            foam.X, foam.H = X, H
+            foam.write()
+            return True
+        alpha *= 0.5
+    return False
+
+
+def _hot_vertices(foam: _Foam, grad: np.ndarray, force: float) -> np.ndarray:
+    """Layout indices (into ``lay.free``) of the vertices with a force above ``force``, and of their neighbours."""
+    lay, m = foam.lay, foam.m
+    nfree = lay.free.size
+    fv = np.hypot(*grad[: 2 * nfree].reshape(nfree, 2).T)
+    hot_v = lay.free[fv > force]
+    if not hot_v.size:
+        return np.zeros(0, dtype=np.int64)
+    ends = m.he_origin.reshape(-1, 2)[lay.films]
+    touch = np.isin(ends, hot_v).any(axis=1)
+    ring = np.unique(ends[touch])
+    idx = np.minimum(np.searchsorted(lay.free, ring), nfree - 1)
+    return idx[lay.free[idx] == ring]
+
+
+class _PatchLU:
+    """The corrector's ``(G_h G_h^T)^-1`` on the patch bubbles only (least squares), zero elsewhere."""
+
+    def __init__(self, gh: np.ndarray, rows: np.ndarray, nb: int) -> None:
+        self.ggt, self.rows, self.nb = gh @ gh.T, rows, nb
+
+    def solve(self, err: np.ndarray) -> np.ndarray:
+        y = np.zeros(self.nb)
+        y[self.rows] = np.linalg.lstsq(self.ggt, err[self.rows], rcond=None)[0]
+        return y
+
+
+def _relax_patches(foam: _Foam, params: Params, hot: np.ndarray, mu: np.ndarray, iters: int = 30,
+                   tol: float = 1e-6) -> int:  # fmt: skip
+    """Newton on the coordinates of the free vertices ``hot`` (layout indices) and the heights of their films,
+    the rest of the foam held; returns the iterations. Each patch's reduced Hessian is dense and shifted
+    (Cholesky) only as much as needed; the area corrector works on the patch's films."""
+    lay, m = foam.lay, foam.m
+    nfree = lay.free.size
+    gauge = set(int(g) for g in lay.gauge)
+    vdofs = np.array([d for i in hot for d in (2 * int(i), 2 * int(i) + 1) if d not in gauge], dtype=np.int64)
+    ends = m.he_origin.reshape(-1, 2)[lay.films]
+    fidx = np.flatnonzero(np.isin(ends, lay.free[hot]).any(axis=1))
+    dofs = np.r_[vdofs, 2 * nfree + fidx]
+    sides = np.r_[lay.left[fidx], lay.right[fidx]]
+    bub = np.unique(sides[sides >= 0])
+    gh_films = lay.films[fidx]
+    radius = 0.1
+    it = 0
+    for it in range(1, iters + 1):
+        grad, data, area, _, d2 = foam.assemble(mu)
+        g = grad[dofs]
+        if float(np.abs(g).max()) < tol:
+            return it - 1
+        k = sp.csr_matrix((data, lay.indices, lay.indptr), shape=(lay.size, lay.size))
+        rows_k = k[dofs]
+        w = rows_k[:, dofs].toarray()
+        w = w + np.triu(w, 1).T
+        gt = rows_k[:, lay.n + bub].toarray()  # G^T: d area / d dof
+        h = w + (gt * d2[bub]) @ gt.T
+        dq_s = _shifted_solve(h, -g)
+        if dq_s is None:
+            return it
+        dq = np.zeros(lay.n)
+        dq[dofs] = dq_s
+        gdq = np.zeros(lay.nb)
+        gdq[bub] = gt.T @ dq_s
+        ghv = height_area_gradient(foam.X, m.he_origin, foam.H, gh_films, np.empty(gh_films.size))
+        gh = np.zeros((bub.size, fidx.size))
+        col = np.arange(fidx.size)
+        for side, sign in ((lay.left[fidx], 1.0), (lay.right[fidx], -1.0)):
+            ok = side >= 0
+            gh[np.searchsorted(bub, side[ok]), col[ok]] = sign * ghv[ok]
+        g_full = sp.csr_matrix((gh[gh != 0], (bub[np.nonzero(gh)[0]], fidx[np.nonzero(gh)[1]])),
+                               shape=(lay.nb, lay.films.size))  # fmt: skip
+        moved_before = foam.X.copy()
+        if not _take(foam, params, dq, gdq, area, mu, (g_full, _PatchLU(gh, bub, lay.nb)), radius):
+            radius *= 0.25
+            if radius < 1e-6:
+                return it
+            continue
+        moved = float(np.abs(foam.X - moved_before).max())
+        radius = min(1.0, max(radius, 2.0 * moved))
+    return it
+
+
+def _shifted_solve(h: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+    """``(h + delta I)^-1 rhs``, ``delta`` the smallest of ``0, 1e-4, 8e-4, ...`` making ``h`` positive definite."""
+    scale = max(float(np.abs(np.diag(h)).max(initial=0.0)), 1.0)
+    delta = 0.0
+    while delta < 1e8 * scale:
+        try:
+            c = np.linalg.cholesky(h + delta * np.eye(h.shape[0]))
+        except np.linalg.LinAlgError:
+            delta = 1e-4 if delta == 0.0 else 8.0 * delta
+            continue
+        y = np.linalg.solve(c, rhs)
+        return np.linalg.solve(c.T, y)
+    return None

@@ -10,6 +10,7 @@ vertex ``FrameResult.vertex_index[i]``.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -42,7 +43,8 @@ class FrameResult:
     film_index : (nf,) int
         Network film of each mesh film.
     stats : dict
-        Counts for reports; ``stats["quality"]`` is the frame's quality report
+        Counts for reports; ``stats["cpu_s"]`` the CPU seconds of each stage (``scale``, ``region``,
+        ``segment``, ``network``, ``mesh``); ``stats["quality"]`` is the frame's quality report
         (:func:`analysis.reconstruction.quality.quality_report`).
     """
 
@@ -280,8 +282,11 @@ def reconstruct_frame(
         film_width=film_width,
     )
     check_film_network(seg)
+    t0 = time.process_time()
     net = extract_network(seg.labels, seg.centroid, excluded=seg.border | seg.oversize)
+    t1 = time.process_time()
     mesh, labels, vidx, fidx, counts = build_mesh(seg, net, boundary=boundary)
+    seg.stats["cpu_s"].update(network=t1 - t0, mesh=time.process_time() - t1)
     stats: dict[str, Any] = {
         **seg.stats,
         **counts,

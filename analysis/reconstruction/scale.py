@@ -30,9 +30,14 @@ The autocorrelation of the normalised image was tried first: its first peak foll
 bubble spacing on monodisperse foams, but on polydisperse cells (the epithelium of
 ``forsys-skeletons``) it has no peak, whereas the distance-transform median holds.
 
-Figures (one core of a machine at load 14-17, so wall times are high): 0.35-0.9 s for a 768^2
-frame, 1-1.9 s for 3072^2 (the reduction and the distance transforms dominate; the reduced image and
-the crop are at most ~1 M px each, so the cost stays bounded for larger frames; 8192^2 not measured).
+Cost (one core, 2048^2 frame of 5000 bubbles, reduced to 1024^2): 0.11 CPU s at load 15, against
+0.50 s for the same estimate with scipy.ndimage (``uniform_filter`` for the local mean and deviation,
+``distance_transform_edt``, ``maximum`` per label: 0.04 + 0.09 + 0.03 s per pass, two passes, plus
+numpy block means 0.04 s). Here the film mask is one numba pass of running box sums, the distance
+transform the linear-time lower envelope of parabolas (:func:`analysis.reconstruction.imfilters.distance_transform`,
+the same values), the per-label maximum one pass. The reduced image and the crop are at most ~1 M px
+each, so the cost stays bounded for larger frames. A sequence estimates once, on its first frame
+(:func:`analysis.reconstruction.track.sequence_options`).
 """
 
 from __future__ import annotations

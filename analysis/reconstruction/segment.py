@@ -12,6 +12,7 @@ neither is dropped from the labels, so their films with the foam remain.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -25,6 +26,7 @@ from analysis.reconstruction.imfilters import black_tophat, correct_background, 
 from analysis.reconstruction.roi import detect_roi
 from analysis.reconstruction.scale import ScaleError, block_mean, estimate_scale
 from analysis.reconstruction.thresholds import block_reduce, interior_masks, noise_grid, tophat_threshold
+from analysis.reconstruction.watershed import flood_watershed
 
 OUTSIDE = -1
 LINE = 0
@@ -114,130 +116,6 @@ def roi_mask(roi: Any, shape: tuple[int, int]) -> np.ndarray:
     raise SegmentationError(
         f"region of interest must be (x0, y0, x1, y1), a (k, 2) polygon or a mask, got shape {a.shape}"
     )
-
-
-@njit(cache=True)
-def flood_watershed(levels: np.ndarray, labels: np.ndarray, n_levels: int) -> None:  # pragma: no cover - numba
-    """Meyer's flooding with a one-pixel watershed line, in place, on 4-connected pixels.
-
-    ``levels`` (rows, cols) are integer elevations in ``0..n_levels-1`` (films high);
-    ``labels`` holds the markers (> 0), 0 for pixels to flood and -1 for pixels outside
-    the mask. Pixels are taken lowest level first, first in first out within a level
-    (a hierarchical queue: one contiguous bucket per level, sized by the histogram of
-    the pixels to flood, plus one FIFO for the level being flooded), so fronts meet on
-    the crest of a film; a pixel reached by two labels becomes line (0), and a pixel no
-    marker reaches becomes -1. This is the algorithm of
-    :func:`skimage.segmentation.watershed` with ``watershed_line=True``, in linear time.
-    """
-    rows, cols = labels.shape
-    n = rows * cols
-    lab = labels.ravel()
-    lev = levels.ravel()
-    QUEUED = -2
-    LINE_T = -3
-    cap = np.zeros(n_levels + 1, np.int64)
-    nfl = 0
-    for p in range(n):
-        if lab[p] == 0:
-            cap[lev[p] + 1] += 1
-            nfl += 1
-    for i in range(n_levels):
-        cap[i + 1] += cap[i]
-    bfill = cap[:-1].copy()
-    bucket = np.empty(max(nfl, 1), np.int32)
-    cq = np.empty(max(nfl, 1), np.int32)
-    for p in range(n):
-        if lab[p] != 0:
-            continue
-        r = p // cols
-        c = p - r * cols
-        if (
-            (r > 0 and lab[p - cols] > 0)
-            or (r < rows - 1 and lab[p + cols] > 0)
-            or (c > 0 and lab[p - 1] > 0)
-            or (c < cols - 1 and lab[p + 1] > 0)
-        ):
-            lv = lev[p]
-            bucket[bfill[lv]] = p
-            bfill[lv] += 1
-    # mark queued after the scan (a neighbour test above must see the original zeros only)
-    for lv in range(n_levels):
-        for i in range(cap[lv], bfill[lv]):
-            lab[bucket[i]] = QUEUED
-    for cur in range(n_levels):
-        head = 0
-        tail = 0
-        for i in range(cap[cur], bfill[cur]):
-            cq[tail] = bucket[i]
-            tail += 1
-        while head < tail:
-            p = cq[head]
-            head += 1
-            r = p // cols
-            c = p - r * cols
-            found = 0
-            two = False
-            if r > 0:
-                v = lab[p - cols]
-                if v > 0:
-                    found = v
-            if r < rows - 1:
-                v = lab[p + cols]
-                if v > 0:
-                    if found == 0:
-                        found = v
-                    elif v != found:
-                        two = True
-            if c > 0:
-                v = lab[p - 1]
-                if v > 0:
-                    if found == 0:
-                        found = v
-                    elif v != found:
-                        two = True
-            if c < cols - 1:
-                v = lab[p + 1]
-                if v > 0:
-                    if found == 0:
-                        found = v
-                    elif v != found:
-                        two = True
-            if two:
-                lab[p] = LINE_T
-                continue
-            lab[p] = found
-            for k in range(4):
-                if k == 0:
-                    if r == 0:
-                        continue
-                    q = p - cols
-                elif k == 1:
-                    if r == rows - 1:
-                        continue
-                    q = p + cols
-                elif k == 2:
-                    if c == 0:
-                        continue
-                    q = p - 1
-                else:
-                    if c == cols - 1:
-                        continue
-                    q = p + 1
-                if lab[q] == 0:
-                    lab[q] = QUEUED
-                    lq = lev[q]
-                    if lq <= cur:
-                        cq[tail] = q
-                        tail += 1
-                    else:
-                        bucket[bfill[lq]] = q
-                        bfill[lq] += 1
-    for p in range(n):
-        v = lab[p]
-        if v == LINE_T:
-            lab[p] = 0
-        elif v == 0 or v == QUEUED:
-            lab[p] = -1
 
 
 @njit(cache=True)
@@ -424,6 +302,7 @@ def segment(
     SegmentationError
         For a uniform or empty image, an empty region of interest, or no bubble found.
     """
+    t_in = time.process_time()
     grey = to_grey(image, dtype=np.float32)  # a new array, inverted in place for bright films
     if grey.ndim != 2 or min(grey.shape) < 8:
         raise SegmentationError(f"image of shape {grey.shape} is too small to hold a foam")
@@ -444,10 +323,12 @@ def segment(
         raise SegmentationError(f"films must be 'auto', 'dark' or 'bright', not {films!r}")
     g_full = grey if pol == "dark" else np.subtract(np.float32(1.0), grey, out=grey)
     del grey, inside
+    t0 = time.process_time()
     try:
         sc = estimate_scale(g_full, bubble_diameter=bubble_diameter, film_width=film_width, mask=mask)
     except ScaleError as exc:
         raise SegmentationError(str(exc)) from None
+    t1 = time.process_time()
     if auto_roi:
         # walls and dark bands out, at this frame's scale (the polarity is that of the whole frame)
         d = sc.bubble_diameter
@@ -457,6 +338,7 @@ def segment(
         if roi == (0, 0, g_full.shape[1], g_full.shape[0]):
             roi = None
         mask = roi_mask(roi, g_full.shape)
+    t2 = time.process_time()
     f = working_factor(sc.bubble_diameter)
     up = 2 if sc.bubble_diameter < 20.0 else 1  # small bubbles: markers found on a doubled image
     px = f / up  # full-resolution px per working px
@@ -557,6 +439,8 @@ def segment(
         "n_border": int(border[1:].sum()),
         "n_oversize": int(oversize.sum()),
         "median_area": med,
+        # CPU s of this process (one core): the scale estimate, the foam region, the rest
+        "cpu_s": {"scale": t1 - t0, "region": t2 - t1, "segment": time.process_time() - t2 + t0 - t_in},
     }
     return Segmentation(labels, pol, area, np.column_stack([cx, cy]), border, oversize, fill, stats)
 

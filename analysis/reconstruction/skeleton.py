@@ -471,6 +471,26 @@ def _seg_dist(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.hypot(*(p - a - t[:, None] * d).T)
 
 
+@njit(cache=True)
+def _near_angle(pts: np.ndarray, x: float, y: float) -> float:  # pragma: no cover - numba
+    """Direction (rad) from ``(x, y)`` to the mean of the pixels ``pts`` within 6 px of it (or within
+    1 px of the nearest one's distance, if farther)."""
+    n = pts.shape[0]
+    d = np.empty(n)
+    dmin = np.inf
+    for i in range(n):
+        d[i] = np.hypot(pts[i, 0] - x, pts[i, 1] - y)
+        dmin = min(dmin, d[i])
+    lim = max(6.0, dmin + 1.0)
+    sx = 0.0
+    sy = 0.0
+    for i in range(n):
+        if d[i] <= lim:
+            sx += pts[i, 0] - x
+            sy += pts[i, 1] - y
+    return np.arctan2(sy, sx)
+
+
 def _split_junctions(
     jxy: np.ndarray,
     ends: np.ndarray,
@@ -489,7 +509,8 @@ def _split_junctions(
         return jxy, ends, film_pair, vlab, parents
     n_ends = ends.shape[0]
     ends = np.vstack([ends, np.zeros((int((fold[many] - 3).sum()), 2), dtype=ends.dtype)])  # room for the new films
-    xy = list(jxy)
+    xy = np.vstack([jxy, np.zeros((int((fold[many] - 3).sum()), 2))])  # room for the new vertices
+    nxt = jxy.shape[0]
     new_pairs: list[tuple[int, ...]] = []
     vlab = list(vlab)
     order, pix_start = _csr(owner, n_ends)
@@ -509,10 +530,9 @@ def _split_junctions(
                 if pts.shape[0] == 0:
                     o = ends[f, 1] if ends[f, 0] == j else ends[f, 0]
                     vec = xy[o] - xy[j]
+                    ang.append(np.arctan2(vec[1], vec[0]))
                 else:
-                    dd = np.hypot(*(pts - xy[j]).T)
-                    vec = (pts[dd <= max(6.0, dd.min() + 1)] - xy[j]).mean(axis=0)
-                ang.append(np.arctan2(vec[1], vec[0]))
+                    ang.append(_near_angle(pts, float(xy[j][0]), float(xy[j][1])))
             inc = [inc[i] for i in np.argsort(ang)]
             pair_of = [
                 set(film_pair[f]) if f < film_pair.shape[0] else set(new_pairs[f - film_pair.shape[0]]) for f in inc
@@ -539,7 +559,7 @@ def _split_junctions(
                     best, best_d = i, d
             i = best
             fi, fj = inc[i], inc[(i + 1) % k]
-            w = len(xy)
+            w = nxt
             dirs = []
             for f in (fi, fj):
                 o = ends[f, 1] if ends[f, 0] == j else ends[f, 0]
@@ -547,8 +567,9 @@ def _split_junctions(
                 dirs.append(v / max(np.hypot(*v), 1e-9))
             m = dirs[0] + dirs[1]
             m = m / max(np.hypot(*m), 1e-9)
-            xy.append(xy[j] + 0.5 * m)
+            xy[w] = xy[j] + 0.5 * m
             xy[j] = xy[j] - 0.5 * m
+            nxt += 1
             for f in (fi, fj):
                 ends[f] = np.where(ends[f] == j, w, ends[f])
             a, b = sector[i - 1], sector[(i + 1) % k]
@@ -560,7 +581,7 @@ def _split_junctions(
             inc = [f for f in inc if f not in (fi, fj)] + [n_ends - 1]
         vlab[j] = sorted(set().union(*[pair_of_f(f, film_pair, new_pairs) for f in inc]))
     fp = np.vstack([film_pair, np.array(new_pairs, dtype=np.int64).reshape(-1, 2)])
-    return np.array(xy), ends[:n_ends], fp, vlab, parents
+    return xy[:nxt], ends[:n_ends], fp, vlab, parents
 
 
 def pair_of_f(f: int, film_pair: np.ndarray, new_pairs: list) -> set:

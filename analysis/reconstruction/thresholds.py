@@ -79,6 +79,49 @@ def extreme_grid(a: np.ndarray, window: float) -> tuple[np.ndarray, np.ndarray, 
 
 
 @njit(cache=True)
+def _select(a: np.ndarray, n: int, k: int) -> float:  # pragma: no cover - numba
+    """The ``k``-th smallest of ``a[:n]``, in place (quickselect, median-of-three pivots): afterwards
+    ``a[:k] <= a[k] <= a[k + 1:n]``."""
+    lo, hi = 0, n - 1
+    while hi - lo > 8:
+        mid = (lo + hi) >> 1
+        if a[mid] < a[lo]:
+            a[mid], a[lo] = a[lo], a[mid]
+        if a[hi] < a[lo]:
+            a[hi], a[lo] = a[lo], a[hi]
+        if a[hi] < a[mid]:
+            a[hi], a[mid] = a[mid], a[hi]
+        piv = a[mid]
+        a[mid], a[hi - 1] = a[hi - 1], a[mid]
+        i, j = lo, hi - 1
+        while True:
+            i += 1
+            while a[i] < piv:
+                i += 1
+            j -= 1
+            while a[j] > piv:
+                j -= 1
+            if i >= j:
+                break
+            a[i], a[j] = a[j], a[i]
+        a[i], a[hi - 1] = a[hi - 1], a[i]
+        if i == k:
+            return a[k]
+        if k < i:
+            hi = i - 1
+        else:
+            lo = i + 1
+    for x in range(lo + 1, hi + 1):  # insertion sort of the short rest
+        v = a[x]
+        y = x - 1
+        while y >= lo and a[y] > v:
+            a[y + 1] = a[y]
+            y -= 1
+        a[y + 1] = v
+    return a[k]
+
+
+@njit(cache=True)
 def _lap_quartile(a: np.ndarray, b: int) -> np.ndarray:  # pragma: no cover - numba
     """25th percentile (linear interpolation) of ``|Immerkaer's Laplacian|`` in each ``b`` x ``b`` block.
 
@@ -104,12 +147,11 @@ def _lap_quartile(a: np.ndarray, b: int) -> np.ndarray:  # pragma: no cover - nu
                     s = s - two * (a[r, c + 1] + a[r + 2, c + 1] + a[r + 1, c] + a[r + 1, c + 2])
                     buf[n] = abs(s + four * a[r + 1, c + 1])
                     n += 1
-            p = np.partition(buf, k)
-            v = p[k]
+            v = _select(buf, n, k)
             if frac > 0:
-                w = p[k + 1]
+                w = buf[k + 1]
                 for t in range(k + 2, n):
-                    w = min(w, p[t])
+                    w = min(w, buf[t])
                 v = v + frac * (w - v)
             out[br, bc] = v
     return out

@@ -35,7 +35,10 @@ inertia tells whether the Hessian is positive definite, and if not (a saddle,
 near a T1) ``delta`` grows until it is (IPOPT's inertia correction). The step is
 capped by a trust radius (in bubble sizes) and by the first film that would
 shrink below half the T1 length; a backtracking line search keeps ``Phi``
-decreasing (evaluated in differences, so round-off does not hide a rise). Films
+decreasing (evaluated in differences, so round-off does not hide a rise) and
+refuses a trial state where two films of a face cross
+(:mod:`foammesh.crossings`: ``Phi`` sees signed areas only, so a tangled foam can
+have a lower one). Films
 whose chord falls below ``params.t1_length`` are flipped (:meth:`FoamMesh.t1`, new
 chord ``params.t1_new_length``), and Newton goes on in the new topology.
 
@@ -53,6 +56,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from foammesh import FoamMesh, T1Error
+from foammesh.crossings import first_crossing_in_faces
 from solvers.dynamics.conserve import restore_areas
 from solvers.dynamics.errors import SimulationError
 from solvers.dynamics.hessian import film_derivatives, film_values, height_area_gradient
@@ -84,6 +88,7 @@ class _Foam:
         self.targets = targets  # scaled areas per bubble slot, or None (fixed gas)
         self.lay = SaddleLayout(mesh, perm)
         self.read()
+        self.extent = max(float(np.ptp(self.X[mesh.vertex_ids()], axis=0).max(initial=0.0)), 1e-300)
 
     def read(self) -> None:
         """Scaled positions and heights from the mesh."""
@@ -95,6 +100,12 @@ class _Foam:
         lay = self.lay
         self.m.xy[lay.free] = self.x0 + self.l0 * self.X[lay.free]
         self.m.height[lay.films] = self.l0 * self.H[lay.films]
+
+    def crossing(self, X: np.ndarray, H: np.ndarray) -> tuple[int, int] | None:
+        """Two films of one face that cross at the scaled state ``(X, H)``, or None."""
+        m = self.m
+        f, g = first_crossing_in_faces(X, m.he_origin, m.he_next, m.b_halfedge, H, self.extent)
+        return None if f < 0 else (int(f), int(g))
 
     def values(self, X: np.ndarray, H: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Film lengths and the bubbles' areas (scaled) at ``(X, H)``."""
@@ -260,8 +271,10 @@ def minimise(
     Raises
     ------
     SimulationError
-        A film that cannot flip shrinks to nothing (no equilibrium in its
-        topology); names the film. The mesh is left at the last accepted iterate.
+        A film that cannot flip shrinks to nothing, or two films of one face are
+        pressed into each other by every step (no equilibrium in this topology);
+        names the film(s). The mesh is left at the last accepted iterate, which
+        has no crossing films.
     """
     res = NewtonResult()
     bub = mesh.bubble_ids()
@@ -274,6 +287,7 @@ def minimise(
     mu = np.zeros(foam.lay.nb)
     mu_slot = np.zeros(mesh.b_halfedge.size)
     delta_last, radius, rebuilds = 0.0, 0.25, 0
+    tangled, last_cross = 0, None  # iterations in a row whose step two films' crossing cut short
     stuck: dict[int, int] = {}  # films that cannot flip, held at the chord floor: how many steps in a row
     while res.iterations < max_iter:
         grad, data, area, d1, d2 = foam.assemble(mu)
@@ -309,14 +323,26 @@ def minimise(
         slope = float(grad @ dq)
         alpha0 = alpha
         corrector = foam.corrector()
+        crossed = None
         for _ in range(30):
             X, H, length1, area1 = foam.trial(dq, alpha, area + alpha * gdq, corrector)
             dphi = float(np.sum(length1 - length0)) + foam.dpsi(area, area1, mu)
             noise = 1e-13 * (1.0 + float(np.sum(length0)))
             if dphi <= 1e-4 * alpha * slope or (dphi <= noise and alpha == 1.0 and gmax < 1e-6):
-                break
+                # Phi knows signed areas only: a step through a tangled foam can lower it. Never take one.
+                hit = foam.crossing(X, H)
+                if hit is None:
+                    break
+                crossed = hit
             alpha *= 0.5
         else:
+            alpha = 0.0
+        # The same two films cutting the step short, iteration after iteration: they are pressed together.
+        tangled = tangled + 1 if crossed is not None and crossed == last_cross else int(crossed is not None)
+        last_cross = crossed
+        if crossed is not None and tangled >= 12:
+            _tangle(mesh, *crossed)
+        if alpha == 0.0:
             radius *= 0.1
             continue
         foam.X, foam.H = X, H
@@ -399,6 +425,22 @@ def _no_equilibrium(mesh: FoamMesh, f: int, chord: float) -> None:
     why = t1_refusal(mesh, f) or "T1s are off"
     raise SimulationError(
         f"relax: film {f} shrinks to nothing (chord {chord:.3g}) and cannot flip ({why}): "
+        "no equilibrium in this topology",
+        element=f"film {f}",
+        last_good=mesh.copy(),
+    )
+
+
+def _tangle(mesh: FoamMesh, f: int, g: int) -> None:
+    """Raise the error for two films of one face that every step would push through each other."""
+    faces = sorted(
+        {int(mesh.he_bubble[h]) for h in (2 * f, 2 * f + 1)} & {int(mesh.he_bubble[h]) for h in (2 * g, 2 * g + 1)}
+    )
+    names = " and ".join("the outside" if mesh.exterior[b] else f"bubble {b}" for b in faces)
+    pinned = any(mesh.pinned[mesh.he_origin[h]] for h in (2 * f, 2 * f + 1, 2 * g, 2 * g + 1))
+    why = " (a film on a pinned wall cannot T1 to make way)" if pinned else ""
+    raise SimulationError(
+        f"relax: films {f} and {g} of {names} are pressed into each other by every step{why}: "
         "no equilibrium in this topology",
         element=f"film {f}",
         last_good=mesh.copy(),

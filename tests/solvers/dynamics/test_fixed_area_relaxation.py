@@ -76,13 +76,17 @@ def test_a_bubble_squeezed_to_a_hundredth_still_meets_its_target():
 
 
 def test_a_wall_film_squeezed_to_nothing_is_named_and_the_mesh_stays_valid():
-    """In a container a film ending on the wall cannot T1: with these targets it vanishes, no equilibrium."""
+    """In a container a film ending on the wall cannot T1: with these targets there is no equilibrium.
+
+    Newton stops where two films of bubble 8 are pressed together (before the crossing check, it went
+    through them and on until film 41, ending on the wall, shrank to nothing, leaving crossed films).
+    """
     m = fm.voronoi_foam(20, seed=1)
     target = m.bubble_areas() * np.random.default_rng(1).uniform(0.5, 2.0, m.n_bubble_slots)
-    with pytest.raises(SimulationError, match=r"film 41 .*pinned") as err:
+    with pytest.raises(SimulationError, match=r"(film \d+ shrinks|films \d+ and \d+ of bubble \d+).*pinned") as err:
         relax(m, areas=target)
-    assert err.value.element == "film 41"
-    m.check()
+    assert err.value.element.startswith("film ")
+    m.check(geometry=True)
 
 
 def test_a_bidisperse_cluster_one_to_ten_meets_its_areas_through_t1s():

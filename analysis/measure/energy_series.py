@@ -79,6 +79,22 @@ def map_arrays(emap: Any, y_axis: str = "up") -> tuple[np.ndarray, np.ndarray, n
     return np.asarray(emap.x, dtype=float), y, v
 
 
+def local_energy_change(map0: Any, map1: Any) -> np.ndarray:
+    """Relative change ``L1 / L0 - 1`` of the film length within the maps' radius, point by point,
+    between two :func:`local_energy` maps on the same grid (dimensionless; negative: the foam
+    there lost film length, i.e. annealed). NaN where the first map holds less than 0.85 of its
+    median film length: disks that reach out of the foam, where the ratio measures the moving
+    edge of the cluster rather than its structure."""
+    same = np.array_equal(map0.x, map1.x) and np.array_equal(map0.y, map1.y)
+    if map0.values.shape != map1.values.shape or not same:
+        raise ValueError("local_energy_change: the two maps must share one grid (pass the first map's grid)")
+    l0, l1 = np.asarray(map0.length, dtype=float), np.asarray(map1.length, dtype=float)
+    inside = l0 > 0.85 * np.median(l0[l0 > 0]) if np.any(l0 > 0) else np.zeros(l0.shape, dtype=bool)
+    out = np.full(l0.shape, np.nan)
+    out[inside] = l1[inside] / l0[inside] - 1.0
+    return out
+
+
 #: Radii (mean diameters) of the disks about the active site whose film length per area is compared.
 SITE_RADII = (3.0, 6.0)
 

@@ -449,18 +449,32 @@ def _energy_map(ax: plt.Axes, fig: plt.Figure, res: dict[str, Any], key: str, ti
 
 
 def fig6_energy(res: dict[str, Any], out: Path) -> list[Path]:
-    """The paper's Fig. 6 (f-i): global energy vs time and per cycle, local energy maps."""
+    """The paper's Fig. 6 (f-i): global energy vs time and per cycle, local energy maps (each min-max
+    normalised, as the paper's) and (j) their relative change on one scale."""
     e = res["energy"]
     maps = [k for k in ("energy_map0", "energy_map1") if res.get(k) is not None]
-    fig, ax = plt.subplots(1, 2 + len(maps), figsize=(6 * (2 + len(maps)), 5))
+    nmap = len(maps) + int(res.get("energy_change_map") is not None)
+    fig, ax = plt.subplots(1, 2 + nmap, figsize=(6 * (2 + nmap), 5))
     ax[0].plot(e["time"], e["normalised"], "k-", lw=0.8)
     for s in res["spans"]:
         ax[0].axvline(res["time"][s.start], color="0.8", lw=0.5)
     ax[0].set(xlabel="time (s)", ylabel="total film length / initial", title="(f) global energy")
     ax[1].plot(np.arange(len(e["per_cycle"])), e["per_cycle"] / e["per_cycle"][0], "ko-")
     ax[1].set(xlabel="cycle (first frame; last point: end)", ylabel="energy / initial", title="(g) energy per cycle")
-    for a, k in zip(ax[2:], maps, strict=True):
+    for a, k in zip(ax[2 : 2 + len(maps)], maps, strict=True):
         _energy_map(a, fig, res, k, "(h) local energy, start" if k.endswith("0") else "(i) local energy, end")
+    if res.get("energy_change_map") is not None:  # on one scale: the maps above are each min-max normalised
+        from analysis.measure.energy_series import map_arrays
+
+        x, y, _ = map_arrays(res["energy_map1"], res["meta"].get("y_axis", "up"))
+        d = res["energy_change_map"][:: -1 if res["meta"].get("y_axis", "up") == "down" else 1]
+        lim = max(float(np.nanmax(np.abs(d))), 1e-12) if np.isfinite(d).any() else 1.0
+        im = ax[-1].imshow(100 * d, origin="lower", extent=(x[0], x[-1], y[0], y[-1]), cmap="RdBu_r",
+                           vmin=-100 * lim, vmax=100 * lim)  # fmt: skip
+        _frame_foam(ax[-1], res, which=1)
+        fig.colorbar(im, ax=ax[-1], label="film length within 3 D: end / start - 1 (%)")
+        ax[-1].plot(*res["center"], "k+", ms=12)
+        ax[-1].set(aspect="equal", title="(j) local energy change (blue: annealed)")
     fig.tight_layout()
     return save(fig, out, "fig6_energy")
 

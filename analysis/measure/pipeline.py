@@ -89,6 +89,8 @@ def measure(traj: Any, mesh0: Any = None, mesh1: Any = None, progress: bool = Tr
                 m0 = res.get("energy_map0")
                 grid = None if m0 is None else (m0.x, m0.y)
                 res["energy_map1"] = energy_series.local_energy(mesh1, 3 * res["diameter"], grid=grid)
+                if m0 is not None:
+                    res["energy_change_map"] = energy_series.local_energy_change(m0, res["energy_map1"])
             if mesh0 is not None and mesh1 is not None and energy_series.local_energy_available():
                 res["site_energy"] = energy_series.site_energy(mesh0, mesh1, res["center"], res["diameter"],
                                                                res["meta"].get("y_axis", "up"))  # fmt: skip

@@ -90,14 +90,24 @@ _CHILD = """
 import json, resource, sys, time
 import numpy as np
 from analysis.reconstruction.reconstruct import reconstruct_frame
+
+def peak_mb():
+    # VmHWM: this process image's peak (ru_maxrss would also count the forking parent's)
+    try:
+        for line in open("/proc/self/status"):
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
 img = np.load(sys.argv[1])
 reconstruct_frame(img[:512, :512])  # load the compiled kernels outside the timing
-base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+base = peak_mb()
 t0, c0 = time.perf_counter(), time.process_time()
 res = reconstruct_frame(img)
 wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-print(json.dumps({"wall": wall, "cpu": cpu, "rss_mb": rss, "base_mb": base, "bubbles": int(res.mesh.n_bubbles)}))
+print(json.dumps({"wall": wall, "cpu": cpu, "rss_mb": peak_mb(), "base_mb": base, "bubbles": int(res.mesh.n_bubbles)}))
 """
 
 

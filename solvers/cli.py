@@ -188,15 +188,15 @@ def simulate(args: argparse.Namespace) -> int:
         active = drive.pop("active", "center")
         active = [central_bubble(mesh)] if active == "center" else [int(b) for b in active]
         amp = {k: drive.pop(k) for k in ("fraction", "volume", "radius_change") if k in drive}
-        proto = protocol_from_spec({"kind": drive.pop("protocol", "ramp_hold"), **drive})
-        Path(out).mkdir(parents=True, exist_ok=True)
-        fm_save(mesh, Path(out) / "initial.foam.npz")  # the relaxed start, for foam analyze
+        start = mesh.copy()  # the relaxed start, for foam analyze: written once the run is accepted
         try:
+            proto = protocol_from_spec({"kind": drive.pop("protocol", "ramp_hold"), **drive})
             sim = Simulation(mesh, params, proto, active=active, out=out,
                              record_every=float(run.get("record_every", 1.0)), vtk=bool(run.get("vtk", True)),
                              vtk_format=fmt, progress=not args.no_progress, **amp)  # fmt: skip
-        except ValueError as e:
+        except (TypeError, ValueError) as e:
             raise _fail(f"{args.config}: [drive] {e}") from None
+        fm_save(start, Path(out) / "initial.foam.npz")
         remaining = int(run.get("cycles", 1))
     traj = sim.run(remaining)
     sim.close()

@@ -69,3 +69,18 @@ def test_a_reconstructed_foam_seeds_a_simulation(config, tmp_path, capsys):
     with pytest.raises(SystemExit, match="scale"):
         config.write_text(text.replace("scale = 1.25e-4", "scale = -1"))
         main(["simulate", str(config), "--out", str(tmp_path / "bad"), "--no-progress"])
+
+
+@pytest.mark.parametrize(
+    ("edit", "named"),
+    [
+        ("fraction = 1.0", "fraction = 1.0\nradius_change = 1.0"),
+        ('protocol = "ramp_hold"', 'protocol = "square"'),
+    ],
+)
+def test_a_refused_drive_writes_nothing(config, tmp_path, edit, named):
+    config.write_text(config.read_text().replace(edit, named))
+    out = tmp_path / "refused"
+    with pytest.raises(SystemExit, match=r"\[drive\]"):
+        main(["simulate", str(config), "--out", str(out), "--no-progress"])
+    assert not out.exists() or not any(out.iterdir())

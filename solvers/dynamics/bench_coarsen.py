@@ -11,7 +11,8 @@ outside, at the end), ``von_neumann_rel_error`` (the largest ``|dA/dt - kappa (n
 over the interior bubbles of the relaxed start, measured over one short gas step), and the
 scaling-state figures: ``growth_over_kappa`` (slope of the mean area over the last half of
 the run, in units of kappa), ``growth_r2`` (its linearity), ``mu2_series`` (per frame),
-``steps``, ``relax_s`` (first relaxation), ``gas_drift``. ``--out DIR`` keeps the run for
+``steps``, ``cpu_s`` (the coarsening's CPU time, all threads), ``relax_s`` (first relaxation),
+``gas_drift``. ``--out DIR`` keeps the run for
 ``foam analyze DIR``.
 """
 
@@ -46,6 +47,7 @@ def add_coarsen(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--step-fraction", type=float, default=0.01, help="gas step in units of <A> / kappa")
     p.add_argument("--permeability", type=float, default=1e-3, help="film permeability (m/s)")
     p.add_argument("--relax-method", default=None, help="relax's method (default: relax's own)")
+    p.add_argument("--no-predictor", action="store_true", help="relax from the gas step's geometry (the old path)")
     p.add_argument("--out", default=None, help="keep the run here (trajectory.h5, foam.pvd) for foam analyze")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_coarsen_bench)
@@ -86,12 +88,12 @@ def run_coarsen_bench(args: argparse.Namespace) -> int:
     kappa = von_neumann_rate(params)
     a0 = float(np.nanmean(mesh.bubble_areas()))
     mu2_0 = interior_mu2(mesh)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     traj = coarsen(mesh, params, 1e3 * a0 / kappa, record_every=0.1 * a0 / kappa, out=args.out,
                    vtk=args.out is not None, progress=not args.no_progress, step_fraction=args.step_fraction,
                    relax_method=args.relax_method, stop_bubbles=int(np.ceil(args.left * n0)),
-                   open_outside=bool(args.air))  # fmt: skip
-    wall = time.perf_counter() - t0
+                   open_outside=bool(args.air), predictor=not args.no_predictor)  # fmt: skip
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     s = traj.meta["coarsen"]
     mean_area = np.array([np.nanmean(a) for a in traj.bubble_area])
     late = traj.time >= 0.5 * traj.time[-1]
@@ -99,7 +101,7 @@ def run_coarsen_bench(args: argparse.Namespace) -> int:
     r2 = float(np.corrcoef(traj.time[late], mean_area[late])[0, 1] ** 2) if late.sum() >= 3 else float("nan")
     out = {
         "bubbles": n0, "boundary": args.boundary, "air": bool(args.air), "load": os.getloadavg()[0],
-        "wall_s": wall, "relax_s": relax_s, "steps": s["steps"],
+        "wall_s": wall, "cpu_s": cpu, "relax_s": relax_s, "steps": s["steps"],
         "t2_count": s["t2_count"], "t1_count": s["t1_count"], "bubbles_left": mesh.n_bubbles,
         "mu2_start": mu2_0, "mu2": interior_mu2(mesh), "von_neumann_rel_error": vn,
         "growth_over_kappa": float(fit[0] / kappa), "growth_r2": r2, "time_s": float(traj.time[-1]),

@@ -10,11 +10,13 @@ equilibrium at every instant and only the gas contents evolve:
 3. :func:`solvers.relax` finds the new equilibrium at the new contents, with the T1s
    of the films that shrink on the way and the T2s of the bubbles that vanish.
 
-Between 2 and 3 :func:`solvers.dynamics.predictor.predict` moves the foam close to the new
-equilibrium (the patches where bubbles vanished relaxed alone, then the tangent step from
-the last equilibrium), so the relaxation converges in ~3 Newton iterations with no
-inertia correction (measured on 3000 bubbles: 3 iterations and factorisations per step,
-against 5-9 iterations and 4-19 factorisations from the gas step's geometry).
+Between 2 and 3 :func:`solvers.dynamics.predictor.predict` moves the foam to the new
+equilibrium (the patches where bubbles vanished relaxed alone, the tangent step from the
+last equilibrium, chord and Newton steps on one matrix analysis) to relax's own force
+criterion; relax then runs only where a film is below the T1 length (it flips it) or the
+predictor fell short. Measured on 3000 bubbles: 2-6 factorisations per step with no
+inertia correction, against 5-9 Newton iterations and 4-19 factorisations (most of them
+inertia corrections where bubbles vanished) from the gas step's geometry.
 
 The step. Between topological changes von Neumann's law makes each bubble's
 ``d(gas)/dt = (pi / 3) k g lambda (n - 6)`` depend on its number of sides only, so an
@@ -159,7 +161,8 @@ def coarsen(
         raise ValueError(f"vtk_format must be 'vtkhdf' or 'pvd', got {vtk_format!r}")
     rec_dt = duration / 20.0 if record_every is None else float(record_every)
     run = _Run(mesh, params, out, vtk and vtk_format, {} if relax_method is None else {"method": relax_method})
-    run.open_outside, run.predict = open_outside, predictor
+    run.open_outside = open_outside
+    run.predict = predictor and relax_method in (None, "newton")
     run.relax()
     run.record(0.0)
     bar = tqdm(total=duration, unit="s", disable=not progress, desc="coarsen")
@@ -277,6 +280,7 @@ class _Run:
         m, p, nb = self.mesh, self.params, self.nb
         area = m.bubble_areas()
         live = np.isfinite(area)
+        done: dict[str, Any] = {"converged": False}
         P = face_pressures(m, p)
         rates = face_gas_rates(m, p, open_outside=self.open_outside)
         with np.errstate(invalid="ignore"):
@@ -303,10 +307,12 @@ class _Run:
         centre = m.bubble_centroids()
         if self.predict:  # the geometry is at equilibrium at the start's pressures but where bubbles vanished
             with np.errstate(invalid="ignore"):
-                done = predict(m, p, np.nan_to_num(P[:nb] * p.gap * m.bubble_areas()))
+                done = predict(m, p, np.nan_to_num(P[:nb] * p.gap * m.bubble_areas()),
+                               ftol=self.relax_kw.get("ftol", 1e-10))  # fmt: skip
             self.patch_iterations += done["patch_iterations"]
             self.predictor_steps += done["steps"]
-        self.relax()
+        if not (self.predict and done["converged"]):  # else relax would stop at once
+            self.relax()
         self.steps += 1
         for b in np.flatnonzero(live & (m.b_halfedge[:nb] < 0)):
             others = adj_other[adj_face == b]

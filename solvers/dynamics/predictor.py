@@ -1,4 +1,4 @@
-"""The predictor of quasi-static coarsening: local repairs, then one Newton step with the last equilibrium's pressures.
+"""The predictor of quasi-static coarsening: local repairs, the tangent step, chord and Newton steps on one analysis.
 
 After a gas step at fixed geometry every bubble's pressure is off by ``P0 dgas / gas``
 (~1e3 Pa for a 1% change at 1 atm, against Laplace pressures of ~10 Pa): the curvature
@@ -9,8 +9,10 @@ equilibrium moves smoothly with the gas, though, so the tangent step from the la
 equilibrium lands close to the new one: Newton's step ``K_ref dq = -grad Phi(gas_new)``
 with the matrix ``K_ref`` assembled at the reference gas ``gas_ref = P_ref g A`` (the
 pressures of the last equilibrium at the current areas, at which the geometry is at
-equilibrium) and the gradient at the new gas (:func:`predict`). Further steps with the
-same factorisation (a chord method) follow while each halves the largest gradient.
+equilibrium) and the gradient at the new gas (:func:`predict`). Chord steps (the same
+factorisation, the new gradient) follow while they cut the force fourfold, fresh
+factorisations otherwise, all on one matrix analysis, until :func:`solvers.relax`'s own
+force criterion holds; if no film is then below the T1 length, relax would stop at once.
 
 Where a bubble vanished (T1s and a T2 within the step) the geometry is far from
 equilibrium in a small patch (angles off by tens of degrees): there the linearisation
@@ -18,13 +20,15 @@ is wrong, and a globally shifted Newton step would damp the whole foam for one p
 So first the vertices whose force at ``gas_ref`` is not small, and the ones a film away
 from them, are relaxed alone (:func:`_relax_patches`): Newton on their coordinates and
 the heights of their films, everything else held, with a dense reduced Hessian
-``W + G^T diag(psi'') G`` shifted only as much as that patch needs. Steps are capped so
-no film shrinks below half the T1 length, their areas are corrected to the linear
-prediction (the corrector of :meth:`_Foam.trial`, on the patch's films), and kept only if
-they lower ``Phi``; :func:`solvers.relax` then converges in a few iterations.
+``W + G^T diag(psi'') G`` shifted only as much as that patch needs. Every step is capped
+so no film shrinks below half the T1 length, its areas are corrected to the linear
+prediction (the corrector of ``_Foam.trial``; on the patch's films for a patch), and it is
+kept only if it lowers ``Phi``.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -36,8 +40,8 @@ from solvers.dynamics.params import Params
 from solvers.dynamics.pardiso import PardisoLU, quiet_blas
 
 
-def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, chord_steps: int = 3,
-            patch_force: float = 1e-3) -> dict[str, int]:  # fmt: skip
+def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float = 1e-10, max_steps: int = 12,
+            patch_force: float = 1e-3) -> dict[str, Any]:  # fmt: skip
     """Move ``mesh`` from the equilibrium at ``gas_ref`` towards the one at its own gas (module docstring).
 
     Parameters
@@ -49,8 +53,13 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, chord_steps: in
     gas_ref : ndarray
         Gas (J) per bubble slot at which the current geometry is at equilibrium but for a
         few patches (e.g. the last equilibrium's pressures times the current volumes).
-    chord_steps : int
-        Further steps with the predictor's factorisation while each halves the largest gradient.
+    ftol : float
+        Stop when the largest force is below ``ftol * lambda g`` (N) or its round-off floor,
+        :func:`solvers.relax`'s criterion.
+    max_steps : int
+        Tangent, chord and Newton steps (one topology, one analysis of the matrix): a chord
+        step (the last factorisation, the new gradient) while the steps cut the force by 4
+        or more, a fresh factorisation otherwise.
     patch_force : float
         Vertices with a force above this (in film tensions ``lambda g``) at ``gas_ref``, and
         their neighbours, are relaxed alone first.
@@ -58,17 +67,20 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, chord_steps: in
     Returns
     -------
     dict
-        ``patch_vertices``, ``patch_iterations`` (local Newton steps), ``steps`` (tangent and
-        chord steps taken; 0: the matrix was not positive definite or the step did not
-        lower the free energy, and the mesh is then as the patches left it).
+        ``patch_vertices``, ``patch_iterations`` (local Newton steps), ``steps`` (global
+        steps taken), ``factorisations``, ``converged`` (the force criterion met and no film
+        below the T1 length: :func:`solvers.relax` would do nothing more), ``residual``
+        (largest force, N).
     """
-    out = {"patch_vertices": 0, "patch_iterations": 0, "steps": 0}
+    out: dict[str, Any] = {"patch_vertices": 0, "patch_iterations": 0, "steps": 0, "factorisations": 0,
+                           "converged": False, "residual": np.inf}  # fmt: skip
     bub = mesh.bubble_ids()
     if not bub.size:
         return out
     l0 = float(np.sqrt(np.nanmean(mesh.bubble_areas()[bub])))
     x0 = np.nanmean(mesh.xy[mesh.vertex_ids()], axis=0)
     gas_new = mesh.gas.copy()
+    res = NewtonResult()
     with quiet_blas():
         foam = _Foam(mesh, params, x0, l0, None)
         lay = foam.lay
@@ -83,40 +95,57 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, chord_steps: in
                 _, data, _, _, d2 = foam.assemble(mu)
         finally:
             mesh.gas[:] = gas_new
-        grad, _, area, _, _ = foam.assemble(mu)
-        step = _newton_step(lay, data, grad, d2, 0.0, foam.X, NewtonResult())
-        if step is None:
-            return out
-        dq, gdq, _ = step
-        lu = PardisoLU(lay.solver, lay.solver.generation) if lay.solver is not None else None
+        grad, _, area, d1, _ = foam.assemble(mu)
+        step = _newton_step(lay, data, grad, d2, 0.0, foam.X, res)  # the tangent step: K at gas_ref
+        corrector = foam.corrector()  # kept for all steps (a simplified Gauss-Newton)
         gmax = float(np.abs(grad).max())
-        while _take(foam, params, dq, gdq, area, mu, foam.corrector()):
+        while step is not None and out["steps"] < max_steps:
+            dq, gdq, _ = step
+            if not _take(foam, params, dq, gdq, area, mu, corrector, small=gmax < 1e-6):
+                break
             out["steps"] += 1
-            grad, _, area, _, _ = foam.assemble(mu)
+            grad, data, area, d1, d2_now = foam.assemble(mu)
             g1 = float(np.abs(grad).max())
-            if lu is None or out["steps"] > chord_steps or not g1 < 0.5 * gmax:
+            out["residual"] = g1 * params.tension * params.gap
+            tol = max(ftol, _floor(foam, area, d1))
+            if g1 <= tol:
+                out["converged"] = bool(np.all(_chords(foam) >= params.t1_length / l0))
                 break
+            # A chord step (the factor of the last matrix) while that converges fast, and near round-off.
+            if lay.solver is not None and (g1 < 0.25 * gmax or g1 < 100 * tol):
+                rhs = np.r_[-grad, np.zeros(lay.nb)]
+                rhs[lay.unit_rows] = 0.0
+                x = PardisoLU(lay.solver, lay.solver.generation).solve(rhs)
+                ok = np.all(np.isfinite(x)) and float(grad @ x[: lay.n]) < 0
+                step = (_unrigid(lay, x[: lay.n], foam.X), x[lay.n :] / d2, 0.0) if ok else None
+            else:
+                d2 = d2_now
+                step = _newton_step(lay, data, grad, d2, 0.0, foam.X, res)
             gmax = g1
-            rhs = np.r_[-grad, np.zeros(lay.nb)]
-            rhs[lay.unit_rows] = 0.0
-            x = lu.solve(rhs)
-            if not (np.all(np.isfinite(x)) and float(grad @ x[: lay.n]) < 0):
-                break
-            dq, gdq = _unrigid(lay, x[: lay.n], foam.X), x[lay.n :] / d2
+    out["factorisations"] = res.factorisations
     return out
 
 
+def _floor(foam: _Foam, area: np.ndarray, d1: np.ndarray) -> float:
+    """The round-off floor of the scaled gradient (as :func:`solvers.dynamics.newton.minimise`'s, fixed gas)."""
+    eps = 64 * np.finfo(float).eps
+    floor = eps * (1.0 + np.abs(foam.X).max(initial=0.0)) * (1.0 + np.abs(d1).max(initial=0.0))
+    return floor + eps * float(np.nanmax(foam._pressure(area), initial=0.0)) * foam.l0 / foam.p.tension
+
+
 def _take(foam: _Foam, params: Params, dq: np.ndarray, gdq: np.ndarray, area: np.ndarray, mu: np.ndarray,
-          corrector: object, radius: float = np.inf) -> bool:  # fmt: skip
+          corrector: object, radius: float = np.inf, small: bool = False) -> bool:  # fmt: skip
     """Take ``dq`` (capped by ``radius`` and so no film shrinks below half the T1 length, halved until ``Phi``
     falls) into the mesh; False if no step of up to 8 halvings lowers ``Phi``."""
     chord0 = _chords(foam)
     cap, _ = _step_cap(foam, dq, np.minimum(0.5 * params.t1_length / foam.l0, 0.5 * chord0))
     alpha = min(cap, radius / max(float(np.abs(dq).max()), 1e-300))
     length0, _ = foam.values(foam.X, foam.H)
+    noise = 1e-13 * (1.0 + float(np.sum(length0)))  # as minimise's: a converging step may not show a fall
     for _ in range(8):
         X, H, length1, area1 = foam.trial(dq, alpha, area + alpha * gdq, corrector)
-        if float(np.sum(length1 - length0)) + foam.dpsi(area, area1, mu) < 0:
+        dphi = float(np.sum(length1 - length0)) + foam.dpsi(area, area1, mu)
+        if dphi < 0 or (dphi <= noise and alpha == 1.0 and small):
             foam.X, foam.H = X, H
             foam.write()
             return True

@@ -21,6 +21,7 @@ from numba import njit
 from scipy import ndimage
 
 from analysis.reconstruction.segment import LINE, OUTSIDE
+from analysis.reconstruction.vertexfit import refine_vertices
 
 _NONE = np.iinfo(np.int64).max
 _OFFSETS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
@@ -364,53 +365,6 @@ def extract_network(
             vl[j] = _NONE
             vl[j, : len(ls)] = ls
     return Network(jxy, vl, fold[:nv], film_pair, ends, offsets, pix, c, h, curv, arc_rms, chord_rms, bad, uncertain)
-
-
-def refine_vertices(
-    vxy: np.ndarray, ends: np.ndarray, pix: np.ndarray, owner: np.ndarray, near: float = 1.5, far: float = 8.0
-) -> np.ndarray:
-    """Move each vertex to the least-squares crossing of its films' tangent lines.
-
-    Each film's pixels between ``near`` and ``far`` px of an end vertex give a line
-    (mean point, principal direction); the vertex goes to the point closest to all its
-    lines. The pixel centroid of the branch point is kept where the lines are nearly
-    parallel or the move would exceed 2 px.
-    """
-    nv = vxy.shape[0]
-    out = vxy.copy()
-    acc_a = np.zeros((nv, 2, 2))
-    acc_b = np.zeros((nv, 2))
-    nf = ends.shape[0]
-    for side in (0, 1):
-        v = ends[owner, side]
-        d = pix - vxy[v]
-        r = np.hypot(d[:, 0], d[:, 1])
-        sel = (r >= near) & (r <= far)
-        key = owner[sel] * 2 + side
-        n = np.bincount(key, minlength=2 * nf).astype(float)
-        mx = np.bincount(key, weights=pix[sel, 0], minlength=2 * nf)
-        my = np.bincount(key, weights=pix[sel, 1], minlength=2 * nf)
-        sxx = np.bincount(key, weights=pix[sel, 0] ** 2, minlength=2 * nf)
-        syy = np.bincount(key, weights=pix[sel, 1] ** 2, minlength=2 * nf)
-        sxy = np.bincount(key, weights=pix[sel, 0] * pix[sel, 1], minlength=2 * nf)
-        g = np.flatnonzero(n >= 3)
-        g = g[g % 2 == side]
-        nn = n[g]
-        cx, cy = mx[g] / nn, my[g] / nn
-        cxx, cyy, cxy = sxx[g] / nn - cx * cx, syy[g] / nn - cy * cy, sxy[g] / nn - cx * cy
-        ang = 0.5 * np.arctan2(2 * cxy, cxx - cyy)
-        t = np.column_stack([np.cos(ang), np.sin(ang)])
-        proj = np.eye(2)[None] - t[:, :, None] * t[:, None, :]
-        vv = ends[g // 2, side]
-        np.add.at(acc_a, vv, proj)
-        np.add.at(acc_b, vv, np.einsum("kij,kj->ki", proj, np.column_stack([cx, cy])))
-    det = acc_a[:, 0, 0] * acc_a[:, 1, 1] - acc_a[:, 0, 1] * acc_a[:, 1, 0]
-    ok = det > 0.3
-    sol = np.linalg.solve(acc_a[ok] + 1e-12 * np.eye(2)[None], acc_b[ok][:, :, None])[:, :, 0]
-    move = np.hypot(*(sol - vxy[ok]).T)
-    idx = np.flatnonzero(ok)[move <= 2.0]
-    out[idx] = sol[move <= 2.0]
-    return out
 
 
 def _add_corners(

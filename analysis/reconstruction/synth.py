@@ -17,6 +17,7 @@ from scipy import ndimage
 from scipy.spatial import cKDTree
 
 import foammesh as fm
+from solvers.dynamics.relax import relax
 
 
 def _film_samples(mesh: fm.FoamMesh, spacing: float) -> np.ndarray:
@@ -107,6 +108,69 @@ def pixel_foam(n_bubbles: int, *, bubble_diameter: float, margin: float, seed: i
     mesh.xy += margin
     size = int(np.ceil(mesh.xy[mesh.v_halfedge >= 0].max() + margin))
     return mesh, size
+
+
+def relaxed_foam(
+    n_bubbles: int,
+    *,
+    areas: str | float = "bidisperse",
+    boundary: str = "pinned",
+    seed: int = 0,
+    progress: bool = False,
+) -> fm.FoamMesh:
+    """A Voronoi foam of unit mean bubble diameter relaxed to equilibrium at prescribed areas.
+
+    The films of the result are the circular arcs of Laplace's law for the bubbles'
+    pressures and meet at 120 degrees (:func:`solvers.dynamics.relax.relax` at fixed areas,
+    T1s allowed), so a photograph rendered from it shows a physical foam, curved films
+    included. Scale it to pixels with :func:`to_pixels`.
+
+    Parameters
+    ----------
+    n_bubbles : int
+        Number of bubbles.
+    areas : "bidisperse" or float
+        ``"bidisperse"``: half the bubbles, chosen at random, ten times the area of the
+        other half; a float ``s``: areas proportional to ``exp(s z)``, ``z`` standard normal.
+        The total area of the Voronoi foam is kept.
+    boundary : {"pinned", "free"}
+        Bubbles in a square box (wall vertices pinned) or a free cluster.
+    seed : int
+        Seed of the Voronoi points and of the areas.
+    progress : bool
+        Show the relaxation's progress bar.
+    """
+    mesh = fm.voronoi_foam(n_bubbles, seed=seed, bubble_diameter=1.0, lloyd=2, boundary=boundary)
+    bub = mesh.bubble_ids()
+    a = mesh.bubble_areas()[bub]
+    rng = np.random.default_rng(seed)
+    if areas == "bidisperse":
+        w = np.ones(bub.size)
+        w[rng.permutation(bub.size)[: bub.size // 2]] = 10.0
+    elif isinstance(areas, (int, float)):
+        w = np.exp(float(areas) * rng.standard_normal(bub.size))
+    else:
+        raise ValueError(f"areas must be 'bidisperse' or a float spread, got {areas!r}")
+    target = np.full(mesh.n_bubble_slots, np.nan)
+    target[bub] = w * a.sum() / w.sum()
+    rep = relax(mesh, areas=target, progress=progress)
+    if not rep.converged:
+        raise RuntimeError(f"relaxation of the {n_bubbles}-bubble foam (seed {seed}) did not converge")
+    return mesh
+
+
+def to_pixels(mesh: fm.FoamMesh, bubble_diameter: float, margin: float) -> tuple[fm.FoamMesh, int]:
+    """A copy of ``mesh`` scaled by ``bubble_diameter`` (px per mesh unit) with ``margin`` px around it.
+
+    Scaling keeps an equilibrium an equilibrium (angles and the arcs' shapes are unchanged).
+    Returns the mesh and the side (px) of the square image that holds it.
+    """
+    m = mesh.copy()
+    live = m.v_halfedge >= 0
+    m.xy *= bubble_diameter
+    m.height *= bubble_diameter
+    m.xy += margin - m.xy[live].min(axis=0)
+    return m, int(np.ceil(m.xy[live].max() + margin))
 
 
 def curve_films(mesh: fm.FoamMesh, fraction: float, seed: int) -> None:

@@ -1,57 +1,51 @@
-"""Reconstruction of photographs of foams whose films are curved arcs obeying Laplace's law.
+"""Reconstruction of photographs of relaxed foams, whose films are the curved arcs of Laplace's law.
 
-The truth is the mesh the frame is drawn from: a Voronoi foam in pixels whose every
-interior film is given the circular arc of Laplace's law ``P_i - P_j = kappa`` (unit
-tension) for the pressure field ``P = s / sqrt(area)`` (small bubbles at higher
-pressure), so all films around a bubble bend consistently. The renderer draws the
-exact arcs (films 2-5 px wide, bubbles ~34 px across, blurred, noisy, unevenly lit);
-the reconstruction, run with its default options, never sees the mesh. Targets are
-issue 13's: >= 99% of whole bubbles, median vertex error <= 0.5 px, median arc-height
-error <= 0.5 px. Where the reconstruction does not meet them yet the test is an
-``xfail`` whose reason states the measured figure.
+The truth is the mesh the frame is drawn from: a foam relaxed to mechanical equilibrium
+at fixed areas (``tests/data/relaxed_foams``: 120 bubbles, areas spread lognormally in a
+box, or half of them ten times the other half's area in a free cluster), scaled to a
+mean bubble diameter of 34 px. Its films are circular arcs meeting at 120 degrees
+(checked below). The renderer draws the exact arcs (films 1-6 px wide, blurred, noisy,
+unevenly lit, some frames rotated); the reconstruction, run with its default options,
+never sees the mesh. Targets are issue 13's: >= 99% of whole bubbles, median vertex
+error <= 0.5 px, median arc-height error <= 0.5 px. Where the reconstruction does not
+meet them yet the test is a strict ``xfail`` whose reason states the measured figure.
 """
+
+from functools import cache
+from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
+import foammesh as fm
 from analysis.reconstruction.reconstruct import reconstruct_frame
-from analysis.reconstruction.segment import NoFilmNetworkError
-from analysis.reconstruction.synth import pixel_foam, render_foam
+from analysis.reconstruction.segment import NoFilmNetworkError, SegmentationError
+from analysis.reconstruction.synth import render_foam, to_pixels
 
-DIAMETER = 34.0  # px
-LAPLACE = 8.0  # pressure scale s (px^-1 * px): median |arc height| 0.93 px on ~17 px chords
-
-
-def _laplace_heights(mesh, s):
-    """Set every interior film to the arc of curvature ``P[left] - P[right]``, ``P = s / sqrt(area)``."""
-    p = np.zeros(mesh.exterior.size)
-    ids = mesh.bubble_ids()
-    p[ids] = s / np.sqrt(mesh.bubble_areas()[ids])
-    fids = mesh.film_ids()
-    hb = mesh.he_bubble.reshape(-1, 2)[fids]
-    ends = mesh.film_ends()[fids]
-    c = np.hypot(*(mesh.xy[ends[:, 1]] - mesh.xy[ends[:, 0]]).T)
-    kappa = np.where(mesh.exterior[hb].any(axis=1), 0.0, p[hb[:, 0]] - p[hb[:, 1]])
-    theta = np.arcsin(np.clip(kappa * c / 2.0, -0.9, 0.9))  # kappa = 2 sin(theta) / c
-    mesh.height[fids] = c / 2.0 * np.tan(theta / 2.0)  # theta = 2 atan(2 h / c)
+DATA = Path(__file__).resolve().parents[2] / "data" / "relaxed_foams"
+DIAMETER = 34.0  # px, per unit of the stored foams' length
 
 
-def _foam(width, degrees, s=LAPLACE, seed=1):
-    mesh, size = pixel_foam(120, bubble_diameter=DIAMETER, margin=10.0, seed=seed)
-    _laplace_heights(mesh, s)
+@cache
+def _truth(name):
+    return fm.io.load(DATA / f"{name}.foam.npz")
+
+
+def _foam(name, width, degrees=0.0):
+    mesh, size = to_pixels(_truth(name), DIAMETER, 10.0)
     if degrees:
         t = np.deg2rad(degrees)
         rot = np.array([[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]])
         new = int(np.ceil(size * (abs(np.cos(t)) + abs(np.sin(t)))))
         mesh.xy[:] = (mesh.xy - size / 2.0) @ rot.T + new / 2.0  # rigid: arc heights unchanged
         size = new
-    img = render_foam(mesh, (size, size), film_width=width, blur=0.8, noise=0.04, gradient=0.35, seed=seed)
+    img = render_foam(mesh, (size, size), film_width=width, blur=0.8, noise=0.04, gradient=0.35, seed=1)
     return mesh, img
 
 
 def _scores(mesh, res):
-    """Bubbles found once, vertex errors (px) and arc-height errors (px) against the true mesh."""
+    """Bubbles found once, vertex errors (px), arc-height errors (px) and true heights of the matched films."""
     c = mesh.bubble_centroids()[mesh.bubble_ids()]
     lab = res.segmentation.labels[np.round(c[:, 1]).astype(int), np.round(c[:, 0]).astype(int)]
     uniq, counts = np.unique(lab[np.isin(lab, res.bubble_label)], return_counts=True)
@@ -74,57 +68,91 @@ def _scores(mesh, res):
     got = table(res.mesh, lambda x: int(face_true[x]) if x < res.mesh.n_bubble_slots else -1)
     common = sorted(set(truth) & set(got))
     herr = np.abs(np.array([got[k] - truth[k] for k in common]))
-    return found, verr, herr, len(common) / len(truth)
+    htrue = np.abs(np.array([truth[k] for k in common]))
+    return found, verr, herr, htrue, len(common) / len(truth)
 
 
-CASES = {"w2": (2.0, 0.0), "w3": (3.0, 0.0), "w5": (5.0, 0.0), "w3-rot30": (3.0, 30.0)}
+CASES = {
+    "poly-w2": ("poly120_pinned", 2.0, 0.0),
+    "poly-w5": ("poly120_pinned", 5.0, 0.0),
+    "poly-w3-rot30": ("poly120_pinned", 3.0, 30.0),
+    "bi-w2": ("bidisperse120_free", 2.0, 0.0),
+    "bi-w3-rot30": ("bidisperse120_free", 3.0, 30.0),
+    "bi-w5": ("bidisperse120_free", 5.0, 0.0),
+}
 
 
-@pytest.fixture(scope="module", params=list(CASES), ids=list(CASES))
-def case(request):
-    mesh, img = _foam(*CASES[request.param])
-    return request.param, mesh, _scores(mesh, reconstruct_frame(img))
+@cache
+def _case(key):
+    mesh, img = _foam(*CASES[key])
+    return mesh, _scores(mesh, reconstruct_frame(img))
 
 
-def test_at_least_99_percent_of_whole_bubbles_found_once(case):
-    _, mesh, (found, *_) = case
+def _params(xfails):
+    return [
+        pytest.param(k, marks=pytest.mark.xfail(strict=True, reason=xfails[k])) if k in xfails else k for k in CASES
+    ]
+
+
+def test_the_truth_is_a_relaxed_foam():
+    for name in ("poly120_pinned", "bidisperse120_free"):
+        m = _truth(name)
+        m.check(geometry=True)  # no two films cross
+        ang = np.degrees(m.vertex_angles())[~m.pinned]
+        assert np.nanmax(np.abs(ang - 120.0)) < 1e-6  # Plateau's law at every free vertex
+    bi = _truth("bidisperse120_free")
+    a = bi.bubble_areas()[bi.bubble_ids()]
+    np.testing.assert_allclose(np.unique(np.round(a / a.min(), 6)), [1.0, 10.0])  # areas 1:10, 60 of each
+    assert (a > 2 * a.min()).sum() == 60
+
+
+@pytest.mark.parametrize(
+    "key",
+    _params(
+        {
+            "bi-w2": "measured: 115/120 true bubbles found once (116 mesh bubbles)",
+            "bi-w3-rot30": "measured: 112/120 true bubbles found once (114 mesh bubbles)",
+            "bi-w5": "measured: 52/120 true bubbles found once (74 mesh bubbles)",
+        }
+    ),
+)
+def test_at_least_99_percent_of_whole_bubbles_found_once(key):
+    mesh, (found, *_) = _case(key)
     assert found >= 0.99 * mesh.n_bubbles
 
 
-def test_arc_heights_within_half_a_pixel_median(case):
-    _, mesh, (_, _, herr, matched) = case
-    heights = np.abs(mesh.height[mesh.film_ids()])
-    assert np.median(heights[heights > 0]) > 0.8  # the films really are curved
+@pytest.mark.parametrize("key", _params({"bi-w5": "measured: median vertex error 0.60 px (52/120 bubbles found)"}))
+def test_vertex_positions_within_half_a_pixel_median(key):
+    _, (_, verr, _, _, _) = _case(key)
+    assert np.median(verr) <= 0.5
+
+
+@pytest.mark.parametrize(
+    "key",
+    _params(
+        {
+            "bi-w2": "measured: 94% of the true films matched (arc heights within 0.17 px median)",
+            "bi-w3-rot30": "measured: 90% of the true films matched (arc heights within 0.18 px median)",
+            "bi-w5": "measured: 44% of the true films matched",
+        }
+    ),
+)
+def test_arc_heights_within_half_a_pixel_median(key):
+    _, (_, _, herr, htrue, matched) = _case(key)
     assert matched >= 0.95
     assert np.median(herr) <= 0.5
+    bent = htrue > 1.0  # the films that bulge by more than a pixel: a chord would miss them by > 1 px
+    assert bent.sum() >= 20
+    assert np.median(herr[bent]) <= 0.5
 
 
 @pytest.mark.xfail(
     strict=True,
-    reason="measured; probable cause: refine_vertices crosses straight lines fitted 1.5-8 px from the vertex, a secant of a "
-    "curved film: measured median vertex error 0.73 (w2), 0.73 (w3), 0.83 (w5), 0.69 (w3-rot30) px "
-    "against 0.40 px for the same foam with straight films",
-)
-def test_vertex_positions_within_half_a_pixel_median(case):
-    _, _, (_, verr, _, _) = case
-    assert np.median(verr) <= 0.5
-
-
-def test_straight_film_control_meets_the_vertex_target():
-    """The same foam with straight films: the vertex metric is met, so the xfail above is the curvature."""
-    mesh, img = _foam(3.0, 0.0, s=0.0)
-    found, verr, _, _ = _scores(mesh, reconstruct_frame(img))
-    assert found >= 0.99 * mesh.n_bubbles
-    assert np.median(verr) <= 0.5
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="1 px films: the scale estimate gives 17 px bubbles (true 34 px), 1435 mesh bubbles for 120, "
-    "95/120 true bubbles found once",
+    raises=SegmentationError,
+    reason="1 px films: 'no bubble scale in a 351x351 px image: no closed region between films'",
 )
 def test_one_pixel_films():
-    mesh, img = _foam(1.0, 0.0)
+    mesh, img = _foam("poly120_pinned", 1.0)
     found, *_ = _scores(mesh, reconstruct_frame(img))
     assert found >= 0.99 * mesh.n_bubbles
 
@@ -136,6 +164,6 @@ def test_one_pixel_films():
     "(the wet/dry limit is 72%)",
 )
 def test_six_pixel_films():
-    mesh, img = _foam(6.0, 0.0)
+    mesh, img = _foam("poly120_pinned", 6.0)
     found, *_ = _scores(mesh, reconstruct_frame(img))
     assert found >= 0.99 * mesh.n_bubbles

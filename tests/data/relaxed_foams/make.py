@@ -1,0 +1,16 @@
+"""Write the relaxed foams of this folder (see README.md): ``python tests/data/relaxed_foams/make.py``."""
+
+from pathlib import Path
+
+import foammesh as fm
+from analysis.reconstruction.synth import relaxed_foam
+
+HERE = Path(__file__).parent
+FOAMS = {
+    "poly120_pinned": {"areas": 0.3, "boundary": "pinned", "seed": 1},
+    "bidisperse120_free": {"areas": "bidisperse", "boundary": "free", "seed": 1},
+}
+
+if __name__ == "__main__":
+    for name, kw in FOAMS.items():
+        fm.io.save(relaxed_foam(120, progress=True, **kw), HERE / f"{name}.foam.npz")

@@ -40,7 +40,14 @@ refuses a trial state where two films of a face cross
 (:mod:`foammesh.crossings`: ``Phi`` sees signed areas only, so a tangled foam can
 have a lower one). Films
 whose chord falls below ``params.t1_length`` are flipped (:meth:`FoamMesh.t1`, new
-chord ``params.t1_new_length``), and Newton goes on in the new topology.
+chord ``params.t1_new_length``; the areas restored by bending the films among the
+T1's faces and their neighbours, so no other bubble's pressure jumps), and Newton goes
+on in the new topology. For two iterations after its T1 a new film's two vertices get a
+local shift ``l0 / t1_new_length`` on their diagonal (the stiffness of the new short
+film's bending): the quadratic model of a film just born from a four-fold vertex is poor,
+and a full Newton step there shrinks it again and flips it back (measured: a boundary
+film of a 50-bubble cluster flipped 490 times without it); the rest of the foam takes
+its full Newton step.
 
 Everything is computed in scaled units (lengths over the mean bubble size
 ``l0 = sqrt(mean area)``, energies over ``lambda g l0``), so one code serves foams in
@@ -53,7 +60,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu
+from scipy.sparse.linalg import SuperLU, splu
 
 from foammesh import FoamMesh, T1Error
 from foammesh.crossings import first_crossing_in_faces
@@ -174,27 +181,36 @@ class _Foam:
         data[lay.pos_d[lay.unit_rows]] = 1.0
         return grad[: lay.n], data, area, d1, d2
 
-    def corrector(self) -> tuple[sp.csr_matrix, object] | None:
-        """``G_h`` (d areas / d heights) at the current state and the LU of ``G_h G_h^T``, for :meth:`trial`."""
+    def height_corrector(self, X: np.ndarray, H: np.ndarray) -> tuple[sp.csr_matrix, SuperLU | None]:
+        """``G_h`` (d areas / d heights) at ``(X, H)`` and the LU of ``G_h G_h^T`` (None if singular)."""
         lay = self.lay
-        gh = height_area_gradient(self.X, self.m.he_origin, self.H, lay.films, np.empty(lay.films.size))
+        gh = height_area_gradient(X, self.m.he_origin, H, lay.films, np.empty(lay.films.size))
         cols = np.arange(gh.size)
         rows = np.r_[lay.left_slot, lay.right_slot]  # the outside: a spare row nb, dropped
         g = sp.csr_matrix((np.r_[gh, -gh], (rows, np.r_[cols, cols])), shape=(lay.nb + 1, gh.size))[: lay.nb]
         try:
-            return g, splu((g @ g.T).tocsc())
+            return g, splu(
+                (g @ g.T).tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+            )
         except RuntimeError:
-            return None
+            return g, None
 
-    def trial(self, dq: np.ndarray, alpha: float, goal: np.ndarray, corrector) -> tuple[np.ndarray, ...]:
+    def trial(self, dq: np.ndarray, alpha: float, goal: np.ndarray) -> tuple[np.ndarray, ...]:
         """Scaled positions, heights, film lengths and bubble areas after ``alpha * dq``, areas corrected to ``goal``.
 
         The second-order correction: the step is linear in the areas, but the areas are
         not, and the bubbles' stiffness (``psi''``, ~1e4 at 1 atm) turns an area error of
         the step's second order into pressure errors that make the Hessian indefinite. So
-        the heights are then moved by the least-norm change that brings the areas to the
-        linear model's prediction ``goal``: up to three passes with ``corrector``'s
-        ``G_h`` (taken at the step's start; a simplified Gauss-Newton).
+        the state is then moved by ``d`` with ``K [d; w] = [0; err]``, ``err = goal - areas``,
+        solved with the step's own factorisation of ``K`` (a solve, no new factor): ``G d =
+        S (S + C)^-1 err`` with ``S = G W^-1 G^T`` and ``C = 1 / psi''`` (~1e-4), so each pass
+        leaves ~1e-4 of the error; up to three passes while the error is above 1e-10 (and
+        halves). The last digits (errors 1e-14 to 1e-10, near convergence) are taken by the
+        least-norm change of the heights alone (:meth:`height_corrector`, Gauss-Newton, up to
+        three passes), which moves no vertex and so adds no round-off to the positions.
+        Measured on a 10^4-bubble foam: no Hessian shift is needed after the first
+        iterations (31 factorisations in 31 iterations, against 87 in 43 with the heights'
+        corrector alone).
         """
         lay = self.lay
         X, H = self.X.copy(), self.H.copy()
@@ -203,13 +219,35 @@ class _Foam:
         H[lay.films] += alpha * dq[2 * nfree :]
         length, area = self.values(X, H)
         err = goal - area
+        rhs = np.zeros(lay.n + lay.nb)
+        noise = 1e-10  # below this the heights alone finish (the vertex moves of K's solve add round-off)
+        worst = float(np.abs(err).max(initial=0.0))
         for _ in range(3):
-            if corrector is None or not np.all(np.isfinite(err)) or np.abs(err).max(initial=0.0) < 1e-14:
+            if not worst > noise:  # NaN included
                 break
-            g, lu = corrector
+            rhs[lay.n :] = err
+            d = lay.resolve(rhs)
+            if d is None:
+                break
+            X1, H1 = X.copy(), H.copy()
+            X1[lay.free] += d[: 2 * nfree].reshape(nfree, 2)
+            H1[lay.films] += d[2 * nfree : lay.n]
+            length1, area1 = self.values(X1, H1)
+            err1 = goal - area1
+            worst1 = float(np.abs(err1).max(initial=0.0))
+            if not worst1 < 0.5 * worst:
+                break
+            X, H, length, area, err, worst = X1, H1, length1, area1, err1, worst1
+        for _ in range(3):  # the last digits: the least-norm change of heights (Gauss-Newton on them)
+            if not 1e-14 < worst <= noise:
+                break
+            g, lu = self.height_corrector(X, H)
+            if lu is None:
+                break
             H[lay.films] += g.T @ lu.solve(err)
             length, area = self.values(X, H)
             err = goal - area
+            worst = float(np.abs(err).max(initial=0.0))
         return X, H, length, area
 
 
@@ -288,6 +326,8 @@ def minimise(
     mu_slot = np.zeros(mesh.b_halfedge.size)
     delta_last, radius, rebuilds = 0.0, 0.25, 0
     tangled, last_cross = 0, None  # iterations in a row whose step two films' crossing cut short
+    fresh: dict[int, int] = {}  # films flipped lately: iterations left of a local shift on their vertices
+    kick = l0 / params.t1_new_length
     stuck: dict[int, int] = {}  # films that cannot flip, held at the chord floor: how many steps in a row
     while res.iterations < max_iter:
         grad, data, area, d1, d2 = foam.assemble(mu)
@@ -311,6 +351,11 @@ def minimise(
             continue
         res.iterations += 1
         lay = foam.lay
+        if fresh:  # a local shift on the vertices of the films flipped lately (see the module docstring)
+            ids = np.fromiter(fresh, dtype=np.int64)
+            rows = np.minimum(np.searchsorted(lay.films, ids), lay.films.size - 1)
+            dofs = lay.idx[rows[lay.films[rows] == ids], :4].ravel()
+            data[lay.pos_d[dofs[dofs >= 0]]] += kick
         step = _newton_step(lay, data, grad, d2, delta_last, foam.X, res)
         if step is None:
             break
@@ -322,10 +367,9 @@ def minimise(
         length0, _ = foam.values(foam.X, foam.H)
         slope = float(grad @ dq)
         alpha0 = alpha
-        corrector = foam.corrector()
         crossed = None
         for _ in range(30):
-            X, H, length1, area1 = foam.trial(dq, alpha, area + alpha * gdq, corrector)
+            X, H, length1, area1 = foam.trial(dq, alpha, area + alpha * gdq)
             dphi = float(np.sum(length1 - length0)) + foam.dpsi(area, area1, mu)
             noise = 1e-13 * (1.0 + float(np.sum(length0)))
             if dphi <= 1e-4 * alpha * slope or (dphi <= noise and alpha == 1.0 and gmax < 1e-6):
@@ -360,7 +404,13 @@ def minimise(
                 _no_equilibrium(mesh, f, foam.l0 * _chords(foam)[limiting])
         else:
             stuck = {}
-        if t1 and _flip_short(mesh, params, foam, t1_len, chord0, res, fixed_area=tg is not None):
+        for f in list(fresh):
+            fresh[f] -= 1
+            if fresh[f] <= 0:
+                del fresh[f]
+        flipped: list[int] = []
+        if t1 and _flip_short(mesh, params, foam, t1_len, chord0, res, flipped, fixed_area=tg is not None):
+            fresh.update(dict.fromkeys(flipped, 2))
             mu_slot[:] = 0.0
             mu_slot[foam.lay.bubbles] = mu
             rebuilds += 1
@@ -448,7 +498,7 @@ def _tangle(mesh: FoamMesh, f: int, g: int) -> None:
 
 
 def _flip_short(mesh: FoamMesh, params: Params, foam: _Foam, t1_len: float, before: np.ndarray, res: NewtonResult,
-                *, fixed_area: bool) -> bool:  # fmt: skip
+                flipped: list[int], *, fixed_area: bool) -> bool:  # fmt: skip
     """T1 on every film whose (scaled) chord is below ``t1_len`` and shrank in the last step (chords
     ``before``); True if the topology changed. A short film that grows is left alone (a T1 on it
     would flip back and forth).
@@ -465,6 +515,7 @@ def _flip_short(mesh: FoamMesh, params: Params, foam: _Foam, t1_len: float, befo
     nb = mesh.n_bubble_slots
     areas = mesh.bubble_areas()  # every T1 and T2 of the batch moves films, not gas: restored after them
     touched: set[int] = set()
+    quads: set[int] = set()  # every face of the batch's T1s, the outside included
     for i in short[np.argsort(chords[short])]:
         f = int(foam.lay.films[i])
         if mesh.he_origin[2 * f] < 0:
@@ -473,6 +524,8 @@ def _flip_short(mesh: FoamMesh, params: Params, foam: _Foam, t1_len: float, befo
             outside = bool(mesh.exterior[mesh.he_bubble[2 * f]] or mesh.exterior[mesh.he_bubble[2 * f + 1]])
             ev = mesh.t1(f, length=params.t1_new_length)
             touched.update(int(x) for x in ev.bubbles if 0 <= x < nb)
+            quads.update(int(x) for x in ev.bubbles)
+            flipped.append(f)
             res.t1_count += 1
             res.boundary_t1_count += outside
         elif not fixed_area:
@@ -491,5 +544,5 @@ def _flip_short(mesh: FoamMesh, params: Params, foam: _Foam, t1_len: float, befo
     done = bool(touched)
     if done:
         faces = sorted(b for b in touched if mesh.b_halfedge[b] >= 0)
-        restore_areas(mesh, faces, areas[faces])
+        restore_areas(mesh, faces, areas[faces], within=sorted(quads))
     return done

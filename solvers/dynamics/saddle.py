@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu
+from scipy.sparse.linalg import SuperLU, splu
 
 from foammesh import FoamMesh
 from solvers.dynamics import pardiso
@@ -93,6 +93,7 @@ class SaddleLayout:
         self.pos_d = np.searchsorted(keys, d * size + d)
         self.size = size
         # A T1 changes a few entries: the previous topology's fill-reducing order (``perm``) still serves.
+        self._lu: pardiso.PardisoLU | SuperLU | None = None
         self.solver = pardiso.Pardiso(self.indptr, self.indices, mtype=-2, perm=perm) if pardiso.available() else None
 
     def solve(self, data: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray | None, bool]:
@@ -102,21 +103,28 @@ class SaddleLayout:
         finite; ``inertia_ok`` is False if the reduced Hessian is not positive definite
         (not exactly ``nb`` negative pivots; always True without PARDISO).
         """
+        self._lu = None
         if self.solver is not None:
             try:
-                lu = self.solver.factor(data)
+                self._lu = self.solver.factor(data)
             except pardiso.PardisoError:
                 return None, False
             pos, neg, _ = self.solver.inertia()
-            x = lu.solve(rhs)
-            return (x if np.all(np.isfinite(x)) else None), (neg == self.nb and pos == self.n)
+            return self.resolve(rhs), (neg == self.nb and pos == self.n)
         upper = sp.csr_matrix((data, self.indices, self.indptr), shape=(self.size, self.size))
         k = (upper + sp.triu(upper, 1).T).tocsc()
         try:
-            x = splu(k).solve(rhs)
+            self._lu = splu(k)
         except RuntimeError:
             return None, False
-        return (x if np.all(np.isfinite(x)) else None), True
+        return self.resolve(rhs), True
+
+    def resolve(self, rhs: np.ndarray) -> np.ndarray | None:
+        """``K^-1 rhs`` with the last factorisation of :meth:`solve` (None if there is none or it is not finite)."""
+        if self._lu is None:
+            return None
+        x = self._lu.solve(rhs)
+        return x if np.all(np.isfinite(x)) else None
 
 
 def gauge(mesh: FoamMesh, free: np.ndarray) -> list[int]:

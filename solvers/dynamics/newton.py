@@ -195,7 +195,12 @@ class _Foam:
         except RuntimeError:
             return g, None
 
-    def trial(self, dq: np.ndarray, alpha: float, goal: np.ndarray) -> tuple[np.ndarray, ...]:
+    def corrector(self) -> tuple[sp.csr_matrix, SuperLU] | None:
+        """:meth:`height_corrector` at the current state, None if ``G_h G_h^T`` is singular (for :meth:`trial`)."""
+        g, lu = self.height_corrector(self.X, self.H)
+        return None if lu is None else (g, lu)
+
+    def trial(self, dq: np.ndarray, alpha: float, goal: np.ndarray, corrector=None) -> tuple[np.ndarray, ...]:
         """Scaled positions, heights, film lengths and bubble areas after ``alpha * dq``, areas corrected to ``goal``.
 
         The second-order correction: the step is linear in the areas, but the areas are
@@ -210,7 +215,9 @@ class _Foam:
         three passes), which moves no vertex and so adds no round-off to the positions.
         Measured on a 10^4-bubble foam: no Hessian shift is needed after the first
         iterations (31 factorisations in 31 iterations, against 87 in 43 with the heights'
-        corrector alone).
+        corrector alone). With ``corrector`` (``(G_h, LU)``, e.g. :meth:`corrector`, or one
+        acting on a patch of films) only the heights are corrected, with that ``G_h`` (a
+        simplified Gauss-Newton), up to three passes to 1e-14.
         """
         lay = self.lay
         X, H = self.X.copy(), self.H.copy()
@@ -219,6 +226,15 @@ class _Foam:
         H[lay.films] += alpha * dq[2 * nfree :]
         length, area = self.values(X, H)
         err = goal - area
+        if corrector is not None:
+            g, lu = corrector
+            for _ in range(3):
+                if not np.all(np.isfinite(err)) or np.abs(err).max(initial=0.0) < 1e-14:
+                    break
+                H[lay.films] += g.T @ lu.solve(err)
+                length, area = self.values(X, H)
+                err = goal - area
+            return X, H, length, area
         rhs = np.zeros(lay.n + lay.nb)
         noise = 1e-10  # below this the heights alone finish (the vertex moves of K's solve add round-off)
         worst = float(np.abs(err).max(initial=0.0))

@@ -143,16 +143,6 @@ def _moments(labels: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:  # pr
 
 
 @njit(cache=True)
-def _levels(g: np.ndarray, top: np.float32, scale: np.float32) -> np.ndarray:  # pragma: no cover - numba
-    """Flooding levels ``(top - g) * scale`` clipped to 0..255 as uint8 (films high)."""
-    out = np.empty(g.shape, np.uint8)
-    for r in range(g.shape[0]):
-        for c in range(g.shape[1]):
-            out[r, c] = np.uint8(min(max((top - g[r, c]) * scale, np.float32(0.0)), np.float32(255.0)))
-    return out
-
-
-@njit(cache=True)
 def _count_where(labels: np.ndarray, where: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover - numba
     """Pixel count of each label 0..n (labels > 0) where ``where`` is True."""
     out = np.zeros(n + 1)
@@ -165,12 +155,12 @@ def _count_where(labels: np.ndarray, where: np.ndarray, n: int) -> np.ndarray:  
 
 
 @njit(cache=True)
-def _quantize(g: np.ndarray, inv_step: np.float32) -> np.ndarray:  # pragma: no cover - numba
-    """``g / step`` clipped to 0..65535 as uint16."""
-    out = np.empty(g.shape, np.uint16)
+def _quantize(g, origin, scale, top, out):  # pragma: no cover - numba
+    """``(g - origin) * scale`` clipped to ``0..top`` (float32), truncated into the integer array ``out``."""
+    zero = np.float32(0.0)
     for r in range(g.shape[0]):
         for c in range(g.shape[1]):
-            out[r, c] = np.uint16(min(max(g[r, c] * inv_step, np.float32(0.0)), np.float32(65535.0)))
+            out[r, c] = min(max((g[r, c] - origin) * scale, zero), top)
     return out
 
 
@@ -364,7 +354,9 @@ def segment(
         # thin dark lines of any contrast: the black top-hat (closing minus image),
         # on 16-bit levels (half the memory traffic of float32, far finer than the noise)
         step = max(hi, 1e-6) / 60000.0
-        hat = black_tophat(_quantize(g, np.float32(1.0 / step)), max(3, int(fs) | 1))
+        q16 = _quantize(g, np.float32(0.0), np.float32(1.0 / step), np.float32(65535.0), np.empty(g.shape, np.uint16))
+        hat = black_tophat(q16, max(3, int(fs) | 1))
+        del q16
         th = float(np.median(tophat_threshold(sig)))
     # interiors; the films' share at half their local depth tells thin films (a foam) from liquid between bubbles
     interior, half = interior_masks(g, mask_w, d_w, (sig, nb), hat, step)
@@ -387,7 +379,10 @@ def segment(
         _remap(markers, remap, n)
     if n == 0:
         raise SegmentationError(f"no bubble found (no bright region of at least {floor * px * px:g} px inside films)")
-    levels = _levels(g, np.float32(hi), np.float32(255.0 / max(hi - lo, 1e-12)))
+    # flooding levels, films high
+    levels = _quantize(
+        g, np.float32(hi), np.float32(-255.0 / max(hi - lo, 1e-12)), np.float32(255.0), np.empty(g.shape, np.uint8)
+    )
     del g
     if up > 1:
         levels = block_mean(levels, up).astype(np.uint8)

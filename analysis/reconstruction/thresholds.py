@@ -17,11 +17,12 @@ except within a bubble of the crop's edge:
 The levels live on coarse grids: the local maxima/minima are square filters on a grid of
 block extremes (blocks of an eighth of the window), the noise one value per block of one
 window; :func:`interior_masks` reads them per pixel (nearest block) in one pass, so no
-full-size copy of a threshold is made. Profiled on a 2048^2 frame of 5000 bubbles, one core:
-the former full-size version (numpy block reductions, per-block ``np.percentile``, thresholds
-repeated to full size) took 0.39 CPU s at load 9; these numba kernels take 0.05 s
-(scikit-image / scipy.ndimage have no per-block quantile, and their maximum/minimum filters
-at a one-bubble window cost 0.2 s each at full size).
+full-size copy of a threshold is made. Profiled on a 2048^2 frame of 5000 bubbles, one core,
+load 9-15: the former full-size version (numpy block reductions, per-block ``np.percentile``,
+thresholds repeated to full size) took 0.39 CPU s (0.12 s of it the noise); these numba kernels
+take 0.14 s (the noise quartiles, exact, by quickselect 0.08-0.09 s, the decisions 0.05 s).
+scikit-image / scipy.ndimage have no per-block quantile, and their maximum/minimum filters at a
+one-bubble window cost 0.2 s each at full size.
 """
 
 from __future__ import annotations

@@ -35,6 +35,7 @@ import numpy as np
 import foammesh as fm
 from foammesh import FoamMesh
 from solvers.dynamics.params import Params
+from solvers.dynamics.permeation import interior_bubbles
 from solvers.dynamics.relax import relax
 
 #: The kinds :func:`initial_foam` builds.
@@ -154,7 +155,8 @@ def short_film_fraction(mesh: FoamMesh, lengths: Any = (0.02, 0.05, 0.1)) -> dic
     dict
         ``lengths_diameters``, ``fraction`` (one per threshold), ``films`` (interior films counted),
         ``diameter_m``, ``median_chord_diameters``, ``area_cv`` (std / mean of the bubble areas)
-        and ``mu2`` (the variance of the number of sides of the interior bubbles).
+        and ``mu2`` (the variance of the number of sides of the interior bubbles: no film on the
+        outside, no pinned vertex).
     """
     bub = mesh.bubble_ids()
     a = mesh.bubble_areas()[bub]
@@ -167,10 +169,7 @@ def short_film_fraction(mesh: FoamMesh, lengths: Any = (0.02, 0.05, 0.1)) -> dic
     ends = mesh.film_ends()[fid][inner]
     xy = mesh.xy
     chord = np.hypot(*(xy[ends[:, 0]] - xy[ends[:, 1]]).T) / d
-    outer = np.zeros(ext.size, dtype=bool)
-    outer[left[~inner]] = True
-    outer[right[~inner]] = True
-    interior = bub[~outer[bub]]
+    interior = interior_bubbles(mesh)
     n = mesh.bubble_sides()[interior]
     thr = [float(x) for x in lengths]
     return {

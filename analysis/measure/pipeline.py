@@ -283,7 +283,12 @@ def report(s: dict[str, Any], out: Path) -> str:
         [
             f"{s['n_cycles']} cycles, {s['n_frames']} frames, {s['n_vertices']} vertices, "
             f"D = {s['mean_bubble_diameter']:.4g} {s['units']}",
-            f"displacement exponent {s['displacement_exponent']:.3f} +- {s['displacement_exponent_stderr']:.3f}",
+            "displacement exponent "
+            + (
+                f"{s['displacement_exponent']:.3f} +- {s['displacement_exponent_stderr']:.3f}"
+                if s.get("displacement_exponent") is not None
+                else "not fitted (too few vertices in the far field)"
+            ),
             f"T1 per cycle: reversible {t1['reversible']}, irreversible {t1['irreversible']}",
             f"  inflation {t1['inflation']}, deflation {t1['deflation']}",
             f"swirl flips per cycle {s['swirl_flips_per_cycle']}",

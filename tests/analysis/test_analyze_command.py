@@ -67,3 +67,14 @@ def test_not_a_run_directory(tmp_path, capsys):
     assert main(["analyze", str(tmp_path)]) != 0
     assert "trajectory" in capsys.readouterr().err
     assert main(["analyze", str(tmp_path / "missing")]) != 0
+
+
+def test_report_of_a_run_too_small_for_the_displacement_fit_says_so(tmp_path):
+    from analysis.measure.pipeline import report
+
+    s = {"n_cycles": 1, "n_frames": 33, "n_vertices": 38, "mean_bubble_diameter": 4.7e-3, "units": "m",
+         "displacement_exponent": None, "displacement_exponent_stderr": None,
+         "t1_per_cycle": {"reversible": [0], "irreversible": [13], "inflation": [8], "deflation": [5]},
+         "swirl_flips_per_cycle": [], "energy_unit": "J", "energy_per_cycle": [1.0, 0.98],
+         "energy_relative_change": -0.02, "figures": []}  # fmt: skip
+    assert "displacement exponent not fitted" in report(s, tmp_path)

@@ -294,6 +294,7 @@ def segment(
     """
     t_in = time.process_time()
     grey = to_grey(image, dtype=np.float32)  # a new array, inverted in place for bright films
+    grey_shape = grey.shape
     if grey.ndim != 2 or min(grey.shape) < 8:
         raise SegmentationError(f"image of shape {grey.shape} is too small to hold a foam")
     auto_roi = isinstance(roi, str)
@@ -339,6 +340,10 @@ def segment(
     else:
         g = block_mean(g_full, f)
         mask_w = mask if f == 1 else block_reduce(mask, f, "min")[: g.shape[0], : g.shape[1]]
+    if min(g.shape) < 8:
+        raise SegmentationError(
+            f"a {grey_shape[1]}x{grey_shape[0]} px image is too small for {sc.bubble_diameter:g} px bubbles"
+        )
     bg = _auto(background, 2.4 * d_w, px)
     if bg:
         g = correct_background(g, bg)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from analysis.reconstruction.scale import ScaleError, estimate_scale
-from analysis.reconstruction.segment import segment
+from analysis.reconstruction.segment import SegmentationError, segment
 from analysis.reconstruction.synth import pixel_foam, render_foam
 
 
@@ -44,3 +44,10 @@ def test_given_scale_overrides_the_estimate():
 def test_no_scale_in_a_foam_free_image():
     with pytest.raises(ScaleError, match="no closed region between films"):
         estimate_scale(np.ones((64, 64)))
+
+
+def test_a_given_bubble_diameter_larger_than_the_frame_is_refused_by_name():
+    img, _ = _frame(30.0, 150, 3.0)
+    crop = img[:40, :40]
+    with pytest.raises(SegmentationError, match=r"a 40x40 px image is too small for 900 px bubbles"):
+        segment(crop, bubble_diameter=900.0, film_width=3.0)

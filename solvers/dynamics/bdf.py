@@ -40,7 +40,9 @@ class FoamBDF(BDF):
     ``min_growth``: a step-size increase smaller than this factor is not taken, so
     the factorisation is kept (1.5, as CVODE). After Newton's iteration fails at a
     step ``h``, steps are capped at ``newton_cap * h`` (0.8), a cap that grows by
-    ``cap_growth`` (1.03) per accepted step.
+    ``cap_growth`` (1.03) per accepted step. :meth:`uncap` lifts the cap, and keeps the
+    failures before the next accepted step from setting one (after a topology change: a
+    step that failed on the old state says nothing about the steps on the new one).
     """
 
     slow_rate = 0.3
@@ -48,6 +50,7 @@ class FoamBDF(BDF):
     newton_cap = 0.8
     cap_growth = 1.03
     _h_cap = np.inf
+    _cap_free = False  # no Newton cap until the next accepted step (set after a carry across a T1)
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
@@ -78,6 +81,11 @@ class FoamBDF(BDF):
     order: int
     LU: Any
     J: Any
+
+    def uncap(self) -> None:
+        """Drop the Newton cap on the step size; failures until the next accepted step set none."""
+        self._h_cap = np.inf
+        self._cap_free = True
 
     def _newton(self, t_new, y_predict, c, psi, lu, scale, tol, fresh=False):
         d = 0.0
@@ -173,7 +181,8 @@ class FoamBDF(BDF):
             if not converged:
                 # Newton's failure, not the error, limits h here: without a cap the controller
                 # grows straight back to the failing step (seen in the holds, every other step).
-                self._h_cap = min(self._h_cap, self.newton_cap * h_abs)
+                if not self._cap_free:
+                    self._h_cap = min(self._h_cap, self.newton_cap * h_abs)
                 h_abs *= 0.5
                 change_D(D, order, 0.5)
                 self.n_equal_steps = 0
@@ -196,6 +205,7 @@ class FoamBDF(BDF):
             else:
                 step_accepted = True
         self.n_equal_steps += 1
+        self._cap_free = False
         self._h_cap *= self.cap_growth
         self.t = t_new
         self.y = y_new

@@ -8,9 +8,11 @@ and flips them through :meth:`foammesh.FoamMesh.t1`, giving the new film the cho
 ``params.t1_new_length`` (the length hysteresis); a short film that cannot flip
 because its bubble has three sides removes that bubble by a T2 instead. After a T1
 the films among its four faces are re-bent so that each keeps its area and no other
-bubble's area moves; after a T2 the films around the vanished bubble's neighbours
+bubble's area moves; after a T2 the vanished bubble's gas goes to its neighbours and their films
+are re-bent to their areas plus an equal share of its area
 (:func:`solvers.dynamics.conserve.restore_areas`: a T1 moves films, not gas). Then the
-implicit solver is restarted from the new topology. A step whose
+implicit solver carries on from the new topology with its step size, order and the
+history of the degrees of freedom the change left alone (:meth:`Evolver._carry`). A step whose
 state or rate is non-finite, or moves anything faster than ``params.max_speed``, raises
 :class:`solvers.SimulationError` naming the element, with the last good mesh.
 """
@@ -23,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 from scipy.integrate import BDF
+from scipy.integrate._ivp.bdf import change_D
 
 from foammesh import FoamMesh, T1Error, T1Event, T2Event
 from foammesh.topology import t1_code
@@ -38,11 +41,13 @@ from solvers.dynamics.system import FoamSystem
 
 @dataclass
 class StepStats:
-    """Counters of an evolution: accepted steps, rate evaluations, solver restarts, Jacobians, LU factorisations."""
+    """Counters of an evolution: accepted steps, rate evaluations, solver restarts, solver carries across
+    T1s/T2s (:meth:`Evolver._carry`), Jacobians, LU factorisations."""
 
     steps: int = 0
     rate_evals: int = 0
     restarts: int = 0
+    carries: int = 0
     jacobians: int = 0
     factorisations: int = 0
 
@@ -73,6 +78,15 @@ class Evolver:
         Solve the implicit steps with the structured Jacobian and its augmented LU
         (:mod:`solvers.dynamics.stiff`, default) rather than a finite-difference Jacobian with
         the bubble-clique sparsity pattern.
+    warm : bool
+        Carry the structured solver's step size, order and history across T1s and T2s
+        (:meth:`_carry`, default) instead of restarting it cold.
+    prescribed : sequence of int
+        Bubbles whose gas ``gas_at`` prescribes (the drive's active bubbles). A T2 hands
+        the vanished bubble's gas (and area) in equal shares to its neighbouring bubbles
+        other than these, so the bubbles' total gas is conserved (to all of them if every
+        neighbour is prescribed); a prescribed bubble's own gas is the drive's and is not
+        handed on.
     """
 
     def __init__(
@@ -86,6 +100,8 @@ class Evolver:
         structured: bool = True,
         on_t2: Callable[[T2Event, float], None] | None = None,
         on_step: Callable[[float], None] | None = None,
+        warm: bool = True,
+        prescribed: Sequence[int] = (),
     ) -> None:
         self.mesh = mesh
         self.params = params
@@ -99,6 +115,9 @@ class Evolver:
         self.stats = StepStats()
         self.t1_count = 0
         self.structured = structured
+        self.warm = warm
+        self.prescribed = {int(b) for b in prescribed}
+        self._t1_step: float | None = None  # the first step taken after the last carry (s), this segment
         self._foam: StructuredFoam | None = None
         self._foam_topology: tuple[bytes, ...] = ()
 
@@ -125,19 +144,58 @@ class Evolver:
             jac_sparsity=jacobian_sparsity(self.mesh),
         )  # fmt: skip
 
-    def structured_foam(self) -> StructuredFoam:
+    def structured_foam(self, inherit: bool = False) -> StructuredFoam:
         """The structured Jacobian's builder, kept across segments while the topology stays the same.
 
         Its colouring and its matrix pattern's analysis (ordering, symbolic LU) cost
         about as much as tens of steps, and the drive's corners restart the solver
-        four times per cycle without any T1.
+        four times per cycle without any T1. With ``inherit`` (after a T1 within a
+        segment) a new topology's factorisation keeps the previous fill-reducing order
+        (a T1 changes a few entries of the pattern; the nested dissection is skipped).
+        Without it a builder whose order was inherited is rebuilt with a fresh one, so a
+        segment's arithmetic depends only on the mesh at its start (a resumed run then
+        repeats the uninterrupted one bit for bit).
         """
         m = self.mesh
         key = (m.he_origin.tobytes(), m.he_bubble.tobytes(), m.pinned.tobytes(), m.v_halfedge.tobytes())
-        if self._foam is None or key != self._foam_topology:
-            self._foam = StructuredFoam(self.system, self.gas_at)
+        old = self._foam
+        if old is None or key != self._foam_topology or (not inherit and old.inherited):
+            perm = None
+            if inherit and old is not None and old.layout.solver is not None:
+                perm = old.layout.solver.perm
+            old = self._foam = StructuredFoam(self.system, self.gas_at, perm=perm)
             self._foam_topology = key
-        return self._foam
+        return old
+
+    def _carry(self, solver: BDF) -> None:
+        """Continue ``solver`` from the mesh's state after T1s/T2s, keeping its step size, order and history.
+
+        The state vector's layout survives T1s and T2s (slots keep their ids), so the
+        backward differences of the degrees of freedom the topology change left alone
+        stay valid; those it moved (the flipped films' vertices, the re-bent films'
+        heights, a T2's vertices) restart from their new value and rate,
+        ``D[1] = h f``, as a fresh BDF's do. The Jacobian is rebuilt on the new
+        topology (keeping the previous fill-reducing order). A cold restart would
+        instead begin at order 1 from a tiny step, about 40 steps of warm-up per T1.
+        """
+        t, y = solver.t, self.system.state()
+        changed = np.flatnonzero(y != solver.y)
+        d = solver.D
+        if self._t1_step is not None and solver.h_abs > 2.0 * self._t1_step:
+            # Start from twice the first step the last T1's transient allowed, not from a step the
+            # error test would reject three or four times over (a ~10^2 smaller step is typical).
+            change_D(d, solver.order, 2.0 * self._t1_step / solver.h_abs)
+            solver.h_abs = 2.0 * self._t1_step
+        f = self._fun(t, y)
+        d[0] = y
+        d[1:, changed] = 0.0
+        d[1, changed] = solver.h_abs * solver.direction * f[changed]
+        solver.y = y
+        solver.n_equal_steps = 0
+        solver.uncap()
+        solver.LU = None
+        install(solver, self.structured_foam(inherit=True))
+        self.stats.carries += 1
 
     def _fail(self, msg: str, element: str, t: float, y_good: np.ndarray) -> SimulationError:
         self.system.load(y_good)
@@ -174,12 +232,22 @@ class Evolver:
         done = False
         for b in dying:
             around = [int(m.he_bubble[h ^ 1]) for h in m.bubble(b).halfedges() if m.he_bubble[h ^ 1] < nb]
-            before = m.bubble_areas()[around]
+            areas = m.bubble_areas()
+            gas, area = float(m.gas[b]), float(areas[b])
             try:
                 ev2 = m.t2(b)
             except T1Error:
                 continue
-            restore_areas(m, around, before)
+            # The vanished bubble's gas and area go in equal shares to its free neighbouring bubbles
+            # (those whose gas no drive prescribes; the films pass no gas, so none goes outside).
+            # A bubble whose gas the drive prescribes takes it along (the drive was removing it).
+            free = [k for k in around if k not in self.prescribed] or around
+            if b in self.prescribed:
+                gas = area = 0.0
+            for k in free:
+                m.gas[k] += gas / len(free)
+            target = areas[around] + np.isin(around, free) * (area / len(free))
+            restore_areas(m, around, target, within=ev2.neighbors)
             self.t2_count += 1
             done = True
             if self.on_t2 is not None:
@@ -231,6 +299,8 @@ class Evolver:
     def _run(self, solver: BDF, t1: float, rec: list[float], on_record: Callable[[float], None] | None) -> float:
         ri = 0
         flipped_last = False
+        self._t1_step = None
+        carried_at: float | None = None
         while True:
             t_prev, y_prev = solver.t, solver.y.copy()
             if solver.status != "running":
@@ -239,6 +309,8 @@ class Evolver:
             if solver.status == "failed":
                 raise self._fail(f"implicit step failed ({msg})", self.system.first_bad(y_prev), t_prev, y_prev)
             self.stats.steps += 1
+            if carried_at is not None:
+                self._t1_step, carried_at = solver.t - carried_at, None
             dt = solver.t - t_prev
             speed = (solver.y - y_prev) / dt if dt > 0 else None
             bad = self.system.first_bad(solver.y, speed)
@@ -260,8 +332,12 @@ class Evolver:
                 self.gas_at(solver.t, self.mesh.gas)
             if self._t1s(solver.y, solver.t):
                 if solver.t < t1:
-                    self._count(solver)
-                    solver = self._solver(solver.t, self.system.state(), t1)
+                    if self.structured and self.warm:
+                        self._carry(solver)
+                        carried_at = solver.t
+                    else:
+                        self._count(solver)
+                        solver = self._solver(solver.t, self.system.state(), t1)
                     continue
                 # A T1 on the segment's last step: the mesh holds the flipped state, not solver.y.
                 flipped_last = True

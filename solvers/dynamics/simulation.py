@@ -2,9 +2,9 @@
 
 ``Simulation(mesh, params, protocol, active=[b], fraction=0.5).run(10)`` advances
 the overdamped foam (the implicit :class:`solvers.dynamics.evolve.Evolver`) cycle by
-cycle. The integrator restarts at every kink of the protocol and at every T1,
-so a run resumed from a checkpoint (written at the end of each cycle) takes
-exactly the steps of an uninterrupted one. With ``out=DIR`` it writes
+cycle. The integrator restarts at every kink of the protocol and carries its history
+across T1s within a segment, so a run resumed from a checkpoint (written at the
+end of each cycle) takes exactly the steps of an uninterrupted one. With ``out=DIR`` it writes
 ``DIR/trajectory.h5`` (:class:`foammesh.trajectory.TrajectoryWriter`), the
 ParaView series ``DIR/foam.vtkhdf`` (one file, :class:`foammesh.vtkhdf.VTKHDFWriter`;
 or, with ``vtk_format="pvd"``, ``DIR/foam.pvd`` + one ``.vtu`` per frame,
@@ -170,7 +170,8 @@ class Simulation:
         self.exchange = GasExchange(mesh, self.params, self.drive) if self.params.permeability > 0 else None
         gas_at = self.drive.gas_at if self.exchange is None else self.exchange.gas_at
         on_step = None if self.exchange is None else self.exchange.update
-        self.evolver = Evolver(mesh, self.params, gas_at, on_t1=self._on_t1, on_t2=self._on_t2, on_step=on_step)
+        self.evolver = Evolver(mesh, self.params, gas_at, on_t1=self._on_t1, on_t2=self._on_t2, on_step=on_step,
+                               prescribed=self.active)  # fmt: skip
         self.out = None if out is None else Path(out)
         self._frames: list[tuple[float, FoamMesh]] = []
         self.writer: TrajectoryWriter | None = None

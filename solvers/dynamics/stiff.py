@@ -154,6 +154,7 @@ class AugmentedLayout:
         self.loc_pattern = (loc.indices, loc.indptr, loc.shape)
         self.u_pattern = (u.indices, u.indptr, u.shape)
         self.solver: pardiso.Pardiso | None = None  # bound to this pattern, made at the first factorisation
+        self.perm: np.ndarray | None = None  # a fill-reducing order to use instead of a fresh one
 
     def where(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """Positions in the pattern's data of the entries ``(rows, cols)`` (all must be in the pattern)."""
@@ -223,10 +224,16 @@ class _Identity:
 
 
 class StructuredFoam:
-    """Builds :class:`StructuredJacobian` for a :class:`FoamSystem` (overdamped) at a state."""
+    """Builds :class:`StructuredJacobian` for a :class:`FoamSystem` (overdamped) at a state.
 
-    def __init__(self, system: FoamSystem, gas_at=None) -> None:
+    ``perm`` (optional): a fill-reducing order of the augmented matrix to factor with
+    (e.g. the previous topology's, after a T1) instead of a fresh nested dissection;
+    ``inherited`` records that one was given.
+    """
+
+    def __init__(self, system: FoamSystem, gas_at=None, perm: np.ndarray | None = None) -> None:
         self.s = system
+        self.inherited = perm is not None
         self.gas_at = gas_at
         m = system.mesh
         nv, nf, n = system.nv, system.nf, system.n
@@ -268,6 +275,7 @@ class StructuredFoam:
                 g_rows.append(fc[inner])
                 g_cols.append(q[inner])
         self.layout = AugmentedLayout(self.d_loc, self.d_u, np.concatenate(g_rows), np.concatenate(g_cols))
+        self.layout.perm = perm
         self._g_at = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
         nfc = m.b_halfedge.shape[0]
         self.p = np.zeros(nfc)
@@ -382,7 +390,7 @@ def _lu(a: _Scaled, backend: str = "auto"):
         return krylov.IterativeLU(lay.matrix(data)), lay.n, lay.nb
     if backend == "pardiso" or (backend == "auto" and pardiso.available()):
         if lay.solver is None:
-            lay.solver = pardiso.Pardiso(lay.indptr, lay.indices)
+            lay.solver = pardiso.Pardiso(lay.indptr, lay.indices, perm=lay.perm)
         try:
             return lay.solver.factor(data), lay.n, lay.nb
         except pardiso.PardisoError as err:

@@ -50,7 +50,8 @@ def test_a_deflated_bubble_loses_sides_by_t1_then_vanishes_by_t2(relaxed):
         gas[b] = g0 * max(1e-3, 1 - t / 4)
 
     t1s, t2s = [], []
-    ev = Evolver(m, Params(), gas_at, on_t1=lambda e, t: t1s.append(e), on_t2=lambda e, t: t2s.append((t, e)))
+    ev = Evolver(m, Params(), gas_at, on_t1=lambda e, t: t1s.append(e), on_t2=lambda e, t: t2s.append((t, e)),
+                 prescribed=[b])  # fmt: skip
     ev.advance(0.0, 5.0)
     assert len(t1s) >= 1  # four sides -> three
     assert len(t2s) == 1 and t2s[0][1].bubble == b

@@ -42,12 +42,14 @@ from solvers.dynamics.system import FoamSystem
 @dataclass
 class StepStats:
     """Counters of an evolution: accepted steps, rate evaluations, solver restarts, solver carries across
-    T1s/T2s (:meth:`Evolver._carry`), Jacobians, LU factorisations."""
+    T1s/T2s (:meth:`Evolver._carry`), cold restarts after a carried solver failed, Jacobians, LU
+    factorisations."""
 
     steps: int = 0
     rate_evals: int = 0
     restarts: int = 0
     carries: int = 0
+    fallbacks: int = 0
     jacobians: int = 0
     factorisations: int = 0
 
@@ -301,21 +303,31 @@ class Evolver:
         flipped_last = False
         self._t1_step = None
         carried_at: float | None = None
+        carried = False  # the live solver went through a carry
         while True:
             t_prev, y_prev = solver.t, solver.y.copy()
             if solver.status != "running":
                 break
             msg = solver.step()
-            if solver.status == "failed":
+            dt = solver.t - t_prev
+            failed = solver.status == "failed"
+            bad = "" if failed else self.system.first_bad(solver.y, (solver.y - y_prev) / dt if dt > 0 else None)
+            if (failed or bad) and carried:
+                # A carried history can mislead the first steps after a violent change (a T1 that leaves
+                # a tiny three-sided bubble about to vanish): retry cold from the last good state.
+                self._count(solver)
+                self.system.load(y_prev)
+                solver = self._solver(t_prev, y_prev, t1)
+                carried, carried_at = False, None
+                self.stats.fallbacks += 1
+                continue
+            if failed:
                 raise self._fail(f"implicit step failed ({msg})", self.system.first_bad(y_prev), t_prev, y_prev)
+            if bad:
+                raise self._fail("non-finite or runaway step", bad, t_prev, y_prev)
             self.stats.steps += 1
             if carried_at is not None:
                 self._t1_step, carried_at = solver.t - carried_at, None
-            dt = solver.t - t_prev
-            speed = (solver.y - y_prev) / dt if dt > 0 else None
-            bad = self.system.first_bad(solver.y, speed)
-            if bad:
-                raise self._fail("non-finite or runaway step", bad, t_prev, y_prev)
             if ri < len(rec) and rec[ri] <= solver.t:
                 dense = solver.dense_output()
                 while ri < len(rec) and rec[ri] <= solver.t:
@@ -334,7 +346,7 @@ class Evolver:
                 if solver.t < t1:
                     if self.structured and self.warm:
                         self._carry(solver)
-                        carried_at = solver.t
+                        carried, carried_at = True, solver.t
                     else:
                         self._count(solver)
                         solver = self._solver(solver.t, self.system.state(), t1)

@@ -136,6 +136,7 @@ class FoamMesh:
         gap: float = GAP,
         p_ext: float = P_ATM,
         boundary: str = "free",
+        oriented: bool = False,
     ) -> FoamMesh:
         """Build a foam from bubbles given as cycles of vertex indices.
 
@@ -157,6 +158,12 @@ class FoamMesh:
             bubbles sharing a film give it the same label. Needed only where
             two films join the same two vertices (a double bubble); default:
             films are told apart by their end vertices.
+        oriented : bool
+            The cycles already run counter-clockwise (the caller knows each bubble's
+            true boundary, e.g. a reconstruction's pixel chains): they are used as given.
+            Default False: every cycle of three or more vertices is oriented by its vertex
+            polygon, which can wind the wrong way round a small concave bubble with
+            bulging films.
         pinned : (nv,) bool, optional
             Pinned vertices; default: with ``boundary="pinned"`` every vertex
             on the outside, otherwise none.
@@ -205,7 +212,7 @@ class FoamMesh:
         v = u[nxt_local]
         cross = xy[u, 0] * xy[v, 1] - xy[v, 0] * xy[u, 1]
         signed = np.bincount(face, weights=cross, minlength=nb)
-        flip = (signed[face] < 0) & (np.repeat(lens, lens) > 2)
+        flip = (signed[face] < 0) & (np.repeat(lens, lens) > 2) & (not oriented)
         if flip.any():
             # Reversing a cycle swaps u and v and makes "away from the bubble" the other side.
             u, v = np.where(flip, v, u), np.where(flip, u, v)

@@ -17,6 +17,7 @@ from typing import Any
 import imageio.v3 as iio
 import numpy as np
 import tifffile
+from scipy import ndimage
 
 IMAGE_SUFFIXES = (".png", ".tif", ".tiff", ".jpg", ".jpeg", ".bmp")
 VIDEO_SUFFIXES = (".mp4", ".avi", ".mov", ".mkv", ".gif", ".webm")
@@ -154,8 +155,22 @@ def iter_frames(refs: Iterable[FrameRef]) -> Iterable[tuple[FrameRef, np.ndarray
 def detect_polarity(grey: np.ndarray) -> str:
     """``"dark"`` if the films are darker than the bubbles, else ``"bright"``.
 
-    Films are the thin minority phase: the bubble interiors set the median, and the
-    films make the longer tail of the histogram on their side of it.
+    Films are the thin minority phase. In a 2D image they are what a small black (dark
+    films) or white (bright films) top-hat picks out: the mean black top-hat over 5 px is
+    2.0x the white one on the development foam and 0.08x on the bright membranes of a
+    tissue, whatever the illumination (a slow gradient, the light falling to a fifth across
+    the frame, changes neither). Where the two are within 30% of each other, and for 1D
+    input, the histogram decides: the bubble interiors set the median, and the films make
+    the longer tail on their side of it.
     """
-    lo, med, hi = np.percentile(grey[:: max(1, grey.shape[0] // 512), :: max(1, grey.shape[1] // 512)], [1, 50, 99])
+    g = np.asarray(grey, dtype=np.float32)
+    g = g[:: max(1, g.shape[0] // 1024), :: max(1, g.shape[1] // 1024)] if g.ndim == 2 else g
+    if g.ndim == 2 and min(g.shape) >= 16:
+        black = float((ndimage.grey_closing(g, 5) - g).mean())
+        white = float((g - ndimage.grey_opening(g, 5)).mean())
+        if black > 1.3 * white:
+            return "dark"
+        if white > 1.3 * black:
+            return "bright"
+    lo, med, hi = np.percentile(g[:: max(1, g.shape[0] // 512)] if g.ndim == 2 else g, [1, 50, 99])
     return "dark" if med - lo >= hi - med else "bright"

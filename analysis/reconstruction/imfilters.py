@@ -96,13 +96,16 @@ def gaussian(a: np.ndarray, sigma: float, truncate: float = 4.0) -> np.ndarray:
 def correct_background(grey: np.ndarray, scale: float) -> np.ndarray:
     """Divide out slow illumination changes: ``grey / background`` (films dark, bubbles bright).
 
-    The background is the local maximum over ``scale`` px (the bubble interiors' brightness,
-    films removed), smoothed over ``scale`` px, estimated on a 4x reduced image.
+    The background is the grey closing over ``scale`` px (the local maximum, which removes
+    the films, then the local minimum, which puts the maximum of a slope back where it was:
+    on a gradient the maximum alone divides each pixel by the light half a window away,
+    10% too dark in the middle of the development frame lit from a fifth to full), smoothed
+    over ``scale`` px, estimated on a 4x reduced image.
     """
     f = 4 if min(grey.shape) >= 64 else 1
     small = _block_max(np.ascontiguousarray(grey, dtype=np.float32), f)
     size = max(3, int(round(scale / f)))
-    bg = gaussian(square_max(small, size), size / 2.0)
+    bg = gaussian(square_min(square_max(small, size), size), size / 2.0)
     return _divide_blocks(grey, bg, f, np.float32(1e-3 + 1e-3 * float(grey.max())))
 
 

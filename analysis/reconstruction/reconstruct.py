@@ -58,7 +58,7 @@ class FrameResult:
 
 
 @njit(cache=True)
-def _walk_cycles(fp, ends, cand, xy, h):  # pragma: no cover - numba
+def _walk_cycles(fp, ends, cand, xy, pix_off, pix):  # pragma: no cover - numba
     """Boundary cycle of every candidate region, counter-clockwise (numba).
 
     Returns flat arrays ``(vert, film, forward)`` over all cycles, ``offsets``, the
@@ -144,21 +144,21 @@ def _walk_cycles(fp, ends, cand, xy, h):  # pragma: no cover - numba
         if not ok:
             failed.append(b)
             continue
-        # orientation: the vertex polygon, or through the arc midpoints for two-sided regions
+        # orientation: the polygon through the vertices and the films' pixel chains (the region's own
+        # boundary; the vertex polygon, even with the arcs' midpoints, winds the wrong way round a small
+        # two-sided region whose two fitted arcs bulge the same way)
         area2 = 0.0
         for i in range(m):
-            p = xy[vert[k + i]]
-            q = xy[vert[k + (i + 1) % m]]
-            if m == 2:
-                f = film[k + i]
-                dx, dy = q[0] - p[0], q[1] - p[1]
-                c = max(np.sqrt(dx * dx + dy * dy), 1e-9)
-                sg = h[f] if fwd[k + i] else -h[f]
-                mx = 0.5 * (p[0] + q[0]) + sg * dy / c
-                my = 0.5 * (p[1] + q[1]) - sg * dx / c
-                area2 += p[0] * my - mx * p[1] + mx * q[1] - q[0] * my
-            else:
-                area2 += p[0] * q[1] - q[0] * p[1]
+            f = film[k + i]
+            px, py = xy[vert[k + i], 0], xy[vert[k + i], 1]
+            a0, a1 = pix_off[f], pix_off[f + 1]
+            for j in range(a1 - a0):
+                t = a0 + j if fwd[k + i] else a1 - 1 - j
+                qx, qy = pix[t, 0], pix[t, 1]
+                area2 += px * qy - qx * py
+                px, py = qx, qy
+            qx, qy = xy[vert[k + (i + 1) % m], 0], xy[vert[k + (i + 1) % m], 1]
+            area2 += px * qy - qx * py
         if area2 < 0:
             # reverse: edge i (v_i -> v_{i+1}) becomes v_{i+1} -> v_i, in reversed order
             tv = vert[k : k + m].copy()
@@ -215,7 +215,7 @@ def build_mesh(
     mask = np.zeros(seg.n_labels + 1, dtype=bool)
     mask[cand] = True
     vert, film, fwd, offsets, owner, failed = _walk_cycles(
-        net.film_pair, net.film_ends, mask, net.vertex_xy, net.height
+        net.film_pair, net.film_ends, mask, net.vertex_xy, net.pix_offsets, net.pix_xy
     )
     labels = _largest_cluster(net, np.sort(owner))
     if labels.size == 0:
@@ -239,7 +239,9 @@ def build_mesh(
     heights = [hh[a:b] for a, b in runs]
     eids = [film[a:b] for a, b in runs]
     xy = net.vertex_xy
-    mesh = fm.FoamMesh.from_cycles(xy[used_v], cycles, heights=heights, edge_ids=eids, boundary=boundary, gap=1.0)
+    mesh = fm.FoamMesh.from_cycles(
+        xy[used_v], cycles, heights=heights, edge_ids=eids, boundary=boundary, gap=1.0, oriented=True
+    )
     mesh.check()
     flat = untangle(mesh)  # arcs fitted across a neighbouring film are flattened until none cross
     # mesh film f was created in first-seen order of the edge labels: recover the network film

@@ -232,13 +232,17 @@ def estimate_scale(
         f = max(1, int(np.ceil(max(g.shape) / MAX_SIDE)))
         small = block_mean(g, f)
         window = min(small.shape) / 2.0
-        for _ in range(2):
+        din = inscribed_diameter(small, window)
+        while not np.isfinite(din) and window > 16.0:
+            # a strong illumination gradient across a wide window leaves the dark side all "film":
+            # narrower windows follow the light until closed regions appear
+            window /= 2.0
             din = inscribed_diameter(small, window)
-            if not np.isfinite(din):
-                raise ScaleError(
-                    f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: no closed region between films"
-                )
-            window = max(3.0 * din, 6.0)
+        if not np.isfinite(din):
+            raise ScaleError(f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: no closed region between films")
+        din = inscribed_diameter(small, max(3.0 * din, 6.0))
+        if not np.isfinite(din):
+            raise ScaleError(f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: no closed region between films")
         d = EQUIVALENT_PER_INSCRIBED * din * f
     w = film_width
     if w is None:

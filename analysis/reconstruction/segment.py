@@ -309,7 +309,11 @@ def segment(
     span = float(np.ptp(inside))
     if span < 1e-3:
         raise SegmentationError(f"the image is uniform (grey levels span {span:.2g}): no films to segment")
-    pol = detect_polarity(inside.reshape(1, -1)) if films == "auto" else films
+    if films == "auto":
+        rr, cc = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+        pol = detect_polarity(grey[rr[0] : rr[-1] + 1, cc[0] : cc[-1] + 1])  # 2D: illumination divided out
+    else:
+        pol = films
     if pol not in ("dark", "bright"):
         raise SegmentationError(f"films must be 'auto', 'dark' or 'bright', not {films!r}")
     g_full = grey if pol == "dark" else np.subtract(np.float32(1.0), grey, out=grey)

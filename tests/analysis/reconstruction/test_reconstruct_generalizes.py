@@ -72,3 +72,17 @@ def test_magnification(frame, factor, count_tol):
     assert abs(cc.shape[0] / c.shape[0] - 1.0) < count_tol
     dist, _ = cKDTree(cc).query(c)
     assert np.mean(dist < 3.0) >= 0.95
+
+
+def test_strong_illumination_gradient_across_the_full_frame(frame):
+    # the whole frame (walls, wet interface) lit from a fifth on the left to full on the right
+    img = frame[0]
+    full = reconstruct_frame(img)
+    c = _centroids(full)
+    xx = np.arange(img.shape[1])[None, :] / (img.shape[1] - 1)
+    lit = reconstruct_frame(img * (0.2 + 0.8 * xx))
+    assert lit.stats["films"] == "dark"
+    assert lit.stats["roi"] == full.stats["roi"]  # the walls and the wet interface found as without the gradient
+    assert abs(lit.mesh.n_bubbles / full.mesh.n_bubbles - 1.0) < 0.02
+    dist, _ = cKDTree(_centroids(lit)).query(c)
+    assert np.mean(dist < 1.0) >= 0.95

@@ -20,7 +20,7 @@ from scipy.spatial import cKDTree
 
 import foammesh as fm
 from analysis.reconstruction.reconstruct import reconstruct_frame
-from analysis.reconstruction.segment import NoFilmNetworkError, SegmentationError
+from analysis.reconstruction.segment import NoFilmNetworkError
 from analysis.reconstruction.synth import render_foam, to_pixels
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "relaxed_foams"
@@ -110,9 +110,9 @@ def test_the_truth_is_a_relaxed_foam():
     "key",
     _params(
         {
-            "bi-w2": "measured: 115/120 true bubbles found once (116 mesh bubbles)",
+            "bi-w2": "measured: 114/120 true bubbles found once (116 mesh bubbles)",
             "bi-w3-rot30": "measured: 112/120 true bubbles found once (114 mesh bubbles)",
-            "bi-w5": "measured: 52/120 true bubbles found once (74 mesh bubbles)",
+            "bi-w5": "measured: 54/120 true bubbles found once (75 mesh bubbles)",
         }
     ),
 )
@@ -121,7 +121,7 @@ def test_at_least_99_percent_of_whole_bubbles_found_once(key):
     assert found >= 0.99 * mesh.n_bubbles
 
 
-@pytest.mark.parametrize("key", _params({"bi-w5": "measured: median vertex error 0.60 px (52/120 bubbles found)"}))
+@pytest.mark.parametrize("key", _params({"bi-w5": "measured: median vertex error 0.58 px (54/120 bubbles found)"}))
 def test_vertex_positions_within_half_a_pixel_median(key):
     _, (_, verr, _, _, _) = _case(key)
     assert np.median(verr) <= 0.5
@@ -133,7 +133,7 @@ def test_vertex_positions_within_half_a_pixel_median(key):
         {
             "bi-w2": "measured: 94% of the true films matched (arc heights within 0.17 px median)",
             "bi-w3-rot30": "measured: 90% of the true films matched (arc heights within 0.18 px median)",
-            "bi-w5": "measured: 44% of the true films matched",
+            "bi-w5": "measured: 45% of the true films matched",
         }
     ),
 )
@@ -148,8 +148,8 @@ def test_arc_heights_within_half_a_pixel_median(key):
 
 @pytest.mark.xfail(
     strict=True,
-    raises=SegmentationError,
-    reason="1 px films: 'no bubble scale in a 351x351 px image: no closed region between films'",
+    reason="1 px films: the scale estimate gives 17 px bubbles (true 34 px), 1468 mesh bubbles for 120, "
+    "102/120 true bubbles found once",
 )
 def test_one_pixel_films():
     mesh, img = _foam("poly120_pinned", 1.0)
@@ -160,7 +160,7 @@ def test_one_pixel_films():
 @pytest.mark.xfail(
     strict=True,
     raises=NoFilmNetworkError,
-    reason="6 px films on 34 px bubbles: NoFilmNetworkError, bubbles fill a median 69% of their cells "
+    reason="6 px films on 34 px bubbles: NoFilmNetworkError, bubbles fill a median 70% of their cells "
     "(the wet/dry limit is 72%)",
 )
 def test_six_pixel_films():

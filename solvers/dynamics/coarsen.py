@@ -215,6 +215,7 @@ class _Run:
         self.steps = self.unconverged = self.relax_t1 = self.refused = self.failures = self.newton = 0
         self.open_outside: bool | None = None
         self.predict, self.patch_iterations, self.predictor_steps = True, 0, 0
+        self.order: tuple | None = None  # the predictor's fill-reducing order, carried from step to step
         self.frozen = np.zeros(self.nb, dtype=bool)  # bubbles whose films were closed after a failed relaxation
         self.t1: dict[str, list[Any]] = {k: [] for k in ("time", "cycle", "phase", "film", "lost", "gained", "xy")}
         self.t2: dict[str, list[Any]] = {k: [] for k in _T2_KEYS}
@@ -308,7 +309,8 @@ class _Run:
         if self.predict:  # the geometry is at equilibrium at the start's pressures but where bubbles vanished
             with np.errstate(invalid="ignore"):
                 done = predict(m, p, np.nan_to_num(P[:nb] * p.gap * m.bubble_areas()),
-                               ftol=self.relax_kw.get("ftol", 1e-10))  # fmt: skip
+                               ftol=self.relax_kw.get("ftol", 1e-10), order=self.order)  # fmt: skip
+            self.order = done.get("order")
             self.patch_iterations += done["patch_iterations"]
             self.predictor_steps += done["steps"]
         if not (self.predict and done["converged"]):  # else relax would stop at once

@@ -41,7 +41,7 @@ from solvers.dynamics.pardiso import PardisoLU, quiet_blas
 
 
 def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float = 1e-10, max_steps: int = 12,
-            patch_force: float = 1e-3) -> dict[str, Any]:  # fmt: skip
+            patch_force: float = 1e-3, order: tuple | None = None) -> dict[str, Any]:  # fmt: skip
     """Move ``mesh`` from the equilibrium at ``gas_ref`` towards the one at its own gas (module docstring).
 
     Parameters
@@ -63,6 +63,10 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
     patch_force : float
         Vertices with a force above this (in film tensions ``lambda g``) at ``gas_ref``, and
         their neighbours, are relaxed alone first.
+    order : tuple, optional
+        ``out["order"]`` of the previous call: its fill-reducing order, carried over to this
+        topology (the unknowns that survive keep their places, new ones go last), so the
+        matrix analysis skips the nested dissection.
 
     Returns
     -------
@@ -70,7 +74,7 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
         ``patch_vertices``, ``patch_iterations`` (local Newton steps), ``steps`` (global
         steps taken), ``factorisations``, ``converged`` (the force criterion met and no film
         below the T1 length: :func:`solvers.relax` would do nothing more), ``residual``
-        (largest force, N).
+        (largest force, N), ``order`` (for the next call).
     """
     out: dict[str, Any] = {"patch_vertices": 0, "patch_iterations": 0, "steps": 0, "factorisations": 0,
                            "converged": False, "residual": np.inf}  # fmt: skip
@@ -82,8 +86,10 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
     gas_new = mesh.gas.copy()
     res = NewtonResult()
     with quiet_blas():
-        foam = _Foam(mesh, params, x0, l0, None)
+        foam = _Foam(mesh, params, x0, l0, None, _carry_order(order, mesh))
         lay = foam.lay
+        if lay.solver is not None:
+            out["order"] = (lay.free, lay.films, lay.bubbles, lay.solver.perm.copy())
         mu = np.zeros(lay.nb)
         mesh.gas[bub] = gas_ref[bub]
         try:
@@ -124,6 +130,35 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
             gmax = g1
     out["factorisations"] = res.factorisations
     return out
+
+
+def _carry_order(order: tuple | None, mesh: FoamMesh) -> np.ndarray | None:
+    """A fill-reducing order of the previous topology's matrix (``order``) mapped onto the unknowns of
+    ``mesh``'s (vertex coordinates, film heights, bubble rows, as :class:`SaddleLayout` numbers them)."""
+    if order is None:
+        return None
+    free0, films0, bub0, perm0 = order
+    free = np.flatnonzero((mesh.v_halfedge >= 0) & ~mesh.pinned)
+    films, bub = mesh.film_ids(), mesh.bubble_ids()
+    n = 2 * free.size + films.size
+    size = n + bub.size
+
+    def place(old: np.ndarray, new: np.ndarray) -> np.ndarray:
+        i = np.minimum(np.searchsorted(new, old), max(new.size - 1, 0))
+        return np.where((new.size > 0) & (new[i] == old), i, -1) if new.size else np.full(old.size, -1)
+
+    pv = place(free0, free)
+    rows_v = np.column_stack([2 * pv, 2 * pv + 1]).ravel()
+    rows_v[np.repeat(pv < 0, 2)] = -1
+    pf, pb = place(films0, films), place(bub0, bub)
+    new_of_old = np.r_[rows_v, np.where(pf >= 0, 2 * free.size + pf, -1), np.where(pb >= 0, n + pb, -1)]
+    if new_of_old.size != perm0.size:
+        return None
+    seq = new_of_old[perm0]
+    seq = seq[seq >= 0]
+    seen = np.zeros(size, dtype=bool)
+    seen[seq] = True
+    return np.r_[seq, np.flatnonzero(~seen)].astype(np.int32)
 
 
 def _floor(foam: _Foam, area: np.ndarray, d1: np.ndarray) -> float:

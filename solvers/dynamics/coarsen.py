@@ -254,14 +254,17 @@ class _Run:
         an end on a pinned wall, or one whose T1 would cut a free cluster). The step is
         then undone, the (up to four) bubbles around the shortest film of the failed
         state stop exchanging gas for the rest of the run (:attr:`frozen`), and the step
-        is retaken, up to ``retries`` times.
+        is retaken, up to ``retries`` times; with the predictor on, the first retake is
+        without it (relax from the gas step's geometry) and closes nothing.
         """
         m = self.mesh
         saved = {n: getattr(m, n).copy() for n in FoamMesh.ARRAYS}
         ledger = (self.outside, self.refused, {k: len(v) for k, v in self.t1.items()}, len(self.t2["time"]))
-        for _ in range(retries + 1):
+        predict = self.predict
+        for attempt in range(retries + 1):
             try:
                 self._step(t, dt, vanish_fraction)
+                self.predict = predict
                 return
             except SimulationError as e:
                 bad = e.last_good if e.last_good is not None else m
@@ -272,8 +275,12 @@ class _Run:
                     del self.t1[k][n_k:]
                 for k in _T2_KEYS:
                     del self.t2[k][ledger[3] :]
-                self.frozen[_faces_of_shortest_film(bad)] = True
                 self.failures += 1
+                if predict and attempt == 0:  # first retaken from the gas step's geometry, without the predictor
+                    self.predict = False
+                    continue
+                self.frozen[_faces_of_shortest_film(bad)] = True
+        self.predict = predict
         raise SimulationError(f"coarsening step at t = {t:.6g} s: the relaxation failed {retries + 1} times",
                               time=t, last_good=m.copy())  # fmt: skip
 

@@ -70,12 +70,11 @@ def _on(g, qx, qy, tol):
 
 
 @njit(cache=True)
-def _meet(g, k, qx, qy, scale):
+def _meet(g, k, qx, qy, near):
     """A point of both supports counts if it is on both films and is not a vertex they share."""
     tol = 1e-12
     if not (_on(g, qx, qy, tol) and _on(k, qx, qy, tol)):
         return False
-    near = 1e-9 * scale
     for v, vx, vy in ((g[0], g[2], g[3]), (g[1], g[4], g[5])):
         if (v == k[0] or v == k[1]) and abs(qx - vx) <= near and abs(qy - vy) <= near:
             return False
@@ -111,7 +110,7 @@ def _inside_ends(a, qx, qy):
 
 
 @njit(cache=True)
-def _cross_at_vertex(g, k, scale):
+def _cross_at_vertex(g, k, near):
     """Films sharing one vertex ``v``: their supports meet at ``v`` and at one more point ``q``, found relative
     to ``v`` (no cancellation for nearly straight films, whose circles are huge); they cross if ``q`` is on both."""
     vx, vy = (g[2], g[3]) if g[0] == k[0] or g[0] == k[1] else (g[4], g[5])
@@ -135,11 +134,11 @@ def _cross_at_vertex(g, k, scale):
             return _overlap(g, k)  # one circle
         c = ax * by - ay * bx
         qx, qy = vx + 2.0 * c * ey / e2, vy - 2.0 * c * ex / e2
-    return _meet(g, k, qx, qy, scale)
+    return _meet(g, k, qx, qy, near)
 
 
 @njit(cache=True)
-def _cross(g, k, scale):
+def _cross(g, k, near):
     """Whether films ``g`` and ``k`` (from :func:`_film_geometry`) cross."""
     if g[13] < k[12] or k[13] < g[12] or g[15] < k[14] or k[15] < g[14]:
         return False
@@ -147,17 +146,17 @@ def _cross(g, k, scale):
     if n_shared == 2:  # two circles (or lines) through the same two points meet nowhere else
         return False
     if n_shared == 1:
-        return _cross_at_vertex(g, k, scale)
+        return _cross_at_vertex(g, k, near)
     if g[11] and k[11]:
         px, py, rx, ry = g[2], g[3], g[4] - g[2], g[5] - g[3]
         qx, qy, sx, sy = k[2], k[3], k[4] - k[2], k[5] - k[3]
         den = rx * sy - ry * sx
         if den == 0.0:
-            if abs((qx - px) * ry - (qy - py) * rx) > 1e-12 * scale * scale:
+            if abs((qx - px) * ry - (qy - py) * rx) > 1e-12 * (rx * rx + ry * ry + sx * sx + sy * sy):
                 return False  # parallel, apart
             return _overlap(g, k)  # on one line: collinear films meeting end to end touch only at the vertex
         t = ((qx - px) * sy - (qy - py) * sx) / den
-        return _meet(g, k, px + t * rx, py + t * ry, scale)
+        return _meet(g, k, px + t * rx, py + t * ry, near)
     if g[11] or k[11]:
         line, circ = (g, k) if g[11] else (k, g)
         px, py = line[2], line[3]
@@ -169,7 +168,7 @@ def _cross(g, k, scale):
             return False
         for sg in (-1.0, 1.0):
             t = (-qb + sg * np.sqrt(disc)) / (2.0 * qa)
-            if _meet(g, k, px + t * dx, py + t * dy, scale):
+            if _meet(g, k, px + t * dx, py + t * dy, near):
                 return True
         return False
     ux, uy = k[6] - g[6], k[7] - g[7]
@@ -183,17 +182,17 @@ def _cross(g, k, scale):
     off = np.sqrt(max(r1 * r1 - along * along, 0.0))
     bx, by = g[6] + along * ux / d, g[7] + along * uy / d
     for sg in (-1.0, 1.0):  # noqa: SIM110 - numba compiles loops, not generators
-        if _meet(g, k, bx - sg * off * uy / d, by + sg * off * ux / d, scale):
+        if _meet(g, k, bx - sg * off * uy / d, by + sg * off * ux / d, near):
             return True
     return False
 
 
 @njit(cache=True)
-def first_crossing_in_faces(xy, he_origin, he_next, b_halfedge, height, scale):
+def first_crossing_in_faces(xy, he_origin, he_next, b_halfedge, height, near):
     """The first pair of films of one face that cross, as ``(f, g)``; ``(-1, -1)`` if none.
 
     Takes the mesh's flat arrays (positions ``xy`` and ``height`` may be a trial
-    state); ``scale`` is a length of the foam's size (for the shared-vertex tolerance).
+    state); a meeting of two films within ``near`` of a vertex they share does not count.
     """
     nf = height.shape[0]
     geo = np.zeros((nf, 16))  # _film_geometry's tuple, as floats
@@ -219,13 +218,13 @@ def first_crossing_in_faces(xy, he_origin, he_next, b_halfedge, height, scale):
             fi = films[i]
             for j in range(i + 1, n):
                 fj = films[j]
-                if fi != fj and _cross(geo[fi], geo[fj], scale):
+                if fi != fj and _cross(geo[fi], geo[fj], near):
                     return fi, fj
     return -1, -1
 
 
 def first_crossing(
-    mesh: FoamMesh, xy: np.ndarray | None = None, height: np.ndarray | None = None
+    mesh: FoamMesh, xy: np.ndarray | None = None, height: np.ndarray | None = None, near: float | None = None
 ) -> tuple[int, int] | None:
     """The first two films of one face of ``mesh`` that cross, or None.
 
@@ -237,6 +236,10 @@ def first_crossing(
         Vertex positions ``(nv, 2)`` and signed arc heights ``(nf,)`` to test in
         the mesh's topology instead of its own (a solver's trial state), in the
         mesh's length unit.
+    near : float, optional
+        Meetings of two films within this distance (mesh units) of a vertex they
+        share do not count; default 1e-9 of the foam's extent (round-off). A solver
+        passes the T1 length: what happens below the Plateau borders' size is not resolved.
 
     Returns
     -------
@@ -247,8 +250,9 @@ def first_crossing(
     xy = mesh.xy if xy is None else np.ascontiguousarray(xy, dtype=float)
     height = mesh.height if height is None else np.ascontiguousarray(height, dtype=float)
     vids = mesh.vertex_ids()
-    scale = float(np.ptp(xy[vids], axis=0).max()) if vids.size else 1.0
-    f, g = first_crossing_in_faces(xy, mesh.he_origin, mesh.he_next, mesh.b_halfedge, height, max(scale, 1e-300))
+    if near is None:
+        near = 1e-9 * max(float(np.ptp(xy[vids], axis=0).max()) if vids.size else 1.0, 1e-300)
+    f, g = first_crossing_in_faces(xy, mesh.he_origin, mesh.he_next, mesh.b_halfedge, height, float(near))
     return None if f < 0 else (int(f), int(g))
 
 
@@ -266,10 +270,10 @@ def arcs_cross(a0: np.ndarray, a1: np.ndarray, ha: float, b0: np.ndarray, b1: np
         xy[2 + shared[1]] = xy[shared[0]]
         ends[2 + shared[1]] = shared[0]
     height = np.array([ha, hb], dtype=float)
-    scale = max(float(np.ptp(xy, axis=0).max()), 1e-300)
-    return bool(_pair_cross(xy, ends, height, scale))
+    near = 1e-9 * max(float(np.ptp(xy, axis=0).max()), 1e-300)
+    return bool(_pair_cross(xy, ends, height, near))
 
 
 @njit(cache=True)
-def _pair_cross(xy, he_origin, height, scale):
-    return _cross(_film_geometry(xy, he_origin, height, 0), _film_geometry(xy, he_origin, height, 1), scale)
+def _pair_cross(xy, he_origin, height, near):
+    return _cross(_film_geometry(xy, he_origin, height, 0), _film_geometry(xy, he_origin, height, 1), near)

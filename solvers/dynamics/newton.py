@@ -95,7 +95,9 @@ class _Foam:
         self.targets = targets  # scaled areas per bubble slot, or None (fixed gas)
         self.lay = SaddleLayout(mesh, perm)
         self.read()
-        self.extent = max(float(np.ptp(self.X[mesh.vertex_ids()], axis=0).max(initial=0.0)), 1e-300)
+        # Two films of a vertex meeting again closer to it than the T1 length: below the Plateau borders'
+        # size, where the model resolves nothing (a new film turning into place after a T1), not a tangle.
+        self.near = max(params.t1_length / l0, 1e-9 * float(np.ptp(self.X[mesh.vertex_ids()], axis=0).max(initial=0.0)))
 
     def read(self) -> None:
         """Scaled positions and heights from the mesh."""
@@ -111,7 +113,7 @@ class _Foam:
     def crossing(self, X: np.ndarray, H: np.ndarray) -> tuple[int, int] | None:
         """Two films of one face that cross at the scaled state ``(X, H)``, or None."""
         m = self.m
-        f, g = first_crossing_in_faces(X, m.he_origin, m.he_next, m.b_halfedge, H, self.extent)
+        f, g = first_crossing_in_faces(X, m.he_origin, m.he_next, m.b_halfedge, H, self.near)
         return None if f < 0 else (int(f), int(g))
 
     def values(self, X: np.ndarray, H: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -400,11 +402,20 @@ def minimise(
         # The same two films cutting the step short, iteration after iteration: they are pressed together.
         tangled = tangled + 1 if crossed is not None and crossed == last_cross else int(crossed is not None)
         last_cross = crossed
-        if crossed is not None and tangled >= 12:
-            _tangle(mesh, *crossed)
-        if alpha == 0.0:
+        force: list[int] = []
+        if crossed is not None and tangled >= 4:
+            # A short film pressed into another of its bubble flips (they meet at the Plateau borders' scale);
+            # two long ones pressed together have no way out in this topology.
+            force = _pressed_short(mesh, foam, crossed, 3.0 * t1_len) if t1 else []
+            if not force and tangled >= 12:
+                _tangle(mesh, *crossed)
+            if force:
+                tangled, last_cross = 0, None
+        if alpha == 0.0 and not force:
             radius *= 0.1
             continue
+        if alpha == 0.0:
+            X, H, alpha = foam.X, foam.H, 1e-300  # no step: only the flip below
         foam.X, foam.H = X, H
         foam.write()
         moved = alpha * float(np.abs(dq).max())
@@ -425,7 +436,8 @@ def minimise(
             if fresh[f] <= 0:
                 del fresh[f]
         flipped: list[int] = []
-        if t1 and _flip_short(mesh, params, foam, t1_len, chord0, res, flipped, fixed_area=tg is not None):
+        if t1 and _flip_short(mesh, params, foam, t1_len, chord0, res, flipped, fixed_area=tg is not None,
+                              force=force):  # fmt: skip
             fresh.update(dict.fromkeys(flipped, 2))
             mu_slot[:] = 0.0
             mu_slot[foam.lay.bubbles] = mu
@@ -497,6 +509,14 @@ def _no_equilibrium(mesh: FoamMesh, f: int, chord: float) -> None:
     )
 
 
+def _pressed_short(mesh: FoamMesh, foam: _Foam, pair: tuple[int, int], below: float) -> list[int]:
+    """The shorter of two pressed films if its (scaled) chord is below ``below`` and it can flip, else []."""
+    ends = mesh.he_origin.reshape(-1, 2)
+    chord = {e: float(np.hypot(*(foam.X[ends[e, 1]] - foam.X[ends[e, 0]]))) for e in pair}
+    e = min(pair, key=lambda x: chord[x])
+    return [e] if chord[e] < below and mesh.can_t1(e) else []
+
+
 def _tangle(mesh: FoamMesh, f: int, g: int) -> None:
     """Raise the error for two films of one face that every step would push through each other."""
     faces = sorted(
@@ -514,10 +534,10 @@ def _tangle(mesh: FoamMesh, f: int, g: int) -> None:
 
 
 def _flip_short(mesh: FoamMesh, params: Params, foam: _Foam, t1_len: float, before: np.ndarray, res: NewtonResult,
-                flipped: list[int], *, fixed_area: bool) -> bool:  # fmt: skip
+                flipped: list[int], *, fixed_area: bool, force: list[int] | None = None) -> bool:  # fmt: skip
     """T1 on every film whose (scaled) chord is below ``t1_len`` and shrank in the last step (chords
     ``before``); True if the topology changed. A short film that grows is left alone (a T1 on it
-    would flip back and forth).
+    would flip back and forth). Films in ``force`` flip whatever their length.
 
     A short film of a three-sided bubble cannot flip (the bubble would keep two sides):
     at fixed gas the bubble vanishes (T2, as :class:`solvers.dynamics.evolve.Evolver` does);
@@ -525,7 +545,7 @@ def _flip_short(mesh: FoamMesh, params: Params, foam: _Foam, t1_len: float, befo
     :func:`minimise`.
     """
     chords = _chords(foam)
-    short = np.flatnonzero((chords < t1_len) & (chords < before))
+    short = np.flatnonzero(((chords < t1_len) & (chords < before)) | np.isin(foam.lay.films, force or []))
     if not short.size:
         return False
     nb = mesh.n_bubble_slots

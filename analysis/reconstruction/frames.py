@@ -164,10 +164,14 @@ def detect_polarity(grey: np.ndarray) -> str:
     the longer tail on their side of it.
     """
     g = np.asarray(grey, dtype=np.float32)
-    g = g[:: max(1, g.shape[0] // 1024), :: max(1, g.shape[1] // 1024)] if g.ndim == 2 else g
     if g.ndim == 2 and min(g.shape) >= 16:
-        black = float((ndimage.grey_closing(g, 5) - g).mean())
-        white = float((g - ndimage.grey_opening(g, 5)).mean())
+        # Full-resolution tiles, not a strided subsample: a stride wider than the films aliases them away
+        # (a 4096^2 frame of 3 px films, read every 4th pixel, came out "bright").
+        rows = (max(0, g.shape[0] // 4 - 256), max(0, 3 * g.shape[0] // 4 - 256))
+        cols = (max(0, g.shape[1] // 4 - 256), max(0, 3 * g.shape[1] // 4 - 256))
+        tiles = [g] if max(g.shape) <= 1024 else [g[r : r + 512, c : c + 512] for r in rows for c in cols]
+        black = float(np.mean([(ndimage.grey_closing(t, 5) - t).mean() for t in tiles]))
+        white = float(np.mean([(t - ndimage.grey_opening(t, 5)).mean() for t in tiles]))
         if black > 1.3 * white:
             return "dark"
         if white > 1.3 * black:

@@ -63,7 +63,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import SuperLU, splu
 
 from foammesh import FoamMesh, T1Error
-from foammesh.crossings import first_crossing_in_faces
+from foammesh.crossings import first_crossing, first_crossing_in_faces
 from solvers.dynamics.conserve import restore_areas
 from solvers.dynamics.errors import SimulationError
 from solvers.dynamics.hessian import film_derivatives, film_values, height_area_gradient
@@ -332,6 +332,50 @@ def minimise(
         names the film(s). The mesh is left at the last accepted iterate, which
         has no crossing films.
     """
+    kw = dict(targets=targets, ftol=ftol, area_rtol=area_rtol, max_iter=max_iter, t1=t1, progress=progress)
+    try:
+        return _minimise(mesh, params, **kw)
+    except _TangledError as t:
+        pair, first = t.pair, t.res
+    # Two long films pressed together at every step. The unguarded path goes through such a transient and may
+    # come out untangled (it did on the 10^4 foams of foam bench coarsen): go on from the last untangled state
+    # without the guard, and keep the result only if it ends with no crossing.
+    snap = mesh.copy()
+    try:
+        res = _minimise(mesh, params, **kw, strict=False)
+    except SimulationError:
+        res = None
+    if res is None or first_crossing(mesh, near=params.t1_length) is not None:
+        for name in FoamMesh.ARRAYS:
+            setattr(mesh, name, getattr(snap, name))
+        _tangle(mesh, *pair)
+    assert res is not None
+    for name in ("iterations", "factorisations", "t1_count", "t2_count", "outer", "boundary_t1_count"):
+        setattr(res, name, getattr(res, name) + getattr(first, name))
+    return res
+
+
+class _TangledError(Exception):
+    """Two films of one face pressed into each other by every step (internal to :func:`minimise`)."""
+
+    def __init__(self, pair: tuple[int, int], res: NewtonResult) -> None:
+        super().__init__(pair)
+        self.pair, self.res = pair, res
+
+
+def _minimise(
+    mesh: FoamMesh,
+    params: Params,
+    *,
+    targets: np.ndarray | None = None,
+    ftol: float = 1e-10,
+    area_rtol: float = 1e-11,
+    max_iter: int = 500,
+    t1: bool = True,
+    progress=None,
+    strict: bool = True,
+) -> NewtonResult:
+    """:func:`minimise`; with ``strict``, raise :class:`_TangledError` where two films stay pressed together."""
     res = NewtonResult()
     bub = mesh.bubble_ids()
     l0 = float(np.sqrt(np.nanmean(mesh.bubble_areas()[bub]))) if bub.size else 1.0
@@ -392,7 +436,7 @@ def minimise(
             noise = 1e-13 * (1.0 + float(np.sum(length0)))
             if dphi <= 1e-4 * alpha * slope or (dphi <= noise and alpha == 1.0 and gmax < 1e-6):
                 # Phi knows signed areas only: a step through a tangled foam can lower it. Never take one.
-                hit = foam.crossing(X, H)
+                hit = foam.crossing(X, H) if strict else None
                 if hit is None:
                     break
                 crossed = hit
@@ -408,7 +452,7 @@ def minimise(
             # two long ones pressed together have no way out in this topology.
             force = _pressed_short(mesh, foam, crossed, 3.0 * t1_len) if t1 else []
             if not force and tangled >= 12:
-                _tangle(mesh, *crossed)
+                raise _TangledError(crossed, res)
             if force:
                 tangled, last_cross = 0, None
         if alpha == 0.0 and not force:

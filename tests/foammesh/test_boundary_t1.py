@@ -8,6 +8,7 @@ and are undone exactly by the same T1s in reverse order.
 
 import numpy as np
 import pytest
+from foamtesting import assert_unchanged, snapshot
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import Voronoi
@@ -15,15 +16,6 @@ from scipy.spatial import Voronoi
 import foammesh as fm
 
 CONNECTIVITY = ("he_origin", "he_next", "he_prev", "he_bubble")
-
-
-def snapshot(m):
-    return {name: getattr(m, name).copy() for name in fm.FoamMesh.ARRAYS}
-
-
-def assert_unchanged(m, snap):
-    for name, arr in snap.items():
-        assert np.array_equal(getattr(m, name), arr, equal_nan=True), name
 
 
 def hex_cluster(rows, seed, spacing=5e-3):

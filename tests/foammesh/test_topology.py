@@ -2,21 +2,13 @@
 
 import numpy as np
 import pytest
+from foamtesting import assert_unchanged, snapshot
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import foammesh as fm
 
 CONNECTIVITY = ("he_origin", "he_next", "he_prev", "he_bubble")
-
-
-def snapshot(m):
-    return {name: getattr(m, name).copy() for name in fm.FoamMesh.ARRAYS}
-
-
-def assert_unchanged(m, snap):
-    for name, arr in snap.items():
-        assert np.array_equal(getattr(m, name), arr, equal_nan=True), name
 
 
 def allowed_films(m):

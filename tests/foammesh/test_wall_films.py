@@ -6,12 +6,9 @@ are released, the same films T1 as a free cluster's boundary films do.
 
 import numpy as np
 import pytest
+from foamtesting import assert_unchanged, snapshot
 
 import foammesh as fm
-
-
-def snapshot(m):
-    return {name: getattr(m, name).copy() for name in fm.FoamMesh.ARRAYS}
 
 
 def test_films_on_or_at_the_wall_are_refused_naming_the_wall_and_nothing_changes():
@@ -29,8 +26,7 @@ def test_films_on_or_at_the_wall_are_refused_naming_the_wall_and_nothing_changes
         with pytest.raises(fm.T1Error, match=f"film {f} is pinned .*container wall"):
             m.t1(f)
     assert not fm.t1_many(m, np.array(at_wall))[0].any()
-    for name, arr in snap.items():
-        assert np.array_equal(getattr(m, name), arr), name
+    assert_unchanged(m, snap)
     # Films away from the wall still T1.
     assert any(m.can_t1(f.id) for f in m.films() if not any(v.pinned for v in f.vertices()))
 

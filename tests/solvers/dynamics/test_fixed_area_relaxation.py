@@ -8,6 +8,7 @@ rewritten from the multipliers.
 
 import numpy as np
 import pytest
+from foamtesting import bidisperse_targets
 
 import foammesh as fm
 from solvers import Params, SimulationError, relax
@@ -94,11 +95,7 @@ def test_a_bidisperse_cluster_one_to_ten_meets_its_areas_through_t1s():
     # ratios 0.18x-1.8x of the current areas, reached through the staged targets and T1s.
     m = fm.voronoi_foam(50, seed=1, boundary="free")
     bub = m.bubble_ids()
-    a = m.bubble_areas()
-    w = np.ones(bub.size)
-    w[np.random.default_rng(0).permutation(bub.size)[: bub.size // 2]] = 10.0
-    target = np.full(m.n_bubble_slots, np.nan)
-    target[bub] = w * a[bub].sum() / w.sum()
+    target = bidisperse_targets(m)
     rep = relax(m, areas=target)
     assert rep.converged
     assert rep.t1_count > 0  # the small bubbles cannot reach their areas in the Voronoi topology

@@ -8,20 +8,11 @@ film ending on the wall) and left films crossing; now it stops with the two film
 
 import numpy as np
 import pytest
+from foamtesting import bidisperse_targets
 
 import foammesh as fm
 from solvers import relax
 from solvers.dynamics.errors import SimulationError
-
-
-def bidisperse_targets(m):
-    bub = m.bubble_ids()
-    a = m.bubble_areas()
-    w = np.ones(bub.size)
-    w[np.random.default_rng(0).permutation(bub.size)[: bub.size // 2]] = 10.0
-    target = np.full(m.n_bubble_slots, np.nan)
-    target[bub] = w * a[bub].sum() / w.sum()
-    return target
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])

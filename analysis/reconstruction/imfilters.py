@@ -64,19 +64,24 @@ def _gauss_rows_cols(a: np.ndarray, w: np.ndarray) -> np.ndarray:  # pragma: no 
             wk = w[k + r]
             for c in range(cols):
                 tmp[i, c] += wk * a[j, c]
-    out = np.empty((rows, cols), np.float32)
+    out = np.zeros((rows, cols), np.float32)
     line = np.empty(cols + 2 * r, np.float32)
     for i in range(rows):
-        for c in range(cols + 2 * r):
+        for c in range(r):
             j = c - r
             while j < 0 or j >= cols:
                 j = -j - 1 if j < 0 else 2 * cols - j - 1
             line[c] = tmp[i, j]
-        for c in range(cols):
-            s = np.float32(0.0)
-            for k in range(2 * r + 1):
-                s += w[k] * line[c + k]
-            out[i, c] = s
+            j = cols + c
+            while j < 0 or j >= cols:
+                j = -j - 1 if j < 0 else 2 * cols - j - 1
+            line[cols + r + c] = tmp[i, j]
+        line[r : r + cols] = tmp[i]
+        o = out[i]
+        for k in range(2 * r + 1):  # tap by tap along the row: the same sums in the same order, vectorised
+            wk = w[k]
+            for c in range(cols):
+                o[c] += wk * line[c + k]
     return out
 
 

@@ -129,6 +129,7 @@ def detect_roi(
     background: float = 64.0,
     min_run: int = 1,
     wall: int = 0,
+    corrected: np.ndarray | None = None,
 ) -> tuple[int, int, int, int]:
     """The rectangle ``(x0, y0, x1, y1)`` (px, ends exclusive) holding the foam of ``image``.
 
@@ -152,17 +153,26 @@ def detect_roi(
         Dark runs up to this width (px) are walls' edges or a container's films: the rectangle ends
         ``margin`` px outside them, so the bubbles they bound stay whole; wider runs (bands) are left
         out with ``margin`` px more. 0 (the default) treats every run as a band.
+    corrected : array, optional
+        ``image`` already background-corrected at ``background`` px with films dark (what
+        :func:`~analysis.reconstruction.imfilters.correct_background` gives), when the caller has it; it is
+        then used as is (``films`` and ``background`` are not needed).
 
     Returns the whole image where no wall or band is found; a rectangle of at least a quarter
     of each side otherwise (a shorter run means the profile was no guide: whole axis kept).
     """
-    g = to_grey(image, dtype=np.float32, copy=False)
-    pol = detect_polarity(g) if films == "auto" else films
-    if pol == "bright":
-        g = np.float32(1.0) - g
-    rows, cols = g.shape
-    sub = correct_background(g, background)  # illumination gradients out; narrow dark lines stay
-    del g
+    if corrected is not None:
+        if corrected.shape != np.shape(image)[:2]:
+            raise ValueError(f"corrected image of shape {corrected.shape} for an image of shape {np.shape(image)}")
+        sub = corrected
+    else:
+        g = to_grey(image, dtype=np.float32, copy=False)
+        pol = detect_polarity(g) if films == "auto" else films
+        if pol == "bright":
+            g = np.float32(1.0) - g
+        sub = correct_background(g, background)  # illumination gradients out; narrow dark lines stay
+        del g
+    rows, cols = sub.shape
     mid_c = slice(cols // 4, max(cols * 3 // 4, cols // 4 + 1))
     # rows: the brightest tenth of each row is bubble interior unless the row is in a dark band
     prof_r = line_quantile(sub[:, mid_c], 0.9, axis=1)

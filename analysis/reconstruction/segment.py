@@ -184,9 +184,9 @@ MAX_ELONGATION = 2.5
 SLIVER_WIDTH = 0.045
 
 
-def _shape(markers: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Elongation (ratio of principal standard deviations) and smaller principal standard deviation (px)
-    of each label's pixels (labels 0..n; <= 0 ignored)."""
+def _shape(markers: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pixel count, elongation (ratio of principal standard deviations) and smaller principal standard
+    deviation (px) of each label's pixels (labels 0..n; <= 0 ignored)."""
     m, _ = _moments(markers, n)
     cnt = np.maximum(m[0], 1.0)
     mc, mr = m[1] / cnt, m[2] / cnt
@@ -196,7 +196,7 @@ def _shape(markers: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     tr, det = vrr + vcc, vrr * vcc - vrc**2
     disc = np.sqrt(np.maximum(tr * tr / 4 - det, 0.0))
     lo = np.sqrt(np.maximum(tr / 2 - disc, 1e-12))
-    return np.sqrt(tr / 2 + disc) / lo, lo
+    return m[0], np.sqrt(tr / 2 + disc) / lo, lo
 
 
 def working_factor(bubble_diameter: float) -> int:
@@ -324,19 +324,25 @@ def segment(
     except ScaleError as exc:
         raise SegmentationError(str(exc)) from None
     t1 = time.process_time()
+    f = working_factor(sc.bubble_diameter)
+    up = 2 if sc.bubble_diameter < 20.0 else 1  # small bubbles: markers found on a doubled image
+    px = f / up  # full-resolution px per working px
+    corrected = None  # the background-corrected frame, when the region and the segmentation both use it
     if auto_roi:
         # walls and dark bands out, at this frame's scale (the polarity is that of the whole frame)
         d = sc.bubble_diameter
+        if px == 1 and isinstance(background, str) and background == "auto":
+            corrected = correct_background(g_full, 2.4 * d)
         # the strip left outside a wall's edge must hold a marker of its own
         m = max(3, int(round(0.35 * d)))
-        roi = detect_roi(g_full, films="dark", margin=m, background=2.4 * d, min_run=max(4, int(0.15 * d)), wall=int(d))
+        roi = detect_roi(
+            g_full, films="dark", margin=m, background=2.4 * d, min_run=max(4, int(0.15 * d)), wall=int(d),
+            corrected=corrected,
+        )  # fmt: skip
         if roi == (0, 0, g_full.shape[1], g_full.shape[0]):
             roi = None
         mask = roi_mask(roi, g_full.shape)
     t2 = time.process_time()
-    f = working_factor(sc.bubble_diameter)
-    up = 2 if sc.bubble_diameter < 20.0 else 1  # small bubbles: markers found on a doubled image
-    px = f / up  # full-resolution px per working px
     d_w, w_w = sc.bubble_diameter / px, max(1.0, sc.film_width / px)
     if up > 1:
         g = ndimage.zoom(g_full, up, order=1, mode="nearest", grid_mode=True)
@@ -350,7 +356,8 @@ def segment(
         )
     bg = _auto(background, 2.4 * d_w, px)
     if bg:
-        g = correct_background(g, bg)
+        g = corrected if corrected is not None else correct_background(g, bg)
+    del corrected
     sig, nb = noise_grid(g, d_w, smooth)
     if smooth > 0:
         g = gaussian(g, smooth)
@@ -373,12 +380,11 @@ def segment(
     markers, n = ndimage.label(interior, structure=_CROSS)
     floor = _auto(min_area, d_w * d_w / 60.0, px * px) or 0.0
     if n:
-        sizes = np.bincount(markers.ravel(), minlength=n + 1)
+        sizes, e, w = _shape(markers, n)  # pixel counts; elongation and width of the slivers test below
         big = sizes[1:][sizes[1:] >= floor]
         floor = max(floor, min_area_fraction * float(np.median(big))) if big.size else floor
         keep = sizes >= floor
         # slivers between the two images of a doubled film: small, elongated and thin markers
-        e, w = _shape(markers, n)
         small = sizes < 0.35 * float(np.median(big)) if big.size else np.zeros(n + 1, dtype=bool)
         keep &= ~(small & (e > MAX_ELONGATION) & (w < SLIVER_WIDTH * d_w))
         keep[0] = False

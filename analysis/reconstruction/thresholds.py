@@ -193,17 +193,19 @@ def _decide(g, mask, hat, step, hi, lo, be, hmax, sig, bn, contrast, use_hat):  
     half = np.empty((rows, cols), np.bool_)
     q, six, eight = np.float32(0.25), np.float32(6.0), np.float32(8.0)
     hf, eps, floor = np.float32(0.5), np.float32(1e-6), np.float32(MIN_FILM_CONTRAST)
+    ce = np.arange(cols) // be  # the blocks of each column (no division per pixel)
+    cn = np.arange(cols) // bn
     for r in range(rows):
         re, rn = r // be, r // bn
         for c in range(cols):
-            h, lw = hi[re, c // be], lo[re, c // be]
-            nz = sig[rn, c // bn]
+            h, lw = hi[re, ce[c]], lo[re, ce[c]]
+            nz = sig[rn, cn[c]]
             t = lw + q * (h - lw) if h - lw > max(six * nz, contrast) else lw - eps
             bright = g[r, c] > t and mask[r, c]
             if use_hat and bright:
                 hv = np.float32(hat[r, c]) * step
                 interior[r, c] = hv < max(eight * nz, floor)
-                half[r, c] = hv < hf * hmax[re, c // be]
+                half[r, c] = hv < hf * hmax[re, ce[c]]
             else:
                 interior[r, c] = bright
                 half[r, c] = bright

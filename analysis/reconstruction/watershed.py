@@ -2,9 +2,13 @@
 
 :func:`skimage.segmentation.watershed` (``watershed_line=True``) floods from a priority queue
 (``O(n log n)``). On the levels and markers of a 2048^2 frame of 5000 bubbles (1.46 M of its
-4.2 M pixels to flood) it takes 7.7 CPU s on one core, :func:`flood_watershed` 0.20 s (load 16;
-0.2-0.33 s at load 9-15), with the same labels on every pixel of that frame (where two fronts
+4.2 M pixels to flood) it takes 7.7 CPU s on one core (load 16), :func:`flood_watershed` 0.23 s
+(median of 12, load 7.5; 0.30 s for the former version that read the labels and levels from two
+arrays with bounds tests), with the same labels on every pixel of that frame (where two fronts
 meet on a plateau the queue order decides; the test asks 99.9% agreement on rendered foams).
+The flood is bound by cache misses: it takes 34 ns per flooded pixel on a 256^2 crop of that frame,
+460 ns on crops of 1024^2 and more (wall, load 7), as the pixels of one level lie all over the frame. A 4x4-tiled
+layout (two cache lines per pixel and its neighbours instead of three) measured no faster.
 The kernel is kept for that factor; the rest of the segmentation uses numpy, scipy.ndimage and
 short numba passes (:mod:`analysis.reconstruction.thresholds`, :mod:`analysis.reconstruction.scale`).
 """
@@ -19,50 +23,66 @@ from numba import njit
 def flood_watershed(levels: np.ndarray, labels: np.ndarray, n_levels: int) -> None:  # pragma: no cover - numba
     """Meyer's flooding with a one-pixel watershed line, in place, on 4-connected pixels.
 
-    ``levels`` (rows, cols) are integer elevations in ``0..n_levels-1`` (films high);
-    ``labels`` holds the markers (> 0), 0 for pixels to flood and -1 for pixels outside
-    the mask. Pixels are taken lowest level first, first in first out within a level
-    (a hierarchical queue: one contiguous bucket per level, sized by the histogram of
-    the pixels to flood, plus one FIFO for the level being flooded), so fronts meet on
-    the crest of a film; a pixel reached by two labels becomes line (0), and a pixel no
-    marker reaches becomes -1. This is the algorithm of
+    ``levels`` (rows, cols) are integer elevations in ``0..n_levels-1`` (films high, ``n_levels`` at most
+    256); ``labels`` holds the markers (> 0), 0 for pixels to flood and -1 for pixels outside the mask.
+    Pixels are taken lowest level first, first in first out within a level (a hierarchical queue: one
+    contiguous bucket per level, sized by the histogram of the pixels to flood, plus one FIFO for the
+    level being flooded), so fronts meet on the crest of a film; a pixel reached by two labels becomes
+    line (0), and a pixel no marker reaches becomes -1. This is the algorithm of
     :func:`skimage.segmentation.watershed` with ``watershed_line=True``, in linear time.
+
+    The flood works on one padded int32 word per pixel, ``(label + 3) << 8 | level`` (an outside
+    ring of -1 around the frame): a pixel's neighbours are then read from one array without bounds
+    tests or divisions (the flood is bound by cache misses: the pixels of one level lie all over the frame).
     """
+    if n_levels > 256:
+        raise ValueError("flood_watershed: at most 256 levels")
     rows, cols = labels.shape
-    n = rows * cols
-    lab = labels.ravel()
-    lev = levels.ravel()
-    QUEUED = -2
-    LINE_T = -3
+    W = cols + 2
+    H = rows + 2
+    n = H * W
+    # code = label + 3: 0 line, 1 queued, 2 outside (-1), 3 to flood (0), > 3 a marker's label
+    st = np.empty(n, np.int32)
+    edge = np.int32(2 << 8)
+    for c in range(W):
+        st[c] = edge
+        st[n - W + c] = edge
     cap = np.zeros(n_levels + 1, np.int64)
     nfl = 0
-    for p in range(n):
-        if lab[p] == 0:
-            cap[lev[p] + 1] += 1
-            nfl += 1
+    for r in range(rows):
+        base = (r + 1) * W
+        st[base] = edge
+        st[base + W - 1] = edge
+        for c in range(cols):
+            v = labels[r, c]
+            lv = levels[r, c]
+            if v > 8388600:
+                raise ValueError("flood_watershed: labels must be below 2**23 - 8")
+            st[base + 1 + c] = ((v + 3) << 8) | lv
+            if v == 0:
+                cap[lv + 1] += 1
+                nfl += 1
     for i in range(n_levels):
         cap[i + 1] += cap[i]
     bfill = cap[:-1].copy()
     bucket = np.empty(max(nfl, 1), np.int32)
     cq = np.empty(max(nfl, 1), np.int32)
-    for p in range(n):
-        if lab[p] != 0:
-            continue
-        r = p // cols
-        c = p - r * cols
-        if (
-            (r > 0 and lab[p - cols] > 0)
-            or (r < rows - 1 and lab[p + cols] > 0)
-            or (c > 0 and lab[p - 1] > 0)
-            or (c < cols - 1 and lab[p + 1] > 0)
-        ):
-            lv = lev[p]
-            bucket[bfill[lv]] = p
-            bfill[lv] += 1
-    # mark queued after the scan (a neighbour test above must see the original zeros only)
+    MK = np.int32(4 << 8)  # st >= MK: a marker (label > 0)
+    for r in range(rows):
+        base = (r + 1) * W + 1
+        for c in range(cols):
+            p = base + c
+            s = st[p]
+            if (s >> 8) != 3:
+                continue
+            if st[p - W] >= MK or st[p + W] >= MK or st[p - 1] >= MK or st[p + 1] >= MK:
+                lv = s & 255
+                bucket[bfill[lv]] = p
+                bfill[lv] += 1
     for lv in range(n_levels):
         for i in range(cap[lv], bfill[lv]):
-            lab[bucket[i]] = QUEUED
+            p = bucket[i]
+            st[p] = (1 << 8) | (st[p] & 255)
     for cur in range(n_levels):
         head = 0
         tail = 0
@@ -72,68 +92,59 @@ def flood_watershed(levels: np.ndarray, labels: np.ndarray, n_levels: int) -> No
         while head < tail:
             p = cq[head]
             head += 1
-            r = p // cols
-            c = p - r * cols
             found = 0
             two = False
-            if r > 0:
-                v = lab[p - cols]
-                if v > 0:
-                    found = v
-            if r < rows - 1:
-                v = lab[p + cols]
-                if v > 0:
-                    if found == 0:
-                        found = v
-                    elif v != found:
-                        two = True
-            if c > 0:
-                v = lab[p - 1]
-                if v > 0:
-                    if found == 0:
-                        found = v
-                    elif v != found:
-                        two = True
-            if c < cols - 1:
-                v = lab[p + 1]
-                if v > 0:
-                    if found == 0:
-                        found = v
-                    elif v != found:
-                        two = True
+            a = st[p - W] >> 8
+            if a > 3:
+                found = a
+            a = st[p + W] >> 8
+            if a > 3:
+                if found == 0:
+                    found = a
+                elif a != found:
+                    two = True
+            a = st[p - 1] >> 8
+            if a > 3:
+                if found == 0:
+                    found = a
+                elif a != found:
+                    two = True
+            a = st[p + 1] >> 8
+            if a > 3:
+                if found == 0:
+                    found = a
+                elif a != found:
+                    two = True
             if two:
-                lab[p] = LINE_T
+                st[p] = st[p] & 255  # code 0: line
                 continue
-            lab[p] = found
+            st[p] = (found << 8) | (st[p] & 255)
             for k in range(4):
                 if k == 0:
-                    if r == 0:
-                        continue
-                    q = p - cols
+                    q = p - W
                 elif k == 1:
-                    if r == rows - 1:
-                        continue
-                    q = p + cols
+                    q = p + W
                 elif k == 2:
-                    if c == 0:
-                        continue
                     q = p - 1
                 else:
-                    if c == cols - 1:
-                        continue
                     q = p + 1
-                if lab[q] == 0:
-                    lab[q] = QUEUED
-                    lq = lev[q]
+                s = st[q]
+                if (s >> 8) == 3:
+                    lq = s & 255
+                    st[q] = (1 << 8) | lq
                     if lq <= cur:
                         cq[tail] = q
                         tail += 1
                     else:
                         bucket[bfill[lq]] = q
                         bfill[lq] += 1
-    for p in range(n):
-        v = lab[p]
-        if v == LINE_T:
-            lab[p] = 0
-        elif v == 0 or v == QUEUED:
-            lab[p] = -1
+    for r in range(rows):
+        base = (r + 1) * W + 1
+        for c in range(cols):
+            a = st[base + c] >> 8
+            if a == 0:
+                labels[r, c] = 0
+            elif a <= 3:
+                labels[r, c] = -1
+            else:
+                labels[r, c] = a - 3

@@ -22,7 +22,7 @@ from them, are relaxed alone (:func:`_relax_patches`): Newton on their coordinat
 the heights of their films, everything else held, with a dense reduced Hessian
 ``W + G^T diag(psi'') G`` shifted only as much as that patch needs. Every step is capped
 so no film shrinks below half the T1 length, its areas are corrected to the linear
-prediction (the corrector of ``_Foam.trial``; on the patch's films for a patch), and it is
+prediction (the corrector of ``ScaledFoam.trial``; on the patch's films for a patch), and it is
 kept only if it lowers ``Phi``.
 """
 
@@ -35,7 +35,7 @@ import scipy.sparse as sp
 
 from foammesh import FoamMesh
 from solvers.dynamics.hessian import height_area_gradient
-from solvers.dynamics.newton import NewtonResult, _chords, _Foam, _newton_step, _step_cap, _unrigid
+from solvers.dynamics.newton_blocks import NewtonResult, ScaledFoam, chords, newton_step, step_cap, unrigid
 from solvers.dynamics.params import Params
 from solvers.dynamics.pardiso import PardisoLU, quiet_blas
 
@@ -86,7 +86,7 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
     gas_new = mesh.gas.copy()
     res = NewtonResult()
     with quiet_blas():
-        foam = _Foam(mesh, params, x0, l0, None, _carry_order(order, mesh))
+        foam = ScaledFoam(mesh, params, x0, l0, None, _carry_order(order, mesh))
         lay = foam.lay
         if lay.solver is not None:
             out["order"] = (lay.free, lay.films, lay.bubbles, lay.solver.perm.copy())
@@ -102,7 +102,7 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
         finally:
             mesh.gas[:] = gas_new
         grad, _, area, d1, _ = foam.assemble(mu)
-        step = _newton_step(lay, data, grad, d2, 0.0, foam.X, res)  # the tangent step: K at gas_ref
+        step = newton_step(lay, data, grad, d2, 0.0, foam.X, res)  # the tangent step: K at gas_ref
         corrector = foam.corrector()  # kept for all steps (a simplified Gauss-Newton)
         gmax = float(np.abs(grad).max())
         while step is not None and out["steps"] < max_steps:
@@ -115,7 +115,7 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
             out["residual"] = g1 * params.tension * params.gap
             tol = max(ftol, _floor(foam, area, d1))
             if g1 <= tol:
-                out["converged"] = bool(np.all(_chords(foam) >= params.t1_length / l0))
+                out["converged"] = bool(np.all(chords(foam) >= params.t1_length / l0))
                 break
             # A chord step (the factor of the last matrix) while that converges fast, and near round-off.
             if lay.solver is not None and (g1 < 0.25 * gmax or g1 < 100 * tol):
@@ -123,10 +123,10 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
                 rhs[lay.unit_rows] = 0.0
                 x = PardisoLU(lay.solver, lay.solver.generation).solve(rhs)
                 ok = np.all(np.isfinite(x)) and float(grad @ x[: lay.n]) < 0
-                step = (_unrigid(lay, x[: lay.n], foam.X), x[lay.n :] / d2, 0.0) if ok else None
+                step = (unrigid(lay, x[: lay.n], foam.X), x[lay.n :] / d2, 0.0) if ok else None
             else:
                 d2 = d2_now
-                step = _newton_step(lay, data, grad, d2, 0.0, foam.X, res)
+                step = newton_step(lay, data, grad, d2, 0.0, foam.X, res)
             gmax = g1
     out["factorisations"] = res.factorisations
     return out
@@ -161,19 +161,19 @@ def _carry_order(order: tuple | None, mesh: FoamMesh) -> np.ndarray | None:
     return np.r_[seq, np.flatnonzero(~seen)].astype(np.int32)
 
 
-def _floor(foam: _Foam, area: np.ndarray, d1: np.ndarray) -> float:
+def _floor(foam: ScaledFoam, area: np.ndarray, d1: np.ndarray) -> float:
     """The round-off floor of the scaled gradient (as :func:`solvers.dynamics.newton.minimise`'s, fixed gas)."""
     eps = 64 * np.finfo(float).eps
     floor = eps * (1.0 + np.abs(foam.X).max(initial=0.0)) * (1.0 + np.abs(d1).max(initial=0.0))
     return floor + eps * float(np.nanmax(foam._pressure(area), initial=0.0)) * foam.l0 / foam.p.tension
 
 
-def _take(foam: _Foam, params: Params, dq: np.ndarray, gdq: np.ndarray, area: np.ndarray, mu: np.ndarray,
+def _take(foam: ScaledFoam, params: Params, dq: np.ndarray, gdq: np.ndarray, area: np.ndarray, mu: np.ndarray,
           corrector: object, radius: float = np.inf, small: bool = False) -> bool:  # fmt: skip
     """Take ``dq`` (capped by ``radius`` and so no film shrinks below half the T1 length, halved until ``Phi``
     falls) into the mesh; False if no step of up to 8 halvings lowers ``Phi``."""
-    chord0 = _chords(foam)
-    cap, _ = _step_cap(foam, dq, np.minimum(0.5 * params.t1_length / foam.l0, 0.5 * chord0))
+    chord0 = chords(foam)
+    cap, _ = step_cap(foam, dq, np.minimum(0.5 * params.t1_length / foam.l0, 0.5 * chord0))
     alpha = min(cap, radius / max(float(np.abs(dq).max()), 1e-300))
     length0, _ = foam.values(foam.X, foam.H)
     noise = 1e-13 * (1.0 + float(np.sum(length0)))  # as minimise's: a converging step may not show a fall
@@ -188,7 +188,7 @@ def _take(foam: _Foam, params: Params, dq: np.ndarray, gdq: np.ndarray, area: np
     return False
 
 
-def _hot_vertices(foam: _Foam, grad: np.ndarray, force: float) -> np.ndarray:
+def _hot_vertices(foam: ScaledFoam, grad: np.ndarray, force: float) -> np.ndarray:
     """Layout indices (into ``lay.free``) of the vertices with a force above ``force``, and of their neighbours."""
     lay, m = foam.lay, foam.m
     nfree = lay.free.size
@@ -215,7 +215,7 @@ class _PatchLU:
         return y
 
 
-def _relax_patches(foam: _Foam, params: Params, hot: np.ndarray, mu: np.ndarray, iters: int = 30,
+def _relax_patches(foam: ScaledFoam, params: Params, hot: np.ndarray, mu: np.ndarray, iters: int = 30,
                    tol: float = 1e-6) -> int:  # fmt: skip
     """Newton on the coordinates of the free vertices ``hot`` (layout indices) and the heights of their films,
     the rest of the foam held; returns the iterations. Each patch's reduced Hessian is dense and shifted

@@ -14,7 +14,7 @@ from foammesh import arcs
 from solvers import Params
 from solvers.dynamics.forces import VARIATIONAL, forces
 from solvers.dynamics.hessian import film_derivatives
-from solvers.dynamics.newton import _Foam
+from solvers.dynamics.newton_blocks import ScaledFoam
 
 
 def arc_length_and_area(q):
@@ -52,7 +52,7 @@ def test_assembled_gradient_is_minus_the_variational_forces(boundary):
     m.height[m.film_ids()] = 3e-4 * np.sin(np.arange(m.film_ids().size))  # curved films
     m.gas[: m.n_bubble_slots] *= 1.0 + 1e-3 * np.cos(np.arange(m.n_bubble_slots))  # unequal pressures
     p = Params(model="variational")
-    foam = _Foam(m, p, np.zeros(2), 1.0, None)  # unscaled: l0 = 1, no shift
+    foam = ScaledFoam(m, p, np.zeros(2), 1.0, None)  # unscaled: l0 = 1, no shift
     grad = foam.assemble(np.zeros(foam.lay.nb))[0] * p.tension * p.gap  # N
     nv, nf = m.xy.shape[0], m.height.size
     fxy, fh = np.zeros((nv, 2)), np.zeros(nf)

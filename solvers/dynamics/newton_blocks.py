@@ -1,0 +1,334 @@
+"""Newton's relaxation's building blocks: the scaled state of one topology, its step, cap and gauge.
+
+:class:`ScaledFoam` holds a mesh's free unknowns in scaled units (lengths over the
+mean bubble size ``l0``), ``Phi``'s value, gradient and augmented matrix at them
+(:mod:`solvers.dynamics.newton` for ``Phi`` and the matrix), and the trial step with
+its area corrector; :func:`newton_step` solves the step with IPOPT's inertia
+correction, :func:`step_cap` keeps films above a chord floor, :func:`unrigid` takes a
+free cluster's rigid motion out of a step and :func:`chords` gives the films' chords.
+:func:`solvers.dynamics.newton.minimise` and :mod:`solvers.dynamics.predictor` build
+on them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import SuperLU, splu
+
+from foammesh import FoamMesh
+from foammesh.crossings import first_crossing_in_faces
+from solvers.dynamics.hessian import film_derivatives, film_values, height_area_gradient
+from solvers.dynamics.params import Params
+from solvers.dynamics.saddle import SaddleLayout
+
+
+@dataclass
+class NewtonResult:
+    """What :func:`solvers.dynamics.newton.minimise` did (see :class:`solvers.dynamics.relax.RelaxReport`)."""
+
+    converged: bool = False
+    residual: float = np.inf  # largest |grad E| (N)
+    iterations: int = 0
+    factorisations: int = 0
+    t1_count: int = 0
+    t2_count: int = 0
+    outer: int = 0  # multiplier updates (fixed areas)
+    boundary_t1_count: int = 0  # T1s of films with the outside on one side
+    overpressure: np.ndarray = field(default_factory=lambda: np.zeros(0))  # per bubble slot (Pa), fixed areas
+
+
+class ScaledFoam:
+    """The scaled state of a mesh and ``Phi``'s pieces at it, for one topology.
+
+    Parameters
+    ----------
+    mesh : FoamMesh
+        The foam (its arrays are read here and written by :meth:`write`).
+    params : Params
+        Tension, gap, gas exponent, outside pressure (fixed gas) and T1 length.
+    x0 : ndarray
+        ``(2,)`` origin of the scaled coordinates (mesh units).
+    l0 : float
+        Length unit of the scaled coordinates (mesh units; the mean bubble size).
+    targets : ndarray or None
+        Scaled target areas per bubble slot (fixed areas), or None (fixed gas).
+    perm : ndarray, optional
+        A fill-reducing order for :class:`solvers.dynamics.saddle.SaddleLayout`.
+
+    Attributes
+    ----------
+    X, H : ndarray
+        Scaled vertex positions ``(vertex slots, 2)`` and film heights ``(film slots,)``.
+    lay : SaddleLayout
+        The unknowns' numbering and the augmented matrix's pattern.
+    """
+
+    def __init__(self, mesh: FoamMesh, params: Params, x0: np.ndarray, l0: float, targets: np.ndarray | None,
+                 perm: np.ndarray | None = None) -> None:  # fmt: skip
+        self.m, self.p, self.x0, self.l0 = mesh, params, x0, l0
+        self.targets = targets  # scaled areas per bubble slot, or None (fixed gas)
+        self.lay = SaddleLayout(mesh, perm)
+        self.read()
+        # Two films of a vertex meeting again closer to it than the T1 length: below the Plateau borders'
+        # size, where the model resolves nothing (a new film turning into place after a T1), not a tangle.
+        self.near = max(params.t1_length / l0, 1e-9 * float(np.ptp(self.X[mesh.vertex_ids()], axis=0).max(initial=0.0)))
+
+    def read(self) -> None:
+        """Scaled positions and heights from the mesh."""
+        self.X = np.nan_to_num((self.m.xy - self.x0) / self.l0)
+        self.H = self.m.height / self.l0
+
+    def write(self) -> None:
+        """The scaled state back into the mesh (free vertices and live films only)."""
+        lay = self.lay
+        self.m.xy[lay.free] = self.x0 + self.l0 * self.X[lay.free]
+        self.m.height[lay.films] = self.l0 * self.H[lay.films]
+
+    def crossing(self, X: np.ndarray, H: np.ndarray) -> tuple[int, int] | None:
+        """Two films of one face that cross at the scaled state ``(X, H)``, or None."""
+        m = self.m
+        f, g = first_crossing_in_faces(X, m.he_origin, m.he_next, m.b_halfedge, H, self.near)
+        return None if f < 0 else (int(f), int(g))
+
+    def values(self, X: np.ndarray, H: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Film lengths and the bubbles' areas (scaled) at ``(X, H)``."""
+        lay = self.lay
+        length, seg = film_values(X, self.m.he_origin, H, lay.films, np.empty(lay.films.size),
+                                  np.empty(lay.films.size))  # fmt: skip
+        nb = lay.nb
+        area = np.bincount(lay.left_slot, seg, nb + 1) - np.bincount(lay.right_slot, seg, nb + 1)
+        return length, area[:nb]  # the outside lands in the spare last slot
+
+    def psi(self, area: np.ndarray, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``psi'`` and ``psi''`` of every bubble at scaled areas ``area``."""
+        if self.targets is not None:
+            t = self.targets[self.lay.bubbles]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                return -mu + self.rho * (1.0 - t / area), self.rho * t / area**2
+        p, l0 = self.p, self.l0
+        pres = self._pressure(area)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return -(pres - p.p_ext) * l0 / p.tension, l0 * p.gamma * pres / (p.tension * area)
+
+    def _pressure(self, area: np.ndarray) -> np.ndarray:
+        p = self.p
+        v = p.gap * self.l0**2 * area
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(area > 0, self.m.gas[self.lay.bubbles] / v**p.gamma, np.nan)
+
+    def dpsi(self, a0: np.ndarray, a1: np.ndarray, mu: np.ndarray) -> float:
+        """``sum_k psi_k(a1) - psi_k(a0)``, from the differences (no cancellation of large terms)."""
+        da = a1 - a0
+        if not np.all(a1 > 0):
+            return np.inf
+        if self.targets is not None:
+            t = self.targets[self.lay.bubbles]
+            return float(np.sum(-mu * da + self.rho * (da - t * np.log1p(da / a0))))
+        p, l0 = self.p, self.l0
+        scale = p.tension * p.gap * l0
+        gas = self.m.gas[self.lay.bubbles]
+        lx = np.log1p(da / a0)
+        v0 = p.gap * l0**2 * a0
+        du = -gas * lx if p.gamma == 1.0 else gas * v0 ** (1 - p.gamma) * np.expm1((1 - p.gamma) * lx) / (p.gamma - 1)
+        return float(np.sum(du + p.p_ext * p.gap * l0**2 * da) / scale)
+
+    rho = 1e4  # the fixed areas' stiffness, in units of the Laplace pressure lambda / l0
+
+    def assemble(self, mu: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Gradient of ``Phi`` (scaled), the augmented matrix's data without ``delta``, areas, ``psi'``, ``psi''``."""
+        lay = self.lay
+        nfl = lay.films.size
+        gl, gs = np.empty((nfl, 5)), np.empty((nfl, 5))
+        hl, hs = np.empty((nfl, 5, 5)), np.empty((nfl, 5, 5))
+        film_derivatives(self.X, self.m.he_origin, self.H, lay.films, gl, gs, hl, hs)
+        _, area = self.values(self.X, self.H)
+        d1, d2 = self.psi(area, mu)
+        d1e = np.r_[d1, 0.0]
+        k = d1e[lay.left] - d1e[lay.right]
+        grad_local = gl + k[:, None] * gs
+        slots = np.where(lay.idx_all >= 0, lay.idx_all, lay.n).ravel()  # fixed dofs land in the spare slot n
+        grad = np.bincount(slots, grad_local.ravel(), lay.n + 1)
+        w = (hl + k[:, None, None] * hs).reshape(nfl, 25)
+        data = np.zeros(lay.indices.size)
+        data += np.bincount(lay.pos_w, weights=w[lay.w_mask], minlength=data.size)
+        for sign, mask, pos in zip((1.0, -1.0), lay.g_masks, lay.pos_g, strict=True):
+            data += np.bincount(pos, weights=sign * gs[mask], minlength=data.size)
+        data[lay.pos_d[lay.n :]] -= 1.0 / d2
+        data[lay.pos_d[lay.unit_rows]] = 1.0
+        return grad[: lay.n], data, area, d1, d2
+
+    def height_corrector(self, X: np.ndarray, H: np.ndarray) -> tuple[sp.csr_matrix, SuperLU | None]:
+        """``G_h`` (d areas / d heights) at ``(X, H)`` and the LU of ``G_h G_h^T`` (None if singular)."""
+        lay = self.lay
+        gh = height_area_gradient(X, self.m.he_origin, H, lay.films, np.empty(lay.films.size))
+        cols = np.arange(gh.size)
+        rows = np.r_[lay.left_slot, lay.right_slot]  # the outside: a spare row nb, dropped
+        g = sp.csr_matrix((np.r_[gh, -gh], (rows, np.r_[cols, cols])), shape=(lay.nb + 1, gh.size))[: lay.nb]
+        try:
+            return g, splu(
+                (g @ g.T).tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+            )
+        except RuntimeError:
+            return g, None
+
+    def corrector(self) -> tuple[sp.csr_matrix, SuperLU] | None:
+        """:meth:`height_corrector` at the current state, None if ``G_h G_h^T`` is singular (for :meth:`trial`)."""
+        g, lu = self.height_corrector(self.X, self.H)
+        return None if lu is None else (g, lu)
+
+    def trial(self, dq: np.ndarray, alpha: float, goal: np.ndarray, corrector=None) -> tuple[np.ndarray, ...]:
+        """Scaled positions, heights, film lengths and bubble areas after ``alpha * dq``, areas corrected to ``goal``.
+
+        The second-order correction: the step is linear in the areas, but the areas are
+        not, and the bubbles' stiffness (``psi''``, ~1e4 at 1 atm) turns an area error of
+        the step's second order into pressure errors that make the Hessian indefinite. So
+        the state is then moved by ``d`` with ``K [d; w] = [0; err]``, ``err = goal - areas``,
+        solved with the step's own factorisation of ``K`` (a solve, no new factor): ``G d =
+        S (S + C)^-1 err`` with ``S = G W^-1 G^T`` and ``C = 1 / psi''`` (~1e-4), so each pass
+        leaves ~1e-4 of the error; up to three passes while the error is above 1e-10 (and
+        halves). The last digits (errors 1e-14 to 1e-10, near convergence) are taken by the
+        least-norm change of the heights alone (:meth:`height_corrector`, Gauss-Newton, up to
+        three passes), which moves no vertex and so adds no round-off to the positions.
+        Measured on a 10^4-bubble foam: no Hessian shift is needed after the first
+        iterations (31 factorisations in 31 iterations, against 87 in 43 with the heights'
+        corrector alone). With ``corrector`` (``(G_h, LU)``, e.g. :meth:`corrector`, or one
+        acting on a patch of films) only the heights are corrected, with that ``G_h`` (a
+        simplified Gauss-Newton), up to three passes to 1e-14.
+        """
+        lay = self.lay
+        X, H = self.X.copy(), self.H.copy()
+        nfree = lay.free.size
+        X[lay.free] += alpha * dq[: 2 * nfree].reshape(nfree, 2)
+        H[lay.films] += alpha * dq[2 * nfree :]
+        length, area = self.values(X, H)
+        err = goal - area
+        if corrector is not None:
+            g, lu = corrector
+            for _ in range(3):
+                if not np.all(np.isfinite(err)) or np.abs(err).max(initial=0.0) < 1e-14:
+                    break
+                H[lay.films] += g.T @ lu.solve(err)
+                length, area = self.values(X, H)
+                err = goal - area
+            return X, H, length, area
+        rhs = np.zeros(lay.n + lay.nb)
+        noise = 1e-10  # below this the heights alone finish (the vertex moves of K's solve add round-off)
+        worst = float(np.abs(err).max(initial=0.0))
+        for _ in range(3):
+            if not worst > noise:  # NaN included
+                break
+            rhs[lay.n :] = err
+            d = lay.resolve(rhs)
+            if d is None:
+                break
+            X1, H1 = X.copy(), H.copy()
+            X1[lay.free] += d[: 2 * nfree].reshape(nfree, 2)
+            H1[lay.films] += d[2 * nfree : lay.n]
+            length1, area1 = self.values(X1, H1)
+            err1 = goal - area1
+            worst1 = float(np.abs(err1).max(initial=0.0))
+            if not worst1 < 0.5 * worst:
+                break
+            X, H, length, area, err, worst = X1, H1, length1, area1, err1, worst1
+        for _ in range(3):  # the last digits: the least-norm change of heights (Gauss-Newton on them)
+            if not 1e-14 < worst <= noise:
+                break
+            g, lu = self.height_corrector(X, H)
+            if lu is None:
+                break
+            H[lay.films] += g.T @ lu.solve(err)
+            length, area = self.values(X, H)
+            err = goal - area
+            worst = float(np.abs(err).max(initial=0.0))
+        return X, H, length, area
+
+
+def step_cap(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray) -> tuple[float, int]:
+    """Largest ``alpha <= 1`` keeping every film's chord above its ``floor`` along ``alpha dq``.
+
+    Parameters
+    ----------
+    foam : ScaledFoam
+        The state the step starts from.
+    dq : ndarray
+        The step over the unknowns (scaled: free vertex coordinates, then heights).
+    floor : ndarray
+        Least chord of every film of ``foam.lay.films`` (scaled lengths).
+
+    Returns
+    -------
+    alpha : float
+        The step fraction, in ``(0, 1]``.
+    limiting : int
+        The film (index into ``foam.lay.films``) that limits it, -1 if none does.
+    """
+    lay = foam.lay
+    nfree = lay.free.size
+    dX = np.zeros_like(foam.X)
+    dX[lay.free] = dq[: 2 * nfree].reshape(nfree, 2)
+    ends = foam.m.he_origin.reshape(-1, 2)[lay.films]
+    d0 = foam.X[ends[:, 1]] - foam.X[ends[:, 0]]
+    dd = dX[ends[:, 1]] - dX[ends[:, 0]]
+    # |d0 + a dd|^2 = floor^2: a^2 |dd|^2 + 2 a d0.dd + |d0|^2 - floor^2 = 0, smallest positive root.
+    qa, qb, qc = (dd * dd).sum(1), 2 * (d0 * dd).sum(1), (d0 * d0).sum(1) - floor**2
+    disc = qb * qb - 4 * qa * qc
+    hit = np.flatnonzero((qc > 0) & (disc > 0) & (qb < 0) & (qa > 0))
+    if not hit.size:
+        return 1.0, -1
+    roots = (-qb[hit] - np.sqrt(disc[hit])) / (2 * qa[hit])
+    i = int(np.argmin(roots))
+    return (float(roots[i]), int(hit[i])) if roots[i] < 1.0 else (1.0, -1)
+
+
+def chords(foam: ScaledFoam) -> np.ndarray:
+    """Chord of every film of ``foam.lay.films`` at ``foam.X`` (scaled lengths, >= 0)."""
+    ends = foam.m.he_origin.reshape(-1, 2)[foam.lay.films]
+    return np.hypot(*(foam.X[ends[:, 1]] - foam.X[ends[:, 0]]).T)
+
+
+def newton_step(lay: SaddleLayout, data: np.ndarray, grad: np.ndarray, d2: np.ndarray, delta_last: float,
+                 X: np.ndarray, res: NewtonResult) -> tuple[np.ndarray, np.ndarray, float] | None:  # fmt: skip
+    """Newton's step ``dq``, the areas' change ``G dq`` it predicts, and the Hessian shift used.
+
+    ``data`` holds the augmented matrix's values over ``lay``'s pattern without shift
+    (:meth:`ScaledFoam.assemble`), ``grad`` the scaled gradient, ``d2`` the bubbles'
+    ``psi''``, ``X`` the scaled positions (for :func:`unrigid`); every factorisation is
+    counted in ``res.factorisations``. Inertia correction (after IPOPT's): first without shift; if the reduced Hessian
+    is not positive definite, or the step is not a descent direction, with
+    ``max(1e-4, delta_last / 3)`` (the shifts needed lately, fading) and then 8 times
+    more each time. Returns the shift to remember. None if no shift below 1e12 works.
+    """
+    rhs = np.r_[-grad, np.zeros(lay.nb)]
+    rhs[lay.unit_rows] = 0.0  # the gauge does not move in the solve
+    delta = 0.0
+    while delta < 1e12:
+        d = data.copy()
+        d[lay.pos_d[: lay.n]] += delta
+        x, ok = lay.solve(d, rhs)
+        res.factorisations += 1
+        if x is not None and ok and float(grad @ x[: lay.n]) < 0:
+            return unrigid(lay, x[: lay.n], X), x[lay.n :] / d2, max(delta, delta_last / 3.0)
+        delta = max(1e-4, delta_last / 3.0) if delta == 0.0 else 8.0 * delta
+    return None
+
+
+def unrigid(lay: SaddleLayout, dq: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """``dq`` less its rigid part (a free cluster's gauge holds three coordinates, which the rest then moves
+    around): the least-squares translation and infinitesimal rotation of the vertices' moves is taken out.
+
+    ``dq`` is a step over ``lay``'s unknowns, ``X`` the scaled positions; a foam without
+    gauge (pinned vertices) gets ``dq`` back unchanged, else a new array.
+    """
+    if not lay.gauge:
+        return dq
+    nfree = lay.free.size
+    d = dq[: 2 * nfree].reshape(nfree, 2)
+    r = X[lay.free] - X[lay.free].mean(axis=0)
+    t = d.mean(axis=0)
+    w = float(np.sum(r[:, 0] * d[:, 1] - r[:, 1] * d[:, 0]) / max(float(np.sum(r * r)), 1e-300))
+    out = dq.copy()
+    out[: 2 * nfree] = (d - t - w * np.column_stack([-r[:, 1], r[:, 0]])).ravel()
+    return out

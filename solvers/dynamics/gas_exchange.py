@@ -13,7 +13,7 @@ face and enters the other; a free cluster's outflow is booked in ``outside``):
     splitting whose error per step is ``dt^2 dq/dt``: the fluxes change on the mechanical
     time scale of the drive, the gas on the scale of hours). An active bubble's gas is the
     drive's plus what diffusion has brought it. A T2 hands the vanishing bubble's gas to
-    its surviving neighbours.
+    its surviving neighbouring bubbles in equal shares, as the evolver does in the mesh.
 :class:`PermeableSystem`
     For any explicit integrator, overdamped or inertial. The gas contents are appended to
     a :class:`~solvers.dynamics.system.FoamSystem`'s state vector and their rates to its
@@ -86,18 +86,22 @@ class GasExchange:
         self.rate_out = float(q[nb:].sum())
 
     def t2(self, event: T2Event, t: float) -> None:
-        """A T2 removed ``event.bubble`` at ``t``: its gas goes in equal shares to its neighbouring bubbles
-        (or, for a free cluster's edge, the outside's share to the outside)."""
+        """A T2 removed ``event.bubble`` at ``t``: its gas goes in equal shares to its neighbouring bubbles.
+
+        The same shares as :class:`solvers.dynamics.evolve.Evolver` gives in the mesh: the
+        neighbours whose gas no drive prescribes (all neighbouring bubbles if every one is
+        driven); none goes to the outside of a free cluster, which takes gas only through
+        its films. An active bubble's share is what diffused into it (the drive's own gas
+        leaves with the drive).
+        """
         b = int(event.bubble)
         nb = self.mesh.n_bubble_slots
         gas = self.base[b] + (t - self.t_ref) * self.rate[b]  # an active bubble's: what diffused into it
         self.base[b] = self.rate[b] = 0.0
-        nbrs = [int(f) for f in event.neighbors]
-        for f in nbrs:
-            if f < nb:
-                self.base[f] += gas / len(nbrs)
-            else:
-                self.outside += gas / len(nbrs)
+        around = [int(f) for f in event.neighbors if f < nb]
+        free = [f for f in around if not self.active[f]] or around
+        for f in free:
+            self.base[f] += gas / len(free)
 
     def total(self, t: float) -> float:
         """Total gas (J) at ``t`` in the passive bubbles, diffused into the active ones, and given outside."""

@@ -50,6 +50,7 @@ class FoamBDF(BDF):
     newton_cap = 0.8
     cap_growth = 1.03
     _h_cap = np.inf
+    rejected = 0  # step attempts thrown away (Newton failed, or the error test), this solver
     _cap_free = False  # no Newton cap until the next accepted step (set after a carry across a T1)
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
@@ -187,6 +188,7 @@ class FoamBDF(BDF):
                 change_D(D, order, 0.5)
                 self.n_equal_steps = 0
                 lu = None
+                self.rejected += 1
                 continue
             safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
             scale = atol + rtol * np.abs(y_new)
@@ -198,6 +200,7 @@ class FoamBDF(BDF):
                 lu = None
                 continue
             if error_norm > 1:
+                self.rejected += 1
                 factor = max(MIN_FACTOR, safety * error_norm ** (-1 / (order + 1)))
                 h_abs *= factor
                 change_D(D, order, factor)

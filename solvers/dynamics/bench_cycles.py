@@ -113,9 +113,9 @@ def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
     gas0 = mesh.gas.copy()
     mesh0 = mesh.copy()
     center = mesh.bubble_centroids()[sim.active[0]].copy()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     traj = sim.run(args.cycles)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     st = sim.evolver.stats
     passive = np.ones(gas0.size, dtype=bool)
     passive[sim.active] = False
@@ -132,6 +132,12 @@ def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
         "restarts": st.restarts,
         "jacobians": st.jacobians,
         "factorisations": st.factorisations,
+        "rejected_steps": st.rejected,
+        "fallbacks": st.fallbacks,
+        "contact_t1s": st.contact_t1s,
+        "zips": st.zips,
+        "crossings_left": st.crossings_left,
+        "cpu_s": cpu,
         **t1_figures(sim, args.cycles, center, sim.drive.diameter),
         "passive_gas_drift": float(np.max(np.abs(mesh.gas[passive] - gas0[passive]))),
         "passive_dV_over_V": passive_volume_change(traj, sim.active),

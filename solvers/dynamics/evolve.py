@@ -31,6 +31,7 @@ from foammesh import FoamMesh, T1Error, T1Event, T2Event
 from foammesh.topology import t1_code
 from solvers.dynamics.bdf import FoamBDF
 from solvers.dynamics.conserve import restore_areas
+from solvers.dynamics.contact import crossing, pressed_film, zip_films
 from solvers.dynamics.errors import SimulationError
 from solvers.dynamics.integrate import jacobian_sparsity
 from solvers.dynamics.params import Params
@@ -43,7 +44,9 @@ from solvers.dynamics.system import FoamSystem
 class StepStats:
     """Counters of an evolution: accepted steps, rate evaluations, solver restarts, solver carries across
     T1s/T2s (:meth:`Evolver._carry`), cold restarts after a carried solver failed, Jacobians, LU
-    factorisations."""
+    factorisations, step attempts rejected (Newton failed or the error test), T1s of two films that
+    crossed and zips of two films of a vertex (:mod:`solvers.dynamics.contact`), accepted steps that
+    end with two films crossed that neither resolves."""
 
     steps: int = 0
     rate_evals: int = 0
@@ -52,6 +55,10 @@ class StepStats:
     fallbacks: int = 0
     jacobians: int = 0
     factorisations: int = 0
+    rejected: int = 0
+    contact_t1s: int = 0
+    zips: int = 0
+    crossings_left: int = 0
 
 
 class Evolver:
@@ -205,9 +212,63 @@ class Evolver:
         return SimulationError(f"{msg} at t = {t:.6g} s: {element}", element=element, time=t, last_good=good)
 
     def _t1s(self, y: np.ndarray, t: float) -> bool:
-        """Flip the films that fell below the threshold; True if any was flipped."""
+        """Flip the films that fell below the threshold, then those whose films crossed; True if any was flipped."""
         if not self.do_t1:
             return False
+        done = self._threshold_t1s(y, t)
+        return self._contact_t1s(y, t, loaded=done) or done
+
+    def _contact_t1s(self, y: np.ndarray, t: float, *, loaded: bool) -> bool:
+        """Two films of one face that crossed in the last step: their contact, a T1 or a zip
+        (:mod:`solvers.dynamics.contact`); True if the mesh changed. A crossing neither resolves is
+        counted in ``stats.crossings_left``."""
+        m, sysm, p = self.mesh, self.system, self.params
+        nv, nf = sysm.nv, sysm.nf
+        state = sysm.state() if loaded else y
+        pair = crossing(m, state[: 2 * nv].reshape(nv, 2), state[2 * nv : 2 * nv + nf], p.t1_length)
+        done = False
+        for _ in range(8):
+            if pair is None:
+                return done
+            if not (loaded or done):
+                sysm.load(y)
+            film = pressed_film(m, pair, 3.0 * p.t1_length)
+            if film is not None:
+                self._flip(film, t)
+                self.stats.contact_t1s += 1
+            else:
+                faces = sorted({int(m.he_bubble[h]) for f in pair for h in (2 * f, 2 * f + 1)})
+                v = int(next(iter(set(m.he_origin[[2 * pair[0], 2 * pair[0] + 1]].tolist())
+                                  & set(m.he_origin[[2 * pair[1], 2 * pair[1] + 1]].tolist())), -1))  # fmt: skip
+                around = sorted({int(m.he_bubble[h]) for h in range(m.he_origin.size)
+                                 if v >= 0 and m.he_origin[h] == v}) if v >= 0 else faces  # fmt: skip
+                before = m.bubble_areas()
+                if zip_films(m, pair) is None:
+                    break
+                bub = [b for b in around if b < m.n_bubble_slots]
+                restore_areas(m, bub, before[bub], within=around)
+                self.stats.zips += 1
+            done = True
+            pair = crossing(m, np.nan_to_num(m.xy), m.height, p.t1_length)
+        if pair is not None:
+            self.stats.crossings_left += 1
+        return done
+
+    def _flip(self, f: int, t: float) -> None:
+        """T1 on film ``f`` (new chord ``t1_new_length``) with the four faces' areas restored."""
+        m = self.mesh
+        nb = m.n_bubble_slots
+        before = m.bubble_areas()
+        ev = m.t1(f, length=self.params.t1_new_length)
+        faces = [int(x) for x in (*ev.lost, *ev.gained) if 0 <= x < nb]
+        # A T1 moves films, not gas: the four faces get their areas back from the films among them.
+        restore_areas(m, faces, before[faces], within=(*ev.lost, *ev.gained))
+        self.t1_count += 1
+        if self.on_t1 is not None:
+            self.on_t1(ev, t)
+
+    def _threshold_t1s(self, y: np.ndarray, t: float) -> bool:
+        """Flip the films that fell below ``params.t1_length`` (T2 for a three-sided bubble's); True if any."""
         nv = self.system.nv
         m = self.mesh
         tail, head = m.he_origin[0::2], m.he_origin[1::2]
@@ -259,15 +320,8 @@ class Evolver:
             todo = [f for f in todo if m.he_origin[2 * f] >= 0]
         for f in sorted(todo, key=lambda f: chord[f]):
             if m.can_t1(f):  # an earlier T1 of this batch may have changed its neighbourhood
-                before = m.bubble_areas()
-                ev = m.t1(f, length=self.params.t1_new_length)
-                faces = [int(x) for x in (*ev.lost, *ev.gained) if 0 <= x < nb]
-                # A T1 moves films, not gas: the four faces get their areas back from the films among them.
-                restore_areas(m, faces, before[faces], within=(*ev.lost, *ev.gained))
-                self.t1_count += 1
+                self._flip(f, t)
                 done = True
-                if self.on_t1 is not None:
-                    self.on_t1(ev, t)
         return done
 
     def advance(
@@ -297,6 +351,7 @@ class Evolver:
     def _count(self, solver: BDF) -> None:
         self.stats.jacobians += solver.njev
         self.stats.factorisations += solver.nlu
+        self.stats.rejected += getattr(solver, "rejected", 0)
 
     def _run(self, solver: BDF, t1: float, rec: list[float], on_record: Callable[[float], None] | None) -> float:
         ri = 0

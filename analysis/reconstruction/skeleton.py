@@ -21,7 +21,7 @@ from numba import njit
 from scipy import ndimage
 
 from analysis.reconstruction.segment import LINE, OUTSIDE
-from analysis.reconstruction.vertexfit import refine_vertices
+from analysis.reconstruction.vertexfit import _csr, refine_vertices
 
 _NONE = np.iinfo(np.int64).max
 _OFFSETS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
@@ -134,23 +134,6 @@ def _classify(lab: np.ndarray, line: int, n: int):  # pragma: no cover - numba
 def _group_index(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     uniq, inv = np.unique(keys, return_inverse=True)
     return uniq, inv.ravel()
-
-
-@njit(cache=True)
-def _csr(owner: np.ndarray, nf: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - numba
-    """Counting sort of pixel indices by film: ``order[start[f]:start[f+1]]`` are film f's pixels, stable."""
-    start = np.zeros(nf + 1, np.int64)
-    for i in range(owner.size):
-        start[owner[i] + 1] += 1
-    for f in range(nf):
-        start[f + 1] += start[f]
-    fill = start[:-1].copy()
-    order = np.empty(owner.size, np.int64)
-    for i in range(owner.size):
-        f = owner[i]
-        order[fill[f]] = i
-        fill[f] += 1
-    return order, start
 
 
 @njit(cache=True)
@@ -468,7 +451,9 @@ def _split_junctions(
     new_pairs: list[tuple[int, ...]] = []
     vlab = list(vlab)
     order, pix_start = _csr(owner, n_ends)
-    pix_sorted = pix[order]
+    n_old = film_pair.shape[0]
+    fp_list = film_pair.tolist()  # Python ints: the per-vertex work below is on a few films at a time
+    cen = None if centroid is None else centroid.tolist()
     hit_f, _ = np.nonzero(np.isin(ends[:n_ends], many))
     incidence: dict[int, list[int]] = {}
     for f in np.unique(hit_f).tolist():
@@ -480,7 +465,7 @@ def _split_junctions(
             # direction of each incident film at the vertex: its pixels within 6 px
             ang = []
             for f in inc:
-                pts = pix_sorted[pix_start[f] : pix_start[f + 1]] if f < film_pair.shape[0] else pix_sorted[:0]
+                pts = pix[order[pix_start[f] : pix_start[f + 1]]] if f < n_old else pix[:0]
                 if pts.shape[0] == 0:
                     o = ends[f, 1] if ends[f, 0] == j else ends[f, 0]
                     vec = xy[o] - xy[j]
@@ -488,9 +473,7 @@ def _split_junctions(
                 else:
                     ang.append(_near_angle(pts, float(xy[j][0]), float(xy[j][1])))
             inc = [inc[i] for i in np.argsort(ang)]
-            pair_of = [
-                set(film_pair[f]) if f < film_pair.shape[0] else set(new_pairs[f - film_pair.shape[0]]) for f in inc
-            ]
+            pair_of = [set(fp_list[f]) if f < n_old else set(new_pairs[f - n_old]) for f in inc]
             k = len(inc)
             sector: list[int] = []  # the bubble between films i and i + 1
             for i in range(k):
@@ -508,7 +491,9 @@ def _split_junctions(
             best, best_d = 0, np.inf
             for i in range(k):
                 a, b = sector[i - 1], sector[(i + 1) % k]
-                d = np.inf if centroid is None or a < 0 or b < 0 else float(np.hypot(*(centroid[a] - centroid[b])))
+                d = np.inf
+                if cen is not None and a >= 0 and b >= 0:
+                    d = float(np.hypot(cen[a][0] - cen[b][0], cen[a][1] - cen[b][1]))
                 if d < best_d or (best_d == np.inf and i == 0):
                     best, best_d = i, d
             i = best
@@ -533,11 +518,6 @@ def _split_junctions(
             vlab.append(sorted({sector[i - 1], sector[i], sector[(i + 1) % k]}))
             parents.append(int(j))
             inc = [f for f in inc if f not in (fi, fj)] + [n_ends - 1]
-        vlab[j] = sorted(set().union(*[pair_of_f(f, film_pair, new_pairs) for f in inc]))
+        vlab[j] = sorted(set().union(*[set(fp_list[f]) if f < n_old else set(new_pairs[f - n_old]) for f in inc]))
     fp = np.vstack([film_pair, np.array(new_pairs, dtype=np.int64).reshape(-1, 2)])
     return xy[:nxt], ends[:n_ends], fp, vlab, parents
-
-
-def pair_of_f(f: int, film_pair: np.ndarray, new_pairs: list) -> set:
-    """The two regions of film ``f`` (an original or a newly created one)."""
-    return set(film_pair[f]) if f < film_pair.shape[0] else set(new_pairs[f - film_pair.shape[0]])

@@ -18,21 +18,82 @@ for an imposed pressure field (median arc height 0.93 px on 17 px chords, films 
 wide, 3 px rotated by 30 degrees): median vertex error 0.73, 0.73, 0.83, 0.69 px with
 step 1 alone (0.40 px for the same foam with straight films), 0.44, 0.47, 0.55, 0.46 px
 with step 2; on foams relaxed at fixed areas (``tests/data/relaxed_foams``) 0.39-0.46 px
--> 0.30-0.38 px. Step 2 costs about 0.17 CPU s on a 2048^2 frame of 5000 bubbles (two
-Gauss-Newton steps, ten sweeps each; a sparse LU solve took 0.2-0.5 s per step there).
+-> 0.30-0.38 px. Step 2 costs 0.06 CPU s on a 2048^2 frame of 5000 bubbles (two Gauss-Newton
+steps, ten sweeps each; load 12): the derivatives are exact (six distance evaluations per pixel for
+forward differences took 0.10 s with a scipy CSR matrix, a sparse LU solve 0.2-0.5 s per step), the sums
+run film by film and the sweeps on 2x2 blocks gathered by vertex. Step 1 is one numba pass (0.02 s,
+0.04 s with numpy's bincounts).
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
-from scipy.sparse import coo_matrix, diags
 
 #: Largest move (px) of a vertex from its branch-point centroid; larger moves are refused.
 MAX_MOVE = 2.0
 
 #: Largest move (px) of the joint arc fit from the tangent crossing; larger moves are refused.
 MAX_ARC_MOVE = 1.5
+
+
+@njit(cache=True)
+def _csr(owner: np.ndarray, nf: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - numba
+    """Counting sort of pixel indices by film: ``order[start[f]:start[f+1]]`` are film f's pixels, stable."""
+    start = np.zeros(nf + 1, np.int64)
+    for i in range(owner.size):
+        start[owner[i] + 1] += 1
+    for f in range(nf):
+        start[f + 1] += start[f]
+    fill = start[:-1].copy()
+    order = np.empty(owner.size, np.int64)
+    for i in range(owner.size):
+        f = owner[i]
+        order[fill[f]] = i
+        fill[f] += 1
+    return order, start
+
+
+@njit(cache=True)
+def _tangent_sums(ref, ends, pix, owner, near, far):  # pragma: no cover - numba
+    """Per vertex, the sums ``A = sum (I - t t^T)`` and ``b = sum (I - t t^T) c`` over its films' lines (centre
+    ``c``, direction ``t``: the principal axis of the film's pixels between ``near`` and ``far`` px of the
+    vertex, films with at least three such pixels), for :func:`tangent_crossing`."""
+    nv, nf = ref.shape[0], ends.shape[0]
+    acc_a = np.zeros((nv, 2, 2))
+    acc_b = np.zeros((nv, 2))
+    mom = np.zeros((nf, 6))
+    for side in range(2):
+        mom[:] = 0.0
+        for i in range(pix.shape[0]):
+            f = owner[i]
+            v = ends[f, side]
+            x, y = pix[i, 0], pix[i, 1]
+            r = np.hypot(x - ref[v, 0], y - ref[v, 1])
+            if r >= near and r <= far:
+                mom[f, 0] += 1.0
+                mom[f, 1] += x
+                mom[f, 2] += y
+                mom[f, 3] += x * x
+                mom[f, 4] += y * y
+                mom[f, 5] += x * y
+        for f in range(nf):
+            nn = mom[f, 0]
+            if nn < 3:
+                continue
+            cx, cy = mom[f, 1] / nn, mom[f, 2] / nn
+            cxx, cyy, cxy = mom[f, 3] / nn - cx * cx, mom[f, 4] / nn - cy * cy, mom[f, 5] / nn - cx * cy
+            ang = 0.5 * np.arctan2(2 * cxy, cxx - cyy)
+            tx, ty = np.cos(ang), np.sin(ang)
+            p00, p01, p11 = 1.0 - tx * tx, 0.0 - tx * ty, 1.0 - ty * ty
+            v = ends[f, side]
+            acc_a[v, 0, 0] += p00
+            acc_a[v, 0, 1] += p01
+            acc_a[v, 1, 0] += p01
+            acc_a[v, 1, 1] += p11
+            acc_b[v, 0] += p00 * cx + p01 * cy
+            acc_b[v, 1] += p01 * cx + p11 * cy
+    return acc_a, acc_b
 
 
 def tangent_crossing(
@@ -44,34 +105,12 @@ def tangent_crossing(
     ``pix`` (n, 2) the film pixels and ``owner`` (n,) their films. A vertex keeps ``ref``
     where its lines are nearly parallel or the crossing is more than :data:`MAX_MOVE` px away.
     """
-    nv = ref.shape[0]
     out = ref.copy()
-    acc_a = np.zeros((nv, 2, 2))
-    acc_b = np.zeros((nv, 2))
-    nf = ends.shape[0]
-    for side in (0, 1):
-        d = pix - ref[ends[owner, side]]
-        r = np.hypot(d[:, 0], d[:, 1])
-        sel = (r >= near) & (r <= far)
-        pts = pix[sel]
-        key = owner[sel] * 2 + side
-        n = np.bincount(key, minlength=2 * nf).astype(float)
-        mx = np.bincount(key, weights=pts[:, 0], minlength=2 * nf)
-        my = np.bincount(key, weights=pts[:, 1], minlength=2 * nf)
-        sxx = np.bincount(key, weights=pts[:, 0] ** 2, minlength=2 * nf)
-        syy = np.bincount(key, weights=pts[:, 1] ** 2, minlength=2 * nf)
-        sxy = np.bincount(key, weights=pts[:, 0] * pts[:, 1], minlength=2 * nf)
-        g = np.flatnonzero(n >= 3)
-        g = g[g % 2 == side]
-        nn = n[g]
-        cx, cy = mx[g] / nn, my[g] / nn
-        cxx, cyy, cxy = sxx[g] / nn - cx * cx, syy[g] / nn - cy * cy, sxy[g] / nn - cx * cy
-        ang = 0.5 * np.arctan2(2 * cxy, cxx - cyy)
-        t = np.column_stack([np.cos(ang), np.sin(ang)])
-        proj = np.eye(2)[None] - t[:, :, None] * t[:, None, :]
-        vv = ends[g // 2, side]
-        np.add.at(acc_a, vv, proj)
-        np.add.at(acc_b, vv, np.einsum("kij,kj->ki", proj, np.column_stack([cx, cy])))
+    acc_a, acc_b = _tangent_sums(
+        np.ascontiguousarray(ref, dtype=np.float64), np.ascontiguousarray(ends, dtype=np.int64),
+        np.ascontiguousarray(pix, dtype=np.float64), np.ascontiguousarray(owner, dtype=np.int64),
+        float(near), float(far),
+    )  # fmt: skip
     det = acc_a[:, 0, 0] * acc_a[:, 1, 1] - acc_a[:, 0, 1] * acc_a[:, 1, 0]
     ok = det > 0.3
     sol = np.linalg.solve(acc_a[ok] + 1e-12 * np.eye(2)[None], acc_b[ok][:, :, None])[:, :, 0]
@@ -100,7 +139,8 @@ def arc_distance(p: np.ndarray, q: np.ndarray, k: np.ndarray, x: np.ndarray) -> 
 
     All arrays are per point: ``p, q, x`` (n, 2), ``k`` (n,) in 1/px, positive when the arc
     bulges to the left of ``p -> q`` in (x, y) (the convention of the curvature inside
-    :func:`analysis.reconstruction.skeleton.fit_arcs`). The formula is exact for the
+    :func:`analysis.reconstruction.skeleton.fit_arcs`): the circle's centre lies ``1 / k`` px from the
+    chord's midpoint (so ``k`` is the curvature of a flat arc). The formula is exact for the
     circle and stays finite through ``k = 0`` (the chord's line).
     """
     out = np.empty(x.shape[0])
@@ -115,58 +155,125 @@ def _dist_all(p, q, k, x, out):  # pragma: no cover - numba
 
 
 @njit(cache=True)
-def _normal_blocks(xy, ends, k, pix, owner, scale, init):  # pragma: no cover - numba
-    """Per film, the 5x5 Gauss-Newton normal matrix and gradient of (u_x, u_y, v_x, v_y, k), Cauchy-weighted.
+def _normal_blocks(xy, ends, k, pix, order, start, scale, init):  # pragma: no cover - numba
+    """Per film, the 5x5 Gauss-Newton normal matrix and gradient of (u_x, u_y, v_x, v_y, k), Cauchy-weighted,
+    from the exact derivatives of :func:`_dist`; film ``f``'s pixels are ``pix[order[start[f]:start[f + 1]]]``.
 
+    With the chord's unit tangent ``t``, normal ``n = (t_y, -t_x)``, half length ``a`` and a pixel's chord
+    coordinates ``u = (x - m).t``, ``w = (x - m).n`` about the chord's midpoint ``m``:
+    ``du/dp = -t/2 - n w/c``, ``du/dq = -t/2 + n w/c``, ``dw/dp = -n/2 + n u/c``, ``dw/dq = -n/2 - n u/c``,
+    ``da/dp = -t/2``, ``da/dq = t/2``; the distance is ``N / D`` with ``N = k (u^2 + w^2 - a^2) - 2 w``,
+    ``D = sqrt((k u)^2 + (k w - 1)^2) + sqrt(1 + k^2 a^2)``.
     With ``init`` only the curvature entries are used (the curvature of the arc through fixed ends).
     """
     nf = ends.shape[0]
     a = np.zeros((nf, 5, 5))
     g = np.zeros((nf, 5))
     jac = np.empty(5)
-    eps = 1e-4
-    for i in range(pix.shape[0]):
-        f = owner[i]
-        u, v = ends[f, 0], ends[f, 1]
-        if u == v:
+    acc = np.empty((5, 5))
+    gacc = np.empty(5)
+    for f in range(nf):
+        e0, e1 = ends[f, 0], ends[f, 1]
+        if e0 == e1 or start[f + 1] == start[f]:
             continue
-        px, py, qx, qy, kk = xy[u, 0], xy[u, 1], xy[v, 0], xy[v, 1], k[f]
-        x, y = pix[i, 0], pix[i, 1]
-        r0 = _dist(px, py, qx, qy, kk, x, y)
-        jac[4] = (_dist(px, py, qx, qy, kk + eps, x, y) - r0) / eps
-        if init:
-            a[f, 4, 4] += jac[4] * jac[4]
-            g[f, 4] += jac[4] * r0
-            continue
-        jac[0] = (_dist(px + eps, py, qx, qy, kk, x, y) - r0) / eps
-        jac[1] = (_dist(px, py + eps, qx, qy, kk, x, y) - r0) / eps
-        jac[2] = (_dist(px, py, qx + eps, qy, kk, x, y) - r0) / eps
-        jac[3] = (_dist(px, py, qx, qy + eps, kk, x, y) - r0) / eps
-        w = 1.0 / (1.0 + (r0 / scale) ** 2)
+        px, py, qx, qy, kk = xy[e0, 0], xy[e0, 1], xy[e1, 0], xy[e1, 1], k[f]
+        dx, dy = qx - px, qy - py
+        c = max(np.sqrt(dx * dx + dy * dy), 1e-9)
+        tx, ty = dx / c, dy / c
+        nx, ny = ty, -tx
+        mx, my = 0.5 * (px + qx), 0.5 * (py + qy)
+        ha = 0.5 * c
+        aa = ha * ha
+        s2 = np.sqrt(1.0 + kk * kk * aa)
+        is2 = 1.0 / s2
+        ic = 1.0 / c
+        acc[:] = 0.0
+        gacc[:] = 0.0
+        for m in range(start[f], start[f + 1]):
+            i = order[m]
+            rx, ry = pix[i, 0] - mx, pix[i, 1] - my
+            u = rx * tx + ry * ty
+            w = rx * ty - ry * tx
+            kw1 = kk * w - 1.0
+            s1 = max(np.sqrt((kk * u) ** 2 + kw1 * kw1), 1e-300)
+            is1 = 1.0 / s1
+            iden = 1.0 / (s1 + s2)
+            uw = u * u + w * w - aa
+            r0 = (kk * uw - 2.0 * w) * iden
+            jac[4] = (uw - r0 * ((kk * u * u + kw1 * w) * is1 + kk * aa * is2)) * iden
+            if init:
+                acc[4, 4] += jac[4] * jac[4]
+                gacc[4] += jac[4] * r0
+                continue
+            du = (2.0 * kk * u - r0 * (kk * kk * u * is1)) * iden
+            dw = (2.0 * kw1 - r0 * (kk * kw1 * is1)) * iden
+            da = (-2.0 * kk * ha - r0 * (kk * kk * ha * is2)) * iden
+            wc, uc = w * ic, u * ic
+            st, sn = -0.5 * (du + da), dw * (uc - 0.5) - du * wc  # along t and n, for p
+            qt, qn = 0.5 * (da - du), du * wc - dw * (uc + 0.5)  # for q
+            jac[0], jac[1] = st * tx + sn * nx, st * ty + sn * ny
+            jac[2], jac[3] = qt * tx + qn * nx, qt * ty + qn * ny
+            wt = 1.0 / (1.0 + (r0 / scale) ** 2)
+            for s in range(5):
+                ws = wt * jac[s]
+                gacc[s] += ws * r0
+                for t in range(s, 5):
+                    acc[s, t] += ws * jac[t]
         for s in range(5):
-            g[f, s] += w * jac[s] * r0
-            for t in range(5):
-                a[f, s, t] += w * jac[s] * jac[t]
+            g[f, s] = gacc[s]
+            for t in range(s, 5):
+                a[f, s, t] = acc[s, t]
+                a[f, t, s] = acc[s, t]
     return a, g
 
 
 @njit(cache=True)
-def _gauss_seidel(indptr, indices, data, b, x, sweeps):  # pragma: no cover - numba
-    """Symmetric Gauss-Seidel sweeps on the CSR system ``A x = b``, in place (A symmetric positive definite)."""
-    n = b.size
+def _vertex_gauss_seidel(ends, schur, rhs, prior, b0, x, sweeps):  # pragma: no cover - numba
+    """Symmetric Gauss-Seidel sweeps, in place, on the vertices' system: unknown ``2 v + i`` is coordinate ``i``
+    of vertex ``v``; the matrix is the sum of each film's 4x4 block ``schur[f]`` on the unknowns of its two
+    ends plus ``prior`` on the diagonal, the right-hand side ``b0`` minus each film's ``rhs[f]`` on its ends'
+    unknowns (symmetric positive definite). Films whose two ends are one vertex take no part. The blocks are
+    first gathered by vertex: its 2x2 diagonal block and one 2x2 block per film to the film's other end."""
+    nf = ends.shape[0]
+    nv = x.size // 2
+    cnt = np.zeros(nv + 1, np.int64)
+    for f in range(nf):
+        if ends[f, 0] != ends[f, 1]:
+            cnt[ends[f, 0] + 1] += 1
+            cnt[ends[f, 1] + 1] += 1
+    start = np.cumsum(cnt)
+    fill = start[:-1].copy()
+    other = np.empty(start[-1], np.int64)
+    off = np.empty((start[-1], 2, 2))
+    diag = np.zeros((nv, 2, 2))
+    b = b0.copy()
+    for v in range(nv):
+        diag[v, 0, 0] = prior
+        diag[v, 1, 1] = prior
+    for f in range(nf):
+        if ends[f, 0] == ends[f, 1]:
+            continue
+        for e in range(2):
+            v, o = ends[f, e], ends[f, 1 - e]
+            m = fill[v]
+            fill[v] += 1
+            other[m] = o
+            for i in range(2):
+                b[2 * v + i] -= rhs[f, 2 * e + i]
+                for j in range(2):
+                    diag[v, i, j] += schur[f, 2 * e + i, 2 * e + j]
+                    off[m, i, j] = schur[f, 2 * e + i, 2 * (1 - e) + j]
+    n = x.size
     for it in range(2 * sweeps):
         for rr in range(n):
             r = rr if it % 2 == 0 else n - 1 - rr
-            acc = b[r]
-            diag = 0.0
-            for j in range(indptr[r], indptr[r + 1]):
-                c = indices[j]
-                if c == r:
-                    diag += data[j]
-                else:
-                    acc -= data[j] * x[c]
-            if diag > 0:
-                x[r] = acc / diag
+            v, i = r >> 1, r & 1
+            acc = b[r] - diag[v, i, 1 - i] * x[2 * v + 1 - i]
+            for m in range(start[v], start[v + 1]):
+                o = other[m]
+                acc -= off[m, i, 0] * x[2 * o] + off[m, i, 1] * x[2 * o + 1]
+            if diag[v, i, i] > 0:
+                x[r] = acc / diag[v, i, i]
 
 
 def joint_arc_fit(
@@ -196,21 +303,18 @@ def joint_arc_fit(
     owner = np.ascontiguousarray(owner, dtype=np.int64)
     xy = np.ascontiguousarray(vxy, dtype=np.float64).copy()
     k = np.zeros(nf)
-    a, g = _normal_blocks(xy, ends, k, pix, owner, scale, True)
+    order, start = _csr(owner, nf)
+    a, g = _normal_blocks(xy, ends, k, pix, order, start, scale, True)
     k = np.where(a[:, 4, 4] > 0, -g[:, 4] / np.where(a[:, 4, 4] > 0, a[:, 4, 4], 1.0), 0.0)
     idx = np.column_stack([2 * ends[:, 0], 2 * ends[:, 0] + 1, 2 * ends[:, 1], 2 * ends[:, 1] + 1])
-    rows = np.repeat(idx, 4, axis=1).ravel()
-    cols = np.tile(idx, (1, 4)).ravel()
     for _ in range(int(iterations)):
-        a, g = _normal_blocks(xy, ends, k, pix, owner, scale, False)
+        a, g = _normal_blocks(xy, ends, k, pix, order, start, scale, False)
         akk = a[:, 4, 4] + 1e-9
         avk = a[:, :4, 4]
         schur = a[:, :4, :4] - avk[:, :, None] * avk[:, None, :] / akk[:, None, None]
         rhs = g[:, :4] - avk * (g[:, 4] / akk)[:, None]
-        m = coo_matrix((schur.ravel(), (rows, cols)), shape=(2 * nv, 2 * nv)).tocsr() + diags(np.full(2 * nv, prior))
-        b = -np.bincount(idx.ravel(), weights=rhs.ravel(), minlength=2 * nv) - prior * (xy - vxy).ravel()
         dx = np.zeros(2 * nv)
-        _gauss_seidel(m.indptr, m.indices, m.data, b, dx, sweeps)
+        _vertex_gauss_seidel(ends, schur, rhs, float(prior), -prior * (xy - vxy).ravel(), dx, int(sweeps))
         dv = dx[idx]
         k += -(g[:, 4] + (avk * dv).sum(axis=1)) / akk
         xy += dx.reshape(nv, 2)

@@ -36,13 +36,67 @@ def _window_along(a: np.ndarray, size: int, fn: Callable, axis: int) -> np.ndarr
     return fn(cur[:, :n], cur[:, s : s + n]) if axis == 1 else fn(cur[:n], cur[s : s + n])
 
 
+@njit(cache=True)
+def _square_extreme_int(a, size, take_max):  # pragma: no cover - numba
+    """Maximum (``take_max``) or minimum of an integer image over the ``size`` x ``size`` windows of
+    :func:`_window_along` (rows ``i - size // 2`` to ``i - size // 2 + size - 1``, edges clamped): each
+    window tap is one pass along a row buffer, which the compiler vectorises for integers."""
+    rows, cols = a.shape
+    r = size // 2
+    tmp = np.empty((rows, cols), a.dtype)
+    line = np.empty(cols + size - 1, a.dtype)
+    for i in range(rows):
+        for c in range(r):
+            line[c] = a[i, 0]
+        for c in range(cols):
+            line[r + c] = a[i, c]
+        for c in range(cols + r, cols + size - 1):
+            line[c] = a[i, cols - 1]
+        o = tmp[i]
+        for c in range(cols):
+            o[c] = line[c]
+        for k in range(1, size):
+            if take_max:
+                for c in range(cols):
+                    o[c] = max(o[c], line[c + k])
+            else:
+                for c in range(cols):
+                    o[c] = min(o[c], line[c + k])
+    out = np.empty((rows, cols), a.dtype)
+    for i in range(rows):
+        o = out[i]
+        src = tmp[min(max(i - r, 0), rows - 1)]
+        for c in range(cols):
+            o[c] = src[c]
+        for k in range(1, size):
+            src = tmp[min(max(i - r + k, 0), rows - 1)]
+            if take_max:
+                for c in range(cols):
+                    o[c] = max(o[c], src[c])
+            else:
+                for c in range(cols):
+                    o[c] = min(o[c], src[c])
+    return out
+
+
+def _integer_taps(a: np.ndarray, size: int) -> bool:
+    """Whether the tap-by-tap numba filter is the faster one: integer images, windows up to 15 px
+    (11 ms against 28 ms for numpy's doubling windows, a 9 px maximum of a 2048^2 16-bit image; float
+    comparisons do not vectorise, and longer windows favour the doubling)."""
+    return a.ndim == 2 and a.size > 0 and np.issubdtype(a.dtype, np.integer) and 1 < size <= 15
+
+
 def square_max(a: np.ndarray, size: int) -> np.ndarray:
     """Grey-scale dilation of a 2D array by a ``size`` x ``size`` square (same dtype)."""
+    if _integer_taps(a, size):
+        return _square_extreme_int(np.ascontiguousarray(a), int(size), True)
     return _window_along(_window_along(a, size, np.maximum, 1), size, np.maximum, 0)
 
 
 def square_min(a: np.ndarray, size: int) -> np.ndarray:
     """Grey-scale erosion of a 2D array by a ``size`` x ``size`` square (same dtype)."""
+    if _integer_taps(a, size):
+        return _square_extreme_int(np.ascontiguousarray(a), int(size), False)
     return _window_along(_window_along(a, size, np.minimum, 1), size, np.minimum, 0)
 
 

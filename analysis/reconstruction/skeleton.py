@@ -327,10 +327,19 @@ def extract_network(
             bent &= (film_pair < 0).any(axis=1)
         if not bent.any():
             break
+        nf0 = ends.shape[0]
         jxy, ends, film_pair, owner = _add_corners(np.flatnonzero(bent), jxy, ends, film_pair, pix, owner, vlab)
         fold = np.concatenate([fold, np.full(jxy.shape[0] - fold.size, 2)])
         p, q = jxy[ends[:, 0]], jxy[ends[:, 1]]
-        h, arc_rms, chord_rms = fit_arcs(pix, owner, p, q)
+        # refit the films that were cut and the new ones (a film's fit depends on its own pixels and ends only)
+        redo = np.concatenate([np.flatnonzero(bent), np.arange(nf0, ends.shape[0])])
+        local = np.full(ends.shape[0], -1, dtype=np.int64)
+        local[redo] = np.arange(redo.size)
+        sel = local[owner] >= 0
+        fits = fit_arcs(pix[sel], local[owner[sel]], p[redo], q[redo])
+        h, arc_rms, chord_rms = (np.concatenate([x, np.zeros(ends.shape[0] - nf0)]) for x in (h, arc_rms, chord_rms))
+        for x, y in zip((h, arc_rms, chord_rms), fits, strict=True):
+            x[redo] = y
     nv = jxy.shape[0]
     # --- order each chain from u to v
     order, offsets = _chain_order(pix, owner, p, q)

@@ -18,13 +18,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
-from scipy import ndimage
 
 from analysis.reconstruction.segment import LINE, OUTSIDE
 from analysis.reconstruction.vertexfit import _csr, refine_vertices
 
 _NONE = np.iinfo(np.int64).max
-_OFFSETS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
 
 
 @dataclass
@@ -129,6 +127,71 @@ def _classify(lab: np.ndarray, line: int, n: int):  # pragma: no cover - numba
                 nm += 1
             k += 1
     return pr, pc, cnt, two, many[:nm]
+
+
+@njit(cache=True)
+def _branch_groups(shape, pr, pc, isj, fr, fc, pid, nf):  # pragma: no cover - numba
+    """Touching branch pixels (8-connected) as vertices, and the vertices each film pixel touches.
+
+    ``pr, pc`` are the skeleton pixels in raster order, ``isj`` marks the branch pixels; ``fr, fc`` are the
+    film pixels and ``pid`` their film (``0..nf-1``). Returns ``(jid, nj, contacts)``: the vertex of each branch
+    pixel, numbered in raster order of their first pixel (as :func:`scipy.ndimage.label`), their count, and
+    the sorted unique keys ``film * (nj + 1) + vertex`` of the films' pixels' 8-neighbours that are branch pixels.
+    """
+    rows, cols = shape
+    at = np.full(rows * cols, -1, np.int32)  # branch pixel index at each pixel
+    nb = 0
+    for i in range(pr.size):
+        if isj[i]:
+            at[pr[i] * cols + pc[i]] = nb
+            nb += 1
+    parent = np.arange(nb)
+    k = 0
+    for i in range(pr.size):
+        if not isj[i]:
+            continue
+        r, c = pr[i], pc[i]
+        for dr, dc in ((-1, -1), (-1, 0), (-1, 1), (0, -1)):
+            rr, cc = r + dr, c + dc
+            if rr < 0 or cc < 0 or cc >= cols:
+                continue
+            o = at[rr * cols + cc]
+            if o < 0:
+                continue
+            a, b = o, k  # union of the two roots (the smaller index wins)
+            while parent[a] != a:
+                a = parent[a]
+            while parent[b] != b:
+                b = parent[b]
+            if a < b:
+                parent[b] = a
+            elif b < a:
+                parent[a] = b
+        k += 1
+    comp = np.empty(nb, np.int64)
+    nj = 0
+    for i in range(nb):
+        a = i
+        while parent[a] != a:
+            a = parent[a]
+        parent[i] = a
+        if a == i:
+            comp[i] = nj
+            nj += 1
+        else:
+            comp[i] = comp[a]
+    keys = np.empty(8 * fr.size, np.int64)
+    m = 0
+    for i in range(fr.size):
+        for dr in range(-1, 2):
+            for dc in range(-1, 2):
+                if dr == 0 and dc == 0:
+                    continue
+                o = at[(fr[i] + dr) * cols + fc[i] + dc]
+                if o >= 0:
+                    keys[m] = pid[i] * (nj + 1) + comp[o]
+                    m += 1
+    return comp, nj, np.unique(keys[:m])
 
 
 def _group_index(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -251,13 +314,14 @@ def extract_network(
     """
     lab = np.pad(labels.astype(np.int32, copy=False), 1, constant_values=OUTSIDE)
     pr, pc, cnt, labs2, jl = _classify(lab, LINE, int(np.count_nonzero(lab[1:-1, 1:-1] == LINE)))
-    rows, cols = lab.shape
-    # --- vertices: touching branch pixels
-    jmask = np.zeros((rows, cols), dtype=bool)
+    # --- vertices: touching branch pixels; films: skeleton pixels between exactly two regions, by the pair
     isj = cnt >= 3
-    jmask[pr[isj], pc[isj]] = True
-    jimg, nj = ndimage.label(jmask, structure=np.ones((3, 3), dtype=bool))
-    jid = jimg[pr[isj], pc[isj]] - 1
+    isf = cnt == 2
+    big = int(max(lab.max(), 1)) + 2
+    fa, fb = labs2[isf, 0], labs2[isf, 1]
+    pkeys, pid = _group_index((fa + 1) * big + (fb + 1))
+    fr, fc = pr[isf], pc[isf]
+    jid, nj, ck = _branch_groups(lab.shape, pr, pc, isj, fr, fc, pid, pkeys.size)
     jn = np.bincount(jid, minlength=nj).astype(float)
     jxy = (
         np.column_stack(
@@ -268,22 +332,10 @@ def extract_network(
         )
         / np.maximum(jn, 1)[:, None]
     )
-    big = int(max(lab.max(), 1)) + 2
     pk = np.repeat(jid, 8) * big + (jl.ravel() + 1)
     pk = np.unique(pk[jl.ravel() != _NONE])
     pairs = np.column_stack([pk // big, pk % big - 1])
     vlab: list = [None] * nj  # regions at each vertex: None = those in ``pairs``; lists for changed/new vertices
-    # --- films: skeleton pixels between exactly two regions, grouped by the pair
-    isf = cnt == 2
-    fa, fb = labs2[isf, 0], labs2[isf, 1]
-    pkeys, pid = _group_index((fa + 1) * big + (fb + 1))
-    fr, fc = pr[isf], pc[isf]
-    contacts = []
-    for dr, dc in _OFFSETS:
-        j = jimg[fr + dr, fc + dc] - 1
-        ok = j >= 0
-        contacts.append(pid[ok] * (nj + 1) + j[ok])
-    ck = np.unique(np.concatenate(contacts))
     con = np.column_stack([ck // (nj + 1), ck % (nj + 1)])
     ncon = np.bincount(con[:, 0], minlength=pkeys.size)
     good_pair = ncon == 2

@@ -10,7 +10,10 @@ because its bubble has three sides removes that bubble by a T2 instead. After a 
 the films among its four faces are re-bent so that each keeps its area and no other
 bubble's area moves; after a T2 the vanished bubble's gas goes to its neighbours and their films
 are re-bent to their areas plus an equal share of its area
-(:func:`solvers.dynamics.conserve.restore_areas`: a T1 moves films, not gas). Then the
+(:func:`solvers.dynamics.conserve.restore_areas`: a T1 moves films, not gas). Two films of one face
+that the step brought through each other (further than the T1 length from a vertex they share) make
+contact: the film between them flips, or two films of a vertex zip together up to their crossing
+(:mod:`solvers.dynamics.contact`), so no accepted state has crossing films. Then the
 implicit solver carries on from the new topology with its step size, order and the
 history of the degrees of freedom the change left alone (:meth:`Evolver._carry`). A step whose
 state or rate is non-finite, or moves anything faster than ``params.max_speed``, raises

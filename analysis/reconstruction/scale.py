@@ -22,9 +22,15 @@ to x4 and on rendered foams of 12 to 250 px bubbles):
   films of 1-6 px, blur 0.8 px: within 8% from 12 to 250 px). The first window is half
   the shorter side; it is then set to three inscribed diameters (a window smaller than
   a bubble sees only noise inside it) and the estimate repeated once.
-* The film width is the median of twice the distance transform of the film mask along
-  its skeleton (:func:`skimage.morphology.skeletonize`), minus one pixel, on a central
-  full-resolution crop of at least 512 px or four bubble diameters.
+* The film width is the area of the film mask per pixel of its skeleton
+  (:func:`skimage.morphology.skeletonize`), minus one pixel (the mask's widening by the
+  blur), on a central full-resolution crop of at least 512 px or four bubble diameters.
+  Measured: rendered films of 1, 2, 3, 4, 5, 6 px (blur 0.8 px) read 1.3-1.6, 2.1-2.3,
+  2.7-2.8, 3.3-3.4, 3.9-4.1, 4.5-4.8 px; the development foam's films 1.3, 1.5, 1.4 px
+  per x1 pixel at x1, x2, x4 (the median distance transform on the skeleton, used before,
+  gave 1.0, 2.3, 2.3).
+* Isolated dark specks (under :data:`MIN_FILM_PIXELS`) are not film: with 1 px films the
+  local deviation is mostly noise and the specks stood in the bubbles' inscribed discs.
 
 The autocorrelation of the normalised image was tried first: its first peak follows the
 bubble spacing on monodisperse foams, but on polydisperse cells (the epithelium of
@@ -54,6 +60,10 @@ from analysis.reconstruction.imfilters import distance_transform
 #: Median equivalent-circle diameter of polygonal bubbles per median inscribed diameter
 #: measured inside the films' dark band (rendered Voronoi foams, 12-250 px bubbles).
 EQUIVALENT_PER_INSCRIBED = 1.33
+
+#: Smallest bubble diameter (px) read from an image; smaller estimates are noise (the regions between
+#: the dark pixels of a salt-and-pepper image read as 5 px bubbles). The reconstruction holds from 12 px.
+MIN_BUBBLE_DIAMETER = 8.0
 
 #: Longest side (px) of the reduced image on which the bubble diameter is measured.
 MAX_SIDE = 1024
@@ -148,10 +158,26 @@ def _dark_mask(g: np.ndarray, size: int, z: float) -> np.ndarray:  # pragma: no 
     return out
 
 
+#: Dark specks of fewer pixels than this (8-connected) are noise, not film: the films form a network.
+MIN_FILM_PIXELS = 10
+
+
 def _film_mask(g: np.ndarray, window: float) -> np.ndarray:
     """Pixels half a local standard deviation darker than the local mean over a ``window`` px box
-    (films, films dark; reflecting borders)."""
-    return _dark_mask(np.ascontiguousarray(g, dtype=np.float32), max(3, int(round(window)) | 1), -0.5)
+    (films, films dark; reflecting borders), without the isolated specks of noise.
+
+    Where the films are thin (1 px) the local deviation is mostly noise, and a third of the
+    pixels inside a bubble pass the test; those specks would stand in the bubbles' inscribed
+    discs (1 px films on 34 px bubbles read as 17 px bubbles). The films are one connected
+    network, the specks are not: components of fewer than :data:`MIN_FILM_PIXELS` pixels go.
+    """
+    film = _dark_mask(np.ascontiguousarray(g, dtype=np.float32), max(3, int(round(window)) | 1), -0.5)
+    lab, n = ndimage.label(film, structure=np.ones((3, 3), dtype=bool))
+    if n:
+        big = np.bincount(lab.ravel(), minlength=n + 1) >= MIN_FILM_PIXELS
+        big[0] = False
+        film = big[lab]
+    return film
 
 
 @njit(cache=True)
@@ -191,8 +217,9 @@ def film_width_of(g: np.ndarray, bubble_diameter: float) -> float:
     sk = skeletonize(film)
     if not sk.any():
         return 1.0
-    dtf = distance_transform(film)
-    return float(max(1.0, np.median(2.0 * dtf[sk]) - 1.0))
+    # film area per length of its centre line (sub-pixel; the distance transform on the skeleton took
+    # only the values 1, 1.83, 3, ... and read the development foam's films as 1 px at x1, 4.7 px at x2)
+    return float(max(1.0, film.sum() / sk.sum() - 1.0))
 
 
 def estimate_scale(
@@ -216,7 +243,8 @@ def estimate_scale(
     Raises
     ------
     ScaleError
-        When no closed region between films is found (an empty, uniform or foam-free image).
+        When no closed region between films is found (an empty, uniform or foam-free image), or the
+        regions found are under :data:`MIN_BUBBLE_DIAMETER` across.
     """
     for name, v in (("bubble_diameter", bubble_diameter), ("film_width", film_width)):
         if v is not None and not (np.isfinite(v) and v > 0):
@@ -244,6 +272,11 @@ def estimate_scale(
         if not np.isfinite(din):
             raise ScaleError(f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: no closed region between films")
         d = EQUIVALENT_PER_INSCRIBED * din * f
+        if d < MIN_BUBBLE_DIAMETER:
+            raise ScaleError(
+                f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: the regions between dark pixels are "
+                f"{d:.1f} px across, under the {MIN_BUBBLE_DIAMETER:g} px of the smallest bubbles read (noise?)"
+            )
     w = film_width
     if w is None:
         c = int(min(g.shape[0], g.shape[1], max(512, 4 * d)))

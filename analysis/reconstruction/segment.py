@@ -183,6 +183,12 @@ def _remap(markers: np.ndarray, remap: np.ndarray, n: int) -> np.ndarray:  # pra
 MAX_ELONGATION = 2.5
 SLIVER_WIDTH = 0.045
 
+#: Largest area floor of a marker (px^2 of the working image; of the input image where it is interpolated
+#: to twice the size): a disc of 4 px. Bubbles ten times smaller than the median keep their marker: in a
+#: 1:10 bidisperse foam with 5 px films the small bubbles' interiors are 15-40 px^2, under the 1/60 of the
+#: (large) bubbles' diameter squared (32 px^2) that dropped 60 of them.
+MAX_AREA_FLOOR = 12.0
+
 
 def _shape(markers: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pixel count, elongation (ratio of principal standard deviations) and smaller principal standard
@@ -245,7 +251,7 @@ def segment(
     smooth: float = 1.0,
     film_size: float | str | None = "auto",
     min_area: float | str = "auto",
-    min_area_fraction: float = 0.02,
+    min_area_fraction: float = 0.01,
     max_area_factor: float = 100.0,
     bubble_diameter: float | None = None,
     film_width: float | None = None,
@@ -279,8 +285,9 @@ def segment(
         width plus one); None turns the top-hat off.
     min_area, min_area_fraction : float
         Bubble interiors smaller than ``min_area`` (px^2; "auto" is 1/60 of a bubble diameter
-        squared) or than ``min_area_fraction`` of the median interior are noise (specks, slivers
-        between doubled film images) and get no bubble of their own.
+        squared, at most :data:`MAX_AREA_FLOOR` px^2 of the working image) or than ``min_area_fraction``
+        of the median interior are noise (specks, slivers between doubled film images) and get no
+        bubble of their own.
     max_area_factor : float
         Regions larger than this times the median bubble area are flagged ``oversize`` (liquid, the
         space around a cluster); bubbles ten times the median are kept.
@@ -377,8 +384,9 @@ def segment(
     # interiors; the films' share at half their local depth tells thin films (a foam) from liquid between bubbles
     interior, half = interior_masks(g, mask_w, d_w, (sig, nb), hat, step)
     del hat
+    # the area floor: 1/60 of a bubble diameter squared, but never above MAX_AREA_FLOOR input pixels' worth
+    floor = _auto(min_area, min(d_w * d_w / 60.0, MAX_AREA_FLOOR * max(1.0, 1.0 / px) ** 2), px * px) or 0.0
     markers, n = ndimage.label(interior, structure=_CROSS)
-    floor = _auto(min_area, d_w * d_w / 60.0, px * px) or 0.0
     if n:
         sizes, e, w = _shape(markers, n)  # pixel counts; elongation and width of the slivers test below
         big = sizes[1:][sizes[1:] >= floor]

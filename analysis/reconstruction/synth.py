@@ -163,14 +163,16 @@ def to_pixels(mesh: fm.FoamMesh, bubble_diameter: float, margin: float) -> tuple
     """A copy of ``mesh`` scaled by ``bubble_diameter`` (px per mesh unit) with ``margin`` px around it.
 
     Scaling keeps an equilibrium an equilibrium (angles and the arcs' shapes are unchanged).
-    Returns the mesh and the side (px) of the square image that holds it.
+    The margin is measured from the films themselves, arcs included (an outer film of a free
+    cluster bulges beyond its vertices by up to a third of a bubble). Returns the mesh and the
+    side (px) of the square image that holds it.
     """
     m = mesh.copy()
-    live = m.v_halfedge >= 0
     m.xy *= bubble_diameter
     m.height *= bubble_diameter
-    m.xy += margin - m.xy[live].min(axis=0)
-    return m, int(np.ceil(m.xy[live].max() + margin))
+    pts = _film_samples(m, spacing=0.25)
+    m.xy += margin - pts.min(axis=0)
+    return m, int(np.ceil((pts.max(axis=0) - pts.min(axis=0)).max() + 2.0 * margin))
 
 
 def curve_films(mesh: fm.FoamMesh, fraction: float, seed: int) -> None:

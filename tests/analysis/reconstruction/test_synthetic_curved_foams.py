@@ -3,12 +3,13 @@
 The truth is the mesh the frame is drawn from: a foam relaxed to mechanical equilibrium
 at fixed areas (``tests/data/relaxed_foams``: 120 bubbles, areas spread lognormally in a
 box, or half of them ten times the other half's area in a free cluster), scaled to a
-mean bubble diameter of 34 px. Its films are circular arcs meeting at 120 degrees
-(checked below). The renderer draws the exact arcs (films 1-6 px wide, blurred, noisy,
-unevenly lit, some frames rotated); the reconstruction, run with its default options,
-never sees the mesh. Targets are issue 13's: >= 99% of whole bubbles, median vertex
-error <= 0.5 px, median arc-height error <= 0.5 px. Where the reconstruction does not
-meet them yet the test is a strict ``xfail`` whose reason states the measured figure.
+mean bubble diameter of 34 px with a 10 px margin around its films. Its films are circular
+arcs meeting at 120 degrees (checked below). The renderer draws the exact arcs (films 1-6 px
+wide, blurred, noisy, unevenly lit, some frames rotated); the reconstruction, run with its
+default options, never sees the mesh. Targets are issue 13's: >= 99% of whole bubbles,
+median vertex error <= 0.5 px, median arc-height error <= 0.5 px. Where the reconstruction
+does not meet them yet the test is a strict ``xfail`` whose reason states the measured
+figure. Scores: ``conftest.score``.
 """
 
 from functools import cache
@@ -16,11 +17,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.spatial import cKDTree
 
 import foammesh as fm
 from analysis.reconstruction.reconstruct import reconstruct_frame
-from analysis.reconstruction.segment import NoFilmNetworkError
 from analysis.reconstruction.synth import render_foam, to_pixels
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "relaxed_foams"
@@ -44,37 +43,11 @@ def _foam(name, width, degrees=0.0):
     return mesh, img
 
 
-def _scores(mesh, res):
-    """Bubbles found once, vertex errors (px), arc-height errors (px) and true heights of the matched films."""
-    c = mesh.bubble_centroids()[mesh.bubble_ids()]
-    lab = res.segmentation.labels[np.round(c[:, 1]).astype(int), np.round(c[:, 0]).astype(int)]
-    uniq, counts = np.unique(lab[np.isin(lab, res.bubble_label)], return_counts=True)
-    found = int(np.isin(lab, uniq[counts == 1]).sum())
-    tv = mesh.xy[mesh.vertex_ids()][mesh.vertex_degrees()[mesh.vertex_ids()] == 3]  # not the box corners
-    verr, _ = cKDTree(tv).query(res.mesh.xy[res.mesh.vertex_ids()])
-    label_to_true = dict(zip(lab.tolist(), mesh.bubble_ids().tolist(), strict=True))
-    face_true = np.array([label_to_true.get(int(b), -1) for b in res.bubble_label])
-
-    def table(m, face_map):
-        hb = m.he_bubble.reshape(-1, 2)
-        out = {}
-        for f in m.film_ids():
-            a, b = (face_map(int(x)) for x in hb[f])
-            if a >= 0 and b >= 0:
-                out[(min(a, b), max(a, b))] = m.height[f] if a < b else -m.height[f]
-        return out
-
-    truth = table(mesh, lambda x: x if x < mesh.n_bubble_slots and not mesh.exterior[x] else -1)
-    got = table(res.mesh, lambda x: int(face_true[x]) if x < res.mesh.n_bubble_slots else -1)
-    common = sorted(set(truth) & set(got))
-    herr = np.abs(np.array([got[k] - truth[k] for k in common]))
-    htrue = np.abs(np.array([truth[k] for k in common]))
-    return found, verr, herr, htrue, len(common) / len(truth)
-
-
 CASES = {
+    "poly-w1": ("poly120_pinned", 1.0, 0.0),
     "poly-w2": ("poly120_pinned", 2.0, 0.0),
     "poly-w5": ("poly120_pinned", 5.0, 0.0),
+    "poly-w6": ("poly120_pinned", 6.0, 0.0),
     "poly-w3-rot30": ("poly120_pinned", 3.0, 30.0),
     "bi-w2": ("bidisperse120_free", 2.0, 0.0),
     "bi-w3-rot30": ("bidisperse120_free", 3.0, 30.0),
@@ -83,9 +56,9 @@ CASES = {
 
 
 @cache
-def _case(key):
+def _case(key, score):
     mesh, img = _foam(*CASES[key])
-    return mesh, _scores(mesh, reconstruct_frame(img))
+    return mesh, score(mesh, reconstruct_frame(img))
 
 
 def _params(xfails):
@@ -106,64 +79,56 @@ def test_the_truth_is_a_relaxed_foam():
     assert (a > 2 * a.min()).sum() == 60
 
 
-@pytest.mark.parametrize(
-    "key",
-    _params(
-        {
-            "bi-w2": "measured: 114/120 true bubbles found once (116 mesh bubbles)",
-            "bi-w3-rot30": "measured: 112/120 true bubbles found once (114 mesh bubbles)",
-            "bi-w5": "measured: 54/120 true bubbles found once (75 mesh bubbles)",
-        }
-    ),
-)
-def test_at_least_99_percent_of_whole_bubbles_found_once(key):
-    mesh, (found, *_) = _case(key)
-    assert found >= 0.99 * mesh.n_bubbles
+def test_the_frame_holds_every_film():
+    for key in ("poly-w2", "bi-w2"):
+        mesh, img = _foam(*CASES[key])
+        ends = mesh.film_ends()
+        for f in mesh.film_ids():
+            p = fm.arcs.sample_arc(mesh.xy[ends[f, 0]], mesh.xy[ends[f, 1]], mesh.height[f], 33)
+            assert (p >= 9.9).all() and (p <= np.array(img.shape[::-1]) - 9.9).all()  # arcs bulge past vertices
 
 
-@pytest.mark.parametrize("key", _params({"bi-w5": "measured: median vertex error 0.58 px (54/120 bubbles found)"}))
-def test_vertex_positions_within_half_a_pixel_median(key):
-    _, (_, verr, _, _, _) = _case(key)
-    assert np.median(verr) <= 0.5
+WET6 = "6 px films on 34 px bubbles: NoFilmNetworkError, bubbles fill a median 69% of their cells (limit 72%)"
 
 
 @pytest.mark.parametrize(
     "key",
     _params(
         {
-            "bi-w2": "measured: 94% of the true films matched (arc heights within 0.17 px median)",
-            "bi-w3-rot30": "measured: 90% of the true films matched (arc heights within 0.18 px median)",
-            "bi-w5": "measured: 45% of the true films matched",
+            "poly-w1": "measured: 105/120 true bubbles found once (108 mesh bubbles): faint 1 px films break "
+            "in the dim corner and neighbouring bubbles join",
+            "poly-w6": WET6,
+            "bi-w2": "measured: 116/120 true bubbles found once (118 mesh bubbles): two thin squeezed small "
+            "bubbles read as slivers between doubled film images",
+            "bi-w3-rot30": "measured: 116/120 true bubbles found once (118 mesh bubbles)",
+            "bi-w5": "measured: 116/120 true bubbles found once (118 mesh bubbles)",
         }
     ),
 )
-def test_arc_heights_within_half_a_pixel_median(key):
-    _, (_, _, herr, htrue, matched) = _case(key)
-    assert matched >= 0.95
-    assert np.median(herr) <= 0.5
-    bent = htrue > 1.0  # the films that bulge by more than a pixel: a chord would miss them by > 1 px
+def test_at_least_99_percent_of_whole_bubbles_found_once(key, synthetic_scores):
+    mesh, s = _case(key, synthetic_scores)
+    assert s.found >= 0.99 * mesh.n_bubbles
+
+
+@pytest.mark.parametrize("key", _params({"poly-w6": WET6}))
+def test_vertex_positions_within_half_a_pixel_median(key, synthetic_scores):
+    _, s = _case(key, synthetic_scores)
+    assert np.median(s.vertex_error) <= 0.5
+
+
+@pytest.mark.parametrize(
+    "key",
+    _params(
+        {
+            "poly-w1": "measured: 88% of the true films matched",
+            "poly-w6": WET6,
+        }
+    ),
+)
+def test_arc_heights_within_half_a_pixel_median(key, synthetic_scores):
+    _, s = _case(key, synthetic_scores)
+    assert s.matched >= 0.95
+    assert np.median(s.height_error) <= 0.5
+    bent = s.height_true > 1.0  # the films that bulge by more than a pixel: a chord would miss them by > 1 px
     assert bent.sum() >= 20
-    assert np.median(herr[bent]) <= 0.5
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="1 px films: the scale estimate gives 17 px bubbles (true 34 px), 1468 mesh bubbles for 120, "
-    "102/120 true bubbles found once",
-)
-def test_one_pixel_films():
-    mesh, img = _foam("poly120_pinned", 1.0)
-    found, *_ = _scores(mesh, reconstruct_frame(img))
-    assert found >= 0.99 * mesh.n_bubbles
-
-
-@pytest.mark.xfail(
-    strict=True,
-    raises=NoFilmNetworkError,
-    reason="6 px films on 34 px bubbles: NoFilmNetworkError, bubbles fill a median 70% of their cells "
-    "(the wet/dry limit is 72%)",
-)
-def test_six_pixel_films():
-    mesh, img = _foam("poly120_pinned", 6.0)
-    found, *_ = _scores(mesh, reconstruct_frame(img))
-    assert found >= 0.99 * mesh.n_bubbles
+    assert np.median(s.height_error[bent]) <= 0.5

@@ -1,0 +1,57 @@
+"""Scores of a reconstruction against the mesh its synthetic frame was drawn from (the truth).
+
+Shared by the synthetic-photograph tests: which true bubbles are found once, how far the
+reconstructed vertices lie from the true three-fold vertices, and how well the fitted arc
+heights match the true ones on the films both meshes put between the same two bubbles.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+
+@dataclass
+class Scores:
+    """How a reconstruction compares with its truth mesh (pixel units)."""
+
+    found: int  # true bubbles whose centroid lies in a mesh bubble that no other true centroid lies in
+    vertex_error: np.ndarray  # px, from every reconstructed vertex to the nearest true three-fold vertex
+    height_error: np.ndarray  # px, |fitted - true| arc height of the matched films
+    height_true: np.ndarray  # px, |true| arc height of the matched films
+    matched: float  # share of the true films between two true bubbles found between the same two
+
+
+def score(mesh, res):
+    """The :class:`Scores` of ``res`` (a ``FrameResult``) against the true ``mesh``."""
+    c = mesh.bubble_centroids()[mesh.bubble_ids()]
+    lab = res.segmentation.labels[np.round(c[:, 1]).astype(int), np.round(c[:, 0]).astype(int)]
+    uniq, counts = np.unique(lab[np.isin(lab, res.bubble_label)], return_counts=True)
+    found = int(np.isin(lab, uniq[counts == 1]).sum())
+    tv = mesh.xy[mesh.vertex_ids()][mesh.vertex_degrees()[mesh.vertex_ids()] == 3]  # not the box corners
+    verr, _ = cKDTree(tv).query(res.mesh.xy[res.mesh.vertex_ids()])
+    label_to_true = dict(zip(lab.tolist(), mesh.bubble_ids().tolist(), strict=True))
+    face_true = np.array([label_to_true.get(int(b), -1) for b in res.bubble_label])
+
+    def table(m, face_map):
+        hb = m.he_bubble.reshape(-1, 2)
+        out = {}
+        for f in m.film_ids():
+            a, b = (face_map(int(x)) for x in hb[f])
+            if a >= 0 and b >= 0:
+                out[(min(a, b), max(a, b))] = m.height[f] if a < b else -m.height[f]
+        return out
+
+    truth = table(mesh, lambda x: x if x < mesh.n_bubble_slots and not mesh.exterior[x] else -1)
+    got = table(res.mesh, lambda x: int(face_true[x]) if x < res.mesh.n_bubble_slots else -1)
+    common = sorted(set(truth) & set(got))
+    herr = np.abs(np.array([got[k] - truth[k] for k in common]))
+    htrue = np.abs(np.array([truth[k] for k in common]))
+    return Scores(found, verr, herr, htrue, len(common) / len(truth))
+
+
+@pytest.fixture(scope="session")
+def synthetic_scores():
+    """The function :func:`score` (tests import nothing from this file directly)."""
+    return score

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from typing import Any
 
@@ -29,7 +30,7 @@ import foammesh as fm
 from foammesh.t1pairs import reversible_mask
 from solvers.dynamics.drive import RampHold
 from solvers.dynamics.initial import KINDS, initial_foam, short_film_fraction
-from solvers.dynamics.params import Params
+from solvers.dynamics.params import LINEAR_SOLVERS, Params
 from solvers.dynamics.relax import relax
 from solvers.dynamics.simulation import Simulation, passive_volume_change
 
@@ -55,6 +56,8 @@ def add_cycles(subparsers: argparse._SubParsersAction) -> None:
                         "polydisperse (log-normal areas, CV 0.8) or coarsened (aged by gas diffusion)")  # fmt: skip
     p.add_argument("--t1-length", type=float, default=None, help="T1 threshold chord (m), default Params'")
     p.add_argument("--t1-new-length", type=float, default=None, help="new film's chord after a T1 (m)")
+    p.add_argument("--linear-solver", choices=LINEAR_SOLVERS, default="auto",
+                   help="the implicit steps' linear solve (Params.linear_solver)")  # fmt: skip
     p.set_defaults(func=run_cycles)
 
 
@@ -104,6 +107,7 @@ def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
         params.t1_length = args.t1_length
     if args.t1_new_length is not None:
         params.t1_new_length = args.t1_new_length
+    params.linear_solver = args.linear_solver
     params.validate()
     rc = args.radius_change
     frac = None if rc is not None else (args.fraction or 1.0)
@@ -127,6 +131,9 @@ def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
         "amplitude": amp,
         "active_dV_m3": float(sim.drive.dv[0]),
         "wall_s": wall,
+        "cpu_s": cpu,
+        "load_1min": os.getloadavg()[0],
+        "linear_solver": args.linear_solver,
         "steps": st.steps,
         "rate_evals": st.rate_evals,
         "restarts": st.restarts,
@@ -137,7 +144,8 @@ def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
         "contact_t1s": st.contact_t1s,
         "zips": st.zips,
         "crossings_left": st.crossings_left,
-        "cpu_s": cpu,
+        "solves": st.solves,
+        "gmres_iterations": st.gmres_iterations,
         **t1_figures(sim, args.cycles, center, sim.drive.diameter),
         "passive_gas_drift": float(np.max(np.abs(mesh.gas[passive] - gas0[passive]))),
         "passive_dV_over_V": passive_volume_change(traj, sim.active),

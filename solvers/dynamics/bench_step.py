@@ -5,6 +5,9 @@ size (~270-290 at rtol 1e-6, atol 1e-9 m, for 10^3 and for 10^4 bubbles), with
 0.7-1.1 factorisations and ~4 solves per step, so these per-step figures give
 the growth of a cycle's cost from 10^3 to 10^5 bubbles without running one.
 ``lu_backend`` says which sparse LU did the work (PARDISO or SuperLU). With
+``--solver reuse`` it also times the solve of ``(I - h J) x = b`` by GMRES on the
+factors of ``I - 1.5 h J`` (:mod:`solvers.dynamics.reuse`: ``reuse_solve_ms``,
+``reuse_gmres_iterations``, ``reuse_rel_error`` against the LU). With
 ``--solver iterative`` or ``both`` it also times the iterative solve
 (:mod:`solvers.dynamics.krylov`): the incomplete LU (``ilu_ms``) and one GMRES
 solve (``gmres_solve_ms``, ``gmres_iterations``, ``gmres_rel_error`` against the LU).
@@ -14,13 +17,16 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 
 import numpy as np
 
 import foammesh as fm
+from solvers.dynamics import reuse
 from solvers.dynamics.params import Params
-from solvers.dynamics.stiff import StructuredFoam, _Identity, _lu, _solve
+from solvers.dynamics.pardiso import quiet_blas
+from solvers.dynamics.stiff import StructuredFoam, _factor, _Identity, _lu, _solve, _step_data
 from solvers.dynamics.system import FoamSystem
 
 
@@ -29,22 +35,31 @@ def add_step(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("step", help="one implicit step's Jacobian, LU, solve and rate: ms each")
     p.add_argument("--bubbles", type=int, default=10_000, help="bubbles of the free Voronoi disk")
     p.add_argument("--h", type=float, default=0.05, help="step (s) in the matrix I - h J")
-    p.add_argument("--solver", choices=("direct", "iterative", "both"), default="direct",
-                   help="linear solve(s) to time: the sparse LU, GMRES on an incomplete LU, or both")  # fmt: skip
+    p.add_argument("--solver", choices=("direct", "iterative", "both", "reuse"), default="direct",
+                   help="linear solve(s) to time: the sparse LU, GMRES on an incomplete LU, both, or the LU "
+                        "and GMRES on the LU of the step 1.5 h for the step h")  # fmt: skip
     p.set_defaults(func=run_step)
 
 
-def _best(fn, repeat: int) -> float:
+def _best(fn, repeat: int, clock=time.perf_counter) -> float:
     best = np.inf
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = clock()
         fn()
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, clock() - t0)
     return best
 
 
 def run_step(args: argparse.Namespace) -> int:
-    """Time the parts of an implicit step (best of a few, one core); the last line is one JSON object."""
+    """Time the parts of an implicit step (best of a few, one core); the last line is one JSON object.
+
+    OpenBLAS runs on one thread, as in the evolver (:func:`solvers.dynamics.pardiso.quiet_blas`).
+    """
+    with quiet_blas():
+        return _run_step(args)
+
+
+def _run_step(args: argparse.Namespace) -> int:
     mesh = fm.voronoi_foam(args.bubbles, seed=0, shape="disk", boundary="free", lloyd=1)
     system = FoamSystem(mesh, Params())
     foam = StructuredFoam(system)
@@ -56,19 +71,26 @@ def run_step(args: argparse.Namespace) -> int:
     t_rate = _best(lambda: system.rate(0.0, y), 3 * repeat)
     t_jac = _best(lambda: foam.jacobian(0.0, y), repeat)
     b = system.rate(0.0, y)
+    t_jac_cpu = _best(lambda: foam.jacobian(0.0, y), repeat, time.process_time)
     out: dict[str, object] = {"bubbles": mesh.n_bubbles, "unknowns": int(y.size + mesh.n_bubble_slots),
-                              "rate_ms": 1e3 * t_rate, "jacobian_ms": 1e3 * t_jac}  # fmt: skip
+                              "rate_ms": 1e3 * t_rate, "jacobian_ms": 1e3 * t_jac, "jacobian_cpu_ms": 1e3 * t_jac_cpu,
+                              "load_1min": os.getloadavg()[0]}  # fmt: skip
     x_lu = None
-    if args.solver in ("direct", "both"):
+    if args.solver in ("direct", "both", "reuse"):
         t_lu = _best(lambda: _lu(eye - args.h * jac), repeat)
         lu = _lu(eye - args.h * jac)
         t_solve = _best(lambda: _solve(lu, b), 3 * repeat)
         x_lu = _solve(lu, b)
         out.update(lu_fill=_fill(lu[0]), lu_backend="superlu" if hasattr(lu[0], "L") else "pardiso",
-                   lu_ms=1e3 * t_lu, solve_ms=1e3 * t_solve)  # fmt: skip
+                   lu_ms=1e3 * t_lu, solve_ms=1e3 * t_solve,
+                   lu_cpu_ms=1e3 * _best(lambda: _lu(eye - args.h * jac), repeat, time.process_time))  # fmt: skip
+        lu = _lu(eye - args.h * jac)
+        out["solve_cpu_ms"] = 1e3 * _best(lambda: _solve(lu, b), 3 * repeat, time.process_time)
         print(f"{out['bubbles']} bubbles, {out['unknowns']} unknowns: rate {t_rate * 1e3:.2f} ms, "
               f"Jacobian {t_jac * 1e3:.1f} ms, LU {t_lu * 1e3:.1f} ms (fill {out['lu_fill']}), "
               f"solve {t_solve * 1e3:.2f} ms")  # fmt: skip
+    if args.solver == "reuse":
+        out.update(_reuse(foam, jac, b, args.h, repeat, x_lu))
     if args.solver in ("iterative", "both"):
         t_ilu = _best(lambda: _lu(eye - args.h * jac, "iterative"), 1)
         it = _lu(eye - args.h * jac, "iterative")
@@ -83,6 +105,29 @@ def run_step(args: argparse.Namespace) -> int:
               f"{t_gmres * 1e3:.1f} ms in {it[0].iterations} iterations")  # fmt: skip
     print(json.dumps(out))
     return 0
+
+
+def _reuse(foam: StructuredFoam, jac, b: np.ndarray, h: float, repeat: int, x_lu) -> dict[str, object]:
+    """GMRES on the factors of ``I - 1.5 h J`` for ``(I - h J) x = b`` (a step shrunk by 1/1.5 on old factors)."""
+    factors = reuse.Factors(lambda data: _factor(foam.layout, data))
+    n = foam.layout.n
+
+    def stale(c: float) -> reuse.StaleLU:
+        data = _step_data(_Identity(n) - c * jac)
+        return reuse.StaleLU(factors, data, foam.layout.matrix(data), n)
+
+    stale(1.5 * h).solve(b)
+    m = stale(h)
+    t = _best(lambda: m.solve(b), repeat)
+    t_cpu = _best(lambda: m.solve(b), repeat, time.process_time)
+    x = m.solve(b)
+    res: dict[str, object] = {"reuse_solve_ms": 1e3 * t, "reuse_solve_cpu_ms": 1e3 * t_cpu,
+                              "reuse_gmres_iterations": m.last_iterations,
+                              "reuse_factorisations": factors.factorisations}  # fmt: skip
+    if x_lu is not None:
+        res["reuse_rel_error"] = float(np.abs(x - x_lu).max() / np.abs(x_lu).max())
+    print(f"reuse: GMRES on the factors of I - {1.5 * h:g} J: {t * 1e3:.1f} ms in {m.last_iterations} iterations")
+    return res
 
 
 def _fill(f) -> int:

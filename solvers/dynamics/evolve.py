@@ -49,7 +49,8 @@ class StepStats:
     T1s/T2s (:meth:`Evolver._carry`), cold restarts after a carried solver failed, Jacobians, LU
     factorisations, step attempts rejected (Newton failed or the error test), T1s of two films that
     crossed and zips of two films of a vertex (:mod:`solvers.dynamics.contact`), accepted steps that
-    end with two films crossed that neither resolves."""
+    end with two films crossed that neither resolves, linear solves, GMRES iterations on an older
+    factorisation (``linear_solver="reuse"``)."""
 
     steps: int = 0
     rate_evals: int = 0
@@ -62,6 +63,8 @@ class StepStats:
     contact_t1s: int = 0
     zips: int = 0
     crossings_left: int = 0
+    solves: int = 0
+    gmres_iterations: int = 0
 
 
 class Evolver:
@@ -355,6 +358,8 @@ class Evolver:
         self.stats.jacobians += solver.njev
         self.stats.factorisations += solver.nlu
         self.stats.rejected += getattr(solver, "rejected", 0)
+        self.stats.solves += getattr(solver, "nsolve", 0)
+        self.stats.gmres_iterations += getattr(solver, "ngmres", 0)
 
     def _run(self, solver: BDF, t1: float, rec: list[float], on_record: Callable[[float], None] | None) -> float:
         ri = 0

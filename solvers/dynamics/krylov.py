@@ -12,8 +12,9 @@ matrix is stiff (the gas makes ``h |lambda|`` reach 10^2-10^4) and indefinite
 (its pressure block is ``-I``), so smoothed-aggregation and classical AMG do not
 converge on it or on its Schur complement, and the incomplete LU needs 16-32
 GMRES iterations at 10^3 bubbles, more at larger foams; its set-up alone costs
-more than PARDISO's complete factorisation. ``"auto"`` therefore takes the
-direct LU at every size (:data:`ITERATIVE_FROM`).
+more than PARDISO's complete factorisation. ``"auto"`` therefore never takes it
+(:data:`ITERATIVE_FROM`); it takes GMRES on the last complete LU
+(:mod:`solvers.dynamics.reuse`) from :data:`REUSE_FROM` unknowns, the direct LU below.
 """
 
 from __future__ import annotations
@@ -29,6 +30,12 @@ GMRES_RESTART, GMRES_RESTARTS = 60, 5
 #: Unknowns of the augmented system from which ``linear_solver="auto"`` takes the iterative
 #: solve: none (it was slower than the direct LU at every size measured, 10^3 to 10^5 bubbles).
 ITERATIVE_FROM = float("inf")
+#: Unknowns of the augmented system from which ``"auto"`` solves on the last factorisation
+#: (:mod:`solvers.dynamics.reuse`) instead of factoring every step matrix: all sizes. Measured
+#: (``foam bench cycles --bubbles 300 --cycles 1 --radius-change 1``, load 17-19): CPU 55.2 s with
+#: 802 LUs direct, 48.8 s with 307 LUs and 7657 GMRES iterations reusing; the gain grows with the
+#: LU's cost over a solve's.
+REUSE_FROM = 0
 
 
 class IterativeLU:
@@ -79,9 +86,12 @@ class IterativeLU:
 
 
 def choose(linear_solver: str, unknowns: int) -> str:
-    """The backend of ``Params.linear_solver`` for a system of ``unknowns``: ``"direct"`` or ``"iterative"``."""
+    """The backend of ``Params.linear_solver`` for a system of ``unknowns``: ``"direct"``, ``"reuse"`` or
+    ``"iterative"`` (``"auto"``: ``"reuse"`` from :data:`REUSE_FROM` unknowns, else ``"direct"``)."""
     if linear_solver == "auto":
-        return "iterative" if unknowns >= ITERATIVE_FROM else "direct"
-    if linear_solver not in ("direct", "iterative"):
-        raise ValueError(f"linear_solver must be 'auto', 'direct' or 'iterative', got {linear_solver!r}")
+        if unknowns >= ITERATIVE_FROM:
+            return "iterative"
+        return "reuse" if unknowns >= REUSE_FROM else "direct"
+    if linear_solver not in ("direct", "reuse", "iterative"):
+        raise ValueError(f"linear_solver must be 'auto', 'direct', 'reuse' or 'iterative', got {linear_solver!r}")
     return linear_solver

@@ -19,7 +19,7 @@ MODELS = ("paper", "variational")
 
 
 #: Choices of :attr:`Params.linear_solver`.
-LINEAR_SOLVERS = ("auto", "direct", "iterative")
+LINEAR_SOLVERS = ("auto", "direct", "reuse", "iterative")
 
 
 @dataclass
@@ -86,12 +86,14 @@ class Params:
         difference, ``d(n R T)/dt = k (l g) (P_other - P_own)`` through a film of arc
         length ``l`` (Princen and Mason's k; ~1e-4 to 1e-3 m/s for air through soap films).
         0 (the default) is an impermeable foam; see :mod:`solvers.dynamics.permeation`.
-    linear_solver : {"auto", "direct", "iterative"}
+    linear_solver : {"auto", "direct", "reuse", "iterative"}
         The implicit step's linear solve (:mod:`solvers.dynamics.stiff`): ``"direct"``
-        sparse LU (PARDISO; SuperLU without MKL), ``"iterative"`` GMRES preconditioned
-        by an incomplete LU of the same matrix; ``"auto"`` chooses by size, and picks the
-        direct LU at every size measured (10^3 to 10^5 bubbles: the iterative solve was
-        slower at each, see :data:`solvers.dynamics.krylov.ITERATIVE_FROM`).
+        sparse LU (PARDISO; SuperLU without MKL) of every step matrix; ``"reuse"``
+        GMRES preconditioned by the solver's last LU, a new LU only once the iterations
+        cost one (:mod:`solvers.dynamics.reuse`); ``"iterative"`` GMRES preconditioned
+        by an incomplete LU of the same matrix; ``"auto"`` chooses by size
+        (:func:`solvers.dynamics.krylov.choose`): ``"reuse"`` at every size (its rule
+        bounds it at twice the better of factoring and iterating).
     """
 
     tension: float = 0.05

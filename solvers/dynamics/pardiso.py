@@ -58,6 +58,23 @@ def available() -> bool:
     return bool(_load())
 
 
+#: Unknowns from which :func:`threads_for` gives PARDISO MKL's default thread count (the
+#: physical cores) instead of one thread; see :func:`threads_for`.
+THREADS_FROM = 1_000_000
+
+
+def threads_for(unknowns: int) -> int:
+    """PARDISO's thread count for a matrix of ``unknowns`` rows: 1 below :data:`THREADS_FROM`, else 0 (MKL's).
+
+    Measured (``foam bench step``, augmented step matrices, two cores shared with other
+    work, load 6-7): one thread factors faster than two at 10^3 bubbles (wall 43 vs 134 ms,
+    CPU 19 vs 56 ms) and at 10^4 (wall 0.57-0.62 vs 0.74-0.84 s, CPU 0.24 vs 0.34 s): the
+    second thread waits at PARDISO's barriers for a core another process holds. On an idle
+    machine two threads gained ~20% at 10^4.
+    """
+    return 1 if unknowns < THREADS_FROM else 0
+
+
 def quiet_blas() -> contextlib.AbstractContextManager:
     """A context in which OpenBLAS runs on one thread, so it does not fight PARDISO's OpenMP threads.
 

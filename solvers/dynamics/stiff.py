@@ -17,7 +17,10 @@ orders and analyses it once and then only refactors; SuperLU is the fallback
 where MKL is absent. :func:`install` plugs this into a ``scipy.integrate.BDF``
 solver object (:class:`solvers.dynamics.bdf.FoamBDF`).
 
-The film drag's nonlinearity is not differenced: ``J_loc`` and ``U`` are taken
+``J_loc`` and ``U`` are summed film by film from central differences of one film's
+force terms (:mod:`solvers.dynamics.film_jacobian`), into the values of the fixed
+pattern; the colouring of :class:`ColoredDifference` is kept for other callers. The
+film drag's nonlinearity is not differenced: ``J_loc`` and ``U`` are taken
 with the drag linear and their film rows scaled by the drag's slope
 (:func:`drag_slope`), which :meth:`StructuredFoam.reslope` updates alone (one
 force evaluation) when Newton's iteration needs a fresher Jacobian.
@@ -34,7 +37,8 @@ from numba import njit
 from scipy.optimize._numdiff import group_columns
 from scipy.sparse.linalg import splu
 
-from solvers.dynamics import krylov, pardiso
+from solvers.dynamics import krylov, pardiso, reuse
+from solvers.dynamics.film_jacobian import FilmAssembly, film_blocks
 from solvers.dynamics.forces import PAPER, force_pass, gas_pressures, geometry, seg_dc, seg_dh
 from solvers.dynamics.system import FoamSystem, overdamped_rate
 
@@ -101,18 +105,26 @@ class ColoredDifference:
         pat.sort_indices()
         self.shape = pat.shape
         self.indptr, self.indices = pat.indptr, pat.indices
-        self.colour = group_columns(pat)
-        cols = np.repeat(np.arange(pat.shape[1]), np.diff(pat.indptr))
-        self.cols = cols
-        order = np.argsort(self.colour[cols], kind="stable")
-        bounds = np.searchsorted(self.colour[cols][order], np.arange(self.colour.max() + 2))
-        self.members = [np.flatnonzero(self.colour == g) for g in range(self.colour.max() + 1)]
-        self.entries = [order[bounds[g] : bounds[g + 1]] for g in range(self.colour.max() + 1)]
+        self.cols = np.repeat(np.arange(pat.shape[1]), np.diff(pat.indptr))
+        self._pattern = pat
+        self._groups: tuple[list[np.ndarray], list[np.ndarray]] | None = None  # coloured at the first call
+
+    def _colour(self) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        if self._groups is None:
+            colour = group_columns(self._pattern)
+            cols = self.cols
+            order = np.argsort(colour[cols], kind="stable")
+            bounds = np.searchsorted(colour[cols][order], np.arange(colour.max() + 2))
+            members = [np.flatnonzero(colour == g) for g in range(colour.max() + 1)]
+            entries = [order[bounds[g] : bounds[g + 1]] for g in range(colour.max() + 1)]
+            self._groups = (members, entries)
+        return self._groups
 
     def __call__(self, fun, x: np.ndarray, f0: np.ndarray, step: float) -> sp.csc_matrix:
         """``d fun / d x`` at ``x`` (``f0 = fun(x)``) with absolute step ``step``."""
         data = np.empty(self.indices.size)
-        for cols, ent in zip(self.members, self.entries, strict=True):
+        members, entries = self._colour()
+        for cols, ent in zip(members, entries, strict=True):
             xp = x.copy()
             xp[cols] += step
             df = (fun(xp) - f0) / step
@@ -276,6 +288,7 @@ class StructuredFoam:
                 g_cols.append(q[inner])
         self.layout = AugmentedLayout(self.d_loc, self.d_u, np.concatenate(g_rows), np.concatenate(g_cols))
         self.layout.perm = perm
+        self.assembly = FilmAssembly(m, nv, nb, self.layout, system.model == PAPER)
         self._g_at = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
         nfc = m.b_halfedge.shape[0]
         self.p = np.zeros(nfc)
@@ -314,16 +327,10 @@ class StructuredFoam:
         chord, theta = s.chord.copy(), s.theta.copy()
         p0 = self.p.copy()
         r0 = self._rate_at(y, p0)
-        jloc = self.d_loc(lambda z: self._rate_at(z, p0), y, r0, 1e-9)
         nb = self.nb
-        dp = 1e-3 * par.tension / np.sqrt(np.nanmean(np.abs(area[self.bub])) / np.pi)
-
-        def rate_p(q: np.ndarray) -> np.ndarray:
-            p = p0.copy()
-            p[:nb] += q
-            return self._rate_at(y, p)
-
-        u = self.d_u(rate_p, np.zeros(nb), r0, dp)
+        fa = self.assembly
+        film_blocks(xy, m.he_origin, m.he_bubble, h, s.active_v, p0, par.tension, par.gap, s.model, par.vertex_drag,
+                    par.film_drag, 1e-9, fa.loc, fa.u)  # fmt: skip
         k = area_gradient(xy, m.he_origin, m.he_bubble, h, chord, theta, nv, self.rows, self.cols, self.vals)
         r, c, v = self.rows[:k], self.cols[:k], self.vals[:k]
         keep = r < nb
@@ -338,9 +345,7 @@ class StructuredFoam:
         if not (np.array_equal(self._g_at[0], gr) and np.array_equal(self._g_at[1], gc)):
             self._g_at = (gr.copy(), gc.copy(), lay.where(gr + self.n, gc))  # the same until a film's chord is 0
         d0 += np.bincount(self._g_at[2], weights=cg[gr] * v[keep], minlength=d0.size)  # films share (bubble, vertex)
-        d1 = np.zeros(lay.row.size)
-        d1[lay.at_loc] = -jloc.data
-        d1[lay.at_u] = -u.data
+        d1 = -fa.values()
         # Film rows: w(x) of the linear rate x, so d w = w'(x) d x (vertex rows are linear in the force).
         slope = self._slopes(r0)
         d1 *= lay.row_factor(slope)
@@ -381,16 +386,25 @@ def _lu(a: _Scaled, backend: str = "auto"):
     ``backend`` is ``"auto"``, ``"pardiso"`` or ``"superlu"`` (a complete LU), or
     ``"iterative"`` (GMRES on an incomplete LU, :class:`solvers.dynamics.krylov.IterativeLU`).
     """
-    c, j = a.c, a.j
-    lay = j.layout
-    data = j.d0 + c * j.d1
+    return _factor(a.j.layout, _step_data(a), backend)
+
+
+def _step_data(a: _Scaled) -> np.ndarray:
+    """The augmented matrix's values over its layout's pattern for ``I - c J``; raises if one is not finite."""
+    data = a.j.d0 + a.c * a.j.d1
     if not np.all(np.isfinite(data)):
         raise RuntimeError("non-finite entries in the implicit step's matrix")
+    return data
+
+
+def _factor(lay: AugmentedLayout, data: np.ndarray, backend: str = "auto"):
+    """Factor the augmented matrix with values ``data`` over ``lay``'s pattern (see :func:`_lu`)."""
     if backend == "iterative":
         return krylov.IterativeLU(lay.matrix(data)), lay.n, lay.nb
     if backend == "pardiso" or (backend == "auto" and pardiso.available()):
         if lay.solver is None:
-            lay.solver = pardiso.Pardiso(lay.indptr, lay.indices, perm=lay.perm)
+            lay.solver = pardiso.Pardiso(lay.indptr, lay.indices, threads=pardiso.threads_for(lay.n + lay.nb),
+                                         perm=lay.perm)  # fmt: skip
         try:
             return lay.solver.factor(data), lay.n, lay.nb
         except pardiso.PardisoError as err:
@@ -416,10 +430,14 @@ def install(solver, foam: StructuredFoam) -> None:
     """Make a ``scipy.integrate.BDF`` solver use the structured Jacobian and the augmented LU.
 
     The linear solve is the one ``Params.linear_solver`` of the foam's system chooses
-    (:func:`solvers.dynamics.krylov.choose`).
+    (:func:`solvers.dynamics.krylov.choose`): with ``"reuse"`` the step matrices are factored
+    only when GMRES on the solver's last factorisation does not converge
+    (:mod:`solvers.dynamics.reuse`). ``solver.nlu`` counts the factorisations made,
+    ``solver.nsolve`` the linear solves, ``solver.ngmres`` the GMRES iterations.
     """
 
-    backend = "iterative" if krylov.choose(foam.s.params.linear_solver, foam.n + foam.nb) == "iterative" else "auto"
+    choice = krylov.choose(foam.s.params.linear_solver, foam.n + foam.nb)
+    backend = "iterative" if choice == "iterative" else "auto"
     # The solver holds these closures; a strong reference back would make a cycle that keeps every
     # restarted solver's arrays until the cyclic collector runs (measured: RSS +2.8 MB a cycle at 10^3).
     counts: Any = weakref.proxy(solver)
@@ -428,13 +446,35 @@ def install(solver, foam: StructuredFoam) -> None:
         counts.njev += 1
         return foam.jacobian(t, y)
 
-    def lu(a: _Scaled):
-        counts.nlu += 1
-        return _lu(a, backend)
+    if choice == "reuse":
+        lay = foam.layout
+
+        factors = reuse.Factors(lambda data: _factor(lay, data), counts)
+
+        def lu(a: _Scaled):
+            data = _step_data(a)
+            return factors.matrix(data, lay.matrix(data), lay.n)
+
+        solver.solve_lu = _solve_stale
+        solver.factors = factors
+    else:
+
+        def lu(a: _Scaled):
+            counts.nlu += 1
+            return _lu(a, backend)
+
+        def solve_lu(lu, b: np.ndarray) -> np.ndarray:
+            counts.nsolve = getattr(counts, "nsolve", 0) + 1
+            return _solve(lu, b)
+
+        solver.solve_lu = solve_lu
 
     solver.jac = jac
     solver.jac_update = foam.reslope
     solver.J = jac(solver.t, solver.y)
     solver.lu = lu
-    solver.solve_lu = _solve
     solver.I = _Identity(foam.n)
+
+
+def _solve_stale(lu: reuse.StaleLU, b: np.ndarray) -> np.ndarray:
+    return lu.solve(b)

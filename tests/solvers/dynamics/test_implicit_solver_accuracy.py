@@ -1,6 +1,6 @@
 """The evolver's implicit solver (FoamBDF, structured Jacobian, sparse LU) integrates the same ODE as an independent
 high-accuracy integrator (scipy's Radau with a finite-difference Jacobian) to within the tolerance it was asked for,
-with the direct LU and with the iterative (GMRES + incomplete LU) linear solve."""
+with the direct LU, with GMRES on the last LU (reuse) and with the iterative (GMRES + incomplete LU) linear solve."""
 
 import functools
 
@@ -47,7 +47,14 @@ def _reference(model: str) -> tuple[fm.FoamMesh, fm.FoamMesh, np.ndarray]:
 
 
 @pytest.mark.parametrize(
-    ("model", "linear_solver"), [("paper", "direct"), ("variational", "direct"), ("paper", "iterative")]
+    ("model", "linear_solver"),
+    [
+        ("paper", "direct"),
+        ("variational", "direct"),
+        ("paper", "reuse"),
+        ("variational", "reuse"),
+        ("paper", "iterative"),
+    ],
 )
 def test_driven_foam_matches_an_independent_tight_integrator(model, linear_solver):
     start, ref_mesh, xy0 = _reference(model)

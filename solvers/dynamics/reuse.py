@@ -89,13 +89,15 @@ class StaleLU:
     def __init__(self, factors: Factors, data: np.ndarray, matrix: sp.csr_matrix, n: int) -> None:
         self.factors, self.data, self.matrix, self.n = factors, data, matrix, n
         self.last_iterations = 0
+        self._blocks: tuple[sp.csr_matrix, sp.csr_matrix, sp.csr_matrix] | None = None  # made at the first product
 
     def apply(self, x: np.ndarray) -> np.ndarray:
-        """``(I - c J) x`` (the pressure change ``z = A21 x`` eliminated)."""
-        nb = self.matrix.shape[0] - self.n
-        v = self.matrix @ np.concatenate([x, np.zeros(nb)])
-        w = self.matrix @ np.concatenate([np.zeros(self.n), v[self.n :]])
-        return v[: self.n] + w[: self.n]
+        """``(I - c J) x = A11 x + A12 (A21 x)`` (the pressure change ``z = A21 x`` eliminated)."""
+        if self._blocks is None:
+            n, k = self.n, self.matrix
+            self._blocks = (k[:n, :n], k[:n, n:], k[n:, :n])
+        a11, a12, a21 = self._blocks
+        return a11 @ x + a12 @ (a21 @ x)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """``x`` with ``(I - c J) x = b``: the factors' own solve if they are of this matrix, else GMRES on them."""

@@ -163,7 +163,7 @@ def coarsen(
     run = _Run(mesh, params, out, vtk and vtk_format, {} if relax_method is None else {"method": relax_method})
     run.open_outside = open_outside
     run.predict = predictor and relax_method in (None, "newton")
-    run.relax()
+    run.relax(first=True)
     run.record(0.0)
     bar = tqdm(total=duration, unit="s", disable=not progress, desc="coarsen")
     t, next_rec = 0.0, rec_dt
@@ -237,8 +237,12 @@ class _Run:
                 self.series = SeriesWriter(self.out / "foam.pvd", background=True)
 
     # ------------------------------------------------------------ one step
-    def relax(self) -> None:
-        rep = relax(self.mesh, self.params, **self.relax_kw)
+    step_iterations = 150  # a step's relaxation starts near its equilibrium (1-10 Newton iterations, ~90 without
+    # the predictor on 10^4 bubbles); one that stalls near round-off stops here, counted in ``unconverged``
+
+    def relax(self, first: bool = False) -> None:
+        kw = self.relax_kw if first else {"max_iter": self.step_iterations, **self.relax_kw}
+        rep = relax(self.mesh, self.params, **kw)
         self.unconverged += not rep.converged
         self.relax_t1 += rep.t1_count
         self.newton += int(getattr(rep, "newton_iterations", 0))

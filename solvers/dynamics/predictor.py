@@ -32,15 +32,16 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 
 from foammesh import FoamMesh
-from solvers.dynamics.hessian import height_area_gradient
+from solvers.dynamics.hessian import _grads, film_derivatives, height_area_gradient
 from solvers.dynamics.newton_blocks import NewtonResult, ScaledFoam, chords, newton_step, step_cap, unrigid
 from solvers.dynamics.params import Params
 from solvers.dynamics.pardiso import PardisoLU, quiet_blas
 
 
-def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float = 1e-10, max_steps: int = 12,
+def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float = 1e-10, max_steps: int = 20,
             patch_force: float = 1e-3, order: tuple | None = None) -> dict[str, Any]:  # fmt: skip
     """Move ``mesh`` from the equilibrium at ``gas_ref`` towards the one at its own gas (module docstring).
 
@@ -59,7 +60,8 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
     max_steps : int
         Tangent, chord and Newton steps (one topology, one analysis of the matrix): a chord
         step (the last factorisation, the new gradient) while the steps cut the force by 4
-        or more, a fresh factorisation otherwise.
+        or more, a fresh factorisation otherwise; a chord step the line search refuses is
+        retaken as a fresh Newton step.
     patch_force : float
         Vertices with a force above this (in film tensions ``lambda g``) at ``gas_ref``, and
         their neighbours, are relaxed alone first.
@@ -101,16 +103,21 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
                 _, data, _, _, d2 = foam.assemble(mu)
         finally:
             mesh.gas[:] = gas_new
-        grad, _, area, d1, _ = foam.assemble(mu)
+        grad, area, d1, _ = _gradient(foam, mu)  # at the new gas; the matrix stays the one at gas_ref
         step = newton_step(lay, data, grad, d2, 0.0, foam.X, res)  # the tangent step: K at gas_ref
         corrector = foam.corrector()  # kept for all steps (a simplified Gauss-Newton)
         gmax = float(np.abs(grad).max())
+        chord = False  # the step at hand is a chord step (the last factor's)
         while step is not None and out["steps"] < max_steps:
             dq, gdq, _ = step
             if not _take(foam, params, dq, gdq, area, mu, corrector, small=gmax < 1e-6):
-                break
+                if not chord:
+                    break
+                grad, data, area, d1, d2 = foam.assemble(mu)  # a fresh matrix where the chord step failed
+                step, chord = newton_step(lay, data, grad, d2, 0.0, foam.X, res), False
+                continue
             out["steps"] += 1
-            grad, data, area, d1, d2_now = foam.assemble(mu)
+            grad, area, d1, d2_now = _gradient(foam, mu)  # the matrix only if a fresh Newton step follows
             g1 = float(np.abs(grad).max())
             out["residual"] = g1 * params.tension * params.gap
             tol = max(ftol, _floor(foam, area, d1))
@@ -124,12 +131,80 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
                 x = PardisoLU(lay.solver, lay.solver.generation).solve(rhs)
                 ok = np.all(np.isfinite(x)) and float(grad @ x[: lay.n]) < 0
                 step = (unrigid(lay, x[: lay.n], foam.X), x[lay.n :] / d2, 0.0) if ok else None
+                chord = True
             else:
-                d2 = d2_now
-                step = newton_step(lay, data, grad, d2, 0.0, foam.X, res)
+                grad, data, area, d1, d2 = foam.assemble(mu)
+                step, chord = newton_step(lay, data, grad, d2, 0.0, foam.X, res), False
             gmax = g1
     out["factorisations"] = res.factorisations
     return out
+
+
+@njit(cache=True)
+def _film_gradients(xy, origin, height, films, gl, gs):  # pragma: no cover - numba
+    """Gradients ``gl, gs (n, 5)`` of every film's length and signed area (as ``film_derivatives``'s, no Hessian)."""
+    for i in range(films.shape[0]):
+        f = films[i]
+        a, b = origin[2 * f], origin[2 * f + 1]
+        if xy[a, 0] == xy[b, 0] and xy[a, 1] == xy[b, 1]:
+            gl[i, :] = 0.0
+            gs[i, :] = 0.0
+            continue
+        _grads(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], height[f], gl[i], gs[i])
+
+
+def _gradient(foam: ScaledFoam, mu: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``foam.assemble(mu)`` without the matrix: gradient of ``Phi`` (scaled), areas, ``psi'``, ``psi''``.
+
+    A sixth of the cost (no complex-step Hessians): the chord steps need the gradient only.
+    """
+    lay = foam.lay
+    nfl = lay.films.size
+    gl, gs = np.empty((nfl, 5)), np.empty((nfl, 5))
+    _film_gradients(foam.X, foam.m.he_origin, foam.H, lay.films, gl, gs)
+    _, area = foam.values(foam.X, foam.H)
+    d1, d2 = foam.psi(area, mu)
+    d1e = np.r_[d1, 0.0]
+    k = d1e[lay.left] - d1e[lay.right]
+    slots = np.where(lay.idx_all >= 0, lay.idx_all, lay.n).ravel()  # fixed dofs land in the spare slot n
+    grad = np.bincount(slots, (gl + k[:, None] * gs).ravel(), lay.n + 1)
+    return grad[: lay.n], area, d1, d2
+
+
+def _patch_system(foam: ScaledFoam, mu: np.ndarray, fidx: np.ndarray, dofs: np.ndarray,
+                  bub: np.ndarray) -> tuple[np.ndarray, ...]:  # fmt: skip
+    """A patch's gradient at ``dofs``, dense Hessian block ``W``, ``G^T`` (dofs x ``bub``), areas and ``psi''``,
+    from its films ``fidx`` (layout indices: every film with a patch vertex) only: no film outside has a dof of
+    the patch."""
+    lay = foam.lay
+    films = lay.films[fidx]
+    n = films.size
+    gl, gs = np.empty((n, 5)), np.empty((n, 5))
+    hl, hs = np.empty((n, 5, 5)), np.empty((n, 5, 5))
+    film_derivatives(foam.X, foam.m.he_origin, foam.H, films, gl, gs, hl, hs)
+    _, area = foam.values(foam.X, foam.H)
+    d1, d2 = foam.psi(area, mu)
+    d1e = np.r_[d1, 0.0]
+    left, right = lay.left[fidx], lay.right[fidx]
+    k = d1e[left] - d1e[right]
+    local = np.full(lay.n + 1, -1, dtype=np.int64)
+    local[dofs] = np.arange(dofs.size)
+    li = local[np.where(lay.idx[fidx] >= 0, lay.idx[fidx], lay.n)]  # (n, 5) patch index, -1 off the patch
+    on = li >= 0
+    g = np.bincount(li[on], (gl + k[:, None] * gs)[on], dofs.size)
+    w = hl + k[:, None, None] * hs
+    pair = on[:, :, None] & on[:, None, :]
+    rows = np.broadcast_to(li[:, :, None], w.shape)[pair]
+    cols = np.broadcast_to(li[:, None, :], w.shape)[pair]
+    wd = np.bincount(rows * dofs.size + cols, w[pair], dofs.size**2).reshape(dofs.size, dofs.size)
+    bpos = np.full(lay.nb + 1, -1, dtype=np.int64)
+    bpos[bub] = np.arange(bub.size)
+    gt = np.zeros((dofs.size, bub.size))
+    for side, sign in ((left, 1.0), (right, -1.0)):
+        col = np.broadcast_to(bpos[np.where(side >= 0, side, lay.nb)][:, None], li.shape)
+        m = on & (col >= 0)
+        np.add.at(gt, (li[m], col[m]), sign * gs[m])
+    return g, 0.5 * (wd + wd.T), gt, area, d2
 
 
 def _carry_order(order: tuple | None, mesh: FoamMesh) -> np.ndarray | None:
@@ -233,15 +308,9 @@ def _relax_patches(foam: ScaledFoam, params: Params, hot: np.ndarray, mu: np.nda
     radius = 0.1
     it = 0
     for it in range(1, iters + 1):
-        grad, data, area, _, d2 = foam.assemble(mu)
-        g = grad[dofs]
+        g, w, gt, area, d2 = _patch_system(foam, mu, fidx, dofs, bub)  # gt = G^T: d area / d dof
         if float(np.abs(g).max()) < tol:
             return it - 1
-        k = sp.csr_matrix((data, lay.indices, lay.indptr), shape=(lay.size, lay.size))
-        rows_k = k[dofs]
-        w = rows_k[:, dofs].toarray()
-        w = w + np.triu(w, 1).T
-        gt = rows_k[:, lay.n + bub].toarray()  # G^T: d area / d dof
         h = w + (gt * d2[bub]) @ gt.T
         dq_s = _shifted_solve(h, -g)
         if dq_s is None:

@@ -62,6 +62,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 from numba import njit
 
+from . import arcs
 from .errors import T1Error
 
 if TYPE_CHECKING:
@@ -404,11 +405,10 @@ def t2(mesh: FoamMesh, bubble: int) -> T2Event:
     nbrs = [int(mesh.he_bubble[h ^ 1]) for h in e]
     if len(set(nbrs)) != 3:
         raise T1Error(f"T2 refused: the neighbours of bubble {b} are not three distinct faces")
-    sides = mesh.bubble_sides()
-    for n in nbrs:
-        if n < nb and sides[n] <= 2:
-            raise T1Error(f"T2 refused: neighbour {n} of bubble {b} has only {sides[n]} sides")
-    pos = mesh.bubble_centroids()[b].copy()
+    for n in nbrs:  # the neighbours' side counts and the centroid from their own half-edges (no whole-mesh pass)
+        if n < nb and (sides_n := _cycle_length(mesh, int(mesh.b_halfedge[n]))) <= 2:
+            raise T1Error(f"T2 refused: neighbour {n} of bubble {b} has only {sides_n} sides")
+    pos = _face_centroid(mesh, e)
 
     keep = verts[0]
     # Each neighbour's cycle skips the removed film: prev(twin) -> next(twin).
@@ -439,6 +439,23 @@ def t2(mesh: FoamMesh, bubble: int) -> T2Event:
     mesh.b_halfedge[b] = -1
     mesh.gas[b] = 0.0
     return T2Event(b, keep, (verts[1], verts[2]), tuple(h >> 1 for h in e), tuple(nbrs), pos)  # type: ignore[arg-type]
+
+
+def _cycle_length(mesh: FoamMesh, start: int) -> int:
+    """Half-edges in the face cycle through half-edge ``start``."""
+    n, h = 1, int(mesh.he_next[start])
+    while h != start:
+        n, h = n + 1, int(mesh.he_next[h])
+    return n
+
+
+def _face_centroid(mesh: FoamMesh, halfedges: list[int]) -> np.ndarray:
+    """Exact centroid of the face bounded by ``halfedges``: :meth:`FoamMesh.bubble_centroids`'s value for it,
+    bit for bit (the same half-edges, reference point and order), without the pass over every face."""
+    face = np.full(mesh.he_bubble.shape[0], -1, dtype=mesh.he_bubble.dtype)
+    face[halfedges] = 0
+    a, sx, sy = arcs.face_moments(mesh.xy, mesh.he_origin, face, mesh.height, 1)
+    return np.array([sx[0] / a[0], sy[0] / a[0]])
 
 
 def compact(mesh: FoamMesh) -> dict[str, np.ndarray]:

@@ -11,9 +11,9 @@ outside, at the end), ``von_neumann_rel_error`` (the largest ``|dA/dt - kappa (n
 over the interior bubbles of the relaxed start, measured over one short gas step), and the
 scaling-state figures: ``growth_over_kappa`` (slope of the mean area over the last half of
 the run, in units of kappa), ``growth_r2`` (its linearity), ``mu2_series`` (per frame),
-``steps``, ``cpu_s`` (the coarsening's CPU time, all threads), ``relax_s`` (first relaxation),
-``gas_drift``. ``--out DIR`` keeps the run for
-``foam analyze DIR``.
+``steps``, ``step_fraction``, ``cpu_s`` (the coarsening's CPU time, all threads), ``cpu_per_step_s``,
+``relax_s`` (first relaxation), ``gas_drift``, ``unconverged`` (step relaxations stopped at their
+iteration cap). ``--out DIR`` keeps the run for ``foam analyze DIR``.
 """
 
 from __future__ import annotations
@@ -101,12 +101,14 @@ def run_coarsen_bench(args: argparse.Namespace) -> int:
     r2 = float(np.corrcoef(traj.time[late], mean_area[late])[0, 1] ** 2) if late.sum() >= 3 else float("nan")
     out = {
         "bubbles": n0, "boundary": args.boundary, "air": bool(args.air), "load": os.getloadavg()[0],
-        "wall_s": wall, "cpu_s": cpu, "relax_s": relax_s, "steps": s["steps"],
+        "wall_s": wall, "cpu_s": cpu, "cpu_per_step_s": cpu / max(s["steps"], 1), "relax_s": relax_s,
+        "steps": s["steps"],
         "t2_count": s["t2_count"], "t1_count": s["t1_count"], "bubbles_left": mesh.n_bubbles,
         "mu2_start": mu2_0, "mu2": interior_mu2(mesh), "von_neumann_rel_error": vn,
         "growth_over_kappa": float(fit[0] / kappa), "growth_r2": r2, "time_s": float(traj.time[-1]),
         "time_over_a0_kappa": float(traj.time[-1] * kappa / a0), "gas_drift": s["gas_drift"],
         "failed_relaxations": s["failed_relaxations"], "frozen": s["frozen"], "refused": s["refused"],
+        "unconverged": s["unconverged"], "step_fraction": args.step_fraction,
         "mu2_series": [round(interior_mu2_frame(traj, k), 4) for k in range(traj.n_frames)],
     }  # fmt: skip
     print(f"{n0} -> {mesh.n_bubbles} bubbles in {wall:.1f} s ({s['steps']} steps, {s['t2_count']} T2s); "

@@ -110,7 +110,7 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
         chord = False  # the step at hand is a chord step (the last factor's)
         while step is not None and out["steps"] < max_steps:
             dq, gdq, _ = step
-            if not _take(foam, params, dq, gdq, area, mu, corrector, small=gmax < 1e-6):
+            if not _take(foam, params, dq, gdq, area, mu, corrector, slope=float(grad @ dq)):
                 if not chord:
                     break
                 grad, data, area, d1, d2 = foam.assemble(mu)  # a fresh matrix where the chord step failed
@@ -244,18 +244,25 @@ def _floor(foam: ScaledFoam, area: np.ndarray, d1: np.ndarray) -> float:
 
 
 def _take(foam: ScaledFoam, params: Params, dq: np.ndarray, gdq: np.ndarray, area: np.ndarray, mu: np.ndarray,
-          corrector: object, radius: float = np.inf, small: bool = False) -> bool:  # fmt: skip
+          corrector: object, radius: float = np.inf, slope: float = -np.inf) -> bool:  # fmt: skip
     """Take ``dq`` (capped by ``radius`` and so no film shrinks below half the T1 length, halved until ``Phi``
-    falls) into the mesh; False if no step of up to 8 halvings lowers ``Phi``."""
+    falls) into the mesh; False if no step of up to 8 halvings lowers ``Phi``.
+
+    ``Phi`` is a sum over every film, known to ~1e-13 of the total length: a Newton step whose predicted
+    fall (``|slope| = |grad . dq|`` and less) is below that round-off cannot show a fall, so its first
+    (capped) trial is then kept if ``Phi`` rises by no more than the round-off. On 10^4 bubbles that is a
+    force of ~1e-5 film tensions, well above the convergence criterion (the old test, forces below 1e-6,
+    stopped the predictor there and left the last digits to relax)."""
     chord0 = chords(foam)
     cap, _ = step_cap(foam, dq, np.minimum(0.5 * params.t1_length / foam.l0, 0.5 * chord0))
     alpha = min(cap, radius / max(float(np.abs(dq).max()), 1e-300))
     length0, _ = foam.values(foam.X, foam.H)
     noise = 1e-13 * (1.0 + float(np.sum(length0)))  # as minimise's: a converging step may not show a fall
-    for _ in range(8):
+    blind = abs(slope) <= noise
+    for k in range(8):
         X, H, length1, area1 = foam.trial(dq, alpha, area + alpha * gdq, corrector)
         dphi = float(np.sum(length1 - length0)) + foam.dpsi(area, area1, mu)
-        if dphi < 0 or (dphi <= noise and alpha == 1.0 and small):
+        if dphi < 0 or (dphi <= noise and k == 0 and blind):
             foam.X, foam.H = X, H
             foam.write()
             return True

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 from numba import njit
+from scipy.sparse.csgraph import connected_components
 
 from foammesh import FoamMesh
 from solvers.dynamics.hessian import _grads, film_derivatives, height_area_gradient
@@ -314,14 +315,20 @@ def _relax_patches(foam: ScaledFoam, params: Params, hot: np.ndarray, mu: np.nda
     gh_films = lay.films[fidx]
     radius = 0.1
     it = 0
+    parts: list[tuple[np.ndarray, np.ndarray]] | None = None
     for it in range(1, iters + 1):
         g, w, gt, area, d2 = _patch_system(foam, mu, fidx, dofs, bub)  # gt = G^T: d area / d dof
         if float(np.abs(g).max()) < tol:
             return it - 1
-        h = w + (gt * d2[bub]) @ gt.T
-        dq_s = _shifted_solve(h, -g)
-        if dq_s is None:
-            return it
+        if parts is None:
+            parts = _patch_parts(w, gt)
+        dq_s = np.zeros(dofs.size)
+        for rows, cols in parts:  # each patch alone: its own dense block and shift
+            gc = gt[np.ix_(rows, cols)]
+            x = _shifted_solve(w[np.ix_(rows, rows)] + (gc * d2[bub[cols]]) @ gc.T, -g[rows])
+            if x is None:
+                return it
+            dq_s[rows] = x
         dq = np.zeros(lay.n)
         dq[dofs] = dq_s
         gdq = np.zeros(lay.nb)
@@ -343,6 +350,22 @@ def _relax_patches(foam: ScaledFoam, params: Params, hot: np.ndarray, mu: np.nda
         moved = float(np.abs(foam.X - moved_before).max())
         radius = min(1.0, max(radius, 2.0 * moved))
     return it
+
+
+def _patch_parts(w: np.ndarray, gt: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The separate patches of a patch system: its dofs coupled by a film (``w``) or a bubble (``gt``), as
+    (dof rows, bubble columns) per connected part. Patches a foam apart are solved apart: a dense block per
+    patch, not one over all of them (cubic in the vertices where ~40 bubbles vanished in a step)."""
+    nd, nbub = gt.shape
+    r, c = np.nonzero(w)
+    gr, gc = np.nonzero(gt)
+    graph = sp.coo_matrix((np.ones(r.size + gr.size), (np.r_[r, gr], np.r_[c, nd + gc])), shape=(nd + nbub,) * 2)
+    _, label = connected_components(graph, directed=False)
+    parts = []
+    for lab in np.unique(label[:nd]):
+        rows = np.flatnonzero(label[:nd] == lab)
+        parts.append((rows, np.flatnonzero(label[nd:] == lab)))
+    return parts
 
 
 def _shifted_solve(h: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:

@@ -229,10 +229,10 @@ def minimise(
                     fresh.update(dict.fromkeys(flipped, 2))
                     mu_slot[:] = 0.0
                     mu_slot[foam.lay.bubbles] = mu
-                    rebuilds += 1
                     solver = foam.lay.solver
-                    perm = solver.perm if solver is not None and rebuilds % 8 else None  # METIS afresh now and then
-                    foam = ScaledFoam(mesh, params, x0, l0, tg, perm)
+                    perm = solver.perm if solver is not None and (rebuilds + 1) % 8 else None  # METIS now and then
+                    foam = ScaledFoam(mesh, params, x0, l0, tg, perm, previous=foam)
+                    rebuilds += not foam.lay.reused
                     mu = mu_slot[foam.lay.bubbles]  # the shift and the trust radius carry over
             if snap is None or not strict:  # the guarded pass ended, or the unguarded one
                 break

@@ -57,6 +57,10 @@ class ScaledFoam:
         Scaled target areas per bubble slot (fixed areas), or None (fixed gas).
     perm : ndarray, optional
         A fill-reducing order for :class:`solvers.dynamics.saddle.SaddleLayout`.
+    previous : ScaledFoam, optional
+        The state before a batch of T1s: its layout's pattern and PARDISO analysis are
+        kept if they hold the new topology (films shorter than :attr:`SPARE` T1 lengths
+        get room for their T1 in every new pattern).
 
     Attributes
     ----------
@@ -66,12 +70,17 @@ class ScaledFoam:
         The unknowns' numbering and the augmented matrix's pattern.
     """
 
+    lay: SaddleLayout
+
     def __init__(self, mesh: FoamMesh, params: Params, x0: np.ndarray, l0: float, targets: np.ndarray | None,
-                 perm: np.ndarray | None = None) -> None:  # fmt: skip
+                 perm: np.ndarray | None = None, previous: ScaledFoam | None = None) -> None:  # fmt: skip
         self.m, self.p, self.x0, self.l0 = mesh, params, x0, l0
         self.targets = targets  # scaled areas per bubble slot, or None (fixed gas)
-        self.lay = SaddleLayout(mesh, perm)
         self.read()
+        films = mesh.film_ids()
+        ends = mesh.he_origin.reshape(-1, 2)[films]
+        spare = films[np.hypot(*(self.X[ends[:, 1]] - self.X[ends[:, 0]]).T) < self.SPARE * params.t1_length / l0]
+        self.lay = SaddleLayout(mesh, perm, None if previous is None else previous.lay, spare)
         # Two films of a vertex meeting again closer to it than the T1 length: below the Plateau borders'
         # size, where the model resolves nothing (a new film turning into place after a T1), not a tangle.
         self.near = max(params.t1_length / l0, 1e-9 * float(np.ptp(self.X[mesh.vertex_ids()], axis=0).max(initial=0.0)))
@@ -134,6 +143,9 @@ class ScaledFoam:
         v0 = p.gap * l0**2 * a0
         du = -gas * lx if p.gamma == 1.0 else gas * v0 ** (1 - p.gamma) * np.expm1((1 - p.gamma) * lx) / (p.gamma - 1)
         return float(np.sum(du + p.p_ext * p.gap * l0**2 * da) / scale)
+
+    #: Films shorter than this many T1 lengths get room in the matrix's pattern for their T1 (SaddleLayout's spare).
+    SPARE = 2.0
 
     rho = 1e4  # the fixed areas' stiffness, in units of the Laplace pressure lambda / l0
 

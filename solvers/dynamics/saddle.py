@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 from scipy.sparse.linalg import SuperLU, splu
 
 from foammesh import FoamMesh
@@ -30,6 +31,17 @@ class SaddleLayout:
         bubbles the multiplier rows.
     perm : ndarray, optional
         A fill-reducing order of a previous, nearly equal pattern (same size) for PARDISO.
+    previous : SaddleLayout, optional
+        The layout of the topology before a batch of T1s. If it numbers the same
+        vertices, films and bubbles and its pattern holds every entry of this
+        topology, its pattern and PARDISO analysis are kept (:attr:`reused`); the
+        previous layout's factorisation is then gone. (The pattern holds the gauge's
+        entries too, as zeros, so a new gauge does not change it.)
+    spare : ndarray, optional
+        Film ids whose T1 the pattern should already hold (e.g. the short films): the
+        entries a T1 of each would create (its two end faces coupled to its unknowns,
+        each neighbour film's far vertex and height coupled to the film's other end)
+        are stored as zeros, so a later layout can keep this pattern's analysis.
 
     Attributes
     ----------
@@ -39,27 +51,38 @@ class SaddleLayout:
         The free vertex ids, live film ids and live bubble ids, in unknown order.
     idx : ndarray
         ``(films, 5)`` unknown index of every film's ``(xa, ya, xb, yb, h)`` (-1: held).
+    reused : bool
+        Whether the pattern and analysis of ``previous`` were kept.
     """
 
-    def __init__(self, mesh: FoamMesh, perm: np.ndarray | None = None) -> None:
+    indptr: np.ndarray
+    indices: np.ndarray
+    solver: pardiso.Pardiso | None
+
+    def __init__(self, mesh: FoamMesh, perm: np.ndarray | None = None, previous: SaddleLayout | None = None,
+                 spare: np.ndarray | None = None) -> None:  # fmt: skip
         nv = mesh.xy.shape[0]
         free = (mesh.v_halfedge >= 0) & ~mesh.pinned
         self.free = np.flatnonzero(free)
+        self.films = mesh.film_ids()
+        self.bubbles = mesh.bubble_ids()
+        same = (
+            previous is not None
+            and np.array_equal(previous.free, self.free)
+            and np.array_equal(previous.films, self.films)
+            and np.array_equal(previous.bubbles, self.bubbles)
+        )
+        self.gauge = gauge(mesh, self.free) if not (mesh.pinned & (mesh.v_halfedge >= 0)).any() else []
         vdof = np.full(nv, -1, dtype=np.int64)
         vdof[self.free] = 2 * np.arange(self.free.size)
-        self.gauge = gauge(mesh, self.free) if not (mesh.pinned & (mesh.v_halfedge >= 0)).any() else []
-        self.films = mesh.film_ids()
         nfl = self.films.size
         self.n = n = 2 * self.free.size + nfl
         ends = mesh.he_origin.reshape(-1, 2)[self.films]
-        va, vb = vdof[ends[:, 0]], vdof[ends[:, 1]]
-        idx = np.column_stack([va, np.where(va >= 0, va + 1, -1), vb, np.where(vb >= 0, vb + 1, -1),
-                               2 * self.free.size + np.arange(nfl)])  # fmt: skip
+        idx = _film_dofs(vdof, ends, 2 * self.free.size + np.arange(nfl))
         self.idx_all = idx.copy()  # every free dof (the gradient)
-        for dof in self.gauge:  # held still: out of the matrix (a zero step there)
-            idx[idx == dof] = -1
+        self.unit_rows = np.array(self.gauge, dtype=np.int64)  # identity rows of the gauge dofs
+        idx[np.isin(idx, self.unit_rows)] = -1  # the gauge is held still: out of the matrix (a zero step there)
         self.idx = idx
-        self.bubbles = mesh.bubble_ids()
         self.nb = nb = self.bubbles.size
         bmap = np.full(mesh.b_halfedge.size, -1, dtype=np.int64)
         bmap[self.bubbles] = np.arange(nb)
@@ -67,33 +90,29 @@ class SaddleLayout:
         self.left, self.right = bmap[faces[:, 0]], bmap[faces[:, 1]]
         self.left_slot = np.where(self.left >= 0, self.left, nb)  # the outside in a spare slot nb
         self.right_slot = np.where(self.right >= 0, self.right, nb)
-        size = n + nb
-        # W: the 25 (j, k) pairs of every film with both dofs free, upper triangle.
+        self.size = size = n + nb
+        # W: the 25 (j, k) pairs of every film with both dofs free, upper triangle; G^T: (dof, n + bubble).
         r = np.repeat(idx, 5, axis=1)
         c = np.tile(idx, (1, 5))
         self.w_mask = (r >= 0) & (c >= 0) & (r <= c)
-        wr, wc = r[self.w_mask], c[self.w_mask]
-        # G^T in the upper right: (dof, n + bubble) for each side of every film.
-        g_rows, g_cols, self.g_masks = [], [], []
-        for side in (self.left, self.right):
-            m = (idx >= 0) & (side >= 0)[:, None]
-            self.g_masks.append(m)
-            g_rows.append(idx[m])
-            g_cols.append(n + np.broadcast_to(side[:, None], idx.shape)[m])
-        d = np.arange(size)
-        self.unit_rows = np.array(self.gauge, dtype=np.int64)  # identity rows of the gauge dofs
-        rows = np.concatenate([wr, *g_rows, d])
-        cols = np.concatenate([wc, *g_cols, d])
-        pat = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(size, size))
-        pat.sum_duplicates()  # sorted, unique
-        self.indptr, self.indices = pat.indptr.astype(np.int64), pat.indices.astype(np.int64)
-        keys = np.repeat(np.arange(size, dtype=np.int64), np.diff(self.indptr)) * size + self.indices
-        self.pos_w = np.searchsorted(keys, wr * size + wc)
-        self.pos_g = [np.searchsorted(keys, r_ * size + c_) for r_, c_ in zip(g_rows, g_cols, strict=True)]
-        self.pos_d = np.searchsorted(keys, d * size + d)
-        self.size = size
+        self.g_masks = [(idx >= 0) & (side >= 0)[:, None] for side in (self.left, self.right)]
+        sides = np.column_stack([self.left, self.right])
+        self.reused = False
+        if same and previous is not None:
+            pos = _positions(previous.indptr, previous.indices, idx, sides, n, size)
+            if pos is not None:
+                self.indptr, self.indices, self.solver = previous.indptr, previous.indices, previous.solver
+                self.pos_w, self.pos_g, self.pos_d = pos
+                self.reused = True
+                self._lu: pardiso.PardisoLU | SuperLU | None = None
+                return
+        vidx, vsides = _spare_films(mesh, vdof, bmap, spare, self.idx_all, self.films)
+        self.indptr, self.indices = _pattern(np.r_[self.idx_all, vidx], np.r_[sides, vsides], n, nb)
+        pos = _positions(self.indptr, self.indices, idx, sides, n, size)
+        assert pos is not None  # the pattern was built from these entries
+        self.pos_w, self.pos_g, self.pos_d = pos
         # A T1 changes a few entries: the previous topology's fill-reducing order (``perm``) still serves.
-        self._lu: pardiso.PardisoLU | SuperLU | None = None
+        self._lu = None
         self.solver = pardiso.Pardiso(self.indptr, self.indices, mtype=-2, perm=perm) if pardiso.available() else None
 
     def solve(self, data: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray | None, bool]:
@@ -138,3 +157,165 @@ def gauge(mesh: FoamMesh, free: np.ndarray) -> list[int]:
     j = int(np.argmax(np.hypot(*(xy - xy[i]).T)))
     dx, dy = np.abs(xy[j] - xy[i])
     return [2 * i, 2 * i + 1, 2 * j + (1 if dx >= dy else 0)]
+
+
+def _film_dofs(vdof: np.ndarray, ends: np.ndarray, hdof: np.ndarray) -> np.ndarray:
+    """``(films, 5)`` unknowns ``(xa, ya, xb, yb, h)`` of films with end vertices ``ends`` (-1: a held vertex)."""
+    va, vb = vdof[ends[:, 0]], vdof[ends[:, 1]]
+    return np.column_stack([va, np.where(va >= 0, va + 1, -1), vb, np.where(vb >= 0, vb + 1, -1), hdof])
+
+
+def _spare_films(mesh: FoamMesh, vdof: np.ndarray, bmap: np.ndarray, spare: np.ndarray | None, idx: np.ndarray,
+                 films: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """Unknowns and faces of the "films" a T1 of each ``spare`` film (trivalent ends) would make.
+
+    A T1 of film ``f = (a, b)`` gives ``f`` the two faces at its ends, and moves one
+    neighbour film from each end to the other end: so ``f`` with its end faces, and
+    every neighbour film with its near end replaced by ``f``'s other end.
+    """
+    empty = np.zeros((0, 5), dtype=np.int64), np.zeros((0, 2), dtype=np.int64)
+    if spare is None or not len(spare):
+        return empty
+    f = np.unique(np.asarray(spare, dtype=np.int64))
+    f = f[(f >= 0) & (f < mesh.height.size)]
+    f = f[mesh.he_origin[2 * f] >= 0]
+    nxt, org = mesh.he_next, mesh.he_origin
+    g1 = nxt[2 * f + 1]  # leaving a = origin(2f)
+    g2 = nxt[g1 ^ 1]
+    g3 = nxt[2 * f]  # leaving b
+    g4 = nxt[g3 ^ 1]
+    tri = (nxt[g2 ^ 1] == 2 * f) & (nxt[g4 ^ 1] == 2 * f + 1)
+    f, g1, g2, g3, g4 = f[tri], g1[tri], g2[tri], g3[tri], g4[tri]
+    if not f.size:
+        return empty
+    row = np.searchsorted(films, f)  # the films' unknown rows
+    a, b = org[2 * f], org[2 * f + 1]
+    ends, hd, fc = [np.column_stack([a, b])], [idx[row, 4]], [np.column_stack([mesh.he_bubble[g2], mesh.he_bubble[g4]])]
+    for g, other in ((g1, b), (g2, b), (g3, a), (g4, a)):
+        film = g // 2
+        ends.append(np.column_stack([org[g ^ 1], other]))
+        hd.append(idx[np.searchsorted(films, film), 4])
+        fc.append(mesh.he_bubble.reshape(-1, 2)[film])
+    vidx = _film_dofs(vdof, np.concatenate(ends), np.concatenate(hd))
+    faces = np.concatenate(fc)
+    return vidx, np.where(faces >= 0, bmap[np.maximum(faces, 0)], -1)
+
+
+@njit(cache=True)
+def _pattern(idx: np.ndarray, sides: np.ndarray, n: int, nb: int) -> tuple[np.ndarray, np.ndarray]:
+    """The upper triangle (CSR, sorted, whole diagonal) of the films' ``W`` blocks and ``G^T`` entries.
+
+    ``idx`` ``(m, 5)`` unknowns of each film (-1: held), ``sides`` ``(m, 2)`` its two
+    bubbles' rows (-1: the outside); the bubble rows hold their diagonal only.
+    """
+    m = idx.shape[0]
+    size = n + nb
+    start = np.zeros(n + 1, dtype=np.int64)
+    for i in range(m):
+        for j in range(5):
+            if idx[i, j] >= 0:
+                start[idx[i, j] + 1] += 1
+    for r in range(n):
+        start[r + 1] += start[r]
+    inc = np.empty(start[n], dtype=np.int64)
+    fill = start[:n].copy()
+    most = 0
+    for i in range(m):
+        for j in range(5):
+            d = idx[i, j]
+            if d >= 0:
+                inc[fill[d]] = i
+                fill[d] += 1
+    for r in range(n):
+        most = max(most, start[r + 1] - start[r])
+    indptr = np.zeros(size + 1, dtype=np.int64)
+    indices = np.empty(7 * start[n] + size, dtype=np.int64)
+    mark = np.full(size, -1, dtype=np.int64)
+    row = np.empty(7 * most + 1, dtype=np.int64)
+    p = 0
+    for r in range(n):
+        k = 1
+        row[0] = r
+        mark[r] = r
+        for t in range(start[r], start[r + 1]):
+            i = inc[t]
+            for j in range(7):
+                c = idx[i, j] if j < 5 else (n + sides[i, j - 5] if sides[i, j - 5] >= 0 else -1)
+                if c > r and mark[c] != r:
+                    mark[c] = r
+                    row[k] = c
+                    k += 1
+        row[:k].sort()
+        indices[p : p + k] = row[:k]
+        p += k
+        indptr[r + 1] = p
+    for r in range(n, size):
+        indices[p] = r
+        p += 1
+        indptr[r + 1] = p
+    return indptr, indices[:p].copy()
+
+
+@njit(cache=True)
+def _find(indptr: np.ndarray, indices: np.ndarray, r: int, c: int) -> int:
+    """Position of ``(r, c)`` in the CSR pattern, -1 if it holds no such entry."""
+    lo, hi = indptr[r], indptr[r + 1]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if indices[mid] < c:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo if lo < indptr[r + 1] and indices[lo] == c else -1
+
+
+@njit(cache=True)
+def _lookup(indptr, indices, idx, sides, n, size, pos_w, pos_g0, pos_g1, pos_d):
+    """Fill the entries' positions (see :func:`_positions`); False if the pattern lacks one."""
+    t = 0
+    t0 = 0
+    t1 = 0
+    for i in range(idx.shape[0]):
+        for j in range(5):
+            r = idx[i, j]
+            for k in range(5):
+                c = idx[i, k]
+                if r >= 0 and c >= 0 and r <= c:
+                    pos_w[t] = _find(indptr, indices, r, c)
+                    if pos_w[t] < 0:
+                        return False
+                    t += 1
+        for j in range(5):
+            r = idx[i, j]
+            if r < 0:
+                continue
+            if sides[i, 0] >= 0:
+                pos_g0[t0] = _find(indptr, indices, r, n + sides[i, 0])
+                if pos_g0[t0] < 0:
+                    return False
+                t0 += 1
+            if sides[i, 1] >= 0:
+                pos_g1[t1] = _find(indptr, indices, r, n + sides[i, 1])
+                if pos_g1[t1] < 0:
+                    return False
+                t1 += 1
+    for r in range(size):
+        pos_d[r] = _find(indptr, indices, r, r)
+        if pos_d[r] < 0:
+            return False
+    return True
+
+
+def _positions(indptr: np.ndarray, indices: np.ndarray, idx: np.ndarray, sides: np.ndarray, n: int,
+               size: int) -> tuple[np.ndarray, list[np.ndarray], np.ndarray] | None:  # fmt: skip
+    """Where every film's ``W`` entry (row-major over its 5 x 5 block, upper triangle), its ``G^T`` entries
+    (left face, right face; row-major over its 5 unknowns) and every diagonal entry lie in the pattern's data;
+    None if the pattern lacks one."""
+    ok = idx >= 0
+    nw = int(np.sum(ok.sum(1) * (ok.sum(1) + 1) // 2))
+    ng = [int(np.sum(ok.sum(1)[side >= 0])) for side in (sides[:, 0], sides[:, 1])]
+    pos_w, pos_g0, pos_g1 = np.empty(nw, np.int64), np.empty(ng[0], np.int64), np.empty(ng[1], np.int64)
+    pos_d = np.empty(size, np.int64)
+    if not _lookup(indptr, indices, idx, sides, n, size, pos_w, pos_g0, pos_g1, pos_d):
+        return None
+    return pos_w, [pos_g0, pos_g1], pos_d

@@ -31,11 +31,16 @@ GMRES_RESTART, GMRES_RESTARTS = 60, 5
 #: solve: none (it was slower than the direct LU at every size measured, 10^3 to 10^5 bubbles).
 ITERATIVE_FROM = float("inf")
 #: Unknowns of the augmented system from which ``"auto"`` solves on the last factorisation
-#: (:mod:`solvers.dynamics.reuse`) instead of factoring every step matrix: all sizes. Measured
-#: (``foam bench cycles --bubbles 300 --cycles 1 --radius-change 1``, load 17-19): CPU 55.2 s with
-#: 802 LUs direct, 48.8 s with 307 LUs and 7657 GMRES iterations reusing; the gain grows with the
-#: LU's cost over a solve's.
-REUSE_FROM = 0
+#: (:mod:`solvers.dynamics.reuse`) instead of factoring every step matrix (~2·10^4 bubbles; 8
+#: unknowns a bubble). The gain grows with the LU's cost over a GMRES iteration's. Measured on an
+#: idle machine: ``foam bench cycles --bubbles 1000 --cycles 3 --radius-change 1`` takes 29.8 s wall
+#: direct (1488 LUs, 6258 solves, 1439 steps) and 42.1 s reusing (580 LUs, 15551 GMRES iterations,
+#: 1562 steps: the iterations cost more than the LUs they save, and the inexact solves cost steps);
+#: at 10^4 bubbles (``foam bench step --solver reuse``) an LU and its solve take 144 ms against 51 ms
+#: for a 3-iteration GMRES solve on older factors, which the ~3.5x fewer LUs of a cycle with T1s
+#: just pay for (a wash); at 10^5 (loaded) an LU takes 2.8 s against 0.16 s a solve. Under heavy
+#: load (17-19 on two cores) reuse was already ahead at 300 bubbles (CPU 48.8 against 55.2 s a cycle).
+REUSE_FROM = 150_000
 
 
 class IterativeLU:

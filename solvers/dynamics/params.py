@@ -92,8 +92,9 @@ class Params:
         GMRES preconditioned by the solver's last LU, a new LU only once the iterations
         cost one (:mod:`solvers.dynamics.reuse`); ``"iterative"`` GMRES preconditioned
         by an incomplete LU of the same matrix; ``"auto"`` chooses by size
-        (:func:`solvers.dynamics.krylov.choose`): ``"reuse"`` at every size (its rule
-        bounds it at twice the better of factoring and iterating).
+        (:func:`solvers.dynamics.krylov.choose`): ``"direct"`` below
+        :data:`solvers.dynamics.krylov.REUSE_FROM` unknowns (~2·10^4 bubbles), ``"reuse"``
+        from there, where an LU costs many GMRES iterations.
     """
 
     tension: float = 0.05

@@ -32,14 +32,6 @@ from __future__ import annotations
 import numpy as np
 
 from foammesh import FoamMesh
-from foammesh.crossings import first_crossing_in_faces
-
-
-def crossing(mesh: FoamMesh, xy: np.ndarray, height: np.ndarray, near: float) -> tuple[int, int] | None:
-    """Two films of one face that cross at positions ``xy`` (nv, 2) and heights ``height`` (nf,), both in m,
-    in ``mesh``'s topology, or None; meetings closer than ``near`` (m) to a vertex the two share do not count."""
-    f, g = first_crossing_in_faces(xy, mesh.he_origin, mesh.he_next, mesh.b_halfedge, height, float(near))
-    return None if f < 0 else (int(f), int(g))
 
 
 def _ends(mesh: FoamMesh, f: int) -> tuple[int, int]:

@@ -22,7 +22,7 @@ the target by a relative ~1e-3.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Container, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -134,6 +134,16 @@ class Custom:
 
 
 Protocol = RampHold | Sine | Custom
+
+
+def t2_heirs(around: Sequence[int], prescribed: Container[int]) -> list[int]:
+    """The bubbles that inherit, in equal shares, the gas of a bubble a T2 removed: of its neighbouring
+    bubbles ``around``, those whose gas no drive prescribes (all of them if every one is prescribed).
+
+    One rule for the mesh (:class:`solvers.dynamics.evolve.Evolver`) and the permeable gas ledger
+    (:class:`solvers.dynamics.gas_exchange.GasExchange`), so the two agree on where the gas went.
+    """
+    return [k for k in around if k not in prescribed] or list(around)
 
 
 def passive_diameter(mesh: FoamMesh, active: Sequence[int] | np.ndarray = ()) -> float:

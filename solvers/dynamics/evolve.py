@@ -31,10 +31,12 @@ from scipy.integrate import BDF
 from scipy.integrate._ivp.bdf import change_D
 
 from foammesh import FoamMesh, T1Error, T1Event, T2Event
+from foammesh.crossings import first_crossing
 from foammesh.topology import t1_code
 from solvers.dynamics.bdf import FoamBDF
 from solvers.dynamics.conserve import restore_areas
-from solvers.dynamics.contact import crossing, pressed_film, zip_films
+from solvers.dynamics.contact import pressed_film, zip_films
+from solvers.dynamics.drive import t2_heirs
 from solvers.dynamics.errors import SimulationError
 from solvers.dynamics.integrate import jacobian_sparsity
 from solvers.dynamics.params import Params
@@ -231,7 +233,7 @@ class Evolver:
         m, sysm, p = self.mesh, self.system, self.params
         nv, nf = sysm.nv, sysm.nf
         state = sysm.state() if loaded else y
-        pair = crossing(m, state[: 2 * nv].reshape(nv, 2), state[2 * nv : 2 * nv + nf], p.t1_length)
+        pair = first_crossing(m, state[: 2 * nv].reshape(nv, 2), state[2 * nv : 2 * nv + nf], p.t1_length)
         done = False
         for _ in range(8):
             if pair is None:
@@ -255,7 +257,7 @@ class Evolver:
                 restore_areas(m, bub, before[bub], within=around)
                 self.stats.zips += 1
             done = True
-            pair = crossing(m, np.nan_to_num(m.xy), m.height, p.t1_length)
+            pair = first_crossing(m, np.nan_to_num(m.xy), m.height, p.t1_length)
         if pair is not None:
             self.stats.crossings_left += 1
         return done
@@ -310,7 +312,7 @@ class Evolver:
             # The vanished bubble's gas and area go in equal shares to its free neighbouring bubbles
             # (those whose gas no drive prescribes; the films pass no gas, so none goes outside).
             # A bubble whose gas the drive prescribes takes it along (the drive was removing it).
-            free = [k for k in around if k not in self.prescribed] or around
+            free = t2_heirs(around, self.prescribed)
             if b in self.prescribed:
                 gas = area = 0.0
             for k in free:

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from foammesh import FoamMesh, T2Event
-from solvers.dynamics.drive import Drive
+from solvers.dynamics.drive import Drive, t2_heirs
 from solvers.dynamics.params import Params
 from solvers.dynamics.permeation import check_permeable, face_gas_rates
 from solvers.dynamics.system import FoamSystem
@@ -99,7 +99,7 @@ class GasExchange:
         gas = self.base[b] + (t - self.t_ref) * self.rate[b]  # an active bubble's: what diffused into it
         self.base[b] = self.rate[b] = 0.0
         around = [int(f) for f in event.neighbors if f < nb]
-        free = [f for f in around if not self.active[f]] or around
+        free = t2_heirs(around, set(np.flatnonzero(self.active).tolist()))
         for f in free:
             self.base[f] += gas / len(free)
 

@@ -171,6 +171,19 @@ def film_derivatives(xy, origin, height, films, gl, gs, hl, hs):
 
 
 @njit(cache=True)
+def film_gradients(xy, origin, height, films, gl, gs):
+    """:func:`film_derivatives`'s gradients ``gl, gs (n, 5)`` alone, without the Hessians (zeros for a zero chord)."""
+    for i in range(films.shape[0]):
+        f = films[i]
+        a, b = origin[2 * f], origin[2 * f + 1]
+        if xy[a, 0] == xy[b, 0] and xy[a, 1] == xy[b, 1]:
+            gl[i, :] = 0.0
+            gs[i, :] = 0.0
+            continue
+        _grads(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], height[f], gl[i], gs[i])
+
+
+@njit(cache=True)
 def complex_step_derivatives(xy, origin, height, films, gl, gs, hl, hs):
     """:func:`film_derivatives` with the Hessians by complex-step differentiation of the gradient (a check).
 

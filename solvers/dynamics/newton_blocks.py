@@ -20,7 +20,7 @@ from scipy.sparse.linalg import SuperLU, splu
 
 from foammesh import FoamMesh
 from foammesh.crossings import first_crossing_in_faces
-from solvers.dynamics.hessian import film_derivatives, film_values, height_area_gradient
+from solvers.dynamics.hessian import film_derivatives, film_gradients, film_values, height_area_gradient
 from solvers.dynamics.params import Params
 from solvers.dynamics.saddle import SaddleLayout
 
@@ -156,13 +156,7 @@ class ScaledFoam:
         gl, gs = np.empty((nfl, 5)), np.empty((nfl, 5))
         hl, hs = np.empty((nfl, 5, 5)), np.empty((nfl, 5, 5))
         film_derivatives(self.X, self.m.he_origin, self.H, lay.films, gl, gs, hl, hs)
-        _, area = self.values(self.X, self.H)
-        d1, d2 = self.psi(area, mu)
-        d1e = np.r_[d1, 0.0]
-        k = d1e[lay.left] - d1e[lay.right]
-        grad_local = gl + k[:, None] * gs
-        slots = np.where(lay.idx_all >= 0, lay.idx_all, lay.n).ravel()  # fixed dofs land in the spare slot n
-        grad = np.bincount(slots, grad_local.ravel(), lay.n + 1)
+        grad, k, area, d1, d2 = self._gather(gl, gs, mu)
         w = (hl + k[:, None, None] * hs).reshape(nfl, 25)
         data = np.zeros(lay.indices.size)
         data += np.bincount(lay.pos_w, weights=w[lay.w_mask], minlength=data.size)
@@ -170,7 +164,28 @@ class ScaledFoam:
             data += np.bincount(pos, weights=sign * gs[mask], minlength=data.size)
         data[lay.pos_d[lay.n :]] -= 1.0 / d2
         data[lay.pos_d[lay.unit_rows]] = 1.0
-        return grad[: lay.n], data, area, d1, d2
+        return grad, data, area, d1, d2
+
+    def gradient(self, mu: np.ndarray) -> tuple[np.ndarray, ...]:
+        """:meth:`assemble` without the matrix: gradient of ``Phi`` (scaled), areas, ``psi'``, ``psi''``."""
+        lay = self.lay
+        gl, gs = np.empty((lay.films.size, 5)), np.empty((lay.films.size, 5))
+        film_gradients(self.X, self.m.he_origin, self.H, lay.films, gl, gs)
+        grad, _, area, d1, d2 = self._gather(gl, gs, mu)
+        return grad, area, d1, d2
+
+    def _gather(self, gl: np.ndarray, gs: np.ndarray, mu: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The films' length and area gradients ``gl, gs`` summed into the gradient of ``Phi`` over the free
+        unknowns, with each film's area weight ``k`` (``psi'`` of its left face minus its right's), the
+        areas, ``psi'`` and ``psi''``."""
+        lay = self.lay
+        _, area = self.values(self.X, self.H)
+        d1, d2 = self.psi(area, mu)
+        d1e = np.r_[d1, 0.0]
+        k = d1e[lay.left] - d1e[lay.right]
+        slots = np.where(lay.idx_all >= 0, lay.idx_all, lay.n).ravel()  # fixed dofs land in the spare slot n
+        grad = np.bincount(slots, (gl + k[:, None] * gs).ravel(), lay.n + 1)
+        return grad[: lay.n], k, area, d1, d2
 
     def height_corrector(self, X: np.ndarray, H: np.ndarray) -> tuple[sp.csr_matrix, SuperLU | None]:
         """``G_h`` (d areas / d heights) at ``(X, H)`` and the LU of ``G_h G_h^T`` (None if singular)."""

@@ -32,11 +32,10 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-from numba import njit
 from scipy.sparse.csgraph import connected_components
 
 from foammesh import FoamMesh
-from solvers.dynamics.hessian import _grads, film_derivatives, height_area_gradient
+from solvers.dynamics.hessian import film_derivatives, height_area_gradient
 from solvers.dynamics.newton_blocks import NewtonResult, ScaledFoam, chords, newton_step, step_cap, unrigid
 from solvers.dynamics.params import Params
 from solvers.dynamics.pardiso import PardisoLU, quiet_blas
@@ -104,7 +103,7 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
                 _, data, _, _, d2 = foam.assemble(mu)
         finally:
             mesh.gas[:] = gas_new
-        grad, area, d1, _ = _gradient(foam, mu)  # at the new gas; the matrix stays the one at gas_ref
+        grad, area, d1, _ = foam.gradient(mu)  # at the new gas; the matrix stays the one at gas_ref
         step = newton_step(lay, data, grad, d2, 0.0, foam.X, res)  # the tangent step: K at gas_ref
         corrector = foam.corrector()  # kept for all steps (a simplified Gauss-Newton)
         gmax = float(np.abs(grad).max())
@@ -118,7 +117,7 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
                 step, chord = newton_step(lay, data, grad, d2, 0.0, foam.X, res), False
                 continue
             out["steps"] += 1
-            grad, area, d1, d2_now = _gradient(foam, mu)  # the matrix only if a fresh Newton step follows
+            grad, area, d1, d2_now = foam.gradient(mu)  # the matrix only if a fresh Newton step follows
             g1 = float(np.abs(grad).max())
             out["residual"] = g1 * params.tension * params.gap
             tol = max(ftol, _floor(foam, area, d1))
@@ -139,37 +138,6 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
             gmax = g1
     out["factorisations"] = res.factorisations
     return out
-
-
-@njit(cache=True)
-def _film_gradients(xy, origin, height, films, gl, gs):  # pragma: no cover - numba
-    """Gradients ``gl, gs (n, 5)`` of every film's length and signed area (as ``film_derivatives``'s, no Hessian)."""
-    for i in range(films.shape[0]):
-        f = films[i]
-        a, b = origin[2 * f], origin[2 * f + 1]
-        if xy[a, 0] == xy[b, 0] and xy[a, 1] == xy[b, 1]:
-            gl[i, :] = 0.0
-            gs[i, :] = 0.0
-            continue
-        _grads(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], height[f], gl[i], gs[i])
-
-
-def _gradient(foam: ScaledFoam, mu: np.ndarray) -> tuple[np.ndarray, ...]:
-    """``foam.assemble(mu)`` without the matrix: gradient of ``Phi`` (scaled), areas, ``psi'``, ``psi''``.
-
-    A sixth of the cost (no complex-step Hessians): the chord steps need the gradient only.
-    """
-    lay = foam.lay
-    nfl = lay.films.size
-    gl, gs = np.empty((nfl, 5)), np.empty((nfl, 5))
-    _film_gradients(foam.X, foam.m.he_origin, foam.H, lay.films, gl, gs)
-    _, area = foam.values(foam.X, foam.H)
-    d1, d2 = foam.psi(area, mu)
-    d1e = np.r_[d1, 0.0]
-    k = d1e[lay.left] - d1e[lay.right]
-    slots = np.where(lay.idx_all >= 0, lay.idx_all, lay.n).ravel()  # fixed dofs land in the spare slot n
-    grad = np.bincount(slots, (gl + k[:, None] * gs).ravel(), lay.n + 1)
-    return grad[: lay.n], area, d1, d2
 
 
 def _patch_system(foam: ScaledFoam, mu: np.ndarray, fidx: np.ndarray, dofs: np.ndarray,

@@ -248,8 +248,7 @@ class Evolver:
                 faces = sorted({int(m.he_bubble[h]) for f in pair for h in (2 * f, 2 * f + 1)})
                 v = int(next(iter(set(m.he_origin[[2 * pair[0], 2 * pair[0] + 1]].tolist())
                                   & set(m.he_origin[[2 * pair[1], 2 * pair[1] + 1]].tolist())), -1))  # fmt: skip
-                around = sorted({int(m.he_bubble[h]) for h in range(m.he_origin.size)
-                                 if v >= 0 and m.he_origin[h] == v}) if v >= 0 else faces  # fmt: skip
+                around = sorted({int(m.he_bubble[h]) for h in m.vertex(v).halfedges()}) if v >= 0 else faces
                 before = m.bubble_areas()
                 if zip_films(m, pair) is None:
                     break

@@ -6,7 +6,8 @@ lies at a vertex (branch point). Touching branch pixels form one vertex, placed
 at their centroid; a vertex where four or more films meet (a T1 in progress, or
 two vertices closer than the film width) is recognised and split into
 three-fold vertices joined by a zero-length film between the two closest
-opposite bubbles, as the mesh has three-fold vertices only. The pixels of a film
+opposite bubbles, as the mesh has three-fold vertices only
+(:mod:`analysis.reconstruction.junctions`). The pixels of a film
 form its chain between its two vertices; each film is fitted both as a straight
 chord and as a circular arc through its two vertices (signed arc height,
 curvature and RMS residuals). Coordinates are pixels, x = column, y = row.
@@ -19,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from analysis.reconstruction.junctions import split_junctions
 from analysis.reconstruction.segment import LINE, OUTSIDE
 from analysis.reconstruction.vertexfit import _csr, refine_vertices
 
@@ -361,12 +363,14 @@ def extract_network(
         jxy[ends[flip].ravel()] = jxy0[ends[flip].ravel()]
     # --- split vertices where four or more films meet
     fold = np.bincount(ends.ravel(), minlength=nj)
-    uncertain: set[tuple[int, int]] = set()
-    jxy, ends, film_pair, vlab, parents = _split_junctions(
-        jxy, ends, film_pair, vlab, fold, pix, owner, centroid, uncertain
+    jxy, ends, film_pair, parents, uncertain, regions = split_junctions(
+        jxy, ends, film_pair, fold, pix, owner, centroid
     )
     nv = jxy.shape[0]
-    fold = np.concatenate([fold, fold[np.asarray(parents, dtype=np.int64)]]) if nv > nj else fold
+    vlab += [None] * (nv - nj)
+    for j, ls in regions.items():
+        vlab[j] = ls
+    fold = np.concatenate([fold, fold[parents]]) if nv > nj else fold
     # --- fit; films along excluded regions (the outside) that are no single arc get corners
     p, q = jxy[ends[:, 0]], jxy[ends[:, 1]]
     h, arc_rms, chord_rms = fit_arcs(pix, owner, p, q)
@@ -467,118 +471,3 @@ def _seg_dist(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     d = b - a
     t = np.clip(((p - a) @ d) / max(float(d @ d), 1e-12), 0.0, 1.0)
     return np.hypot(*(p - a - t[:, None] * d).T)
-
-
-@njit(cache=True)
-def _near_angle(pts: np.ndarray, x: float, y: float) -> float:  # pragma: no cover - numba
-    """Direction (rad) from ``(x, y)`` to the mean of the pixels ``pts`` within 6 px of it (or within
-    1 px of the nearest one's distance, if farther)."""
-    n = pts.shape[0]
-    d = np.empty(n)
-    dmin = np.inf
-    for i in range(n):
-        d[i] = np.hypot(pts[i, 0] - x, pts[i, 1] - y)
-        dmin = min(dmin, d[i])
-    lim = max(6.0, dmin + 1.0)
-    sx = 0.0
-    sy = 0.0
-    for i in range(n):
-        if d[i] <= lim:
-            sx += pts[i, 0] - x
-            sy += pts[i, 1] - y
-    return np.arctan2(sy, sx)
-
-
-def _split_junctions(
-    jxy: np.ndarray,
-    ends: np.ndarray,
-    film_pair: np.ndarray,
-    vlab: list,
-    fold: np.ndarray,
-    pix: np.ndarray,
-    owner: np.ndarray,
-    centroid: np.ndarray | None,
-    uncertain: set[tuple[int, int]],
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, list, list]:
-    """Split every vertex of four or more films into three-fold vertices (see the module docstring)."""
-    many = np.flatnonzero(fold >= 4)
-    parents: list[int] = []
-    if many.size == 0:
-        return jxy, ends, film_pair, vlab, parents
-    n_ends = ends.shape[0]
-    ends = np.vstack([ends, np.zeros((int((fold[many] - 3).sum()), 2), dtype=ends.dtype)])  # room for the new films
-    xy = np.vstack([jxy, np.zeros((int((fold[many] - 3).sum()), 2))])  # room for the new vertices
-    nxt = jxy.shape[0]
-    new_pairs: list[tuple[int, ...]] = []
-    vlab = list(vlab)
-    order, pix_start = _csr(owner, n_ends)
-    n_old = film_pair.shape[0]
-    fp_list = film_pair.tolist()  # Python ints: the per-vertex work below is on a few films at a time
-    cen = None if centroid is None else centroid.tolist()
-    hit_f, _ = np.nonzero(np.isin(ends[:n_ends], many))
-    incidence: dict[int, list[int]] = {}
-    for f in np.unique(hit_f).tolist():
-        for e in ends[f].tolist():
-            incidence.setdefault(e, []).append(f)
-    for j in many:
-        inc = sorted(set(incidence.get(int(j), [])))
-        while len(inc) > 3:
-            # direction of each incident film at the vertex: its pixels within 6 px
-            ang = []
-            for f in inc:
-                pts = pix[order[pix_start[f] : pix_start[f + 1]]] if f < n_old else pix[:0]
-                if pts.shape[0] == 0:
-                    o = ends[f, 1] if ends[f, 0] == j else ends[f, 0]
-                    vec = xy[o] - xy[j]
-                    ang.append(np.arctan2(vec[1], vec[0]))
-                else:
-                    ang.append(_near_angle(pts, float(xy[j][0]), float(xy[j][1])))
-            inc = [inc[i] for i in np.argsort(ang)]
-            pair_of = [set(fp_list[f]) if f < n_old else set(new_pairs[f - n_old]) for f in inc]
-            k = len(inc)
-            sector: list[int] = []  # the bubble between films i and i + 1
-            for i in range(k):
-                s = pair_of[i] & pair_of[(i + 1) % k]
-                if len(s) != 1:
-                    break
-                sector.append(next(iter(s)))
-            if len(sector) < k:
-                break  # inconsistent around the vertex: leave it, its bubbles fail
-            if len(inc) == fold[j]:  # first split here: every non-neighbouring pair of sectors is uncertain
-                for i1 in range(k):
-                    for i2 in range(i1 + 2, k):
-                        if not (i1 == 0 and i2 == k - 1):
-                            uncertain.add((min(sector[i1], sector[i2]), max(sector[i1], sector[i2])))
-            best, best_d = 0, np.inf
-            for i in range(k):
-                a, b = sector[i - 1], sector[(i + 1) % k]
-                d = np.inf
-                if cen is not None and a >= 0 and b >= 0:
-                    d = float(np.hypot(cen[a][0] - cen[b][0], cen[a][1] - cen[b][1]))
-                if d < best_d or (best_d == np.inf and i == 0):
-                    best, best_d = i, d
-            i = best
-            fi, fj = inc[i], inc[(i + 1) % k]
-            w = nxt
-            dirs = []
-            for f in (fi, fj):
-                o = ends[f, 1] if ends[f, 0] == j else ends[f, 0]
-                v = xy[o] - xy[j]
-                dirs.append(v / max(np.hypot(*v), 1e-9))
-            m = dirs[0] + dirs[1]
-            m = m / max(np.hypot(*m), 1e-9)
-            xy[w] = xy[j] + 0.5 * m
-            xy[j] = xy[j] - 0.5 * m
-            nxt += 1
-            for f in (fi, fj):
-                ends[f] = np.where(ends[f] == j, w, ends[f])
-            a, b = sector[i - 1], sector[(i + 1) % k]
-            new_pairs.append(tuple(sorted((a, b))))
-            ends[n_ends] = (w, j)
-            n_ends += 1
-            vlab.append(sorted({sector[i - 1], sector[i], sector[(i + 1) % k]}))
-            parents.append(int(j))
-            inc = [f for f in inc if f not in (fi, fj)] + [n_ends - 1]
-        vlab[j] = sorted(set().union(*[set(fp_list[f]) if f < n_old else set(new_pairs[f - n_old]) for f in inc]))
-    fp = np.vstack([film_pair, np.array(new_pairs, dtype=np.int64).reshape(-1, 2)])
-    return xy[:nxt], ends[:n_ends], fp, vlab, parents

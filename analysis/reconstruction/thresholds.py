@@ -20,7 +20,9 @@ window; :func:`interior_masks` reads them per pixel (nearest block) in one pass,
 full-size copy of a threshold is made. Profiled on a 2048^2 frame of 5000 bubbles, one core,
 load 9-15: the former full-size version (numpy block reductions, per-block ``np.percentile``,
 thresholds repeated to full size) took 0.39 CPU s (0.12 s of it the noise); these numba kernels
-take 0.14 s (the noise quartiles, exact, by quickselect 0.08-0.09 s, the decisions 0.05 s).
+take 0.14 s (the noise quartiles, exact, by quickselect 0.08-0.09 s, the decisions 0.05 s); a radix
+select on the floats' bytes instead of the quickselect, on Laplacian rows computed once per row of
+blocks, takes the noise quartiles to 0.047 s (0.076 s, back to back, load 16).
 scikit-image / scipy.ndimage have no per-block quantile, and their maximum/minimum filters at a
 one-bubble window cost 0.2 s each at full size.
 """
@@ -80,46 +82,34 @@ def extreme_grid(a: np.ndarray, window: float) -> tuple[np.ndarray, np.ndarray, 
 
 
 @njit(cache=True)
-def _select(a: np.ndarray, n: int, k: int) -> float:  # pragma: no cover - numba
-    """The ``k``-th smallest of ``a[:n]``, in place (quickselect, median-of-three pivots): afterwards
-    ``a[:k] <= a[k] <= a[k + 1:n]``."""
-    lo, hi = 0, n - 1
-    while hi - lo > 8:
-        mid = (lo + hi) >> 1
-        if a[mid] < a[lo]:
-            a[mid], a[lo] = a[lo], a[mid]
-        if a[hi] < a[lo]:
-            a[hi], a[lo] = a[lo], a[hi]
-        if a[hi] < a[mid]:
-            a[hi], a[mid] = a[mid], a[hi]
-        piv = a[mid]
-        a[mid], a[hi - 1] = a[hi - 1], a[mid]
-        i, j = lo, hi - 1
-        while True:
-            i += 1
-            while a[i] < piv:
-                i += 1
-            j -= 1
-            while a[j] > piv:
-                j -= 1
-            if i >= j:
+def _kth_bits(src, tmp, n, k, hist):  # pragma: no cover - numba
+    """The ``k``-th smallest (0-based) of the bit patterns ``src[:n]`` of non-negative float32 values (their
+    order as uint32 is that of the floats): a radix select on bytes, most significant first, each pass keeping
+    the values of the byte that holds rank ``k`` (``src``, ``tmp`` are overwritten; no data-dependent
+    branches as in a quickselect's partitions)."""
+    res = np.uint32(0)
+    m = n
+    for shift in (24, 16, 8, 0):
+        hist[:] = 0
+        for i in range(m):
+            hist[(src[i] >> shift) & 255] += 1
+        acc = 0
+        d = 0
+        for d in range(256):
+            if acc + hist[d] > k:
                 break
-            a[i], a[j] = a[j], a[i]
-        a[i], a[hi - 1] = a[hi - 1], a[i]
-        if i == k:
-            return a[k]
-        if k < i:
-            hi = i - 1
-        else:
-            lo = i + 1
-    for x in range(lo + 1, hi + 1):  # insertion sort of the short rest
-        v = a[x]
-        y = x - 1
-        while y >= lo and a[y] > v:
-            a[y + 1] = a[y]
-            y -= 1
-        a[y + 1] = v
-    return a[k]
+            acc += hist[d]
+        k -= acc
+        res |= np.uint32(d) << shift
+        if shift > 0:
+            j = 0
+            for i in range(m):
+                if ((src[i] >> shift) & 255) == d:
+                    tmp[j] = src[i]
+                    j += 1
+            m = j
+            src, tmp = tmp, src
+    return res
 
 
 @njit(cache=True)
@@ -127,32 +117,58 @@ def _lap_quartile(a: np.ndarray, b: int) -> np.ndarray:  # pragma: no cover - nu
     """25th percentile (linear interpolation) of ``|Immerkaer's Laplacian|`` in each ``b`` x ``b`` block.
 
     The Laplacian of the border pixels is that of their inner neighbour, ragged last blocks are
-    filled by repeating the last row/column (as ``np.pad(mode="edge")`` before the blocks).
+    filled by repeating the last row/column (as ``np.pad(mode="edge")`` before the blocks). The
+    Laplacian is computed one row of blocks at a time, the two order statistics by :func:`_kth_bits`
+    and one counting pass (exact: the values of :func:`numpy.percentile` on each block).
     """
     rows, cols = a.shape
     nr, nc = -(-rows // b), -(-cols // b)
     out = np.empty((nr, nc), np.float32)
-    buf = np.empty(b * b, np.float32)
+    s1 = np.empty(b * b, np.uint32)
+    s2 = np.empty(b * b, np.uint32)
+    blk = np.empty(b * b, np.uint32)
+    hist = np.zeros(256, np.int64)
     pos = 0.25 * (b * b - 1)
     k = int(np.floor(pos))
     frac = np.float32(pos - k)
     two, four = np.float32(2.0), np.float32(4.0)
+    width = nc * b
+    cidx = np.empty(width, np.int64)
+    for j in range(width):
+        cidx[j] = min(max(min(j, cols - 1) - 1, 0), cols - 3)
+    lap = np.empty(cols - 2, np.float32)
+    band = np.empty((b, width), np.float32)
+    bandbits = band.view(np.uint32)
     for br in range(nr):
+        for ii in range(b):
+            r = min(max(min(br * b + ii, rows - 1) - 1, 0), rows - 3)
+            a0, a1, a2 = a[r], a[r + 1], a[r + 2]
+            for c in range(cols - 2):
+                s = a0[c] + a0[c + 2] + a2[c] + a2[c + 2]
+                s = s - two * (a0[c + 1] + a2[c + 1] + a1[c] + a1[c + 2])
+                lap[c] = abs(s + four * a1[c + 1])
+            row = band[ii]
+            for j in range(width):
+                row[j] = lap[cidx[j]]
         for bc in range(nc):
             n = 0
-            for i in range(br * b, br * b + b):
-                r = min(max(min(i, rows - 1) - 1, 0), rows - 3)
+            for ii in range(b):
                 for j in range(bc * b, bc * b + b):
-                    c = min(max(min(j, cols - 1) - 1, 0), cols - 3)
-                    s = a[r, c] + a[r, c + 2] + a[r + 2, c] + a[r + 2, c + 2]
-                    s = s - two * (a[r, c + 1] + a[r + 2, c + 1] + a[r + 1, c] + a[r + 1, c + 2])
-                    buf[n] = abs(s + four * a[r + 1, c + 1])
+                    blk[n] = bandbits[ii, j]
                     n += 1
-            v = _select(buf, n, k)
+            s1[:n] = blk[:n]
+            kb = _kth_bits(s1, s2, n, k, hist)
+            v = np.array([kb], np.uint32).view(np.float32)[0]
             if frac > 0:
-                w = buf[k + 1]
-                for t in range(k + 2, n):
-                    w = min(w, buf[t])
+                le = 0
+                gt = np.uint32(0xFFFFFFFF)
+                for t in range(n):
+                    x = blk[t]
+                    if x <= kb:
+                        le += 1
+                    elif x < gt:
+                        gt = x
+                w = v if le >= k + 2 else np.array([gt], np.uint32).view(np.float32)[0]
                 v = v + frac * (w - v)
             out[br, bc] = v
     return out

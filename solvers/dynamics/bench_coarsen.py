@@ -12,8 +12,11 @@ over the interior bubbles of the relaxed start, measured over one short gas step
 scaling-state figures: ``growth_over_kappa`` (slope of the mean area over the last half of
 the run, in units of kappa), ``growth_r2`` (its linearity), ``mu2_series`` (per frame),
 ``steps``, ``step_fraction``, ``cpu_s`` (the coarsening's CPU time, all threads), ``cpu_per_step_s``,
-``relax_s`` (first relaxation), ``gas_drift``, ``unconverged`` (step relaxations stopped at their
-iteration cap). ``--out DIR`` keeps the run for ``foam analyze DIR``.
+``relax_s`` and ``relax_cpu_s`` (the first relaxation's wall and CPU seconds), ``gas_drift``,
+``unconverged`` (step relaxations stopped at their iteration cap), ``stopped`` (``"max_wall"``
+after ``--max-wall`` seconds, ``"interrupted"`` by Ctrl-C or SIGTERM: the figures are then those
+of the run so far) and ``progress`` (per recorded frame: bubbles, steps, wall and CPU seconds
+since the coarsening began). ``--out DIR`` keeps the run for ``foam analyze DIR``.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import time
 from typing import Any
 
@@ -49,6 +53,8 @@ def add_coarsen(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--relax-method", default=None, help="relax's method (default: relax's own)")
     p.add_argument("--no-predictor", action="store_true", help="relax from the gas step's geometry (the old path)")
     p.add_argument("--out", default=None, help="keep the run here (trajectory.h5, foam.pvd) for foam analyze")
+    p.add_argument("--max-wall", type=float, default=None,
+                   help="stop the coarsening after this many wall seconds and report the run so far")  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_coarsen_bench)
 
@@ -80,19 +86,23 @@ def run_coarsen_bench(args: argparse.Namespace) -> int:
     mesh = fm.voronoi_foam(args.bubbles, seed=args.seed, boundary=args.boundary, shape="disk", lloyd=args.lloyd)
     params = Params(permeability=args.permeability)
     kw = {} if args.relax_method is None else {"method": args.relax_method}
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     relax(mesh, params, **kw)
-    relax_s = time.perf_counter() - t0
+    relax_s, relax_cpu = time.perf_counter() - t0, time.process_time() - c0
     vn = von_neumann_error(mesh, params, args.relax_method)
     n0 = mesh.n_bubbles
     kappa = von_neumann_rate(params)
     a0 = float(np.nanmean(mesh.bubble_areas()))
     mu2_0 = interior_mu2(mesh)
     t0, c0 = time.perf_counter(), time.process_time()
-    traj = coarsen(mesh, params, 1e3 * a0 / kappa, record_every=0.1 * a0 / kappa, out=args.out,
+    previous = signal.signal(signal.SIGTERM, _interrupt)  # a stopped run still reports its figures
+    try:
+        traj = coarsen(mesh, params, 1e3 * a0 / kappa, record_every=0.1 * a0 / kappa, out=args.out,
                    vtk=args.out is not None, progress=not args.no_progress, step_fraction=args.step_fraction,
                    relax_method=args.relax_method, stop_bubbles=int(np.ceil(args.left * n0)),
-                   open_outside=bool(args.air), predictor=not args.no_predictor)  # fmt: skip
+                   open_outside=bool(args.air), predictor=not args.no_predictor, max_wall=args.max_wall)  # fmt: skip
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     s = traj.meta["coarsen"]
     mean_area = np.array([np.nanmean(a) for a in traj.bubble_area])
@@ -102,13 +112,15 @@ def run_coarsen_bench(args: argparse.Namespace) -> int:
     out = {
         "bubbles": n0, "boundary": args.boundary, "air": bool(args.air), "load": os.getloadavg()[0],
         "wall_s": wall, "cpu_s": cpu, "cpu_per_step_s": cpu / max(s["steps"], 1), "relax_s": relax_s,
+        "relax_cpu_s": relax_cpu,
         "steps": s["steps"],
         "t2_count": s["t2_count"], "t1_count": s["t1_count"], "bubbles_left": mesh.n_bubbles,
         "mu2_start": mu2_0, "mu2": interior_mu2(mesh), "von_neumann_rel_error": vn,
         "growth_over_kappa": float(fit[0] / kappa), "growth_r2": r2, "time_s": float(traj.time[-1]),
         "time_over_a0_kappa": float(traj.time[-1] * kappa / a0), "gas_drift": s["gas_drift"],
         "failed_relaxations": s["failed_relaxations"], "frozen": s["frozen"], "refused": s["refused"],
-        "unconverged": s["unconverged"], "step_fraction": args.step_fraction,
+        "unconverged": s["unconverged"], "step_fraction": args.step_fraction, "stopped": s["stopped"],
+        "progress": {k: [round(x, 2) for x in v] for k, v in s["progress"].items()},
         "mu2_series": [round(interior_mu2_frame(traj, k), 4) for k in range(traj.n_frames)],
     }  # fmt: skip
     print(f"{n0} -> {mesh.n_bubbles} bubbles in {wall:.1f} s ({s['steps']} steps, {s['t2_count']} T2s); "
@@ -116,6 +128,11 @@ def run_coarsen_bench(args: argparse.Namespace) -> int:
           f"von Neumann error {vn:.2e} kappa")  # fmt: skip
     print(json.dumps(out))
     return 0
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    """SIGTERM as Ctrl-C: :func:`~solvers.dynamics.coarsen.coarsen` ends with the run so far."""
+    raise KeyboardInterrupt
 
 
 def interior_mu2_frame(traj: fm.Trajectory, k: int) -> float:

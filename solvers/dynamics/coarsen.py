@@ -49,6 +49,7 @@ retaken with the bubbles around that film closed to gas from then on.
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 from typing import Any
 
@@ -71,6 +72,7 @@ from solvers.dynamics.predictor import predict
 from solvers.dynamics.relax import relax
 
 _T2_KEYS = ("time", "bubble", "sides", "xy")
+_CLOCK_KEYS = ("time", "bubbles", "steps", "wall_s", "cpu_s")  # summary["progress"], per recorded frame
 
 
 def coarsen(
@@ -89,6 +91,7 @@ def coarsen(
     vtk_format: str = "vtkhdf",
     open_outside: bool | None = None,
     predictor: bool = True,
+    max_wall: float | None = None,
 ) -> Trajectory:
     """Coarsen ``mesh`` in place quasi-statically for ``duration`` seconds.
 
@@ -117,7 +120,8 @@ def coarsen(
     vtk : bool
         With ``out``, also write the ParaView series.
     progress : bool
-        Show a tqdm bar over the physical time.
+        Show a tqdm bar: over the bubbles to remove with ``stop_bubbles``, else over the
+        physical time.
     relax_method : str, optional
         ``method`` passed to :func:`solvers.relax` (default: relax's own).
     stop_bubbles : int, optional
@@ -134,6 +138,12 @@ def coarsen(
         where bubbles vanished relaxed alone, then the tangent step from the last
         equilibrium); ``False`` relaxes from the gas step's geometry (the same equilibria,
         several times slower).
+    max_wall : float, optional
+        Stop after this many seconds of wall-clock time (checked between steps), as if
+        ``duration`` had been reached; ``meta["coarsen"]["stopped"]`` then says
+        ``"max_wall"``. A ``KeyboardInterrupt`` (or a SIGTERM a caller turns into one)
+        likewise ends the run at the start of the step it interrupted (``"interrupted"``),
+        with the frames, logs and files so far.
 
     Returns
     -------
@@ -146,7 +156,10 @@ def coarsen(
         outside of a free cluster (J), relative drift of the total, unconverged
         relaxations, refused removals, failed (retaken) relaxations, bubbles frozen after them,
         the relaxations' Newton iterations, ``kappa`` (m^2/s), the predictor's tangent and
-        chord steps and its patch iterations (:func:`solvers.dynamics.predictor.predict`).
+        chord steps and its patch iterations (:func:`solvers.dynamics.predictor.predict`),
+        ``stopped`` (``""``, ``"max_wall"`` or ``"interrupted"``) and ``progress``: per
+        recorded frame its ``time`` (s), ``bubbles``, ``steps`` and the ``wall_s`` and
+        ``cpu_s`` (s, this process) since the first frame.
 
     Raises
     ------
@@ -165,20 +178,31 @@ def coarsen(
     run.predict = predictor and relax_method in (None, "newton")
     run.relax(first=True)
     run.record(0.0)
-    bar = tqdm(total=duration, unit="s", disable=not progress, desc="coarsen")
+    n0 = mesh.n_bubbles
+    by_bubbles = stop_bubbles is not None and stop_bubbles < n0
+    total = n0 - stop_bubbles if by_bubbles and stop_bubbles is not None else duration
+    bar = tqdm(total=total, unit="bubble" if by_bubbles else "s", disable=not progress, desc="coarsen")
     t, next_rec = 0.0, rec_dt
-    while t < duration * (1 - 1e-12):
-        dt = min(run.step_length(step_fraction), duration - t, next_rec - t)
-        run.step(t, dt, vanish_fraction)
-        t = next_rec if next_rec - (t + dt) <= 1e-12 * duration else t + dt
-        done = stop_bubbles is not None and mesh.n_bubbles <= stop_bubbles
-        if done or t >= next_rec * (1 - 1e-12) or t >= duration * (1 - 1e-12):
-            run.record(t)
-            next_rec = t + rec_dt
-        bar.update(dt)
-        bar.set_postfix(bubbles=mesh.n_bubbles, T2=len(run.t2["time"]))
-        if done:
-            break
+    start = time.perf_counter()
+    try:
+        while t < duration * (1 - 1e-12):
+            dt = min(run.step_length(step_fraction), duration - t, next_rec - t)
+            run.step(t, dt, vanish_fraction)
+            t = next_rec if next_rec - (t + dt) <= 1e-12 * duration else t + dt
+            done = stop_bubbles is not None and mesh.n_bubbles <= stop_bubbles
+            if max_wall is not None and time.perf_counter() - start >= max_wall:
+                run.stopped, done = "max_wall", True
+            if done or t >= next_rec * (1 - 1e-12) or t >= duration * (1 - 1e-12):
+                run.record(t)
+                next_rec = t + rec_dt
+            bar.update(min(n0 - mesh.n_bubbles, total) - bar.n if by_bubbles else dt)
+            bar.set_postfix(bubbles=mesh.n_bubbles, T2=len(run.t2["time"]), steps=run.steps,
+                            t=f"{t * run.kappa / run.area0:.3g} A0/kappa", refresh=False)  # fmt: skip
+            if done:
+                break
+    except KeyboardInterrupt:  # the step undid itself (:meth:`_Run.step`): end with the run so far
+        run.stopped = "interrupted"
+        run.record(t)
     bar.close()
     return run.finish(t)
 
@@ -211,6 +235,10 @@ class _Run:
         self.kappa = von_neumann_rate(params)
         self.nb = mesh.n_bubble_slots
         self.gas_start = float(mesh.gas[: self.nb].sum())
+        self.area0 = float(np.nanmean(mesh.bubble_areas()))  # m^2, for the progress bar's time unit
+        self.clock: list[tuple[float, int, int, float, float]] = []  # per frame: t, bubbles, steps, wall, cpu
+        self.clock0 = (0.0, 0.0)
+        self.stopped = ""  # why the run ended early: "max_wall" or "interrupted" (coarsen's max_wall)
         self.outside = 0.0  # gas (J) given to the atmosphere around a free cluster
         self.steps = self.unconverged = self.relax_t1 = self.refused = self.failures = self.newton = 0
         self.open_outside: bool | None = None
@@ -264,21 +292,19 @@ class _Run:
         m = self.mesh
         saved = {n: getattr(m, n).copy() for n in FoamMesh.ARRAYS}
         ledger = (self.outside, self.refused, {k: len(v) for k, v in self.t1.items()}, len(self.t2["time"]))
-        predict = self.predict
+        predict, steps = self.predict, self.steps
         for attempt in range(retries + 1):
             try:
                 self._step(t, dt, vanish_fraction)
                 self.predict = predict
                 return
+            except KeyboardInterrupt:  # undo the step, so the run ends in a consistent state
+                self._restore(saved, ledger)
+                self.predict, self.steps = predict, steps
+                raise
             except SimulationError as e:
                 bad = e.last_good if e.last_good is not None else m
-                for n, a in saved.items():
-                    getattr(m, n)[...] = a
-                self.outside, self.refused = ledger[0], ledger[1]
-                for k, n_k in ledger[2].items():
-                    del self.t1[k][n_k:]
-                for k in _T2_KEYS:
-                    del self.t2[k][ledger[3] :]
+                self._restore(saved, ledger)
                 self.failures += 1
                 if predict and attempt == 0:  # first retaken from the gas step's geometry, without the predictor
                     self.predict = False
@@ -287,6 +313,16 @@ class _Run:
         self.predict = predict
         raise SimulationError(f"coarsening step at t = {t:.6g} s: the relaxation failed {retries + 1} times",
                               time=t, last_good=m.copy())  # fmt: skip
+
+    def _restore(self, saved: dict[str, np.ndarray], ledger: tuple) -> None:
+        """Undo a step: the mesh arrays, the gas ledger and the logs as :meth:`step` saved them."""
+        for n, a in saved.items():
+            getattr(self.mesh, n)[...] = a
+        self.outside, self.refused = ledger[0], ledger[1]
+        for k, n_k in ledger[2].items():
+            del self.t1[k][n_k:]
+        for k in _T2_KEYS:
+            del self.t2[k][ledger[3] :]
 
     def _step(self, t: float, dt: float, vanish_fraction: float) -> None:
         m, p, nb = self.mesh, self.params, self.nb
@@ -417,6 +453,11 @@ class _Run:
 
     # ------------------------------------------------------------ recording
     def record(self, t: float) -> None:
+        clock = (time.perf_counter(), time.process_time())
+        if not self.clock:
+            self.clock0 = clock
+        row = (t, self.mesh.n_bubbles, self.steps, clock[0] - self.clock0[0], clock[1] - self.clock0[1])
+        self.clock.append(row)
         if self.writer is not None:
             self.writer.add_t1_arrays(self._t1_arrays())
             self._t1_written = len(self.t1["time"])
@@ -443,7 +484,9 @@ class _Run:
                     gas_end=gas_end, gas_outside=float(self.outside), gas_drift=float(drift),
                     unconverged=self.unconverged, refused=self.refused, failed_relaxations=self.failures,
                     frozen=int(self.frozen.sum()), newton_iterations=self.newton, kappa=self.kappa,
-                    predictor_steps=self.predictor_steps, patch_iterations=self.patch_iterations)  # fmt: skip
+                    predictor_steps=self.predictor_steps, patch_iterations=self.patch_iterations,
+                    stopped=self.stopped,
+                    progress={k: [r[i] for r in self.clock] for i, k in enumerate(_CLOCK_KEYS)})  # fmt: skip
 
     def t2_arrays(self) -> dict[str, np.ndarray]:
         """The T2 log as arrays (``xy`` is ``(n, 2)``)."""

@@ -105,6 +105,7 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
             mesh.gas[:] = gas_new
         grad, area, d1, _ = foam.gradient(mu)  # at the new gas; the matrix stays the one at gas_ref
         step = newton_step(lay, data, grad, d2, 0.0, foam.X, res)  # the tangent step: K at gas_ref
+        delta = 0.0 if step is None else step[2]  # the Hessian shift lately needed, fading (newton_step)
         corrector = foam.corrector()  # kept for all steps (a simplified Gauss-Newton)
         gmax = float(np.abs(grad).max())
         chord = False  # the step at hand is a chord step (the last factor's)
@@ -114,7 +115,8 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
                 if not chord:
                     break
                 grad, data, area, d1, d2 = foam.assemble(mu)  # a fresh matrix where the chord step failed
-                step, chord = newton_step(lay, data, grad, d2, 0.0, foam.X, res), False
+                step, chord = newton_step(lay, data, grad, d2, delta, foam.X, res), False
+                delta = delta if step is None else step[2]
                 continue
             out["steps"] += 1
             grad, area, d1, d2_now = foam.gradient(mu)  # the matrix only if a fresh Newton step follows
@@ -134,7 +136,8 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
                 chord = True
             else:
                 grad, data, area, d1, d2 = foam.assemble(mu)
-                step, chord = newton_step(lay, data, grad, d2, 0.0, foam.X, res), False
+                step, chord = newton_step(lay, data, grad, d2, delta, foam.X, res), False
+                delta = delta if step is None else step[2]
             gmax = g1
     out["factorisations"] = res.factorisations
     return out

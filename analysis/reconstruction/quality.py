@@ -25,6 +25,7 @@ QUALITY_COLUMNS = (
     "n_four_fold",
     "n_uncertain",
     "median_fill",
+    "off_film_liquid",
     "rejected_border",
     "rejected_oversize",
     "rejected_open_boundary",
@@ -41,9 +42,11 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
     exclusive; the whole frame when none), the bubbles and vertices of the mesh, four-fold
     junctions (split into three-fold ones) and uncertain contacts (bubble pairs at a four-fold
     junction whose contact is below the resolution), the median share of a cell that is bubble
-    interior, and the regions rejected: cut by the frame or the foam region's edge, oversize (not
-    a bubble: liquid, the space around the foam), a boundary that is not one closed chain of films,
-    at a junction that could not be made three-fold, outside the largest connected cluster.
+    interior, the share of the cells that is liquid off the films (the wet-foam test of
+    :func:`~analysis.reconstruction.segment.check_film_network`), and the regions rejected: cut
+    by the frame or the foam region's edge, oversize (not a bubble: liquid, the space around the
+    foam), a boundary that is not one closed chain of films, at a junction that could not be made
+    three-fold, outside the largest connected cluster.
     """
     roi = stats.get("roi") or (0, 0, int(shape[1]), int(shape[0]))
     return {
@@ -60,6 +63,7 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
         "n_four_fold": int(stats["n_four_fold"]),
         "n_uncertain": int(stats["n_uncertain"]),
         "median_fill": round(float(stats["median_fill"]), 4),
+        "off_film_liquid": round(float(stats["off_film_liquid"]), 5),
         "rejected_border": int(stats["n_border"]),
         "rejected_oversize": int(stats["n_oversize"]),
         "rejected_open_boundary": int(stats["n_bad_regions"]) + int(stats["n_cycle_failures"]),

@@ -283,7 +283,7 @@ def reconstruct_frame(
         bubble_diameter=bubble_diameter,
         film_width=film_width,
     )
-    check_film_network(seg)
+    check_film_network(seg, source=str(image) if isinstance(image, (str, Path)) else None)
     t0 = time.process_time()
     net = extract_network(seg.labels, seg.centroid, excluded=seg.border | seg.oversize)
     t1 = time.process_time()
@@ -333,7 +333,9 @@ def reconstruct(image: np.ndarray | str | Path, **options: Any) -> fm.FoamMesh:
     analysis.reconstruction.frames.FrameError
         An unreadable or missing file (named).
     analysis.reconstruction.segment.SegmentationError
-        A uniform or empty image, no bubble found; :class:`NoFilmNetworkError` when the
-        bubbles are not packed by a connected film network.
+        A uniform or empty image, no bubble found; :class:`NoFilmNetworkError` (naming the
+        file) when the bubbles are not packed by a connected film network: fewer than three
+        whole bubbles, or more liquid off the films than a foam of thin films holds (a wet foam,
+        a bubbly liquid; :func:`analysis.reconstruction.segment.check_film_network`).
     """
     return reconstruct_frame(image, **options).mesh

@@ -22,7 +22,7 @@ from scipy import ndimage
 from skimage.draw import polygon as draw_polygon
 
 from analysis.reconstruction.frames import detect_polarity, to_grey
-from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian, square_min
+from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian, square_max, square_min
 from analysis.reconstruction.roi import detect_roi
 from analysis.reconstruction.scale import ScaleError, block_mean, estimate_scale
 from analysis.reconstruction.thresholds import block_reduce, interior_masks, noise_grid, tophat_threshold
@@ -61,6 +61,10 @@ class Segmentation:
         Label larger than ``max_area_factor`` times the median bubble area.
     fill : (n + 1,) float
         Fraction of each region brighter than half the local film depth (the rest is film or liquid).
+    liquid : (n + 1,) float
+        Fraction of each region darker than half the local film depth and farther than
+        :func:`off_film_distance` from every watershed line: liquid that no thin film explains
+        (Plateau borders, liquid between separated bubbles).
     stats : dict
         Thresholds and counts, for reports.
     """
@@ -72,6 +76,7 @@ class Segmentation:
     border: np.ndarray
     oversize: np.ndarray
     fill: np.ndarray
+    liquid: np.ndarray = field(default_factory=lambda: np.zeros(1))
     stats: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -143,15 +148,38 @@ def _moments(labels: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:  # pr
 
 
 @njit(cache=True)
-def _count_where(labels: np.ndarray, where: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover - numba
-    """Pixel count of each label 0..n (labels > 0) where ``where`` is True."""
+def _count_where(
+    labels: np.ndarray, where: np.ndarray, near: np.ndarray, n: int
+) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - numba
+    """Pixel counts of each label 0..n (labels > 0): where ``where`` is True, and where neither
+    ``where`` nor ``near`` is (dark pixels away from the watershed lines)."""
     out = np.zeros(n + 1)
+    off = np.zeros(n + 1)
     for r in range(labels.shape[0]):
         for c in range(labels.shape[1]):
             v = labels[r, c]
-            if v > 0 and where[r, c]:
-                out[v] += 1.0
+            if v > 0:
+                if where[r, c]:
+                    out[v] += 1.0
+                elif near[r, c] == 0:
+                    off[v] += 1.0
+    return out, off
+
+
+@njit(cache=True)
+def _lines(labels: np.ndarray) -> np.ndarray:  # pragma: no cover - numba
+    """1 on the watershed lines (label 0), else 0 (uint8)."""
+    out = np.empty(labels.shape, np.uint8)
+    for r in range(labels.shape[0]):
+        for c in range(labels.shape[1]):
+            out[r, c] = 1 if labels[r, c] == 0 else 0
     return out
+
+
+def off_film_distance(film_width: float) -> int:
+    """Distance (px, along rows and columns: a square of ``2 k + 1`` px) from a watershed line beyond
+    which a dark pixel is liquid rather than film: half a film width plus 1 px, rounded up."""
+    return int(np.ceil(0.5 * film_width)) + 1
 
 
 @njit(cache=True)
@@ -429,12 +457,15 @@ def segment(
     flood_watershed(levels, labels, 256)
     mom, origin = _moments(labels, n)
     area, sx, sy = mom[0], mom[1] + mom[0] * origin[0], mom[2] + mom[0] * origin[1]
-    half_px = _count_where(labels, half, n)
+    # the dark pixels farther than half a film width (+1 px) from every watershed line: liquid, not film
+    k = off_film_distance(sc.film_width)
+    half_px, off_px = _count_where(labels, half, square_max(_lines(labels), 2 * k + 1), n)
     del half
     with np.errstate(invalid="ignore", divide="ignore"):
         cx = sx / area
         cy = sy / area
         fill = half_px / area
+        liquid = off_px / area
     border = np.zeros(n + 1, dtype=bool)
     for strip in (labels[:3], labels[-3:], labels[:, :3], labels[:, -3:]):
         border[np.unique(strip[strip > 0])] = True
@@ -457,33 +488,75 @@ def segment(
         "n_border": int(border[1:].sum()),
         "n_oversize": int(oversize.sum()),
         "median_area": med,
+        "off_film_distance": k,
         # CPU s of this process (one core): the scale estimate, the foam region, the rest
         "cpu_s": {"scale": t1 - t0, "region": t2 - t1, "segment": time.process_time() - t2 + t0 - t_in},
     }
-    return Segmentation(labels, pol, area, np.column_stack([cx, cy]), border, oversize, fill, stats)
+    return Segmentation(labels, pol, area, np.column_stack([cx, cy]), border, oversize, fill, liquid, stats)
 
 
-def check_film_network(seg: Segmentation, *, min_fill: float = 0.72, min_bubbles: int = 3) -> None:
+#: Largest share of the whole bubbles' cells that may be liquid off the films
+#: (:attr:`Segmentation.liquid`, summed over the cells) in a foam of thin films. Measured: the
+#: development foam's nine frames 0.0057-0.0063 (its wet bottom row of bubbles; the foam between
+#: the walls above it 0.0013), that foam at x0.5, x0.6, x2, x4, cropped and inverted at most 0.0063,
+#: the epithelium skeletons at most 0.0039, photographs rendered from relaxed dry foams (films of
+#: 1-6 px, x0.5 to x4, crops, inverted, rotated) at most 0.0018; the sparkling-wine frames 041, 060,
+#: 077 give 0.0183, 0.0135, 0.0625. The limit is 1.4x the wettest dry figure and 1/1.5 of the driest
+#: wine frame. Not caught: the wine frame 060 at x0.25 (0.0049) and its top-left quarter (0.0047),
+#: the centre half of frame 041 (0.0064).
+MAX_OFF_FILM_LIQUID = 0.009
+
+
+def check_film_network(
+    seg: Segmentation,
+    *,
+    max_liquid: float = MAX_OFF_FILM_LIQUID,
+    min_bubbles: int = 3,
+    source: str | None = None,
+) -> None:
     """Raise :class:`NoFilmNetworkError` unless the bubbles are packed against each other by thin films.
 
-    In a foam each watershed cell is mostly bubble interior with thin films around it: the
-    median ``fill`` (the share of a cell brighter than half the local film depth) is 0.87-0.92
-    on the development foam at x0.5 to x4 and on its crops, 0.76-0.89 on rendered foams with
-    films of 1-4 px at 30 px bubbles; bubbles dispersed in liquid leave more of each cell to the
-    liquid (0.68-0.75 on the sparkling-wine frames), and a dark field gives no bubbles at all.
-    Wet foams are refused, not reconstructed: a mesh of thin films would misplace their
-    vertices by the Plateau borders' size.
+    In a foam of thin films every dark pixel of a cell lies within half a film width of the
+    watershed line that runs along the film (:func:`off_film_distance`); in a wet foam or a
+    bubbly liquid the liquid collects in Plateau borders and gaps between separated bubbles,
+    away from any line. The share of the whole bubbles' cells that is such liquid
+    (``stats["off_film_liquid"]``) must stay under ``max_liquid`` (:data:`MAX_OFF_FILM_LIQUID`,
+    whose docstring gives the measured margins). The median share of a cell brighter than half
+    the film depth (``stats["median_fill"]``) is recorded but not used: a dry foam with 6 px films
+    on 34 px bubbles fills 0.69 of its cells, as much as a wine frame. Wet foams are refused, not
+    reconstructed: a mesh of thin films would misplace their vertices by the Plateau borders' size.
+
+    Parameters
+    ----------
+    seg : Segmentation
+        The frame's segmentation.
+    max_liquid : float
+        Largest share of liquid off the films (0..1).
+    min_bubbles : int
+        Fewest whole bubbles.
+    source : str, optional
+        The frame's name (a file), put at the head of the message.
+
+    Raises
+    ------
+    NoFilmNetworkError
+        Naming ``source``, the measured share and the limit.
     """
+    head = f"{source}: " if source else ""
     ok = seg.bubbles
     if ok.size < min_bubbles:
         raise NoFilmNetworkError(
-            f"no connected film network: only {ok.size} whole bubble(s) found "
+            f"{head}no connected film network: only {ok.size} whole bubble(s) found "
             f"({seg.n_labels} regions, {seg.stats['n_border']} cut by the border, {seg.stats['n_oversize']} oversize)"
         )
-    med_fill = float(np.median(seg.fill[ok]))
-    seg.stats["median_fill"] = med_fill
-    if med_fill < min_fill:
+    seg.stats["median_fill"] = float(np.median(seg.fill[ok]))
+    cells = float(seg.area[ok].sum())
+    off = float((seg.liquid[ok] * seg.area[ok]).sum()) / cells if cells > 0 else 0.0
+    seg.stats["off_film_liquid"] = off
+    if off > max_liquid:
+        k = seg.stats.get("off_film_distance", "?")
         raise NoFilmNetworkError(
-            f"no connected film network: bubbles fill a median {100 * med_fill:.0f}% of their cells "
-            f"(a foam fills over {100 * min_fill:.0f}%): they are separated by liquid, not by thin films"
+            f"{head}no connected film network: {100 * off:.2f}% of the bubbles' cells is liquid farther than "
+            f"{k} px from every film (a foam of thin films has at most {100 * max_liquid:.2f}%): the bubbles are "
+            "separated by liquid, not by thin films"
         )

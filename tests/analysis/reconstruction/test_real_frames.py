@@ -1,12 +1,12 @@
 """Real photographs (../shared/data, skipped where absent): a dry foam is reconstructed and tracked,
-epithelium skeletons give meshes directly, a bubbly liquid is refused as having no film network."""
+epithelium skeletons give meshes directly (the bubbly liquid's refusal: ``test_wet_foams_are_refused``)."""
 
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from analysis import NoFilmNetworkError, reconstruct_frame, reconstruct_sequence
+from analysis import reconstruct_frame, reconstruct_sequence
 
 DATA = Path(__file__).resolve().parents[3].parent / "shared" / "data"
 
@@ -56,9 +56,3 @@ def test_forsys_skeletons_give_meshes_directly():
     assert all(m.n_bubbles >= 40 for m in seq.meshes)
     for m in seq.meshes:
         m.check(geometry=True)
-
-
-def test_sparkling_wine_has_no_connected_film_network():
-    files = _files("sparkling-wine-surface", "*.jpg")
-    with pytest.raises(NoFilmNetworkError, match="no connected film network"):
-        reconstruct_frame(files[0])

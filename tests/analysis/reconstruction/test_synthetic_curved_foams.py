@@ -88,16 +88,13 @@ def test_the_frame_holds_every_film():
             assert (p >= 9.9).all() and (p <= np.array(img.shape[::-1]) - 9.9).all()  # arcs bulge past vertices
 
 
-WET6 = "6 px films on 34 px bubbles: NoFilmNetworkError, bubbles fill a median 69% of their cells (limit 72%)"
-
-
 @pytest.mark.parametrize(
     "key",
     _params(
         {
             "poly-w1": "measured: 105/120 true bubbles found once (108 mesh bubbles): faint 1 px films break "
             "in the dim corner and neighbouring bubbles join",
-            "poly-w6": WET6,
+            "poly-w6": "measured: 82/120 true bubbles found once (82 mesh bubbles): 6 px films on 34 px bubbles",
             "bi-w2": "measured: 116/120 true bubbles found once (118 mesh bubbles): two thin squeezed small "
             "bubbles read as slivers between doubled film images",
             "bi-w3-rot30": "measured: 116/120 true bubbles found once (118 mesh bubbles)",
@@ -110,7 +107,7 @@ def test_at_least_99_percent_of_whole_bubbles_found_once(key, synthetic_scores):
     assert s.found >= 0.99 * mesh.n_bubbles
 
 
-@pytest.mark.parametrize("key", _params({"poly-w6": WET6}))
+@pytest.mark.parametrize("key", _params({}))
 def test_vertex_positions_within_half_a_pixel_median(key, synthetic_scores):
     _, s = _case(key, synthetic_scores)
     assert np.median(s.vertex_error) <= 0.5
@@ -121,7 +118,7 @@ def test_vertex_positions_within_half_a_pixel_median(key, synthetic_scores):
     _params(
         {
             "poly-w1": "measured: 88% of the true films matched",
-            "poly-w6": WET6,
+            "poly-w6": "measured: 65% of the true films matched",
         }
     ),
 )

@@ -6,10 +6,12 @@ repeats or mirrors border pixels gives the same max/min) and
 :func:`scipy.ndimage.gaussian_filter` with ``mode="reflect"`` (to float32
 rounding), several times faster on large frames: the square filters combine
 windows of doubling length (``log2(size)`` array operations per axis instead of a
-sliding-window pass along each strided column), the Gaussian is one numba pass
-per axis that walks the image row by row. :func:`distance_transform` gives the values of
-:func:`scipy.ndimage.distance_transform_edt` (to float32 rounding) in linear time: 0.026 CPU s against
-0.095 s on a 1024^2 mask.
+sliding-window pass along each strided column; integer images tap by tap in numba, one output row at a
+time), the Gaussian is one numba pass
+per axis that walks the image one output row at a time (no full-size temporary: 0.035 -> 0.008 CPU s
+on a 2048^2 frame, load 15). :func:`distance_transform` gives the values of
+:func:`scipy.ndimage.distance_transform_edt` (to float32 rounding) in linear time: 0.016 CPU s against
+0.095 s on a 1024^2 mask (0.022 s with the envelope's intersections as floats, one division each).
 """
 
 from __future__ import annotations
@@ -39,22 +41,30 @@ def _window_along(a: np.ndarray, size: int, fn: Callable, axis: int) -> np.ndarr
 @njit(cache=True)
 def _square_extreme_int(a, size, take_max):  # pragma: no cover - numba
     """Maximum (``take_max``) or minimum of an integer image over the ``size`` x ``size`` windows of
-    :func:`_window_along` (rows ``i - size // 2`` to ``i - size // 2 + size - 1``, edges clamped): each
-    window tap is one pass along a row buffer, which the compiler vectorises for integers."""
+    :func:`_window_along` (rows ``i - size // 2`` to ``i - size // 2 + size - 1``, edges clamped), one output
+    row at a time: the column extremes of the window's rows into a row buffer, then the extremes along it;
+    each tap is one pass along a row, which the compiler vectorises for integers."""
     rows, cols = a.shape
     r = size // 2
-    tmp = np.empty((rows, cols), a.dtype)
+    out = np.empty((rows, cols), a.dtype)
     line = np.empty(cols + size - 1, a.dtype)
     for i in range(rows):
+        acc = line[r : r + cols]
+        acc[:] = a[min(max(i - r, 0), rows - 1)]
+        for k in range(1, size):
+            src = a[min(max(i - r + k, 0), rows - 1)]
+            if take_max:
+                for c in range(cols):
+                    acc[c] = max(acc[c], src[c])
+            else:
+                for c in range(cols):
+                    acc[c] = min(acc[c], src[c])
         for c in range(r):
-            line[c] = a[i, 0]
-        for c in range(cols):
-            line[r + c] = a[i, c]
+            line[c] = line[r]
         for c in range(cols + r, cols + size - 1):
-            line[c] = a[i, cols - 1]
-        o = tmp[i]
-        for c in range(cols):
-            o[c] = line[c]
+            line[c] = line[r + cols - 1]
+        o = out[i]
+        o[:] = line[:cols]
         for k in range(1, size):
             if take_max:
                 for c in range(cols):
@@ -62,20 +72,6 @@ def _square_extreme_int(a, size, take_max):  # pragma: no cover - numba
             else:
                 for c in range(cols):
                     o[c] = min(o[c], line[c + k])
-    out = np.empty((rows, cols), a.dtype)
-    for i in range(rows):
-        o = out[i]
-        src = tmp[min(max(i - r, 0), rows - 1)]
-        for c in range(cols):
-            o[c] = src[c]
-        for k in range(1, size):
-            src = tmp[min(max(i - r + k, 0), rows - 1)]
-            if take_max:
-                for c in range(cols):
-                    o[c] = max(o[c], src[c])
-            else:
-                for c in range(cols):
-                    o[c] = min(o[c], src[c])
     return out
 
 
@@ -107,31 +103,35 @@ def black_tophat(a: np.ndarray, size: int) -> np.ndarray:
 
 @njit(cache=True)
 def _gauss_rows_cols(a: np.ndarray, w: np.ndarray) -> np.ndarray:  # pragma: no cover - numba
+    """Separable convolution with the odd kernel ``w``, mirrored borders: down the columns, then along the row,
+    one output row at a time (the column sums of a row go into a row buffer; no full-size temporary)."""
     rows, cols = a.shape
     r = (w.size - 1) // 2
-    tmp = np.zeros((rows, cols), np.float32)
+    out = np.empty((rows, cols), np.float32)
+    line = np.empty(cols + 2 * r, np.float32)
+    acc = np.empty(cols, np.float32)
     for i in range(rows):
+        acc[:] = 0.0
         for k in range(-r, r + 1):
             j = i + k
             while j < 0 or j >= rows:  # mirror about the edge (d c b a | a b c d)
                 j = -j - 1 if j < 0 else 2 * rows - j - 1
             wk = w[k + r]
+            src = a[j]
             for c in range(cols):
-                tmp[i, c] += wk * a[j, c]
-    out = np.zeros((rows, cols), np.float32)
-    line = np.empty(cols + 2 * r, np.float32)
-    for i in range(rows):
+                acc[c] += wk * src[c]
         for c in range(r):
             j = c - r
             while j < 0 or j >= cols:
                 j = -j - 1 if j < 0 else 2 * cols - j - 1
-            line[c] = tmp[i, j]
+            line[c] = acc[j]
             j = cols + c
             while j < 0 or j >= cols:
                 j = -j - 1 if j < 0 else 2 * cols - j - 1
-            line[cols + r + c] = tmp[i, j]
-        line[r : r + cols] = tmp[i]
+            line[cols + r + c] = acc[j]
+        line[r : r + cols] = acc
         o = out[i]
+        o[:] = 0.0
         for k in range(2 * r + 1):  # tap by tap along the row: the same sums in the same order, vectorised
             wk = w[k]
             for c in range(cols):
@@ -204,63 +204,71 @@ def _divide_blocks(grey: np.ndarray, bg: np.ndarray, f: int, floor: np.float32) 
 def _edt_rows(mask: np.ndarray) -> np.ndarray:  # pragma: no cover - numba
     """Euclidean distance of every pixel to the nearest False pixel (Felzenszwalb-Huttenlocher), float32.
 
-    Columns first (two scans down and up, row by row), then the lower envelope of parabolas along each row.
-    Pixels with no False pixel at all get ``inf``.
+    Columns first (two scans down and up, row by row: squared distances as integers, -1 where a column has
+    no False pixel), then the lower envelope of parabolas along each row, its intersections kept as exact
+    fractions ``zn / zd`` (integer comparisons, no division). Pixels with no False pixel at all get ``inf``.
     """
     rows, cols = mask.shape
-    inf = np.inf
-    col = np.empty((rows, cols))
-    run = np.full(cols, inf)
+    col = np.empty((rows, cols), np.int64)
+    run = np.full(cols, -1, np.int64)
     for r in range(rows):
+        m = mask[r]
+        cr = col[r]
         for c in range(cols):
-            run[c] = 0.0 if not mask[r, c] else run[c] + 1.0
-            col[r, c] = run[c]
-    run[:] = inf
+            if not m[c]:
+                run[c] = 0
+            elif run[c] >= 0:
+                run[c] += 1
+            cr[c] = run[c]
+    run[:] = -1
     for r in range(rows - 1, -1, -1):
+        m = mask[r]
+        cr = col[r]
         for c in range(cols):
-            run[c] = 0.0 if not mask[r, c] else run[c] + 1.0
-            d = min(run[c], col[r, c])
-            col[r, c] = d * d
+            if not m[c]:
+                run[c] = 0
+            elif run[c] >= 0:
+                run[c] += 1
+            d = cr[c]
+            if run[c] >= 0 and (d < 0 or run[c] < d):
+                d = run[c]
+            cr[c] = d * d if d >= 0 else -1
     out = np.empty((rows, cols), np.float32)
     v = np.empty(cols, np.int64)
-    z = np.empty(cols + 1)
+    zn = np.empty(cols + 1, np.int64)  # the envelope's k-th parabola is lowest from zn[k] / zd[k] on (zd > 0)
+    zd = np.empty(cols + 1, np.int64)
     for r in range(rows):
         f = col[r]
         k = -1
         for q in range(cols):
-            if f[q] == inf:
+            fq = f[q]
+            if fq < 0:
                 continue
             if k < 0:
                 k = 0
                 v[0] = q
-                z[0] = -inf
-                z[1] = inf
                 continue
             while True:
                 p = v[k]
-                s = ((f[q] + q * q) - (f[p] + p * p)) / (2.0 * (q - p))
-                if s <= z[k] and k > 0:
+                n = (fq + q * q) - (f[p] + p * p)  # the parabolas of p and q cross at n / d
+                d = 2 * (q - p)
+                if k > 0 and n * zd[k] <= zn[k] * d:
                     k -= 1
                 else:
                     break
-            if s <= z[k]:  # k == 0: the new parabola is lower everywhere
-                v[0] = q
-                z[0] = -inf
-                z[1] = inf
-                continue
             k += 1
             v[k] = q
-            z[k] = s
-            z[k + 1] = inf
+            zn[k] = n
+            zd[k] = d
         if k < 0:
-            out[r, :] = inf
+            out[r, :] = np.inf
             continue
         j = 0
         for x in range(cols):
-            while z[j + 1] < x:
+            while j < k and zn[j + 1] < x * zd[j + 1]:
                 j += 1
             dx = x - v[j]
-            out[r, x] = np.sqrt(dx * dx + f[v[j]])
+            out[r, x] = np.sqrt(np.float64(dx * dx + f[v[j]]))
     return out
 
 
@@ -268,7 +276,7 @@ def distance_transform(mask: np.ndarray) -> np.ndarray:
     """Euclidean distance (px, float32) of every True pixel of ``mask`` to the nearest False pixel (0 on False).
 
     The values of :func:`scipy.ndimage.distance_transform_edt` (``inf`` where the image has no False
-    pixel), in linear time by the separable lower envelope of parabolas; 15 ms against scipy's 90 ms
+    pixel), in linear time by the separable lower envelope of parabolas; 16 ms against scipy's 90 ms
     on a 1024^2 mask (one core).
     """
     return _edt_rows(np.ascontiguousarray(mask, dtype=np.bool_))

@@ -94,13 +94,23 @@ class Scale:
 
 @njit(cache=True)
 def _block_mean(a: np.ndarray, f: int) -> np.ndarray:  # pragma: no cover - numba
+    """Block means, each block's sum in float64 taken row by row (one row of block sums at a time)."""
     r, c = a.shape[0] // f, a.shape[1] // f
-    acc = np.zeros((r, c))
-    for i in range(r * f):
-        bi = i // f
-        for j in range(c * f):
-            acc[bi, j // f] += a[i, j]
-    return (acc / (f * f)).astype(np.float32)
+    out = np.empty((r, c), np.float32)
+    acc = np.empty(c)
+    inv = f * f
+    for bi in range(r):
+        acc[:] = 0.0
+        for i in range(bi * f, bi * f + f):
+            row = a[i]
+            for bj in range(c):
+                s = acc[bj]
+                for j in range(bj * f, bj * f + f):
+                    s += row[j]
+                acc[bj] = s
+        for bj in range(c):
+            out[bi, bj] = acc[bj] / inv
+    return out
 
 
 def block_mean(a: np.ndarray, f: int) -> np.ndarray:

@@ -8,7 +8,9 @@ arrays with bounds tests), with the same labels on every pixel of that frame (wh
 meet on a plateau the queue order decides; the test asks 99.9% agreement on rendered foams).
 The flood is bound by cache misses: it takes 34 ns per flooded pixel on a 256^2 crop of that frame,
 460 ns on crops of 1024^2 and more (wall, load 7), as the pixels of one level lie all over the frame. A 4x4-tiled
-layout (two cache lines per pixel and its neighbours instead of three) measured no faster.
+layout (two cache lines per pixel and its neighbours instead of three) measured no faster; asking for the
+three rows of the pixel :data:`PREFETCH_AHEAD` queue entries ahead (LLVM's prefetch) while flooding one
+takes the frame's flood from 0.13-0.14 to 0.08-0.09 CPU s (minimum of 7, load 15), the same labels.
 The kernel is kept for that factor; the rest of the segmentation uses numpy, scipy.ndimage and
 short numba passes (:mod:`analysis.reconstruction.thresholds`, :mod:`analysis.reconstruction.scale`).
 """
@@ -16,7 +18,32 @@ short numba passes (:mod:`analysis.reconstruction.thresholds`, :mod:`analysis.re
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+#: Queue entries ahead of the one being flooded whose pixel rows are prefetched.
+PREFETCH_AHEAD = 16
+
+
+@intrinsic
+def _prefetch(typingctx, arr, idx):  # pragma: no cover - numba
+    """Ask the CPU to bring ``arr[idx]`` into the cache for writing (LLVM's ``prefetch``; no effect on values)."""
+    sig = types.void(arr, idx)
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, signature.args[0], ary, [args[1]], wraparound=False)
+        i8p, i32 = ir.IntType(8).as_pointer(), ir.IntType(32)
+        # the unmangled name is upgraded by LLVM to its pointer type's overload (p0i8 or p0)
+        fn = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]), "llvm.prefetch"
+        )
+        builder.call(fn, [builder.bitcast(ptr, i8p), i32(1), i32(3), i32(1)])  # write, keep, data cache
+        return context.get_dummy_value()
+
+    return sig, codegen
 
 
 @njit(cache=True)
@@ -90,6 +117,11 @@ def flood_watershed(levels: np.ndarray, labels: np.ndarray, n_levels: int) -> No
             cq[tail] = bucket[i]
             tail += 1
         while head < tail:
+            if head + PREFETCH_AHEAD < tail:  # the rows above, at and below a pixel soon flooded
+                pq = cq[head + PREFETCH_AHEAD]
+                _prefetch(st, pq - W)
+                _prefetch(st, pq)
+                _prefetch(st, pq + W)
             p = cq[head]
             head += 1
             found = 0

@@ -29,13 +29,16 @@ Newton's step solves the augmented (KKT-like) system
 with ``W = grad^2 L + sum_k psi_k' grad^2 A_k`` (film-local), ``G = dA/dq`` and
 ``psi''`` the bubbles' stiffness: its Schur complement on ``dq`` is the exact
 Hessian ``W + G^T diag(psi'') G`` without its dense bubble blocks. The matrix
-(:class:`solvers.dynamics.saddle.SaddleLayout`) is factored by PARDISO as
-symmetric indefinite (SuperLU where MKL is absent); the
+(:class:`solvers.dynamics.saddle.SaddleLayout`) is solved with its arc heights
+eliminated film by film (:mod:`solvers.dynamics.eliminate`) and the rest factored by
+PARDISO as symmetric indefinite (SuperLU where MKL is absent); the
 inertia tells whether the Hessian is positive definite, and if not (a saddle,
 near a T1) ``delta`` grows until it is (IPOPT's inertia correction). The step is
 capped by a trust radius (in bubble sizes) and by the first film that would
 shrink below half the T1 length; a backtracking line search keeps ``Phi``
-decreasing (evaluated in differences, so round-off does not hide a rise) and
+decreasing (evaluated in differences, so round-off does not hide a rise; a step whose
+predicted fall is below ``Phi``'s round-off is kept if ``Phi`` rises by no more than
+that, :func:`solvers.dynamics.newton_blocks.accepts`, the predictor's rule too) and
 refuses a trial state where two films of a face cross
 (:mod:`foammesh.crossings`: ``Phi`` sees signed areas only, so a tangled foam can
 have a lower one). Films
@@ -64,7 +67,15 @@ from foammesh import FoamMesh, T1Error
 from foammesh.crossings import first_crossing
 from solvers.dynamics.conserve import restore_areas
 from solvers.dynamics.errors import SimulationError
-from solvers.dynamics.newton_blocks import NewtonResult, ScaledFoam, chords, newton_step, step_cap
+from solvers.dynamics.newton_blocks import (
+    NewtonResult,
+    ScaledFoam,
+    accepts,
+    chords,
+    newton_step,
+    round_off,
+    step_cap,
+)
 from solvers.dynamics.params import Params
 
 
@@ -171,13 +182,15 @@ def minimise(
                 alpha = min(1.0, radius / max(float(np.abs(dq).max()), 1e-300), cap)
                 length0, _ = foam.values(foam.X, foam.H)
                 slope = float(grad @ dq)
+                # area errors whose pressure shift psi'' e is far below the next gradient need no height corrector
+                fine = min(1e-10, max(1e-14, 1e-3 * gmax**2 / float(np.nanmax(d2, initial=1.0))))
                 alpha0 = alpha
                 crossed = None
-                for _ in range(30):
-                    X, H, length1, area1 = foam.trial(dq, alpha, area + alpha * gdq)
+                noise = round_off(length0)
+                for k in range(30):
+                    X, H, length1, area1 = foam.trial(dq, alpha, area + alpha * gdq, fine=fine)
                     dphi = float(np.sum(length1 - length0)) + foam.dpsi(area, area1, mu)
-                    noise = 1e-13 * (1.0 + float(np.sum(length0)))
-                    if dphi <= 1e-4 * alpha * slope or (dphi <= noise and alpha == 1.0 and gmax < 1e-6):
+                    if accepts(dphi, slope, alpha, noise, k == 0, armijo=1e-4):
                         # Phi knows signed areas only: a step through a tangled foam can lower it. Never take one.
                         hit = foam.crossing(X, H) if strict else None
                         if hit is None:

@@ -206,7 +206,8 @@ class ScaledFoam:
         g, lu = self.height_corrector(self.X, self.H)
         return None if lu is None else (g, lu)
 
-    def trial(self, dq: np.ndarray, alpha: float, goal: np.ndarray, corrector=None) -> tuple[np.ndarray, ...]:
+    def trial(self, dq: np.ndarray, alpha: float, goal: np.ndarray, corrector=None,
+              fine: float = 1e-14) -> tuple[np.ndarray, ...]:  # fmt: skip
         """Scaled positions, heights, film lengths and bubble areas after ``alpha * dq``, areas corrected to ``goal``.
 
         The second-order correction: the step is linear in the areas, but the areas are
@@ -218,7 +219,12 @@ class ScaledFoam:
         leaves ~1e-4 of the error; up to three passes while the error is above 1e-10 (and
         halves). The last digits (errors 1e-14 to 1e-10, near convergence) are taken by the
         least-norm change of the heights alone (:meth:`height_corrector`, Gauss-Newton, up to
-        three passes), which moves no vertex and so adds no round-off to the positions.
+        three passes, to ``fine``), which moves no vertex and so adds no round-off to the
+        positions. Newton sets ``fine`` to ``1e-3 g^2 / max psi''`` (``g`` its largest
+        gradient component, clipped to ``[1e-14, 1e-10]``): an area error ``e`` shifts a
+        pressure by ``psi'' e``, which far from convergence is far below the next
+        iteration's gradient, so the corrector's sparse LU is skipped there (on the 10^4
+        bench 7 LUs instead of 21, the same iterations and energy to 1e-13).
         Measured on a 10^4-bubble foam: no Hessian shift is needed after the first
         iterations (31 factorisations in 31 iterations, against 87 in 43 with the heights'
         corrector alone). With ``corrector`` (``(G_h, LU)``, e.g. :meth:`corrector`, or one
@@ -261,7 +267,7 @@ class ScaledFoam:
                 break
             X, H, length, area, err, worst = X1, H1, length1, area1, err1, worst1
         for _ in range(3):  # the last digits: the least-norm change of heights (Gauss-Newton on them)
-            if not 1e-14 < worst <= noise:
+            if not fine < worst <= noise:
                 break
             g, lu = self.height_corrector(X, H)
             if lu is None:
@@ -271,6 +277,44 @@ class ScaledFoam:
             err = goal - area
             worst = float(np.abs(err).max(initial=0.0))
         return X, H, length, area
+
+
+def round_off(length: np.ndarray) -> float:
+    """The round-off of ``Phi`` (scaled) at film lengths ``length``: ``1e-13 (1 + sum length)``.
+
+    ``Phi`` is a sum over every film, evaluated in differences (:meth:`ScaledFoam.dpsi`),
+    yet each film's length is known to a few ulps only; a change of ``Phi`` below this
+    cannot be told from zero (on 10^4 bubbles ~3e-9, a force of ~1e-5 film tensions).
+    """
+    return 1e-13 * (1.0 + float(np.sum(length)))
+
+
+def accepts(dphi: float, slope: float, alpha: float, noise: float, first: bool, armijo: float = 0.0) -> bool:
+    """Whether a line search keeps the trial ``alpha`` of a step: the rule of Newton's and the predictor's.
+
+    Parameters
+    ----------
+    dphi : float
+        ``Phi(trial) - Phi(start)`` (scaled energy; negative: a fall).
+    slope : float
+        ``grad Phi . dq`` of the whole step (< 0 for a descent direction).
+    alpha : float
+        The trial's fraction of the step.
+    noise : float
+        ``Phi``'s round-off (:func:`round_off`).
+    first : bool
+        Whether this is the line search's first trial of the step (the capped one).
+    armijo : float
+        Sufficient decrease: the trial is kept if ``dphi < armijo * alpha * slope``.
+
+    Returns
+    -------
+    bool
+        Kept if it lowers ``Phi`` enough, or, on the first trial of a step whose
+        predicted fall ``|slope|`` is itself below the round-off (so no trial could
+        show a fall, whatever the force), if ``Phi`` rises by no more than the round-off.
+    """
+    return dphi < (armijo * alpha * slope if armijo else 0.0) or (first and abs(slope) <= noise and dphi <= noise)
 
 
 def step_cap(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray) -> tuple[float, int]:

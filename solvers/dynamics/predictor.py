@@ -36,9 +36,18 @@ from scipy.sparse.csgraph import connected_components
 
 from foammesh import FoamMesh
 from solvers.dynamics.hessian import film_derivatives, height_area_gradient
-from solvers.dynamics.newton_blocks import NewtonResult, ScaledFoam, chords, newton_step, step_cap, unrigid
+from solvers.dynamics.newton_blocks import (
+    NewtonResult,
+    ScaledFoam,
+    accepts,
+    chords,
+    newton_step,
+    round_off,
+    step_cap,
+    unrigid,
+)
 from solvers.dynamics.params import Params
-from solvers.dynamics.pardiso import PardisoLU, quiet_blas
+from solvers.dynamics.pardiso import quiet_blas
 
 
 def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float = 1e-10, max_steps: int = 20,
@@ -130,9 +139,10 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
             if lay.solver is not None and (g1 < 0.25 * gmax or g1 < 100 * tol):
                 rhs = np.r_[-grad, np.zeros(lay.nb)]
                 rhs[lay.unit_rows] = 0.0
-                x = PardisoLU(lay.solver, lay.solver.generation).solve(rhs)
-                ok = np.all(np.isfinite(x)) and float(grad @ x[: lay.n]) < 0
-                step = (unrigid(lay, x[: lay.n], foam.X), x[lay.n :] / d2, 0.0) if ok else None
+                x = lay.resolve(rhs)
+                step = None
+                if x is not None and float(grad @ x[: lay.n]) < 0:
+                    step = (unrigid(lay, x[: lay.n], foam.X), x[lay.n :] / d2, 0.0)
                 chord = True
             else:
                 grad, data, area, d1, d2 = foam.assemble(mu)
@@ -181,13 +191,14 @@ def _patch_system(foam: ScaledFoam, mu: np.ndarray, fidx: np.ndarray, dofs: np.n
 
 def _carry_order(order: tuple | None, mesh: FoamMesh) -> np.ndarray | None:
     """A fill-reducing order of the previous topology's matrix (``order``) mapped onto the unknowns of
-    ``mesh``'s (vertex coordinates, film heights, bubble rows, as :class:`SaddleLayout` numbers them)."""
+    ``mesh``'s (vertex coordinates, bubble rows: the matrix PARDISO factors, :class:`SaddleLayout`'s with
+    the heights eliminated)."""
     if order is None:
         return None
-    free0, films0, bub0, perm0 = order
+    free0, _, bub0, perm0 = order
     free = np.flatnonzero((mesh.v_halfedge >= 0) & ~mesh.pinned)
-    films, bub = mesh.film_ids(), mesh.bubble_ids()
-    n = 2 * free.size + films.size
+    bub = mesh.bubble_ids()
+    n = 2 * free.size
     size = n + bub.size
 
     def place(old: np.ndarray, new: np.ndarray) -> np.ndarray:
@@ -197,8 +208,8 @@ def _carry_order(order: tuple | None, mesh: FoamMesh) -> np.ndarray | None:
     pv = place(free0, free)
     rows_v = np.column_stack([2 * pv, 2 * pv + 1]).ravel()
     rows_v[np.repeat(pv < 0, 2)] = -1
-    pf, pb = place(films0, films), place(bub0, bub)
-    new_of_old = np.r_[rows_v, np.where(pf >= 0, 2 * free.size + pf, -1), np.where(pb >= 0, n + pb, -1)]
+    pb = place(bub0, bub)
+    new_of_old = np.r_[rows_v, np.where(pb >= 0, n + pb, -1)]
     if new_of_old.size != perm0.size:
         return None
     seq = new_of_old[perm0]
@@ -229,12 +240,11 @@ def _take(foam: ScaledFoam, params: Params, dq: np.ndarray, gdq: np.ndarray, are
     cap, _ = step_cap(foam, dq, np.minimum(0.5 * params.t1_length / foam.l0, 0.5 * chord0))
     alpha = min(cap, radius / max(float(np.abs(dq).max()), 1e-300))
     length0, _ = foam.values(foam.X, foam.H)
-    noise = 1e-13 * (1.0 + float(np.sum(length0)))  # as minimise's: a converging step may not show a fall
-    blind = abs(slope) <= noise
+    noise = round_off(length0)  # as minimise's: a converging step may not show a fall
     for k in range(8):
         X, H, length1, area1 = foam.trial(dq, alpha, area + alpha * gdq, corrector)
         dphi = float(np.sum(length1 - length0)) + foam.dpsi(area, area1, mu)
-        if dphi < 0 or (dphi <= noise and k == 0 and blind):
+        if accepts(dphi, slope, alpha, noise, k == 0):
             foam.X, foam.H = X, H
             foam.write()
             return True

@@ -5,8 +5,10 @@ vertex coordinates, then live film heights) and one row per live bubble (see
 :mod:`solvers.dynamics.newton`). :class:`SaddleLayout` numbers the unknowns, builds
 the upper triangle's pattern once (CSR) with the positions where every film's 5 x 5
 Hessian block, every film's area-gradient entries and the diagonal land, and
-factors ``K`` by PARDISO as symmetric indefinite, reading its inertia (SuperLU where
-MKL is absent, without inertia). A free cluster's rigid motions (the matrix's null
+solves with ``K`` by eliminating the arc heights film by film
+(:mod:`solvers.dynamics.eliminate`) and factoring the Schur complement by PARDISO as
+symmetric indefinite, reading its inertia (SuperLU where MKL is absent, without
+inertia). A free cluster's rigid motions (the matrix's null
 space) are held by three gauge coordinates (:func:`gauge`) with identity rows.
 """
 
@@ -19,6 +21,7 @@ from scipy.sparse.linalg import SuperLU, splu
 
 from foammesh import FoamMesh
 from solvers.dynamics import pardiso
+from solvers.dynamics.eliminate import find, recover, reduce_matrix, reduce_rhs, reduced_pattern, schur_maps
 
 
 class SaddleLayout:
@@ -57,6 +60,10 @@ class SaddleLayout:
 
     indptr: np.ndarray
     indices: np.ndarray
+    rptr: np.ndarray  # the Schur complement's pattern (the heights eliminated), which PARDISO factors
+    rindices: np.ndarray
+    src: np.ndarray
+    dst: np.ndarray
     solver: pardiso.Pardiso | None
 
     def __init__(self, mesh: FoamMesh, perm: np.ndarray | None = None, previous: SaddleLayout | None = None,
@@ -98,11 +105,17 @@ class SaddleLayout:
         self.g_masks = [(idx >= 0) & (side >= 0)[:, None] for side in (self.left, self.right)]
         sides = np.column_stack([self.left, self.right])
         self.reused = False
+        self.nx = nx = 2 * self.free.size
         if same and previous is not None:
             pos = _positions(previous.indptr, previous.indices, idx, sides, n, size)
-            if pos is not None:
+            maps = None if pos is None else schur_maps(previous.indptr, previous.indices, previous.rptr,
+                                                       previous.rindices, idx, sides, nx, n)  # fmt: skip
+            if pos is not None and maps is not None:
                 self.indptr, self.indices, self.solver = previous.indptr, previous.indices, previous.solver
+                self.rptr, self.rindices = previous.rptr, previous.rindices
+                self.src, self.dst = previous.src, previous.dst
                 self.pos_w, self.pos_g, self.pos_d = pos
+                self.maps = maps
                 self.reused = True
                 self._lu: pardiso.PardisoLU | SuperLU | None = None
                 return
@@ -111,26 +124,44 @@ class SaddleLayout:
         pos = _positions(self.indptr, self.indices, idx, sides, n, size)
         assert pos is not None  # the pattern was built from these entries
         self.pos_w, self.pos_g, self.pos_d = pos
+        # The heights are eliminated (solvers.dynamics.eliminate): PARDISO factors the Schur complement S.
+        self.rptr, self.rindices, self.src, self.dst = reduced_pattern(self.indptr, self.indices, nx, n,
+                                                                       np.r_[sides, vsides])  # fmt: skip
+        maps = schur_maps(self.indptr, self.indices, self.rptr, self.rindices, idx, sides, nx, n)
+        assert maps is not None  # the reduced pattern was built from these films
+        self.maps = maps
         # A T1 changes a few entries: the previous topology's fill-reducing order (``perm``) still serves.
         self._lu = None
-        self.solver = pardiso.Pardiso(self.indptr, self.indices, mtype=-2, perm=perm) if pardiso.available() else None
+        self.solver = pardiso.Pardiso(self.rptr, self.rindices, mtype=-2, perm=perm) if pardiso.available() else None
 
     def solve(self, data: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray | None, bool]:
         """Factor ``K`` (values ``data`` over the pattern) and solve ``K x = rhs``.
 
-        Returns ``(x, inertia_ok)``: ``x`` is None if the factorisation failed or is not
-        finite; ``inertia_ok`` is False if the reduced Hessian is not positive definite
-        (not exactly ``nb`` negative pivots; always True without PARDISO).
+        The heights are eliminated first (:mod:`solvers.dynamics.eliminate`) and the
+        Schur complement is factored. Returns ``(x, inertia_ok)``: ``x`` is None if the
+        factorisation failed or is not finite; ``inertia_ok`` is False if the reduced
+        Hessian is not positive definite (``K`` has not exactly ``nb`` negative
+        eigenvalues, counted as the Schur complement's negative pivots plus the negative
+        height pivots; always True without PARDISO).
         """
         self._lu = None
+        pos_hh, pos_u, red6, pos_s = self.maps
+        red = np.empty(self.rindices.size)
+        piv, u = np.empty(pos_hh.size), np.empty((pos_hh.size, 6))
+        reduce_matrix(data, self.src, self.dst, pos_hh, pos_u, pos_s, red, piv, u)
+        if not (np.all(np.isfinite(piv)) and np.all(piv != 0.0) and np.all(np.isfinite(red))):
+            return None, False
+        self._piv, self._u = piv, u
         if self.solver is not None:
             try:
-                self._lu = self.solver.factor(data)
+                self._lu = self.solver.factor(red)
             except pardiso.PardisoError:
                 return None, False
             pos, neg, _ = self.solver.inertia()
-            return self.resolve(rhs), (neg == self.nb and pos == self.n)
-        upper = sp.csr_matrix((data, self.indices, self.indptr), shape=(self.size, self.size))
+            up = int(np.count_nonzero(piv > 0))
+            return self.resolve(rhs), (neg + piv.size - up == self.nb and pos + up == self.n)
+        rs = self.rptr.size - 1
+        upper = sp.csr_matrix((red, self.rindices, self.rptr), shape=(rs, rs))
         k = (upper + sp.triu(upper, 1).T).tocsc()
         try:
             self._lu = splu(k)
@@ -142,7 +173,13 @@ class SaddleLayout:
         """``K^-1 rhs`` with the last factorisation of :meth:`solve` (None if there is none or it is not finite)."""
         if self._lu is None:
             return None
-        x = self._lu.solve(rhs)
+        red6 = self.maps[2]
+        rhs = np.ascontiguousarray(rhs, dtype=float)
+        r = np.empty(self.rptr.size - 1)
+        reduce_rhs(rhs, self.nx, self.n, red6, self._u, self._piv, r)
+        y = self._lu.solve(r)
+        x = np.empty(self.size)
+        recover(rhs, y, self.nx, self.n, red6, self._u, self._piv, x)
         return x if np.all(np.isfinite(x)) else None
 
 
@@ -257,19 +294,6 @@ def _pattern(idx: np.ndarray, sides: np.ndarray, n: int, nb: int) -> tuple[np.nd
 
 
 @njit(cache=True)
-def _find(indptr: np.ndarray, indices: np.ndarray, r: int, c: int) -> int:
-    """Position of ``(r, c)`` in the CSR pattern, -1 if it holds no such entry."""
-    lo, hi = indptr[r], indptr[r + 1]
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if indices[mid] < c:
-            lo = mid + 1
-        else:
-            hi = mid
-    return lo if lo < indptr[r + 1] and indices[lo] == c else -1
-
-
-@njit(cache=True)
 def _lookup(indptr, indices, idx, sides, n, size, pos_w, pos_g0, pos_g1, pos_d):
     """Fill the entries' positions (see :func:`_positions`); False if the pattern lacks one."""
     t = 0
@@ -281,7 +305,7 @@ def _lookup(indptr, indices, idx, sides, n, size, pos_w, pos_g0, pos_g1, pos_d):
             for k in range(5):
                 c = idx[i, k]
                 if r >= 0 and c >= 0 and r <= c:
-                    pos_w[t] = _find(indptr, indices, r, c)
+                    pos_w[t] = find(indptr, indices, r, c)
                     if pos_w[t] < 0:
                         return False
                     t += 1
@@ -290,17 +314,17 @@ def _lookup(indptr, indices, idx, sides, n, size, pos_w, pos_g0, pos_g1, pos_d):
             if r < 0:
                 continue
             if sides[i, 0] >= 0:
-                pos_g0[t0] = _find(indptr, indices, r, n + sides[i, 0])
+                pos_g0[t0] = find(indptr, indices, r, n + sides[i, 0])
                 if pos_g0[t0] < 0:
                     return False
                 t0 += 1
             if sides[i, 1] >= 0:
-                pos_g1[t1] = _find(indptr, indices, r, n + sides[i, 1])
+                pos_g1[t1] = find(indptr, indices, r, n + sides[i, 1])
                 if pos_g1[t1] < 0:
                     return False
                 t1 += 1
     for r in range(size):
-        pos_d[r] = _find(indptr, indices, r, r)
+        pos_d[r] = find(indptr, indices, r, r)
         if pos_d[r] < 0:
             return False
     return True

@@ -218,8 +218,8 @@ class ScaledFoam:
         S (S + C)^-1 err`` with ``S = G W^-1 G^T`` and ``C = 1 / psi''`` (~1e-4), so each pass
         leaves ~1e-4 of the error; up to three passes while the error is above 1e-10 (and
         halves). The last digits (errors 1e-14 to 1e-10, near convergence) are taken by the
-        least-norm change of the heights alone (:meth:`height_corrector`, Gauss-Newton, up to
-        three passes, to ``fine``), which moves no vertex and so adds no round-off to the
+        least-norm change of the heights alone (:meth:`height_corrector`, simplified Gauss-Newton on
+        one LU, up to three passes, to ``fine``), which moves no vertex and so adds no round-off to the
         positions. Newton sets ``fine`` to ``1e-3 g^2 / max psi''`` (``g`` its largest
         gradient component, clipped to ``[1e-14, 1e-10]``): an area error ``e`` shifts a
         pressure by ``psi'' e``, which far from convergence is far below the next
@@ -266,12 +266,14 @@ class ScaledFoam:
             if not worst1 < 0.5 * worst:
                 break
             X, H, length, area, err, worst = X1, H1, length1, area1, err1, worst1
-        for _ in range(3):  # the last digits: the least-norm change of heights (Gauss-Newton on them)
+        lu = None
+        for _ in range(3):  # the last digits: the least-norm change of heights (simplified Gauss-Newton on them)
             if not fine < worst <= noise:
                 break
-            g, lu = self.height_corrector(X, H)
-            if lu is None:
-                break
+            if lu is None:  # one LU per trial: the heights' moves (< 1e-10) leave G_h as it was
+                g, lu = self.height_corrector(X, H)
+                if lu is None:
+                    break
             H[lay.films] += g.T @ lu.solve(err)
             length, area = self.values(X, H)
             err = goal - area

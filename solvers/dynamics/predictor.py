@@ -24,6 +24,14 @@ the heights of their films, everything else held, with a dense reduced Hessian
 so no film shrinks below half the T1 length, its areas are corrected to the linear
 prediction (the corrector of ``ScaledFoam.trial``; on the patch's films for a patch), and it is
 kept only if it lowers ``Phi``.
+
+The same local repair runs again before every fresh Newton step that starts far from
+convergence (forces above 100 times the tolerance), at the new gas, on the vertices whose
+force is above a tenth of the largest: what the tangent step leaves is concentrated where
+bubbles shrank fastest or vanished, and there the whole foam's matrix is indefinite (a
+global shift of 0.4-3 film tensions, 6-7 factorisations to find, then damped steps); once
+those patches are relaxed alone the global matrix needs no shift. 3000 bubbles, 21 gas
+steps: 71 -> 42 factorisations, 260 -> 200 global steps, 26 -> 21 CPU s, the same T2s.
 """
 
 from __future__ import annotations
@@ -145,12 +153,24 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
                     step = (unrigid(lay, x[: lay.n], foam.X), x[lay.n :] / d2, 0.0)
                 chord = True
             else:
+                if g1 > 100 * tol:  # far off still: relax where the force is alone first (a local shift)
+                    out["patch_iterations"] += _relax_hot(foam, params, grad, max(patch_force, 0.1 * g1), mu, out)
                 grad, data, area, d1, d2 = foam.assemble(mu)
                 step, chord = newton_step(lay, data, grad, d2, delta, foam.X, res), False
                 delta = delta if step is None else step[2]
             gmax = g1
     out["factorisations"] = res.factorisations
     return out
+
+
+def _relax_hot(foam: ScaledFoam, params: Params, grad: np.ndarray, force: float, mu: np.ndarray,
+               out: dict[str, Any]) -> int:  # fmt: skip
+    """:func:`_relax_patches` on the vertices with a force above ``force`` and their neighbours; its iterations."""
+    hot = _hot_vertices(foam, grad, force)
+    if not hot.size:
+        return 0
+    out["patch_vertices"] += int(hot.size)
+    return _relax_patches(foam, params, hot, mu)
 
 
 def _patch_system(foam: ScaledFoam, mu: np.ndarray, fidx: np.ndarray, dofs: np.ndarray,

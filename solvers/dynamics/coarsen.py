@@ -195,9 +195,9 @@ def coarsen(
             if done or t >= next_rec * (1 - 1e-12) or t >= duration * (1 - 1e-12):
                 run.record(t)
                 next_rec = t + rec_dt
-            bar.update(min(n0 - mesh.n_bubbles, total) - bar.n if by_bubbles else dt)
             bar.set_postfix(bubbles=mesh.n_bubbles, T2=len(run.t2["time"]), steps=run.steps,
                             t=f"{t * run.kappa / run.area0:.3g} A0/kappa", refresh=False)  # fmt: skip
+            bar.update(min(n0 - mesh.n_bubbles, total) - bar.n if by_bubbles else dt)
             if done:
                 break
     except KeyboardInterrupt:  # the step undid itself (:meth:`_Run.step`): end with the run so far

@@ -201,13 +201,9 @@ def _divide_blocks(grey: np.ndarray, bg: np.ndarray, f: int, floor: np.float32) 
 
 
 @njit(cache=True)
-def _edt_rows(mask: np.ndarray) -> np.ndarray:  # pragma: no cover - numba
-    """Euclidean distance of every pixel to the nearest False pixel (Felzenszwalb-Huttenlocher), float32.
-
-    Columns first (two scans down and up, row by row: squared distances as integers, -1 where a column has
-    no False pixel), then the lower envelope of parabolas along each row, its intersections kept as exact
-    fractions ``zn / zd`` (integer comparisons, no division). Pixels with no False pixel at all get ``inf``.
-    """
+def _column_sq_dist(mask: np.ndarray) -> np.ndarray:  # pragma: no cover - numba
+    """Squared distance (int64) of every pixel to the nearest False pixel of its column, -1 where the column
+    has none: two scans down and up, row by row."""
     rows, cols = mask.shape
     col = np.empty((rows, cols), np.int64)
     run = np.full(cols, -1, np.int64)
@@ -233,42 +229,63 @@ def _edt_rows(mask: np.ndarray) -> np.ndarray:  # pragma: no cover - numba
             if run[c] >= 0 and (d < 0 or run[c] < d):
                 d = run[c]
             cr[c] = d * d if d >= 0 else -1
+    return col
+
+
+@njit(cache=True)
+def _row_sq_dist(f, out, v, zn, zd):  # pragma: no cover - numba
+    """``out[x] = min_q (x - q)^2 + f[q]`` over the ``q`` with ``f[q] >= 0`` (-1 if none): the lower envelope of
+    the parabolas along a row (Felzenszwalb-Huttenlocher), its intersections kept as exact fractions
+    ``zn / zd`` (integer comparisons, no division); ``v``, ``zn``, ``zd`` are work rows of ``f.size (+ 1)``."""
+    cols = f.size
+    k = -1
+    num, den = 0, 1
+    for q in range(cols):
+        fq = f[q]
+        if fq < 0:
+            continue
+        if k < 0:
+            k = 0
+            v[0] = q
+            continue
+        while True:
+            p = v[k]
+            num = (fq + q * q) - (f[p] + p * p)  # the parabolas of p and q cross at num / den
+            den = 2 * (q - p)
+            if k > 0 and num * zd[k] <= zn[k] * den:
+                k -= 1
+            else:
+                break
+        k += 1
+        v[k] = q
+        zn[k] = num
+        zd[k] = den
+    if k < 0:
+        out[:] = -1
+        return
+    j = 0
+    for x in range(cols):
+        while j < k and zn[j + 1] < x * zd[j + 1]:
+            j += 1
+        dx = x - v[j]
+        out[x] = dx * dx + f[v[j]]
+
+
+@njit(cache=True)
+def _edt_rows(mask: np.ndarray) -> np.ndarray:  # pragma: no cover - numba
+    """Euclidean distance of every pixel to the nearest False pixel, float32: the columns' squared distances,
+    then the envelope along each row. Pixels with no False pixel at all get ``inf``."""
+    rows, cols = mask.shape
+    col = _column_sq_dist(mask)
     out = np.empty((rows, cols), np.float32)
+    d2 = np.empty(cols, np.int64)
     v = np.empty(cols, np.int64)
-    zn = np.empty(cols + 1, np.int64)  # the envelope's k-th parabola is lowest from zn[k] / zd[k] on (zd > 0)
+    zn = np.empty(cols + 1, np.int64)
     zd = np.empty(cols + 1, np.int64)
     for r in range(rows):
-        f = col[r]
-        k = -1
-        for q in range(cols):
-            fq = f[q]
-            if fq < 0:
-                continue
-            if k < 0:
-                k = 0
-                v[0] = q
-                continue
-            while True:
-                p = v[k]
-                n = (fq + q * q) - (f[p] + p * p)  # the parabolas of p and q cross at n / d
-                d = 2 * (q - p)
-                if k > 0 and n * zd[k] <= zn[k] * d:
-                    k -= 1
-                else:
-                    break
-            k += 1
-            v[k] = q
-            zn[k] = n
-            zd[k] = d
-        if k < 0:
-            out[r, :] = np.inf
-            continue
-        j = 0
+        _row_sq_dist(col[r], d2, v, zn, zd)
         for x in range(cols):
-            while j < k and zn[j + 1] < x * zd[j + 1]:
-                j += 1
-            dx = x - v[j]
-            out[r, x] = np.sqrt(np.float64(dx * dx + f[v[j]]))
+            out[r, x] = np.sqrt(np.float64(d2[x])) if d2[x] >= 0 else np.inf
     return out
 
 

@@ -36,14 +36,17 @@ The autocorrelation of the normalised image was tried first: its first peak foll
 bubble spacing on monodisperse foams, but on polydisperse cells (the epithelium of
 ``forsys-skeletons``) it has no peak, whereas the distance-transform median holds.
 
-Cost (one core, 2048^2 frame of 5000 bubbles, reduced to 1024^2): 0.11 CPU s at load 15, against
-0.50 s for the same estimate with scipy.ndimage (``uniform_filter`` for the local mean and deviation,
-``distance_transform_edt``, ``maximum`` per label: 0.04 + 0.09 + 0.03 s per pass, two passes, plus
-numpy block means 0.04 s). Here the film mask is one numba pass of running box sums, the distance
-transform the linear-time lower envelope of parabolas (:func:`analysis.reconstruction.imfilters.distance_transform`,
-the same values), the per-label maximum one pass. The reduced image and the crop are at most ~1 M px
-each, so the cost stays bounded for larger frames. A sequence estimates once, on its first frame
-(:func:`analysis.reconstruction.track.sequence_options`).
+Cost (one core, 2048^2 frame of 5000 bubbles, reduced to 1024^2): 0.075 CPU s at load 14 (0.15 s
+before the passes below were fused), against 0.50 s for the same estimate with scipy.ndimage
+(``uniform_filter`` for the local mean and deviation, ``distance_transform_edt``, ``maximum`` per label:
+0.04 + 0.09 + 0.03 s per pass, two passes, plus numpy block means 0.04 s). Here the film mask is one
+numba pass of running box sums, its specks go in one pass over its runs of pixels
+(:func:`analysis.reconstruction.components.drop_specks`), and each region's inscribed disc comes from
+one pass that labels the regions by runs while it builds the distance transform row by row
+(:func:`analysis.reconstruction.components.region_reach`: the values of
+:func:`analysis.reconstruction.imfilters.distance_transform`, no label image). The reduced image and
+the crop are at most ~1 M px each, so the cost stays bounded for larger frames. A sequence estimates
+once, on its first frame (:func:`analysis.reconstruction.track.sequence_options`).
 """
 
 from __future__ import annotations
@@ -52,10 +55,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from scipy import ndimage
 from skimage.morphology import skeletonize
 
-from analysis.reconstruction.imfilters import distance_transform
+from analysis.reconstruction.components import drop_specks, region_reach
 
 #: Median equivalent-circle diameter of polygonal bubbles per median inscribed diameter
 #: measured inside the films' dark band (rendered Voronoi foams, 12-250 px bubbles).
@@ -182,37 +184,13 @@ def _film_mask(g: np.ndarray, window: float) -> np.ndarray:
     network, the specks are not: components of fewer than :data:`MIN_FILM_PIXELS` pixels go.
     """
     film = _dark_mask(np.ascontiguousarray(g, dtype=np.float32), max(3, int(round(window)) | 1), -0.5)
-    lab, n = ndimage.label(film, structure=np.ones((3, 3), dtype=bool))
-    if n:
-        big = np.bincount(lab.ravel(), minlength=n + 1) >= MIN_FILM_PIXELS
-        big[0] = False
-        film = big[lab]
-    return film
-
-
-@njit(cache=True)
-def _label_max(lab: np.ndarray, v: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover - numba
-    """Maximum of ``v`` over each label 1..n of ``lab`` (0 where a label has no pixel)."""
-    out = np.zeros(n + 1, np.float32)
-    for r in range(lab.shape[0]):
-        for c in range(lab.shape[1]):
-            k = lab[r, c]
-            if k > 0 and v[r, c] > out[k]:
-                out[k] = v[r, c]
-    return out
+    return drop_specks(film, MIN_FILM_PIXELS)
 
 
 def inscribed_diameter(g: np.ndarray, window: float) -> float:
     """Median inscribed-disc diameter (px) of the regions between films of ``g`` (films dark); NaN if none."""
-    film = _film_mask(g, window)
-    lab, n = ndimage.label(~film)
-    if n == 0:
-        return float("nan")
-    mx = _label_max(lab, distance_transform(~film), n)[1:].astype(float)
-    edge = np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))
-    ok = np.ones(n, dtype=bool)
-    ok[edge[edge > 0] - 1] = False
-    d = np.sort(2.0 * mx[ok])
+    reach, edge = region_reach(~_film_mask(g, window))  # the inscribed discs' radii, the regions cut by the border
+    d = np.sort(2.0 * reach[~edge].astype(float))
     d = d[d >= 3.0]
     if d.size < 3:
         return float("nan")

@@ -21,6 +21,7 @@ from numba import njit
 from scipy import ndimage
 from skimage.draw import polygon as draw_polygon
 
+from analysis.reconstruction.components import label_moments
 from analysis.reconstruction.frames import detect_polarity, to_grey
 from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian, square_max, square_min
 from analysis.reconstruction.roi import detect_roi
@@ -30,7 +31,6 @@ from analysis.reconstruction.watershed import flood_watershed
 
 OUTSIDE = -1
 LINE = 0
-_CROSS = ndimage.generate_binary_structure(2, 1)
 
 
 class SegmentationError(ValueError):
@@ -218,10 +218,9 @@ SLIVER_WIDTH = 0.045
 MAX_AREA_FLOOR = 12.0
 
 
-def _shape(markers: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _shape(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pixel count, elongation (ratio of principal standard deviations) and smaller principal standard
-    deviation (px) of each label's pixels (labels 0..n; <= 0 ignored)."""
-    m, _ = _moments(markers, n)
+    deviation (px) of each label's pixels, from their moments ``m`` (as :func:`_moments` gives them)."""
     cnt = np.maximum(m[0], 1.0)
     mc, mr = m[1] / cnt, m[2] / cnt
     vcc = m[3] / cnt - mc**2 + 1.0 / 12
@@ -414,9 +413,9 @@ def segment(
     del hat
     # the area floor: 1/60 of a bubble diameter squared, but never above MAX_AREA_FLOOR input pixels' worth
     floor = _auto(min_area, min(d_w * d_w / 60.0, MAX_AREA_FLOOR * max(1.0, 1.0 / px) ** 2), px * px) or 0.0
-    markers, n = ndimage.label(interior, structure=_CROSS)
+    markers, n, mom, _ = label_moments(interior)  # 4-connected, numbered as scipy.ndimage.label does
     if n:
-        sizes, e, w = _shape(markers, n)  # pixel counts; elongation and width of the slivers test below
+        sizes, e, w = _shape(mom)  # pixel counts; elongation and width of the slivers test below
         big = sizes[1:][sizes[1:] >= floor]
         floor = max(floor, min_area_fraction * float(np.median(big))) if big.size else floor
         keep = sizes >= floor

@@ -1,0 +1,259 @@
+"""Connected components of binary images, by runs of pixels and a union-find forest (numba).
+
+Each row is read as runs of True pixels; a run joins the components of the runs it touches in
+the row above (4-connected: overlapping columns; 8-connected: also diagonally). Provisional
+labels are given in raster order and a union keeps the smaller root, so the roots in ascending
+order are the components in the raster order of their first pixel: the numbering of
+:func:`scipy.ndimage.label`. What the segmentation needs of the components is computed in the
+same pass, without a full-size label image where none is needed:
+
+* :func:`label_moments`: the labels (scipy's numbering) with each component's pixel count and
+  its first and second moments (the bubble markers' sizes and shapes);
+* :func:`drop_specks`: the image without its small 8-connected components (noise specks in the
+  scale estimate's film mask);
+* :func:`region_reach`: the largest distance to the background in each 4-connected region and
+  whether it touches the image border (the inscribed discs of the scale estimate).
+
+Measured on the 2048^2 bench frame (one core, load 15): the markers' labels and moments 0.036 ->
+0.016 CPU s (:func:`scipy.ndimage.label` and a moments pass); the speck filter of a 1024^2 film
+mask 0.013 -> 0.006 s (``ndimage.label`` with a 3x3 structure, ``bincount``, fancy indexing); the
+regions' reach 0.026 -> 0.022 s (``ndimage.label``, the distance transform and per-label maxima).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from analysis.reconstruction.imfilters import _column_sq_dist, _row_sq_dist
+
+
+@njit(cache=True)
+def _root(parent: np.ndarray, a: int) -> int:  # pragma: no cover - numba
+    """Root of ``a`` in the union-find forest ``parent`` (path halving: parents stay below their children)."""
+    while parent[a] != a:
+        parent[a] = parent[parent[a]]
+        a = parent[a]
+    return a
+
+
+@njit(cache=True)
+def _union(parent: np.ndarray, a: int, b: int) -> int:  # pragma: no cover - numba
+    """Join the trees of ``a`` and ``b``, the smaller root becoming the root of both; returns it."""
+    a = _root(parent, a)
+    b = _root(parent, b)
+    if a < b:
+        parent[b] = a
+        return a
+    parent[a] = b
+    return b
+
+
+@njit(cache=True)
+def _link_row(m, reach, nrun, prev0, rs, re, rl, parent):  # pragma: no cover - numba
+    """Append the runs of True pixels of the row ``m`` at ``nrun`` (starts ``rs``, exclusive ends ``re``, labels
+    ``rl``), each joined to the runs ``prev0..nrun-1`` of the row above that it touches (columns within
+    ``reach`` - 1 of its own: 0 for 4-, 1 for 8-connected); a run touching none gets a new provisional label,
+    its index + 1. Returns the new number of runs."""
+    cols = m.size
+    prev1 = nrun
+    j = prev0
+    c = 0
+    while c < cols:
+        if not m[c]:
+            c += 1
+            continue
+        s = c
+        while c < cols and m[c]:
+            c += 1
+        while j < prev1 and re[j] + reach <= s:  # runs above that end before this one (diagonally: reach)
+            j += 1
+        lb = 0
+        k = j
+        while k < prev1 and rs[k] < c + reach:
+            lb = rl[k] if lb == 0 else _union(parent, lb, rl[k])
+            k += 1
+        if lb == 0:
+            lb = nrun + 1
+            parent[lb] = lb
+        rs[nrun], re[nrun], rl[nrun] = s, c, lb
+        nrun += 1
+    return nrun
+
+
+@njit(cache=True)
+def _numbering(parent: np.ndarray, used: int) -> tuple[np.ndarray, int]:  # pragma: no cover - numba
+    """Final component numbers 1..n of the provisional labels 1..``used`` (0 for labels never given): roots in
+    ascending order, i.e. the raster order of each component's first pixel."""
+    final = np.zeros(used + 1, np.int32)
+    n = 0
+    for i in range(1, used + 1):
+        p = parent[i]
+        if p == 0:
+            continue
+        if p == i:
+            n += 1
+            final[i] = n
+        else:
+            final[i] = final[_root(parent, p)]
+    return final, n
+
+
+def _run_arrays(shape: tuple[int, int]) -> tuple[np.ndarray, ...]:
+    """Room for the most runs an image of ``shape`` can hold (one every other pixel of a row; pages of
+    memory are taken only as they are written): starts, ends, labels, rows and the union-find parents."""
+    cap = shape[0] * ((shape[1] + 1) // 2) + 1
+    rs, re, rl, rr = (np.empty(cap, np.int32) for _ in range(4))
+    parent = np.zeros(cap + 1, np.int32)
+    return rs, re, rl, rr, parent
+
+
+@njit(cache=True)
+def _label_moments(mask, rs, re, rl, rr, parent):  # pragma: no cover - numba
+    rows, cols = mask.shape
+    nrun = 0
+    for r in range(rows):
+        start = nrun
+        nrun = _link_row(mask[r], 0, nrun, _prev_start(rr, nrun, r), rs, re, rl, parent)
+        rr[start:nrun] = r
+    final, n = _numbering(parent, nrun)
+    labels = np.zeros((rows, cols), np.int32)
+    acc = np.zeros((6, n + 1), np.int64)
+    org = np.full((2, n + 1), -1, np.int64)
+    for i in range(nrun):
+        k = final[rl[i]]
+        y, s, e = rr[i], rs[i], re[i]
+        labels[y, s:e] = k
+        if org[0, k] < 0:
+            org[0, k], org[1, k] = s, y
+        length = e - s
+        x0 = s - org[0, k]
+        yy = y - org[1, k]
+        sx = length * x0 + length * (length - 1) // 2
+        acc[0, k] += length
+        acc[1, k] += sx
+        acc[2, k] += length * yy
+        acc[3, k] += length * x0 * x0 + x0 * length * (length - 1) + (length - 1) * length * (2 * length - 1) // 6
+        acc[4, k] += length * yy * yy
+        acc[5, k] += yy * sx
+    m = acc.astype(np.float64)
+    o = np.maximum(org, 0).astype(np.float64)
+    return labels, n, m, o
+
+
+@njit(cache=True)
+def _prev_start(rr, nrun, r):  # pragma: no cover - numba
+    """Index of the first run of row ``r - 1`` among the ``nrun`` runs (rows ``rr``, ascending)."""
+    i = nrun
+    while i > 0 and rr[i - 1] == r - 1:
+        i -= 1
+    return i
+
+
+def label_moments(mask: np.ndarray) -> tuple[np.ndarray, int, np.ndarray, np.ndarray]:
+    """4-connected components of ``mask``, numbered as :func:`scipy.ndimage.label` numbers them, with moments.
+
+    Returns
+    -------
+    labels : (rows, cols) int32
+        Component 1..n of each True pixel, 0 elsewhere.
+    n : int
+        Number of components.
+    m : (6, n + 1) float
+        Pixel count and the sums of x, y, x^2, y^2, x y of each component (x = column, y = row, px, about
+        the component's first pixel in raster order; exact integers), as
+        :func:`analysis.reconstruction.segment` reads them for the markers' shapes.
+    origin : (2, n + 1) float
+        That first pixel (x, y).
+    """
+    mask = np.ascontiguousarray(mask, dtype=np.bool_)
+    return _label_moments(mask, *_run_arrays(mask.shape))
+
+
+@njit(cache=True)
+def _drop_specks(mask, min_px, rs, re, rl, rr, parent):  # pragma: no cover - numba
+    rows, cols = mask.shape
+    nrun = 0
+    for r in range(rows):
+        start = nrun
+        nrun = _link_row(mask[r], 1, nrun, _prev_start(rr, nrun, r), rs, re, rl, parent)
+        rr[start:nrun] = r
+    size = np.zeros(nrun + 1, np.int64)
+    for i in range(nrun):
+        size[_root(parent, rl[i])] += re[i] - rs[i]
+    out = np.zeros((rows, cols), np.bool_)
+    for i in range(nrun):
+        if size[_root(parent, rl[i])] >= min_px:
+            out[rr[i], rs[i] : re[i]] = True
+    return out
+
+
+def drop_specks(mask: np.ndarray, min_px: int) -> np.ndarray:
+    """``mask`` without its 8-connected components of fewer than ``min_px`` pixels (a new bool array)."""
+    mask = np.ascontiguousarray(mask, dtype=np.bool_)
+    return _drop_specks(mask, int(min_px), *_run_arrays(mask.shape))
+
+
+@njit(cache=True)
+def _region_reach(free, rs, re, rl, rr, parent):  # pragma: no cover - numba
+    rows, cols = free.shape
+    col = _column_sq_dist(free)
+    dist = np.empty(cols, np.int64)
+    v = np.empty(cols, np.int64)
+    zn = np.empty(cols + 1, np.int64)
+    zd = np.empty(cols + 1, np.int64)
+    best = np.empty(rs.size + 1, np.int64)  # per provisional label, set when the label is made
+    edge = np.empty(rs.size + 1, np.bool_)
+    nrun = 0
+    for r in range(rows):
+        start = nrun
+        nrun = _link_row(free[r], 0, nrun, _prev_start(rr, nrun, r), rs, re, rl, parent)
+        rr[start:nrun] = r
+        if nrun == start:
+            continue
+        _row_sq_dist(col[r], dist, v, zn, zd)
+        for i in range(start, nrun):
+            lb = rl[i]
+            if lb == i + 1:  # a new label: runs are labelled after the runs above them
+                best[lb] = -1
+                edge[lb] = False
+            hi = best[lb]
+            for x in range(rs[i], re[i]):
+                hi = max(hi, dist[x])
+            best[lb] = hi
+            if r == 0 or r == rows - 1 or rs[i] == 0 or re[i] == cols:
+                edge[lb] = True
+    # gather on the roots (a root is below the labels of its tree: one ascending sweep)
+    nr = 0
+    for i in range(1, nrun + 1):
+        p = parent[i]
+        if p == 0:
+            continue
+        p = _root(parent, p)
+        if p != i:
+            best[p] = max(best[p], best[i])
+            edge[p] = edge[p] or edge[i]
+        else:
+            nr += 1
+    d2 = np.empty(nr, np.int64)
+    eg = np.empty(nr, np.bool_)
+    k = 0
+    for i in range(1, nrun + 1):
+        if parent[i] == i:
+            d2[k], eg[k] = best[i], edge[i]
+            k += 1
+    return d2, eg
+
+
+def region_reach(free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The farthest any pixel of each 4-connected region of True pixels of ``free`` lies from a False pixel.
+
+    Returns ``(reach, edge)`` over the regions, in no particular order: the largest Euclidean distance (px,
+    float32, the value :func:`analysis.reconstruction.imfilters.distance_transform` gives that pixel; ``inf``
+    where the image has no False pixel) and whether the region touches the image border.
+    """
+    free = np.ascontiguousarray(free, dtype=np.bool_)
+    d2, edge = _region_reach(free, *_run_arrays(free.shape))
+    reach = np.sqrt(np.maximum(d2, 0).astype(np.float64)).astype(np.float32)
+    reach[d2 < 0] = np.inf
+    return reach, edge

@@ -421,37 +421,13 @@ def _assemble(
             p_ext=p_ext,
             boundary=boundary,
         )
-    new_cycles, heights, labels = [], [], []
-    chain_label: dict[tuple[int, ...], int] = {}
-    for c in cycles:
-        kk = np.flatnonzero(keep[c])
-        c = np.roll(c, -kk[0])
-        kk = kk - kk[0]
-        cyc, hs, ls = [], [], []
-        bounds = list(kk) + [len(c)]
-        for s, e in zip(bounds[:-1], bounds[1:], strict=True):
-            chain = np.r_[c[s:e], c[e % len(c)]]
-            cyc.append(int(chain[0]))
-            p = xy[chain]
-            # Area between the polyline and its chord, positive when it bulges
-            # outward of this (counter-clockwise) bubble.
-            area = 0.5 * np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])
-            chord = float(np.hypot(*(p[-1] - p[0])))
-            hs.append(
-                float(arcs.segment_area_to_height(np.array([chord]), np.array([area]))[0]) if len(chain) > 2 else 0.0
-            )
-            t = tuple(int(x) for x in chain)
-            canon = min(t, t[::-1])
-            ls.append(chain_label.setdefault(canon, len(chain_label)))
-        new_cycles.append(cyc)
-        heights.append(hs)
-        labels.append(ls)
-    used = np.unique(np.concatenate([np.asarray(c) for c in new_cycles]))
+    new_cycles, heights, labels, starts = _merge_chains(xy, cycles, keep)
+    used = np.unique(starts)
     remap = np.full(nv, -1, dtype=np.int64)
     remap[used] = np.arange(used.size)
     return FoamMesh.from_cycles(
         xy[used],
-        [remap[np.asarray(c)] for c in new_cycles],
+        [remap[c] for c in new_cycles],
         heights=heights,
         edge_ids=labels,
         pinned=pinned[used],
@@ -460,6 +436,55 @@ def _assemble(
         p_ext=p_ext,
         boundary=boundary,
     )
+
+
+def _merge_chains(
+    xy: np.ndarray, cycles: Sequence[np.ndarray], keep: np.ndarray
+) -> tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray], np.ndarray]:
+    """Every cycle's runs between kept corners merged into one film each.
+
+    Each (counter-clockwise) cycle is cut at its kept corners (every cycle has at
+    least two); the run from one kept corner to the next becomes a film from the
+    first to the last, with the arc height of the circle whose segment has the
+    run's area (positive when the run bulges outward of this bubble; 0 for a run
+    of one side). Films are labelled in the order they are first met, cycle by
+    cycle from each cycle's first kept corner; a run seen from both sides gets
+    one label. Returns per cycle the film start corners, heights and labels, and
+    all start corners.
+    """
+    lens = np.array([len(c) for c in cycles], dtype=np.int64)
+    flat = np.concatenate(cycles)
+    starts = np.r_[0, np.cumsum(lens)[:-1]]
+    face = np.repeat(np.arange(lens.size), lens)
+    local = np.arange(flat.size) - starts[face]
+    first = np.minimum.reduceat(np.where(keep[flat], local, flat.size), starts)
+    rolled = np.empty_like(flat)  # every cycle rolled to start at its first kept corner
+    rolled[starts[face] + (local - first[face]) % lens[face]] = flat
+    s = np.flatnonzero(keep[rolled])  # run starts, in order
+    cyc = face[s]
+    e = np.r_[s[1:], flat.size]  # one past each run's last corner before the next kept one
+    last = np.r_[cyc[1:] != cyc[:-1], True]  # the last run of its cycle ends at the cycle's start
+    e[last] = starts[cyc[last]] + lens[cyc[last]]
+    end = np.where(last, rolled[starts[cyc]], rolled[np.minimum(e, flat.size - 1)])
+    a, b = rolled[s], end
+    nv = xy.shape[0]
+    key = np.minimum(a, b) * nv + np.maximum(a, b)
+    height = np.zeros(s.size)
+    canon: dict[tuple[int, ...], int] = {}
+    for i in np.flatnonzero(e - s > 1):  # runs of two sides or more: an arc through them
+        chain = np.r_[rolled[s[i] : e[i]], end[i]]
+        p = xy[chain]
+        # Area between the polyline and its chord, positive when it bulges outward of this bubble.
+        area = 0.5 * np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1])
+        chord = float(np.hypot(*(p[-1] - p[0])))
+        height[i] = float(arcs.segment_area_to_height(np.array([chord]), np.array([area]))[0])
+        t = tuple(int(x) for x in chain)
+        key[i] = nv * nv + canon.setdefault(min(t, t[::-1]), len(canon))
+    uniq, at, inv = np.unique(key, return_index=True, return_inverse=True)
+    rank = np.empty(uniq.size, dtype=np.int64)
+    rank[np.argsort(at, kind="stable")] = np.arange(uniq.size)  # labels by first appearance
+    cuts = np.flatnonzero(np.r_[True, cyc[1:] != cyc[:-1]])[1:]
+    return np.split(a, cuts), np.split(height, cuts), np.split(rank[inv.ravel()], cuts), a
 
 
 def _cycle_edges(cycles: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -14,6 +14,10 @@ its area through the T1), so no other bubble's area or pressure moves.
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
+from numba import njit
+from scipy.sparse.csgraph import connected_components
+from scipy.sparse.linalg import splu
 
 from foammesh import FoamMesh
 from solvers.dynamics.forces import geometry, seg_dh
@@ -80,11 +84,16 @@ def restore_areas(mesh: FoamMesh, bubbles, target, *, within=None, iters: int = 
 def _solve(mesh: FoamMesh, bub: np.ndarray, goal: np.ndarray, films: np.ndarray, iters: int, rtol: float) -> float:
     """Gauss-Newton on the heights of ``films`` for the areas ``goal`` of bubbles ``bub``."""
     # d area / d height of each (bubble, film): +c seg_dh(theta) on the face of half-edge 2f, minus on the other.
-    sign = (mesh.he_bubble[2 * films][None, :] == bub[:, None]) * 1.0 - (
-        mesh.he_bubble[2 * films + 1][None, :] == bub[:, None])  # fmt: skip
+    row = np.full(mesh.b_halfedge.size, -1, dtype=np.int64)
+    row[bub] = np.arange(bub.size)
+    r0, r1 = row[mesh.he_bubble[2 * films]], row[mesh.he_bubble[2 * films + 1]]
+    same = r0 == r1  # a film with one bubble on both sides moves no area
+    r0, r1 = np.where(same, -1, r0), np.where(same, -1, r1)
+    blocks = _blocks(bub.size, r0, r1)
     chord, theta = np.zeros(mesh.height.size), np.zeros(mesh.height.size)
     area = np.zeros(mesh.b_halfedge.size)
     xy = np.nan_to_num(mesh.xy)
+    slope = np.empty(films.size)
     err = np.inf
     for _ in range(iters + 1):
         geometry(xy, mesh.he_origin, mesh.he_bubble, mesh.height, chord, theta, area)
@@ -92,7 +101,71 @@ def _solve(mesh: FoamMesh, bub: np.ndarray, goal: np.ndarray, films: np.ndarray,
         if err <= rtol:
             break
         c = chord[films]
-        jac = sign * np.array([chord[f] * seg_dh(theta[f]) for f in films])[None, :]
-        du, *_ = np.linalg.lstsq(jac * c[None, :], goal - area[bub], rcond=None)  # dh = c du
+        _height_slopes(chord, theta, films, slope)
+        du = _min_norm(blocks, r0, r1, slope * c, goal - area[bub])  # dh = c du
         mesh.height[films] += c * du
     return err
+
+
+@njit(cache=True)
+def _height_slopes(chord: np.ndarray, theta: np.ndarray, films: np.ndarray, out: np.ndarray) -> None:
+    """``d A / d h = c seg_dh(theta)`` (m) of every film of ``films`` into ``out``."""
+    for i in range(films.size):
+        out[i] = chord[films[i]] * seg_dh(theta[films[i]])
+
+
+#: Rows of a block above which its least-norm change is found from the normal equations (sparse) rather than by
+#: a dense SVD.
+DENSE_ROWS = 400
+
+
+def _blocks(m: int, r0: np.ndarray, r1: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The independent blocks of the area equations: ``(rows, columns)`` of every connected set of bubbles.
+
+    Rows are bubbles (0..m-1), columns films with sides ``r0``, ``r1`` (-1: a face outside the
+    equations); two bubbles are in one block when a film joins them. A batch of T1s far
+    apart gives one small block each, which are solved apart (the same least-norm change).
+    """
+    both = (r0 >= 0) & (r1 >= 0)
+    graph = sp.coo_matrix((np.ones(int(both.sum())), (r0[both], r1[both])), shape=(m, m))
+    k, label = connected_components(graph, directed=False)
+    col = np.where((r0 >= 0) | (r1 >= 0), label[np.maximum(r0, r1)], k)  # k: in no equation
+    rows = np.argsort(label, kind="stable")
+    cols = np.argsort(col, kind="stable")[: int(np.sum(col < k))]
+    rcut = np.searchsorted(label[rows], np.arange(1, k))
+    ccut = np.searchsorted(col[cols], np.arange(1, k))
+    return list(zip(np.split(rows, rcut), np.split(cols, ccut), strict=True))
+
+
+def _min_norm(blocks: list[tuple[np.ndarray, np.ndarray]], r0: np.ndarray, r1: np.ndarray, v: np.ndarray,
+              rhs: np.ndarray) -> np.ndarray:  # fmt: skip
+    """The least-norm least-squares ``x`` of ``A x = rhs``, ``A[r0[j], j] = v[j]``, ``A[r1[j], j] = -v[j]``.
+
+    Block by block (:func:`_blocks`): a dense SVD (``numpy.linalg.lstsq``) up to :data:`DENSE_ROWS`
+    rows; above, ``x = A^T y`` with ``A A^T y = rhs`` (sparse LU). A block whose every film has
+    a bubble of the block on both sides moves no area out of it (its rows sum to zero): its
+    right-hand side is taken without its mean (the least-squares part) and ``y`` is held at 0 on
+    its first row, which leaves ``A^T y`` unchanged.
+    """
+    x = np.zeros(v.size)
+    where = np.full(r0.size, -1, dtype=np.int64)
+    at = np.full(rhs.size, -1, dtype=np.int64)
+    for rows, cols in blocks:
+        at[rows] = np.arange(rows.size)
+        where[cols] = np.arange(cols.size)
+        a0, a1 = r0[cols], r1[cols]
+        i = np.r_[at[a0[a0 >= 0]], at[a1[a1 >= 0]]]
+        j = np.r_[where[cols[a0 >= 0]], where[cols[a1 >= 0]]]
+        val = np.r_[v[cols[a0 >= 0]], -v[cols[a1 >= 0]]]
+        b = rhs[rows]
+        if rows.size <= DENSE_ROWS:
+            a = np.zeros((rows.size, cols.size))
+            a[i, j] = val
+            x[cols] = np.linalg.lstsq(a, b, rcond=None)[0]
+            continue
+        a = sp.csr_matrix((val, (i, j)), shape=(rows.size, cols.size))
+        if np.all((a0 >= 0) & (a1 >= 0)):
+            a, b = a[1:], (b - b.mean())[1:]
+        y = splu((a @ a.T).tocsc(), permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True}).solve(b)
+        x[cols] = a.T @ y
+    return x

@@ -8,7 +8,8 @@ order are the components in the raster order of their first pixel: the numbering
 same pass, without a full-size label image where none is needed:
 
 * :func:`label_moments`: the labels (scipy's numbering) with each component's pixel count and
-  its first and second moments (the bubble markers' sizes and shapes);
+  its first and second moments (the bubble markers' sizes and shapes); :func:`image_moments` the
+  same moments of any label image (the bubbles' areas and centroids), from its runs of equal labels;
 * :func:`drop_specks`: the image without its small 8-connected components (noise specks in the
   scale estimate's film mask);
 * :func:`region_reach`: the largest distance to the background in each 4-connected region and
@@ -17,7 +18,8 @@ same pass, without a full-size label image where none is needed:
 Measured on the 2048^2 bench frame (one core, load 15): the markers' labels and moments 0.036 ->
 0.016 CPU s (:func:`scipy.ndimage.label` and a moments pass); the speck filter of a 1024^2 film
 mask 0.013 -> 0.006 s (``ndimage.label`` with a 3x3 structure, ``bincount``, fancy indexing); the
-regions' reach 0.026 -> 0.022 s (``ndimage.label``, the distance transform and per-label maxima).
+regions' reach 0.026 -> 0.022 s (``ndimage.label``, the distance transform and per-label maxima); the
+flooded labels' moments 0.013 -> 0.004 s (a pass adding pixel by pixel).
 """
 
 from __future__ import annotations
@@ -109,6 +111,51 @@ def _run_arrays(shape: tuple[int, int]) -> tuple[np.ndarray, ...]:
 
 
 @njit(cache=True)
+def _add_run(acc, k, length, x0, y):  # pragma: no cover - numba
+    """Add a run of ``length`` pixels from column ``x0`` on row ``y`` (about the origin) to the moments
+    ``acc[:, k]`` (int64: count, sums of x, y, x^2, y^2, x y; closed forms, exact)."""
+    sx = length * x0 + length * (length - 1) // 2
+    acc[0, k] += length
+    acc[1, k] += sx
+    acc[2, k] += length * y
+    acc[3, k] += length * x0 * x0 + x0 * length * (length - 1) + (length - 1) * length * (2 * length - 1) // 6
+    acc[4, k] += length * y * y
+    acc[5, k] += y * sx
+
+
+@njit(cache=True)
+def _image_moments(labels, n):  # pragma: no cover - numba
+    rows, cols = labels.shape
+    acc = np.zeros((6, n + 1), np.int64)
+    org = np.full((2, n + 1), -1, np.int64)
+    for r in range(rows):
+        row = labels[r]
+        c = 0
+        while c < cols:
+            v = row[c]
+            s = c
+            c += 1
+            while c < cols and row[c] == v:
+                c += 1
+            if v <= 0:
+                continue
+            if org[0, v] < 0:
+                org[0, v], org[1, v] = s, r
+            _add_run(acc, v, c - s, s - org[0, v], r - org[1, v])
+    return acc.astype(np.float64), np.maximum(org, 0).astype(np.float64)
+
+
+def image_moments(labels: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Moments of every label 1..n of a label image (labels <= 0 ignored), run by run along the rows.
+
+    Returns ``(m, origin)``: ``m`` (6, n + 1) the pixel count and the sums of x, y, x^2, y^2, x y about
+    ``origin`` (2, n + 1), each label's first pixel in raster order (x = column, y = row; exact integers,
+    the offset keeps the variances exact); a label without pixels has zeros.
+    """
+    return _image_moments(np.ascontiguousarray(labels), int(n))
+
+
+@njit(cache=True)
 def _label_moments(mask, rs, re, rl, rr, parent):  # pragma: no cover - numba
     rows, cols = mask.shape
     nrun = 0
@@ -126,16 +173,7 @@ def _label_moments(mask, rs, re, rl, rr, parent):  # pragma: no cover - numba
         labels[y, s:e] = k
         if org[0, k] < 0:
             org[0, k], org[1, k] = s, y
-        length = e - s
-        x0 = s - org[0, k]
-        yy = y - org[1, k]
-        sx = length * x0 + length * (length - 1) // 2
-        acc[0, k] += length
-        acc[1, k] += sx
-        acc[2, k] += length * yy
-        acc[3, k] += length * x0 * x0 + x0 * length * (length - 1) + (length - 1) * length * (2 * length - 1) // 6
-        acc[4, k] += length * yy * yy
-        acc[5, k] += yy * sx
+        _add_run(acc, k, e - s, s - org[0, k], y - org[1, k])
     m = acc.astype(np.float64)
     o = np.maximum(org, 0).astype(np.float64)
     return labels, n, m, o

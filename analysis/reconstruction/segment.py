@@ -21,7 +21,7 @@ from numba import njit
 from scipy import ndimage
 from skimage.draw import polygon as draw_polygon
 
-from analysis.reconstruction.components import label_moments
+from analysis.reconstruction.components import image_moments, label_moments
 from analysis.reconstruction.frames import detect_polarity, to_grey
 from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian, square_max, square_min
 from analysis.reconstruction.roi import detect_roi
@@ -124,30 +124,6 @@ def roi_mask(roi: Any, shape: tuple[int, int]) -> np.ndarray:
 
 
 @njit(cache=True)
-def _moments(labels: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - numba
-    """Moments of every label 1..n (labels <= 0 ignored): ``(m, origin)``, ``m`` (6, n + 1) the pixel
-    count and the sums of x, y, x^2, y^2, x y about ``origin`` (2, n + 1), each label's first pixel
-    (x = column, y = row; the offset keeps the variances exact)."""
-    m = np.zeros((6, n + 1))
-    o = np.zeros((2, n + 1))
-    rows, cols = labels.shape
-    for r in range(rows):
-        for c in range(cols):
-            v = labels[r, c]
-            if v > 0:
-                if m[0, v] == 0.0:
-                    o[0, v], o[1, v] = c, r
-                x, y = c - o[0, v], r - o[1, v]
-                m[0, v] += 1.0
-                m[1, v] += x
-                m[2, v] += y
-                m[3, v] += x * x
-                m[4, v] += y * y
-                m[5, v] += x * y
-    return m, o
-
-
-@njit(cache=True)
 def _count_where(
     labels: np.ndarray, where: np.ndarray, near: np.ndarray, n: int
 ) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - numba
@@ -220,7 +196,7 @@ MAX_AREA_FLOOR = 12.0
 
 def _shape(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pixel count, elongation (ratio of principal standard deviations) and smaller principal standard
-    deviation (px) of each label's pixels, from their moments ``m`` (as :func:`_moments` gives them)."""
+    deviation (px) of each label's pixels, from their moments ``m`` (as :func:`image_moments` gives them)."""
     cnt = np.maximum(m[0], 1.0)
     mc, mr = m[1] / cnt, m[2] / cnt
     vcc = m[3] / cnt - mc**2 + 1.0 / 12
@@ -454,7 +430,7 @@ def segment(
     if roi is not None:
         labels[~mask] = OUTSIDE
     flood_watershed(levels, labels, 256)
-    mom, origin = _moments(labels, n)
+    mom, origin = image_moments(labels, n)
     area, sx, sy = mom[0], mom[1] + mom[0] * origin[0], mom[2] + mom[0] * origin[1]
     # the dark pixels farther than half a film width (+1 px) from every watershed line: liquid, not film
     k = off_film_distance(sc.film_width)

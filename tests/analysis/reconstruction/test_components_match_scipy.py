@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from analysis.reconstruction.components import drop_specks, label_moments, region_reach
+from analysis.reconstruction.components import drop_specks, image_moments, label_moments, region_reach
 
 RNG = np.random.default_rng(5)
 CROSS = ndimage.generate_binary_structure(2, 1)
@@ -58,3 +58,17 @@ def test_region_reach_is_the_largest_distance_transform_value(mask):
     got = sorted(zip(reach.tolist(), edge.tolist(), strict=True))
     want = sorted(zip(np.asarray(ref, dtype=np.float32).tolist(), border[1:].tolist(), strict=True))
     assert got == want
+
+
+def test_image_moments_of_a_label_image():
+    labels = RNG.integers(-1, 6, size=(40, 50)).astype(np.int32)
+    labels[:, 20:35] = 3  # long runs
+    m, origin = image_moments(labels, 7)  # label 6 and 7: no pixels (6 never drawn: integers < 6)
+    for lab in range(1, 8):
+        r, c = np.nonzero(labels == lab)
+        if r.size == 0:
+            assert not m[:, lab].any() and not origin[:, lab].any()
+            continue
+        x, y = c - c[0], r - r[0]  # np.nonzero is in raster order
+        assert origin[:, lab].tolist() == [c[0], r[0]]
+        assert m[:, lab].tolist() == [x.size, x.sum(), y.sum(), (x * x).sum(), (y * y).sum(), (x * y).sum()]

@@ -196,9 +196,35 @@ def _branch_groups(shape, pr, pc, isj, fr, fc, pid, nf):  # pragma: no cover - n
     return comp, nj, np.unique(keys[:m])
 
 
-def _group_index(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    uniq, inv = np.unique(keys, return_inverse=True)
-    return uniq, inv.ravel()
+@njit(cache=True)
+def _group_pairs(a: np.ndarray, b: np.ndarray, big: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
+    """``np.unique(a * big + b, return_inverse=True)`` for ``0 <= a, b < big``, by two counting sorts
+    (on ``b``, then stably on ``a``): linear time."""
+    n = a.size
+    order = np.empty(n, np.int64)
+    tmp = np.empty(n, np.int64)
+    cnt = np.zeros(big + 1, np.int64)
+    for key, src, dst in ((b, np.arange(n), tmp), (a, tmp, order)):
+        cnt[:] = 0
+        for i in range(n):
+            cnt[key[i] + 1] += 1
+        for v in range(big):
+            cnt[v + 1] += cnt[v]
+        for i in range(n):
+            j = src[i]
+            dst[cnt[key[j]]] = j
+            cnt[key[j]] += 1
+    uniq = np.empty(n, np.int64)
+    inv = np.empty(n, np.int64)
+    m = -1
+    for i in range(n):
+        j = order[i]
+        k = a[j] * big + b[j]
+        if m < 0 or uniq[m] != k:
+            m += 1
+            uniq[m] = k
+        inv[j] = m
+    return uniq[: m + 1], inv
 
 
 @njit(cache=True)
@@ -321,7 +347,7 @@ def extract_network(
     isf = cnt == 2
     big = int(max(lab.max(), 1)) + 2
     fa, fb = labs2[isf, 0], labs2[isf, 1]
-    pkeys, pid = _group_index((fa + 1) * big + (fb + 1))
+    pkeys, pid = _group_pairs(fa + 1, fb + 1, big)  # np.unique of the pair keys, with the inverse
     fr, fc = pr[isf], pc[isf]
     jid, nj, ck = _branch_groups(lab.shape, pr, pc, isj, fr, fc, pid, pkeys.size)
     jn = np.bincount(jid, minlength=nj).astype(float)

@@ -5,7 +5,12 @@ interiors make the rows and columns of the foam bright: their median grey level 
 that of the bubbles. Cell walls, their dark edges and dark bands (a frame, the
 bottom of the cell) make whole columns or rows darker. The region of interest is
 the longest run of rows, and then of columns, whose median (films made dark) is at
-least ``fraction`` of the median over the middle of the image, shrunk by a margin.
+least ``fraction`` of the median over the middle of the image, shrunk by a margin. A run of
+dark columns is a wall only if one of its columns is dark all along (in most rows, no bubble
+interior within 0.75 bubble diameters up or down): a column running along a chain of thick films
+aligned with it has a dark median too, but meets bubble interiors every bubble diameter or so
+(6 px films on 32 px bubbles: 0.92-0.98 of the foam's level, against 0.77-0.80 for the right-hand
+wall of the development frames and 0.32-0.48 for dark wall edges).
 Bright liquid without films stays inside; the segmentation flags it ``oversize``.
 
 The row and column statistics are exact order statistics of the 16-bit quantised image
@@ -17,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from scipy import ndimage
 
 from analysis.reconstruction.frames import detect_polarity, to_grey
 from analysis.reconstruction.imfilters import correct_background
@@ -130,6 +136,8 @@ def detect_roi(
     min_run: int = 1,
     wall: int = 0,
     corrected: np.ndarray | None = None,
+    window: float | None = None,
+    uniform: float = 0.86,
 ) -> tuple[int, int, int, int]:
     """The rectangle ``(x0, y0, x1, y1)`` (px, ends exclusive) holding the foam of ``image``.
 
@@ -156,7 +164,16 @@ def detect_roi(
     corrected : array, optional
         ``image`` already background-corrected at ``background`` px with films dark (what
         :func:`~analysis.reconstruction.imfilters.correct_background` gives), when the caller has it; it is
-        then used as is (``films`` and ``background`` are not needed).
+        then used as is (``films`` is not needed).
+    window : float, optional
+        Length (px) of the stretches of a dark column searched for bubble interior; None is 1.5 bubble
+        diameters (``background / 1.6``). A run of columns with a dark median is a wall only if one of
+        them is dark all along: in most of its rows, the stretch of ``window`` rows centred there holds
+        no pixel as bright as ``uniform`` times the foam's (rows smoothed over ``window / 12``). A wall's
+        edge is dark all along, whereas a column running along a chain of films (thick films aligned
+        with the axis) meets bubble interiors at least every bubble diameter or two.
+    uniform : float
+        That fraction of the foam's brightness (the same statistic over the middle half of the columns).
 
     Returns the whole image where no wall or band is found; a rectangle of at least a quarter
     of each side otherwise (a shorter run means the profile was no guide: whole axis kept).
@@ -180,17 +197,39 @@ def detect_roi(
     r0, r1 = _longest_run(~_fill_short(prof_r < fraction * ref_r, min_run))
     if r1 - r0 < rows // 4:
         r0, r1 = 0, rows
-    # columns: a wall's dark edge darkens the median of its columns
+    # columns: a wall's dark edge darkens the median of its columns, and all along them
     prof_c = line_quantile(sub[r0:r1], 0.5, axis=0)
     ref = float(np.median(prof_c[mid_c]))
-    c0, c1 = _longest_run(~_fill_short(prof_c < fraction * ref, min_run))
+    span = 1.5 * background / 2.4 if window is None else float(window)
+    dark_c = _uniformly_dark(sub[r0:r1], _fill_short(prof_c < fraction * ref, min_run), mid_c, span, uniform)
+    c0, c1 = _longest_run(~dark_c)
     if c1 - c0 < cols // 4:
         c0, c1 = 0, cols
     good_r = ~_fill_short(prof_r < fraction * ref_r, min_run)
-    good_c = ~_fill_short(prof_c < fraction * ref, min_run)
+    good_c = ~dark_c
     y0, y1 = _edges(good_r, r0, r1, margin, wall)
     x0, x1 = _edges(good_c, c0, c1, margin, wall)
     return x0, y0, x1, y1
+
+
+def _uniformly_dark(sub: np.ndarray, dark: np.ndarray, mid: slice, window: float, uniform: float) -> np.ndarray:
+    """The runs of ``dark`` (runs of columns of ``sub`` with a dark median) holding a column that is dark all along:
+    the median over its rows of the brightest pixel within ``window / 2`` rows (rows smoothed over
+    ``window / 12``) under ``uniform`` times the same statistic over the middle columns ``mid`` (64 of
+    them); other runs dropped. Only the dark columns and the 64 are filtered: the cost of a few columns."""
+    cand = np.flatnonzero(dark)
+    if cand.size == 0 or window < 2:
+        return dark
+    ref_c = np.unique(np.linspace(mid.start, mid.stop - 1, 64).astype(np.int64))
+    a = np.ascontiguousarray(sub[:, np.r_[cand, ref_c]], dtype=np.float32)
+    a = ndimage.uniform_filter1d(a, max(3, int(round(window / 12.0))), axis=0, mode="nearest")
+    top = np.median(ndimage.maximum_filter1d(a, max(2, int(round(window))), axis=0, mode="nearest"), axis=0)
+    along = np.zeros(dark.size, bool)
+    along[cand] = top[: cand.size] < uniform * float(np.median(top[cand.size :]))
+    out = dark.copy()
+    for s, e in zip(*_runs(dark), strict=True):
+        out[s:e] = along[s:e].any()
+    return out
 
 
 def _edges(good: np.ndarray, a: int, b: int, margin: int, wall: int) -> tuple[int, int]:

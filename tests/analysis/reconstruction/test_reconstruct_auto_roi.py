@@ -76,3 +76,15 @@ def test_trackpy_frames_get_the_rectangle_read_by_eye():
     assert res.mesh.n_bubbles >= 450
     assert res.stats["quality"]["roi_x0"] == rx0
     res.mesh.check(geometry=True)
+
+
+def test_thick_films_along_a_column_are_not_a_wall():
+    # a foam filling the frame has no wall whatever its films' width; a column running along a chain of
+    # 4-8 px films (30 px bubbles) has a dark median but meets bubble interiors every bubble diameter or so
+    mesh, size = pixel_foam(100, bubble_diameter=30.0, margin=-8.0, seed=3)
+    for width in (4.0, 6.0, 8.0):
+        img = render_foam(mesh, (size - 16, size - 16), seed=3, film_width=width)
+        full = (0, 0, img.shape[1], img.shape[0])
+        assert detect_roi(img) == full, width
+        if width != 6.0:  # the premise: the columns' medians alone read a wall there
+            assert detect_roi(img, window=0) != full

@@ -88,20 +88,12 @@ def test_the_frame_holds_every_film():
             assert (p >= 9.9).all() and (p <= np.array(img.shape[::-1]) - 9.9).all()  # arcs bulge past vertices
 
 
-# with roi=None the same frame gives 120/120 bubbles, 99% of the films matched, heights within 0.27 px
-ROI6 = (
-    "the automatic region of interest reads the columns along vertical 6 px films (medians 0.53-0.57 of the "
-    "reference, under 0.78) as a wall and leaves x >= 241 out"
-)
-
-
 @pytest.mark.parametrize(
     "key",
     _params(
         {
             "poly-w1": "measured: 105/120 true bubbles found once (108 mesh bubbles): faint 1 px films break "
             "in the dim corner and neighbouring bubbles join",
-            "poly-w6": "measured: 82/120 true bubbles found once (82 mesh bubbles): " + ROI6,
             "bi-w2": "measured: 116/120 true bubbles found once (118 mesh bubbles): two thin squeezed small "
             "bubbles read as slivers between doubled film images",
             "bi-w3-rot30": "measured: 116/120 true bubbles found once (118 mesh bubbles)",
@@ -125,7 +117,6 @@ def test_vertex_positions_within_half_a_pixel_median(key, synthetic_scores):
     _params(
         {
             "poly-w1": "measured: 88% of the true films matched",
-            "poly-w6": "measured: 65% of the true films matched: " + ROI6,
         }
     ),
 )

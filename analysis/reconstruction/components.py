@@ -84,6 +84,17 @@ def _link_row(m, reach, nrun, prev0, rs, re, rl, parent):  # pragma: no cover - 
 
 
 @njit(cache=True)
+def _all_runs(mask, reach, rs, re, rl, rr, parent):  # pragma: no cover - numba
+    """The runs of every row of ``mask`` (:func:`_link_row`), their rows in ``rr``; returns their number."""
+    nrun = 0
+    for r in range(mask.shape[0]):
+        start = nrun
+        nrun = _link_row(mask[r], reach, nrun, _prev_start(rr, nrun, r), rs, re, rl, parent)
+        rr[start:nrun] = r
+    return nrun
+
+
+@njit(cache=True)
 def _numbering(parent: np.ndarray, used: int) -> tuple[np.ndarray, int]:  # pragma: no cover - numba
     """Final component numbers 1..n of the provisional labels 1..``used`` (0 for labels never given): roots in
     ascending order, i.e. the raster order of each component's first pixel."""
@@ -158,11 +169,7 @@ def image_moments(labels: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
 @njit(cache=True)
 def _label_moments(mask, rs, re, rl, rr, parent):  # pragma: no cover - numba
     rows, cols = mask.shape
-    nrun = 0
-    for r in range(rows):
-        start = nrun
-        nrun = _link_row(mask[r], 0, nrun, _prev_start(rr, nrun, r), rs, re, rl, parent)
-        rr[start:nrun] = r
+    nrun = _all_runs(mask, 0, rs, re, rl, rr, parent)
     final, n = _numbering(parent, nrun)
     labels = np.zeros((rows, cols), np.int32)
     acc = np.zeros((6, n + 1), np.int64)
@@ -211,11 +218,7 @@ def label_moments(mask: np.ndarray) -> tuple[np.ndarray, int, np.ndarray, np.nda
 @njit(cache=True)
 def _drop_specks(mask, min_px, rs, re, rl, rr, parent):  # pragma: no cover - numba
     rows, cols = mask.shape
-    nrun = 0
-    for r in range(rows):
-        start = nrun
-        nrun = _link_row(mask[r], 1, nrun, _prev_start(rr, nrun, r), rs, re, rl, parent)
-        rr[start:nrun] = r
+    nrun = _all_runs(mask, 1, rs, re, rl, rr, parent)
     size = np.zeros(nrun + 1, np.int64)
     for i in range(nrun):
         size[_root(parent, rl[i])] += re[i] - rs[i]

@@ -14,9 +14,10 @@ the run, in units of kappa), ``growth_r2`` (its linearity), ``mu2_series`` (per 
 ``steps``, ``step_fraction``, ``cpu_s`` (the coarsening's CPU time, all threads), ``cpu_per_step_s``,
 ``relax_s`` and ``relax_cpu_s`` (the first relaxation's wall and CPU seconds), ``gas_drift``,
 ``unconverged`` (step relaxations stopped at their iteration cap), ``stopped`` (``"max_wall"``
-after ``--max-wall`` seconds, ``"interrupted"`` by Ctrl-C or SIGTERM: the figures are then those
-of the run so far) and ``progress`` (per recorded frame: bubbles, steps, wall and CPU seconds
-since the coarsening began). ``--out DIR`` keeps the run for ``foam analyze DIR``.
+after ``--max-wall`` seconds, ``"interrupted"`` by Ctrl-C or SIGTERM, after the step at hand; a second
+one stops at once: the figures are then those of the run so far) and ``progress`` (per recorded frame:
+bubbles, steps, wall and CPU seconds since the coarsening began). ``--out DIR`` keeps the run for
+``foam analyze DIR``.
 """
 
 from __future__ import annotations
@@ -83,6 +84,16 @@ def interior_mu2(mesh: fm.FoamMesh) -> float:
 
 def run_coarsen_bench(args: argparse.Namespace) -> int:
     """Coarsen to ``--left`` of the bubbles; print the figures, the last line one JSON object."""
+    flag = _StopFlag()  # Ctrl-C or SIGTERM: the run ends after its step at hand and still reports its figures
+    previous = {sig: signal.signal(sig, flag) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        return _bench(args, flag)
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _bench(args: argparse.Namespace, flag: _StopFlag) -> int:
     mesh = fm.voronoi_foam(args.bubbles, seed=args.seed, boundary=args.boundary, shape="disk", lloyd=args.lloyd)
     params = Params(permeability=args.permeability)
     kw = {} if args.relax_method is None else {"method": args.relax_method}
@@ -95,14 +106,11 @@ def run_coarsen_bench(args: argparse.Namespace) -> int:
     a0 = float(np.nanmean(mesh.bubble_areas()))
     mu2_0 = interior_mu2(mesh)
     t0, c0 = time.perf_counter(), time.process_time()
-    previous = signal.signal(signal.SIGTERM, _interrupt)  # a stopped run still reports its figures
-    try:
-        traj = coarsen(mesh, params, 1e3 * a0 / kappa, record_every=0.1 * a0 / kappa, out=args.out,
+    traj = coarsen(mesh, params, 1e3 * a0 / kappa, record_every=0.1 * a0 / kappa, out=args.out,
                    vtk=args.out is not None, progress=not args.no_progress, step_fraction=args.step_fraction,
                    relax_method=args.relax_method, stop_bubbles=int(np.ceil(args.left * n0)),
-                   open_outside=bool(args.air), predictor=not args.no_predictor, max_wall=args.max_wall)  # fmt: skip
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+                   open_outside=bool(args.air), predictor=not args.no_predictor, max_wall=args.max_wall,
+                   should_stop=flag.__bool__)  # fmt: skip
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     s = traj.meta["coarsen"]
     mean_area = np.array([np.nanmean(a) for a in traj.bubble_area])
@@ -130,9 +138,19 @@ def run_coarsen_bench(args: argparse.Namespace) -> int:
     return 0
 
 
-def _interrupt(signum: int, frame: Any) -> None:
-    """SIGTERM as Ctrl-C: :func:`~solvers.dynamics.coarsen.coarsen` ends with the run so far."""
-    raise KeyboardInterrupt
+class _StopFlag:
+    """A signal handler that asks the run to stop after the step at hand (a second signal stops it at once)."""
+
+    def __init__(self) -> None:
+        self.raised = False
+
+    def __call__(self, signum: int, frame: Any) -> None:
+        if self.raised:
+            raise KeyboardInterrupt
+        self.raised = True
+
+    def __bool__(self) -> bool:
+        return self.raised
 
 
 def interior_mu2_frame(traj: fm.Trajectory, k: int) -> float:

@@ -50,6 +50,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -92,6 +93,7 @@ def coarsen(
     open_outside: bool | None = None,
     predictor: bool = True,
     max_wall: float | None = None,
+    should_stop: Callable[[], bool] | None = None,
 ) -> Trajectory:
     """Coarsen ``mesh`` in place quasi-statically for ``duration`` seconds.
 
@@ -141,9 +143,12 @@ def coarsen(
     max_wall : float, optional
         Stop after this many seconds of wall-clock time (checked between steps), as if
         ``duration`` had been reached; ``meta["coarsen"]["stopped"]`` then says
-        ``"max_wall"``. A ``KeyboardInterrupt`` (or a SIGTERM a caller turns into one)
+        ``"max_wall"``. A ``KeyboardInterrupt`` raised between steps or inside one
         likewise ends the run at the start of the step it interrupted (``"interrupted"``),
         with the frames, logs and files so far.
+    should_stop : callable, optional
+        Called between steps; once it returns True the run ends there (``"interrupted"``),
+        as after ``max_wall`` (a signal handler's flag, say: safer than raising inside a step).
 
     Returns
     -------
@@ -192,6 +197,8 @@ def coarsen(
             done = stop_bubbles is not None and mesh.n_bubbles <= stop_bubbles
             if max_wall is not None and time.perf_counter() - start >= max_wall:
                 run.stopped, done = "max_wall", True
+            if should_stop is not None and should_stop():
+                run.stopped, done = "interrupted", True
             if done or t >= next_rec * (1 - 1e-12) or t >= duration * (1 - 1e-12):
                 run.record(t)
                 next_rec = t + rec_dt

@@ -163,12 +163,15 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
     return out
 
 
+_HOT_MAX = 600  # vertices of a second patch pass at most (dense blocks of ~2000 unknowns)
+
+
 def _relax_hot(foam: ScaledFoam, params: Params, grad: np.ndarray, force: float, mu: np.ndarray,
                out: dict[str, Any]) -> int:  # fmt: skip
     """:func:`_relax_patches` on the vertices with a force above ``force`` and their neighbours; its iterations."""
     hot = _hot_vertices(foam, grad, force)
-    if not hot.size:
-        return 0
+    if not hot.size or hot.size > min(_HOT_MAX, 0.1 * foam.lay.free.size):  # local only: the dense blocks
+        return 0  # grow as the square of the patch (a force spread over the foam is the global step's job)
     out["patch_vertices"] += int(hot.size)
     return _relax_patches(foam, params, hot, mu)
 

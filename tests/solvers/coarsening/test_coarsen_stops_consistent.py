@@ -52,3 +52,15 @@ def test_interrupted_step_is_undone_and_the_run_reported(monkeypatch):
     assert traj.n_frames == 2 and len(s["progress"]["bubbles"]) == 2
     assert s["progress"]["bubbles"][-1] == two.n_bubbles
     assert s["progress"]["wall_s"][0] == 0.0 and s["progress"]["wall_s"][-1] > 0.0
+
+
+def test_should_stop_ends_the_run_after_the_step_at_hand():
+    params = Params(permeability=1e-3)
+    duration = 0.3 * MEAN_AREA / von_neumann_rate(params)
+    mesh = _foam()
+    gas0 = mesh.gas[: mesh.n_bubble_slots].sum()
+    traj = coarsen(mesh, params, duration, progress=False, step_fraction=0.02, open_outside=False,
+                   should_stop=lambda: True)  # fmt: skip
+    s = traj.meta["coarsen"]
+    assert s["stopped"] == "interrupted" and s["steps"] == 1 and traj.n_frames == 2
+    assert abs(mesh.gas[: mesh.n_bubble_slots].sum() - gas0) <= 1e-12 * gas0

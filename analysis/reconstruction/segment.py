@@ -445,8 +445,14 @@ def segment(
     for strip in (labels[:3], labels[-3:], labels[:, :3], labels[:, -3:]):
         border[np.unique(strip[strip > 0])] = True
     if roi is not None:
-        near = square_min(mask.view(np.uint8), 5) == 0  # within 2 px of the outside (no copy of the mask)
-        border[np.unique(labels[near & (labels > 0)])] = True
+        # within 2 px of the outside: only the box around the outside pixels, 2 px wider, can hold them
+        rr, cc = np.flatnonzero(~mask.all(axis=1)), np.flatnonzero(~mask.all(axis=0))
+        if rr.size:
+            r0, r1 = max(rr[0] - 2, 0), min(rr[-1] + 3, mask.shape[0])
+            c0, c1 = max(cc[0] - 2, 0), min(cc[-1] + 3, mask.shape[1])
+            near = square_min(mask[r0:r1, c0:c1].view(np.uint8), 5) == 0
+            box = labels[r0:r1, c0:c1]
+            border[np.unique(box[near & (box > 0)])] = True
     med = float(np.median(area[1:][~border[1:]])) if (~border[1:]).any() else float(np.median(area[1:]))
     oversize = area > max_area_factor * med
     oversize[0] = False

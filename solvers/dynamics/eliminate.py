@@ -142,6 +142,8 @@ def reduce_matrix(data, src, dst, pos_hh, pos_u, pos_s, out, piv, u):
     for i in range(pos_hh.size):
         p = data[pos_hh[i]]
         piv[i] = p
+        if p == 0.0:  # a singular height block: the caller refuses the matrix (compiled, 1/0 would raise)
+            continue
         for j in range(6):
             u[i, j] = data[pos_u[i, j]] if pos_u[i, j] >= 0 else 0.0
         t = 0

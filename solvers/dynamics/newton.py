@@ -103,7 +103,10 @@ def minimise(
         minimise the film length at these areas. Default: fixed gas.
     ftol : float
         Stop when the largest gradient component is below ``ftol * lambda g`` (N),
-        or below the round-off floor if that is larger.
+        or below the round-off floor if that is larger: a few ulps of the largest
+        position and force terms, and of the gas terms ``p dA/dx``, whose round-off
+        grows with the pressure and with the foam's extent (measured at its end:
+        ~4e-11, 1.2e-10 and 4e-10 of ``lambda g`` at 10^3, 10^4 and 10^5 bubbles).
     area_rtol : float
         Fixed areas: largest relative area error accepted.
     max_iter : int
@@ -151,8 +154,9 @@ def minimise(
                 res.residual = gmax * lg
                 eps = 64 * np.finfo(float).eps
                 floor = eps * (1.0 + np.abs(foam.X).max(initial=0.0)) * (1.0 + np.abs(d1).max(initial=0.0))
-                if tg is None:
-                    floor += eps * np.nanmax(foam._pressure(area), initial=0.0) * l0 / params.tension
+                if tg is None:  # the gas terms p dA/dx: their round-off grows with the pressure and the foam's extent
+                    pmax = np.nanmax(foam._pressure(area), initial=0.0) * l0 / params.tension
+                    floor += 4 * np.finfo(float).eps * pmax * (1.0 + np.abs(foam.X).max(initial=0.0))
                 if gmax <= max(ftol, floor):
                     if tg is None:
                         res.converged = True

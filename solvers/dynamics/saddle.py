@@ -132,7 +132,11 @@ class SaddleLayout:
         self.maps = maps
         # A T1 changes a few entries: the previous topology's fill-reducing order (``perm``) still serves.
         self._lu = None
-        self.solver = pardiso.Pardiso(self.rptr, self.rindices, mtype=-2, perm=perm) if pardiso.available() else None
+        # As the implicit steps (pardiso.threads_for): below THREADS_FROM one thread asked and the
+        # two-level factorisation off; 10^4 bench idle 12.0 -> 9.4-10.6 s wall.
+        threads = pardiso.threads_for(self.rptr.size - 1)
+        self.solver = (pardiso.Pardiso(self.rptr, self.rindices, threads=threads, mtype=-2, perm=perm)
+                       if pardiso.available() else None)  # fmt: skip
 
     def solve(self, data: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray | None, bool]:
         """Factor ``K`` (values ``data`` over the pattern) and solve ``K x = rhs``.

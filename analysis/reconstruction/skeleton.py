@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from analysis.reconstruction.components import _root, _union
 from analysis.reconstruction.junctions import split_junctions
 from analysis.reconstruction.segment import LINE, OUTSIDE
 from analysis.reconstruction.vertexfit import _csr, refine_vertices
@@ -160,23 +161,12 @@ def _branch_groups(shape, pr, pc, isj, fr, fc, pid, nf):  # pragma: no cover - n
             o = at[rr * cols + cc]
             if o < 0:
                 continue
-            a, b = o, k  # union of the two roots (the smaller index wins)
-            while parent[a] != a:
-                a = parent[a]
-            while parent[b] != b:
-                b = parent[b]
-            if a < b:
-                parent[b] = a
-            elif b < a:
-                parent[a] = b
+            _union(parent, o, k)  # the smaller root wins
         k += 1
     comp = np.empty(nb, np.int64)
     nj = 0
     for i in range(nb):
-        a = i
-        while parent[a] != a:
-            a = parent[a]
-        parent[i] = a
+        a = _root(parent, i)
         if a == i:
             comp[i] = nj
             nj += 1

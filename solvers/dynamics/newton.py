@@ -153,10 +153,11 @@ def minimise(
                 gmax = float(np.abs(grad).max(initial=0.0))
                 res.residual = gmax * lg
                 eps = 64 * np.finfo(float).eps
-                floor = eps * (1.0 + np.abs(foam.X).max(initial=0.0)) * (1.0 + np.abs(d1).max(initial=0.0))
+                extent = 1.0 + np.abs(foam.X).max(initial=0.0)
+                floor = eps * extent * (1.0 + np.abs(d1).max(initial=0.0))
                 if tg is None:  # the gas terms p dA/dx: their round-off grows with the pressure and the foam's extent
                     pmax = np.nanmax(foam._pressure(area), initial=0.0) * l0 / params.tension
-                    floor += 4 * np.finfo(float).eps * pmax * (1.0 + np.abs(foam.X).max(initial=0.0))
+                    floor += 4 * np.finfo(float).eps * pmax * extent
                 if gmax <= max(ftol, floor):
                     if tg is None:
                         res.converged = True

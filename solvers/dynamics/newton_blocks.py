@@ -111,34 +111,39 @@ class ScaledFoam:
         area = np.bincount(lay.left_slot, seg, nb + 1) - np.bincount(lay.right_slot, seg, nb + 1)
         return length, area[:nb]  # the outside lands in the spare last slot
 
-    def psi(self, area: np.ndarray, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``psi'`` and ``psi''`` of every bubble at scaled areas ``area``."""
+    def psi(self, area: np.ndarray, mu: np.ndarray, sel: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """``psi'`` and ``psi''`` of every bubble at scaled areas ``area`` (of the bubbles ``lay.bubbles[sel]``
+        only, with their ``area`` and ``mu``, if ``sel`` is given)."""
+        bubbles = self.lay.bubbles if sel is None else self.lay.bubbles[sel]
         if self.targets is not None:
-            t = self.targets[self.lay.bubbles]
+            t = self.targets[bubbles]
             with np.errstate(invalid="ignore", divide="ignore"):
                 return -mu + self.rho * (1.0 - t / area), self.rho * t / area**2
         p, l0 = self.p, self.l0
-        pres = self._pressure(area)
+        pres = self._pressure(area, bubbles)
         with np.errstate(invalid="ignore", divide="ignore"):
             return -(pres - p.p_ext) * l0 / p.tension, l0 * p.gamma * pres / (p.tension * area)
 
-    def _pressure(self, area: np.ndarray) -> np.ndarray:
+    def _pressure(self, area: np.ndarray, bubbles: np.ndarray | None = None) -> np.ndarray:
         p = self.p
         v = p.gap * self.l0**2 * area
+        gas = self.m.gas[self.lay.bubbles if bubbles is None else bubbles]
         with np.errstate(invalid="ignore", divide="ignore"):
-            return np.where(area > 0, self.m.gas[self.lay.bubbles] / v**p.gamma, np.nan)
+            return np.where(area > 0, gas / v**p.gamma, np.nan)
 
-    def dpsi(self, a0: np.ndarray, a1: np.ndarray, mu: np.ndarray) -> float:
-        """``sum_k psi_k(a1) - psi_k(a0)``, from the differences (no cancellation of large terms)."""
+    def dpsi(self, a0: np.ndarray, a1: np.ndarray, mu: np.ndarray, sel: np.ndarray | None = None) -> float:
+        """``sum_k psi_k(a1) - psi_k(a0)``, from the differences (no cancellation of large terms); over the
+        bubbles ``lay.bubbles[sel]`` only (``a0, a1, mu`` theirs) if ``sel`` is given."""
         da = a1 - a0
         if not np.all(a1 > 0):
             return np.inf
+        bubbles = self.lay.bubbles if sel is None else self.lay.bubbles[sel]
         if self.targets is not None:
-            t = self.targets[self.lay.bubbles]
+            t = self.targets[bubbles]
             return float(np.sum(-mu * da + self.rho * (da - t * np.log1p(da / a0))))
         p, l0 = self.p, self.l0
         scale = p.tension * p.gap * l0
-        gas = self.m.gas[self.lay.bubbles]
+        gas = self.m.gas[bubbles]
         lx = np.log1p(da / a0)
         v0 = p.gap * l0**2 * a0
         du = -gas * lx if p.gamma == 1.0 else gas * v0 ** (1 - p.gamma) * np.expm1((1 - p.gamma) * lx) / (p.gamma - 1)
@@ -319,7 +324,7 @@ def accepts(dphi: float, slope: float, alpha: float, noise: float, first: bool, 
     return dphi < (armijo * alpha * slope if armijo else 0.0) or (first and abs(slope) <= noise and dphi <= noise)
 
 
-def step_cap(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray) -> tuple[float, int]:
+def step_cap(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray, fidx: np.ndarray | None = None) -> tuple[float, int]:
     """Largest ``alpha <= 1`` keeping every film's chord above its ``floor`` along ``alpha dq``.
 
     Parameters
@@ -329,20 +334,23 @@ def step_cap(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray) -> tuple[float
     dq : ndarray
         The step over the unknowns (scaled: free vertex coordinates, then heights).
     floor : ndarray
-        Least chord of every film of ``foam.lay.films`` (scaled lengths).
+        Least chord of every film of ``foam.lay.films`` (scaled lengths), or of ``fidx``'s.
+    fidx : ndarray, optional
+        Only these films (indices into ``foam.lay.films``): every film with an end that
+        ``dq`` moves, for a step of a few vertices.
 
     Returns
     -------
     alpha : float
         The step fraction, in ``(0, 1]``.
     limiting : int
-        The film (index into ``foam.lay.films``) that limits it, -1 if none does.
+        The film (index into ``foam.lay.films``, or into ``fidx``) that limits it, -1 if none does.
     """
     lay = foam.lay
     nfree = lay.free.size
     dX = np.zeros_like(foam.X)
     dX[lay.free] = dq[: 2 * nfree].reshape(nfree, 2)
-    ends = foam.m.he_origin.reshape(-1, 2)[lay.films]
+    ends = foam.m.he_origin.reshape(-1, 2)[lay.films if fidx is None else lay.films[fidx]]
     d0 = foam.X[ends[:, 1]] - foam.X[ends[:, 0]]
     dd = dX[ends[:, 1]] - dX[ends[:, 0]]
     # |d0 + a dd|^2 = floor^2: a^2 |dd|^2 + 2 a d0.dd + |d0|^2 - floor^2 = 0, smallest positive root.

@@ -185,8 +185,23 @@ class Pardiso:
         self._live = True
 
     def _call(self, phase: int, data: np.ndarray, b: np.ndarray | None = None) -> np.ndarray:
-        """One PARDISO phase; returns the solution (phase 33) or a dummy."""
+        """One PARDISO phase; returns the solution (phase 33) or a dummy.
+
+        The thread count is set for PARDISO's domain and, for the duration of the call, on
+        the calling thread (MKL's thread-local setting, restored after): the domain's alone
+        did not hold. A one-thread handle's factorisation inside the coarsening predictor ran
+        an OpenMP worker beside the main thread (measured on a 2000-bubble saddle matrix:
+        0.10 s CPU, half of it the worker's, against 0.012 s with the thread-local setting;
+        ~0.2 s wall at load 10 against 0.03 s).
+        """
         _lib.MKL_Domain_Set_Num_Threads(ctypes.c_int(self.threads), ctypes.c_int(_DOMAIN_PARDISO))
+        previous = _lib.MKL_Set_Num_Threads_Local(ctypes.c_int(self.threads))
+        try:
+            return self._phase(phase, data, b)
+        finally:
+            _lib.MKL_Set_Num_Threads_Local(ctypes.c_int(previous))
+
+    def _phase(self, phase: int, data: np.ndarray, b: np.ndarray | None) -> np.ndarray:
         i32 = ctypes.c_int32
         err = i32(0)
         one = i32(1)

@@ -18,7 +18,7 @@ Where a bubble vanished (T1s and a T2 within the step) the geometry is far from
 equilibrium in a small patch (angles off by tens of degrees): there the linearisation
 is wrong, and a globally shifted Newton step would damp the whole foam for one patch.
 So first the vertices whose force at ``gas_ref`` is not small, and the ones a film away
-from them, are relaxed alone (:func:`_relax_patches`): Newton on their coordinates and
+from them, are relaxed alone (:func:`solvers.dynamics.patches.relax_patches`): Newton on their coordinates and
 the heights of their films, everything else held, with a dense reduced Hessian
 ``W + G^T diag(psi'') G`` shifted only as much as that patch needs. Every step is capped
 so no film shrinks below half the T1 length, its areas are corrected to the linear
@@ -39,11 +39,8 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 
 from foammesh import FoamMesh
-from solvers.dynamics.hessian import film_derivatives, height_area_gradient
 from solvers.dynamics.newton_blocks import (
     NewtonResult,
     ScaledFoam,
@@ -56,6 +53,7 @@ from solvers.dynamics.newton_blocks import (
 )
 from solvers.dynamics.params import Params
 from solvers.dynamics.pardiso import quiet_blas
+from solvers.dynamics.patches import relax_patches
 
 
 def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float = 1e-10, max_steps: int = 20,
@@ -116,7 +114,7 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
             hot = _hot_vertices(foam, grad, patch_force)
             if hot.size:
                 out["patch_vertices"] = int(hot.size)
-                out["patch_iterations"] = _relax_patches(foam, params, hot, mu)
+                out["patch_iterations"] = relax_patches(foam, params, hot, mu)
                 _, data, _, _, d2 = foam.assemble(mu)
         finally:
             mesh.gas[:] = gas_new
@@ -168,48 +166,13 @@ _HOT_MAX = 600  # vertices of a second patch pass at most (dense blocks of ~2000
 
 def _relax_hot(foam: ScaledFoam, params: Params, grad: np.ndarray, force: float, mu: np.ndarray,
                out: dict[str, Any]) -> int:  # fmt: skip
-    """:func:`_relax_patches` on the vertices with a force above ``force`` and their neighbours; its iterations."""
+    """:func:`~solvers.dynamics.patches.relax_patches` on the vertices with a force above ``force`` and their
+    neighbours; its iterations."""
     hot = _hot_vertices(foam, grad, force)
     if not hot.size or hot.size > min(_HOT_MAX, 0.1 * foam.lay.free.size):  # local only: the dense blocks
         return 0  # grow as the square of the patch (a force spread over the foam is the global step's job)
     out["patch_vertices"] += int(hot.size)
-    return _relax_patches(foam, params, hot, mu)
-
-
-def _patch_system(foam: ScaledFoam, mu: np.ndarray, fidx: np.ndarray, dofs: np.ndarray,
-                  bub: np.ndarray) -> tuple[np.ndarray, ...]:  # fmt: skip
-    """A patch's gradient at ``dofs``, dense Hessian block ``W``, ``G^T`` (dofs x ``bub``), areas and ``psi''``,
-    from its films ``fidx`` (layout indices: every film with a patch vertex) only: no film outside has a dof of
-    the patch."""
-    lay = foam.lay
-    films = lay.films[fidx]
-    n = films.size
-    gl, gs = np.empty((n, 5)), np.empty((n, 5))
-    hl, hs = np.empty((n, 5, 5)), np.empty((n, 5, 5))
-    film_derivatives(foam.X, foam.m.he_origin, foam.H, films, gl, gs, hl, hs)
-    _, area = foam.values(foam.X, foam.H)
-    d1, d2 = foam.psi(area, mu)
-    d1e = np.r_[d1, 0.0]
-    left, right = lay.left[fidx], lay.right[fidx]
-    k = d1e[left] - d1e[right]
-    local = np.full(lay.n + 1, -1, dtype=np.int64)
-    local[dofs] = np.arange(dofs.size)
-    li = local[np.where(lay.idx[fidx] >= 0, lay.idx[fidx], lay.n)]  # (n, 5) patch index, -1 off the patch
-    on = li >= 0
-    g = np.bincount(li[on], (gl + k[:, None] * gs)[on], dofs.size)
-    w = hl + k[:, None, None] * hs
-    pair = on[:, :, None] & on[:, None, :]
-    rows = np.broadcast_to(li[:, :, None], w.shape)[pair]
-    cols = np.broadcast_to(li[:, None, :], w.shape)[pair]
-    wd = np.bincount(rows * dofs.size + cols, w[pair], dofs.size**2).reshape(dofs.size, dofs.size)
-    bpos = np.full(lay.nb + 1, -1, dtype=np.int64)
-    bpos[bub] = np.arange(bub.size)
-    gt = np.zeros((dofs.size, bub.size))
-    for side, sign in ((left, 1.0), (right, -1.0)):
-        col = np.broadcast_to(bpos[np.where(side >= 0, side, lay.nb)][:, None], li.shape)
-        m = on & (col >= 0)
-        np.add.at(gt, (li[m], col[m]), sign * gs[m])
-    return g, 0.5 * (wd + wd.T), gt, area, d2
+    return relax_patches(foam, params, hot, mu)
 
 
 def _carry_order(order: tuple | None, mesh: FoamMesh) -> np.ndarray | None:
@@ -288,100 +251,3 @@ def _hot_vertices(foam: ScaledFoam, grad: np.ndarray, force: float) -> np.ndarra
     ring = np.unique(ends[touch])
     idx = np.minimum(np.searchsorted(lay.free, ring), nfree - 1)
     return idx[lay.free[idx] == ring]
-
-
-class _PatchLU:
-    """The corrector's ``(G_h G_h^T)^-1`` on the patch bubbles only (least squares), zero elsewhere."""
-
-    def __init__(self, gh: np.ndarray, rows: np.ndarray, nb: int) -> None:
-        self.ggt, self.rows, self.nb = gh @ gh.T, rows, nb
-
-    def solve(self, err: np.ndarray) -> np.ndarray:
-        y = np.zeros(self.nb)
-        y[self.rows] = np.linalg.lstsq(self.ggt, err[self.rows], rcond=None)[0]
-        return y
-
-
-def _relax_patches(foam: ScaledFoam, params: Params, hot: np.ndarray, mu: np.ndarray, iters: int = 30,
-                   tol: float = 1e-6) -> int:  # fmt: skip
-    """Newton on the coordinates of the free vertices ``hot`` (layout indices) and the heights of their films,
-    the rest of the foam held; returns the iterations. Each patch's reduced Hessian is dense and shifted
-    (Cholesky) only as much as needed; the area corrector works on the patch's films."""
-    lay, m = foam.lay, foam.m
-    nfree = lay.free.size
-    gauge = set(int(g) for g in lay.gauge)
-    vdofs = np.array([d for i in hot for d in (2 * int(i), 2 * int(i) + 1) if d not in gauge], dtype=np.int64)
-    ends = m.he_origin.reshape(-1, 2)[lay.films]
-    fidx = np.flatnonzero(np.isin(ends, lay.free[hot]).any(axis=1))
-    dofs = np.r_[vdofs, 2 * nfree + fidx]
-    sides = np.r_[lay.left[fidx], lay.right[fidx]]
-    bub = np.unique(sides[sides >= 0])
-    gh_films = lay.films[fidx]
-    radius = 0.1
-    it = 0
-    parts: list[tuple[np.ndarray, np.ndarray]] | None = None
-    for it in range(1, iters + 1):
-        g, w, gt, area, d2 = _patch_system(foam, mu, fidx, dofs, bub)  # gt = G^T: d area / d dof
-        if float(np.abs(g).max()) < tol:
-            return it - 1
-        if parts is None:
-            parts = _patch_parts(w, gt)
-        dq_s = np.zeros(dofs.size)
-        for rows, cols in parts:  # each patch alone: its own dense block and shift
-            gc = gt[np.ix_(rows, cols)]
-            x = _shifted_solve(w[np.ix_(rows, rows)] + (gc * d2[bub[cols]]) @ gc.T, -g[rows])
-            if x is None:
-                return it
-            dq_s[rows] = x
-        dq = np.zeros(lay.n)
-        dq[dofs] = dq_s
-        gdq = np.zeros(lay.nb)
-        gdq[bub] = gt.T @ dq_s
-        ghv = height_area_gradient(foam.X, m.he_origin, foam.H, gh_films, np.empty(gh_films.size))
-        gh = np.zeros((bub.size, fidx.size))
-        col = np.arange(fidx.size)
-        for side, sign in ((lay.left[fidx], 1.0), (lay.right[fidx], -1.0)):
-            ok = side >= 0
-            gh[np.searchsorted(bub, side[ok]), col[ok]] = sign * ghv[ok]
-        g_full = sp.csr_matrix((gh[gh != 0], (bub[np.nonzero(gh)[0]], fidx[np.nonzero(gh)[1]])),
-                               shape=(lay.nb, lay.films.size))  # fmt: skip
-        moved_before = foam.X.copy()
-        if not _take(foam, params, dq, gdq, area, mu, (g_full, _PatchLU(gh, bub, lay.nb)), radius):
-            radius *= 0.25
-            if radius < 1e-6:
-                return it
-            continue
-        moved = float(np.abs(foam.X - moved_before).max())
-        radius = min(1.0, max(radius, 2.0 * moved))
-    return it
-
-
-def _patch_parts(w: np.ndarray, gt: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The separate patches of a patch system: its dofs coupled by a film (``w``) or a bubble (``gt``), as
-    (dof rows, bubble columns) per connected part. Patches a foam apart are solved apart: a dense block per
-    patch, not one over all of them (cubic in the vertices where ~40 bubbles vanished in a step)."""
-    nd, nbub = gt.shape
-    r, c = np.nonzero(w)
-    gr, gc = np.nonzero(gt)
-    graph = sp.coo_matrix((np.ones(r.size + gr.size), (np.r_[r, gr], np.r_[c, nd + gc])), shape=(nd + nbub,) * 2)
-    _, label = connected_components(graph, directed=False)
-    parts = []
-    for lab in np.unique(label[:nd]):
-        rows = np.flatnonzero(label[:nd] == lab)
-        parts.append((rows, np.flatnonzero(label[nd:] == lab)))
-    return parts
-
-
-def _shifted_solve(h: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
-    """``(h + delta I)^-1 rhs``, ``delta`` the smallest of ``0, 1e-4, 8e-4, ...`` making ``h`` positive definite."""
-    scale = max(float(np.abs(np.diag(h)).max(initial=0.0)), 1.0)
-    delta = 0.0
-    while delta < 1e8 * scale:
-        try:
-            c = np.linalg.cholesky(h + delta * np.eye(h.shape[0]))
-        except np.linalg.LinAlgError:
-            delta = 1e-4 if delta == 0.0 else 8.0 * delta
-            continue
-        y = np.linalg.solve(c, rhs)
-        return np.linalg.solve(c.T, y)
-    return None

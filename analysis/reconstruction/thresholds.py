@@ -12,7 +12,19 @@ except within a bubble of the crop's edge:
   film nearby: liquid, an empty cell; at least 4% of the local brightness) every pixel passes, the region is one;
 * thin films: the black top-hat at the film scale must stay below eight levels of the
   local pixel noise (measured per block of one bubble, :func:`noise_grid`), so faint films
-  count as film whatever their contrast, in a crop as in the full frame.
+  count as film whatever their contrast, in a crop as in the full frame;
+* faint films: where the noise is high (a dimly lit corner: 1 px films, blurred, 4% noise) a
+  film's top-hat falls under eight noise levels along stretches of it and neighbouring interiors
+  join. A line detector on the top-hat takes its mean along short straight segments in eight
+  directions: a pixel whose best segment mean reaches five noise levels and half the local film
+  depth, and which lies on the segment's centre line (no smaller a mean one pixel to either side),
+  is film. Noise alone averages to about two levels along any segment, and the faint second image
+  of a doubled film (development frames) stays under half the local film depth, so only real films
+  are closed: photographs rendered with 1 px films 105 -> 120 of 120 bubbles; the nine development
+  frames give the same bubbles. It costs nothing measurable on the 2048^2 bench frame (0.040 CPU s
+  for the decisions with and without it, one core, load ~9): only pixels whose own top-hat exceeds
+  four noise levels and a quarter of the local film depth are tested (a film's flanks, beside a film
+  far deeper than the noise, are not).
 
 The levels live on coarse grids: the local maxima/minima are square filters on a grid of
 block extremes (blocks of an eighth of the window), the noise one value per block of one
@@ -202,13 +214,74 @@ MIN_CONTRAST = 0.04
 MIN_FILM_CONTRAST = 0.01
 
 
+#: Film pixels too faint for the top-hat test alone (:func:`interior_masks`): a top-hat above
+#: :data:`LINE_SUSPECT` local noise levels (and above half of :data:`LINE_DEPTH` times the local film
+#: depth) whose mean along the best of :data:`LINE_ORIENTATIONS` straight segments of :func:`line_length`
+#: px through the pixel reaches :data:`LINE_CUT` noise levels and :data:`LINE_DEPTH` times the local film
+#: depth (the largest top-hat within a bubble diameter), on the segment's centre line. Noise alone gives a
+#: top-hat of about two levels (spread one), so its mean along a segment stays near two; a film gives its
+#: own depth along the film's direction.
+LINE_SUSPECT = 4.0
+LINE_CUT = 5.0
+LINE_DEPTH = 0.5
+LINE_ORIENTATIONS = 8
+
+
+def line_length(window: float) -> int:
+    """Length (px, odd) of the segments of the along-film test: a quarter of a bubble diameter, 5 to 11 px."""
+    return int(min(11, max(5, int(round(0.25 * window)) | 1)))
+
+
+def line_offsets(length: int) -> np.ndarray:
+    """Integer (row, column) offsets of :data:`LINE_ORIENTATIONS` centred segments of ``length`` px,
+    ``(LINE_ORIENTATIONS, length, 2)``: orientation k at k * 180 / LINE_ORIENTATIONS degrees."""
+    t = np.arange(LINE_ORIENTATIONS) * np.pi / LINE_ORIENTATIONS
+    s = np.arange(length) - (length - 1) / 2.0
+    dr = np.rint(np.sin(t)[:, None] * s[None, :]).astype(np.int64)
+    dc = np.rint(np.cos(t)[:, None] * s[None, :]).astype(np.int64)
+    return np.stack([dr, dc], axis=-1)
+
+
 @njit(cache=True)
-def _decide(g, mask, hat, step, hi, lo, be, hmax, sig, bn, contrast, use_hat):  # pragma: no cover - numba
+def _segment_mean(hat, r, c, offs, k):  # pragma: no cover - numba
+    """Mean of ``hat`` along segment ``k`` of ``offs`` centred on (r, c); -1 where the segment leaves the image."""
+    rows, cols = hat.shape
+    r0, c0 = r + offs[k, 0, 0], c + offs[k, 0, 1]
+    r1, c1 = r + offs[k, -1, 0], c + offs[k, -1, 1]
+    if min(r0, r1) < 0 or max(r0, r1) >= rows or min(c0, c1) < 0 or max(c0, c1) >= cols:
+        return -1.0
+    acc = 0.0
+    for j in range(offs.shape[1]):
+        acc += hat[r + offs[k, j, 0], c + offs[k, j, 1]]
+    return acc / offs.shape[1]
+
+
+@njit(cache=True)
+def _film_ridge(hat, r, c, offs, cut):  # pragma: no cover - numba
+    """True where the best segment mean of ``hat`` through (r, c) reaches ``cut`` (hat units) and is no
+    smaller than the same segment's mean through the two neighbours across it (the film's centre line only,
+    so the film is not widened)."""
+    best, kb = -1.0, 0
+    for k in range(offs.shape[0]):
+        m = _segment_mean(hat, r, c, offs, k)
+        if m > best:
+            best, kb = m, k
+    if best < cut:
+        return False
+    kp = (kb + offs.shape[0] // 2) % offs.shape[0]  # across the segment: offsets one step along it
+    j = offs.shape[1] // 2 + 1
+    dr, dc = offs[kp, j, 0], offs[kp, j, 1]
+    return _segment_mean(hat, r + dr, c + dc, offs, kb) <= best and _segment_mean(hat, r - dr, c - dc, offs, kb) <= best
+
+
+@njit(cache=True)
+def _decide(g, mask, hat, step, hi, lo, be, hmax, sig, bn, contrast, use_hat, offs):  # pragma: no cover - numba
     rows, cols = g.shape
     interior = np.empty((rows, cols), np.bool_)
     half = np.empty((rows, cols), np.bool_)
     q, six, eight = np.float32(0.25), np.float32(6.0), np.float32(8.0)
     hf, eps, floor = np.float32(0.5), np.float32(1e-6), np.float32(MIN_FILM_CONTRAST)
+    sus, cut, deep = np.float32(LINE_SUSPECT), np.float32(LINE_CUT), np.float32(LINE_DEPTH)
     ce = np.arange(cols) // be  # the blocks of each column (no division per pixel)
     cn = np.arange(cols) // bn
     for r in range(rows):
@@ -220,7 +293,10 @@ def _decide(g, mask, hat, step, hi, lo, be, hmax, sig, bn, contrast, use_hat):  
             bright = g[r, c] > t and mask[r, c]
             if use_hat and bright:
                 hv = np.float32(hat[r, c]) * step
-                interior[r, c] = hv < max(eight * nz, floor)
+                inside = hv < max(eight * nz, floor)
+                if inside and hv > max(sus * nz, hf * deep * hmax[re, ce[c]]) and offs.shape[1] > 0:
+                    inside = not _film_ridge(hat, r, c, offs, max(cut * nz, floor, deep * hmax[re, ce[c]]) / step)
+                interior[r, c] = inside
                 half[r, c] = hv < hf * hmax[re, ce[c]]
             else:
                 interior[r, c] = bright
@@ -256,8 +332,9 @@ def interior_masks(
     interior, half : (rows, cols) bool
         ``interior``: brighter than a quarter of the way from the local dark level to the local bright one
         (or anywhere with no film within ``window``: local range under six noise levels or
-        :data:`MIN_CONTRAST` of the median local bright level) and a top-hat under eight local noise
-        levels (at least :data:`MIN_FILM_CONTRAST`); ``half``: bright and a top-hat under half its local
+        :data:`MIN_CONTRAST` of the median local bright level), a top-hat under eight local noise
+        levels (at least :data:`MIN_FILM_CONTRAST`) and not on the centre line of a faint film found by
+        its mean top-hat along short segments (:data:`LINE_CUT`); ``half``: bright and a top-hat under half its local
         maximum (the films' share at half their local depth).
     """
     hi, lo, be = extreme_grid(g, window)
@@ -269,6 +346,7 @@ def interior_masks(
     return _decide(
         np.ascontiguousarray(g, dtype=np.float32), np.ascontiguousarray(mask), hat_a, np.float32(step), hi, lo,
         be, (hmax.astype(np.float32) * np.float32(step)) if use else hi, sig.astype(np.float32), bn, contrast, use,
+        line_offsets(line_length(window)) if use else np.zeros((0, 0, 2), np.int64),
     )  # fmt: skip
 
 

@@ -92,8 +92,6 @@ def test_the_frame_holds_every_film():
     "key",
     _params(
         {
-            "poly-w1": "measured: 105/120 true bubbles found once (108 mesh bubbles): faint 1 px films break "
-            "in the dim corner and neighbouring bubbles join",
             "bi-w2": "measured: 116/120 true bubbles found once (118 mesh bubbles): two thin squeezed small "
             "bubbles read as slivers between doubled film images",
             "bi-w3-rot30": "measured: 116/120 true bubbles found once (118 mesh bubbles)",
@@ -112,14 +110,7 @@ def test_vertex_positions_within_half_a_pixel_median(key, synthetic_scores):
     assert np.median(s.vertex_error) <= 0.5
 
 
-@pytest.mark.parametrize(
-    "key",
-    _params(
-        {
-            "poly-w1": "measured: 88% of the true films matched",
-        }
-    ),
-)
+@pytest.mark.parametrize("key", _params({}))
 def test_arc_heights_within_half_a_pixel_median(key, synthetic_scores):
     _, s = _case(key, synthetic_scores)
     assert s.matched >= 0.95

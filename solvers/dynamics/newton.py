@@ -34,8 +34,14 @@ eliminated film by film (:mod:`solvers.dynamics.eliminate`) and the rest factore
 PARDISO as symmetric indefinite (SuperLU where MKL is absent); the
 inertia tells whether the Hessian is positive definite, and if not (a saddle,
 near a T1) ``delta`` grows until it is (IPOPT's inertia correction). The step is
-capped by a trust radius (in bubble sizes) and by the first film that would
-shrink below half the T1 length; a backtracking line search keeps ``Phi``
+capped by a trust radius (in bubble sizes); the films it would shrink below half the
+T1 length are held there, the step being the minimiser of Newton's quadratic model with
+their linearised chords fixed at that floor
+(:func:`solvers.dynamics.newton_blocks.hold_chords`: one solve per held film with the
+step's factorisation), so the rest of the foam takes its whole step where the first such
+film used to stop all of it (10^4 bubbles: 31 -> 21 iterations; what holding leaves still
+caps the whole step). Films already shorter than the T1 length that the first step
+shrinks flip before it. A backtracking line search keeps ``Phi``
 decreasing (evaluated in differences, so round-off does not hide a rise; a step whose
 predicted fall is below ``Phi``'s round-off is kept if ``Phi`` rises by no more than
 that, :func:`solvers.dynamics.newton_blocks.accepts`, the predictor's rule too) and
@@ -71,7 +77,9 @@ from solvers.dynamics.newton_blocks import (
     NewtonResult,
     ScaledFoam,
     accepts,
+    chord_change,
     chords,
+    hold_chords,
     newton_step,
     round_off,
     step_cap,
@@ -142,12 +150,12 @@ def minimise(
             t1_len, t1_floor = params.t1_length / l0, 0.5 * params.t1_length / l0
             foam = ScaledFoam(mesh, params, x0, l0, tg)
             mu = np.zeros(foam.lay.nb)
-            mu_slot = np.zeros(mesh.b_halfedge.size)
             delta_last, radius, rebuilds = 0.0, 0.25, 0
             tangled, last_cross = 0, None  # iterations in a row whose step two films' crossing cut short
             fresh: dict[int, int] = {}  # films flipped lately: iterations left of a local shift on their vertices
             kick = l0 / params.t1_new_length
             stuck: dict[int, int] = {}  # films that cannot flip, held at the chord floor: how many steps in a row
+            first = True
             while res.iterations < max_iter:
                 grad, data, area, d1, d2 = foam.assemble(mu)
                 gmax = float(np.abs(grad).max(initial=0.0))
@@ -181,9 +189,26 @@ def minimise(
                 if step is None:
                     break
                 dq, gdq, delta_last = step
-                # Trust radius (bubble sizes) and the first film to shrink below half the T1 length.
                 chord0 = chords(foam)
-                cap, limiting = step_cap(foam, dq, np.minimum(t1_floor, 0.5 * chord0))
+                if t1 and first:  # the films already below the T1 length that the step shrinks flip before it
+                    first = False
+                    flipped: list[int] = []
+                    if _flip_short(mesh, params, foam, t1_len, chord0 - chord_change(foam, dq), res, flipped,
+                                   fixed_area=tg is not None):  # fmt: skip
+                        fresh.update(dict.fromkeys(flipped, 2))
+                        foam, mu, rebuilds = _new_topology(foam, x0, l0, tg, mu, rebuilds)
+                        continue
+                # The films the step would shrink below half the T1 length are held there (the rest of the foam
+                # takes its step); the trust radius (bubble sizes) and, for what holding left, the first such film
+                # cap the whole step.
+                floor = np.minimum(t1_floor, 0.5 * chord0)
+                dq1, gdq1, held = hold_chords(foam, dq, gdq, floor, d2)
+                if held.size and float(grad @ dq1) < 0:
+                    dq, gdq = dq1, gdq1
+                    floor[held] *= 0.99  # a held film ends at its floor: round-off must not cap the step there
+                else:
+                    held = held[:0]
+                cap, limiting = step_cap(foam, dq, floor)
                 alpha = min(1.0, radius / max(float(np.abs(dq).max()), 1e-300), cap)
                 length0, _ = foam.values(foam.X, foam.H)
                 slope = float(grad @ dq)
@@ -229,29 +254,23 @@ def minimise(
                 radius = min(1.0, max(radius, 2.0 * moved)) if alpha == alpha0 else max(moved, 1e-6)
                 if progress is not None:
                     progress(res.iterations, res.residual)
-                if limiting >= 0 and not (t1 and mesh.can_t1(int(lay.films[limiting]))):
-                    # A film that cannot flip keeps limiting the step: its topology has no equilibrium.
-                    f = int(lay.films[limiting])
-                    stuck = {f: stuck.get(f, 0) + 1}
-                    if stuck[f] >= 8 or chord0[limiting] < 1e-3 * t1_len:
-                        _no_equilibrium(mesh, f, foam.l0 * chords(foam)[limiting])
-                else:
-                    stuck = {}
+                # A film that cannot flip, held at its floor or limiting the step again and again (or nearly gone):
+                # its topology has no equilibrium.
+                blocked = [int(i) for i in np.r_[held, [limiting] if limiting >= 0 else []].astype(np.int64)
+                           if not (t1 and mesh.can_t1(int(lay.films[i])))]  # fmt: skip
+                stuck = {int(lay.films[i]): stuck.get(int(lay.films[i]), 0) + 1 for i in blocked}
+                for i in blocked:
+                    if stuck[int(lay.films[i])] >= 8 or chord0[i] < 1e-3 * t1_len:
+                        _no_equilibrium(mesh, int(lay.films[i]), foam.l0 * chords(foam)[i])
                 for f in list(fresh):
                     fresh[f] -= 1
                     if fresh[f] <= 0:
                         del fresh[f]
-                flipped: list[int] = []
+                flipped = []
                 if t1 and _flip_short(mesh, params, foam, t1_len, chord0, res, flipped, fixed_area=tg is not None,
                                       force=force):  # fmt: skip
                     fresh.update(dict.fromkeys(flipped, 2))
-                    mu_slot[:] = 0.0
-                    mu_slot[foam.lay.bubbles] = mu
-                    solver = foam.lay.solver
-                    perm = solver.perm if solver is not None and (rebuilds + 1) % 8 else None  # METIS now and then
-                    foam = ScaledFoam(mesh, params, x0, l0, tg, perm, previous=foam)
-                    rebuilds += not foam.lay.reused
-                    mu = mu_slot[foam.lay.bubbles]  # the shift and the trust radius carry over
+                    foam, mu, rebuilds = _new_topology(foam, x0, l0, tg, mu, rebuilds)
             if snap is None or not strict:  # the guarded pass ended, or the unguarded one
                 break
     except SimulationError:
@@ -268,6 +287,19 @@ def minimise(
         res.overpressure = np.full(mesh.n_bubble_slots, np.nan)
         res.overpressure[foam.lay.bubbles] = -d1 * params.tension / l0
     return res
+
+
+def _new_topology(foam: ScaledFoam, x0: np.ndarray, l0: float, tg: np.ndarray | None, mu: np.ndarray,
+                  rebuilds: int) -> tuple[ScaledFoam, np.ndarray, int]:  # fmt: skip
+    """The scaled state of ``foam``'s mesh after T1s (the pattern and analysis kept where they hold it, a new
+    METIS order every 8th analysis), the multipliers ``mu`` carried over by bubble, and the count of analyses."""
+    mesh = foam.m
+    mu_slot = np.zeros(mesh.b_halfedge.size)
+    mu_slot[foam.lay.bubbles] = mu
+    solver = foam.lay.solver
+    perm = solver.perm if solver is not None and (rebuilds + 1) % 8 else None
+    new = ScaledFoam(mesh, foam.p, x0, l0, tg, perm, previous=foam)
+    return new, mu_slot[new.lay.bubbles], rebuilds + (not new.lay.reused)
 
 
 def _no_equilibrium(mesh: FoamMesh, f: int, chord: float) -> None:

@@ -4,8 +4,10 @@
 mean bubble size ``l0``), ``Phi``'s value, gradient and augmented matrix at them
 (:mod:`solvers.dynamics.newton` for ``Phi`` and the matrix), and the trial step with
 its area corrector; :func:`newton_step` solves the step with IPOPT's inertia
-correction, :func:`step_cap` keeps films above a chord floor, :func:`unrigid` takes a
-free cluster's rigid motion out of a step and :func:`chords` gives the films' chords.
+correction, :func:`hold_chords` holds the films a step would shrink too far at a chord
+floor and :func:`step_cap` caps the whole step at the first one left, :func:`unrigid` takes a
+free cluster's rigid motion out of a step, :func:`chords` and :func:`chord_change` give the
+films' chords and their change along a step.
 :func:`solvers.dynamics.newton.minimise` and :mod:`solvers.dynamics.predictor` build
 on them.
 """
@@ -324,6 +326,16 @@ def accepts(dphi: float, slope: float, alpha: float, noise: float, first: bool, 
     return dphi < (armijo * alpha * slope if armijo else 0.0) or (first and abs(slope) <= noise and dphi <= noise)
 
 
+def _chord_moves(foam: ScaledFoam, dq: np.ndarray, fidx: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Every film's chord vector ``b - a`` and its change along the step ``dq`` (films ``fidx`` only if given)."""
+    lay = foam.lay
+    nfree = lay.free.size
+    dX = np.zeros_like(foam.X)
+    dX[lay.free] = dq[: 2 * nfree].reshape(nfree, 2)
+    ends = foam.m.he_origin.reshape(-1, 2)[lay.films if fidx is None else lay.films[fidx]]
+    return foam.X[ends[:, 1]] - foam.X[ends[:, 0]], dX[ends[:, 1]] - dX[ends[:, 0]]
+
+
 def step_cap(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray, fidx: np.ndarray | None = None) -> tuple[float, int]:
     """Largest ``alpha <= 1`` keeping every film's chord above its ``floor`` along ``alpha dq``.
 
@@ -346,13 +358,7 @@ def step_cap(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray, fidx: np.ndarr
     limiting : int
         The film (index into ``foam.lay.films``, or into ``fidx``) that limits it, -1 if none does.
     """
-    lay = foam.lay
-    nfree = lay.free.size
-    dX = np.zeros_like(foam.X)
-    dX[lay.free] = dq[: 2 * nfree].reshape(nfree, 2)
-    ends = foam.m.he_origin.reshape(-1, 2)[lay.films if fidx is None else lay.films[fidx]]
-    d0 = foam.X[ends[:, 1]] - foam.X[ends[:, 0]]
-    dd = dX[ends[:, 1]] - dX[ends[:, 0]]
+    d0, dd = _chord_moves(foam, dq, fidx)
     # |d0 + a dd|^2 = floor^2: a^2 |dd|^2 + 2 a d0.dd + |d0|^2 - floor^2 = 0, smallest positive root.
     qa, qb, qc = (dd * dd).sum(1), 2 * (d0 * dd).sum(1), (d0 * d0).sum(1) - floor**2
     disc = qb * qb - 4 * qa * qc
@@ -362,6 +368,103 @@ def step_cap(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray, fidx: np.ndarr
     roots = (-qb[hit] - np.sqrt(disc[hit])) / (2 * qa[hit])
     i = int(np.argmin(roots))
     return (float(roots[i]), int(hit[i])) if roots[i] < 1.0 else (1.0, -1)
+
+
+def _shrink_roots(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Films (indices into ``foam.lay.films``) whose chord falls to its ``floor`` along ``alpha dq`` with
+    ``alpha < 1``, and those ``alpha``."""
+    d0, dd = _chord_moves(foam, dq)
+    # |d0 + a dd|^2 = floor^2: a^2 |dd|^2 + 2 a d0.dd + |d0|^2 - floor^2 = 0, smallest positive root.
+    qa, qb, qc = (dd * dd).sum(1), 2 * (d0 * dd).sum(1), (d0 * d0).sum(1) - floor**2
+    disc = qb * qb - 4 * qa * qc
+    hit = np.flatnonzero((qc > 0) & (disc > 0) & (qb < 0) & (qa > 0))
+    roots = (-qb[hit] - np.sqrt(disc[hit])) / (2 * qa[hit])
+    keep = roots < 1.0
+    return hit[keep], roots[keep]
+
+
+def hold_chords(foam: ScaledFoam, dq: np.ndarray, gdq: np.ndarray, floor: np.ndarray, d2: np.ndarray,
+                rounds: int = 4, most: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Newton's step with the chord of every film it would shrink below its ``floor`` held at the floor.
+
+    :func:`step_cap` stops the whole step where the first film reaches its floor; on a
+    large foam some film is nearly always about to (it is shrinking to its T1), and all
+    the others then take a small fraction of their step, iteration after iteration.
+    Here the step is instead the minimiser of Newton's quadratic model subject to the
+    linearised chords ``c + u . (db - da)`` of those films equal to their floors (``u``
+    the chord's direction): with ``Z = H^-1 J^T`` (one solve with the step's own
+    factorisation per held film, all in one call), ``dq' = dq - Z (J Z)^-1 (J dq - r)``,
+    ``r = floor - c``; the rest of the foam takes the step that is best given them.
+    The true chord is at least its linearisation, so a held film stays at or above its
+    floor along the step. The test is repeated on the new step (films it now shrinks
+    too far join), up to ``rounds`` times and ``most`` films; what remains is left to
+    :func:`step_cap`.
+
+    Parameters
+    ----------
+    foam : ScaledFoam
+        The state the step starts from; its layout holds the step's factorisation.
+    dq, gdq : ndarray
+        Newton's step over the unknowns (scaled) and the areas' change ``G dq`` it predicts.
+    floor : ndarray
+        Least chord of every film of ``foam.lay.films`` (scaled lengths).
+    d2 : ndarray
+        The bubbles' ``psi''`` (the areas' change of a solve is its multiplier part over it).
+    rounds, most : int
+        Rounds of the test and the most films held.
+
+    Returns
+    -------
+    dq, gdq : ndarray
+        The step and its predicted areas' change (the inputs themselves if no film is held).
+    held : ndarray
+        Indices into ``foam.lay.films`` of the held films.
+    """
+    lay = foam.lay
+    ends = foam.m.he_origin.reshape(-1, 2)[lay.films]
+    d0 = foam.X[ends[:, 1]] - foam.X[ends[:, 0]]
+    c0 = np.hypot(*d0.T)
+    held = np.zeros(0, dtype=np.int64)
+    z = np.zeros((0, lay.size))
+    dq1, gdq1 = dq, gdq
+
+    def chord_change(i: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Linearised chord changes of films ``i`` along steps ``v`` (k, n): ``u . (db - da)``."""
+        k = lay.idx_all[i, :4]
+        vv = np.concatenate([v[:, : lay.n], np.zeros((v.shape[0], 1))], axis=1)[:, np.where(k >= 0, k, lay.n)]
+        u = d0[i] / c0[i, None]
+        return u[:, 0] * (vv[:, :, 2] - vv[:, :, 0]) + u[:, 1] * (vv[:, :, 3] - vv[:, :, 1])
+
+    for _ in range(rounds):
+        hit, roots = _shrink_roots(foam, dq1, floor)
+        new = hit[~np.isin(hit, held)][np.argsort(roots[~np.isin(hit, held)])][: most - held.size]
+        if not new.size:
+            break
+        rhs = np.zeros((new.size, lay.size))
+        u = d0[new] / c0[new, None]
+        for col, sign, comp in ((2, 1.0, 0), (3, 1.0, 1), (0, -1.0, 0), (1, -1.0, 1)):
+            k = lay.idx[new, col]
+            ok = k >= 0
+            np.add.at(rhs, (np.flatnonzero(ok), k[ok]), sign * u[ok, comp])
+        zn = lay.resolve(rhs)
+        if zn is None:
+            break
+        held, z = np.r_[held, new], np.vstack([z, zn])
+        m = chord_change(held, z).T  # (held, held): J Z, symmetric positive definite for a convex model
+        gap = chord_change(held, dq[None])[0] - (floor[held] - c0[held])
+        lam = np.linalg.lstsq(m, gap, rcond=None)[0]
+        dq1 = dq - lam @ z[:, : lay.n]
+        gdq1 = gdq - (lam @ z[:, lay.n :]) / d2
+    if not held.size:
+        return dq, gdq, held
+    return unrigid(lay, dq1, foam.X), gdq1, held
+
+
+def chord_change(foam: ScaledFoam, dq: np.ndarray) -> np.ndarray:
+    """The films' chord changes along the step ``dq`` to first order, ``u . (db - da)`` (scaled lengths)."""
+    d0, dd = _chord_moves(foam, dq)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.nan_to_num((dd * d0).sum(1) / np.hypot(*d0.T))
 
 
 def chords(foam: ScaledFoam) -> np.ndarray:

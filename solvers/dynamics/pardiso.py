@@ -206,10 +206,11 @@ class Pardiso:
         err = i32(0)
         one = i32(1)
         rhs = np.zeros(1) if b is None else b
+        nrhs = i32(rhs.shape[0] if rhs.ndim == 2 else 1)  # a (k, n) array: k right-hand sides, one per row
         x = np.zeros_like(rhs)
         _lib.pardiso(self._pointers[0], ctypes.byref(one), ctypes.byref(one),
                      ctypes.byref(i32(self.mtype)), ctypes.byref(i32(phase)), ctypes.byref(i32(self.n)),
-                     data.ctypes.data, self._pointers[1], self._pointers[2], self._pointers[4], ctypes.byref(one),
+                     data.ctypes.data, self._pointers[1], self._pointers[2], self._pointers[4], ctypes.byref(nrhs),
                      self._pointers[3], ctypes.byref(i32(0)), rhs.ctypes.data,
                      x.ctypes.data, ctypes.byref(err))  # fmt: skip
         if err.value != 0:
@@ -253,7 +254,8 @@ class PardisoLU:
         self.owner, self.generation = owner, generation
 
     def solve(self, b: np.ndarray) -> np.ndarray:
-        """``x`` with ``A x = b`` for the factored ``A``."""
+        """``x`` with ``A x = b`` for the factored ``A``; ``b`` of shape ``(n,)``, or ``(k, n)`` for ``k``
+        right-hand sides (one per row, solved in one call)."""
         if self.generation != self.owner.generation:
             raise RuntimeError("this PARDISO factorisation was replaced by a newer one")
         return self.owner._call(33, self.owner._data, np.ascontiguousarray(b, dtype=np.float64))

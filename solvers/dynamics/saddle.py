@@ -174,17 +174,32 @@ class SaddleLayout:
         return self.resolve(rhs), True
 
     def resolve(self, rhs: np.ndarray) -> np.ndarray | None:
-        """``K^-1 rhs`` with the last factorisation of :meth:`solve` (None if there is none or it is not finite)."""
+        """``K^-1 rhs`` with the last factorisation of :meth:`solve` (None if there is none or it is not finite).
+
+        ``rhs`` is one right-hand side ``(n + nb,)`` or ``k`` of them, one per row ``(k, n + nb)``
+        (solved in one call to the factorisation); the result has the same shape.
+        """
         if self._lu is None:
             return None
         red6 = self.maps[2]
-        rhs = np.ascontiguousarray(rhs, dtype=float)
-        r = np.empty(self.rptr.size - 1)
-        reduce_rhs(rhs, self.nx, self.n, red6, self._u, self._piv, r)
-        y = self._lu.solve(r)
-        x = np.empty(self.size)
-        recover(rhs, y, self.nx, self.n, red6, self._u, self._piv, x)
-        return x if np.all(np.isfinite(x)) else None
+        b = np.ascontiguousarray(rhs, dtype=float)
+        many = b.ndim == 2
+        b = b if many else b[None]
+        r = np.empty((b.shape[0], self.rptr.size - 1))
+        for i in range(b.shape[0]):
+            reduce_rhs(b[i], self.nx, self.n, red6, self._u, self._piv, r[i])
+        if not many:
+            y = self._lu.solve(r[0])[None]
+        elif isinstance(self._lu, SuperLU):
+            y = np.ascontiguousarray(self._lu.solve(r.T).T)
+        else:
+            y = self._lu.solve(r)
+        x = np.empty((b.shape[0], self.size))
+        for i in range(b.shape[0]):
+            recover(b[i], y[i], self.nx, self.n, red6, self._u, self._piv, x[i])
+        if not np.all(np.isfinite(x)):
+            return None
+        return x if many else x[0]
 
 
 def gauge(mesh: FoamMesh, free: np.ndarray) -> list[int]:

@@ -37,6 +37,14 @@ def test_one_or_two_threads_give_the_same_solution(threads):
     assert np.abs(a @ x - b).max() < 1e-10 * np.abs(b).max()
 
 
+def test_several_right_hand_sides_in_one_call_each_solve_their_system():
+    a = _grid_laplacian_plus_drift(30, 0.3)
+    x = np.random.default_rng(2).normal(size=(5, a.shape[0]))
+    got = pardiso.Pardiso(a.indptr, a.indices).factor(a.data).solve(x @ a.T.toarray())  # row k: A x_k
+    assert got.shape == x.shape
+    assert np.abs(got - x).max() < 1e-10 * np.abs(x).max()
+
+
 def test_refactoring_new_values_reuses_the_pattern_and_retires_the_old_factor():
     a = _grid_laplacian_plus_drift(12, 0.2)
     solver = pardiso.Pardiso(a.indptr, a.indices)

@@ -10,7 +10,8 @@ JSON keys: ``wall_s`` (the coarsening, after the first relaxation), ``t2_count``
 outside, at the end), ``von_neumann_rel_error`` (the largest ``|dA/dt - kappa (n - 6)| / kappa``
 over the interior bubbles of the relaxed start, measured over one short gas step), and the
 scaling-state figures: ``growth_over_kappa`` (slope of the mean area over the last half of
-the run, in units of kappa), ``growth_r2`` (its linearity), ``mu2_series`` (per frame),
+the run, in units of kappa), ``growth_r2`` (its linearity; both null, with the reason in
+``growth_note``, when fewer than 3 frames fall in that half), ``mu2_series`` (per frame),
 ``steps``, ``step_fraction``, ``cpu_s`` (the coarsening's CPU time, all threads), ``cpu_per_step_s``,
 ``relax_s`` and ``relax_cpu_s`` (the first relaxation's wall and CPU seconds), ``gas_drift``,
 ``unconverged`` (step relaxations stopped at their iteration cap), ``stopped`` (``"max_wall"``
@@ -115,8 +116,13 @@ def _bench(args: argparse.Namespace, flag: _StopFlag) -> int:
     s = traj.meta["coarsen"]
     mean_area = np.array([np.nanmean(a) for a in traj.bubble_area])
     late = traj.time >= 0.5 * traj.time[-1]
-    fit: Any = np.polyfit(traj.time[late], mean_area[late], 1) if late.sum() >= 3 else [np.nan, np.nan]
-    r2 = float(np.corrcoef(traj.time[late], mean_area[late])[0, 1] ** 2) if late.sum() >= 3 else float("nan")
+    growth: float | None = None  # JSON null (not NaN, which is no JSON) when it cannot be fitted
+    r2: float | None = None
+    note = f"fewer than 3 recorded frames in the last half of the run ({int(late.sum())})"
+    if late.sum() >= 3:
+        growth = float(np.polyfit(traj.time[late], mean_area[late], 1)[0] / kappa)
+        r2 = float(np.corrcoef(traj.time[late], mean_area[late])[0, 1] ** 2)
+        note = ""
     out = {
         "bubbles": n0, "boundary": args.boundary, "air": bool(args.air), "load": os.getloadavg()[0],
         "wall_s": wall, "cpu_s": cpu, "cpu_per_step_s": cpu / max(s["steps"], 1), "relax_s": relax_s,
@@ -124,7 +130,7 @@ def _bench(args: argparse.Namespace, flag: _StopFlag) -> int:
         "steps": s["steps"],
         "t2_count": s["t2_count"], "t1_count": s["t1_count"], "bubbles_left": mesh.n_bubbles,
         "mu2_start": mu2_0, "mu2": interior_mu2(mesh), "von_neumann_rel_error": vn,
-        "growth_over_kappa": float(fit[0] / kappa), "growth_r2": r2, "time_s": float(traj.time[-1]),
+        "growth_over_kappa": growth, "growth_r2": r2, "growth_note": note, "time_s": float(traj.time[-1]),
         "time_over_a0_kappa": float(traj.time[-1] * kappa / a0), "gas_drift": s["gas_drift"],
         "failed_relaxations": s["failed_relaxations"], "frozen": s["frozen"], "refused": s["refused"],
         "unconverged": s["unconverged"], "step_fraction": args.step_fraction, "stopped": s["stopped"],
@@ -132,10 +138,20 @@ def _bench(args: argparse.Namespace, flag: _StopFlag) -> int:
         "mu2_series": [round(interior_mu2_frame(traj, k), 4) for k in range(traj.n_frames)],
     }  # fmt: skip
     print(f"{n0} -> {mesh.n_bubbles} bubbles in {wall:.1f} s ({s['steps']} steps, {s['t2_count']} T2s); "
-          f"mu2 {mu2_0:.3f} -> {out['mu2']:.3f}; d<A>/dt = {out['growth_over_kappa']:.3f} kappa (r2 {r2:.3f}); "
-          f"von Neumann error {vn:.2e} kappa")  # fmt: skip
-    print(json.dumps(out))
+          f"mu2 {mu2_0:.3f} -> {out['mu2']:.3f}; d<A>/dt = "
+          + (f"{growth:.3f} kappa (r2 {r2:.3f}); " if growth is not None and r2 is not None else f"- ({note}); ")
+          + f"von Neumann error {vn:.2e} kappa")  # fmt: skip
+    print(json.dumps(_nulls(out), allow_nan=False))
     return 0
+
+
+def _nulls(x: Any) -> Any:
+    """``x`` with every NaN or infinite float (in dicts and lists) as None: JSON has no NaN."""
+    if isinstance(x, dict):
+        return {k: _nulls(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_nulls(v) for v in x]
+    return None if isinstance(x, float) and not np.isfinite(x) else x
 
 
 class _StopFlag:

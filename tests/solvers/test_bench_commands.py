@@ -28,6 +28,9 @@ def test_bench_prints_one_json_object_last(argv, keys, capsys):
     assert main(argv) == 0
     last = capsys.readouterr().out.strip().splitlines()[-1]
     figures = json.loads(last)
+    if argv[1] == "coarsen":  # strict JSON (no NaN): a growth rate that cannot be fitted is null, with the reason
+        json.loads(last, parse_constant=lambda c: pytest.fail(f"{c} in the JSON"))
+        assert (figures["growth_over_kappa"] is None) == bool(figures["growth_note"])
     assert keys <= set(figures)
     assert all(figures[k] > 0 for k in keys)
     if "gmres_rel_error" in figures:  # the iterative solve reaches the LU's solution

@@ -29,6 +29,11 @@ from solvers.dynamics.hessian import film_derivatives, film_values, height_area_
 from solvers.dynamics.newton_blocks import ScaledFoam, step_cap
 from solvers.dynamics.params import Params
 
+#: Unknowns of one connected patch at most (its dense block grows as their square, its solve as their cube):
+#: larger ones are left to the global Newton step. A 1000-bubble raft had a first patch pass over most of the
+#: foam (one part of thousands of unknowns, minutes in a dense matrix product, 1.3 GB).
+PATCH_MAX = 2000
+
 
 def relax_patches(foam: ScaledFoam, params: Params, hot: np.ndarray, mu: np.ndarray, iters: int = 30,
                   tol: float = 1e-6) -> int:  # fmt: skip
@@ -52,9 +57,15 @@ def relax_patches(foam: ScaledFoam, params: Params, hot: np.ndarray, mu: np.ndar
     Returns
     -------
     int
-        The iterations done.
+        The iterations done. Connected patches of more than :data:`PATCH_MAX` unknowns are
+        not moved (left to the global step).
     """
     patch = _Patch(foam, hot)
+    big = [rows for rows, _, _ in patch.parts if rows.size > PATCH_MAX]
+    if big:  # keep the hot vertices of the small patches only
+        drop = np.concatenate(big)
+        gone = patch.layout_vertex[drop[drop < patch.nv]]
+        patch = _Patch(foam, hot[~np.isin(hot, gone)])
     if not patch.dofs.size:
         return 0
     radius = 0.1
@@ -96,7 +107,8 @@ class _Patch:
         self.ends = ends[fidx]
         self.dofs = dofs = np.r_[vdofs, 2 * nfree + fidx]
         self.nv = vdofs.size
-        self.vertex, self.coord = lay.free[vdofs // 2], vdofs % 2
+        self.layout_vertex = vdofs // 2  # per vertex unknown: its vertex's index into lay.free
+        self.vertex, self.coord = lay.free[self.layout_vertex], vdofs % 2
         sides = np.r_[lay.left[fidx], lay.right[fidx]]
         self.bub = bub = np.unique(sides[sides >= 0])  # layout bubble indices
         nd, nbub = dofs.size, bub.size

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.linalg import cho_factor, cho_solve
 from scipy.sparse.csgraph import connected_components
 
 from solvers.dynamics.hessian import film_derivatives, film_values, height_area_gradient
@@ -267,10 +268,9 @@ def _shifted_solve(h: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
     delta = 0.0
     while delta < 1e8 * scale:
         try:
-            c = np.linalg.cholesky(h + delta * np.eye(h.shape[0]))
+            c = cho_factor(h + delta * np.eye(h.shape[0]), lower=True, check_finite=False)
         except np.linalg.LinAlgError:
             delta = 1e-4 if delta == 0.0 else 8.0 * delta
             continue
-        y = np.linalg.solve(c, rhs)
-        return np.linalg.solve(c.T, y)
+        return cho_solve(c, rhs, check_finite=False)  # two triangular solves (not two general LU solves)
     return None

@@ -14,6 +14,19 @@ the step), so a Jacobian frozen at the previous step stalls the iteration
 while a fresh one converges in two or three iterations. With scipy's rule
 (halve the step) a cycle of the paper's protocol took ~3x more steps and ~5x
 more factorisations; with this one the step count is the accuracy-limited one.
+
+A factorisation of ``I - c J`` costs ~18 solves with it at 10^3 bubbles (``foam bench
+step``: LU 10.4 ms, solve 0.56 ms, rate 0.17 ms CPU), so iterations are cheap and
+factorisations are not. Hence (i) the factors are kept across step-size and order changes
+while ``c = h / alpha_k`` stays within a factor :attr:`FoamBDF.lu_ratio` (2) of the ``c`` they
+were made with, as CVODE does (the iteration matrix ``I - c_lu J`` still converges, at a rate
+of about ``|1 - c / c_lu|`` on the stiff modes; the residual uses the step's own ``c``, so the
+converged solution is the same); (ii) a refresh waits until the contraction is above 0.6,
+with up to 10 iterations. Measured (10^3 bubbles, one cycle at ``radius_change=1``): 614 ->
+429 factorisations, 2494 -> 2942 solves, 555 -> 566 steps, the same T1s. The step-size
+controller's safety factor keeps scipy's dependence on the iterations, counted against
+:attr:`FoamBDF.safety_iter` (6, the old limit): counted against the new limit it grew steps
+that then failed more often (714 steps).
 """
 
 from __future__ import annotations
@@ -27,7 +40,7 @@ from scipy.integrate._ivp.bdf import MAX_FACTOR, MAX_ORDER, MIN_FACTOR, change_D
 from scipy.integrate._ivp.common import norm
 
 #: Newton iterations per implicit solve (scipy uses 4; refreshes restart the count of the rate only).
-NEWTON_MAXITER = 6
+NEWTON_MAXITER = 10
 
 
 class FoamBDF(BDF):
@@ -36,16 +49,21 @@ class FoamBDF(BDF):
     Parameters are those of :class:`scipy.integrate.BDF`; ``jac`` must be a
     callable. ``slow_rate`` is the contraction of successive Newton increments
     above which the Jacobian and its factorisation are recomputed at the current
-    iterate (0.3: one refresh costs about as much as three cheap iterations).
-    ``min_growth``: a step-size increase smaller than this factor is not taken, so
-    the factorisation is kept (1.5, as CVODE). After Newton's iteration fails at a
+    iterate (0.6; a factorisation costs ~18 solves, see the module docstring).
+    ``lu_ratio``: the factors of ``I - c_lu J`` serve steps whose ``c`` is within this
+    factor of ``c_lu`` (2). ``safety_iter``: the iteration count the step-size safety
+    factor ``0.9 (2 s + 1) / (2 s + iterations)`` is taken against (6). ``min_growth``:
+    a step-size increase smaller than this factor is not taken (1.5, as CVODE). After Newton's iteration fails at a
     step ``h``, steps are capped at ``newton_cap * h`` (0.8), a cap that grows by
     ``cap_growth`` (1.03) per accepted step. :meth:`uncap` lifts the cap, and keeps the
     failures before the next accepted step from setting one (after a topology change: a
     step that failed on the old state says nothing about the steps on the new one).
     """
 
-    slow_rate = 0.3
+    slow_rate = 0.6
+    lu_ratio = 2.0
+    safety_iter = 6
+    _lu_c = np.nan  # the c = h / alpha of the factors held in self.LU
     min_growth = 1.5
     newton_cap = 0.8
     cap_growth = 1.03
@@ -115,6 +133,7 @@ class FoamBDF(BDF):
                 try:
                     jac = self.jac(t_new, y) if update is None else update(t_new, y, self.J)
                     lu = self.lu(self.I - c * jac)
+                    self._lu_c = c
                 except RuntimeError:  # a singular or non-finite matrix at a wild iterate: let the step shrink
                     break
                 self.J = jac
@@ -160,10 +179,13 @@ class FoamBDF(BDF):
             psi = np.dot(D[1 : order + 1].T, gamma[1 : order + 1]) / alpha[order]
             converged = False
             c = h / alpha[order]
+            if lu is not None and not 1.0 / self.lu_ratio <= c / self._lu_c <= self.lu_ratio:
+                lu = None  # factors of a step too different from this one (CVODE's rule)
             while not converged:
                 if lu is None:
                     try:
                         lu = self.lu(self.I - c * self.J)
+                        self._lu_c = c
                     except RuntimeError:  # a singular or non-finite matrix: a Jacobian at the last good state
                         if current_jac:
                             break
@@ -190,7 +212,7 @@ class FoamBDF(BDF):
                 lu = None
                 self.rejected += 1
                 continue
-            safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
+            safety = 0.9 * (2 * self.safety_iter + 1) / (2 * self.safety_iter + n_iter)
             scale = atol + rtol * np.abs(y_new)
             error_norm = norm(error_const[order] * d / scale)
             if not np.isfinite(error_norm):  # NaN compares false: never accept it
@@ -239,5 +261,4 @@ class FoamBDF(BDF):
         self.h_abs *= factor
         change_D(D, order, factor)
         self.n_equal_steps = 0
-        self.LU = None
-        return True, None
+        return True, None  # the factors stay: the next step keeps them if its c is close (lu_ratio)

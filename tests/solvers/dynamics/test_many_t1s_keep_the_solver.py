@@ -3,7 +3,8 @@
 no restart but the drive's corners), after every T1 ``check(geometry=True)`` holds and the four faces have
 their areas back to 1e-12 (no other bubble's area moves), the passive gas is conserved to round-off, the
 steps do not collapse, and the carried run follows one that restarts the solver cold at every T1 (the old
-scheme): the same films flip in the same order, and the vertices end within a millimetre's hundredth (median)
+scheme): the same films flip at the same times to within a step (so in the same order but for T1s closer
+in time than that), and the vertices end within a millimetre's hundredth (median)
 and within the new film's length (largest: a T1 is seen at the end of the step in which its film's chord
 crossed the threshold, so the two runs' T1 times differ by up to a step, ~0.06 s, and near a T1 their vertices
 by how far the T1's aftermath moved them in that time)."""
@@ -78,10 +79,15 @@ def test_the_carried_run_follows_the_cold_restarted_one(start):
         m = start.copy()
         sim = _run(m, warm)
         sim.run(1)
-        runs.append((m, [r.event.film for r in sim.t1_log], sim.evolver.stats))
+        runs.append((m, [(r.event.film, r.time) for r in sim.t1_log], sim.evolver.stats))
     (a, fa, sa), (b, fb, sb) = runs
     assert sa.carries > 0 and sa.restarts == 4 and sb.carries == 0 and sb.restarts > 4
-    assert fa == fb and len(fa) >= 20
+    # The same films flip, each at the same time to within a step; two T1s closer in time than that
+    # may come in either order.
+    assert sorted(f for f, _ in fa) == sorted(f for f, _ in fb) and len(fa) >= 20
+    for f in {f for f, _ in fa}:  # the k-th T1 of a film in one run at the time of its k-th in the other
+        times = [[t for g, t in run if g == f] for run in (fa, fb)]
+        assert np.abs(np.subtract(*times)).max() < 0.06, (f, times)
     live = a.v_halfedge >= 0
     assert np.array_equal(live, b.v_halfedge >= 0)
     d = np.hypot(*(a.xy[live] - b.xy[live]).T)

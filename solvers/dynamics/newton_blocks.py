@@ -358,22 +358,18 @@ def step_cap(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray, fidx: np.ndarr
     limiting : int
         The film (index into ``foam.lay.films``, or into ``fidx``) that limits it, -1 if none does.
     """
-    d0, dd = _chord_moves(foam, dq, fidx)
-    # |d0 + a dd|^2 = floor^2: a^2 |dd|^2 + 2 a d0.dd + |d0|^2 - floor^2 = 0, smallest positive root.
-    qa, qb, qc = (dd * dd).sum(1), 2 * (d0 * dd).sum(1), (d0 * d0).sum(1) - floor**2
-    disc = qb * qb - 4 * qa * qc
-    hit = np.flatnonzero((qc > 0) & (disc > 0) & (qb < 0) & (qa > 0))
+    hit, roots = _shrink_roots(foam, dq, floor, fidx)
     if not hit.size:
         return 1.0, -1
-    roots = (-qb[hit] - np.sqrt(disc[hit])) / (2 * qa[hit])
     i = int(np.argmin(roots))
-    return (float(roots[i]), int(hit[i])) if roots[i] < 1.0 else (1.0, -1)
+    return float(roots[i]), int(hit[i])
 
 
-def _shrink_roots(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Films (indices into ``foam.lay.films``) whose chord falls to its ``floor`` along ``alpha dq`` with
-    ``alpha < 1``, and those ``alpha``."""
-    d0, dd = _chord_moves(foam, dq)
+def _shrink_roots(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray,
+                  fidx: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """Films (indices into ``foam.lay.films``, or into ``fidx``) whose chord falls to its ``floor`` along
+    ``alpha dq`` with ``alpha < 1``, and those ``alpha``."""
+    d0, dd = _chord_moves(foam, dq, fidx)
     # |d0 + a dd|^2 = floor^2: a^2 |dd|^2 + 2 a d0.dd + |d0|^2 - floor^2 = 0, smallest positive root.
     qa, qb, qc = (dd * dd).sum(1), 2 * (d0 * dd).sum(1), (d0 * d0).sum(1) - floor**2
     disc = qb * qb - 4 * qa * qc
@@ -428,7 +424,7 @@ def hold_chords(foam: ScaledFoam, dq: np.ndarray, gdq: np.ndarray, floor: np.nda
     z = np.zeros((0, lay.size))
     dq1, gdq1 = dq, gdq
 
-    def chord_change(i: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def linear_chords(i: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Linearised chord changes of films ``i`` along steps ``v`` (k, n): ``u . (db - da)``."""
         k = lay.idx_all[i, :4]
         vv = np.concatenate([v[:, : lay.n], np.zeros((v.shape[0], 1))], axis=1)[:, np.where(k >= 0, k, lay.n)]
@@ -437,7 +433,8 @@ def hold_chords(foam: ScaledFoam, dq: np.ndarray, gdq: np.ndarray, floor: np.nda
 
     for _ in range(rounds):
         hit, roots = _shrink_roots(foam, dq1, floor)
-        new = hit[~np.isin(hit, held)][np.argsort(roots[~np.isin(hit, held)])][: most - held.size]
+        fresh = ~np.isin(hit, held)
+        new = hit[fresh][np.argsort(roots[fresh])][: most - held.size]
         if not new.size:
             break
         rhs = np.zeros((new.size, lay.size))
@@ -450,8 +447,8 @@ def hold_chords(foam: ScaledFoam, dq: np.ndarray, gdq: np.ndarray, floor: np.nda
         if zn is None:
             break
         held, z = np.r_[held, new], np.vstack([z, zn])
-        m = chord_change(held, z).T  # (held, held): J Z, symmetric positive definite for a convex model
-        gap = chord_change(held, dq[None])[0] - (floor[held] - c0[held])
+        m = linear_chords(held, z).T  # (held, held): J Z, symmetric positive definite for a convex model
+        gap = linear_chords(held, dq[None])[0] - (floor[held] - c0[held])
         lam = np.linalg.lstsq(m, gap, rcond=None)[0]
         dq1 = dq - lam @ z[:, : lay.n]
         gdq1 = gdq - (lam @ z[:, lay.n :]) / d2

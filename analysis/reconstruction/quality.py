@@ -31,6 +31,7 @@ QUALITY_COLUMNS = (
     "rejected_open_boundary",
     "rejected_at_vertex",
     "rejected_outside_cluster",
+    "rejected_sliver",
 )
 
 
@@ -46,7 +47,8 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
     :func:`~analysis.reconstruction.segment.check_film_network`), and the regions rejected: cut
     by the frame or the foam region's edge, oversize (not a bubble: liquid, the space around the
     foam), a boundary that is not one closed chain of films, at a junction that could not be made
-    three-fold, outside the largest connected cluster.
+    three-fold, outside the largest connected cluster; and the slivers between two images of one
+    film that got no bubble (``rejected_sliver``: markers, not regions, 0 where films are single).
     """
     roi = stats.get("roi") or (0, 0, int(shape[1]), int(shape[0]))
     return {
@@ -69,6 +71,7 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
         "rejected_open_boundary": int(stats["n_bad_regions"]) + int(stats["n_cycle_failures"]),
         "rejected_at_vertex": int(stats["n_dropped_at_vertex"]),
         "rejected_outside_cluster": int(stats["n_outside_main_cluster"]),
+        "rejected_sliver": int(stats.get("n_slivers", 0)),
     }
 
 
@@ -82,5 +85,5 @@ def quality_text(q: dict[str, Any]) -> str:
         f"{q['n_bubbles']} bubbles, {q['n_vertices']} vertices, {q['n_four_fold']} four-fold, "
         f"{q['n_uncertain']} uncertain; rejected {rej}: {q['rejected_border']} cut, {q['rejected_oversize']} "
         f"oversize, {q['rejected_open_boundary']} open, {q['rejected_at_vertex']} at vertex, "
-        f"{q['rejected_outside_cluster']} outside cluster"
+        f"{q['rejected_outside_cluster']} outside cluster; {q['rejected_sliver']} doubled-film slivers"
     )

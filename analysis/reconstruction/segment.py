@@ -182,10 +182,22 @@ def _remap(markers: np.ndarray, remap: np.ndarray, n: int) -> np.ndarray:  # pra
 
 #: A marker under 0.35 of the median marker size, more elongated than :data:`MAX_ELONGATION` (ratio of its
 #: principal standard deviations) and thinner than :data:`SLIVER_WIDTH` bubble diameters (its smaller
-#: standard deviation) lies between the two images of a doubled film: it gets no bubble. Small bubbles
-#: are round; bubbles squeezed along a wall are thicker.
+#: standard deviation) lies between the two images of a doubled film: it gets no bubble where films are
+#: doubled (:data:`MIN_SLIVER_SHARE`). Small bubbles are mostly round; bubbles squeezed along a wall are
+#: thicker; small bubbles squeezed between large ones (a 1:10 bidisperse foam) are not, and are told from
+#: slivers by the frame's share of such markers alone: their shape (elongation, width in film widths)
+#: and the corner angles of their meshed cells overlap those of the development frames' slivers.
 MAX_ELONGATION = 2.5
 SLIVER_WIDTH = 0.045
+
+#: Slivers come from the optics (two images of every film, e.g. where the films meet two plates at
+#: slightly different places), so where films are doubled they are many: the rule above applies only
+#: where such markers (over the area floor) are at least this share of the markers over it. Measured:
+#: the development frames 0.17-0.19 (between the walls), 12 crops of 250x150 px 0.037-0.32 (fewest in the
+#: lower, wetter rows), at x0.5 0.065, x0.6 0.090, x2 0.098, x4 0.20; photographs rendered from relaxed
+#: foams (single films) 0 (polydisperse) and 0-0.017 (bidisperse 1:10: squeezed small bubbles, which are
+#: bubbles). The limit is about the geometric mean of 0.017 and 0.037: a margin of 1.5 each way only.
+MIN_SLIVER_SHARE = 0.025
 
 #: Largest area floor of a marker (px^2 of the working image; of the input image where it is interpolated
 #: to twice the size): a disc of 4 px. Bubbles ten times smaller than the median keep their marker: in a
@@ -289,8 +301,10 @@ def segment(
     min_area, min_area_fraction : float
         Bubble interiors smaller than ``min_area`` (px^2; "auto" is 1/60 of a bubble diameter
         squared, at most :data:`MAX_AREA_FLOOR` px^2 of the working image) or than ``min_area_fraction``
-        of the median interior are noise (specks, slivers between doubled film images) and get no
-        bubble of their own.
+        of the median interior are noise (specks) and get no bubble of their own. Neither do
+        small, elongated, thin markers (slivers between two images of one film) in a frame where
+        they are at least :data:`MIN_SLIVER_SHARE` of the markers (``stats["n_slivers"]``,
+        ``stats["sliver_share"]``); elsewhere they are squeezed small bubbles and are kept.
     max_area_factor : float
         Regions larger than this times the median bubble area are flagged ``oversize`` (liquid, the
         space around a cluster); bubbles ten times the median are kept.
@@ -303,6 +317,7 @@ def segment(
         For a uniform or empty image, an empty region of interest, or no bubble found.
     """
     t_in = time.process_time()
+    n_sliver, sliver_share = 0, 0.0
     grey = to_grey(image, dtype=np.float32)  # a new array, inverted in place for bright films
     grey_shape = grey.shape
     if grey.ndim != 2 or min(grey.shape) < 8:
@@ -397,7 +412,14 @@ def segment(
         keep = sizes >= floor
         # slivers between the two images of a doubled film: small, elongated and thin markers
         small = sizes < 0.35 * float(np.median(big)) if big.size else np.zeros(n + 1, dtype=bool)
-        keep &= ~(small & (e > MAX_ELONGATION) & (w < SLIVER_WIDTH * d_w))
+        sliver = small & keep & (e > MAX_ELONGATION) & (w < SLIVER_WIDTH * d_w)
+        sliver[0] = False
+        n_sliver = int(sliver.sum())
+        sliver_share = n_sliver / max(1, int(keep[1:].sum()))
+        if sliver_share >= MIN_SLIVER_SHARE:  # doubled films: the slivers get no bubble
+            keep &= ~sliver
+        else:  # single films: these are squeezed small bubbles
+            n_sliver = 0
         keep[0] = False
         remap = np.zeros(n + 1, dtype=np.int32)
         remap[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
@@ -470,6 +492,8 @@ def segment(
         "n_oversize": int(oversize.sum()),
         "median_area": med,
         "off_film_distance": k,
+        "n_slivers": n_sliver,
+        "sliver_share": sliver_share,
         # CPU s of this process (one core): the scale estimate, the foam region, the rest
         "cpu_s": {"scale": t1 - t0, "region": t2 - t1, "segment": time.process_time() - t2 + t0 - t_in},
     }

@@ -81,6 +81,42 @@ class Network:
 
 
 @njit(cache=True)
+def _block_regions(lab, line, r, c, buf, m):  # pragma: no cover - numba
+    """Regions around a 2x2 block of line pixels holding ``(r, c)`` (its 4x4 window, sorted into ``buf``) when
+    they are three or more (a junction without a pixel of its own); else ``m`` with ``buf`` unchanged."""
+    rows, cols = lab.shape
+    tmp = np.empty(8, np.int64)
+    for r0 in range(r - 1, r + 1):
+        for c0 in range(c - 1, c + 1):
+            if r0 < 1 or c0 < 1 or r0 + 2 >= rows or c0 + 2 >= cols:
+                continue
+            if lab[r0, c0] != line or lab[r0 + 1, c0] != line or lab[r0, c0 + 1] != line or lab[r0 + 1, c0 + 1] != line:
+                continue
+            n = 0
+            for rr in range(r0 - 1, r0 + 3):
+                for cc in range(c0 - 1, c0 + 3):
+                    v = lab[rr, cc]
+                    if v == line:
+                        continue
+                    seen = False
+                    for j in range(n):
+                        if tmp[j] == v:
+                            seen = True
+                            break
+                    if not seen and n < 8:
+                        j = n
+                        while j > 0 and tmp[j - 1] > v:
+                            tmp[j] = tmp[j - 1]
+                            j -= 1
+                        tmp[j] = v
+                        n += 1
+            if n >= 3:
+                buf[:n] = tmp[:n]
+                return n
+    return m
+
+
+@njit(cache=True)
 def _classify(lab: np.ndarray, line: int, n: int):  # pragma: no cover - numba
     """Per skeleton pixel (``n`` of them, padded image): row, column, count of distinct neighbour regions,
     the two smallest of them ``(n, 2)``; and all of them, sorted, ``(m, 8)`` for the ``m`` branch pixels."""
@@ -115,6 +151,8 @@ def _classify(lab: np.ndarray, line: int, n: int):  # pragma: no cover - numba
                             j -= 1
                         buf[j] = v
                         m += 1
+            if m < 3:  # four films meeting at a 2x2 block of line pixels: each pixel sees two regions
+                m = _block_regions(lab, line, r, c, buf, m)
             pr[k] = r
             pc[k] = c
             cnt[k] = m

@@ -92,13 +92,9 @@ def test_the_frame_holds_every_film():
     "key",
     _params(
         {
-            "bi-w2": "measured: 116/120 true bubbles found once (118 mesh bubbles): the markers of two thin "
-            "squeezed small bubbles (54, 62 px^2) are dropped as slivers between doubled film images",
-            "bi-w3-rot30": "measured: 116/120 true bubbles found once (118 mesh bubbles): two squeezed small "
-            "bubbles' markers (34, 45 px^2) dropped as slivers",
             "bi-w5": "measured: 116/120 true bubbles found once (118 mesh bubbles): one squeezed small bubble "
             "has no interior pixel (its ~3 px gap between 5 px films is filled by the film-scale top-hat), "
-            "the other an 11 px^2 diagonal marker, under the 12 px^2 floor and a sliver",
+            "the other an 11 px^2 diagonal marker, under the 12 px^2 floor",
         }
     ),
 )

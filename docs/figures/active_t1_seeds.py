@@ -8,6 +8,12 @@ Run from the repository root, after one ``foam bench cycles ... --seed S > S.out
 bench's JSON object; the runs are pooled by :func:`solvers.dynamics.bench_cycles.pooled`. Runs
 already in ``OUT.json`` are kept (a seed's newer run replaces its older one), so seeds can be added
 as they finish; ``complete`` says whether every planned seed is in.
+
+The Lloyd-foam studies (``active_t1_seeds_1d.json``) were relaxed by the continuation, the
+bench's only relaxation then: a seed added to them must be run with ``--relax continuation``
+(``foam bench cycles`` relaxes by Newton's method by default, which reaches another equilibrium
+of the same foam). Runs from before the option have no ``relax_method`` and count as
+``continuation``; runs relaxed differently are not pooled together (an error names the seeds).
 """
 
 from __future__ import annotations
@@ -30,6 +36,9 @@ def main() -> None:
         r = json.loads(Path(f).read_text().strip().splitlines()[-1])
         runs[r["seed"]] = r
     done = sorted(s for s in runs if s in seeds)
+    methods = {s: runs[s].get("relax_method", "continuation") for s in done}
+    if len(set(methods.values())) > 1:
+        raise SystemExit(f"runs relaxed differently cannot be pooled (seed: relax_method): {methods}")
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
     doc = {
         "study": study,

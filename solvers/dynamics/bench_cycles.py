@@ -14,6 +14,12 @@ cycle: reversible, irreversible, inflation = phases 0-1, deflation = phases 2-3)
 distance of the T1s from the active bubble in mean diameters, and the T2 count. With
 ``--seeds K`` it runs seeds ``seed .. seed + K - 1`` and adds their per-seed figures and pooled
 ratios (``seeds``).
+
+The Voronoi foam is relaxed (untimed) by Newton's method (``--relax newton``, default) or by
+the continuation (``--relax continuation``: the foams of the 10^3-bubble seed studies in
+``docs/active_t1_study.rst``, which were made with it; the two reach different equilibria of
+the same foam, differing in their T1s). ``relax_method`` in the JSON line says which
+(``initial_foam`` for ``--initial``, whose kinds relax themselves).
 """
 
 from __future__ import annotations
@@ -33,6 +39,9 @@ from solvers.dynamics.initial import KINDS, initial_foam, short_film_fraction
 from solvers.dynamics.params import LINEAR_SOLVERS, Params
 from solvers.dynamics.relax import relax
 from solvers.dynamics.simulation import Simulation, passive_volume_change
+
+#: ``--relax``: :func:`solvers.dynamics.relax.relax`'s methods for the Voronoi foam before the cycles.
+RELAX_METHODS = ("newton", "continuation")
 
 
 def add_cycles(subparsers: argparse._SubParsersAction) -> None:
@@ -58,6 +67,9 @@ def add_cycles(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--t1-new-length", type=float, default=None, help="new film's chord after a T1 (m)")
     p.add_argument("--linear-solver", choices=LINEAR_SOLVERS, default="auto",
                    help="the implicit steps' linear solve (Params.linear_solver)")  # fmt: skip
+    p.add_argument("--relax", choices=RELAX_METHODS, default="newton",
+                   help="how the Voronoi foam is relaxed before the (timed) cycles: Newton's method (fast) or the "
+                        "continuation (the seed studies' foams; 20x slower at 10^4 bubbles)")  # fmt: skip
     p.set_defaults(func=run_cycles)
 
 
@@ -98,7 +110,7 @@ def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
     relax_t1: int | None
     if args.initial is None:
         mesh = fm.voronoi_foam(args.bubbles, seed=seed, shape="disk", boundary=args.boundary, lloyd=args.lloyd)
-        relax_t1 = relax(mesh, method="continuation").t1_count
+        relax_t1 = relax(mesh, method=args.relax).t1_count
     else:
         mesh, relax_t1 = initial_foam(args.bubbles, args.initial, seed=seed, boundary=args.boundary), None
     relax_s = time.perf_counter() - t0
@@ -155,6 +167,7 @@ def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
         "t1_new_length_m": params.t1_new_length,
         "relax_s": relax_s,
         "relax_t1": relax_t1,
+        "relax_method": args.relax if args.initial is None else "initial_foam",
         "initial": args.initial or f"voronoi, {args.lloyd} Lloyd steps",
         **{f"initial_{k}": v for k, v in short_film_fraction(mesh0).items()},
     }

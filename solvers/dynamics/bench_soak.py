@@ -47,6 +47,8 @@ def add_soak(subparsers: argparse._SubParsersAction) -> None:
                    help="largest relative change of the cycle-end line energy from the first cycle's")  # fmt: skip
     p.add_argument("--out", type=Path, default=None, help="run directory (default: a temporary one, removed)")
     p.add_argument("--no-resume-check", action="store_true", help="skip the resume from the middle cycle")
+    p.add_argument("--relax", choices=("newton", "continuation"), default="newton",
+                   help="how the Voronoi foam is relaxed before the cycles (relax's method)")  # fmt: skip
     p.set_defaults(func=run_soak)
 
 
@@ -76,16 +78,18 @@ def soak(
     resume_check: bool = True,
     period: float = 32.0,
     progress: bool = True,
+    relax_method: str = "newton",
 ) -> dict[str, Any]:
     """Drive a relaxed free cluster of ``n_bubbles`` for ``n_cycles`` cycles in ``out`` (amplitude
     ``radius_change`` mean bubble diameters, see :class:`solvers.dynamics.drive.Drive`; None: one
-    active-bubble volume); the per-cycle
+    active-bubble volume; the foam relaxed by :func:`solvers.dynamics.relax.relax`'s ``relax_method``,
+    ``"newton"`` or ``"continuation"``); the per-cycle
     figures (wall s and steps of the cycle, T1s and T2s so far, line energy J, largest relative
     drift of a passive bubble's gas, RSS MB) and the checks' verdicts (``ok_*``)."""
     if n_cycles < 2:
         raise ValueError(f"a soak needs at least 2 cycles (to resume from the middle), got {n_cycles}")
     mesh = fm.voronoi_foam(n_bubbles, seed=seed, shape="disk", boundary="free", lloyd=2)
-    relax(mesh, method="continuation")
+    relax(mesh, method=relax_method)
     params = Params()
     sim = Simulation(mesh, params, RampHold(period=period, ramp_fraction=0.25), radius_change=radius_change,
                      fraction=1.0 if radius_change is None else None, out=out,
@@ -122,7 +126,7 @@ def soak(
     wall = time.perf_counter() - t0
     sim.close()
     final = _state(sim.mesh)
-    res: dict[str, Any] = {"bubbles": mesh.n_bubbles, "cycles": n_cycles, "wall_s": wall,
+    res: dict[str, Any] = {"bubbles": mesh.n_bubbles, "cycles": n_cycles, "relax_method": relax_method, "wall_s": wall,
                            "wall_per_cycle_s": wall / n_cycles, "steps": sim.evolver.stats.steps,
                            "t1_count": len(sim.t1_log), "t2_count": len(sim.t2_log), "per_cycle": rows}  # fmt: skip
     e = np.array([r["line_energy_J"] for r in rows])
@@ -160,7 +164,8 @@ def run_soak(args: argparse.Namespace) -> int:
         out = Path(tmp) / "run"
     try:
         res = soak(args.bubbles, args.cycles, Path(out), seed=args.seed, radius_change=args.radius_change,
-                   energy_band=args.energy_band, resume_check=not args.no_resume_check)  # fmt: skip
+                   energy_band=args.energy_band, resume_check=not args.no_resume_check,
+                   relax_method=args.relax)  # fmt: skip
     finally:
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)

@@ -49,6 +49,7 @@ def test_bench_cycles_counts_t1s_by_class_and_pools_seeds(capsys):
                                   strict=True)] == figures["t1_per_cycle"]  # fmt: skip
     assert figures["seeds"]["n"] == 2 and [r["seed"] for r in figures["runs"]] == [0, 1]
     assert figures["passive_gas_drift"] == 0.0  # a T1 moves films, never gas
+    assert figures["relax_method"] == "newton"  # the default relaxation, recorded
 
 
 def test_bench_cycles_initial_polydisperse_reports_its_foam(capsys):

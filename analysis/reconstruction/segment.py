@@ -152,10 +152,13 @@ def _lines(labels: np.ndarray) -> np.ndarray:  # pragma: no cover - numba
     return out
 
 
-def off_film_distance(film_width: float) -> int:
+def off_film_distance(film_width: float, working_factor: float = 1.0) -> int:
     """Distance (px, along rows and columns: a square of ``2 k + 1`` px) from a watershed line beyond
-    which a dark pixel is liquid rather than film: half a film width plus 1 px, rounded up."""
-    return int(np.ceil(0.5 * film_width)) + 1
+    which a dark pixel is liquid rather than film: half a film width plus 1 px, rounded up, plus
+    ``working_factor - 1`` (rounded up) where the dark pixels were found on an image reduced by
+    that factor (their edge is known to a working pixel only: without it a rendered dry
+    bidisperse foam of 68 px bubbles and 1 px films read as 2.1% liquid and was refused)."""
+    return int(np.ceil(0.5 * film_width)) + 1 + max(0, int(np.ceil(working_factor)) - 1)
 
 
 @njit(cache=True)
@@ -455,7 +458,7 @@ def segment(
     mom, origin = image_moments(labels, n)
     area, sx, sy = mom[0], mom[1] + mom[0] * origin[0], mom[2] + mom[0] * origin[1]
     # the dark pixels farther than half a film width (+1 px) from every watershed line: liquid, not film
-    k = off_film_distance(sc.film_width)
+    k = off_film_distance(sc.film_width, px)
     half_px, off_px = _count_where(labels, half, square_max(_lines(labels), 2 * k + 1), n)
     del half
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -505,11 +508,20 @@ def segment(
 #: development foam's nine frames 0.0057-0.0063 (its wet bottom row of bubbles; the foam between
 #: the walls above it 0.0013), that foam at x0.5, x0.6, x2, x4, cropped and inverted at most 0.0063,
 #: the epithelium skeletons at most 0.0039, photographs rendered from relaxed dry foams (films of
-#: 1-6 px, x0.5 to x4, crops, inverted, rotated) at most 0.0018; the sparkling-wine frames 041, 060,
-#: 077 give 0.0183, 0.0135, 0.0625. The limit is 1.4x the wettest dry figure and 1/1.5 of the driest
-#: wine frame. Not caught: the wine frame 060 at x0.25 (0.0049) and its top-left quarter (0.0047),
-#: the centre half of frame 041 (0.0064).
+#: 1-6 px, x0.5 to x4, crops, inverted, rotated; bidisperse ones at 68 and 136 px per bubble) at most
+#: 0.0064; the sparkling-wine frames 041, 060, 077 give 0.0178, 0.0135, 0.0181. The limit is 1.4x the
+#: wettest dry figure and 1/1.5 of the driest wine frame. Not caught: the wine frame 060 at x0.25
+#: (0.0049) and its top-left quarter (0.0047); the centre half of frame 041 (0.0064) is caught by
+#: :data:`MAX_FILM_FRACTION`.
 MAX_OFF_FILM_LIQUID = 0.009
+
+#: Largest ratio of the estimated film width to the estimated bubble diameter in a foam of thin films.
+#: Films a quarter of a bubble wide hold about half the frame: liquid, not films. Measured: the
+#: development foam (x0.5 to x4, crops, inverted) 0.040-0.105, the epithelium 0.013, photographs
+#: rendered from relaxed dry foams 0.014-0.150 (6 px films on 34 px bubbles); the sparkling-wine
+#: frame 041's centre half 0.38 and top-left quarter 0.41 (segmented with the wrong polarity: tiles of
+#: the liquid's texture), the other wine frames and variants 0.06-0.16.
+MAX_FILM_FRACTION = 0.25
 
 
 def check_film_network(
@@ -528,7 +540,8 @@ def check_film_network(
     (``stats["off_film_liquid"]``) must stay under ``max_liquid`` (:data:`MAX_OFF_FILM_LIQUID`,
     whose docstring gives the measured margins). The median share of a cell brighter than half
     the film depth (``stats["median_fill"]``) is recorded but not used: a dry foam with 6 px films
-    on 34 px bubbles fills 0.69 of its cells, as much as a wine frame. Wet foams are refused, not
+    on 34 px bubbles fills 0.69 of its cells, as much as a wine frame. Films wider than
+    :data:`MAX_FILM_FRACTION` of the bubble diameter (both as estimated) are refused too. Wet foams are refused, not
     reconstructed: a mesh of thin films would misplace their vertices by the Plateau borders' size.
 
     Parameters
@@ -555,6 +568,12 @@ def check_film_network(
             f"({seg.n_labels} regions, {seg.stats['n_border']} cut by the border, {seg.stats['n_oversize']} oversize)"
         )
     seg.stats["median_fill"] = float(np.median(seg.fill[ok]))
+    d, w = float(seg.stats.get("bubble_diameter", np.inf)), float(seg.stats.get("film_width", 0.0))
+    if w > MAX_FILM_FRACTION * d:
+        raise NoFilmNetworkError(
+            f"{head}no connected film network: the films are {w:.3g} px wide on {d:.3g} px bubbles, more than "
+            f"{MAX_FILM_FRACTION:g} of a bubble diameter: liquid between bubbles, not thin films"
+        )
     cells = float(seg.area[ok].sum())
     off = float((seg.liquid[ok] * seg.area[ok]).sum()) / cells if cells > 0 else 0.0
     seg.stats["off_film_liquid"] = off

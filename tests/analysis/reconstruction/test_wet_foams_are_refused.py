@@ -12,9 +12,11 @@ import re
 from pathlib import Path
 
 import pytest
+from skimage.transform import rescale
 
 import foammesh as fm
 from analysis import NoFilmNetworkError, reconstruct_frame
+from analysis.reconstruction.frames import read_frame
 from analysis.reconstruction.segment import MAX_OFF_FILM_LIQUID
 from analysis.reconstruction.synth import render_foam, to_pixels
 
@@ -57,3 +59,71 @@ def test_a_dry_foam_with_thin_or_thick_films_is_reconstructed(width):
     res = reconstruct_frame(img)  # no NoFilmNetworkError
     assert res.stats["off_film_liquid"] < 0.5 * MAX_OFF_FILM_LIQUID
     assert res.mesh.n_bubbles >= 0.6 * mesh.n_bubbles
+
+
+def _wine(stem):
+    f = [p for p in _files("sparkling-wine-surface", "*.jpg") if stem in p.name]
+    return read_frame(f[0])
+
+
+def _half_of_041():
+    im = _wine("041")
+    h, w = im.shape[:2]
+    return im[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4]
+
+
+def test_the_centre_of_a_wine_frame_is_refused_for_its_wide_films():
+    # segmented with the wrong polarity (tiles of the liquid's texture): its liquid off the "films" is
+    # under the limit (0.0064), its "films" 6.1 px wide on 16 px "bubbles" (0.38 of a diameter) are not thin
+    with pytest.raises(NoFilmNetworkError, match="more than 0.25 of a bubble diameter"):
+        reconstruct_frame(_half_of_041())
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured: wine 060 at x0.25 (~10 px bubbles) gives 1617 'bubbles' with 0.0049 of their cells "
+    "liquid off the films (limit 0.009) and films 0.126 of a diameter (limit 0.25): passes as dry",
+)
+def test_a_wine_frame_at_a_quarter_size_is_refused():
+    im = _wine("060")
+    with pytest.raises(NoFilmNetworkError):
+        reconstruct_frame(rescale(im, 0.25, order=1, anti_aliasing=True))
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured: wine 060's top-left quarter (mostly the glass rim) gives 988 'bubbles' with 0.0047 of "
+    "their cells liquid off the films and films 0.098 of a diameter: passes as dry",
+)
+def test_a_quarter_of_a_wine_frame_is_refused():
+    im = _wine("060")
+    h, w = im.shape[:2]
+    with pytest.raises(NoFilmNetworkError):
+        reconstruct_frame(im[: h // 2, : w // 2])
+
+
+def _bidisperse(diameter, width):
+    mesh, size = to_pixels(fm.io.load(FOAMS / "bidisperse120_free.foam.npz"), diameter, diameter * 10.0 / 34.0)
+    return mesh, render_foam(mesh, (size, size), film_width=width, blur=0.8, noise=0.04, gradient=0.35, seed=1)
+
+
+def test_a_dry_bidisperse_foam_of_large_bubbles_and_thin_films_is_reconstructed():
+    # 68 px bubbles (segmented on a 3x reduced image): the dark mask is known to 3 px, so the distance
+    # to the films allows for it; before, 2.1% of the cells read as liquid off the films and it was refused
+    mesh, img = _bidisperse(68.0, 1.0)
+    res = reconstruct_frame(img)
+    assert res.stats["off_film_liquid"] < 0.5 * MAX_OFF_FILM_LIQUID
+    assert res.mesh.n_bubbles >= 0.95 * mesh.n_bubbles
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured: rendered with 4 px films on 34 px bubbles, resized x2 (8 px films): only the 60 large "
+    "bubbles get markers (the small ones' interiors, ~15 px^2 of the 3x reduced working image, are near the "
+    "12 px^2 floor and lost), so 1.5% of their cells is the small bubbles' films: refused, rightly for "
+    "that segmentation",
+)
+def test_a_dry_bidisperse_foam_resized_twice_is_reconstructed():
+    mesh, img = _bidisperse(34.0, 4.0)
+    res = reconstruct_frame(rescale(img, 2.0, order=1))
+    assert res.mesh.n_bubbles >= 0.95 * mesh.n_bubbles

@@ -205,7 +205,9 @@ MIN_SLIVER_SHARE = 0.025
 #: Largest area floor of a marker (px^2 of the working image; of the input image where it is interpolated
 #: to twice the size): a disc of 4 px. Bubbles ten times smaller than the median keep their marker: in a
 #: 1:10 bidisperse foam with 5 px films the small bubbles' interiors are 15-40 px^2, under the 1/60 of the
-#: (large) bubbles' diameter squared (32 px^2) that dropped 60 of them.
+#: (large) bubbles' diameter squared (32 px^2) that dropped 60 of them. On a reduced working image the
+#: floor is 12 working px^2 only where films are doubled (:data:`MIN_SLIVER_SHARE`; their fragments are
+#: 2-11 working px^2 at x2 and x4), else 12 input px^2 (at least 2 working px).
 MAX_AREA_FLOOR = 12.0
 
 
@@ -411,7 +413,8 @@ def segment(
     if n:
         sizes, e, w = _shape(mom)  # pixel counts; elongation and width of the slivers test below
         big = sizes[1:][sizes[1:] >= floor]
-        floor = max(floor, min_area_fraction * float(np.median(big))) if big.size else floor
+        least = min_area_fraction * float(np.median(big)) if big.size else 0.0
+        floor = max(floor, least)
         keep = sizes >= floor
         # slivers between the two images of a doubled film: small, elongated and thin markers
         small = sizes < 0.35 * float(np.median(big)) if big.size else np.zeros(n + 1, dtype=bool)
@@ -423,6 +426,11 @@ def segment(
             keep &= ~sliver
         else:  # single films: these are squeezed small bubbles
             n_sliver = 0
+            if px > 1 and isinstance(min_area, str):
+                # and no fragments of doubled films for a floor of MAX_AREA_FLOOR working px to drop: the floor
+                # is MAX_AREA_FLOOR input px (small bubbles of a bidisperse foam, resized x2: 3-11 working px)
+                floor = max(min(d_w * d_w / 60.0, max(MAX_AREA_FLOOR / (px * px), 2.0)), least)
+                keep = sizes >= floor
         keep[0] = False
         remap = np.zeros(n + 1, dtype=np.int32)
         remap[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)

@@ -116,14 +116,14 @@ def test_a_dry_bidisperse_foam_of_large_bubbles_and_thin_films_is_reconstructed(
     assert res.mesh.n_bubbles >= 0.95 * mesh.n_bubbles
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured: rendered with 4 px films on 34 px bubbles, resized x2 (8 px films): only the 60 large "
-    "bubbles get markers (the small ones' interiors, ~15 px^2 of the 3x reduced working image, are near the "
-    "12 px^2 floor and lost), so 1.5% of their cells is the small bubbles' films: refused, rightly for "
-    "that segmentation",
-)
-def test_a_dry_bidisperse_foam_resized_twice_is_reconstructed():
+def test_a_dry_bidisperse_foam_resized_twice_is_reconstructed(synthetic_scores):
+    # 4 px films on 34 px bubbles, resized x2 (8 px films, segmented on a 3x reduced image): the small
+    # bubbles' interiors are 3-11 px^2 of the working image; under a floor of 12 working px^2 only the 60
+    # large bubbles had markers and 1.5% of their cells was the small bubbles' films: refused
     mesh, img = _bidisperse(34.0, 4.0)
+    big = mesh.copy()
+    big.xy[:] = 2.0 * mesh.xy + 0.5  # the resized frame's pixel centres
+    big.height[:] = 2.0 * mesh.height
     res = reconstruct_frame(rescale(img, 2.0, order=1))
-    assert res.mesh.n_bubbles >= 0.95 * mesh.n_bubbles
+    assert res.stats["off_film_liquid"] < 0.5 * MAX_OFF_FILM_LIQUID
+    assert synthetic_scores(big, res).found >= 0.95 * mesh.n_bubbles

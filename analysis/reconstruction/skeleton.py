@@ -81,6 +81,20 @@ class Network:
 
 
 @njit(cache=True)
+def _insert_sorted(buf, m, v):  # pragma: no cover - numba
+    """Insert ``v`` into the sorted ``buf[:m]`` unless it is there; returns the new count."""
+    for j in range(m):
+        if buf[j] == v:
+            return m
+    j = m
+    while j > 0 and buf[j - 1] > v:
+        buf[j] = buf[j - 1]
+        j -= 1
+    buf[j] = v
+    return m + 1
+
+
+@njit(cache=True)
 def _block_regions(lab, line, r, c, buf, m):  # pragma: no cover - numba
     """Regions around a 2x2 block of line pixels holding ``(r, c)`` (its 4x4 window, sorted into ``buf``) when
     they are three or more (a junction without a pixel of its own); else ``m`` with ``buf`` unchanged."""
@@ -96,20 +110,8 @@ def _block_regions(lab, line, r, c, buf, m):  # pragma: no cover - numba
             for rr in range(r0 - 1, r0 + 3):
                 for cc in range(c0 - 1, c0 + 3):
                     v = lab[rr, cc]
-                    if v == line:
-                        continue
-                    seen = False
-                    for j in range(n):
-                        if tmp[j] == v:
-                            seen = True
-                            break
-                    if not seen and n < 8:
-                        j = n
-                        while j > 0 and tmp[j - 1] > v:
-                            tmp[j] = tmp[j - 1]
-                            j -= 1
-                        tmp[j] = v
-                        n += 1
+                    if v != line and n < 8:
+                        n = _insert_sorted(tmp, n, v)
             if n >= 3:
                 buf[:n] = tmp[:n]
                 return n
@@ -137,20 +139,8 @@ def _classify(lab: np.ndarray, line: int, n: int):  # pragma: no cover - numba
             for dr in range(-1, 2):
                 for dc in range(-1, 2):
                     v = lab[r + dr, c + dc]
-                    if v == line:
-                        continue
-                    seen = False
-                    for j in range(m):
-                        if buf[j] == v:
-                            seen = True
-                            break
-                    if not seen:  # insert in order (at most 8 values)
-                        j = m
-                        while j > 0 and buf[j - 1] > v:
-                            buf[j] = buf[j - 1]
-                            j -= 1
-                        buf[j] = v
-                        m += 1
+                    if v != line:  # at most 8 values
+                        m = _insert_sorted(buf, m, v)
             if m < 3:  # four films meeting at a 2x2 block of line pixels: each pixel sees two regions
                 m = _block_regions(lab, line, r, c, buf, m)
             pr[k] = r

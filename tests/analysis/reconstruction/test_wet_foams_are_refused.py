@@ -79,27 +79,40 @@ def test_the_centre_of_a_wine_frame_is_refused_for_its_wide_films():
         reconstruct_frame(_half_of_041())
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured: wine 060 at x0.25 (~10 px bubbles) gives 1617 'bubbles' with 0.0049 of their cells "
-    "liquid off the films (limit 0.009) and films 0.126 of a diameter (limit 0.25): passes as dry",
-)
-def test_a_wine_frame_at_a_quarter_size_is_refused():
-    im = _wine("060")
-    with pytest.raises(NoFilmNetworkError):
-        reconstruct_frame(rescale(im, 0.25, order=1, anti_aliasing=True))
+def _quarter_size(im):
+    return rescale(im, 0.25, order=1, anti_aliasing=True)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured: wine 060's top-left quarter (mostly the glass rim) gives 988 'bubbles' with 0.0047 of "
-    "their cells liquid off the films and films 0.098 of a diameter: passes as dry",
+def _top_left_quarter(im):
+    return im[: im.shape[0] // 2, : im.shape[1] // 2]
+
+
+@pytest.mark.parametrize(
+    "variant",
+    [
+        pytest.param(
+            _quarter_size,
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="measured: wine 060 at x0.25 (~10 px bubbles) gives 1617 'bubbles' with 0.0049 of their "
+                "cells liquid off the films (limit 0.009) and films 0.126 of a diameter (limit 0.25): passes as dry",
+            ),
+            id="x0.25",
+        ),
+        pytest.param(
+            _top_left_quarter,
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="measured: wine 060's top-left quarter (mostly the glass rim) gives 988 'bubbles' with "
+                "0.0047 of their cells liquid off the films and films 0.098 of a diameter: passes as dry",
+            ),
+            id="top-left-quarter",
+        ),
+    ],
 )
-def test_a_quarter_of_a_wine_frame_is_refused():
-    im = _wine("060")
-    h, w = im.shape[:2]
+def test_a_resized_or_cropped_wine_frame_is_refused(variant):
     with pytest.raises(NoFilmNetworkError):
-        reconstruct_frame(im[: h // 2, : w // 2])
+        reconstruct_frame(variant(_wine("060")))
 
 
 def _bidisperse(diameter, width):

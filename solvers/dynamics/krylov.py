@@ -15,6 +15,19 @@ GMRES iterations at 10^3 bubbles, more at larger foams; its set-up alone costs
 more than PARDISO's complete factorisation. ``"auto"`` therefore never takes it
 (:data:`ITERATIVE_FROM`); it takes GMRES on the last complete LU
 (:mod:`solvers.dynamics.reuse`) from :data:`REUSE_FROM` unknowns, the direct LU below.
+
+A block preconditioner on the fixed pattern was measured too (not kept): with the augmented
+matrix ``[[A, B], [C, -I]]`` (``A = I - c J_loc``), a block LU whose ``A`` is an incomplete LU
+(the same ILUTP) and whose Schur complement ``-I - C A^-1 B`` is replaced by the sparse
+bubble-by-bubble ``-I - C diag(A)^-1 B``, factored exactly. At 10^3 bubbles (unrelaxed Lloyd
+foam, load ~9) GMRES to 1e-10 took 16, 32, 53 and more than 300 iterations for ``c`` = 1 ms,
+10 ms, 50 ms and 0.2 s, i.e. 74-1500 ms a solve against 54 ms for SuperLU's complete LU and
+its solve; with the exact LU of ``A`` in place of the incomplete one still 16-75 iterations,
+so the Schur approximation is what fails (the gas couples a bubble's pressure to its
+neighbours' through ``A^-1``, which the diagonal misses). Stopped at 1e-4 it took 3-7
+iterations, but the preconditioned residual then hid errors of 2e-5 to 2e-2 against the LU's
+solution (with one more Neumann term in the Schur approximation, on a relaxed foam: 2 and 6
+iterations, errors 7e-7 and 0.4, for ``c`` = 1 and 50 ms).
 """
 
 from __future__ import annotations
@@ -31,16 +44,18 @@ GMRES_RESTART, GMRES_RESTARTS = 60, 5
 #: solve: none (it was slower than the direct LU at every size measured, 10^3 to 10^5 bubbles).
 ITERATIVE_FROM = float("inf")
 #: Unknowns of the augmented system from which ``"auto"`` solves on the last factorisation
-#: (:mod:`solvers.dynamics.reuse`) instead of factoring every step matrix (~2·10^4 bubbles; 8
-#: unknowns a bubble). The gain grows with the LU's cost over a GMRES iteration's. Measured on an
-#: idle machine: ``foam bench cycles --bubbles 1000 --cycles 3 --radius-change 1`` takes 29.8 s wall
-#: direct (1488 LUs, 6258 solves, 1439 steps) and 42.1 s reusing (580 LUs, 15551 GMRES iterations,
-#: 1562 steps: the iterations cost more than the LUs they save, and the inexact solves cost steps);
-#: at 10^4 bubbles (``foam bench step --solver reuse``) an LU and its solve take 144 ms against 51 ms
-#: for a 3-iteration GMRES solve on older factors, which the ~3.5x fewer LUs of a cycle with T1s
-#: just pay for (a wash); at 10^5 (loaded) an LU takes 2.8 s against 0.16 s a solve. Under heavy
-#: load (17-19 on two cores) reuse was already ahead at 300 bubbles (CPU 48.8 against 55.2 s a cycle).
-REUSE_FROM = 150_000
+#: (:mod:`solvers.dynamics.reuse`) instead of factoring every step matrix (~1.25·10^5 bubbles; 8 unknowns a bubble).
+#: Reusing pays once a factorisation costs more solves than the GMRES iterations that replace it; over a cycle those
+#: are ~27 iterations a saved LU at 10^3 and 10^4 bubbles, and an LU's cost in solves grows with the foam (CPU,
+#: ``foam bench step``: 17 at 10^3, 13 at 10^4, 27 at 10^5). One cycle of ``foam bench cycles --bubbles N --cycles 1
+#: --radius-change 1`` (CPU s, load 8-11 on two cores; LUs, solves, GMRES iterations, steps): 10^3 direct 16.8 (531,
+#: 3257, 0, 575) against reuse 26.0 (257, 3251, 7604, 580); 10^4 (under cProfile) direct 187 (462, 3072, 0, 624)
+#: against reuse 235 (219, 2927, 6476, 578). At 10^5, with 10^4's counts and ``foam bench step`` there (LU 3.46 s,
+#: solve 0.129 s CPU), the ~240 LUs saved (830 s) cost ~6500 iterations (840 s of solves alone, more with GMRES's
+#: own work; a 3-iteration solve took 0.62 s): no gain yet, so ``"auto"`` stays direct there; reuse is ahead only
+#: where an LU costs well over ~30 solves. (It was 150 000 unknowns, from one-step figures; earlier, at 10^3 bubbles
+#: idle, 3 cycles took 29.8 s direct and 42.1 s reusing.)
+REUSE_FROM = 1_000_000
 
 
 class IterativeLU:

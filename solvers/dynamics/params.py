@@ -93,7 +93,7 @@ class Params:
         cost one (:mod:`solvers.dynamics.reuse`); ``"iterative"`` GMRES preconditioned
         by an incomplete LU of the same matrix; ``"auto"`` chooses by size
         (:func:`solvers.dynamics.krylov.choose`): ``"direct"`` below
-        :data:`solvers.dynamics.krylov.REUSE_FROM` unknowns (~2·10^4 bubbles), ``"reuse"``
+        :data:`solvers.dynamics.krylov.REUSE_FROM` unknowns (~1.25·10^5 bubbles), ``"reuse"``
         from there, where an LU costs many GMRES iterations.
     """
 

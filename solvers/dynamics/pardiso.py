@@ -13,6 +13,13 @@ Only the newest factorisation of a :class:`Pardiso` is live (PARDISO holds one
 factor per handle); solving with an older :class:`PardisoLU` raises. MKL comes
 from the ``mkl`` wheel on x86-64; :func:`available` is false elsewhere and the
 callers fall back to SuperLU.
+
+Single precision (``iparm(28)``, with the solves refined in double) was measured on the augmented
+step matrices and not kept: at 10^5 bubbles (``h`` = 0.05 s, one thread, CPU, load ~9) the
+factorisation took 1.67 s against 2.92 s in double, but a single-precision solve was off by 3.5e-3
+(and took 90 ms against 118 ms in double), so the 4-5 corrections a solve needs to reach the double
+solve cost more than the factorisation saves at ~5 solves a factorisation; at 10^4 the factorisation
+gained 5-45 % and a solve refined to 1e-10 took 48 ms against 17 ms.
 """
 
 from __future__ import annotations

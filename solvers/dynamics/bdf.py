@@ -27,6 +27,20 @@ with up to 10 iterations. Measured (10^3 bubbles, one cycle at ``radius_change=1
 controller's safety factor keeps scipy's dependence on the iterations, counted against
 :attr:`FoamBDF.safety_iter` (6, the old limit): counted against the new limit it grew steps
 that then failed more often (714 steps).
+
+Two further rules cut the factorisations by a quarter (10^3 bubbles, one cycle at
+``radius_change=1``: 429 -> 318 LUs, 566 -> 526 steps, 2956 -> 2495 rate evaluations, the
+same 2 T1s). (iii) A refresh is not decided on the first contraction estimate (the ratio of
+the first two increments) when it lies between :attr:`FoamBDF.slow_rate` and 1: in the
+drive's ramps it read ~0.75 on a Jacobian whose drag slopes were within 1% of the iterate's,
+and the refresh, which changed almost nothing, was followed by a contraction of ~0.03; the
+estimate starts again from the second increment (a divergence, ratio >= 1, still ends the
+iteration). (iv) The iteration stops when its estimated remaining error is below
+:attr:`FoamBDF.newton_coef` (0.03) of the error test's scale, scipy's bound
+``min(0.03, rtol ** 0.5)`` without its shrinking to 1e-3 at ``rtol = 1e-6`` (CVODE uses 0.1):
+the iteration's error then stays a few percent of the local error the step is allowed.
+The Radau comparisons (smooth drive, and across the ramp-hold drive's corners) hold with
+their tolerances unchanged.
 """
 
 from __future__ import annotations
@@ -50,6 +64,8 @@ class FoamBDF(BDF):
     callable. ``slow_rate`` is the contraction of successive Newton increments
     above which the Jacobian and its factorisation are recomputed at the current
     iterate (0.6; a factorisation costs ~18 solves, see the module docstring).
+    ``newton_coef``: the Newton iteration stops when its estimated error is below this fraction
+    of the error test's scale (0.03; see the module docstring).
     ``lu_ratio``: the factors of ``I - c_lu J`` serve steps whose ``c`` is within this
     factor of ``c_lu`` (2). ``safety_iter``: the iteration count the step-size safety
     factor ``0.9 (2 s + 1) / (2 s + iterations)`` is taken against (6). ``min_growth``:
@@ -61,6 +77,7 @@ class FoamBDF(BDF):
     """
 
     slow_rate = 0.6
+    newton_coef = 0.03
     lu_ratio = 2.0
     safety_iter = 6
     _lu_c = np.nan  # the c = h / alpha of the factors held in self.LU
@@ -73,6 +90,8 @@ class FoamBDF(BDF):
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
+        # scipy's tolerance is min(0.03, rtol ** 0.5) of the error scale, 1e-3 at rtol 1e-6 (see the class doc).
+        self.newton_tol = max(10 * np.finfo(float).eps / self.rtol, self.newton_coef)
         # scipy's wrappers close over the solver, a reference cycle that keeps every finished solver
         # (its Jacobian, history and factors) until the cyclic collector runs, which a long run's large
         # heap makes rare: the evolver restarts a solver at every drive corner and T1, so resident memory
@@ -110,6 +129,7 @@ class FoamBDF(BDF):
         d = 0.0
         y = y_predict.copy()
         dy_norm_old = None
+        first = True  # the first contraction estimate of this solve is still to come
         k = 0
         for k in range(NEWTON_MAXITER):  # noqa: B007 (k is returned)
             f = self.fun(t_new, y)
@@ -128,6 +148,14 @@ class FoamBDF(BDF):
                 # Diverging on an old Jacobian: a refresh at this iterate starts from a worse point
                 # than the caller's full Jacobian at the predictor does.
                 break
+            if rate is not None and first and self.slow_rate < rate < 1:
+                # The ratio of the first two increments overstates the contraction of the rest (seen in
+                # the ramps: 0.75 on a Jacobian whose drag slopes were within 1%, then 0.03 after a
+                # refresh that changed almost nothing): measure it again from the second increment on
+                # before paying for a refresh.
+                first = False
+                dy_norm_old = None
+                continue
             if rate is not None and rate > self.slow_rate and k < NEWTON_MAXITER - 1:
                 update = getattr(self, "jac_update", None)
                 try:

@@ -59,6 +59,7 @@ from tqdm.auto import tqdm
 
 from foammesh import FoamMesh, T1Error
 from foammesh.trajectory import Trajectory, TrajectoryWriter
+from solvers.dynamics.conserve import restore_areas
 from solvers.dynamics.errors import SimulationError
 from solvers.dynamics.params import Params
 from solvers.dynamics.permeation import (
@@ -361,12 +362,17 @@ class _Run:
         adj_face, adj_other = m.he_bubble[he], m.he_bubble[he ^ 1]
         centre = m.bubble_centroids()
         if self.predict:  # the geometry is at equilibrium at the start's pressures but where bubbles vanished
+            chord0 = _film_chords(m)
             with np.errstate(invalid="ignore"):
-                done = predict(m, p, np.nan_to_num(P[:nb] * p.gap * m.bubble_areas()),
-                               ftol=self.relax_kw.get("ftol", 1e-10), order=self.order)  # fmt: skip
-            self.order = done.get("order")
-            self.patch_iterations += done["patch_iterations"]
-            self.predictor_steps += done["steps"]
+                gas_ref = np.nan_to_num(P[:nb] * p.gap * m.bubble_areas())
+            for _ in range(self.t1_rounds + 1):
+                done = predict(m, p, gas_ref, ftol=self.relax_kw.get("ftol", 1e-10), order=self.order)
+                self.order = done.get("order")
+                self.patch_iterations += done["patch_iterations"]
+                self.predictor_steps += done["steps"]
+                if done["converged"] or not done["forces_met"] or not self._flip_short(chord0):
+                    break
+                gas_ref = m.gas[:nb].copy()  # at equilibrium at its own gas but around the T1s
         if not (self.predict and done["converged"]):  # else relax would stop at once
             self.relax()
         self.steps += 1
@@ -375,6 +381,49 @@ class _Run:
             self._hand_over(int(b), gas_before[b], others, centre[b])
             self._log_t2(t + dt, int(b), int(sides[b]), centre[b])
         self._log_t1s(pairs, t + dt)
+
+    t1_rounds = 3  # predictor passes after T1s of the films it left below the T1 length, before relax takes over
+
+    def _flip_short(self, chord0: np.ndarray) -> bool:
+        """T1 on every film below the T1 length that shrank since the step's relaxation began (film chords
+        ``chord0``, m, per film slot), shortest first; a short film of a three-sided bubble that cannot flip
+        removes the bubble (T2). The areas of the bubbles around are restored (a T1 moves films, not gas).
+        True if the topology changed. :func:`solvers.dynamics.newton.minimise`'s rule, applied at the
+        predictor's equilibrium, so the next predictor pass repairs the T1s' patches locally."""
+        m, p, nb = self.mesh, self.params, self.nb
+        films = m.film_ids()
+        chord = _film_chords(m)[films]
+        pick = (chord < p.t1_length) & (chord < chord0[films])
+        short = films[pick][np.argsort(chord[pick])]
+        if not short.size:
+            return False
+        areas = m.bubble_areas()
+        touched: set[int] = set()
+        quads: set[int] = set()
+        for f in (int(x) for x in short):
+            if m.he_origin[2 * f] < 0:
+                continue
+            if m.can_t1(f):
+                ev = m.t1(f, length=p.t1_new_length)
+                touched.update(int(x) for x in ev.bubbles if 0 <= x < nb)
+                quads.update(int(x) for x in ev.bubbles)
+                self.relax_t1 += 1
+                continue
+            sides = m.bubble_sides()
+            for b in (int(m.he_bubble[2 * f]), int(m.he_bubble[2 * f + 1])):
+                if b < nb and sides[b] == 3:
+                    around = {int(m.he_bubble[h ^ 1]) for h in m.bubble(b).halfedges()}
+                    try:
+                        m.t2(b)
+                    except T1Error:  # refused: the mesh is as it was
+                        continue
+                    touched.discard(b)
+                    touched.update(x for x in around if x < nb)
+                    break
+        faces = sorted(b for b in touched if m.b_halfedge[b] >= 0)
+        if faces:
+            restore_areas(m, faces, areas[faces], within=sorted(quads))
+        return bool(touched)
 
     def _log_t2(self, t: float, b: int, sides: int, xy: np.ndarray) -> None:
         for k, v in zip(_T2_KEYS, (t, b, sides, [float(xy[0]), float(xy[1])]), strict=True):
@@ -520,6 +569,13 @@ class _Run:
                                           meta=dict(period=0.0, source="coarsening"))  # fmt: skip
         traj.meta = {**traj.meta, "t2": t2, "coarsen": summary}
         return traj
+
+
+def _film_chords(mesh: FoamMesh) -> np.ndarray:
+    """Chord (m) of every film slot (NaN on dead ones)."""
+    ends = mesh.he_origin.reshape(-1, 2)
+    d = mesh.xy[ends[:, 1]] - mesh.xy[ends[:, 0]]
+    return np.where(ends[:, 0] >= 0, np.hypot(d[:, 0], d[:, 1]), np.nan)
 
 
 def _faces_of_shortest_film(mesh: FoamMesh) -> np.ndarray:

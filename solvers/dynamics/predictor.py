@@ -46,6 +46,7 @@ from solvers.dynamics.newton_blocks import (
     ScaledFoam,
     accepts,
     chords,
+    hold_chords,
     newton_step,
     round_off,
     step_cap,
@@ -89,12 +90,13 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
     -------
     dict
         ``patch_vertices``, ``patch_iterations`` (local Newton steps), ``steps`` (global
-        steps taken), ``factorisations``, ``converged`` (the force criterion met and no film
-        below the T1 length: :func:`solvers.relax` would do nothing more), ``residual``
+        steps taken), ``factorisations``, ``forces_met`` (the force criterion met),
+        ``converged`` (that, and no film below the T1 length: :func:`solvers.relax` would do
+        nothing more), ``residual``
         (largest force, N), ``order`` (for the next call).
     """
     out: dict[str, Any] = {"patch_vertices": 0, "patch_iterations": 0, "steps": 0, "factorisations": 0,
-                           "converged": False, "residual": np.inf}  # fmt: skip
+                           "converged": False, "forces_met": False, "residual": np.inf}  # fmt: skip
     bub = mesh.bubble_ids()
     if not bub.size:
         return out
@@ -126,7 +128,8 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
         chord = False  # the step at hand is a chord step (the last factor's)
         while step is not None and out["steps"] < max_steps:
             dq, gdq, _ = step
-            if not _take(foam, params, dq, gdq, area, mu, corrector, slope=float(grad @ dq)):
+            dq, gdq, held = _hold(foam, params, grad, dq, gdq, d2)
+            if not _take(foam, params, dq, gdq, area, mu, corrector, slope=float(grad @ dq), held=held):
                 if not chord:
                     break
                 grad, data, area, d1, d2 = foam.assemble(mu)  # a fresh matrix where the chord step failed
@@ -139,6 +142,7 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
             out["residual"] = g1 * params.tension * params.gap
             tol = max(ftol, _floor(foam, area, d1))
             if g1 <= tol:
+                out["forces_met"] = True
                 out["converged"] = bool(np.all(chords(foam) >= params.t1_length / l0))
                 break
             # A chord step (the factor of the last matrix) while that converges fast, and near round-off.
@@ -212,8 +216,28 @@ def _floor(foam: ScaledFoam, area: np.ndarray, d1: np.ndarray) -> float:
     return floor + eps * float(np.nanmax(foam._pressure(area), initial=0.0)) * foam.l0 / foam.p.tension
 
 
+def _hold(foam: ScaledFoam, params: Params, grad: np.ndarray, dq: np.ndarray, gdq: np.ndarray,
+          d2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """The step ``dq`` (areas' change ``gdq``) with the films it would shrink below :func:`_take`'s floor held
+    there (:func:`~solvers.dynamics.newton_blocks.hold_chords`, on the step's factorisation; ``d2`` the
+    factorised matrix's ``psi''``), and the held films; the step itself (none held) if holding gives no descent.
+
+    The tangent step after a gas step moves every bubble of the foam; capped as a whole at the first film
+    reaching its floor (a bubble shrinking fast somewhere) it left a few per cent of the gas step's pressure
+    error all over the foam (10^4 bubbles: the force 976 -> 89 film tensions at a cap of 0.93, then an
+    indefinite matrix, 10 factorisations for a shift of 1.7e3, damped steps)."""
+    floor = np.minimum(0.5 * params.t1_length / foam.l0, 0.5 * chords(foam))
+    if step_cap(foam, dq, floor)[0] >= 1.0:
+        return dq, gdq, np.zeros(0, dtype=np.int64)
+    dq1, gdq1, held = hold_chords(foam, dq, gdq, floor, d2)
+    if held.size and float(grad @ dq1) < 0:
+        return dq1, gdq1, held
+    return dq, gdq, held[:0]
+
+
 def _take(foam: ScaledFoam, params: Params, dq: np.ndarray, gdq: np.ndarray, area: np.ndarray, mu: np.ndarray,
-          corrector: object, radius: float = np.inf, slope: float = -np.inf) -> bool:  # fmt: skip
+          corrector: object, radius: float = np.inf, slope: float = -np.inf,
+          held: np.ndarray | None = None) -> bool:  # fmt: skip
     """Take ``dq`` (capped by ``radius`` and so no film shrinks below half the T1 length, halved until ``Phi``
     falls) into the mesh; False if no step of up to 8 halvings lowers ``Phi``.
 
@@ -222,8 +246,10 @@ def _take(foam: ScaledFoam, params: Params, dq: np.ndarray, gdq: np.ndarray, are
     (capped) trial is then kept if ``Phi`` rises by no more than the round-off. On 10^4 bubbles that is a
     force of ~1e-5 film tensions, well above the convergence criterion (the old test, forces below 1e-6,
     stopped the predictor there and left the last digits to relax)."""
-    chord0 = chords(foam)
-    cap, _ = step_cap(foam, dq, np.minimum(0.5 * params.t1_length / foam.l0, 0.5 * chord0))
+    floor = np.minimum(0.5 * params.t1_length / foam.l0, 0.5 * chords(foam))
+    if held is not None:
+        floor[held] *= 0.99  # a held film ends at its floor: round-off must not cap the step there
+    cap, _ = step_cap(foam, dq, floor)
     alpha = min(cap, radius / max(float(np.abs(dq).max()), 1e-300))
     length0, _ = foam.values(foam.X, foam.H)
     noise = round_off(length0)  # as minimise's: a converging step may not show a fall

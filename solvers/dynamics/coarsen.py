@@ -13,10 +13,16 @@ equilibrium at every instant and only the gas contents evolve:
 Between 2 and 3 :func:`solvers.dynamics.predictor.predict` moves the foam to the new
 equilibrium (the patches where bubbles vanished relaxed alone, the tangent step from the
 last equilibrium, chord and Newton steps on one matrix analysis) to relax's own force
-criterion; relax then runs only where a film is below the T1 length (it flips it) or the
-predictor fell short. Measured on 3000 bubbles: 2-6 factorisations per step with no
-inertia correction, against 5-9 Newton iterations and 4-19 factorisations (most of them
-inertia corrections where bubbles vanished) from the gas step's geometry.
+criterion. The films it leaves below the T1 length that shrank on the way flip there
+(:meth:`_Run._flip_short`, the rule of relax's Newton), and a second predictor pass, on the
+same matrix analysis, relaxes the T1s' patches alone and brings the foam back to the
+criterion (up to :attr:`_Run.t1_rounds` such passes); relax runs only where the predictor
+fell short. Measured on 3000 bubbles: 2-6 factorisations per step with no inertia
+correction, against 5-9 Newton iterations and 4-19 factorisations (most of them inertia
+corrections where bubbles vanished) from the gas step's geometry. On a 10^4 raft coarsened
+to 7961 bubbles (40-60 T2s and 60-90 T1s per step) relax's T1 passes took 9-15 Newton
+iterations, one factorisation each, per step; the second predictor pass takes 2
+factorisations and 6-7 global steps (4 steps: 19.2 -> 11.6 CPU s, the same T1s and T2s).
 
 The step. Between topological changes von Neumann's law makes each bubble's
 ``d(gas)/dt = (pi / 3) k g lambda (n - 6)`` depend on its number of sides only, so an
@@ -58,6 +64,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from foammesh import FoamMesh, T1Error
+from foammesh.crossings import first_crossing
 from foammesh.trajectory import Trajectory, TrajectoryWriter
 from solvers.dynamics.conserve import restore_areas
 from solvers.dynamics.errors import SimulationError
@@ -162,7 +169,8 @@ def coarsen(
         outside of a free cluster (J), relative drift of the total, unconverged
         relaxations, refused removals, failed (retaken) relaxations, bubbles frozen after them,
         the relaxations' Newton iterations, ``kappa`` (m^2/s), the predictor's tangent and
-        chord steps and its patch iterations (:func:`solvers.dynamics.predictor.predict`),
+        chord steps and its patch iterations (:func:`solvers.dynamics.predictor.predict`), the predictions undone
+        because they ended with crossing films (``tangled_predictions``; relax took those steps),
         ``stopped`` (``""``, ``"max_wall"`` or ``"interrupted"``) and ``progress``: per
         recorded frame its ``time`` (s), ``bubbles``, ``steps`` and the ``wall_s`` and
         ``cpu_s`` (s, this process) since the first frame.
@@ -251,6 +259,7 @@ class _Run:
         self.steps = self.unconverged = self.relax_t1 = self.refused = self.failures = self.newton = 0
         self.open_outside: bool | None = None
         self.predict, self.patch_iterations, self.predictor_steps = True, 0, 0
+        self.tangled = 0  # predictions that ended with crossing films (undone; relax took the step)
         self.order: tuple | None = None  # the predictor's fill-reducing order, carried from step to step
         self.frozen = np.zeros(self.nb, dtype=bool)  # bubbles whose films were closed after a failed relaxation
         self.t1: dict[str, list[Any]] = {k: [] for k in ("time", "cycle", "phase", "film", "lost", "gained", "xy")}
@@ -363,16 +372,23 @@ class _Run:
         centre = m.bubble_centroids()
         if self.predict:  # the geometry is at equilibrium at the start's pressures but where bubbles vanished
             chord0 = _film_chords(m)
+            start = {n: getattr(m, n).copy() for n in FoamMesh.ARRAYS}
             with np.errstate(invalid="ignore"):
                 gas_ref = np.nan_to_num(P[:nb] * p.gap * m.bubble_areas())
-            for _ in range(self.t1_rounds + 1):
-                done = predict(m, p, gas_ref, ftol=self.relax_kw.get("ftol", 1e-10), order=self.order)
+            for _ in range(self.t1_rounds + 1):  # the passes after T1s keep the matrix analysis (same unknowns)
+                done = predict(m, p, gas_ref, ftol=self.relax_kw.get("ftol", 1e-10), order=self.order,
+                               previous=done.get("foam"))  # fmt: skip
                 self.order = done.get("order")
                 self.patch_iterations += done["patch_iterations"]
                 self.predictor_steps += done["steps"]
                 if done["converged"] or not done["forces_met"] or not self._flip_short(chord0):
                     break
                 gas_ref = m.gas[:nb].copy()  # at equilibrium at its own gas but around the T1s
+            if first_crossing(m, near=p.t1_length) is not None:  # the predictor has no crossing guard: relax has
+                for n, a in start.items():  # (a 2000-bubble run tangled once in ~130 steps without this, and
+                    getattr(m, n)[...] = a  # lost half its bubbles to the tangle 20 steps later)
+                done = {"converged": False}
+                self.tangled += 1
         if not (self.predict and done["converged"]):  # else relax would stop at once
             self.relax()
         self.steps += 1
@@ -541,6 +557,7 @@ class _Run:
                     unconverged=self.unconverged, refused=self.refused, failed_relaxations=self.failures,
                     frozen=int(self.frozen.sum()), newton_iterations=self.newton, kappa=self.kappa,
                     predictor_steps=self.predictor_steps, patch_iterations=self.patch_iterations,
+                    tangled_predictions=self.tangled,
                     stopped=self.stopped,
                     progress={k: [r[i] for r in self.clock] for i, k in enumerate(_CLOCK_KEYS)})  # fmt: skip
 

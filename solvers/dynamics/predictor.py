@@ -21,7 +21,9 @@ So first the vertices whose force at ``gas_ref`` is not small, and the ones a fi
 from them, are relaxed alone (:func:`solvers.dynamics.patches.relax_patches`): Newton on their coordinates and
 the heights of their films, everything else held, with a dense reduced Hessian
 ``W + G^T diag(psi'') G`` shifted only as much as that patch needs. Every step is capped
-so no film shrinks below half the T1 length, its areas are corrected to the linear
+so no film shrinks below half the T1 length (a global step first holds the films it would
+shrink that far at that floor, :func:`~solvers.dynamics.newton_blocks.hold_chords`, so the
+rest of the foam takes its whole step), its areas are corrected to the linear
 prediction (the corrector of ``ScaledFoam.trial``; on the patch's films for a patch), and it is
 kept only if it lowers ``Phi``.
 
@@ -58,7 +60,8 @@ from solvers.dynamics.patches import relax_patches
 
 
 def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float = 1e-10, max_steps: int = 20,
-            patch_force: float = 1e-3, order: tuple | None = None) -> dict[str, Any]:  # fmt: skip
+            patch_force: float = 1e-3, order: tuple | None = None,
+            previous: ScaledFoam | None = None) -> dict[str, Any]:  # fmt: skip
     """Move ``mesh`` from the equilibrium at ``gas_ref`` towards the one at its own gas (module docstring).
 
     Parameters
@@ -85,6 +88,10 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
         ``out["order"]`` of the previous call: its fill-reducing order, carried over to this
         topology (the unknowns that survive keep their places, new ones go last), so the
         matrix analysis skips the nested dissection.
+    previous : ScaledFoam, optional
+        ``out["foam"]`` of a call on this foam before a batch of T1s (the same vertices,
+        films and bubbles): its matrix pattern and PARDISO analysis are kept where they
+        hold the new topology (:class:`~solvers.dynamics.newton_blocks.ScaledFoam`).
 
     Returns
     -------
@@ -93,7 +100,7 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
         steps taken), ``factorisations``, ``forces_met`` (the force criterion met),
         ``converged`` (that, and no film below the T1 length: :func:`solvers.relax` would do
         nothing more), ``residual``
-        (largest force, N), ``order`` (for the next call).
+        (largest force, N), ``order`` (for the next call), ``foam`` (the scaled state, for ``previous``).
     """
     out: dict[str, Any] = {"patch_vertices": 0, "patch_iterations": 0, "steps": 0, "factorisations": 0,
                            "converged": False, "forces_met": False, "residual": np.inf}  # fmt: skip
@@ -105,7 +112,8 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
     gas_new = mesh.gas.copy()
     res = NewtonResult()
     with quiet_blas():
-        foam = ScaledFoam(mesh, params, x0, l0, None, _carry_order(order, mesh))
+        foam = ScaledFoam(mesh, params, x0, l0, None, _carry_order(order, mesh), previous)
+        out["foam"] = foam
         lay = foam.lay
         if lay.solver is not None:
             out["order"] = (lay.free, lay.films, lay.bubbles, lay.solver.perm.copy())

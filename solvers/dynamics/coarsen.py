@@ -68,6 +68,7 @@ from foammesh.crossings import first_crossing
 from foammesh.trajectory import Trajectory, TrajectoryWriter
 from solvers.dynamics.conserve import restore_areas
 from solvers.dynamics.errors import SimulationError
+from solvers.dynamics.newton import t2_three_sided
 from solvers.dynamics.params import Params
 from solvers.dynamics.permeation import (
     check_permeable,
@@ -425,17 +426,7 @@ class _Run:
                 quads.update(int(x) for x in ev.bubbles)
                 self.relax_t1 += 1
                 continue
-            sides = m.bubble_sides()
-            for b in (int(m.he_bubble[2 * f]), int(m.he_bubble[2 * f + 1])):
-                if b < nb and sides[b] == 3:
-                    around = {int(m.he_bubble[h ^ 1]) for h in m.bubble(b).halfedges()}
-                    try:
-                        m.t2(b)
-                    except T1Error:  # refused: the mesh is as it was
-                        continue
-                    touched.discard(b)
-                    touched.update(x for x in around if x < nb)
-                    break
+            t2_three_sided(m, f, touched)
         faces = sorted(b for b in touched if m.b_halfedge[b] >= 0)
         if faces:
             restore_areas(m, faces, areas[faces], within=sorted(quads))

@@ -338,6 +338,29 @@ def _tangle(mesh: FoamMesh, f: int, g: int) -> None:
     )
 
 
+def t2_three_sided(mesh: FoamMesh, f: int, touched: set[int]) -> bool:
+    """T2 of a three-sided bubble on film ``f`` (a short film that cannot flip); True if one went.
+
+    The first of the film's two faces that is a three-sided bubble is removed
+    (:meth:`foammesh.FoamMesh.t2`; a refused T2 leaves the mesh as it was and the other
+    face is tried); it leaves ``touched`` (bubble ids whose areas a batch of topological
+    changes moved) and its former neighbours join it.
+    """
+    nb = mesh.n_bubble_slots
+    sides = mesh.bubble_sides()
+    for b in (int(mesh.he_bubble[2 * f]), int(mesh.he_bubble[2 * f + 1])):
+        if b < nb and sides[b] == 3:
+            around = {int(mesh.he_bubble[h ^ 1]) for h in mesh.bubble(b).halfedges()}
+            try:
+                mesh.t2(b)
+            except T1Error:
+                continue
+            touched.discard(b)
+            touched.update(x for x in around if x < nb)
+            return True
+    return False
+
+
 def _flip_short(mesh: FoamMesh, params: Params, foam: ScaledFoam, t1_len: float, before: np.ndarray, res: NewtonResult,
                 flipped: list[int], *, fixed_area: bool, force: list[int] | None = None) -> bool:  # fmt: skip
     """T1 on every film whose (scaled) chord is below ``t1_len`` and shrank in the last step (chords
@@ -370,18 +393,7 @@ def _flip_short(mesh: FoamMesh, params: Params, foam: ScaledFoam, t1_len: float,
             res.t1_count += 1
             res.boundary_t1_count += outside
         elif not fixed_area:
-            sides = mesh.bubble_sides()
-            for b in (int(mesh.he_bubble[2 * f]), int(mesh.he_bubble[2 * f + 1])):
-                if b < nb and sides[b] == 3:
-                    around = {int(mesh.he_bubble[h ^ 1]) for h in mesh.bubble(b).halfedges()}
-                    try:
-                        mesh.t2(b)
-                    except T1Error:  # a T2 refused leaves the mesh as it was
-                        continue
-                    touched.discard(b)
-                    touched.update(x for x in around if x < nb)
-                    res.t2_count += 1
-                    break
+            res.t2_count += t2_three_sided(mesh, f, touched)
     done = bool(touched)
     if done:
         faces = sorted(b for b in touched if mesh.b_halfedge[b] >= 0)

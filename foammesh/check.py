@@ -128,11 +128,12 @@ def check(mesh: FoamMesh, geometry: bool = False) -> None:
         check_geometry(mesh)
 
 
-def check_geometry(mesh: FoamMesh, points_per_film: int = 24) -> None:
+def check_geometry(mesh: FoamMesh, points_per_film: int = 24, near: float | None = None) -> None:
     """Raise :class:`TopologyError` for a non-positive bubble area or crossing films.
 
     Two films that share a vertex cross when their arcs meet again, anywhere in both interiors
-    (closer to the vertex than round-off, 1e-9 of the foam's extent, excepted): decided exactly by
+    (closer to the vertex than ``near`` excepted: default round-off, 1e-9 of the foam's extent; relax
+    promises no more than its T1 length, ``near=params.t1_length``): decided exactly by
     :func:`foammesh.crossings.crossings_at_vertices`, the test the solvers use, since two polylines
     from one vertex miss a second meeting closer to it than their first samples and may meet where
     two nearly tangent arcs do not. Every other pair is compared on arcs sampled at
@@ -146,7 +147,14 @@ def check_geometry(mesh: FoamMesh, points_per_film: int = 24) -> None:
     bad = np.flatnonzero(np.isfinite(areas) & (areas <= 0))
     if bad.size:
         raise TopologyError(f"bubble {bad[0]}: area {areas[bad[0]]:.6g} is not positive")
-    at_v = crossings_at_vertices(mesh.xy, mesh.he_origin, mesh.he_next, mesh.v_halfedge, mesh.height, round_off(mesh))
+    at_v = crossings_at_vertices(
+        mesh.xy,
+        mesh.he_origin,
+        mesh.he_next,
+        mesh.v_halfedge,
+        mesh.height,
+        round_off(mesh) if near is None else float(near),
+    )
     if at_v.shape[0]:
         raise TopologyError(f"films {at_v[0, 0]} and {at_v[0, 1]} cross")
     fids = mesh.film_ids()

@@ -388,9 +388,11 @@ def segment(
     if bg:
         g = corrected if corrected is not None else correct_background(g, bg)
     del corrected
-    sig, nb = noise_grid(g, d_w, smooth)
-    if smooth > 0:
-        g = gaussian(g, smooth)
+    gs = gaussian(g, smooth) if smooth > 0 else None
+    sig, nb = noise_grid(g, d_w, smooth, gs)
+    if gs is not None:
+        g = gs
+    del gs
     vals = (g[mask_w] if roi is not None else g.ravel())[:: max(1, mask_w.size // 500000)]
     lo, hi = (float(v) for v in np.percentile(vals, [0.1, 99.9]))
     sig = np.maximum(sig, np.float32(1e-4 * max(hi, 1e-6)))
@@ -517,9 +519,9 @@ def segment(
 #: the walls above it 0.0013), that foam at x0.5, x0.6, x2, x4, cropped and inverted at most 0.0063,
 #: the epithelium skeletons at most 0.0039, photographs rendered from relaxed dry foams (films of
 #: 1-6 px, x0.5 to x4, crops, inverted, rotated; bidisperse ones at 68 and 136 px per bubble) at most
-#: 0.0064; the sparkling-wine frames 041, 060, 077 give 0.0178, 0.0135, 0.0181. The limit is 1.4x the
-#: wettest dry figure and 1/1.5 of the driest wine frame. Not caught: the wine frame 060 at x0.25
-#: (0.0049) and its top-left quarter (0.0047); the centre half of frame 041 (0.0064) is caught by
+#: 0.0064; the sparkling-wine frames 041, 060, 077 give 0.0178, 0.0135, 0.0181 (060 at x0.25 0.0268).
+#: The limit is 1.4x the wettest dry figure and 1/1.5 of the driest wine frame. Not caught: the wine
+#: frame 060's top-left quarter (0.0047); the centre half of frame 041 (0.0064) is caught by
 #: :data:`MAX_FILM_FRACTION`.
 MAX_OFF_FILM_LIQUID = 0.009
 

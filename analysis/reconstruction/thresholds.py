@@ -125,10 +125,11 @@ def _kth_bits(src, tmp, n, k, hist):  # pragma: no cover - numba
 
 
 @njit(cache=True)
-def _lap_quartile(a: np.ndarray, b: int) -> np.ndarray:  # pragma: no cover - numba
+def _lap_quartile(a: np.ndarray, b: int, lag: int = 1) -> np.ndarray:  # pragma: no cover - numba
     """25th percentile (linear interpolation) of ``|Immerkaer's Laplacian|`` in each ``b`` x ``b`` block.
 
-    The Laplacian of the border pixels is that of their inner neighbour, ragged last blocks are
+    The Laplacian's taps are ``lag`` px apart (1: Immerkaer's 3 x 3 kernel). The Laplacian of the
+    ``lag`` border pixels is that of the nearest pixel that has all its taps, ragged last blocks are
     filled by repeating the last row/column (as ``np.pad(mode="edge")`` before the blocks). The
     Laplacian is computed one row of blocks at a time, the two order statistics by :func:`_kth_bits`
     and one counting pass (exact: the values of :func:`numpy.percentile` on each block).
@@ -147,18 +148,18 @@ def _lap_quartile(a: np.ndarray, b: int) -> np.ndarray:  # pragma: no cover - nu
     width = nc * b
     cidx = np.empty(width, np.int64)
     for j in range(width):
-        cidx[j] = min(max(min(j, cols - 1) - 1, 0), cols - 3)
-    lap = np.empty(cols - 2, np.float32)
+        cidx[j] = min(max(min(j, cols - 1) - lag, 0), cols - 1 - 2 * lag)
+    lap = np.empty(cols - 2 * lag, np.float32)
     band = np.empty((b, width), np.float32)
     bandbits = band.view(np.uint32)
     for br in range(nr):
         for ii in range(b):
-            r = min(max(min(br * b + ii, rows - 1) - 1, 0), rows - 3)
-            a0, a1, a2 = a[r], a[r + 1], a[r + 2]
-            for c in range(cols - 2):
-                s = a0[c] + a0[c + 2] + a2[c] + a2[c + 2]
-                s = s - two * (a0[c + 1] + a2[c + 1] + a1[c] + a1[c + 2])
-                lap[c] = abs(s + four * a1[c + 1])
+            r = min(max(min(br * b + ii, rows - 1) - lag, 0), rows - 1 - 2 * lag)
+            a0, a1, a2 = a[r], a[r + lag], a[r + 2 * lag]
+            for c in range(cols - 2 * lag):
+                s = a0[c] + a0[c + 2 * lag] + a2[c] + a2[c + 2 * lag]
+                s = s - two * (a0[c + lag] + a2[c + lag] + a1[c] + a1[c + 2 * lag])
+                lap[c] = abs(s + four * a1[c + lag])
             row = band[ii]
             for j in range(width):
                 row[j] = lap[cidx[j]]
@@ -186,7 +187,30 @@ def _lap_quartile(a: np.ndarray, b: int) -> np.ndarray:  # pragma: no cover - nu
     return out
 
 
-def noise_grid(g: np.ndarray, window: float, smooth: float) -> tuple[np.ndarray, int]:
+#: Spacing (px) of the Laplacian's taps for the noise measured on the smoothed image itself
+#: (:func:`noise_grid`). Immerkaer's estimate assumes noise uncorrelated from pixel to pixel; an
+#: interpolated frame (resized up, as a higher-resolution camera would see the foam, or the doubled
+#: image on which small bubbles get their markers) has noise correlated over the interpolation kernel,
+#: and its 3 x 3 Laplacian nearly cancels it (white noise resized x2 by linear interpolation: 0.04 of
+#: the true level; x4: 0). The smoothed image's own noise, taken with taps 2 px apart, reads white noise
+#: smoothed by 1 px at 0.52 of its level (so the white-noise figure stands where the noise is white) and
+#: noise resized x2 and smoothed at about 0.3-0.5. Measured on a polydisperse foam rendered at 20 px per
+#: bubble with 1.2 px films: 374 / 671 / 1117 "bubbles" for 120 at x1 / x2 / x4 with the white-noise
+#: figure alone, 120 / 120 / 120 with it (:data:`NOISE_CORRELATED`); taps 3 or 4 px apart read the films
+#: too (x1: 104 bubbles with 4 px, x0.5 refused as liquid with 3 or 4 px).
+NOISE_LAG = 2
+
+#: Where the smoothed image's noise (taps :data:`NOISE_LAG` px apart; medians over the blocks) exceeds
+#: this many times the white-noise figure, the frame's noise is correlated from pixel to pixel and the
+#: larger of the two figures is used in each block; elsewhere the white-noise figure alone. Measured
+#: ratios: frames rendered with white noise 0.69, the development frames 1.7 (8-bit camera frames),
+#: the rendered frames resized x2 21 (x4 more); the limit is about the geometric mean of 1.7 and 21 / 2.
+NOISE_CORRELATED = 4.0
+
+
+def noise_grid(
+    g: np.ndarray, window: float, smooth: float, smoothed: np.ndarray | None = None
+) -> tuple[np.ndarray, int]:
     """Local standard deviation of the pixel noise of ``g`` after a Gaussian smoothing of ``smooth`` px.
 
     Immerkaer's Laplacian difference (zero on lines and edges that are straight over 3 px), whose
@@ -194,6 +218,11 @@ def noise_grid(g: np.ndarray, window: float, smooth: float) -> tuple[np.ndarray,
     0.3186 standard deviations; blocks are then combined by a maximum over three blocks, and the
     smoothing divides white noise by ``2 sqrt(pi) smooth``. Measured locally because the noise of a
     photograph is not uniform (saturated liquid is far smoother than the foam).
+
+    Where ``smoothed`` (``g`` after the smoothing) is given, the noise of the smoothed image is also
+    measured directly, with the Laplacian's taps :data:`NOISE_LAG` px apart; where it exceeds
+    :data:`NOISE_CORRELATED` times the white-noise figure (medians over the blocks: an interpolated
+    frame, whose correlated noise the 3 x 3 Laplacian nearly cancels) the larger of the two is used.
 
     Returns ``(sigma, b)``: pixel ``(r, c)`` has noise ``sigma[r // b, c // b]`` (grey levels of ``g``).
     """
@@ -204,6 +233,11 @@ def noise_grid(g: np.ndarray, window: float, smooth: float) -> tuple[np.ndarray,
     sig = square_max(_lap_quartile(a, b), 3) / np.float32(6.0 * 0.3186)
     if smooth > 0:
         sig = sig * np.float32(min(1.0, 1.0 / (2.0 * np.sqrt(np.pi) * smooth)))
+    if smoothed is not None and min(a.shape) > 2 * NOISE_LAG:
+        direct = square_max(_lap_quartile(np.ascontiguousarray(smoothed, dtype=np.float32), b, NOISE_LAG), 3)
+        direct /= np.float32(6.0 * 0.3186)
+        if float(np.median(direct)) > NOISE_CORRELATED * float(np.median(sig)):  # an interpolated frame
+            sig = np.maximum(sig, direct)
     return sig, b
 
 

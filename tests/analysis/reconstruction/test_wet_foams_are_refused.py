@@ -90,15 +90,9 @@ def _top_left_quarter(im):
 @pytest.mark.parametrize(
     "variant",
     [
-        pytest.param(
-            _quarter_size,
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="measured: wine 060 at x0.25 (~10 px bubbles) gives 1617 'bubbles' with 0.0049 of their "
-                "cells liquid off the films (limit 0.009) and films 0.126 of a diameter (limit 0.25): passes as dry",
-            ),
-            id="x0.25",
-        ),
+        # x0.25 (~10 px bubbles, markers on the doubled image): 0.0268 of the cells liquid off the films; it
+        # passed as dry (0.0049, 1617 'bubbles') while the doubled image's noise was read as nearly none
+        pytest.param(_quarter_size, id="x0.25"),
         pytest.param(
             _top_left_quarter,
             marks=pytest.mark.xfail(

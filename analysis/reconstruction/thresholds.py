@@ -125,18 +125,19 @@ def _kth_bits(src, tmp, n, k, hist):  # pragma: no cover - numba
 
 
 @njit(cache=True)
-def _lap_quartile(a: np.ndarray, b: int, lag: int = 1) -> np.ndarray:  # pragma: no cover - numba
+def _lap_quartile(a: np.ndarray, b: int, lag: int = 1, every: int = 1) -> np.ndarray:  # pragma: no cover - numba
     """25th percentile (linear interpolation) of ``|Immerkaer's Laplacian|`` in each ``b`` x ``b`` block.
 
     The Laplacian's taps are ``lag`` px apart (1: Immerkaer's 3 x 3 kernel). The Laplacian of the
-    ``lag`` border pixels is that of the nearest pixel that has all its taps, ragged last blocks are
+    ``lag`` border pixels is that of the nearest pixel that has all its taps (only every ``every``-th row
+    of blocks is computed, the output has those rows), ragged last blocks are
     filled by repeating the last row/column (as ``np.pad(mode="edge")`` before the blocks). The
     Laplacian is computed one row of blocks at a time, the two order statistics by :func:`_kth_bits`
     and one counting pass (exact: the values of :func:`numpy.percentile` on each block).
     """
     rows, cols = a.shape
     nr, nc = -(-rows // b), -(-cols // b)
-    out = np.empty((nr, nc), np.float32)
+    out = np.empty((-(-nr // every), nc), np.float32)
     s1 = np.empty(b * b, np.uint32)
     s2 = np.empty(b * b, np.uint32)
     blk = np.empty(b * b, np.uint32)
@@ -152,7 +153,8 @@ def _lap_quartile(a: np.ndarray, b: int, lag: int = 1) -> np.ndarray:  # pragma:
     lap = np.empty(cols - 2 * lag, np.float32)
     band = np.empty((b, width), np.float32)
     bandbits = band.view(np.uint32)
-    for br in range(nr):
+    for ob in range(out.shape[0]):
+        br = ob * every
         for ii in range(b):
             r = min(max(min(br * b + ii, rows - 1) - lag, 0), rows - 1 - 2 * lag)
             a0, a1, a2 = a[r], a[r + lag], a[r + 2 * lag]
@@ -183,7 +185,7 @@ def _lap_quartile(a: np.ndarray, b: int, lag: int = 1) -> np.ndarray:  # pragma:
                         gt = x
                 w = v if le >= k + 2 else np.array([gt], np.uint32).view(np.float32)[0]
                 v = v + frac * (w - v)
-            out[br, bc] = v
+            out[ob, bc] = v
     return out
 
 
@@ -221,7 +223,7 @@ def noise_grid(
 
     Where ``smoothed`` (``g`` after the smoothing) is given, the noise of the smoothed image is also
     measured directly, with the Laplacian's taps :data:`NOISE_LAG` px apart; where it exceeds
-    :data:`NOISE_CORRELATED` times the white-noise figure (medians over the blocks: an interpolated
+    :data:`NOISE_CORRELATED` times the white-noise figure (medians over every fourth row of blocks: an interpolated
     frame, whose correlated noise the 3 x 3 Laplacian nearly cancels) the larger of the two is used.
 
     Returns ``(sigma, b)``: pixel ``(r, c)`` has noise ``sigma[r // b, c // b]`` (grey levels of ``g``).
@@ -230,14 +232,13 @@ def noise_grid(
     if min(a.shape) < 3:
         raise ValueError(f"noise_grid needs an image of at least 3x3 px, got {a.shape}")
     b = max(4, int(window))
-    sig = square_max(_lap_quartile(a, b), 3) / np.float32(6.0 * 0.3186)
-    if smooth > 0:
-        sig = sig * np.float32(min(1.0, 1.0 / (2.0 * np.sqrt(np.pi) * smooth)))
+    white = _lap_quartile(a, b) * np.float32(min(1.0, 1.0 / (2.0 * np.sqrt(np.pi) * smooth)) if smooth > 0 else 1.0)
+    sig = square_max(white, 3) / np.float32(6.0 * 0.3186)
     if smoothed is not None and min(a.shape) > 2 * NOISE_LAG:
-        direct = square_max(_lap_quartile(np.ascontiguousarray(smoothed, dtype=np.float32), b, NOISE_LAG), 3)
-        direct /= np.float32(6.0 * 0.3186)
-        if float(np.median(direct)) > NOISE_CORRELATED * float(np.median(sig)):  # an interpolated frame
-            sig = np.maximum(sig, direct)
+        s = np.ascontiguousarray(smoothed, dtype=np.float32)
+        # decided on every fourth row of blocks (a quarter of the cost on frames of white noise)
+        if float(np.median(_lap_quartile(s, b, NOISE_LAG, 4))) > NOISE_CORRELATED * float(np.median(white[::4])):
+            sig = np.maximum(sig, square_max(_lap_quartile(s, b, NOISE_LAG), 3) / np.float32(6.0 * 0.3186))
     return sig, b
 
 

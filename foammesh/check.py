@@ -16,8 +16,7 @@ is raised as a :class:`TopologyError` naming the element):
 9. bubbles have at least two sides.
 
 Geometric invariants (``geometry=True``): every bubble area is positive and
-no two films cross: two films of one vertex if their arcs meet again anywhere (exact), any other
-two by their sampled arcs (shapely's STR tree).
+no two films cross (arcs sampled finely, shapely's STR tree).
 """
 
 from __future__ import annotations
@@ -128,35 +127,14 @@ def check(mesh: FoamMesh, geometry: bool = False) -> None:
         check_geometry(mesh)
 
 
-def check_geometry(mesh: FoamMesh, points_per_film: int = 24, near: float | None = None) -> None:
-    """Raise :class:`TopologyError` for a non-positive bubble area or crossing films.
-
-    Two films that share a vertex cross when their arcs meet again, anywhere in both interiors
-    (closer to the vertex than ``near`` excepted: default round-off, 1e-9 of the foam's extent; relax
-    promises no more than its T1 length, ``near=params.t1_length``): decided exactly by
-    :func:`foammesh.crossings.crossings_at_vertices`, the test the solvers use, since two polylines
-    from one vertex miss a second meeting closer to it than their first samples and may meet where
-    two nearly tangent arcs do not. Every other pair is compared on arcs sampled at
-    ``points_per_film`` points (shapely's STR tree).
-    """
+def check_geometry(mesh: FoamMesh, points_per_film: int = 24) -> None:
+    """Raise :class:`TopologyError` for a non-positive bubble area or crossing films."""
     import shapely
-
-    from .crossings import crossings_at_vertices, round_off
 
     areas = mesh.bubble_areas()
     bad = np.flatnonzero(np.isfinite(areas) & (areas <= 0))
     if bad.size:
         raise TopologyError(f"bubble {bad[0]}: area {areas[bad[0]]:.6g} is not positive")
-    at_v = crossings_at_vertices(
-        mesh.xy,
-        mesh.he_origin,
-        mesh.he_next,
-        mesh.v_halfedge,
-        mesh.height,
-        round_off(mesh) if near is None else float(near),
-    )
-    if at_v.shape[0]:
-        raise TopologyError(f"films {at_v[0, 0]} and {at_v[0, 1]} cross")
     fids = mesh.film_ids()
     pts = mesh.sample_films(points_per_film)[fids]
     lines = shapely.linestrings(pts)
@@ -165,7 +143,16 @@ def check_geometry(mesh: FoamMesh, points_per_film: int = 24, near: float | None
     keep = left < right
     left, right = left[keep], right[keep]
     ends = mesh.he_origin.reshape(-1, 2)[fids]
+    scale = max(float(np.ptp(mesh.xy[mesh.vertex_ids()], axis=0).max()), 1e-300)
     for i, j in zip(left, right, strict=True):
-        if set(ends[i].tolist()) & set(ends[j].tolist()):
-            continue  # decided exactly above
+        shared = set(ends[i].tolist()) & set(ends[j].tolist())
+        inter = shapely.intersection(lines[i], lines[j])
+        if shared:
+            # Films meeting at a vertex touch there and nowhere else. Every point of the intersection is
+            # compared (not a geometric difference: two collinear films meeting end to end intersect in a
+            # zero-length segment, which shapely's difference keeps).
+            xy_int = shapely.get_coordinates(inter)
+            gap = np.linalg.norm(xy_int[:, None, :] - mesh.xy[sorted(shared)][None, :, :], axis=2).min(axis=1)
+            if np.all(gap <= 1e-9 * scale):
+                continue
         raise TopologyError(f"films {fids[i]} and {fids[j]} cross")

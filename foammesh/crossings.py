@@ -223,54 +223,6 @@ def first_crossing_in_faces(xy, he_origin, he_next, b_halfedge, height, near):
     return -1, -1
 
 
-@njit(cache=True)
-def crossings_at_vertices(xy, he_origin, he_next, v_halfedge, height, near):
-    """Every pair of films that share a vertex and meet again on both arcs, as an ``(n, 2)`` array.
-
-    The films around each live vertex (its fan, ``h -> next[twin(h)]``) are compared pair by pair;
-    a meeting within ``near`` of the shared vertex does not count (round-off). Every such pair also
-    bounds one face, so :func:`first_crossing_in_faces` with the same ``near`` finds them too.
-    """
-    nf = height.shape[0]
-    out = np.empty((0, 2), dtype=np.int64)
-    found = []
-    fan = np.empty(64, dtype=np.int64)
-    for v in range(v_halfedge.shape[0]):
-        h0 = v_halfedge[v]
-        if h0 < 0:
-            continue
-        n = 0
-        h = h0
-        while n < fan.shape[0]:
-            fan[n] = h >> 1
-            n += 1
-            h = he_next[h ^ 1]
-            if h == h0:
-                break
-        for i in range(n):
-            for j in range(i + 1, n):
-                fi, fj = fan[i], fan[j]
-                if fi == fj or fi >= nf or fj >= nf:
-                    continue
-                gi = _film_geometry(xy, he_origin, height, fi)
-                gj = _film_geometry(xy, he_origin, height, fj)
-                if _cross(gi, gj, near):
-                    found.append((min(fi, fj), max(fi, fj)))
-    if len(found) == 0:
-        return out
-    res = np.empty((len(found), 2), dtype=np.int64)
-    for k in range(len(found)):
-        res[k, 0], res[k, 1] = found[k]
-    return res
-
-
-def round_off(mesh: FoamMesh, xy: np.ndarray | None = None) -> float:
-    """The distance (mesh units) below which two points are one: 1e-9 of the foam's extent."""
-    xy = mesh.xy if xy is None else xy
-    vids = mesh.vertex_ids()
-    return 1e-9 * max(float(np.ptp(xy[vids], axis=0).max()) if vids.size else 1.0, 1e-300)
-
-
 def first_crossing(
     mesh: FoamMesh, xy: np.ndarray | None = None, height: np.ndarray | None = None, near: float | None = None
 ) -> tuple[int, int] | None:
@@ -286,9 +238,8 @@ def first_crossing(
         mesh's length unit.
     near : float, optional
         Meetings of two films within this distance (mesh units) of a vertex they
-        share do not count; default 1e-9 of the foam's extent (round-off), the margin of
-        :func:`foammesh.check.check_geometry` and of the dynamics' contacts. Relax's
-        Newton passes the T1 length: what happens below the Plateau borders' size is not resolved.
+        share do not count; default 1e-9 of the foam's extent (round-off). A solver
+        passes the T1 length: what happens below the Plateau borders' size is not resolved.
 
     Returns
     -------
@@ -298,8 +249,9 @@ def first_crossing(
     """
     xy = mesh.xy if xy is None else np.ascontiguousarray(xy, dtype=float)
     height = mesh.height if height is None else np.ascontiguousarray(height, dtype=float)
+    vids = mesh.vertex_ids()
     if near is None:
-        near = round_off(mesh, xy)
+        near = 1e-9 * max(float(np.ptp(xy[vids], axis=0).max()) if vids.size else 1.0, 1e-300)
     f, g = first_crossing_in_faces(xy, mesh.he_origin, mesh.he_next, mesh.b_halfedge, height, float(near))
     return None if f < 0 else (int(f), int(g))
 

@@ -10,11 +10,10 @@ counts of ``foam bench cycles`` (:func:`solvers.dynamics.bench_cycles.t1_figures
 counters (steps, rejected attempts, cold fallbacks, contacts), the accepted step sizes (s; the
 smallest, its time, quantiles, the steps shorter than 1e-6 s, the smallest more than 1 ms after a
 corner of the drive), the checks: ``check()`` after every T1 and ``check(geometry=True)`` after
-every step's T1s, T2s and contacts and at every cycle's end (the T1s after which two films are
-still crossed, once the evolver resolved the crossings at the T1's vertices, are counted; a
-crossing left after the contacts is listed with its time and the pair the evolver's exact test
-finds, None if it sees none), and the gas: the largest relative change of a passive bubble's gas
-(bubbles removed by a T2 left out), the relative change of
+every step's T1s, T2s and contacts and at every cycle's end (the T1s right after which two films
+crossed, before the contacts resolved them, are counted; a crossing left after the contacts is
+listed with its time and the pair the evolver's exact test finds, None if it sees none), and the gas: the largest
+relative change of a passive bubble's gas (bubbles removed by a T2 left out), the relative change of
 the passive bubbles' total (a T2's gas goes to its neighbours) and the active bubble's gas at the
 cycles' end against its start (the drive's profile is back to 0 there). The JSON file is rewritten
 at the end of every cycle, and with ``failed`` if the run stops.
@@ -63,7 +62,7 @@ def main() -> None:
     def on_t1(ev, t):  # type: ignore[no-untyped-def]
         mesh.check()  # the combinatorial invariants: raises on a broken mesh
         checks["after_t1"] += 1
-        try:  # the evolver resolves the crossings a T1 leaves at its vertices before calling on_t1
+        try:  # a T1 may leave two films of its vertex crossed, which the contacts resolve next
             mesh.check(geometry=True)
         except TopologyError:
             checks["crossed_at_t1"] += 1

@@ -11,8 +11,7 @@ the films among its four faces are re-bent so that each keeps its area and no ot
 bubble's area moves; after a T2 the vanished bubble's gas goes to its neighbours and their films
 are re-bent to their areas plus an equal share of its area
 (:func:`solvers.dynamics.conserve.restore_areas`: a T1 moves films, not gas). Two films of one face
-that the step brought through each other (two films of a vertex: meeting again anywhere on both arcs,
-as :func:`foammesh.check.check_geometry` decides it) make
+that the step brought through each other (further than the T1 length from a vertex they share) make
 contact: the film between them flips, or two films of a vertex zip together up to their crossing
 (:mod:`solvers.dynamics.contact`), so no accepted state has crossing films. Then the
 implicit solver carries on from the new topology with its step size, order and the
@@ -138,8 +137,6 @@ class Evolver:
         self._t1_step: float | None = None  # the first step taken after the last carry (s), this segment
         self._foam: StructuredFoam | None = None
         self._foam_topology: tuple[bytes, ...] = ()
-        self._resolving = False  # inside _resolve: a contact's T1 leaves the crossings to it
-        self._pending: list[T1Event] = []  # T1s not yet reported to on_t1
 
     def _fun(self, t: float, y: np.ndarray) -> np.ndarray:
         if self.gas_at is not None:
@@ -233,62 +230,39 @@ class Evolver:
         """Two films of one face that crossed in the last step: their contact, a T1 or a zip
         (:mod:`solvers.dynamics.contact`); True if the mesh changed. A crossing neither resolves is
         counted in ``stats.crossings_left``."""
-        m, sysm = self.mesh, self.system
+        m, sysm, p = self.mesh, self.system, self.params
         nv, nf = sysm.nv, sysm.nf
         state = sysm.state() if loaded else y
-        pair = first_crossing(m, state[: 2 * nv].reshape(nv, 2), state[2 * nv : 2 * nv + nf])
-        if pair is None:
-            return False
-        if not loaded:
-            sysm.load(y)
-        return self._resolve(pair, t)
-
-    def _resolve(self, pair: tuple[int, int] | None, t: float, *, last: bool = True) -> bool:
-        """Resolve the crossing ``pair`` of the mesh and any that follow (at most 8): True if the mesh changed.
-
-        The T1s done here (and the one that called it) are reported to ``on_t1`` once no crossing is
-        left, so a callback sees the state the solver goes on from. With ``last`` (the step's final
-        contacts, not those right after one T1) a crossing left is counted in ``stats.crossings_left``."""
-        m, p = self.mesh, self.params
+        pair = first_crossing(m, state[: 2 * nv].reshape(nv, 2), state[2 * nv : 2 * nv + nf], p.t1_length)
         done = False
-        self._resolving = True
-        try:
-            for _ in range(8):
-                if pair is None:
+        for _ in range(8):
+            if pair is None:
+                return done
+            if not (loaded or done):
+                sysm.load(y)
+            film = pressed_film(m, pair, 3.0 * p.t1_length)
+            if film is not None:
+                self._flip(film, t)
+                self.stats.contact_t1s += 1
+            else:
+                faces = sorted({int(m.he_bubble[h]) for f in pair for h in (2 * f, 2 * f + 1)})
+                v = int(next(iter(set(m.he_origin[[2 * pair[0], 2 * pair[0] + 1]].tolist())
+                                  & set(m.he_origin[[2 * pair[1], 2 * pair[1] + 1]].tolist())), -1))  # fmt: skip
+                around = sorted({int(m.he_bubble[h]) for h in m.vertex(v).halfedges()}) if v >= 0 else faces
+                before = m.bubble_areas()
+                if zip_films(m, pair) is None:
                     break
-                film = pressed_film(m, pair, 3.0 * p.t1_length)
-                if film is not None:
-                    self._flip(film, t)
-                    self.stats.contact_t1s += 1
-                else:
-                    faces = sorted({int(m.he_bubble[h]) for f in pair for h in (2 * f, 2 * f + 1)})
-                    v = int(next(iter(set(m.he_origin[[2 * pair[0], 2 * pair[0] + 1]].tolist())
-                                      & set(m.he_origin[[2 * pair[1], 2 * pair[1] + 1]].tolist())), -1))  # fmt: skip
-                    around = sorted({int(m.he_bubble[h]) for h in m.vertex(v).halfedges()}) if v >= 0 else faces
-                    before = m.bubble_areas()
-                    if zip_films(m, pair) is None:
-                        break
-                    bub = [b for b in around if b < m.n_bubble_slots]
-                    restore_areas(m, bub, before[bub], within=around)
-                    self.stats.zips += 1
-                done = True
-                pair = first_crossing(m, np.nan_to_num(m.xy), m.height)
-        finally:
-            self._resolving = False
-        if pair is not None and last:
+                bub = [b for b in around if b < m.n_bubble_slots]
+                restore_areas(m, bub, before[bub], within=around)
+                self.stats.zips += 1
+            done = True
+            pair = first_crossing(m, np.nan_to_num(m.xy), m.height, p.t1_length)
+        if pair is not None:
             self.stats.crossings_left += 1
-        self._report(t)
         return done
 
-    def _report(self, t: float) -> None:
-        pending, self._pending = self._pending, []
-        if self.on_t1 is not None:
-            for ev in pending:
-                self.on_t1(ev, t)
-
     def _flip(self, f: int, t: float) -> None:
-        """T1 on film ``f`` (new chord ``t1_new_length``) with the four faces' areas restored, then the
-        crossings it left at its new vertices resolved (:meth:`_resolve`)."""
+        """T1 on film ``f`` (new chord ``t1_new_length``) with the four faces' areas restored."""
         m = self.mesh
         nb = m.n_bubble_slots
         before = m.bubble_areas()
@@ -297,9 +271,8 @@ class Evolver:
         # A T1 moves films, not gas: the four faces get their areas back from the films among them.
         restore_areas(m, faces, before[faces], within=(*ev.lost, *ev.gained))
         self.t1_count += 1
-        self._pending.append(ev)
-        if not self._resolving:
-            self._resolve(first_crossing(m, np.nan_to_num(m.xy), m.height), t, last=False)
+        if self.on_t1 is not None:
+            self.on_t1(ev, t)
 
     def _threshold_t1s(self, y: np.ndarray, t: float) -> bool:
         """Flip the films that fell below ``params.t1_length`` (T2 for a three-sided bubble's); True if any."""

@@ -11,8 +11,7 @@ import pytest
 from foamtesting import bidisperse_targets
 
 import foammesh as fm
-from foammesh.check import check_geometry
-from solvers import Params, relax
+from solvers import relax
 from solvers.dynamics.errors import SimulationError
 
 
@@ -22,10 +21,8 @@ def test_impossible_targets_in_a_pinned_container_stop_with_named_films_and_no_c
     with pytest.raises(SimulationError, match=r"(films \d+ and \d+ of .*pressed|film \d+ shrinks).*pinned") as err:
         relax(m, areas=bidisperse_targets(m))
     assert err.value.element.startswith("film ")
-    # The mesh itself, at the last accepted iterate: no crossing but within relax's margin, the T1 length,
-    # of a vertex the two films share (there two films of a pinned corner do meet again, seed 1: films 5, 23)
-    check_geometry(m, near=Params().t1_length)
-    check_geometry(err.value.last_good, near=Params().t1_length)
+    m.check(geometry=True)  # the mesh itself, at the last accepted iterate
+    err.value.last_good.check(geometry=True)
 
 
 def test_the_same_targets_in_a_free_cluster_are_met_without_crossing():

@@ -24,7 +24,7 @@ MU2_PUBLISHED = (1.2, 1.5)
 
 def analyze_coarsening(traj: Trajectory, run: Path, out: Path) -> dict[str, Any]:
     """Measure the coarsening run in ``run`` (its ``trajectory.h5``); write ``out/summary.json`` and the figures."""
-    from solvers.dynamics.coarsen import read_t2
+    from solvers.dynamics.coarsen_io import read_t2
 
     t2, run_summary = read_t2(run / "trajectory.h5")
     kappa = float(run_summary.get("kappa", float("nan")))

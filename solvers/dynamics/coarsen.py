@@ -66,6 +66,7 @@ from tqdm.auto import tqdm
 from foammesh import FoamMesh, T1Error
 from foammesh.crossings import first_crossing
 from foammesh.trajectory import Trajectory, TrajectoryWriter
+from solvers.dynamics.coarsen_io import write_t2
 from solvers.dynamics.conserve import restore_areas
 from solvers.dynamics.errors import SimulationError
 from solvers.dynamics.newton import t2_three_sided
@@ -594,26 +595,3 @@ def _faces_of_shortest_film(mesh: FoamMesh) -> np.ndarray:
     faces = [mesh.he_bubble[2 * g], mesh.he_bubble[2 * g + 1],
              mesh.he_bubble[mesh.he_next[2 * g] ^ 1], mesh.he_bubble[mesh.he_next[2 * g + 1] ^ 1]]  # fmt: skip
     return np.array([int(x) for x in faces if 0 <= x < nb], dtype=np.int64)
-
-
-def write_t2(path: Path, t2: dict[str, np.ndarray], summary: dict[str, Any]) -> None:
-    """Add the T2 log (group ``t2``) and the summary (attribute ``coarsen``, JSON) to a trajectory file."""
-    import h5py
-
-    with h5py.File(path, "a") as f:
-        if "t2" in f:
-            del f["t2"]
-        g = f.create_group("t2")
-        for k, v in t2.items():
-            g.create_dataset(k, data=v)
-        f.attrs["coarsen"] = json.dumps(summary)
-
-
-def read_t2(path: str | Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """The T2 log and the summary :func:`write_t2` stored in a trajectory file (empty if none)."""
-    import h5py
-
-    with h5py.File(path, "r") as f:
-        t2 = {k: f["t2"][k][()] for k in f["t2"]} if "t2" in f else {}
-        summary = json.loads(f.attrs["coarsen"]) if "coarsen" in f.attrs else {}
-    return t2, summary

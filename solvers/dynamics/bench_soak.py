@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 import foammesh as fm
+from solvers.dynamics.bench_cycles import RELAX_METHODS
 from solvers.dynamics.drive import RampHold
 from solvers.dynamics.params import Params
 from solvers.dynamics.relax import relax
@@ -47,7 +48,7 @@ def add_soak(subparsers: argparse._SubParsersAction) -> None:
                    help="largest relative change of the cycle-end line energy from the first cycle's")  # fmt: skip
     p.add_argument("--out", type=Path, default=None, help="run directory (default: a temporary one, removed)")
     p.add_argument("--no-resume-check", action="store_true", help="skip the resume from the middle cycle")
-    p.add_argument("--relax", choices=("newton", "continuation"), default="newton",
+    p.add_argument("--relax", choices=RELAX_METHODS, default="newton",
                    help="how the Voronoi foam is relaxed before the cycles (relax's method)")  # fmt: skip
     p.set_defaults(func=run_soak)
 

@@ -21,9 +21,10 @@ from numba import njit
 from scipy import ndimage
 from skimage.draw import polygon as draw_polygon
 
-from analysis.reconstruction.components import image_moments, label_moments
+from analysis.reconstruction.components import image_moments
 from analysis.reconstruction.frames import detect_polarity, to_grey
 from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian, square_max, square_min
+from analysis.reconstruction.markers import MAX_AREA_FLOOR, relabel, select_markers
 from analysis.reconstruction.roi import detect_roi
 from analysis.reconstruction.scale import ScaleError, block_mean, estimate_scale
 from analysis.reconstruction.thresholds import block_reduce, interior_masks, noise_grid, tophat_threshold
@@ -171,60 +172,6 @@ def _quantize(g, origin, scale, top, out):  # pragma: no cover - numba
     return out
 
 
-@njit(cache=True)
-def _remap(markers: np.ndarray, remap: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover - numba
-    """Relabel ``markers`` in place through ``remap``; returns the pixel count of each new label 0..n."""
-    count = np.zeros(n + 1)
-    for r in range(markers.shape[0]):
-        for c in range(markers.shape[1]):
-            v = remap[markers[r, c]]
-            markers[r, c] = v
-            count[v] += 1.0
-    return count
-
-
-#: A marker under 0.35 of the median marker size, more elongated than :data:`MAX_ELONGATION` (ratio of its
-#: principal standard deviations) and thinner than :data:`SLIVER_WIDTH` bubble diameters (its smaller
-#: standard deviation) lies between the two images of a doubled film: it gets no bubble where films are
-#: doubled (:data:`MIN_SLIVER_SHARE`). Small bubbles are mostly round; bubbles squeezed along a wall are
-#: thicker; small bubbles squeezed between large ones (a 1:10 bidisperse foam) are not, and are told from
-#: slivers by the frame's share of such markers alone: their shape (elongation, width in film widths)
-#: and the corner angles of their meshed cells overlap those of the development frames' slivers.
-MAX_ELONGATION = 2.5
-SLIVER_WIDTH = 0.045
-
-#: Slivers come from the optics (two images of every film, e.g. where the films meet two plates at
-#: slightly different places), so where films are doubled they are many: the rule above applies only
-#: where such markers (over the area floor) are at least this share of the markers over it. Measured:
-#: the development frames 0.17-0.19 (between the walls), 12 crops of 250x150 px 0.037-0.32 (fewest in the
-#: lower, wetter rows), at x0.5 0.065, x0.6 0.090, x2 0.098, x4 0.20; photographs rendered from relaxed
-#: foams (single films) 0 (polydisperse) and 0-0.017 (bidisperse 1:10: squeezed small bubbles, which are
-#: bubbles). The limit is about the geometric mean of 0.017 and 0.037: a margin of 1.5 each way only.
-MIN_SLIVER_SHARE = 0.025
-
-#: Largest area floor of a marker (px^2 of the working image; of the input image where it is interpolated
-#: to twice the size): a disc of 4 px. Bubbles ten times smaller than the median keep their marker: in a
-#: 1:10 bidisperse foam with 5 px films the small bubbles' interiors are 15-40 px^2, under the 1/60 of the
-#: (large) bubbles' diameter squared (32 px^2) that dropped 60 of them. On a reduced working image the
-#: floor is 12 working px^2 only where films are doubled (:data:`MIN_SLIVER_SHARE`; their fragments are
-#: 2-11 working px^2 at x2 and x4), else 12 input px^2 (at least 2 working px).
-MAX_AREA_FLOOR = 12.0
-
-
-def _shape(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Pixel count, elongation (ratio of principal standard deviations) and smaller principal standard
-    deviation (px) of each label's pixels, from their moments ``m`` (as :func:`image_moments` gives them)."""
-    cnt = np.maximum(m[0], 1.0)
-    mc, mr = m[1] / cnt, m[2] / cnt
-    vcc = m[3] / cnt - mc**2 + 1.0 / 12
-    vrr = m[4] / cnt - mr**2 + 1.0 / 12
-    vrc = m[5] / cnt - mr * mc
-    tr, det = vrr + vcc, vrr * vcc - vrc**2
-    disc = np.sqrt(np.maximum(tr * tr / 4 - det, 0.0))
-    lo = np.sqrt(np.maximum(tr / 2 - disc, 1e-12))
-    return m[0], np.sqrt(tr / 2 + disc) / lo, lo
-
-
 def working_factor(bubble_diameter: float) -> int:
     """Block size of the working image: bubbles larger than 48 px are segmented at about 32 px per diameter."""
     return 1 if bubble_diameter <= 48.0 else max(1, int(round(bubble_diameter / 32.0)))
@@ -305,11 +252,14 @@ def segment(
         width plus one); None turns the top-hat off.
     min_area, min_area_fraction : float
         Bubble interiors smaller than ``min_area`` (px^2; "auto" is 1/60 of a bubble diameter
-        squared, at most :data:`MAX_AREA_FLOOR` px^2 of the working image) or than ``min_area_fraction``
-        of the median interior are noise (specks) and get no bubble of their own. Neither do
-        small, elongated, thin markers (slivers between two images of one film) in a frame where
-        they are at least :data:`MIN_SLIVER_SHARE` of the markers (``stats["n_slivers"]``,
-        ``stats["sliver_share"]``); elsewhere they are squeezed small bubbles and are kept.
+        squared, at most :data:`~analysis.reconstruction.markers.MAX_AREA_FLOOR` px^2 of the
+        working image) or than ``min_area_fraction`` of the median interior are noise (specks) and
+        get no bubble of their own. Neither do small, elongated, thin markers (slivers between two
+        images of one film) in a frame where they are at least
+        :data:`~analysis.reconstruction.markers.MIN_SLIVER_SHARE` of the markers
+        (``stats["n_slivers"]``, ``stats["sliver_share"]``); elsewhere they are squeezed small
+        bubbles and are kept, and the bright ridges between two films that the top-hat took for
+        film are interior too (``stats["n_ridge_px"]``, :func:`~analysis.reconstruction.markers.select_markers`).
     max_area_factor : float
         Regions larger than this times the median bubble area are flagged ``oversize`` (liquid, the
         space around a cluster); bubbles ten times the median are kept.
@@ -322,7 +272,6 @@ def segment(
         For a uniform or empty image, an empty region of interest, or no bubble found.
     """
     t_in = time.process_time()
-    n_sliver, sliver_share = 0, 0.0
     grey = to_grey(image, dtype=np.float32)  # a new array, inverted in place for bright films
     grey_shape = grey.shape
     if grey.ndim != 2 or min(grey.shape) < 8:
@@ -407,37 +356,15 @@ def segment(
         del q16
         th = float(np.median(tophat_threshold(sig)))
     # interiors; the films' share at half their local depth tells thin films (a foam) from liquid between bubbles
-    interior, half = interior_masks(g, mask_w, d_w, (sig, nb), hat, step)
+    interior, half, ridge = interior_masks(g, mask_w, d_w, (sig, nb), hat, step, int(np.ceil(w_w)) + 1)
     del hat
     # the area floor: 1/60 of a bubble diameter squared, but never above MAX_AREA_FLOOR input pixels' worth
     floor = _auto(min_area, min(d_w * d_w / 60.0, MAX_AREA_FLOOR * max(1.0, 1.0 / px) ** 2), px * px) or 0.0
-    markers, n, mom, _ = label_moments(interior)  # 4-connected, numbered as scipy.ndimage.label does
-    if n:
-        sizes, e, w = _shape(mom)  # pixel counts; elongation and width of the slivers test below
-        big = sizes[1:][sizes[1:] >= floor]
-        least = min_area_fraction * float(np.median(big)) if big.size else 0.0
-        floor = max(floor, least)
-        keep = sizes >= floor
-        # slivers between the two images of a doubled film: small, elongated and thin markers
-        small = sizes < 0.35 * float(np.median(big)) if big.size else np.zeros(n + 1, dtype=bool)
-        sliver = small & keep & (e > MAX_ELONGATION) & (w < SLIVER_WIDTH * d_w)
-        sliver[0] = False
-        n_sliver = int(sliver.sum())
-        sliver_share = n_sliver / max(1, int(keep[1:].sum()))
-        if sliver_share >= MIN_SLIVER_SHARE:  # doubled films: the slivers get no bubble
-            keep &= ~sliver
-        else:  # single films: these are squeezed small bubbles
-            n_sliver = 0
-            if px > 1 and isinstance(min_area, str):
-                # and no fragments of doubled films for a floor of MAX_AREA_FLOOR working px to drop: the floor
-                # is MAX_AREA_FLOOR input px (small bubbles of a bidisperse foam, resized x2: 3-11 working px)
-                floor = max(min(d_w * d_w / 60.0, max(MAX_AREA_FLOOR / (px * px), 2.0)), least)
-                keep = sizes >= floor
-        keep[0] = False
-        remap = np.zeros(n + 1, dtype=np.int32)
-        remap[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
-        n = int(keep.sum())
-        _remap(markers, remap, n)
+    markers, n, picked = select_markers(
+        interior, ridge, d_w, px, floor, auto_floor=isinstance(min_area, str), min_area_fraction=min_area_fraction
+    )
+    del ridge
+    floor = picked["floor"]
     if n == 0:
         raise SegmentationError(f"no bubble found (no bright region of at least {floor * px * px:g} px inside films)")
     # flooding levels, films high
@@ -455,7 +382,7 @@ def segment(
         remap = np.zeros(n + 1, dtype=np.int32)
         remap[present] = np.arange(1, int(present.sum()) + 1, dtype=np.int32)
         n = int(present.sum())
-        _remap(markers, remap, n)
+        relabel(markers, remap, n)
     if f > 1:
         levels = _upsample_levels(levels, f, g_full.shape)
         markers = _upsample_markers(markers, f, g_full.shape)
@@ -505,8 +432,9 @@ def segment(
         "n_oversize": int(oversize.sum()),
         "median_area": med,
         "off_film_distance": k,
-        "n_slivers": n_sliver,
-        "sliver_share": sliver_share,
+        "n_slivers": picked["n_slivers"],
+        "sliver_share": picked["sliver_share"],
+        "n_ridge_px": picked["n_ridge_px"],
         # CPU s of this process (one core): the scale estimate, the foam region, the rest
         "cpu_s": {"scale": t1 - t0, "region": t2 - t1, "segment": time.process_time() - t2 + t0 - t_in},
     }

@@ -310,10 +310,46 @@ def _film_ridge(hat, r, c, offs, cut):  # pragma: no cover - numba
 
 
 @njit(cache=True)
-def _decide(g, mask, hat, step, hi, lo, be, hmax, sig, bn, contrast, use_hat, offs):  # pragma: no cover - numba
+def _both_sides(g, r, c, dr, dc, n, level, up):  # pragma: no cover - numba
+    """Whether, from pixel (r, c), the image passes below ``level`` (or above it, ``up``) within ``n`` steps
+    of (``dr``, ``dc``) on both sides."""
+    rows, cols = g.shape
+    for sgn in (1, -1):
+        hit = False
+        for k in range(1, n + 1):
+            rr, cc = r + sgn * k * dr, c + sgn * k * dc
+            if rr < 0 or rr >= rows or cc < 0 or cc >= cols:
+                break
+            if (g[rr, cc] > level) if up else (g[rr, cc] < level):
+                hit = True
+                break
+        if not hit:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _bright_ridge(g, r, c, reach, drop, rise):  # pragma: no cover - numba
+    """Whether pixel (r, c) is a bright ridge: along one of four directions (rows, columns, diagonals) the
+    image falls by more than ``drop`` within ``reach`` px (diagonal steps count sqrt 2) on both sides,
+    and along none does it rise by more than ``rise`` on both sides (a saddle: a film's pixel brighter
+    than its neighbours along the film, as a diagonal 1 px film reduced by block means gives)."""
+    found = False
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        n = reach if dr == 0 or dc == 0 else max(1, int(reach / 1.4142135 + 0.5))
+        if _both_sides(g, r, c, dr, dc, n, g[r, c] + rise, True):
+            return False
+        found = found or _both_sides(g, r, c, dr, dc, n, g[r, c] - drop, False)
+    return found
+
+
+@njit(cache=True)
+def _decide(g, mask, hat, step, hi, lo, be, hmax, sig, bn, contrast, use_hat, offs, reach):  # pragma: no cover - numba
     rows, cols = g.shape
     interior = np.empty((rows, cols), np.bool_)
     half = np.empty((rows, cols), np.bool_)
+    ridge = np.zeros((rows, cols), np.bool_)
+    four = np.float32(4.0)
     q, six, eight = np.float32(0.25), np.float32(6.0), np.float32(8.0)
     hf, eps, floor = np.float32(0.5), np.float32(1e-6), np.float32(MIN_FILM_CONTRAST)
     sus, cut, deep = np.float32(LINE_SUSPECT), np.float32(LINE_CUT), np.float32(LINE_DEPTH)
@@ -333,10 +369,13 @@ def _decide(g, mask, hat, step, hi, lo, be, hmax, sig, bn, contrast, use_hat, of
                     inside = not _film_ridge(hat, r, c, offs, max(cut * nz, floor, deep * hmax[re, ce[c]]) / step)
                 interior[r, c] = inside
                 half[r, c] = hv < hf * hmax[re, ce[c]]
+                if not inside and reach > 0:
+                    drop = max(q * (h - lw), four * nz)
+                    ridge[r, c] = _bright_ridge(g, r, c, reach, drop, max(four * nz, hf * drop))
             else:
                 interior[r, c] = bright
                 half[r, c] = bright
-    return interior, half
+    return interior, half, ridge
 
 
 def interior_masks(
@@ -346,7 +385,8 @@ def interior_masks(
     noise: tuple[np.ndarray, int],
     hat: np.ndarray | None = None,
     step: float = 1.0,
-) -> tuple[np.ndarray, np.ndarray]:
+    reach: int = 0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Bubble interior and "bright at half the local film depth" masks of the smoothed image ``g``.
 
     Parameters
@@ -361,16 +401,27 @@ def interior_masks(
         Noise grid of :func:`noise_grid` (already floored).
     hat : (rows, cols) uint16, optional
         Black top-hat at the film scale in units of ``step`` grey levels; None for none.
+    step : float
+        Grey levels per unit of ``hat``.
+    reach : int
+        Distance (px of ``g``) within which a bright ridge's two films lie (about a film width);
+        0 finds no ridges.
 
     Returns
     -------
-    interior, half : (rows, cols) bool
+    interior, half, ridge : (rows, cols) bool
         ``interior``: brighter than a quarter of the way from the local dark level to the local bright one
         (or anywhere with no film within ``window``: local range under six noise levels or
         :data:`MIN_CONTRAST` of the median local bright level), a top-hat under eight local noise
         levels (at least :data:`MIN_FILM_CONTRAST`) and not on the centre line of a faint film found by
         its mean top-hat along short segments (:data:`LINE_CUT`); ``half``: bright and a top-hat under half its local
-        maximum (the films' share at half their local depth).
+        maximum (the films' share at half their local depth); ``ridge``: bright, failing the top-hat test,
+        and a bright ridge between two films (:func:`_bright_ridge`): the image falls by a quarter of the
+        local range (at least four noise levels) within ``reach`` on both sides along one direction, as in
+        the ~3 px gap a small bubble squeezed between two larger ones leaves between its 5 px films (whose
+        top-hat at the film scale is the gap's whole depth), and along no direction does it rise by half
+        that on both sides. A film's core (a valley), flanks (a slope) and its pixels brighter than
+        their neighbours along it (a saddle) never pass.
     """
     hi, lo, be = extreme_grid(g, window)
     contrast = np.float32(MIN_CONTRAST * float(np.median(hi)))
@@ -381,7 +432,7 @@ def interior_masks(
     return _decide(
         np.ascontiguousarray(g, dtype=np.float32), np.ascontiguousarray(mask), hat_a, np.float32(step), hi, lo,
         be, (hmax.astype(np.float32) * np.float32(step)) if use else hi, sig.astype(np.float32), bn, contrast, use,
-        line_offsets(line_length(window)) if use else np.zeros((0, 0, 2), np.int64),
+        line_offsets(line_length(window)) if use else np.zeros((0, 0, 2), np.int64), int(reach),
     )  # fmt: skip
 
 

@@ -27,7 +27,7 @@ def _masks(depth, degrees, seed=3):
     g = gaussian(raw, 1.0)
     step = float(g.max()) / 60000.0
     hat = black_tophat(np.clip(g / step, 0, 65535).astype(np.uint16), 11)
-    interior, _ = interior_masks(g, np.ones(g.shape, bool), WINDOW, (sig, nb), hat, step)
+    interior, _, _ = interior_masks(g, np.ones(g.shape, bool), WINDOW, (sig, nb), hat, step)
     # the cut alone, as the module docstring states it: brighter than a quarter of the local range (where
     # it exceeds six noise levels) and a top-hat under eight noise levels
     per_px = np.repeat(np.repeat(sig, nb, 0), nb, 1)[:SIZE, :SIZE]

@@ -90,13 +90,7 @@ def test_the_frame_holds_every_film():
 
 @pytest.mark.parametrize(
     "key",
-    _params(
-        {
-            "bi-w5": "measured: 116/120 true bubbles found once (118 mesh bubbles): one squeezed small bubble "
-            "has no interior pixel (its ~3 px gap between 5 px films is filled by the film-scale top-hat), "
-            "the other an 11 px^2 diagonal marker, under the 12 px^2 floor",
-        }
-    ),
+    _params({}),
 )
 def test_at_least_99_percent_of_whole_bubbles_found_once(key, synthetic_scores):
     mesh, s = _case(key, synthetic_scores)

@@ -1,0 +1,163 @@
+"""Which connected interiors of a segmentation become a bubble's marker (one bubble each).
+
+:func:`analysis.reconstruction.segment.segment` floods from these markers. The interiors
+(:func:`analysis.reconstruction.thresholds.interior_masks`) are cut into 4-connected pieces; a
+piece gets no bubble when it is a speck (under the area floor), or a sliver between the two
+images of a doubled film in a frame whose films are doubled. Where the films are single, the
+bright ridges that the film-scale top-hat takes for film (the narrow gap a small bubble squeezed
+between larger ones leaves between its films) are added to the interiors first.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from analysis.reconstruction.components import label_moments
+
+#: A marker under 0.35 of the median marker size, more elongated than :data:`MAX_ELONGATION` (ratio of its
+#: principal standard deviations) and thinner than :data:`SLIVER_WIDTH` bubble diameters (its smaller
+#: standard deviation) lies between the two images of a doubled film: it gets no bubble where films are
+#: doubled (:data:`MIN_SLIVER_SHARE`). Small bubbles are mostly round; bubbles squeezed along a wall are
+#: thicker; small bubbles squeezed between large ones (a 1:10 bidisperse foam) are not, and are told from
+#: slivers by the frame's share of such markers alone: their shape (elongation, width in film widths)
+#: and the corner angles of their meshed cells overlap those of the development frames' slivers.
+MAX_ELONGATION = 2.5
+SLIVER_WIDTH = 0.045
+
+#: Slivers come from the optics (two images of every film, e.g. where the films meet two plates at
+#: slightly different places), so where films are doubled they are many: the rule above applies only
+#: where such markers (over the area floor) are at least this share of the markers over it. Measured: the
+#: development frames 0.17-0.19 (between the walls), 12 crops of 250x150 px 0.037-0.32 (fewest in the
+#: lower, wetter rows), at x0.5 0.065, x0.6 0.090, x2 0.098, x4 0.20; photographs rendered from relaxed
+#: foams (single films) 0 (polydisperse) and 0-0.017 (bidisperse 1:10: squeezed small bubbles, which are
+#: bubbles). The limit is about the geometric mean of 0.017 and 0.037: a margin of 1.5 each way only.
+MIN_SLIVER_SHARE = 0.025
+
+#: Largest area floor of a marker (px^2 of the working image; of the input image where it is interpolated
+#: to twice the size): a disc of 4 px. Bubbles ten times smaller than the median keep their marker: in a
+#: 1:10 bidisperse foam with 5 px films the small bubbles' interiors are 15-40 px^2, under the 1/60 of the
+#: (large) bubbles' diameter squared (32 px^2) that dropped 60 of them. On a reduced working image the
+#: floor is 12 working px^2 only where films are doubled (:data:`MIN_SLIVER_SHARE`; their fragments are
+#: 2-11 working px^2 at x2 and x4), else 12 input px^2 (at least 2 working px).
+MAX_AREA_FLOOR = 12.0
+
+
+def shape_moments(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pixel count, elongation and smaller principal standard deviation of labelled pixel sets.
+
+    Parameters
+    ----------
+    m : (6, n + 1) float
+        Pixel count and sums of x, y, x^2, y^2, x y of each label (as
+        :func:`analysis.reconstruction.components.image_moments` gives them).
+
+    Returns
+    -------
+    count, elongation, width : (n + 1,) float
+        Pixels; ratio of the principal standard deviations (>= 1); the smaller one (px).
+    """
+    cnt = np.maximum(m[0], 1.0)
+    mc, mr = m[1] / cnt, m[2] / cnt
+    vcc = m[3] / cnt - mc**2 + 1.0 / 12
+    vrr = m[4] / cnt - mr**2 + 1.0 / 12
+    vrc = m[5] / cnt - mr * mc
+    tr, det = vrr + vcc, vrr * vcc - vrc**2
+    disc = np.sqrt(np.maximum(tr * tr / 4 - det, 0.0))
+    lo = np.sqrt(np.maximum(tr / 2 - disc, 1e-12))
+    return m[0], np.sqrt(tr / 2 + disc) / lo, lo
+
+
+@njit(cache=True)
+def relabel(markers: np.ndarray, remap: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover - numba
+    """Relabel ``markers`` in place through ``remap``; returns the pixel count of each new label 0..n."""
+    count = np.zeros(n + 1)
+    for r in range(markers.shape[0]):
+        for c in range(markers.shape[1]):
+            v = remap[markers[r, c]]
+            markers[r, c] = v
+            count[v] += 1.0
+    return count
+
+
+def _choose(
+    interior: np.ndarray, d_w: float, floor: float, least_fraction: float
+) -> tuple[np.ndarray, int, np.ndarray, np.ndarray, np.ndarray, float, float]:
+    """Label ``interior``; its pieces' sizes, the kept ones (over the floor), the slivers among them, the
+    specks' floor from ``least_fraction`` and the slivers' share."""
+    markers, n, mom, _ = label_moments(interior)  # 4-connected, numbered as scipy.ndimage.label does
+    if n == 0:
+        return markers, 0, np.zeros(1), np.zeros(1, bool), np.zeros(1, bool), floor, 0.0
+    sizes, e, w = shape_moments(mom)
+    big = sizes[1:][sizes[1:] >= floor]
+    least = least_fraction * float(np.median(big)) if big.size else 0.0
+    keep = sizes >= max(floor, least)
+    small = sizes < 0.35 * float(np.median(big)) if big.size else np.zeros(n + 1, dtype=bool)
+    sliver = small & keep & (e > MAX_ELONGATION) & (w < SLIVER_WIDTH * d_w)
+    sliver[0] = keep[0] = False
+    return markers, n, sizes, keep, sliver, least, int(sliver.sum()) / max(1, int(keep[1:].sum()))
+
+
+def select_markers(
+    interior: np.ndarray,
+    ridge: np.ndarray | None,
+    d_w: float,
+    px: float,
+    floor: float,
+    *,
+    auto_floor: bool = True,
+    min_area_fraction: float = 0.01,
+) -> tuple[np.ndarray, int, dict[str, float]]:
+    """Markers of the bubbles (labels 1..n, 0 elsewhere) from the interior pixels of a working image.
+
+    Parameters
+    ----------
+    interior : (rows, cols) bool
+        Interior pixels.
+    ridge : (rows, cols) bool, optional
+        Bright ridges the top-hat took for film; added to ``interior`` where the films are single
+        (the sliver share under :data:`MIN_SLIVER_SHARE`), then the pieces are cut again.
+    d_w : float
+        Bubble diameter (working px).
+    px : float
+        Input px per working px.
+    floor : float
+        Area floor (working px^2).
+    auto_floor : bool
+        The floor is the automatic one (on a reduced image with single films it becomes
+        :data:`MAX_AREA_FLOOR` input px^2).
+    min_area_fraction : float
+        Pieces under this share of the median piece over the floor are specks too.
+
+    Returns
+    -------
+    markers : (rows, cols) int32
+        The markers, numbered 1..n.
+    n : int
+        Their number.
+    info : dict
+        ``floor`` (working px^2), ``n_slivers`` (dropped), ``sliver_share``, ``n_ridge_px`` (ridge pixels added).
+    """
+    markers, n, sizes, keep, sliver, least, share = _choose(interior, d_w, floor, min_area_fraction)
+    n_sliver, n_ridge = int(sliver.sum()), 0
+    if n and share >= MIN_SLIVER_SHARE:  # doubled films: the slivers get no bubble
+        keep &= ~sliver
+        floor = max(floor, least)
+    elif n:  # single films: these are squeezed small bubbles
+        n_sliver = 0
+        if ridge is not None and ridge.any():
+            n_ridge = int(np.count_nonzero(ridge & ~interior))
+            markers, n, sizes, keep, _, least, _ = _choose(interior | ridge, d_w, floor, min_area_fraction)
+        floor = max(floor, least)
+        if px > 1 and auto_floor:
+            # and no fragments of doubled films for a floor of MAX_AREA_FLOOR working px to drop: the floor
+            # is MAX_AREA_FLOOR input px (small bubbles of a bidisperse foam, resized x2: 3-11 working px)
+            floor = max(min(d_w * d_w / 60.0, max(MAX_AREA_FLOOR / (px * px), 2.0)), least)
+            keep = sizes >= floor
+            keep[0] = False
+    if n:
+        remap = np.zeros(n + 1, dtype=np.int32)
+        remap[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
+        n = int(keep.sum())
+        relabel(markers, remap, n)
+    return markers, n, {"floor": floor, "n_slivers": n_sliver, "sliver_share": share, "n_ridge_px": n_ridge}

@@ -42,6 +42,16 @@ MIN_SLIVER_SHARE = 0.025
 #: 2-11 working px^2 at x2 and x4), else 12 input px^2 (at least 2 working px).
 MAX_AREA_FLOOR = 12.0
 
+#: Area floor of a marker (px^2 of the working image) where films are single (the sliver share under
+#: :data:`MIN_SLIVER_SHARE`), when it is automatic: a 2x2 block. :data:`MAX_AREA_FLOOR` is set by the
+#: fragments of doubled films (2-11 px^2), which single films do not make; the interiors of the smallest
+#: bubbles are not much larger than it. Measured on photographs rendered from relaxed foams (films
+#: 1.2-6 px, 20-68 px per bubble, x0.5-x4, rotated): no marker over this floor lies outside a true bubble
+#: of its own (no frame gains a bubble), while a 1:10 bidisperse foam at 26 px per bubble (small bubbles
+#: 8.5 px across) has a squeezed small bubble whose interior is 10 px^2 (118 -> 120 of 120 found), and
+#: resized x0.5 (small bubbles 4.2 px across, markers on the doubled image) 93 -> 112 of 120.
+SINGLE_FILM_FLOOR = 4.0
+
 
 def shape_moments(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pixel count, elongation and smaller principal standard deviation of labelled pixel sets.
@@ -124,8 +134,8 @@ def select_markers(
     floor : float
         Area floor (working px^2).
     auto_floor : bool
-        The floor is the automatic one (on a reduced image with single films it becomes
-        :data:`MAX_AREA_FLOOR` input px^2).
+        The floor is the automatic one: with single films it becomes at most :data:`SINGLE_FILM_FLOOR`
+        (on a reduced image at most :data:`MAX_AREA_FLOOR` input px^2 too).
     min_area_fraction : float
         Pieces under this share of the median piece over the floor are specks too.
 
@@ -148,13 +158,13 @@ def select_markers(
         if ridge is not None and ridge.any():
             n_ridge = int(np.count_nonzero(ridge & ~interior))
             markers, n, sizes, keep, _, least, _ = _choose(interior | ridge, d_w, floor, min_area_fraction)
-        floor = max(floor, least)
-        if px > 1 and auto_floor:
-            # and no fragments of doubled films for a floor of MAX_AREA_FLOOR working px to drop: the floor
-            # is MAX_AREA_FLOOR input px (small bubbles of a bidisperse foam, resized x2: 3-11 working px)
-            floor = max(min(d_w * d_w / 60.0, max(MAX_AREA_FLOOR / (px * px), 2.0)), least)
-            keep = sizes >= floor
+        if auto_floor:
+            # no fragments of doubled films to drop, only specks of noise: at most SINGLE_FILM_FLOOR working
+            # px^2, and MAX_AREA_FLOOR input px^2 on a reduced image (at least 2 working px)
+            floor = min(floor, SINGLE_FILM_FLOOR, max(MAX_AREA_FLOOR / (px * px), 2.0) if px > 1 else np.inf)
+            keep = sizes >= max(floor, least)
             keep[0] = False
+        floor = max(floor, least)
     if n:
         remap = np.zeros(n + 1, dtype=np.int32)
         remap[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)

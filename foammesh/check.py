@@ -16,7 +16,9 @@ is raised as a :class:`TopologyError` naming the element):
 9. bubbles have at least two sides.
 
 Geometric invariants (``geometry=True``): every bubble area is positive and
-no two films cross (arcs sampled finely, shapely's STR tree).
+no two films cross: two films of one vertex if their arcs meet again (exact, outside a margin
+``near`` around the vertex, see :func:`check_geometry`), any other two by their sampled arcs
+(shapely's STR tree).
 """
 
 from __future__ import annotations
@@ -48,11 +50,12 @@ _MESSAGES = {
 }
 
 
-def check(mesh: FoamMesh, geometry: bool = False) -> None:
+def check(mesh: FoamMesh, geometry: bool = False, near: float | None = None) -> None:
     """Raise :class:`TopologyError` naming the first broken invariant of ``mesh``.
 
     See the module docstring for the list. ``geometry=True`` adds positive
-    areas and no crossing films.
+    areas and no crossing films (:func:`check_geometry`, with its margin ``near``
+    around a vertex two films share, in mesh units; default round-off).
     """
     nv = mesh.xy.shape[0]
     nh = mesh.he_origin.shape[0]
@@ -124,17 +127,53 @@ def check(mesh: FoamMesh, geometry: bool = False) -> None:
         raise TopologyError(f"bubble {bad[0]}: only {sides[bad[0]]} side")
 
     if geometry:
-        check_geometry(mesh)
+        check_geometry(mesh, near=near)
 
 
-def check_geometry(mesh: FoamMesh, points_per_film: int = 24) -> None:
-    """Raise :class:`TopologyError` for a non-positive bubble area or crossing films."""
+def check_geometry(mesh: FoamMesh, points_per_film: int = 24, near: float | None = None) -> None:
+    """Raise :class:`TopologyError` for a non-positive bubble area or crossing films.
+
+    Two films that share a vertex cross when their arcs meet again on both films, farther than
+    ``near`` from that vertex (in both coordinates): decided exactly, circle against circle
+    (:func:`foammesh.crossings.crossings_at_vertices`, the solvers' test), since two polylines
+    from one vertex miss a second meeting nearer to it than their first samples and may meet where
+    two nearly tangent arcs do not. Every other pair of films is compared on arcs sampled at
+    ``points_per_film`` points (shapely's STR tree).
+
+    Parameters
+    ----------
+    mesh : FoamMesh
+        The foam.
+    points_per_film : int
+        Samples per film of the pairs that share no vertex.
+    near : float, optional
+        Margin (mesh units) around a shared vertex inside which a second meeting of its films is
+        not a crossing. Default: round-off, 1e-9 of the foam's extent (the arcs as drawn). A state
+        of the dynamics is checked with the solver's T1 length (``Params.t1_length``), the size of
+        the Plateau border the vertex stands for: the model's films are arcs meeting at a point,
+        but a real film ends at the border's liquid, a T1 length from the vertex, and the
+        dynamics resolve nothing smaller (a film shorter than that flips). Two films of a vertex
+        that meet again within that distance enclose a wedge of gas thinner than the border,
+        which the border's liquid fills: the films touch inside the border, they do not cross.
+        The evolver's contacts (:mod:`solvers.dynamics.contact`) act on meetings beyond it.
+
+    Raises
+    ------
+    TopologyError
+        Naming the bubble of non-positive area or the two crossing films.
+    """
     import shapely
+
+    from .crossings import crossings_at_vertices, round_off
 
     areas = mesh.bubble_areas()
     bad = np.flatnonzero(np.isfinite(areas) & (areas <= 0))
     if bad.size:
         raise TopologyError(f"bubble {bad[0]}: area {areas[bad[0]]:.6g} is not positive")
+    margin = round_off(mesh) if near is None else float(near)
+    at_v = crossings_at_vertices(mesh.xy, mesh.he_origin, mesh.he_next, mesh.v_halfedge, mesh.height, margin)
+    if at_v.shape[0]:
+        raise TopologyError(f"films {at_v[0, 0]} and {at_v[0, 1]} cross")
     fids = mesh.film_ids()
     pts = mesh.sample_films(points_per_film)[fids]
     lines = shapely.linestrings(pts)
@@ -143,16 +182,7 @@ def check_geometry(mesh: FoamMesh, points_per_film: int = 24) -> None:
     keep = left < right
     left, right = left[keep], right[keep]
     ends = mesh.he_origin.reshape(-1, 2)[fids]
-    scale = max(float(np.ptp(mesh.xy[mesh.vertex_ids()], axis=0).max()), 1e-300)
     for i, j in zip(left, right, strict=True):
-        shared = set(ends[i].tolist()) & set(ends[j].tolist())
-        inter = shapely.intersection(lines[i], lines[j])
-        if shared:
-            # Films meeting at a vertex touch there and nowhere else. Every point of the intersection is
-            # compared (not a geometric difference: two collinear films meeting end to end intersect in a
-            # zero-length segment, which shapely's difference keeps).
-            xy_int = shapely.get_coordinates(inter)
-            gap = np.linalg.norm(xy_int[:, None, :] - mesh.xy[sorted(shared)][None, :, :], axis=2).min(axis=1)
-            if np.all(gap <= 1e-9 * scale):
-                continue
+        if set(ends[i].tolist()) & set(ends[j].tolist()):
+            continue  # decided exactly above
         raise TopologyError(f"films {fids[i]} and {fids[j]} cross")

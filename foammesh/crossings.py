@@ -10,8 +10,9 @@ that lies on both arcs and is not a vertex the two films share.
 Only films of one face (a bubble or the outside) are compared. That is enough
 for a motion that starts from a valid foam: when two films first touch, the thin
 region between them next to the contact is one face, and both films bound it.
-:func:`foammesh.check.check_geometry` (shapely, every pair, sampled arcs) remains
-the independent, exhaustive test; this one serves the solvers, which must reject a
+:func:`foammesh.check.check_geometry` (every pair: films of one vertex by
+:func:`crossings_at_vertices`, the others by shapely on sampled arcs) remains
+the exhaustive test; this one serves the solvers, which must reject a
 trial step that would tangle the foam (about 2 ms per 10^4 bubbles).
 """
 
@@ -223,6 +224,63 @@ def first_crossing_in_faces(xy, he_origin, he_next, b_halfedge, height, near):
     return -1, -1
 
 
+@njit(cache=True)
+def crossings_at_vertices(xy, he_origin, he_next, v_halfedge, height, near):
+    """Every pair of films that share a vertex and meet again on both arcs, as an ``(n, 2)`` array.
+
+    The films around each live vertex (its fan, ``h -> next[twin(h)]``) are compared pair by pair,
+    exactly (circle against circle, see the module docstring); a meeting within ``near`` (mesh
+    units, in both coordinates) of the shared vertex does not count. Every such pair also bounds
+    one face, so :func:`first_crossing_in_faces` with the same ``near`` finds them too.
+    """
+    nf = height.shape[0]
+    found = []
+    fan = np.empty(64, dtype=np.int64)
+    for v in range(v_halfedge.shape[0]):
+        h0 = v_halfedge[v]
+        if h0 < 0:
+            continue
+        n = 0
+        h = h0
+        while n < fan.shape[0]:
+            fan[n] = h >> 1
+            n += 1
+            h = he_next[h ^ 1]
+            if h == h0:
+                break
+        for i in range(n):
+            for j in range(i + 1, n):
+                fi, fj = fan[i], fan[j]
+                if fi == fj or fi >= nf or fj >= nf:
+                    continue
+                if _cross(_film_geometry(xy, he_origin, height, fi), _film_geometry(xy, he_origin, height, fj), near):
+                    found.append((min(fi, fj), max(fi, fj)))
+    res = np.empty((len(found), 2), dtype=np.int64)
+    for k in range(len(found)):
+        res[k, 0], res[k, 1] = found[k]
+    return res
+
+
+def round_off(mesh: FoamMesh, xy: np.ndarray | None = None) -> float:
+    """The distance (mesh units) below which two points are one: 1e-9 of the foam's extent.
+
+    Parameters
+    ----------
+    mesh : FoamMesh
+        The foam.
+    xy : ndarray, optional
+        Vertex positions ``(nv, 2)`` to measure instead of the mesh's own.
+
+    Returns
+    -------
+    float
+        1e-9 times the larger side of the live vertices' bounding box (1e-9 for an empty mesh).
+    """
+    xy = mesh.xy if xy is None else xy
+    vids = mesh.vertex_ids()
+    return 1e-9 * max(float(np.ptp(xy[vids], axis=0).max()) if vids.size else 1.0, 1e-300)
+
+
 def first_crossing(
     mesh: FoamMesh, xy: np.ndarray | None = None, height: np.ndarray | None = None, near: float | None = None
 ) -> tuple[int, int] | None:
@@ -238,8 +296,10 @@ def first_crossing(
         mesh's length unit.
     near : float, optional
         Meetings of two films within this distance (mesh units) of a vertex they
-        share do not count; default 1e-9 of the foam's extent (round-off). A solver
-        passes the T1 length: what happens below the Plateau borders' size is not resolved.
+        share do not count (in both coordinates); default :func:`round_off`. A solver
+        passes the T1 length: two films of a vertex that meet again nearer to it than the
+        Plateau border's size touch inside the border and do not cross
+        (:func:`foammesh.check.check_geometry`).
 
     Returns
     -------
@@ -249,9 +309,8 @@ def first_crossing(
     """
     xy = mesh.xy if xy is None else np.ascontiguousarray(xy, dtype=float)
     height = mesh.height if height is None else np.ascontiguousarray(height, dtype=float)
-    vids = mesh.vertex_ids()
     if near is None:
-        near = 1e-9 * max(float(np.ptp(xy[vids], axis=0).max()) if vids.size else 1.0, 1e-300)
+        near = round_off(mesh, xy)
     f, g = first_crossing_in_faces(xy, mesh.he_origin, mesh.he_next, mesh.b_halfedge, height, float(near))
     return None if f < 0 else (int(f), int(g))
 

@@ -511,13 +511,15 @@ class FoamMesh:
         return i
 
     # -------------------------------------------------------------- topology
-    def check(self, geometry: bool = False) -> None:
+    def check(self, geometry: bool = False, near: float | None = None) -> None:
         """Raise :class:`TopologyError` naming the first broken invariant.
 
         With ``geometry=True`` also check positive bubble areas and that no
-        two films cross (shapely). See :func:`foammesh.check.check`.
+        two films cross, a second meeting of two films within ``near`` (mesh
+        units; default round-off) of a vertex they share excepted. See
+        :func:`foammesh.check.check` and :func:`foammesh.check.check_geometry`.
         """
-        _check(self, geometry=geometry)
+        _check(self, geometry=geometry, near=near)
 
     def can_t1(self, film: int) -> bool:
         """Whether :meth:`t1` would accept ``film`` (boundary films of a free cluster included)."""

@@ -9,8 +9,10 @@ through the paper's ramp-hold protocol (32 s cycles, 8 s ramps) and writes one J
 counts of ``foam bench cycles`` (:func:`solvers.dynamics.bench_cycles.t1_figures`), the solver's
 counters (steps, rejected attempts, cold fallbacks, contacts), the accepted step sizes (s; the
 smallest, its time, quantiles, the steps shorter than 1e-6 s, the smallest more than 1 ms after a
-corner of the drive), the checks: ``check()`` after every T1 and ``check(geometry=True)`` after
-every step's T1s, T2s and contacts and at every cycle's end (the T1s right after which two films
+corner of the drive), the checks: ``check()`` after every T1 and ``check(geometry=True)`` (with the
+margin of the dynamics, the T1 length, around a vertex two films share: no films crossed outside the
+Plateau borders, :func:`foammesh.check.check_geometry`) after every step's T1s, T2s and contacts and
+at every cycle's end (the T1s right after which two films
 crossed, before the contacts resolved them, are counted; a crossing left after the contacts is
 listed with its time and the pair the evolver's exact test finds, None if it sees none), and the gas: the largest
 relative change of a passive bubble's gas (bubbles removed by a T2 left out), the relative change of
@@ -63,7 +65,7 @@ def main() -> None:
         mesh.check()  # the combinatorial invariants: raises on a broken mesh
         checks["after_t1"] += 1
         try:  # a T1 may leave two films of its vertex crossed, which the contacts resolve next
-            mesh.check(geometry=True)
+            mesh.check(geometry=True, near=sim.params.t1_length)
         except TopologyError:
             checks["crossed_at_t1"] += 1
         log_t1(ev, t)
@@ -76,7 +78,7 @@ def main() -> None:
         if done:  # the state the solver goes on from: the step's T1s, T2s and contacts done
             checks["after_batch"] += 1
             try:
-                mesh.check(geometry=True)
+                mesh.check(geometry=True, near=sim.params.t1_length)
             except TopologyError as e:  # recorded with what the evolver's own exact test says
                 pair = first_crossing(mesh, np.nan_to_num(mesh.xy), mesh.height, sim.params.t1_length)
                 sees = None if pair is None else [int(x) for x in pair]
@@ -91,7 +93,7 @@ def main() -> None:
 
     def on_cycle(sim: Simulation) -> None:  # the figures written after every cycle
         try:
-            mesh.check(geometry=True)
+            mesh.check(geometry=True, near=sim.params.t1_length)
             checks["at_end"] = "passed"
         except TopologyError as e:
             checks["at_end"] = str(e)

@@ -11,7 +11,8 @@ the films among its four faces are re-bent so that each keeps its area and no ot
 bubble's area moves; after a T2 the vanished bubble's gas goes to its neighbours and their films
 are re-bent to their areas plus an equal share of its area
 (:func:`solvers.dynamics.conserve.restore_areas`: a T1 moves films, not gas). Two films of one face
-that the step brought through each other (further than the T1 length from a vertex they share) make
+that the step brought through each other (further than the T1 length from a vertex they share: nearer,
+inside the Plateau border, two films touch without crossing, see :func:`foammesh.check.check_geometry`) make
 contact: the film between them flips, or two films of a vertex zip together up to their crossing
 (:mod:`solvers.dynamics.contact`), so no accepted state has crossing films. Then the
 implicit solver carries on from the new topology with its step size, order and the

@@ -56,12 +56,13 @@ def test_two_films_of_one_vertex_cross_only_if_they_meet_again(v, a, ra, b, rb):
     if np.dot(tangent(a, ra), tangent(b, rb)) > np.cos(np.radians(2.0)):
         return
     la, lb = sampled(v, a, ra * ca), sampled(v, b, rb * cb)
-    # Away from the shared vertex v: a clear second meeting, or clearly none.
+    # Away from the shared vertex v a clear second meeting; or none anywhere but at v (a second meeting
+    # inside the buffer around v is a crossing too, though not a clear one).
     away = shapely.Point(v).buffer(0.05 * min(ca, cb))
     ra_, rb_ = la.difference(away), lb.difference(away)
     if robustly_meet(ra_, rb_):
         assert arcs_cross(v, a, ra * ca, v, b, rb * cb, shared=(0, 0))
-    elif ra_.distance(rb_) > 1e-4 and la.intersection(lb).difference(away).is_empty:
+    elif ra_.distance(rb_) > 1e-4 and la.intersection(lb).difference(shapely.Point(v).buffer(1e-9)).is_empty:
         assert not arcs_cross(v, a, ra * ca, v, b, rb * cb, shared=(0, 0))
 
 

@@ -1,6 +1,7 @@
 """A foam driven hard enough for dozens of T1s in one cycle (100 bubbles, the active bubble's radius grown by
 2.5 mean diameters in a 16 s cycle): the implicit solver is carried across every T1 (step size, order and history kept,
-no restart but the drive's corners), after every T1 ``check(geometry=True)`` holds and the four faces have
+no restart but the drive's corners), after every T1 ``check(geometry=True)`` holds (no films crossed outside
+the Plateau borders, whose size is the T1 length) and the four faces have
 their areas back to 1e-12 (no other bubble's area moves), the passive gas is conserved to round-off, the
 steps do not collapse, and the carried run follows one that restarts the solver cold at every T1 (the old
 scheme): the same films flip at the same times to within a step (so in the same order but for T1s closer
@@ -49,7 +50,9 @@ def test_dozens_of_t1s_with_the_solver_carried(start):
     log_t1 = sim.evolver.on_t1
 
     def on_t1(ev, t):
-        m.check(geometry=True)
+        # No crossing outside the Plateau borders: two films of a vertex may meet again within the T1 length
+        # of it (inside the border, check_geometry's docstring), which the dynamics do not resolve
+        m.check(geometry=True, near=sim.params.t1_length)
         seen[-1]["after"], seen[-1]["ev"] = m.bubble_areas(), ev
         log_t1(ev, t)
 
@@ -70,7 +73,7 @@ def test_dozens_of_t1s_with_the_solver_carried(start):
     live = m.b_halfedge[:nb] >= 0
     passive0 = gas0[:nb][~act[:nb] & (gas0[:nb] > 0)].sum()
     assert abs(m.gas[:nb][live & ~act[:nb]].sum() / passive0 - 1) < 1e-12  # a T2's gas stays in the bubbles
-    m.check(geometry=True)
+    m.check(geometry=True, near=sim.params.t1_length)
 
 
 def test_the_carried_run_follows_the_cold_restarted_one(start):

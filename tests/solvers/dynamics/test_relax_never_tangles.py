@@ -11,7 +11,7 @@ import pytest
 from foamtesting import bidisperse_targets
 
 import foammesh as fm
-from solvers import relax
+from solvers import Params, relax
 from solvers.dynamics.errors import SimulationError
 
 
@@ -21,8 +21,10 @@ def test_impossible_targets_in_a_pinned_container_stop_with_named_films_and_no_c
     with pytest.raises(SimulationError, match=r"(films \d+ and \d+ of .*pressed|film \d+ shrinks).*pinned") as err:
         relax(m, areas=bidisperse_targets(m))
     assert err.value.element.startswith("film ")
-    m.check(geometry=True)  # the mesh itself, at the last accepted iterate
-    err.value.last_good.check(geometry=True)
+    # The mesh itself, at the last accepted iterate: no crossing outside the Plateau borders (relax's margin, the
+    # T1 length; there two films of a pinned corner do meet again, seed 1: films 5 and 23)
+    m.check(geometry=True, near=Params().t1_length)
+    err.value.last_good.check(geometry=True, near=Params().t1_length)
 
 
 def test_the_same_targets_in_a_free_cluster_are_met_without_crossing():

@@ -219,6 +219,14 @@ def first_crossing_in_faces(xy, he_origin, he_next, b_halfedge, height, near):
             fi = films[i]
             for j in range(i + 1, n):
                 fj = films[j]
+                # _cross's own first test, before taking the rows: most pairs of a face fail it
+                if (
+                    geo[fi, 13] < geo[fj, 12]
+                    or geo[fj, 13] < geo[fi, 12]
+                    or geo[fi, 15] < geo[fj, 14]
+                    or geo[fj, 15] < geo[fi, 14]
+                ):
+                    continue
                 if fi != fj and _cross(geo[fi], geo[fj], near):
                     return fi, fj
     return -1, -1

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 from scipy.integrate import BDF
 from scipy.integrate._ivp.bdf import change_D
 
@@ -44,6 +45,24 @@ from solvers.dynamics.params import Params
 from solvers.dynamics.pardiso import quiet_blas
 from solvers.dynamics.stiff import StructuredFoam, install
 from solvers.dynamics.system import FoamSystem
+
+
+@njit(cache=True)
+def _maybe_short(xy: np.ndarray, he_origin: np.ndarray, length: float) -> np.ndarray:
+    """Live films whose squared chord is below ``(1.001 length)^2``: a superset of those whose chord
+    (``np.hypot``) is below ``length``, found without temporaries (it runs after every step)."""
+    out = np.empty(he_origin.shape[0] // 2, dtype=np.int64)
+    lim = (1.001 * length) ** 2
+    k = 0
+    for f in range(out.shape[0]):
+        a, b = he_origin[2 * f], he_origin[2 * f + 1]
+        if a < 0:
+            continue
+        dx, dy = xy[b, 0] - xy[a, 0], xy[b, 1] - xy[a, 1]
+        if dx * dx + dy * dy < lim:
+            out[k] = f
+            k += 1
+    return out[:k]
 
 
 @dataclass
@@ -281,9 +300,11 @@ class Evolver:
         m = self.mesh
         tail, head = m.he_origin[0::2], m.he_origin[1::2]
         xy = y[: 2 * nv].reshape(nv, 2)
-        live = tail >= 0
+        near = _maybe_short(xy, m.he_origin, self.params.t1_length)  # after most steps: none
+        if near.size == 0:
+            return False
         chord = np.full(tail.size, np.inf)
-        chord[live] = np.hypot(*(xy[head[live]] - xy[tail[live]]).T)
+        chord[near] = np.hypot(*(xy[head[near]] - xy[tail[near]]).T)
         short = np.flatnonzero(chord < self.params.t1_length)
         if short.size == 0:
             return False

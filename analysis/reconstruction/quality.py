@@ -28,6 +28,7 @@ QUALITY_COLUMNS = (
     "off_film_liquid",
     "rejected_border",
     "rejected_oversize",
+    "rejected_no_gas",
     "rejected_open_boundary",
     "rejected_at_vertex",
     "rejected_outside_cluster",
@@ -46,9 +47,11 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
     interior, the share of the cells that is liquid off the films (the wet-foam test of
     :func:`~analysis.reconstruction.segment.check_film_network`), and the regions rejected: cut
     by the frame or the foam region's edge, oversize (not a bubble: liquid, the space around the
-    foam), a boundary that is not one closed chain of films, at a junction that could not be made
-    three-fold, outside the largest connected cluster; and the slivers between two images of one
-    film that got no bubble (``rejected_sliver``: markers, not regions, 0 where films are single).
+    foam), no gas behind the cell (``rejected_no_gas``: a liquid pool,
+    :func:`~analysis.reconstruction.segment.gas_levels`), a boundary that is not one closed chain
+    of films, at a junction that could not be made three-fold, outside the largest connected
+    cluster; and the slivers between two images of one film that got no bubble
+    (``rejected_sliver``: markers, not regions, 0 where films are single).
     """
     roi = stats.get("roi") or (0, 0, int(shape[1]), int(shape[0]))
     return {
@@ -68,6 +71,7 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
         "off_film_liquid": round(float(stats["off_film_liquid"]), 5),
         "rejected_border": int(stats["n_border"]),
         "rejected_oversize": int(stats["n_oversize"]),
+        "rejected_no_gas": int(stats.get("n_no_gas", 0)),
         "rejected_open_boundary": int(stats["n_bad_regions"]) + int(stats["n_cycle_failures"]),
         "rejected_at_vertex": int(stats["n_dropped_at_vertex"]),
         "rejected_outside_cluster": int(stats["n_outside_main_cluster"]),
@@ -77,13 +81,14 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
 
 def quality_text(q: dict[str, Any]) -> str:
     """Two lines summarising a quality report, for an overlay."""
-    rej = q["rejected_border"] + q["rejected_oversize"] + q["rejected_open_boundary"]
+    rej = q["rejected_border"] + q["rejected_oversize"] + q["rejected_no_gas"] + q["rejected_open_boundary"]
     rej += q["rejected_at_vertex"] + q["rejected_outside_cluster"]
     return (
         f"bubble {q['bubble_diameter_px']:.1f} px, film {q['film_width_px']:.1f} px ({q['scale_source']}), "
         f"{q['films']} films, foam region x {q['roi_x0']}-{q['roi_x1']}, y {q['roi_y0']}-{q['roi_y1']}\n"
         f"{q['n_bubbles']} bubbles, {q['n_vertices']} vertices, {q['n_four_fold']} four-fold, "
         f"{q['n_uncertain']} uncertain; rejected {rej}: {q['rejected_border']} cut, {q['rejected_oversize']} "
-        f"oversize, {q['rejected_open_boundary']} open, {q['rejected_at_vertex']} at vertex, "
+        f"oversize, {q['rejected_no_gas']} no gas, {q['rejected_open_boundary']} open, "
+        f"{q['rejected_at_vertex']} at vertex, "
         f"{q['rejected_outside_cluster']} outside cluster; {q['rejected_sliver']} doubled-film slivers"
     )

@@ -23,6 +23,7 @@ from skimage.draw import polygon as draw_polygon
 
 from analysis.reconstruction.components import image_moments
 from analysis.reconstruction.frames import detect_polarity, to_grey
+from analysis.reconstruction.gas import MAX_NO_GAS_SHARE, MIN_GAS_LEVEL, gas_levels
 from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian, square_max, square_min
 from analysis.reconstruction.markers import MAX_AREA_FLOOR, relabel, select_markers
 from analysis.reconstruction.roi import detect_roi
@@ -62,6 +63,11 @@ class Segmentation:
         Label larger than ``max_area_factor`` times the median bubble area.
     fill : (n + 1,) float
         Fraction of each region brighter than half the local film depth (the rest is film or liquid).
+    no_gas : (n + 1,) bool
+        Region whose brightest point stays under :data:`~analysis.reconstruction.gas.MIN_GAS_LEVEL`
+        of the way from the films' level to the whole cells' median brightest level: no gas behind
+        it (a liquid pool between separated bubbles, a textured band), so no bubble
+        (:func:`~analysis.reconstruction.gas.gas_levels`).
     liquid : (n + 1,) float
         Fraction of each region darker than half the local film depth and farther than
         :func:`off_film_distance` from every watershed line: liquid that no thin film explains
@@ -79,6 +85,7 @@ class Segmentation:
     fill: np.ndarray
     liquid: np.ndarray = field(default_factory=lambda: np.zeros(1))
     stats: dict[str, Any] = field(default_factory=dict)
+    no_gas: np.ndarray = field(default_factory=lambda: np.zeros(1, dtype=bool))
 
     @property
     def n_labels(self) -> int:
@@ -87,8 +94,10 @@ class Segmentation:
 
     @property
     def bubbles(self) -> np.ndarray:
-        """Labels of the whole bubbles: neither cut by the border nor oversize."""
+        """Labels of the whole bubbles: neither cut by the border, nor oversize, nor without gas."""
         ok = ~(self.border | self.oversize)
+        if self.no_gas.shape == ok.shape:
+            ok &= ~self.no_gas
         ok[0] = False
         return np.flatnonzero(ok)
 
@@ -371,7 +380,6 @@ def segment(
     levels = _quantize(
         g, np.float32(hi), np.float32(-255.0 / max(hi - lo, 1e-12)), np.float32(255.0), np.empty(g.shape, np.uint8)
     )
-    del g
     if up > 1:
         levels = block_mean(levels, up).astype(np.uint8)
         markers = np.ascontiguousarray(markers[::up, ::up])
@@ -418,6 +426,8 @@ def segment(
     med = float(np.median(area[1:][~border[1:]])) if (~border[1:]).any() else float(np.median(area[1:]))
     oversize = area > max_area_factor * med
     oversize[0] = False
+    no_gas, gas = gas_levels(g, labels, f, up, ~(border | oversize))
+    del g
     stats = {
         "bubble_diameter": sc.bubble_diameter,
         "film_width": sc.film_width,
@@ -430,6 +440,8 @@ def segment(
         "n_labels": n,
         "n_border": int(border[1:].sum()),
         "n_oversize": int(oversize.sum()),
+        "n_no_gas": int(no_gas.sum()),
+        "gas_level_q05": gas,
         "median_area": med,
         "off_film_distance": k,
         "n_slivers": picked["n_slivers"],
@@ -438,7 +450,9 @@ def segment(
         # CPU s of this process (one core): the scale estimate, the foam region, the rest
         "cpu_s": {"scale": t1 - t0, "region": t2 - t1, "segment": time.process_time() - t2 + t0 - t_in},
     }
-    return Segmentation(labels, pol, area, np.column_stack([cx, cy]), border, oversize, fill, liquid, stats)
+    seg = Segmentation(labels, pol, area, np.column_stack([cx, cy]), border, oversize, fill, liquid, stats)
+    seg.no_gas = no_gas
+    return seg
 
 
 #: Largest share of the whole bubbles' cells that may be liquid off the films
@@ -479,7 +493,10 @@ def check_film_network(
     whose docstring gives the measured margins). The median share of a cell brighter than half
     the film depth (``stats["median_fill"]``) is recorded but not used: a dry foam with 6 px films
     on 34 px bubbles fills 0.69 of its cells, as much as a wine frame. Films wider than
-    :data:`MAX_FILM_FRACTION` of the bubble diameter (both as estimated) are refused too. Wet foams are refused, not
+    :data:`MAX_FILM_FRACTION` of the bubble diameter (both as estimated) are refused too, and so are
+    frames where more than :data:`~analysis.reconstruction.gas.MAX_NO_GAS_SHARE` of the whole cells
+    hold no gas (``stats["no_gas_share"]``, :func:`~analysis.reconstruction.gas.gas_levels`: pools of
+    liquid between round bubbles cut into cells). Wet foams are refused, not
     reconstructed: a mesh of thin films would misplace their vertices by the Plateau borders' size.
 
     Parameters
@@ -521,4 +538,15 @@ def check_film_network(
             f"{head}no connected film network: {100 * off:.2f}% of the bubbles' cells is liquid farther than "
             f"{k} px from every film (a foam of thin films has at most {100 * max_liquid:.2f}%): the bubbles are "
             "separated by liquid, not by thin films"
+        )
+    whole = ~(seg.border | seg.oversize)
+    whole[0] = False
+    n_cells = int(whole.sum())
+    share = int(seg.no_gas.sum()) / n_cells if seg.no_gas.shape == whole.shape and n_cells else 0.0
+    seg.stats["no_gas_share"] = share
+    if share > MAX_NO_GAS_SHARE:
+        raise NoFilmNetworkError(
+            f"{head}no connected film network: {100 * share:.1f}% of the whole cells hold no gas (their brightest "
+            f"point under {MIN_GAS_LEVEL:g} of the way from the films' level to the cells'; a foam of thin films has "
+            f"at most {100 * MAX_NO_GAS_SHARE:g}%): liquid pools between bubbles, not thin films"
         )

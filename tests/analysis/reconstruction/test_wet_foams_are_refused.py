@@ -93,19 +93,14 @@ def _top_left_quarter(im):
         # x0.25 (~10 px bubbles, markers on the doubled image): 0.0268 of the cells liquid off the films; it
         # passed as dry (0.0049, 1617 'bubbles') while the doubled image's noise was read as nearly none
         pytest.param(_quarter_size, id="x0.25"),
-        pytest.param(
-            _top_left_quarter,
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="measured: wine 060's top-left quarter (mostly the glass rim) gives 988 'bubbles' with "
-                "0.0047 of their cells liquid off the films and films 0.098 of a diameter: passes as dry",
-            ),
-            id="top-left-quarter",
-        ),
+        # its top-left quarter (the glass rim and the bubbles inside it) passed as dry (988, then 787 'bubbles',
+        # 0.0047 of their cells liquid off the films): 16.7% of its cells hold no gas (liquid pools between
+        # round bubbles), the dry frames at most 2.4% (the grey band inside a wall)
+        pytest.param(_top_left_quarter, id="top-left-quarter"),
     ],
 )
 def test_a_resized_or_cropped_wine_frame_is_refused(variant):
-    with pytest.raises(NoFilmNetworkError):
+    with pytest.raises(NoFilmNetworkError, match="no connected film network"):
         reconstruct_frame(variant(_wine("060")))
 
 

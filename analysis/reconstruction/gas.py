@@ -1,0 +1,87 @@
+"""Which cells of a segmentation hold gas: a bubble is bright behind its films, a pool of liquid is not.
+
+In a photograph of a foam every bubble's interior reaches about the same brightness (the light
+through the gas), whatever the bubble's size, once the illumination is divided out; a region of
+liquid (a pool between separated bubbles, a textured band inside a wall) cut into a cell by the
+watershed never does. :func:`gas_levels` reads each region's brightest point on the working
+image of :func:`analysis.reconstruction.segment.segment` and compares it with the films' level and
+the cells' median. One pass over the working image (numba): 0.02 CPU s on the 2048^2 bench frame.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: Least level of a region's brightest point, as a share of the way from the films' level (the median
+#: on the watershed lines) to the median brightest level of the whole cells, for it to hold gas (a
+#: bubble). Measured (the 5% quantile over the whole cells): the development frames 0.90-0.91, photographs
+#: rendered from relaxed dry foams (films 2-6 px, bidisperse 1:10, rotated) 0.88-0.93, the epithelium
+#: skeletons 1.0; the sparkling-wine frame 060's top-left quarter 0.09 (16% of its cells under 0.5: the
+#: liquid between its round bubbles).
+MIN_GAS_LEVEL = 0.5
+
+#: Largest share of the whole cells without gas (:data:`MIN_GAS_LEVEL`) in a foam of thin films: more,
+#: and the regions between the cells are liquid pools, not films. Measured: the development frames
+#: between the walls, rendered dry foams and the epithelium 0; the development frames whole (no region
+#: of interest) up to 2.4% (the grey band inside the right-hand wall); the wine frame 060's top-left
+#: quarter 16.7%.
+MAX_NO_GAS_SHARE = 0.05
+
+
+@njit(cache=True)
+def _peaks(g, labels, f, up, n):  # pragma: no cover - numba
+    """Brightest ``g`` over each label 0..n of the full-size ``labels`` (``g`` reduced by ``f`` or enlarged
+    by ``up``: each working pixel is read at the full-size pixel under its centre), and a 4096-bin
+    histogram of ``g`` on the watershed lines over [0, max g]."""
+    peak = np.full(n + 1, -np.inf)
+    rows, cols = labels.shape
+    top = max(np.float32(1e-6), g.max())
+    hist = np.zeros(4096, np.int64)
+    for r in range(g.shape[0]):
+        fr = min(r * f + f // 2, rows - 1) if up == 1 else min(r // up, rows - 1)
+        for c in range(g.shape[1]):
+            fc = min(c * f + f // 2, cols - 1) if up == 1 else min(c // up, cols - 1)
+            v = labels[fr, fc]
+            if v > 0:
+                if g[r, c] > peak[v]:
+                    peak[v] = g[r, c]
+            elif v == 0:
+                hist[min(4095, max(0, int(g[r, c] / top * 4095.0)))] += 1
+    return peak, hist, top
+
+
+def gas_levels(g: np.ndarray, labels: np.ndarray, f: int, up: int, whole: np.ndarray) -> tuple[np.ndarray, float]:
+    """Regions with no gas behind them: their brightest point under :data:`MIN_GAS_LEVEL` of the way from
+    the films' level to the whole cells' median brightest level.
+
+    Parameters
+    ----------
+    g : (rows, cols) float32
+        The smoothed, background-corrected working image (films dark).
+    labels : (R, C) int32
+        The flooded labels at the input's size (0 on the lines, -1 outside).
+    f, up : int
+        The working image is the input reduced by ``f`` or enlarged by ``up`` (one of them 1).
+    whole : (n + 1,) bool
+        The whole cells (not cut by the border, not oversize), whose levels set the scale.
+
+    Returns
+    -------
+    no_gas : (n + 1,) bool
+        Whole cells without gas (index 0 False).
+    q05 : float
+        The 5% quantile of the whole cells' gas level (0 films, 1 the median cell); NaN without cells.
+    """
+    n = whole.shape[0] - 1
+    peak, hist, top = _peaks(np.ascontiguousarray(g, dtype=np.float32), labels, int(f), int(up), n)
+    cells = whole.copy()
+    cells[0] = False
+    cells &= np.isfinite(peak)
+    no_gas = np.zeros(n + 1, dtype=bool)
+    if not cells.any() or hist.sum() == 0:
+        return no_gas, float("nan")
+    film = (np.searchsorted(np.cumsum(hist), 0.5 * hist.sum()) + 0.5) / 4096.0 * float(top)
+    level = (peak - film) / max(float(np.median(peak[cells])) - film, 1e-12)
+    no_gas[cells] = level[cells] < MIN_GAS_LEVEL
+    return no_gas, float(np.percentile(level[cells], 5))

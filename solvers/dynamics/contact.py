@@ -12,6 +12,14 @@ crossing found after a step is a T1:
 two films with one film between them along their face
     the bubbles on their far sides meet across it: that middle film flips (it is the film whose
     T1 makes them neighbours); :func:`pressed_film`.
+two films with two or three films between them along their face (on its shorter side)
+    the face is pinched: its films meet across it and cut off the pocket beyond their crossing
+    (600 hand-made bubbles at 4 D, seed 0, the end of the second deflation: films of 5.8 and 8.6 mm
+    of the active bubble crossing across it, a pocket of films of 0.27 and 0.92 mm between them).
+    The pocket closes by the T1s of its films, the shortest first, each one making two bubbles
+    around the pocket neighbours and taking one side off it, until one film is left between the
+    two and flips as above; :func:`pressed_film` returns the shortest film of the pocket. A longer
+    pocket is no contact of two films but a torn face.
 two films sharing a vertex ``v``
     the corner of their face at ``v`` has closed and the two bubbles behind them (which already
     share the third film of ``v``) touch beyond it. If the shorter of the two is shorter than
@@ -23,7 +31,7 @@ two films sharing a vertex ``v``
     end of the step in which it appeared, when ``q`` is a Plateau border's size from ``v``, so the
     vertex moves about that much.
 
-Any other crossing (films further apart along their face) has no single T1 that resolves it;
+Any other crossing (films further apart along their face) has no T1 that resolves it;
 :func:`pressed_film` says so, and :class:`solvers.dynamics.evolve.Evolver` counts it.
 """
 
@@ -53,8 +61,9 @@ def pressed_film(mesh: FoamMesh, pair: tuple[int, int], short: float) -> int | N
     Returns
     -------
     int or None
-        A film that :meth:`foammesh.FoamMesh.can_t1` accepts, or None when no single T1 resolves
-        the crossing.
+        A film that :meth:`foammesh.FoamMesh.can_t1` accepts, or None when no T1 resolves the
+        crossing. For a pocket of films between the two (module docstring) it is the first of the
+        T1s that close it; the caller tests again after it.
     """
     f, g = pair
     ef, eg = _ends(mesh, f), _ends(mesh, g)
@@ -64,16 +73,37 @@ def pressed_film(mesh: FoamMesh, pair: tuple[int, int], short: float) -> int | N
         return e if chord[e] < short and mesh.can_t1(e) else None
     faces = {int(mesh.he_bubble[h]) for h in (2 * f, 2 * f + 1)} & {int(mesh.he_bubble[h]) for h in (2 * g, 2 * g + 1)}
     for face in sorted(faces):
-        h0 = h = int(mesh.b_halfedge[face])
-        while True:  # the face's cycle (a bubble's or the outside's)
-            e = h >> 1
+        cycle = _cycle(mesh, face)
+        for e in cycle:
             ends = set(_ends(mesh, e))
             if e not in pair and ends & set(ef) and ends & set(eg):
                 return e if mesh.can_t1(e) else None
-            h = int(mesh.he_next[h])
-            if h == h0:
-                break
+    for face in sorted(faces):
+        cycle = _cycle(mesh, face)
+        i, j = sorted((cycle.index(f), cycle.index(g)))
+        sides = (cycle[i + 1 : j], cycle[j + 1 :] + cycle[:i])
+        pocket = min(sides, key=len)
+        if len(set(pocket) & set(pair)) or not 2 <= len(pocket) <= MAX_POCKET:
+            continue
+        for e in sorted(pocket, key=lambda x: _chord(mesh, x)):
+            if mesh.can_t1(e):
+                return e
     return None
+
+
+#: Films between two crossing films of a face (on its shorter side) that :func:`pressed_film` closes by T1s.
+MAX_POCKET = 3
+
+
+def _cycle(mesh: FoamMesh, face: int) -> list[int]:
+    """The films around ``face`` (a bubble or the outside) in cycle order."""
+    out = []
+    h0 = h = int(mesh.b_halfedge[face])
+    while True:
+        out.append(h >> 1)
+        h = int(mesh.he_next[h])
+        if h == h0:
+            return out
 
 
 def _chord(mesh: FoamMesh, f: int) -> float:

@@ -172,7 +172,8 @@ def coarsen(
         relaxations, refused removals, failed (retaken) relaxations, bubbles frozen after them,
         the relaxations' Newton iterations, ``kappa`` (m^2/s), the predictor's tangent and
         chord steps and its patch iterations (:func:`solvers.dynamics.predictor.predict`), the predictions undone
-        because they ended with crossing films (``tangled_predictions``; relax took those steps),
+        because they ended with crossing films (``tangled_predictions``; relax took those steps), the
+        predictor's fill-reducing orders dropped as their fill grew (``reorders``, :attr:`_Run.refill`),
         ``stopped`` (``""``, ``"max_wall"`` or ``"interrupted"``) and ``progress``: per
         recorded frame its ``time`` (s), ``bubbles``, ``steps`` and the ``wall_s`` and
         ``cpu_s`` (s, this process) since the first frame.
@@ -263,6 +264,8 @@ class _Run:
         self.predict, self.patch_iterations, self.predictor_steps = True, 0, 0
         self.tangled = 0  # predictions that ended with crossing films (undone; relax took the step)
         self.order: tuple | None = None  # the predictor's fill-reducing order, carried from step to step
+        self.fill0: float | None = None  # its factors' entries per row when METIS last made it (see _carry)
+        self.reorders = 0  # carried orders dropped because their fill grew
         self.frozen = np.zeros(self.nb, dtype=bool)  # bubbles whose films were closed after a failed relaxation
         self.t1: dict[str, list[Any]] = {k: [] for k in ("time", "cycle", "phase", "film", "lost", "gained", "xy")}
         self.t2: dict[str, list[Any]] = {k: [] for k in _T2_KEYS}
@@ -380,7 +383,7 @@ class _Run:
             for _ in range(self.t1_rounds + 1):  # the passes after T1s keep the matrix analysis (same unknowns)
                 done = predict(m, p, gas_ref, ftol=self.relax_kw.get("ftol", 1e-10), order=self.order,
                                previous=done.get("foam"))  # fmt: skip
-                self.order = done.get("order")
+                self._carry(done)
                 self.patch_iterations += done["patch_iterations"]
                 self.predictor_steps += done["steps"]
                 if done["converged"] or not done["forces_met"] or not self._flip_short(chord0):
@@ -401,6 +404,24 @@ class _Run:
         self._log_t1s(pairs, t + dt)
 
     t1_rounds = 3  # predictor passes after T1s of the films it left below the T1 length, before relax takes over
+
+    #: A carried fill-reducing order is dropped (METIS orders the next step afresh) once its factors hold this
+    #: many times the entries per row of the last fresh order's. Carried over every step, the order of a 10^4
+    #: raft decayed as its T1s and T2s renumbered it: a factorisation at 5100 bubbles took 0.4 s, 2.5 times
+    #: one at 7500 bubbles just after a fresh order.
+    refill = 1.2
+
+    def _carry(self, done: dict[str, Any]) -> None:
+        """Keep the predictor's fill-reducing order for the next call, unless its fill grew (:attr:`refill`)."""
+        self.order = done.get("order")
+        fill = done.get("fill")
+        if fill is None:
+            return
+        if done.get("metis") or self.fill0 is None:
+            self.fill0 = fill
+        elif fill > self.refill * self.fill0:
+            self.order = None
+            self.reorders += 1
 
     def _flip_short(self, chord0: np.ndarray) -> bool:
         """T1 on every film below the T1 length that shrank since the step's relaxation began (film chords
@@ -549,7 +570,7 @@ class _Run:
                     unconverged=self.unconverged, refused=self.refused, failed_relaxations=self.failures,
                     frozen=int(self.frozen.sum()), newton_iterations=self.newton, kappa=self.kappa,
                     predictor_steps=self.predictor_steps, patch_iterations=self.patch_iterations,
-                    tangled_predictions=self.tangled,
+                    tangled_predictions=self.tangled, reorders=self.reorders,
                     stopped=self.stopped,
                     progress={k: [r[i] for r in self.clock] for i, k in enumerate(_CLOCK_KEYS)})  # fmt: skip
 

@@ -329,11 +329,11 @@ def accepts(dphi: float, slope: float, alpha: float, noise: float, first: bool, 
 def _chord_moves(foam: ScaledFoam, dq: np.ndarray, fidx: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Every film's chord vector ``b - a`` and its change along the step ``dq`` (films ``fidx`` only if given)."""
     lay = foam.lay
-    nfree = lay.free.size
-    dX = np.zeros_like(foam.X)
-    dX[lay.free] = dq[: 2 * nfree].reshape(nfree, 2)
-    ends = foam.m.he_origin.reshape(-1, 2)[lay.films if fidx is None else lay.films[fidx]]
-    return foam.X[ends[:, 1]] - foam.X[ends[:, 0]], dX[ends[:, 1]] - dX[ends[:, 0]]
+    rows = slice(None) if fidx is None else fidx
+    ends = foam.m.he_origin.reshape(-1, 2)[lay.films[rows]]
+    k = lay.idx_all[rows, :4]  # the ends' coordinates' unknowns (-1: a pinned vertex, which does not move)
+    v = np.r_[dq[: 2 * lay.free.size], 0.0][np.where(k >= 0, k, 2 * lay.free.size)]
+    return foam.X[ends[:, 1]] - foam.X[ends[:, 0]], v[:, 2:4] - v[:, 0:2]
 
 
 def step_cap(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray, fidx: np.ndarray | None = None) -> tuple[float, int]:
@@ -358,17 +358,37 @@ def step_cap(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray, fidx: np.ndarr
     limiting : int
         The film (index into ``foam.lay.films``, or into ``fidx``) that limits it, -1 if none does.
     """
-    hit, roots = _shrink_roots(foam, dq, floor, fidx)
+    hit, roots = shrink_roots(foam, dq, floor, fidx)
     if not hit.size:
         return 1.0, -1
     i = int(np.argmin(roots))
     return float(roots[i]), int(hit[i])
 
 
-def _shrink_roots(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray,
+def shrink_roots(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray,
                   fidx: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """Films (indices into ``foam.lay.films``, or into ``fidx``) whose chord falls to its ``floor`` along
-    ``alpha dq`` with ``alpha < 1``, and those ``alpha``."""
+    ``alpha dq`` with ``alpha < 1``, and those ``alpha`` (0 for a film already at its floor that ``dq``
+    shrinks).
+
+    Parameters
+    ----------
+    foam : ScaledFoam
+        The state the step starts from.
+    dq : ndarray
+        The step over the unknowns (scaled).
+    floor : ndarray
+        Least chord (scaled) of every film of ``foam.lay.films``, or of ``fidx``'s.
+    fidx : ndarray, optional
+        Only these films (indices into ``foam.lay.films``).
+
+    Returns
+    -------
+    hit : ndarray
+        The films reaching their floor (indices as ``floor``'s).
+    alpha : ndarray
+        The step fraction at which each does, in ``[0, 1)``.
+    """
     d0, dd = _chord_moves(foam, dq, fidx)
     # |d0 + a dd|^2 = floor^2: a^2 |dd|^2 + 2 a d0.dd + |d0|^2 - floor^2 = 0, smallest positive root.
     qa, qb, qc = (dd * dd).sum(1), 2 * (d0 * dd).sum(1), (d0 * d0).sum(1) - floor**2
@@ -376,7 +396,10 @@ def _shrink_roots(foam: ScaledFoam, dq: np.ndarray, floor: np.ndarray,
     hit = np.flatnonzero((qc > 0) & (disc > 0) & (qb < 0) & (qa > 0))
     roots = (-qb[hit] - np.sqrt(disc[hit])) / (2 * qa[hit])
     keep = roots < 1.0
-    return hit[keep], roots[keep]
+    # A film already at (or, by round-off, below) its floor that the step shrinks: no step at all (root 0).
+    # With a floor fixed over many steps (the predictor's) it would else shrink freely from there.
+    at = np.flatnonzero((qc <= 0) & (qb < 0))
+    return np.r_[hit[keep], at], np.r_[roots[keep], np.zeros(at.size)]
 
 
 def hold_chords(foam: ScaledFoam, dq: np.ndarray, gdq: np.ndarray, floor: np.ndarray, d2: np.ndarray,
@@ -432,7 +455,7 @@ def hold_chords(foam: ScaledFoam, dq: np.ndarray, gdq: np.ndarray, floor: np.nda
         return u[:, 0] * (vv[:, :, 2] - vv[:, :, 0]) + u[:, 1] * (vv[:, :, 3] - vv[:, :, 1])
 
     for _ in range(rounds):
-        hit, roots = _shrink_roots(foam, dq1, floor)
+        hit, roots = shrink_roots(foam, dq1, floor)
         fresh = ~np.isin(hit, held)
         new = hit[fresh][np.argsort(roots[fresh])][: most - held.size]
         if not new.size:

@@ -27,7 +27,7 @@ from scipy.linalg import cho_factor, cho_solve
 from scipy.sparse.csgraph import connected_components
 
 from solvers.dynamics.hessian import film_derivatives, film_values, height_area_gradient
-from solvers.dynamics.newton_blocks import ScaledFoam, step_cap
+from solvers.dynamics.newton_blocks import ScaledFoam, shrink_roots
 from solvers.dynamics.params import Params
 
 #: Unknowns of one connected patch at most (its dense block grows as their square, its solve as their cube):
@@ -37,7 +37,7 @@ PATCH_MAX = 2000
 
 
 def relax_patches(foam: ScaledFoam, params: Params, hot: np.ndarray, mu: np.ndarray, iters: int = 30,
-                  tol: float = 1e-6) -> int:  # fmt: skip
+                  tol: float = 1e-6, floor: np.ndarray | None = None) -> int:  # fmt: skip
     """Newton on the coordinates of the free vertices ``hot`` and the heights of their films, the rest held.
 
     Parameters
@@ -45,7 +45,7 @@ def relax_patches(foam: ScaledFoam, params: Params, hot: np.ndarray, mu: np.ndar
     foam : ScaledFoam
         The foam's scaled state; its positions and heights (and the mesh's) move in place.
     params : Params
-        T1 length (no film's chord falls below half of it, nor below half its own).
+        T1 length (no film's chord falls below half of it, nor below half its chord at the start).
     hot : ndarray
         Layout indices (into ``foam.lay.free``) of the vertices to move.
     mu : ndarray
@@ -54,6 +54,12 @@ def relax_patches(foam: ScaledFoam, params: Params, hot: np.ndarray, mu: np.ndar
         Newton iterations at most.
     tol : float
         Stop when the patch's largest gradient component (scaled, in film tensions) is below this.
+    floor : ndarray, optional
+        Least chord (scaled) of every film of ``foam.lay.films`` instead: a caller's floor that holds
+        over several calls. Fixed over the iterations either way: a floor of half the current chord let a
+        film that wants to vanish halve at every iteration (to 1e-10 of the T1 length in 30). A patch
+        whose step would shrink one of its films below the floor takes the part of its step up to there;
+        the other patches take theirs.
 
     Returns
     -------
@@ -69,6 +75,11 @@ def relax_patches(foam: ScaledFoam, params: Params, hot: np.ndarray, mu: np.ndar
         patch = _Patch(foam, hot[~np.isin(hot, gone)])
     if not patch.dofs.size:
         return 0
+    if floor is None:
+        chord0 = np.hypot(*(foam.X[patch.ends[:, 1]] - foam.X[patch.ends[:, 0]]).T)
+        patch.floor = np.minimum(0.5 * params.t1_length / foam.l0, 0.5 * chord0)
+    else:
+        patch.floor = floor[patch.fidx]
     radius = 0.1
     it = 0
     for it in range(1, iters + 1):
@@ -83,7 +94,7 @@ def relax_patches(foam: ScaledFoam, params: Params, hot: np.ndarray, mu: np.ndar
                 return it
             dq[rows] = x
             gdq[cols] = gc.T @ x
-        moved = patch.take(params, dq, gdq, mu, radius)
+        moved = patch.take(dq, gdq, mu, radius)
         if moved is None:
             radius *= 0.25
             if radius < 1e-6:
@@ -137,8 +148,12 @@ class _Patch:
             np.zeros(nd, dtype=np.int64),
             np.zeros(nbub, dtype=np.int64),
         )
-        for i, (rows, cols, _) in enumerate(self.parts):
+        self.film_part = np.zeros(self.films.size, dtype=np.int64)
+        self.bub_part = np.zeros(nbub, dtype=np.int64)
+        for i, (rows, cols, films) in enumerate(self.parts):
             dof_part[rows], dof_loc[rows], bub_loc[cols] = i, np.arange(rows.size), np.arange(cols.size)
+            self.film_part[films], self.bub_part[cols] = i, i
+        self.dof_part = dof_part
         w_of, g_of = dof_part[w_rows], dof_part[g_rows]
         self.scatter = []
         for i, (rows, cols, _) in enumerate(self.parts):
@@ -180,16 +195,22 @@ class _Patch:
             blocks.append((0.5 * (w + w.T), gc))
         return g, blocks, d2
 
-    def take(self, params: Params, dq: np.ndarray, gdq: np.ndarray, mu: np.ndarray, radius: float) -> float | None:
-        """Take ``dq`` (capped by ``radius``, no chord below half the T1 length nor half its own), halved until
-        ``Phi`` falls, into the foam and the mesh; the largest vertex move, or None if 8 halvings did not help."""
+    floor: np.ndarray  # least chord of every patch film (scaled), set by relax_patches
+
+    def take(self, dq: np.ndarray, gdq: np.ndarray, mu: np.ndarray, radius: float) -> float | None:
+        """Take ``dq`` (each patch's part capped so none of its chords falls below :attr:`floor`, the whole
+        by ``radius``), halved until ``Phi`` falls, into the foam and the mesh; the largest vertex move, or
+        None if 8 halvings did not help."""
         foam = self.foam
         lay = foam.lay
         full = np.zeros(lay.n)
         full[self.dofs] = dq
-        chord0 = np.hypot(*(foam.X[self.ends[:, 1]] - foam.X[self.ends[:, 0]]).T)
-        cap, _ = step_cap(foam, full, np.minimum(0.5 * params.t1_length / foam.l0, 0.5 * chord0), self.fidx)
-        alpha = min(cap, radius / max(float(np.abs(dq).max()), 1e-300))
+        hit, roots = shrink_roots(foam, full, self.floor, self.fidx)
+        if hit.size:  # each patch stops at its own first film reaching the floor (Phi is a sum over patches)
+            cap = np.ones(len(self.parts))
+            np.minimum.at(cap, self.film_part[hit], roots)
+            dq, gdq = dq * cap[self.dof_part], gdq * cap[self.bub_part]
+        alpha = min(1.0, radius / max(float(np.abs(dq).max()), 1e-300))
         gh = self._height_blocks()
         for _ in range(8):
             X, H = foam.X.copy(), foam.H.copy()
@@ -214,7 +235,10 @@ class _Patch:
         return None
 
     def _height_blocks(self) -> list[np.ndarray]:
-        """Per patch, ``G_h``: d (patch bubble's area) / d (patch film's height), scaled, at the foam's state."""
+        """Per patch, the least-norm map ``G_h^T (G_h G_h^T)^+`` from its bubbles' area errors to its films'
+        height changes, ``G_h`` = d (patch bubble's area) / d (patch film's height), scaled, at the foam's state
+        (one pseudo-inverse per patch and step: a least-squares solve per trial and pass was a third of the
+        patches' time)."""
         foam = self.foam
         gh = height_area_gradient(foam.X, foam.m.he_origin, foam.H, self.films, np.empty(self.films.size))
         blocks = []
@@ -227,14 +251,14 @@ class _Patch:
                 ok = pos[slot] >= 0
                 g[pos[slot][ok], at[ok]] = sign * gh[films][ok]
             pos[cols] = -1
-            blocks.append(g)
+            blocks.append(g.T @ np.linalg.lstsq(g @ g.T, np.eye(cols.size), rcond=None)[0])
         return blocks
 
     def _correction(self, gh: list[np.ndarray], err: np.ndarray) -> np.ndarray:
         """The least-norm change of the patch films' heights that moves the bubbles' areas by ``err``, per patch."""
         dh = np.zeros(self.films.size)
-        for (_, cols, films), g in zip(self.parts, gh, strict=True):
-            dh[films] = g.T @ np.linalg.lstsq(g @ g.T, err[cols], rcond=None)[0]
+        for (_, cols, films), r in zip(self.parts, gh, strict=True):
+            dh[films] = r @ err[cols]
         return dh
 
 

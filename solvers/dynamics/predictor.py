@@ -97,13 +97,16 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
     -------
     dict
         ``patch_vertices``, ``patch_iterations`` (local Newton steps), ``steps`` (global
-        steps taken), ``factorisations``, ``forces_met`` (the force criterion met),
+        steps taken), ``factorisations``, ``forces_met`` (the force criterion met, or met everywhere but at
+        the ends of ``pressed`` films held at their chord floor by the last step: films a T1 is due on),
         ``converged`` (that, and no film below the T1 length: :func:`solvers.relax` would do
         nothing more), ``residual``
-        (largest force, N), ``order`` (for the next call), ``foam`` (the scaled state, for ``previous``).
+        (largest force, N), ``order`` (for the next call), ``foam`` (the scaled state, for ``previous``),
+        ``fill`` (entries of the last factorisation's factors per row, if one was made: how well ``order``
+        still serves), ``metis`` (METIS ordered this call's matrix afresh).
     """
     out: dict[str, Any] = {"patch_vertices": 0, "patch_iterations": 0, "steps": 0, "factorisations": 0,
-                           "converged": False, "forces_met": False, "residual": np.inf}  # fmt: skip
+                           "converged": False, "forces_met": False, "pressed": 0, "residual": np.inf}  # fmt: skip
     bub = mesh.bubble_ids()
     if not bub.size:
         return out
@@ -112,19 +115,22 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
     gas_new = mesh.gas.copy()
     res = NewtonResult()
     with quiet_blas():
-        foam = ScaledFoam(mesh, params, x0, l0, None, _carry_order(order, mesh), previous)
+        perm = _carry_order(order, mesh)
+        foam = ScaledFoam(mesh, params, x0, l0, None, perm, previous)
         out["foam"] = foam
         lay = foam.lay
+        out["metis"] = perm is None and not lay.reused
         if lay.solver is not None:
             out["order"] = (lay.free, lay.films, lay.bubbles, lay.solver.perm.copy())
         mu = np.zeros(lay.nb)
+        floor = np.minimum(0.5 * params.t1_length / l0, 0.5 * chords(foam))  # fixed for the call: see _hold
         mesh.gas[bub] = gas_ref[bub]
         try:
             grad, data, area, _, d2 = foam.assemble(mu)
             hot = _hot_vertices(foam, grad, patch_force)
             if hot.size:
                 out["patch_vertices"] = int(hot.size)
-                out["patch_iterations"] = relax_patches(foam, params, hot, mu)
+                out["patch_iterations"] = relax_patches(foam, params, hot, mu, floor=floor)
                 _, data, _, _, d2 = foam.assemble(mu)
         finally:
             mesh.gas[:] = gas_new
@@ -136,8 +142,8 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
         chord = False  # the step at hand is a chord step (the last factor's)
         while step is not None and out["steps"] < max_steps:
             dq, gdq, _ = step
-            dq, gdq, held = _hold(foam, params, grad, dq, gdq, d2)
-            if not _take(foam, params, dq, gdq, area, mu, corrector, slope=float(grad @ dq), held=held):
+            dq, gdq, held = _hold(foam, floor, grad, dq, gdq, d2)
+            if not _take(foam, floor, dq, gdq, area, mu, corrector, slope=float(grad @ dq), held=held):
                 if not chord:
                     break
                 grad, data, area, d1, d2 = foam.assemble(mu)  # a fresh matrix where the chord step failed
@@ -149,8 +155,9 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
             g1 = float(np.abs(grad).max())
             out["residual"] = g1 * params.tension * params.gap
             tol = max(ftol, _floor(foam, area, d1))
-            if g1 <= tol:
-                out["forces_met"] = True
+            if g1 <= tol or (held.size and _pressed_only(lay, grad, held, max(tol, _PRESSED_TOL))):
+                out["forces_met"] = True  # or met but on films pressed to their floor: they are to flip
+                out["pressed"] = int(held.size) if g1 > tol else 0
                 out["converged"] = bool(np.all(chords(foam) >= params.t1_length / l0))
                 break
             # A chord step (the factor of the last matrix) while that converges fast, and near round-off.
@@ -164,12 +171,15 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
                 chord = True
             else:
                 if g1 > 100 * tol:  # far off still: relax where the force is alone first (a local shift)
-                    out["patch_iterations"] += _relax_hot(foam, params, grad, max(patch_force, 0.1 * g1), mu, out)
+                    out["patch_iterations"] += _relax_hot(foam, params, grad, max(patch_force, 0.1 * g1), mu, out,
+                                                          floor)  # fmt: skip
                 grad, data, area, d1, d2 = foam.assemble(mu)
                 step, chord = newton_step(lay, data, grad, d2, delta, foam.X, res), False
                 delta = delta if step is None else step[2]
             gmax = g1
     out["factorisations"] = res.factorisations
+    if lay.solver is not None and res.factorisations:
+        out["fill"] = lay.solver.nnz_factors() / max(lay.rptr.size - 1, 1)
     return out
 
 
@@ -177,14 +187,14 @@ _HOT_MAX = 600  # vertices of a second patch pass at most (dense blocks of ~2000
 
 
 def _relax_hot(foam: ScaledFoam, params: Params, grad: np.ndarray, force: float, mu: np.ndarray,
-               out: dict[str, Any]) -> int:  # fmt: skip
+               out: dict[str, Any], floor: np.ndarray) -> int:  # fmt: skip
     """:func:`~solvers.dynamics.patches.relax_patches` on the vertices with a force above ``force`` and their
     neighbours; its iterations."""
     hot = _hot_vertices(foam, grad, force)
     if not hot.size or hot.size > min(_HOT_MAX, 0.1 * foam.lay.free.size):  # local only: the dense blocks
         return 0  # grow as the square of the patch (a force spread over the foam is the global step's job)
     out["patch_vertices"] += int(hot.size)
-    return relax_patches(foam, params, hot, mu)
+    return relax_patches(foam, params, hot, mu, floor=floor)
 
 
 def _carry_order(order: tuple | None, mesh: FoamMesh) -> np.ndarray | None:
@@ -217,6 +227,23 @@ def _carry_order(order: tuple | None, mesh: FoamMesh) -> np.ndarray | None:
     return np.r_[seq, np.flatnonzero(~seen)].astype(np.int32)
 
 
+#: Largest scaled force (film tensions) off the pressed films at which :func:`predict` stops for their T1s.
+#: The pass after the T1s must meet the force criterion itself, so this needs only to tell a film pressed
+#: to its floor (forces of ~1e-2 on its ends) from one the rest of the foam's relaxation may still free:
+#: to 1e-10 the chord steps' linear rate took up to 3 more global steps and a refused step left it at 1.5e-10.
+_PRESSED_TOL = 1e-6
+
+
+def _pressed_only(lay: Any, grad: np.ndarray, held: np.ndarray, tol: float) -> bool:
+    """Whether the scaled gradient ``grad`` is below ``tol`` but at the end vertices of the ``held`` films
+    (layout film indices): the equilibrium with those films held at their floor, where the rest of the foam
+    is relaxed and they are pressed shorter (a T1 is due; :func:`predict` stops there)."""
+    g = np.abs(grad)
+    ends = lay.idx_all[held, :4].ravel()
+    g[ends[ends >= 0]] = 0.0
+    return bool(g.max(initial=0.0) <= tol)
+
+
 def _floor(foam: ScaledFoam, area: np.ndarray, d1: np.ndarray) -> float:
     """The round-off floor of the scaled gradient (as :func:`solvers.dynamics.newton.minimise`'s, fixed gas)."""
     eps = 64 * np.finfo(float).eps
@@ -224,7 +251,7 @@ def _floor(foam: ScaledFoam, area: np.ndarray, d1: np.ndarray) -> float:
     return floor + eps * float(np.nanmax(foam._pressure(area), initial=0.0)) * foam.l0 / foam.p.tension
 
 
-def _hold(foam: ScaledFoam, params: Params, grad: np.ndarray, dq: np.ndarray, gdq: np.ndarray,
+def _hold(foam: ScaledFoam, floor: np.ndarray, grad: np.ndarray, dq: np.ndarray, gdq: np.ndarray,
           d2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
     """The step ``dq`` (areas' change ``gdq``) with the films it would shrink below :func:`_take`'s floor held
     there (:func:`~solvers.dynamics.newton_blocks.hold_chords`, on the step's factorisation; ``d2`` the
@@ -233,8 +260,13 @@ def _hold(foam: ScaledFoam, params: Params, grad: np.ndarray, dq: np.ndarray, gd
     The tangent step after a gas step moves every bubble of the foam; capped as a whole at the first film
     reaching its floor (a bubble shrinking fast somewhere) it left a few per cent of the gas step's pressure
     error all over the foam (10^4 bubbles: the force 976 -> 89 film tensions at a cap of 0.93, then an
-    indefinite matrix, 10 factorisations for a shift of 1.7e3, damped steps)."""
-    floor = np.minimum(0.5 * params.t1_length / foam.l0, 0.5 * chords(foam))
+    indefinite matrix, 10 factorisations for a shift of 1.7e3, damped steps).
+
+    ``floor`` (scaled chords, per film of the layout) is fixed for a whole :func:`predict` call: half
+    the T1 length, or half the film's chord at the call's start if that is shorter. A floor of half the
+    current chord, as relax's (which flips such films after every step), let a film that wants to vanish
+    halve at every step of a pass: 30 patch iterations took one of a 7554-bubble raft to 1e-10 of the
+    T1 length, and its matrix then needed inertia corrections until the prediction tangled."""
     if step_cap(foam, dq, floor)[0] >= 1.0:
         return dq, gdq, np.zeros(0, dtype=np.int64)
     dq1, gdq1, held = hold_chords(foam, dq, gdq, floor, d2)
@@ -243,7 +275,7 @@ def _hold(foam: ScaledFoam, params: Params, grad: np.ndarray, dq: np.ndarray, gd
     return dq, gdq, held[:0]
 
 
-def _take(foam: ScaledFoam, params: Params, dq: np.ndarray, gdq: np.ndarray, area: np.ndarray, mu: np.ndarray,
+def _take(foam: ScaledFoam, floor: np.ndarray, dq: np.ndarray, gdq: np.ndarray, area: np.ndarray, mu: np.ndarray,
           corrector: object, radius: float = np.inf, slope: float = -np.inf,
           held: np.ndarray | None = None) -> bool:  # fmt: skip
     """Take ``dq`` (capped by ``radius`` and so no film shrinks below half the T1 length, halved until ``Phi``
@@ -254,8 +286,8 @@ def _take(foam: ScaledFoam, params: Params, dq: np.ndarray, gdq: np.ndarray, are
     (capped) trial is then kept if ``Phi`` rises by no more than the round-off. On 10^4 bubbles that is a
     force of ~1e-5 film tensions, well above the convergence criterion (the old test, forces below 1e-6,
     stopped the predictor there and left the last digits to relax)."""
-    floor = np.minimum(0.5 * params.t1_length / foam.l0, 0.5 * chords(foam))
-    if held is not None:
+    if held is not None and held.size:
+        floor = floor.copy()
         floor[held] *= 0.99  # a held film ends at its floor: round-off must not cap the step there
     cap, _ = step_cap(foam, dq, floor)
     alpha = min(cap, radius / max(float(np.abs(dq).max()), 1e-300))

@@ -66,7 +66,9 @@ class Params:
         foam (liquid fraction of a few per cent, 5 mm bubbles, 1 mm gap) r_pb is
         ~0.1-0.5 mm; the default 0.1 mm is the dry end, 1/50 of a bubble diameter.
         Measured (400 bubbles, radius change 1 D): 7 T1s in 4 cycles at 0.1 mm, 9
-        at 0.3 mm, 14 at 0.5 mm.
+        at 0.3 mm, 14 at 0.5 mm. The same length is the border's size within which two
+        films of a vertex may meet again without crossing (the evolver's contacts act
+        beyond it; :func:`foammesh.check.check_geometry` with ``near=t1_length``).
     t1_new_length : float
         Chord (m) given to a film after its T1: larger than ``t1_length`` so it does
         not flip back at once (the length hysteresis): the two borders separate at

@@ -71,6 +71,16 @@ def area_gradient(xy, origin, face, height, chord, theta, nv, rows, cols, vals):
     return k
 
 
+@njit(cache=True)
+def _scale_rows(data, row, top, n):
+    """``data[k] * top[row[k]]`` where ``row[k] < n``, else ``data[k]`` (:meth:`AugmentedLayout.scale_rows`)."""
+    out = np.empty_like(data)
+    for k in range(data.shape[0]):
+        r = row[k]
+        out[k] = data[k] * top[r] if r < n else data[k]
+    return out
+
+
 def drag_slope(x: np.ndarray, expo: float, u0: float) -> np.ndarray:
     """``dw/dx`` of the regularised inverse film drag ``w = x (x^2 + x0^2)^p`` (see ``overdamped_rate``).
 
@@ -177,9 +187,10 @@ class AugmentedLayout:
         pos[order] = np.searchsorted(self._keys, keys[order])
         return pos
 
-    def row_factor(self, top: np.ndarray) -> np.ndarray:
-        """Per-entry factors that scale the top block's rows by ``top`` (length ``n``) and leave the bottom rows."""
-        return np.r_[top, np.ones(self.nb)][self.row]
+    def scale_rows(self, data: np.ndarray, top: np.ndarray) -> np.ndarray:
+        """Values ``data`` over the pattern with the top block's rows scaled by ``top`` (length ``n``) and the
+        bottom rows left as they are (a new array)."""
+        return _scale_rows(data, self.row, top, self.n)
 
     def matrix(self, data: np.ndarray) -> sp.csr_matrix:
         """The pattern with values ``data`` as a CSR matrix."""
@@ -353,7 +364,7 @@ class StructuredFoam:
         d1 = -fa.values()
         # Film rows: w(x) of the linear rate x, so d w = w'(x) d x (vertex rows are linear in the force).
         slope = self._slopes(r0)
-        d1 *= lay.row_factor(slope)
+        d1 = lay.scale_rows(d1, slope)
         return StructuredJacobian(lay, d0, d1, cg, slope, (gr, gc, v[keep]))
 
     def _pressures_at(self, t: float, y: np.ndarray) -> None:
@@ -381,7 +392,7 @@ class StructuredFoam:
         """
         self._pressures_at(t, y)
         slope = self._slopes(self._rate_at(y, self.p))
-        d1 = jac.d1 * jac.layout.row_factor(slope / jac.slope)
+        d1 = jac.layout.scale_rows(jac.d1, slope / jac.slope)
         return StructuredJacobian(jac.layout, jac.d0, d1, jac.cg, slope, jac._g_entries)
 
 

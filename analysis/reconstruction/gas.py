@@ -29,6 +29,13 @@ MIN_GAS_LEVEL = 0.5
 MAX_NO_GAS_SHARE = 0.05
 
 
+#: The films' level is this quantile of the image on the watershed lines.
+FILM_QUANTILE = 0.5
+
+#: Fewest noise levels by which a cell's brightest point must lie under the cells' median to hold no gas.
+GAS_NOISE = 8.0
+
+
 @njit(cache=True)
 def _peaks(g, labels, f, up, n):  # pragma: no cover - numba
     """Brightest ``g`` over each label 0..n of the full-size ``labels`` (``g`` reduced by ``f`` or enlarged
@@ -51,7 +58,9 @@ def _peaks(g, labels, f, up, n):  # pragma: no cover - numba
     return peak, hist, top
 
 
-def gas_levels(g: np.ndarray, labels: np.ndarray, f: int, up: int, whole: np.ndarray) -> tuple[np.ndarray, float]:
+def gas_levels(
+    g: np.ndarray, labels: np.ndarray, f: int, up: int, whole: np.ndarray, noise: float = 0.0
+) -> tuple[np.ndarray, float]:
     """Regions with no gas behind them: their brightest point under :data:`MIN_GAS_LEVEL` of the way from
     the films' level to the whole cells' median brightest level.
 
@@ -62,9 +71,14 @@ def gas_levels(g: np.ndarray, labels: np.ndarray, f: int, up: int, whole: np.nda
     labels : (R, C) int32
         The flooded labels at the input's size (0 on the lines, -1 outside).
     f, up : int
-        The working image is the input reduced by ``f`` or enlarged by ``up`` (one of them 1).
+        The working image is the input reduced by ``f`` or enlarged by ``up`` (one of them 1); only
+        a working image of the input's size (both 1) is read, elsewhere no cell is flagged.
     whole : (n + 1,) bool
         The whole cells (not cut by the border, not oversize), whose levels set the scale.
+    noise : float
+        The noise level of ``g``: a cell holds no gas only where its brightest point lies more than
+        :data:`GAS_NOISE` noise levels under the cells' median too (faint thin films on a reduced
+        image leave the films' level within a few noise levels of the cells').
 
     Returns
     -------
@@ -74,6 +88,11 @@ def gas_levels(g: np.ndarray, labels: np.ndarray, f: int, up: int, whole: np.nda
         The 5% quantile of the whole cells' gas level (0 films, 1 the median cell); NaN without cells.
     """
     n = whole.shape[0] - 1
+    if f != 1 or up != 1:
+        # a reduced image smears thin films into the cells' level (1 px films on 68 px bubbles, reduced x3:
+        # the lines' level 0.87 of a cell's 0.96, small cells read as without gas); an enlarged one is made
+        # for bubbles under 20 px, whose films the reduction back blurs alike: no levels are read there
+        return np.zeros(n + 1, dtype=bool), float("nan")
     peak, hist, top = _peaks(np.ascontiguousarray(g, dtype=np.float32), labels, int(f), int(up), n)
     cells = whole.copy()
     cells[0] = False
@@ -81,7 +100,8 @@ def gas_levels(g: np.ndarray, labels: np.ndarray, f: int, up: int, whole: np.nda
     no_gas = np.zeros(n + 1, dtype=bool)
     if not cells.any() or hist.sum() == 0:
         return no_gas, float("nan")
-    film = (np.searchsorted(np.cumsum(hist), 0.5 * hist.sum()) + 0.5) / 4096.0 * float(top)
+    film = (np.searchsorted(np.cumsum(hist), FILM_QUANTILE * hist.sum()) + 0.5) / 4096.0 * float(top)
     level = (peak - film) / max(float(np.median(peak[cells])) - film, 1e-12)
-    no_gas[cells] = level[cells] < MIN_GAS_LEVEL
+    med = float(np.median(peak[cells]))
+    no_gas[cells] = (level[cells] < MIN_GAS_LEVEL) & (med - peak[cells] > GAS_NOISE * noise)
     return no_gas, float(np.percentile(level[cells], 5))

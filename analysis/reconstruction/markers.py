@@ -156,8 +156,14 @@ def select_markers(
     elif n:  # single films: these are squeezed small bubbles
         n_sliver = 0
         if ridge is not None and ridge.any():
-            n_ridge = int(np.count_nonzero(ridge & ~interior))
-            markers, n, sizes, keep, _, least, _ = _choose(interior | ridge, d_w, floor, min_area_fraction)
+            with_ridges = _choose(interior | ridge, d_w, floor, min_area_fraction)
+            # the gaps between two images of one film are bright ridges too: where they make slivers, the
+            # films are doubled after all (their gaps all top-hat) and the ridges get no markers
+            if with_ridges[-1] < MIN_SLIVER_SHARE:
+                markers, n, sizes, keep, _, least, _ = with_ridges
+                n_ridge = int(np.count_nonzero(ridge & ~interior))
+            else:
+                share = with_ridges[-1]
         if auto_floor:
             # no fragments of doubled films to drop, only specks of noise: at most SINGLE_FILM_FLOOR working
             # px^2, and MAX_AREA_FLOOR input px^2 on a reduced image (at least 2 working px)

@@ -426,7 +426,7 @@ def segment(
     med = float(np.median(area[1:][~border[1:]])) if (~border[1:]).any() else float(np.median(area[1:]))
     oversize = area > max_area_factor * med
     oversize[0] = False
-    no_gas, gas = gas_levels(g, labels, f, up, ~(border | oversize))
+    no_gas, gas = gas_levels(g, labels, f, up, ~(border | oversize), float(np.median(sig)))
     del g
     stats = {
         "bubble_diameter": sc.bubble_diameter,

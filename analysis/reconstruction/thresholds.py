@@ -334,13 +334,18 @@ def _bright_ridge(g, r, c, reach, drop, rise):  # pragma: no cover - numba
     image falls by more than ``drop`` within ``reach`` px (diagonal steps count sqrt 2) on both sides,
     and along none does it rise by more than ``rise`` on both sides (a saddle: a film's pixel brighter
     than its neighbours along the film, as a diagonal 1 px film reduced by block means gives)."""
+    diag = max(1, int(reach / 1.4142135 + 0.5))
     found = False
     for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
-        n = reach if dr == 0 or dc == 0 else max(1, int(reach / 1.4142135 + 0.5))
-        if _both_sides(g, r, c, dr, dc, n, g[r, c] + rise, True):
+        if _both_sides(g, r, c, dr, dc, reach if dr == 0 or dc == 0 else diag, g[r, c] - drop, False):
+            found = True
+            break
+    if not found:  # most pixels (a film's flanks): one scan per direction
+        return False
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        if _both_sides(g, r, c, dr, dc, reach if dr == 0 or dc == 0 else diag, g[r, c] + rise, True):
             return False
-        found = found or _both_sides(g, r, c, dr, dc, n, g[r, c] - drop, False)
-    return found
+    return True
 
 
 @njit(cache=True)

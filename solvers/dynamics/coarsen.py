@@ -67,9 +67,9 @@ from foammesh import FoamMesh, T1Error
 from foammesh.crossings import first_crossing
 from foammesh.trajectory import Trajectory, TrajectoryWriter
 from solvers.dynamics.coarsen_io import write_t2
-from solvers.dynamics.conserve import restore_areas
 from solvers.dynamics.errors import SimulationError
-from solvers.dynamics.newton import t2_three_sided
+from solvers.dynamics.newton import flip_films
+from solvers.dynamics.newton_blocks import NewtonResult
 from solvers.dynamics.params import Params
 from solvers.dynamics.permeation import (
     check_permeable,
@@ -173,7 +173,8 @@ def coarsen(
         the relaxations' Newton iterations, ``kappa`` (m^2/s), the predictor's tangent and
         chord steps and its patch iterations (:func:`solvers.dynamics.predictor.predict`), the predictions undone
         because they ended with crossing films (``tangled_predictions``; relax took those steps), the
-        predictor's fill-reducing orders dropped as their fill grew (``reorders``, :attr:`_Run.refill`),
+        predictor's fill-reducing orders dropped as their fill grew (``reorders``,
+        :data:`solvers.dynamics.predictor.REFILL`),
         ``stopped`` (``""``, ``"max_wall"`` or ``"interrupted"``) and ``progress``: per
         recorded frame its ``time`` (s), ``bubbles``, ``steps`` and the ``wall_s`` and
         ``cpu_s`` (s, this process) since the first frame.
@@ -264,8 +265,7 @@ class _Run:
         self.predict, self.patch_iterations, self.predictor_steps = True, 0, 0
         self.tangled = 0  # predictions that ended with crossing films (undone; relax took the step)
         self.order: tuple | None = None  # the predictor's fill-reducing order, carried from step to step
-        self.fill0: float | None = None  # its factors' entries per row when METIS last made it (see _carry)
-        self.reorders = 0  # carried orders dropped because their fill grew
+        self.reorders = 0  # carried orders dropped because their fill grew (predictor.REFILL)
         self.frozen = np.zeros(self.nb, dtype=bool)  # bubbles whose films were closed after a failed relaxation
         self.t1: dict[str, list[Any]] = {k: [] for k in ("time", "cycle", "phase", "film", "lost", "gained", "xy")}
         self.t2: dict[str, list[Any]] = {k: [] for k in _T2_KEYS}
@@ -383,7 +383,8 @@ class _Run:
             for _ in range(self.t1_rounds + 1):  # the passes after T1s keep the matrix analysis (same unknowns)
                 done = predict(m, p, gas_ref, ftol=self.relax_kw.get("ftol", 1e-10), order=self.order,
                                previous=done.get("foam"))  # fmt: skip
-                self._carry(done)
+                self.order = done.get("order")
+                self.reorders += bool(done.get("reordered"))
                 self.patch_iterations += done["patch_iterations"]
                 self.predictor_steps += done["steps"]
                 if done["converged"] or not done["forces_met"] or not self._flip_short(chord0):
@@ -405,54 +406,23 @@ class _Run:
 
     t1_rounds = 3  # predictor passes after T1s of the films it left below the T1 length, before relax takes over
 
-    #: A carried fill-reducing order is dropped (METIS orders the next step afresh) once its factors hold this
-    #: many times the entries per row of the last fresh order's. Carried over every step, the order of a 10^4
-    #: raft decayed as its T1s and T2s renumbered it: a factorisation at 5100 bubbles took 0.4 s, 2.5 times
-    #: one at 7500 bubbles just after a fresh order.
-    refill = 1.2
-
-    def _carry(self, done: dict[str, Any]) -> None:
-        """Keep the predictor's fill-reducing order for the next call, unless its fill grew (:attr:`refill`)."""
-        self.order = done.get("order")
-        fill = done.get("fill")
-        if fill is None:
-            return
-        if done.get("metis") or self.fill0 is None:
-            self.fill0 = fill
-        elif fill > self.refill * self.fill0:
-            self.order = None
-            self.reorders += 1
-
     def _flip_short(self, chord0: np.ndarray) -> bool:
         """T1 on every film below the T1 length that shrank since the step's relaxation began (film chords
         ``chord0``, m, per film slot), shortest first; a short film of a three-sided bubble that cannot flip
         removes the bubble (T2). The areas of the bubbles around are restored (a T1 moves films, not gas).
         True if the topology changed. :func:`solvers.dynamics.newton.minimise`'s rule, applied at the
         predictor's equilibrium, so the next predictor pass repairs the T1s' patches locally."""
-        m, p, nb = self.mesh, self.params, self.nb
+        m, p = self.mesh, self.params
         films = m.film_ids()
         chord = _film_chords(m)[films]
         pick = (chord < p.t1_length) & (chord < chord0[films])
         short = films[pick][np.argsort(chord[pick])]
         if not short.size:
             return False
-        areas = m.bubble_areas()
-        touched: set[int] = set()
-        quads: set[int] = set()
-        for f in (int(x) for x in short):
-            if m.he_origin[2 * f] < 0:
-                continue
-            if m.can_t1(f):
-                ev = m.t1(f, length=p.t1_new_length)
-                touched.update(int(x) for x in ev.bubbles if 0 <= x < nb)
-                quads.update(int(x) for x in ev.bubbles)
-                self.relax_t1 += 1
-                continue
-            t2_three_sided(m, f, touched)
-        faces = sorted(b for b in touched if m.b_halfedge[b] >= 0)
-        if faces:
-            restore_areas(m, faces, areas[faces], within=sorted(quads))
-        return bool(touched)
+        res = NewtonResult()
+        changed = flip_films(m, p, short, res, [], fixed_area=False)
+        self.relax_t1 += res.t1_count
+        return changed
 
     def _log_t2(self, t: float, b: int, sides: int, xy: np.ndarray) -> None:
         for k, v in zip(_T2_KEYS, (t, b, sides, [float(xy[0]), float(xy[1])]), strict=True):

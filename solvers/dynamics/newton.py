@@ -79,7 +79,7 @@ from solvers.dynamics.newton_blocks import (
     accepts,
     chord_change,
     chords,
-    hold_chords,
+    hold_descending,
     newton_step,
     round_off,
     step_cap,
@@ -202,12 +202,8 @@ def minimise(
                 # takes its step); the trust radius (bubble sizes) and, for what holding left, the first such film
                 # cap the whole step.
                 floor = np.minimum(t1_floor, 0.5 * chord0)
-                dq1, gdq1, held = hold_chords(foam, dq, gdq, floor, d2)
-                if held.size and float(grad @ dq1) < 0:
-                    dq, gdq = dq1, gdq1
-                    floor[held] *= 0.99  # a held film ends at its floor: round-off must not cap the step there
-                else:
-                    held = held[:0]
+                dq, gdq, held = hold_descending(foam, grad, dq, gdq, floor, d2)
+                floor[held] *= 0.99  # a held film ends at its floor: round-off must not cap the step there
                 cap, limiting = step_cap(foam, dq, floor)
                 alpha = min(1.0, radius / max(float(np.abs(dq).max()), 1e-300), cap)
                 length0, _ = foam.values(foam.X, foam.H)
@@ -376,12 +372,23 @@ def _flip_short(mesh: FoamMesh, params: Params, foam: ScaledFoam, t1_len: float,
     short = np.flatnonzero(((chord < t1_len) & (chord < before)) | np.isin(foam.lay.films, force or []))
     if not short.size:
         return False
+    return flip_films(mesh, params, foam.lay.films[short[np.argsort(chord[short])]], res, flipped,
+                      fixed_area=fixed_area)  # fmt: skip
+
+
+def flip_films(mesh: FoamMesh, params: Params, films: np.ndarray, res: NewtonResult, flipped: list[int], *,
+               fixed_area: bool) -> bool:  # fmt: skip
+    """T1 on each film of ``films`` (ids, in that order: shortest first) that can flip, to ``t1_new_length``;
+    one that cannot is, at fixed gas (not ``fixed_area``), the short film of a three-sided bubble, which then
+    vanishes (:func:`t2_three_sided`). The areas of the bubbles around are restored after the batch (T1s and
+    T2s move films, not gas). The T1s are appended to ``flipped`` and counted in ``res`` (with the boundary
+    T1s and the T2s). True if the topology changed. The rule of :func:`minimise` and of the coarsening
+    predictor's T1s (:mod:`solvers.dynamics.coarsen`)."""
     nb = mesh.n_bubble_slots
     areas = mesh.bubble_areas()  # every T1 and T2 of the batch moves films, not gas: restored after them
     touched: set[int] = set()
     quads: set[int] = set()  # every face of the batch's T1s, the outside included
-    for i in short[np.argsort(chord[short])]:
-        f = int(foam.lay.films[i])
+    for f in (int(x) for x in films):
         if mesh.he_origin[2 * f] < 0:
             continue
         if mesh.can_t1(f):

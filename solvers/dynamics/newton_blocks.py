@@ -480,6 +480,18 @@ def hold_chords(foam: ScaledFoam, dq: np.ndarray, gdq: np.ndarray, floor: np.nda
     return unrigid(lay, dq1, foam.X), gdq1, held
 
 
+def hold_descending(foam: ScaledFoam, grad: np.ndarray, dq: np.ndarray, gdq: np.ndarray, floor: np.ndarray,
+                    d2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """:func:`hold_chords`'s step if it holds a film and still descends (``grad . dq < 0``, ``grad`` the scaled
+    gradient), else the step ``dq, gdq`` itself and no held film: the rule of Newton's relaxation and of the
+    coarsening predictor. Returns the step, its areas' change and the held films (indices into
+    ``foam.lay.films``)."""
+    dq1, gdq1, held = hold_chords(foam, dq, gdq, floor, d2)
+    if held.size and float(grad @ dq1) < 0:
+        return dq1, gdq1, held
+    return dq, gdq, held[:0]
+
+
 def chord_change(foam: ScaledFoam, dq: np.ndarray) -> np.ndarray:
     """The films' chord changes along the step ``dq`` to first order, ``u . (db - da)`` (scaled lengths)."""
     d0, dd = _chord_moves(foam, dq)

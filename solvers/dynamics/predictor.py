@@ -22,7 +22,7 @@ from them, are relaxed alone (:func:`solvers.dynamics.patches.relax_patches`): N
 the heights of their films, everything else held, with a dense reduced Hessian
 ``W + G^T diag(psi'') G`` shifted only as much as that patch needs. Every step is capped
 so no film shrinks below half the T1 length (a global step first holds the films it would
-shrink that far at that floor, :func:`~solvers.dynamics.newton_blocks.hold_chords`, so the
+shrink that far at that floor, :func:`~solvers.dynamics.newton_blocks.hold_descending`, so the
 rest of the foam takes its whole step), its areas are corrected to the linear
 prediction (the corrector of ``ScaledFoam.trial``; on the patch's films for a patch), and it is
 kept only if it lowers ``Phi``.
@@ -48,7 +48,7 @@ from solvers.dynamics.newton_blocks import (
     ScaledFoam,
     accepts,
     chords,
-    hold_chords,
+    hold_descending,
     newton_step,
     round_off,
     step_cap,
@@ -101,9 +101,8 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
         the ends of ``pressed`` films held at their chord floor by the last step: films a T1 is due on),
         ``converged`` (that, and no film below the T1 length: :func:`solvers.relax` would do
         nothing more), ``residual``
-        (largest force, N), ``order`` (for the next call), ``foam`` (the scaled state, for ``previous``),
-        ``fill`` (entries of the last factorisation's factors per row, if one was made: how well ``order``
-        still serves), ``metis`` (METIS ordered this call's matrix afresh).
+        (largest force, N), ``order`` (for the next call; None once its fill grew :data:`REFILL` times,
+        ``reordered`` then True), ``foam`` (the scaled state, for ``previous``).
     """
     out: dict[str, Any] = {"patch_vertices": 0, "patch_iterations": 0, "steps": 0, "factorisations": 0,
                            "converged": False, "forces_met": False, "pressed": 0, "residual": np.inf}  # fmt: skip
@@ -119,11 +118,20 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
         foam = ScaledFoam(mesh, params, x0, l0, None, perm, previous)
         out["foam"] = foam
         lay = foam.lay
-        out["metis"] = perm is None and not lay.reused
-        if lay.solver is not None:
-            out["order"] = (lay.free, lay.films, lay.bubbles, lay.solver.perm.copy())
+        metis = perm is None and not lay.reused
+        fill0 = None if metis or order is None else order[4]
+        if lay.solver is not None and (order is not None or metis):  # a dropped order's analysis kept: not carried
+            out["order"] = (lay.free, lay.films, lay.bubbles, lay.solver.perm.copy(), fill0)  # its METIS fill
         mu = np.zeros(lay.nb)
-        floor = np.minimum(0.5 * params.t1_length / l0, 0.5 * chords(foam))  # fixed for the call: see _hold
+        # The global steps hold the films they would shrink below ``floor`` there (hold_descending): capped as a
+        # whole at the first film reaching it (a bubble shrinking fast somewhere), the tangent step left a few
+        # per cent of the gas step's pressure error all over the foam (10^4 bubbles: the force 976 -> 89 film
+        # tensions at a cap of 0.93, then an indefinite matrix, 10 factorisations for a shift of 1.7e3). The
+        # floor is fixed for the call: half the T1 length, or half a shorter film's chord at the start. Half
+        # the current chord, as relax's (which flips such films after every step), let a film that wants to
+        # vanish halve at every step of a pass: 30 patch iterations took one of a 7554-bubble raft to 1e-10 of
+        # the T1 length, and its matrix then needed inertia corrections until the prediction tangled.
+        floor = np.minimum(0.5 * params.t1_length / l0, 0.5 * chords(foam))
         mesh.gas[bub] = gas_ref[bub]
         try:
             grad, data, area, _, d2 = foam.assemble(mu)
@@ -142,7 +150,7 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
         chord = False  # the step at hand is a chord step (the last factor's)
         while step is not None and out["steps"] < max_steps:
             dq, gdq, _ = step
-            dq, gdq, held = _hold(foam, floor, grad, dq, gdq, d2)
+            dq, gdq, held = hold_descending(foam, grad, dq, gdq, floor, d2)
             if not _take(foam, floor, dq, gdq, area, mu, corrector, slope=float(grad @ dq), held=held):
                 if not chord:
                     break
@@ -179,8 +187,19 @@ def predict(mesh: FoamMesh, params: Params, gas_ref: np.ndarray, *, ftol: float 
             gmax = g1
     out["factorisations"] = res.factorisations
     if lay.solver is not None and res.factorisations:
-        out["fill"] = lay.solver.nnz_factors() / max(lay.rptr.size - 1, 1)
+        fill = lay.solver.nnz_factors() / max(lay.rptr.size - 1, 1)
+        if metis:
+            out["order"] = out["order"][:4] + (fill,)
+        elif fill0 is not None and fill > REFILL * fill0:
+            out["order"], out["reordered"] = None, True
     return out
+
+
+#: A carried fill-reducing order is dropped (``out["order"]`` None: METIS orders the next call afresh) once its
+#: factors hold this many times the entries per row they held when METIS made it. Carried over every step, the
+#: order of a 10^4 raft decayed as its T1s and T2s renumbered it: a factorisation took 0.065 s at 7900
+#: bubbles and 0.51 s at 5000.
+REFILL = 1.2
 
 
 _HOT_MAX = 600  # vertices of a second patch pass at most (dense blocks of ~2000 unknowns)
@@ -203,7 +222,7 @@ def _carry_order(order: tuple | None, mesh: FoamMesh) -> np.ndarray | None:
     the heights eliminated)."""
     if order is None:
         return None
-    free0, _, bub0, perm0 = order
+    free0, _, bub0, perm0 = order[:4]
     free = np.flatnonzero((mesh.v_halfedge >= 0) & ~mesh.pinned)
     bub = mesh.bubble_ids()
     n = 2 * free.size
@@ -249,30 +268,6 @@ def _floor(foam: ScaledFoam, area: np.ndarray, d1: np.ndarray) -> float:
     eps = 64 * np.finfo(float).eps
     floor = eps * (1.0 + np.abs(foam.X).max(initial=0.0)) * (1.0 + np.abs(d1).max(initial=0.0))
     return floor + eps * float(np.nanmax(foam._pressure(area), initial=0.0)) * foam.l0 / foam.p.tension
-
-
-def _hold(foam: ScaledFoam, floor: np.ndarray, grad: np.ndarray, dq: np.ndarray, gdq: np.ndarray,
-          d2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
-    """The step ``dq`` (areas' change ``gdq``) with the films it would shrink below :func:`_take`'s floor held
-    there (:func:`~solvers.dynamics.newton_blocks.hold_chords`, on the step's factorisation; ``d2`` the
-    factorised matrix's ``psi''``), and the held films; the step itself (none held) if holding gives no descent.
-
-    The tangent step after a gas step moves every bubble of the foam; capped as a whole at the first film
-    reaching its floor (a bubble shrinking fast somewhere) it left a few per cent of the gas step's pressure
-    error all over the foam (10^4 bubbles: the force 976 -> 89 film tensions at a cap of 0.93, then an
-    indefinite matrix, 10 factorisations for a shift of 1.7e3, damped steps).
-
-    ``floor`` (scaled chords, per film of the layout) is fixed for a whole :func:`predict` call: half
-    the T1 length, or half the film's chord at the call's start if that is shorter. A floor of half the
-    current chord, as relax's (which flips such films after every step), let a film that wants to vanish
-    halve at every step of a pass: 30 patch iterations took one of a 7554-bubble raft to 1e-10 of the
-    T1 length, and its matrix then needed inertia corrections until the prediction tangled."""
-    if step_cap(foam, dq, floor)[0] >= 1.0:
-        return dq, gdq, np.zeros(0, dtype=np.int64)
-    dq1, gdq1, held = hold_chords(foam, dq, gdq, floor, d2)
-    if held.size and float(grad @ dq1) < 0:
-        return dq1, gdq1, held
-    return dq, gdq, held[:0]
 
 
 def _take(foam: ScaledFoam, floor: np.ndarray, dq: np.ndarray, gdq: np.ndarray, area: np.ndarray, mu: np.ndarray,

@@ -14,7 +14,10 @@ are re-bent to their areas plus an equal share of its area
 that the step brought through each other (further than the T1 length from a vertex they share: nearer,
 inside the Plateau border, two films touch without crossing, see :func:`foammesh.check.check_geometry`) make
 contact: the film between them flips, or two films of a vertex zip together up to their crossing
-(:mod:`solvers.dynamics.contact`), so no accepted state has crossing films. Then the
+(:mod:`solvers.dynamics.contact`), so no accepted state has crossing films. A T1's own films (re-bent to
+the areas, the new film's vertices placed across the old one) may cross too: those contacts are made
+right after the T1, before it is reported to ``on_t1``, and a film of the same batch of T1s that a
+contact flipped or whose ends it moved flips only if it is still short. Then the
 implicit solver carries on from the new topology with its step size, order and the
 history of the degrees of freedom the change left alone (:meth:`Evolver._carry`). A step whose
 state or rate is non-finite, or moves anything faster than ``params.max_speed``, raises
@@ -104,7 +107,8 @@ class Evolver:
     t1 : bool
         Do automatic T1s (default True).
     on_t1 : callable, optional
-        Called as ``on_t1(event, t)`` for each T1 done.
+        Called as ``on_t1(event, t)`` for each T1 done, with the mesh after the T1 and the contacts
+        (T1s, zips) of the films it made cross: no two films cross beyond the T1 length of a vertex.
     on_t2 : callable, optional
         Called as ``on_t2(event, t)`` for each T2: a three-sided bubble one of whose
         films fell below ``params.t1_length`` (it cannot T1) vanishes into a vertex.
@@ -157,6 +161,8 @@ class Evolver:
         self._t1_step: float | None = None  # the first step taken after the last carry (s), this segment
         self._foam: StructuredFoam | None = None
         self._foam_topology: tuple[bytes, ...] = ()
+        self._resolving = False  # inside _resolve: a contact's T1 leaves the crossings to it
+        self._pending: list[T1Event] = []  # T1s done and not yet reported to on_t1
 
     def _fun(self, t: float, y: np.ndarray) -> np.ndarray:
         if self.gas_at is not None:
@@ -254,35 +260,65 @@ class Evolver:
         nv, nf = sysm.nv, sysm.nf
         state = sysm.state() if loaded else y
         pair = first_crossing(m, state[: 2 * nv].reshape(nv, 2), state[2 * nv : 2 * nv + nf], p.t1_length)
+        if pair is None:
+            return False
+        if not loaded:
+            sysm.load(y)
+        done = self._resolve(pair, t, last=True)
+        self._report(t)
+        return done
+
+    def _resolve(self, pair: tuple[int, int] | None, t: float, *, last: bool) -> bool:
+        """Resolve the crossing ``pair`` of the mesh's state and those that follow it (at most 8), each by
+        its contact; True if the mesh changed.
+
+        The T1s done here are left in ``self._pending`` for :meth:`_report`. With ``last`` (the step's
+        final contact pass, not the one right after a T1) a crossing left is counted in
+        ``stats.crossings_left``."""
+        m, p = self.mesh, self.params
         done = False
-        for _ in range(8):
-            if pair is None:
-                return done
-            if not (loaded or done):
-                sysm.load(y)
-            film = pressed_film(m, pair, 3.0 * p.t1_length)
-            if film is not None:
-                self._flip(film, t)
-                self.stats.contact_t1s += 1
-            else:
-                faces = sorted({int(m.he_bubble[h]) for f in pair for h in (2 * f, 2 * f + 1)})
-                v = int(next(iter(set(m.he_origin[[2 * pair[0], 2 * pair[0] + 1]].tolist())
-                                  & set(m.he_origin[[2 * pair[1], 2 * pair[1] + 1]].tolist())), -1))  # fmt: skip
-                around = sorted({int(m.he_bubble[h]) for h in m.vertex(v).halfedges()}) if v >= 0 else faces
-                before = m.bubble_areas()
-                if zip_films(m, pair) is None:
+        self._resolving = True
+        try:
+            for _ in range(8):
+                if pair is None:
                     break
-                bub = [b for b in around if b < m.n_bubble_slots]
-                restore_areas(m, bub, before[bub], within=around)
-                self.stats.zips += 1
-            done = True
-            pair = first_crossing(m, np.nan_to_num(m.xy), m.height, p.t1_length)
-        if pair is not None:
+                film = pressed_film(m, pair, 3.0 * p.t1_length)
+                if film is not None:
+                    self._flip(film, t)
+                    self.stats.contact_t1s += 1
+                else:
+                    faces = sorted({int(m.he_bubble[h]) for f in pair for h in (2 * f, 2 * f + 1)})
+                    v = int(next(iter(set(m.he_origin[[2 * pair[0], 2 * pair[0] + 1]].tolist())
+                                      & set(m.he_origin[[2 * pair[1], 2 * pair[1] + 1]].tolist())), -1))  # fmt: skip
+                    around = sorted({int(m.he_bubble[h]) for h in m.vertex(v).halfedges()}) if v >= 0 else faces
+                    before = m.bubble_areas()
+                    if zip_films(m, pair) is None:
+                        break
+                    bub = [b for b in around if b < m.n_bubble_slots]
+                    restore_areas(m, bub, before[bub], within=around)
+                    self.stats.zips += 1
+                done = True
+                pair = first_crossing(m, np.nan_to_num(m.xy), m.height, p.t1_length)
+        finally:
+            self._resolving = False
+        if pair is not None and last:
             self.stats.crossings_left += 1
         return done
 
+    def _report(self, t: float) -> None:
+        """Hand the T1s done since the last report to ``on_t1``, in the order they were done."""
+        pending, self._pending = self._pending, []
+        if self.on_t1 is not None:
+            for ev in pending:
+                self.on_t1(ev, t)
+
     def _flip(self, f: int, t: float) -> None:
-        """T1 on film ``f`` (new chord ``t1_new_length``) with the four faces' areas restored."""
+        """T1 on film ``f`` (new chord ``t1_new_length``) with the four faces' areas restored.
+
+        Outside a contact pass, the films that cross after it (the new vertices' films, re-bent by the area
+        restore, may cross beyond the Plateau border) make contact at once (:meth:`_resolve`), and only
+        then are the T1 and those of its contacts reported to ``on_t1``: a callback sees the state the
+        solver goes on from, with no films crossed."""
         m = self.mesh
         nb = m.n_bubble_slots
         before = m.bubble_areas()
@@ -291,8 +327,13 @@ class Evolver:
         # A T1 moves films, not gas: the four faces get their areas back from the films among them.
         restore_areas(m, faces, before[faces], within=(*ev.lost, *ev.gained))
         self.t1_count += 1
-        if self.on_t1 is not None:
-            self.on_t1(ev, t)
+        self._pending.append(ev)
+        if self._resolving:
+            return
+        pair = first_crossing(m, np.nan_to_num(m.xy), m.height, self.params.t1_length)
+        if pair is not None:
+            self._resolve(pair, t, last=False)
+        self._report(t)
 
     def _threshold_t1s(self, y: np.ndarray, t: float) -> bool:
         """Flip the films that fell below ``params.t1_length`` (T2 for a three-sided bubble's); True if any."""
@@ -347,11 +388,20 @@ class Evolver:
         if done:
             self.system.refresh()
             todo = [f for f in todo if m.he_origin[2 * f] >= 0]
+        contacts = self.stats.contact_t1s + self.stats.zips
         for f in sorted(todo, key=lambda f: chord[f]):
+            if self.stats.contact_t1s + self.stats.zips != contacts and not self._still_short(f):
+                continue  # a contact after an earlier T1 of this batch flipped it or moved its ends
             if m.can_t1(f):  # an earlier T1 of this batch may have changed its neighbourhood
                 self._flip(f, t)
                 done = True
         return done
+
+    def _still_short(self, f: int) -> bool:
+        """Whether film ``f`` is live and its chord (mesh state) is below ``params.t1_length``."""
+        m = self.mesh
+        a, b = int(m.he_origin[2 * f]), int(m.he_origin[2 * f + 1])
+        return a >= 0 and float(np.hypot(*(m.xy[b] - m.xy[a]))) < self.params.t1_length
 
     def advance(
         self,

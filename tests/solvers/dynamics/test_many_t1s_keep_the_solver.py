@@ -15,6 +15,7 @@ import pytest
 
 import foammesh as fm
 from solvers import Params, Simulation, relax
+from solvers.dynamics.bdf import FoamBDF
 from solvers.dynamics.drive import RampHold
 
 
@@ -32,7 +33,12 @@ def _run(m, warm):
     return sim
 
 
-def test_dozens_of_t1s_with_the_solver_carried(start):
+# At the looser Newton tolerance the trajectory differs slightly and the T1 of film 69 at t = 11.92 s itself
+# leaves two films of its new vertex crossed (58 and 198): the evolver makes their contact (a zip) before
+# on_t1 sees the state. The property is the same at both tolerances.
+@pytest.mark.parametrize("newton_coef", [FoamBDF.newton_coef, 0.1])
+def test_dozens_of_t1s_with_the_solver_carried(start, newton_coef, monkeypatch):
+    monkeypatch.setattr(FoamBDF, "newton_coef", newton_coef)
     m = start.copy()
     nb = m.n_bubble_slots
     gas0 = m.gas.copy()

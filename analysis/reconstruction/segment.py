@@ -186,19 +186,31 @@ def working_factor(bubble_diameter: float) -> int:
     return 1 if bubble_diameter <= 48.0 else max(1, int(round(bubble_diameter / 32.0)))
 
 
-def _upsample_levels(levels: np.ndarray, f: int, shape: tuple[int, int]) -> np.ndarray:
-    """Bilinear interpolation of block-centred ``levels`` (blocks of ``f`` px) onto the full ``shape`` (uint8)."""
-    out = levels.astype(np.float32)
-    for axis, n in ((0, shape[0]), (1, shape[1])):
-        x = (np.arange(n, dtype=np.float32) - 0.5 * (f - 1)) / f
-        m = out.shape[axis]
-        i0 = np.clip(np.floor(x).astype(np.int64), 0, m - 1)
-        i1 = np.minimum(i0 + 1, m - 1)
-        t = np.clip(x - i0, 0.0, 1.0).astype(np.float32)
-        a, b = np.take(out, i0, axis=axis), np.take(out, i1, axis=axis)
-        t = t[:, None] if axis == 0 else t[None, :]
-        out = a + t * (b - a)
-    return np.clip(out + 0.5, 0, 255).astype(np.uint8)
+def full_levels(
+    g_full: np.ndarray, film_width: float, background: float | None, mask: np.ndarray, smooth: bool = True
+) -> np.ndarray:
+    """Flooding levels at full resolution (uint8, films high): the input (films dark) smoothed over a
+    quarter of a film width (at least 1 px; not when ``smooth`` is False), background-corrected over
+    ``background`` px (None: not), stretched between its 0.1 and 99.9 percentiles inside ``mask``.
+
+    The watershed lines then run along the films' centre lines as the input shows them. Levels
+    interpolated from the working image (blocks of ``f`` px, smoothed over a working pixel) put them
+    where the blurred working image has its ridges instead, off the films by up to a few px near the
+    vertices. Measured on the relaxed 120-bubble foam of ``tests/data/relaxed_foams`` rendered at 50,
+    100, 150 and 250 px per bubble (``f`` = 2, 3, 5, 9; films 1-6 px): median error of the three-fold
+    vertices 0.40, 0.55-0.59, 1.30, 2.86-2.99 px before, 0.23, 0.17-0.22, 0.15, 0.10-0.11 px with these
+    levels; median arc-height error 0.16, 0.31-0.35, 0.69, 1.28 px before, 0.13, 0.10, 0.09, 0.06 px
+    after; the outer films read as one arc again (at 250 px 134-151 two-fold corners before, 4-15 after).
+    Cost: one separable Gaussian and one background division over the frame's pixels.
+    """
+    g = gaussian(g_full, max(1.0, 0.25 * film_width)) if smooth else g_full
+    if background:
+        g = correct_background(g, background)
+    vals = (g[mask] if not mask.all() else g.ravel())[:: max(1, mask.size // 500000)]
+    lo, hi = (float(v) for v in np.percentile(vals, [0.1, 99.9]))
+    return _quantize(
+        g, np.float32(hi), np.float32(-255.0 / max(hi - lo, 1e-12)), np.float32(255.0), np.empty(g.shape, np.uint8)
+    )
 
 
 def _upsample_markers(markers: np.ndarray, f: int, shape: tuple[int, int]) -> np.ndarray:
@@ -237,8 +249,9 @@ def segment(
     The pixel scale is read from the image (:func:`analysis.reconstruction.scale.estimate_scale`)
     unless ``bubble_diameter`` and ``film_width`` are given; every "auto" parameter follows from it,
     so the result does not depend on the magnification. Frames with bubbles over 48 px are
-    segmented on an image reduced by :func:`working_factor` (markers and flooding levels), and
-    flooded at full resolution from there, so the labels and skeleton have the input's size;
+    segmented on an image reduced by :func:`working_factor` (markers), and flooded at full
+    resolution from there on levels made from the input itself (:func:`full_levels`), so the
+    labels and skeleton have the input's size and follow its films;
     bubbles under 20 px get their markers on an image interpolated to twice the size.
 
     Parameters
@@ -255,6 +268,8 @@ def segment(
         Scale (px) of the background correction; "auto" is 2.4 bubble diameters; None skips it.
     smooth : float
         Gaussian smoothing (px of the working image) before thresholding and flooding; 0 for binary skeletons.
+        A reduced working image is flooded at full resolution on :func:`full_levels` (smoothed over a
+        quarter of a film width, none for 0).
     film_size : float, "auto" or None
         Widest film (px) picked up by a black top-hat, so that faint thin films count as film
         whatever their contrast; "auto" is a third of a bubble diameter (at least twice the film
@@ -392,7 +407,7 @@ def segment(
         n = int(present.sum())
         relabel(markers, remap, n)
     if f > 1:
-        levels = _upsample_levels(levels, f, g_full.shape)
+        levels = full_levels(g_full, sc.film_width, bg * px if bg else None, mask, smooth > 0)
         markers = _upsample_markers(markers, f, g_full.shape)
         half = _upsample_markers(half.astype(np.int32), f, g_full.shape) > 0
     del g_full

@@ -2,15 +2,14 @@
 
 The truth is the relaxed polydisperse foam of ``tests/data/relaxed_foams`` (120 bubbles, curved
 films meeting at 120 degrees) rendered at 250 px per unit of its length (a 2529^2 px frame, 6 px
-films, blurred, noisy, unevenly lit); the reconstruction runs with its defaults (it segments on an
-image reduced about 8 times and floods at full size). Scores: ``conftest.score``.
+films, blurred, noisy, unevenly lit); the reconstruction runs with its defaults (it finds the markers on
+an image reduced 9 times and floods at full size, on levels made from the input itself). Scores: ``conftest.score``.
 """
 
 from functools import cache
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 import foammesh as fm
 from analysis.reconstruction.reconstruct import reconstruct_frame
@@ -33,11 +32,16 @@ def test_every_whole_bubble_found_once_at_250_px(synthetic_scores):
     assert 225.0 < res.stats["bubble_diameter"] < 300.0  # the scale read from the image (truth: 250 px per unit)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured: median vertex error 4.6 px (1.8% of a diameter); the flooding levels are interpolated "
-    "from the image reduced ~8x and the vertices are not refined at full resolution",
-)
 def test_vertex_positions_within_half_a_pixel_median_at_250_px(synthetic_scores):
     mesh, res = _case()
     assert np.median(synthetic_scores(mesh, res).vertex_error) <= 0.5
+
+
+def test_arc_heights_within_half_a_pixel_median_at_250_px(synthetic_scores):
+    mesh, res = _case()
+    s = synthetic_scores(mesh, res)
+    assert s.matched >= 0.99
+    assert np.median(s.height_error) <= 0.5
+    bent = s.height_true > 1.0  # films a chord would miss by more than a pixel
+    assert bent.sum() >= 0.25 * bent.size
+    assert np.median(s.height_error[bent]) <= 0.5

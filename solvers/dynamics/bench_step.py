@@ -134,4 +134,4 @@ def _fill(f) -> int:
     """Entries in the factors of a SuperLU or PARDISO factorisation."""
     if hasattr(f, "L"):
         return int(f.L.nnz + f.U.nnz)
-    return f.owner.nnz_factors()
+    return getattr(f, "lu", f).owner.nnz_factors()  # a ReducedLU: its Schur complement's factors

@@ -14,7 +14,10 @@ system ``[[I - c J_loc, -c U], [diag(dP/dA) G, -I]] [x; z] = [r; 0]``, whose
 factors stay sparse (``z`` is the pressure change). Its pattern is fixed for a
 topology (:class:`AugmentedLayout`), so MKL's PARDISO (:mod:`solvers.dynamics.pardiso`)
 orders and analyses it once and then only refactors; SuperLU is the fallback
-where MKL is absent. :func:`install` plugs this into a ``scipy.integrate.BDF``
+where MKL is absent. Before PARDISO factors, the film heights are eliminated film by
+film (their block is diagonal: :mod:`solvers.dynamics.height_schur`), so it factors the
+Schur complement over the vertex coordinates and the bubble rows, and a solve
+back-substitutes the heights. :func:`install` plugs this into a ``scipy.integrate.BDF``
 solver object (:class:`solvers.dynamics.bdf.FoamBDF`).
 
 ``J_loc`` and ``U`` are summed film by film from central differences of one film's
@@ -40,6 +43,7 @@ from scipy.sparse.linalg import splu
 from solvers.dynamics import krylov, pardiso, reuse
 from solvers.dynamics.film_jacobian import FilmAssembly, film_blocks
 from solvers.dynamics.forces import PAPER, force_pass, gas_pressures, geometry, seg_dc, seg_dh
+from solvers.dynamics.height_schur import HeightSchur, ReducedLU
 from solvers.dynamics.system import FoamSystem, overdamped_rate
 
 
@@ -176,6 +180,8 @@ class AugmentedLayout:
         self.loc_pattern = (loc.indices, loc.indptr, loc.shape)
         self.u_pattern = (u.indices, u.indptr, u.shape)
         self.solver: pardiso.Pardiso | None = None  # bound to this pattern, made at the first factorisation
+        self.heights: tuple[int, int] | None = None  # the height unknowns' range, eliminated before PARDISO factors
+        self.schur: HeightSchur | None = None  # their Schur complement's pattern, made at the first factorisation
         self.perm: np.ndarray | None = None  # a fill-reducing order to use instead of a fresh one
 
     def where(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
@@ -304,6 +310,7 @@ class StructuredFoam:
                 g_cols.append(q[inner])
         self.layout = AugmentedLayout(self.d_loc, self.d_u, np.concatenate(g_rows), np.concatenate(g_cols))
         self.layout.perm = perm
+        self.layout.heights = (2 * nv, n)
         self.assembly = FilmAssembly(m, nv, nb, self.layout, system.model == PAPER)
         self._g_at = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
         nfc = m.b_halfedge.shape[0]
@@ -418,6 +425,18 @@ def _factor(lay: AugmentedLayout, data: np.ndarray, backend: str = "auto"):
     if backend == "iterative":
         return krylov.IterativeLU(lay.matrix(data)), lay.n, lay.nb
     if backend == "pardiso" or (backend == "auto" and pardiso.available()):
+        if lay.heights is not None:  # the heights eliminated first: a smaller matrix, less fill
+            if lay.schur is None:
+                lay.schur = HeightSchur(lay.indptr, lay.indices, *lay.heights)
+            schur = lay.schur
+            sdata, *parts = schur.reduce(data)
+            if lay.solver is None:
+                lay.solver = pardiso.Pardiso(schur.indptr, schur.indices, threads=pardiso.threads_for(lay.n + lay.nb),
+                                             perm=lay.perm)  # fmt: skip
+            try:
+                return ReducedLU(schur, lay.solver.factor(sdata), tuple(parts)), lay.n, lay.nb
+            except pardiso.PardisoError as err:
+                raise RuntimeError(str(err)) from err
         if lay.solver is None:
             lay.solver = pardiso.Pardiso(lay.indptr, lay.indices, threads=pardiso.threads_for(lay.n + lay.nb),
                                          perm=lay.perm)  # fmt: skip

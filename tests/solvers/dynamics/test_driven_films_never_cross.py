@@ -4,10 +4,11 @@ step that brings two films of a face through each other is followed by their con
 film's T1, then the two films zipped to their crossing; :mod:`solvers.dynamics.contact`), so no
 accepted state has crossing films. Checked at every accepted step by the exact per-face test (films
 meeting closer than the T1 length to a vertex they share excepted, as relax does) and, at every
-contact, the five steps after it and every 40th step, by shapely's sampled test of every pair of
-films (``check(geometry=True)``). The same sampled test at 4000 points a film (at the default 24 the
-just-begun crossing is thinner than the polyline's chord error) sees the crossing in every state
-before a contact. The passive gas is conserved to 1e-12 through the contacts."""
+contact, the five steps after it and every 40th step, by the check of every pair of films
+(``check(geometry=True, near=t1_length)``: two films of a vertex exactly, with the same
+Plateau-border margin, the others by shapely's sampled test). The same check at 4000 points a film
+and a round-off margin (at the default 24 points the just-begun crossing is thinner than the
+polyline's chord error) sees the crossing in every state before a contact. The passive gas is conserved to 1e-12 through the contacts."""
 
 import numpy as np
 import pytest
@@ -54,7 +55,7 @@ def run():
             log["after"].append((t, post))
         since[0] = 0 if pre is not None else since[0] + 1
         if since[0] <= 5 or log["steps"] % 40 == 0:
-            m.check(geometry=True)
+            m.check(geometry=True, near=p.t1_length)
             log["checked"] += 1
         return changed
 
@@ -77,7 +78,7 @@ def test_no_accepted_state_has_crossing_films(run):
     assert log["after"] == []
     assert sim.evolver.stats.crossings_left == 0
     assert log["checked"] >= log["steps"] // 40 + 5
-    m.check(geometry=True)
+    m.check(geometry=True, near=sim.params.t1_length)
 
 
 def test_gas_is_conserved_through_the_contacts(run):

@@ -4,8 +4,9 @@ diameter that foam has a few T1s, none undone), one cycle; and a fresh hand-made
 areas of CV 0.8 relaxed through T1s, :func:`solvers.dynamics.initial.initial_foam`) driven at the
 paper's amplitude, one mean diameter, two cycles: a dozen irreversible T1s in the first cycle and
 a pair flipped on inflation and back on deflation in the second. T1s happen; after every one the
-mesh passes ``check()``, the four faces kept their areas and no other bubble's area moved; the gas
-is conserved to round-off through the cycles; vertex, film and bubble ids persist; and the run's
+mesh passes ``check(geometry=True, near=t1_length)`` (no films crossed beyond the Plateau
+borders), the four faces kept their areas and no other bubble's area moved; the gas is conserved
+to round-off through the cycles; vertex, film and bubble ids persist; and the run's
 own events are classified by :func:`foammesh.t1pairs.reversible_mask` exactly as the contacts say:
 the contacts that differ between the run's start and end are those the irreversible events
 swapped, and a reversible pair leaves its four bubbles' contacts as they were."""
@@ -58,7 +59,7 @@ def run(request):
     log_t1 = sim.evolver.on_t1
 
     def on_t1(ev, t):
-        m.check(geometry=True)
+        m.check(geometry=True, near=sim.params.t1_length)
         seen[-1]["after"] = (m.bubble_areas(), m.gas.copy(), _contacts(m))
         log_t1(ev, t)
 

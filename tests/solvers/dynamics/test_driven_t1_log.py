@@ -85,7 +85,7 @@ def test_driven_t1s_are_logged_with_context_and_written_to_the_trajectory(relaxe
     log = sim.t1_log
     assert len(log) >= 2, "the inflation should force T1s"
     assert len(before) == len(after) == len(log)
-    m.check(geometry=True)
+    m.check(geometry=True, near=sim.params.t1_length)
     assert (m.xy.shape[0], m.height.shape[0], m.b_halfedge.shape[0]) == n_slots
 
     proto = sim.protocol

@@ -65,4 +65,4 @@ def test_a_t2_on_a_free_edge_keeps_the_gas_in_the_bubbles():
     end = m.gas[:nb][live].sum() + ex.outside + (sim.t - ex.t_ref) * ex.rate_out
     assert ex.outside > 0  # the edge films gave the air some gas meanwhile
     assert abs(end - gas0) <= 1e-12 * gas0
-    m.check(geometry=True)
+    m.check(geometry=True, near=sim.params.t1_length)

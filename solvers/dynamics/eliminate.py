@@ -42,7 +42,8 @@ def find(indptr: np.ndarray, indices: np.ndarray, r: int, c: int) -> int:
 
 
 @njit(cache=True)
-def _find_all(indptr: np.ndarray, indices: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+def find_all(indptr: np.ndarray, indices: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """Positions of the entries ``(rows[t], cols[t])`` in a sorted CSR pattern (:func:`find`, -1 where absent)."""
     out = np.empty(rows.size, dtype=np.int64)
     for t in range(rows.size):
         out[t] = find(indptr, indices, rows[t], cols[t])
@@ -80,7 +81,7 @@ def reduced_pattern(indptr: np.ndarray, indices: np.ndarray, nx: int, n: int,
     m.sum_duplicates()
     m.sort_indices()
     ip, ix = m.indptr.astype(np.int64), m.indices.astype(np.int64)
-    return ip, ix, src, _find_all(ip, ix, red[rows[src]], red[indices[src]])
+    return ip, ix, src, find_all(ip, ix, red[rows[src]], red[indices[src]])
 
 
 @njit(cache=True)

@@ -36,7 +36,7 @@ import numpy as np
 import scipy.sparse as sp
 from numba import njit
 
-from solvers.dynamics.eliminate import find
+from solvers.dynamics.eliminate import find, find_all
 
 
 @njit(cache=True)
@@ -152,8 +152,8 @@ class HeightSchur:
         self.indptr, self.indices = m.indptr.astype(np.int32), m.indices.astype(np.int32)
         rptr, rindices = m.indptr.astype(np.int64), m.indices.astype(np.int64)
         self.src = kept
-        self.dst = _positions(rptr, rindices, red[rows[kept]], red[indices[kept]])
-        self.hh = _positions(indptr, indices, np.arange(lo, hi), np.arange(lo, hi))
+        self.dst = find_all(rptr, rindices, red[rows[kept]], red[indices[kept]])
+        self.hh = find_all(indptr, indices, np.arange(lo, hi), np.arange(lo, hi))
         deg = np.diff(indptr)[lo:hi] - 1
         self.nptr = np.zeros(hi - lo + 1, dtype=np.int64)
         self.col_pos = np.empty(int(deg.sum()), dtype=np.int64)
@@ -179,18 +179,6 @@ class HeightSchur:
         if not ok:
             raise RuntimeError("a zero film-height pivot in the implicit step's matrix")
         return out, piv, colv, rowv
-
-
-@njit(cache=True)
-def _positions_kernel(indptr, indices, rows, cols, out):
-    for t in range(rows.size):
-        out[t] = find(indptr, indices, rows[t], cols[t])
-
-
-def _positions(indptr: np.ndarray, indices: np.ndarray, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    out = np.empty(rows.size, dtype=np.int64)
-    _positions_kernel(indptr, indices, rows.astype(np.int64), cols.astype(np.int64), out)
-    return out
 
 
 class ReducedLU:

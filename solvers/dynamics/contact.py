@@ -72,14 +72,13 @@ def pressed_film(mesh: FoamMesh, pair: tuple[int, int], short: float) -> int | N
         e = min(pair, key=lambda x: chord[x])
         return e if chord[e] < short and mesh.can_t1(e) else None
     faces = {int(mesh.he_bubble[h]) for h in (2 * f, 2 * f + 1)} & {int(mesh.he_bubble[h]) for h in (2 * g, 2 * g + 1)}
-    for face in sorted(faces):
-        cycle = _cycle(mesh, face)
+    cycles = [_cycle(mesh, face) for face in sorted(faces)]
+    for cycle in cycles:
         for e in cycle:
             ends = set(_ends(mesh, e))
             if e not in pair and ends & set(ef) and ends & set(eg):
                 return e if mesh.can_t1(e) else None
-    for face in sorted(faces):
-        cycle = _cycle(mesh, face)
+    for cycle in cycles:
         i, j = sorted((cycle.index(f), cycle.index(g)))
         sides = (cycle[i + 1 : j], cycle[j + 1 :] + cycle[:i])
         pocket = min(sides, key=len)

@@ -181,6 +181,20 @@ def _quantize(g, origin, scale, top, out):  # pragma: no cover - numba
     return out
 
 
+def _level_range(g: np.ndarray, mask: np.ndarray) -> tuple[float, float]:
+    """The 0.1 and 99.9 percentiles of ``g`` inside ``mask`` (on at most ~500000 of its pixels)."""
+    vals = (g.ravel() if mask.all() else g[mask])[:: max(1, mask.size // 500000)]
+    lo, hi = (float(v) for v in np.percentile(vals, [0.1, 99.9]))
+    return lo, hi
+
+
+def _levels(g: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    """Flooding levels of ``g`` (films dark) as uint8, films high: ``hi`` -> 0, ``lo`` -> 255."""
+    return _quantize(
+        g, np.float32(hi), np.float32(-255.0 / max(hi - lo, 1e-12)), np.float32(255.0), np.empty(g.shape, np.uint8)
+    )
+
+
 def working_factor(bubble_diameter: float) -> int:
     """Block size of the working image: bubbles larger than 48 px are segmented at about 32 px per diameter."""
     return 1 if bubble_diameter <= 48.0 else max(1, int(round(bubble_diameter / 32.0)))
@@ -206,11 +220,7 @@ def full_levels(
     g = gaussian(g_full, max(1.0, 0.25 * film_width)) if smooth else g_full
     if background:
         g = correct_background(g, background)
-    vals = (g[mask] if not mask.all() else g.ravel())[:: max(1, mask.size // 500000)]
-    lo, hi = (float(v) for v in np.percentile(vals, [0.1, 99.9]))
-    return _quantize(
-        g, np.float32(hi), np.float32(-255.0 / max(hi - lo, 1e-12)), np.float32(255.0), np.empty(g.shape, np.uint8)
-    )
+    return _levels(g, *_level_range(g, mask))
 
 
 def _upsample_markers(markers: np.ndarray, f: int, shape: tuple[int, int]) -> np.ndarray:
@@ -366,8 +376,7 @@ def segment(
     if gs is not None:
         g = gs
     del gs
-    vals = (g[mask_w] if roi is not None else g.ravel())[:: max(1, mask_w.size // 500000)]
-    lo, hi = (float(v) for v in np.percentile(vals, [0.1, 99.9]))
+    lo, hi = _level_range(g, mask_w)
     sig = np.maximum(sig, np.float32(1e-4 * max(hi, 1e-6)))
     fs = _auto(film_size, max(d_w / 3.0, 2.0 * w_w + 1.0), px)
     hat, step, th = None, 1.0, np.inf
@@ -391,10 +400,11 @@ def segment(
     floor = picked["floor"]
     if n == 0:
         raise SegmentationError(f"no bubble found (no bright region of at least {floor * px * px:g} px inside films)")
-    # flooding levels, films high
-    levels = _quantize(
-        g, np.float32(hi), np.float32(-255.0 / max(hi - lo, 1e-12)), np.float32(255.0), np.empty(g.shape, np.uint8)
-    )
+    # flooding levels, films high: from the input itself at full resolution where the working image is reduced
+    if f > 1:
+        levels = full_levels(g_full, sc.film_width, bg * px if bg else None, mask, smooth > 0)
+    else:
+        levels = _levels(g, lo, hi)
     if up > 1:
         levels = block_mean(levels, up).astype(np.uint8)
         markers = np.ascontiguousarray(markers[::up, ::up])
@@ -407,7 +417,6 @@ def segment(
         n = int(present.sum())
         relabel(markers, remap, n)
     if f > 1:
-        levels = full_levels(g_full, sc.film_width, bg * px if bg else None, mask, smooth > 0)
         markers = _upsample_markers(markers, f, g_full.shape)
         half = _upsample_markers(half.astype(np.int32), f, g_full.shape) > 0
     del g_full

@@ -67,7 +67,7 @@ class Segmentation:
         Region whose brightest point stays under :data:`~analysis.reconstruction.gas.MIN_GAS_LEVEL`
         of the way from the films' level to the whole cells' median brightest level: no gas behind
         it (a liquid pool between separated bubbles, a textured band), so no bubble
-        (:func:`~analysis.reconstruction.gas.gas_levels`).
+        (:func:`~analysis.reconstruction.gas.gas_levels`). Default: no region flagged.
     liquid : (n + 1,) float
         Fraction of each region darker than half the local film depth and farther than
         :func:`off_film_distance` from every watershed line: liquid that no thin film explains
@@ -85,7 +85,11 @@ class Segmentation:
     fill: np.ndarray
     liquid: np.ndarray = field(default_factory=lambda: np.zeros(1))
     stats: dict[str, Any] = field(default_factory=dict)
-    no_gas: np.ndarray = field(default_factory=lambda: np.zeros(1, dtype=bool))
+    no_gas: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+
+    def __post_init__(self) -> None:
+        if self.no_gas.size == 0:  # no gas levels read (a segmentation made elsewhere): every region may hold gas
+            self.no_gas = np.zeros(self.border.shape, dtype=bool)
 
     @property
     def n_labels(self) -> int:
@@ -95,9 +99,7 @@ class Segmentation:
     @property
     def bubbles(self) -> np.ndarray:
         """Labels of the whole bubbles: neither cut by the border, nor oversize, nor without gas."""
-        ok = ~(self.border | self.oversize)
-        if self.no_gas.shape == ok.shape:
-            ok &= ~self.no_gas
+        ok = ~(self.border | self.oversize | self.no_gas)
         ok[0] = False
         return np.flatnonzero(ok)
 
@@ -474,9 +476,7 @@ def segment(
         # CPU s of this process (one core): the scale estimate, the foam region, the rest
         "cpu_s": {"scale": t1 - t0, "region": t2 - t1, "segment": time.process_time() - t2 + t0 - t_in},
     }
-    seg = Segmentation(labels, pol, area, np.column_stack([cx, cy]), border, oversize, fill, liquid, stats)
-    seg.no_gas = no_gas
-    return seg
+    return Segmentation(labels, pol, area, np.column_stack([cx, cy]), border, oversize, fill, liquid, stats, no_gas)
 
 
 #: Largest share of the whole bubbles' cells that may be liquid off the films
@@ -566,7 +566,7 @@ def check_film_network(
     whole = ~(seg.border | seg.oversize)
     whole[0] = False
     n_cells = int(whole.sum())
-    share = int(seg.no_gas.sum()) / n_cells if seg.no_gas.shape == whole.shape and n_cells else 0.0
+    share = int(seg.no_gas.sum()) / n_cells if n_cells else 0.0
     seg.stats["no_gas_share"] = share
     if share > MAX_NO_GAS_SHARE:
         raise NoFilmNetworkError(

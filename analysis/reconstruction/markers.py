@@ -79,15 +79,23 @@ def shape_moments(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
-def relabel(markers: np.ndarray, remap: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover - numba
-    """Relabel ``markers`` in place through ``remap``; returns the pixel count of each new label 0..n."""
-    count = np.zeros(n + 1)
+def _relabel(markers: np.ndarray, remap: np.ndarray) -> None:  # pragma: no cover - numba
+    """Relabel ``markers`` in place through ``remap``."""
     for r in range(markers.shape[0]):
         for c in range(markers.shape[1]):
-            v = remap[markers[r, c]]
-            markers[r, c] = v
-            count[v] += 1.0
-    return count
+            markers[r, c] = remap[markers[r, c]]
+
+
+def keep_labels(markers: np.ndarray, keep: np.ndarray) -> int:
+    """Keep the labels ``keep`` (bool, one per label 0..n; 0 is never kept) of ``markers``, renumbered
+    1..k in their order, in place; the others become 0. Returns k."""
+    keep = keep.copy()
+    keep[0] = False
+    remap = np.zeros(keep.size, dtype=np.int32)
+    k = int(keep.sum())
+    remap[keep] = np.arange(1, k + 1, dtype=np.int32)
+    _relabel(markers, remap)
+    return k
 
 
 def _choose(
@@ -172,8 +180,5 @@ def select_markers(
             keep[0] = False
         floor = max(floor, least)
     if n:
-        remap = np.zeros(n + 1, dtype=np.int32)
-        remap[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
-        n = int(keep.sum())
-        relabel(markers, remap, n)
+        n = keep_labels(markers, keep)
     return markers, n, {"floor": floor, "n_slivers": n_sliver, "sliver_share": share, "n_ridge_px": n_ridge}

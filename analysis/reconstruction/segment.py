@@ -25,7 +25,7 @@ from analysis.reconstruction.components import image_moments
 from analysis.reconstruction.frames import detect_polarity, to_grey
 from analysis.reconstruction.gas import MAX_NO_GAS_SHARE, MIN_GAS_LEVEL, gas_levels
 from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian, square_max, square_min
-from analysis.reconstruction.markers import MAX_AREA_FLOOR, relabel, select_markers
+from analysis.reconstruction.markers import MAX_AREA_FLOOR, keep_labels, select_markers
 from analysis.reconstruction.roi import detect_roi
 from analysis.reconstruction.scale import ScaleError, block_mean, estimate_scale
 from analysis.reconstruction.thresholds import block_reduce, interior_masks, noise_grid, tophat_threshold
@@ -413,11 +413,7 @@ def segment(
         half = half[::up, ::up]
         present = np.zeros(n + 1, dtype=bool)
         present[markers.ravel()] = True
-        present[0] = False
-        remap = np.zeros(n + 1, dtype=np.int32)
-        remap[present] = np.arange(1, int(present.sum()) + 1, dtype=np.int32)
-        n = int(present.sum())
-        relabel(markers, remap, n)
+        n = keep_labels(markers, present)
     if f > 1:
         markers = _upsample_markers(markers, f, g_full.shape)
         half = _upsample_markers(half.astype(np.int32), f, g_full.shape) > 0

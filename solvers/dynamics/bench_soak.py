@@ -9,7 +9,10 @@ bubbles' gas unchanged (the drive moves only the active one's, and it is back to
 its start at a cycle's end); the process's resident memory. The run directory
 is copied at the middle cycle's checkpoint and resumed from the copy; the
 resumed run's last state must equal the uninterrupted run's bit for bit (the copy
-is ``OUT-mid`` beside the run directory ``OUT``). Run by
+is ``OUT-mid`` beside the run directory ``OUT``); with ``--resume-alongside`` the
+resumed half runs in a second process from the middle cycle on, beside the
+uninterrupted run's second half (on 2 cores, the whole soak in about the time of
+the uninterrupted run). Run by
 hand (``foam bench soak --bubbles 10000 --cycles 100``); the checks run in the
 suite on a small foam through :func:`soak`.
 """
@@ -18,14 +21,19 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
+import os
 import resource
 import shutil
+import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
 import foammesh as fm
 from solvers.dynamics.bench_cycles import RELAX_METHODS
@@ -48,6 +56,8 @@ def add_soak(subparsers: argparse._SubParsersAction) -> None:
                    help="largest relative change of the cycle-end line energy from the first cycle's")  # fmt: skip
     p.add_argument("--out", type=Path, default=None, help="run directory (default: a temporary one, removed)")
     p.add_argument("--no-resume-check", action="store_true", help="skip the resume from the middle cycle")
+    p.add_argument("--resume-alongside", action="store_true",
+                   help="run the resumed half in a second process beside the first run's second half")  # fmt: skip
     p.add_argument("--relax", choices=RELAX_METHODS, default="newton",
                    help="how the Voronoi foam is relaxed before the cycles (relax's method)")  # fmt: skip
     p.set_defaults(func=run_soak)
@@ -68,6 +78,20 @@ def _state(mesh: fm.FoamMesh) -> dict[str, np.ndarray]:
     return {k: getattr(mesh, k).copy() for k in fm.FoamMesh.ARRAYS}
 
 
+def _resume_half(mid_dir: str, cycles: int, result: str) -> None:
+    """Resume ``mid_dir`` for ``cycles`` cycles and save its last state in ``result`` (.npz), in a process
+    of its own; it may run on any core, not only the ones its parent was bound to."""
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, range(os.cpu_count() or 1))
+    t0 = time.perf_counter()
+    again = Simulation.resume(mid_dir, progress=False, vtk=False)
+    again.run(cycles)
+    again.close()
+    arrays = _state(again.mesh) | {"t1_count": np.array(again.evolver.t1_count),
+                                   "wall_s": np.array(time.perf_counter() - t0)}  # fmt: skip
+    np.savez(result, **arrays)  # type: ignore[arg-type]  # numpy's stubs read **arrays as allow_pickle
+
+
 def soak(
     n_bubbles: int,
     n_cycles: int,
@@ -80,13 +104,17 @@ def soak(
     period: float = 32.0,
     progress: bool = True,
     relax_method: str = "newton",
+    resume_alongside: bool = False,
+    on_cycle: Callable[[dict[str, Any]], None] | None = None,
 ) -> dict[str, Any]:
     """Drive a relaxed free cluster of ``n_bubbles`` for ``n_cycles`` cycles in ``out`` (amplitude
     ``radius_change`` mean bubble diameters, see :class:`solvers.dynamics.drive.Drive`; None: one
     active-bubble volume; the foam relaxed by :func:`solvers.dynamics.relax.relax`'s ``relax_method``,
     ``"newton"`` or ``"continuation"``); the per-cycle
     figures (wall s and steps of the cycle, T1s and T2s so far, line energy J, largest relative
-    drift of a passive bubble's gas, RSS MB) and the checks' verdicts (``ok_*``)."""
+    drift of a passive bubble's gas, RSS MB), each also passed to ``on_cycle`` as it is made, and
+    the checks' verdicts (``ok_*``). With ``resume_alongside`` the run resumed from the middle
+    cycle runs in a second process while this one goes on (see the module docstring)."""
     if n_cycles < 2:
         raise ValueError(f"a soak needs at least 2 cycles (to resume from the middle), got {n_cycles}")
     mesh = fm.voronoi_foam(n_bubbles, seed=seed, shape="disk", boundary="free", lloyd=2)
@@ -100,6 +128,9 @@ def soak(
     passive[sim.active] = False
     gas0 = mesh.gas[:nb][passive].copy()
     mid = n_cycles // 2
+    mid_dir = out.with_name(out.name + "-mid")
+    half_npz = out.with_name(out.name + "-resumed.npz")
+    helper: list[Any] = []
     rows: list[dict[str, Any]] = []
     clock = [time.perf_counter(), 0]  # time and step count at the last cycle's end
 
@@ -118,9 +149,18 @@ def soak(
                      "t1": len(s.t1_log), "t2": len(s.t2_log), "finite": finite, "line_energy_J": line_energy(m),
                      "passive_gas_drift": drift, "rss_mb": rss_mb()})  # fmt: skip
         clock[0], clock[1] = now, st.steps
+        if on_cycle is not None:
+            on_cycle(rows[-1])
         if s.cycles_done == mid and resume_check:
             s.writer._f.flush()  # type: ignore[union-attr]
-            shutil.copytree(out, out.with_name(out.name + "-mid"), dirs_exist_ok=True)
+            shutil.copytree(out, mid_dir, dirs_exist_ok=True)
+            if resume_alongside:
+                # spawn, not fork: the child must not inherit this process's threads and open HDF5 file
+                proc = multiprocessing.get_context("spawn").Process(
+                    target=_resume_half, args=(str(mid_dir), n_cycles - mid, str(half_npz))
+                )
+                proc.start()
+                helper.append(proc)
 
     t0 = time.perf_counter()
     sim.run(n_cycles, on_cycle=check)
@@ -142,17 +182,26 @@ def soak(
     res["rss_growth_second_half_mb"] = float(rss[-1] - rss[mid - 1])
     res["ok_memory_flat"] = bool(rss[-1] - rss[mid - 1] <= max(0.05 * rss[mid - 1], 20.0))
     if resume_check:
-        t1 = time.perf_counter()
-        again = Simulation.resume(out.with_name(out.name + "-mid"), progress=progress, vtk=False)
-        again.run(n_cycles - mid)
-        again.close()
-        res["resume_wall_s"] = time.perf_counter() - t1
-        other = _state(again.mesh)
+        if helper:
+            helper[0].join()
+            if helper[0].exitcode != 0:
+                raise RuntimeError(f"the run resumed from {mid_dir} failed (exit code {helper[0].exitcode})")
+            with np.load(half_npz) as z:
+                other = {k: z[k] for k in final}
+                other_t1, res["resume_wall_s"] = int(z["t1_count"]), float(z["wall_s"])
+        else:
+            t1 = time.perf_counter()
+            again = Simulation.resume(mid_dir, progress=progress, vtk=False)
+            again.run(n_cycles - mid)
+            again.close()
+            res["resume_wall_s"] = time.perf_counter() - t1
+            other, other_t1 = _state(again.mesh), again.evolver.t1_count
+        res["resume_alongside"] = bool(helper)
         diff = [k for k in final if not np.array_equal(final[k], other[k])]
         res["resume_differs_in"] = diff
         floats = [k for k in diff if final[k].dtype.kind == "f" and final[k].shape == other[k].shape]
         res["resume_max_abs_diff"] = max((float(np.nanmax(np.abs(final[k] - other[k]))) for k in floats), default=0.0)
-        res["ok_resume_identical"] = not diff and again.evolver.t1_count == sim.evolver.t1_count
+        res["ok_resume_identical"] = not diff and other_t1 == sim.evolver.t1_count
     return res
 
 
@@ -163,17 +212,20 @@ def run_soak(args: argparse.Namespace) -> int:
     if out is None:
         tmp = tempfile.mkdtemp(prefix="foam-soak-")
         out = Path(tmp) / "run"
+
+    def line(r: dict[str, Any]) -> None:
+        tqdm.write(f"cycle {r['cycle']:4d}: {r['wall_s']:7.1f} s, {r['steps']} steps, {r['t1']} T1s, "
+                   f"E {r['line_energy_J']:.6e} J, gas drift {r['passive_gas_drift']:.1e}, "
+                   f"RSS {r['rss_mb']:.0f} MB")  # fmt: skip
+        sys.stdout.flush()
+
     try:
         res = soak(args.bubbles, args.cycles, Path(out), seed=args.seed, radius_change=args.radius_change,
                    energy_band=args.energy_band, resume_check=not args.no_resume_check,
-                   relax_method=args.relax)  # fmt: skip
+                   relax_method=args.relax, resume_alongside=args.resume_alongside, on_cycle=line)  # fmt: skip
     finally:
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)
-    for r in res["per_cycle"]:
-        print(f"cycle {r['cycle']:4d}: {r['wall_s']:7.1f} s, {r['steps']} steps, {r['t1']} T1s, "
-              f"E {r['line_energy_J']:.6e} J, gas drift {r['passive_gas_drift']:.1e}, "
-              f"RSS {r['rss_mb']:.0f} MB")  # fmt: skip
     checks = {k: v for k, v in res.items() if k.startswith("ok_")}
     print("checks: " + ", ".join(f"{k[3:]} {'ok' if v else 'FAILED'}" for k, v in checks.items()))
     print(json.dumps(res))

@@ -13,3 +13,11 @@ def test_four_cycles_pass_every_soak_check(tmp_path):
     assert res["ok_energy_bounded"], res["energy_range_rel"]
     assert res["ok_memory_flat"], res["rss_mb_first_mid_last"]
     assert res["resume_differs_in"] == [] and res["ok_resume_identical"]
+
+
+def test_resume_alongside_ends_where_the_uninterrupted_run_does(tmp_path):
+    rows = []
+    res = soak(120, 2, tmp_path / "run", radius_change=None, progress=False, resume_alongside=True,
+               on_cycle=rows.append)  # fmt: skip
+    assert [r["cycle"] for r in rows] == [1, 2] and res["resume_alongside"]
+    assert res["resume_differs_in"] == [] and res["ok_resume_identical"]

@@ -36,7 +36,7 @@ import foammesh as fm
 from foammesh.t1pairs import reversible_mask
 from solvers.dynamics.drive import RampHold
 from solvers.dynamics.initial import KINDS, initial_foam, short_film_fraction
-from solvers.dynamics.params import LINEAR_SOLVERS, Params
+from solvers.dynamics.params import LINEAR_SOLVERS, Params, wet_t1_length
 from solvers.dynamics.relax import relax
 from solvers.dynamics.simulation import Simulation, passive_volume_change
 
@@ -63,7 +63,13 @@ def add_cycles(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--initial", choices=KINDS, default=None,
                    help="initial foam (solvers.dynamics.initial.initial_foam; overrides --lloyd): lloyd, voronoi, "
                         "polydisperse (log-normal areas, CV 0.8) or coarsened (aged by gas diffusion)")  # fmt: skip
-    p.add_argument("--t1-length", type=float, default=None, help="T1 threshold chord (m), default Params'")
+    p.add_argument("--area-cv", type=float, default=0.8,
+                   help="--initial polydisperse: coefficient of variation of the log-normal bubble areas")  # fmt: skip
+    wet = p.add_mutually_exclusive_group()
+    wet.add_argument("--t1-length", type=float, default=None, help="T1 threshold chord (m), default Params'")
+    wet.add_argument("--liquid-fraction", type=float, default=None,
+                     help="T1 threshold as the Plateau borders' size at this liquid fraction of 5 mm bubbles "
+                          "(solvers.dynamics.params.wet_t1_length); the new film 3 times it unless given")  # fmt: skip
     p.add_argument("--t1-new-length", type=float, default=None, help="new film's chord after a T1 (m)")
     p.add_argument("--linear-solver", choices=LINEAR_SOLVERS, default="auto",
                    help="the implicit steps' linear solve (Params.linear_solver)")  # fmt: skip
@@ -73,15 +79,21 @@ def add_cycles(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run_cycles)
 
 
+def reversible_t1s(sim: Simulation) -> np.ndarray:
+    """Boolean mask over ``sim.t1_log``: the T1s undone later (:func:`foammesh.t1pairs.reversible_mask`)."""
+    log = sim.t1_log
+    t1 = {"time": [r.time for r in log], "cycle": [r.cycle for r in log],
+          "lost": [r.event.lost for r in log], "gained": [r.event.gained for r in log]}  # fmt: skip
+    return np.asarray(reversible_mask(t1)[0], dtype=bool).reshape(len(log))
+
+
 def t1_figures(sim: Simulation, n_cycles: int, center: np.ndarray, diameter: float) -> dict[str, Any]:
     """T1 counts of a finished run: total, reversible, irreversible, per cycle (also by half
     cycle), and the median distance (mean diameters ``diameter``, m) from ``center`` (m), the
     active bubble's starting centroid."""
     log = sim.t1_log
-    t1 = {"time": [r.time for r in log], "cycle": [r.cycle for r in log],
-          "lost": [r.event.lost for r in log], "gained": [r.event.gained for r in log]}  # fmt: skip
-    rev, _ = reversible_mask(t1)
-    cyc = np.array(t1["cycle"], dtype=np.int64)
+    rev = reversible_t1s(sim)
+    cyc = np.array([r.cycle for r in log], dtype=np.int64)
     infl = np.array([r.phase in (0, 1) for r in log], dtype=bool)
 
     def per(mask: np.ndarray) -> list[int]:
@@ -104,23 +116,54 @@ def t1_figures(sim: Simulation, n_cycles: int, center: np.ndarray, diameter: flo
     }
 
 
+def deflated_new_films(sim: Simulation, traj: Any, irreversible: np.ndarray) -> list[float | None]:
+    """For each irreversible T1 of ``sim.t1_log`` (mask ``irreversible``), the shortest length (m) of
+    the film between its two gained faces at the ends of the cycles after it (the relaxed, deflated
+    state; ``traj`` frames at whole periods), None if they are not neighbours at any. A reverse T1
+    needs that film shortened below ``t1_length``: this is how far the deflation left it from one."""
+    period = sim.period
+    ends = [k for k in range(traj.n_frames) if abs(traj.time[k] / period - round(traj.time[k] / period)) < 1e-9]
+    frames = []
+    for k in ends:
+        fb, fl = traj.films(k)
+        films = {(int(min(a, b)), int(max(a, b))): float(x) for (a, b), x in zip(fb, fl, strict=True)}
+        frames.append((traj.time[k], films))
+    nb = sim.mesh.n_bubble_slots
+    out: list[float | None] = []
+    for r, irr in zip(sim.t1_log, irreversible, strict=True):
+        if not irr:
+            continue
+        a, b = (-1 if f >= nb else int(f) for f in r.event.gained)
+        key = (min(a, b), max(a, b))
+        seen = [films[key] for t, films in frames if t > r.time and key in films]
+        out.append(min(seen) if seen else None)
+    return out
+
+
 def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
     """Relax one foam (untimed), drive it for ``args.cycles`` cycles (timed); the figures as a dict."""
-    t0 = time.perf_counter()
-    relax_t1: int | None
-    if args.initial is None:
-        mesh = fm.voronoi_foam(args.bubbles, seed=seed, shape="disk", boundary=args.boundary, lloyd=args.lloyd)
-        relax_t1 = relax(mesh, method=args.relax).t1_count
-    else:
-        mesh, relax_t1 = initial_foam(args.bubbles, args.initial, seed=seed, boundary=args.boundary), None
-    relax_s = time.perf_counter() - t0
     params = Params()
     if args.t1_length is not None:
         params.t1_length = args.t1_length
+    if args.liquid_fraction is not None:
+        params.t1_length = wet_t1_length(args.liquid_fraction, 5e-3, params.gap)
+        params.t1_new_length = 3 * params.t1_length
     if args.t1_new_length is not None:
         params.t1_new_length = args.t1_new_length
     params.linear_solver = args.linear_solver
     params.validate()
+    # The foam is relaxed with the run's T1 lengths: a threshold raised only for the cycles would flip
+    # at its first step every film between the two thresholds (a relaxation, not the drive's T1s).
+    t0 = time.perf_counter()
+    relax_t1: int | None
+    if args.initial is None:
+        mesh = fm.voronoi_foam(args.bubbles, seed=seed, shape="disk", boundary=args.boundary, lloyd=args.lloyd)
+        relax_t1 = relax(mesh, params, method=args.relax).t1_count
+    else:
+        mesh = initial_foam(args.bubbles, args.initial, seed=seed, boundary=args.boundary, area_cv=args.area_cv,
+                            params=params)  # fmt: skip
+        relax_t1 = None
+    relax_s = time.perf_counter() - t0
     rc = args.radius_change
     frac = None if rc is not None else (args.fraction or 1.0)
     amp = {"radius_change": rc} if rc is not None else {"fraction": frac}
@@ -133,6 +176,7 @@ def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
     traj = sim.run(args.cycles)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     st = sim.evolver.stats
+    margins = deflated_new_films(sim, traj, ~reversible_t1s(sim))
     passive = np.ones(gas0.size, dtype=bool)
     passive[sim.active] = False
     out = {
@@ -159,16 +203,24 @@ def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
         "solves": st.solves,
         "gmres_iterations": st.gmres_iterations,
         **t1_figures(sim, args.cycles, center, sim.drive.diameter),
+        "t1_irreversible_new_film_deflated_m": margins,
+        "t1_irreversible_new_film_deflated_median_over_t1_length": (
+            float(np.median([m for m in margins if m is not None]) / params.t1_length)
+            if any(m is not None for m in margins)
+            else None
+        ),
         "passive_gas_drift": float(np.max(np.abs(mesh.gas[passive] - gas0[passive]))),
         "passive_dV_over_V": passive_volume_change(traj, sim.active),
         "rtol": params.rtol,
         "atol_m": params.atol,
         "t1_length_m": params.t1_length,
         "t1_new_length_m": params.t1_new_length,
+        "liquid_fraction": args.liquid_fraction,
         "relax_s": relax_s,
         "relax_t1": relax_t1,
         "relax_method": args.relax if args.initial is None else "initial_foam",
         "initial": args.initial or f"voronoi, {args.lloyd} Lloyd steps",
+        "area_cv_target": args.area_cv if args.initial == "polydisperse" else None,
         **{f"initial_{k}": v for k, v in short_film_fraction(mesh0).items()},
     }
     print(f"{args.cycles} cycles on {mesh.n_bubbles} bubbles (seed {seed}): {wall:.1f} s wall, {st.steps} BDF steps "

@@ -14,6 +14,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
+import numpy as np
+
 #: Force models (see :mod:`solvers.dynamics.forces`).
 MODELS = ("paper", "variational")
 
@@ -154,3 +156,74 @@ class Params:
         if bad:
             raise ValueError(f"unknown parameter {bad[0]!r} (known: {', '.join(sorted(known))})")
         return cls(**d)
+
+
+def plateau_border_radius(liquid_fraction: float, diameter: float = 5e-3, gap: float = 1e-3) -> float:
+    """Radius r (m) of the Plateau borders of a Hele-Shaw foam holding ``liquid_fraction`` of its volume.
+
+    The liquid of a dry-ish foam between two plates sits in the surface Plateau borders, where each
+    film meets each plate: a meniscus of radius r on either side of the film, of cross-section
+    ``2 (1 - pi/4) r^2``, along every film at both plates. For a honeycomb of bubbles of equivalent
+    diameter ``D`` (area ``A = pi D^2 / 4``, film of length ``s = sqrt(2 A / (3 sqrt 3))``, film length
+    per area ``2 / (sqrt(3) s)``) the liquid per foam volume is
+
+    ``phi = 2 * 2 (1 - pi/4) r^2 * 2 / (sqrt(3) s) / gap``.
+
+    The vertical borders at the vertices (``(sqrt 3 - pi/2) r^2`` each, two a bubble) add ~5 % at
+    5 mm bubbles in a 1 mm gap and are left out; the borders cannot be wider than the half gap (the
+    two menisci of a film then meet), so a ``liquid_fraction`` needing ``r > gap / 2`` is refused.
+
+    Parameters
+    ----------
+    liquid_fraction : float
+        Liquid volume over foam volume, in (0, 1) (the paper's foams: "under ten percent").
+    diameter : float
+        Mean equivalent bubble diameter D (m).
+    gap : float
+        Plate gap g (m).
+
+    Returns
+    -------
+    float
+        The borders' radius of curvature r (m).
+
+    Raises
+    ------
+    ValueError
+        For a fraction outside (0, 1), a non-positive size, or a border wider than ``gap / 2``.
+    """
+    if not 0 < liquid_fraction < 1:
+        raise ValueError(f"liquid_fraction must be in (0, 1), got {liquid_fraction!r}")
+    if not (diameter > 0 and gap > 0):
+        raise ValueError(f"diameter and gap must be positive (m), got {diameter!r}, {gap!r}")
+    area = np.pi * diameter**2 / 4
+    side = np.sqrt(2 * area / (3 * np.sqrt(3)))
+    per_r2 = 2 * 2 * (1 - np.pi / 4) * 2 / (np.sqrt(3) * side) / gap  # phi / r^2 (1/m^2)
+    r = float(np.sqrt(liquid_fraction / per_r2))
+    if r > gap / 2:
+        raise ValueError(f"liquid_fraction {liquid_fraction} needs borders of radius {r:.3g} m, wider than the "
+                         f"half gap {gap / 2:.3g} m: not a dry Hele-Shaw foam")  # fmt: skip
+    return r
+
+
+def wet_t1_length(liquid_fraction: float, diameter: float = 5e-3, gap: float = 1e-3) -> float:
+    """T1 threshold chord (m) of a Hele-Shaw foam at ``liquid_fraction``: the Plateau borders' size.
+
+    A border of radius r at a vertex, where films meet at 120 degrees, covers a length ``r / sqrt 3``
+    of each film from the vertex (the meniscus arcs are tangent to the two films bounding it); the
+    borders at a film's two ends touch, and the film cannot stand between them, once its chord is
+    below ``2 r / sqrt 3``. That is the value returned, with r from :func:`plateau_border_radius`;
+    use it as :attr:`Params.t1_length` (and a :attr:`Params.t1_new_length` above it). At 5 mm
+    bubbles in a 1 mm gap: 0.27 mm at 2 % liquid, 0.43 mm at 5 %, 0.56 mm at 8.5 %.
+
+    Parameters
+    ----------
+    liquid_fraction, diameter, gap : float
+        As :func:`plateau_border_radius` (dimensionless, m, m).
+
+    Returns
+    -------
+    float
+        The chord ``2 r / sqrt(3)`` (m).
+    """
+    return 2 * plateau_border_radius(liquid_fraction, diameter, gap) / np.sqrt(3)

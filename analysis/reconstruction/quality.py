@@ -33,6 +33,12 @@ QUALITY_COLUMNS = (
     "rejected_at_vertex",
     "rejected_outside_cluster",
     "rejected_sliver",
+    "rejected_pool",
+    "pool_px",
+    "pool_x0",
+    "pool_y0",
+    "pool_x1",
+    "pool_y1",
 )
 
 
@@ -51,8 +57,12 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
     :func:`~analysis.reconstruction.segment.gas_levels`), a boundary that is not one closed chain
     of films, at a junction that could not be made three-fold, outside the largest connected
     cluster; and the slivers between two images of one film that got no bubble
-    (``rejected_sliver``: markers, not regions, 0 where films are single).
+    (``rejected_sliver``: markers, not regions, 0 where films are single); the cells of the frame's
+    liquid pool (``rejected_pool``: its cells without gas, counted in ``rejected_no_gas`` too, and
+    the bubbles on its rim that run into it, :func:`~analysis.reconstruction.pools.liquid_pools`),
+    its area (``pool_px``, px^2) and box (``pool_*``, px, ends exclusive; -1 without a pool).
     """
+    box = stats.get("pool_box") or (-1, -1, -1, -1)
     roi = stats.get("roi") or (0, 0, int(shape[1]), int(shape[0]))
     return {
         "bubble_diameter_px": round(float(stats["bubble_diameter"]), 3),
@@ -76,6 +86,12 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
         "rejected_at_vertex": int(stats["n_dropped_at_vertex"]),
         "rejected_outside_cluster": int(stats["n_outside_main_cluster"]),
         "rejected_sliver": int(stats.get("n_slivers", 0)),
+        "rejected_pool": int(stats.get("n_pool", 0)),
+        "pool_px": int(stats.get("pool_px", 0)),
+        "pool_x0": int(box[0]),
+        "pool_y0": int(box[1]),
+        "pool_x1": int(box[2]),
+        "pool_y1": int(box[3]),
     }
 
 
@@ -90,5 +106,6 @@ def quality_text(q: dict[str, Any]) -> str:
         f"{q['n_uncertain']} uncertain; rejected {rej}: {q['rejected_border']} cut, {q['rejected_oversize']} "
         f"oversize, {q['rejected_no_gas']} no gas, {q['rejected_open_boundary']} open, "
         f"{q['rejected_at_vertex']} at vertex, "
-        f"{q['rejected_outside_cluster']} outside cluster; {q['rejected_sliver']} doubled-film slivers"
+        f"{q['rejected_outside_cluster']} outside cluster, {q['rejected_pool']} in a pool; "
+        f"{q['rejected_sliver']} doubled-film slivers"
     )

@@ -285,7 +285,7 @@ def reconstruct_frame(
     )
     check_film_network(seg, source=str(image) if isinstance(image, (str, Path)) else None)
     t0 = time.process_time()
-    net = extract_network(seg.labels, seg.centroid, excluded=seg.border | seg.oversize | seg.no_gas)
+    net = extract_network(seg.labels, seg.centroid, excluded=seg.border | seg.oversize | seg.no_gas | seg.pool)
     t1 = time.process_time()
     mesh, labels, vidx, fidx, counts = build_mesh(seg, net, boundary=boundary)
     seg.stats["cpu_s"].update(network=t1 - t0, mesh=time.process_time() - t1)

@@ -26,6 +26,7 @@ from analysis.reconstruction.frames import detect_polarity, to_grey
 from analysis.reconstruction.gas import MAX_NO_GAS_SHARE, MIN_GAS_LEVEL, gas_levels
 from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian, square_max, square_min
 from analysis.reconstruction.markers import MAX_AREA_FLOOR, keep_labels, select_markers
+from analysis.reconstruction.pools import MAX_POOLS, liquid_pools
 from analysis.reconstruction.roi import detect_roi
 from analysis.reconstruction.scale import ScaleError, block_mean, estimate_scale
 from analysis.reconstruction.thresholds import block_reduce, interior_masks, noise_grid, tophat_threshold
@@ -68,6 +69,10 @@ class Segmentation:
         of the way from the films' level to the whole cells' median brightest level: no gas behind
         it (a liquid pool between separated bubbles, a textured band), so no bubble
         (:func:`~analysis.reconstruction.gas.gas_levels`). Default: no region flagged.
+    pool : (n + 1,) bool
+        Region of the frame's liquid pool: its cells without gas and the cells on its rim that run
+        into the liquid (:func:`~analysis.reconstruction.pools.liquid_pools`, set by
+        :func:`check_film_network`). Default: no region flagged.
     liquid : (n + 1,) float
         Fraction of each region darker than half the local film depth and farther than
         :func:`off_film_distance` from every watershed line: liquid that no thin film explains
@@ -86,10 +91,13 @@ class Segmentation:
     liquid: np.ndarray = field(default_factory=lambda: np.zeros(1))
     stats: dict[str, Any] = field(default_factory=dict)
     no_gas: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    pool: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
 
     def __post_init__(self) -> None:
         if self.no_gas.size == 0:  # no gas levels read (a segmentation made elsewhere): every region may hold gas
             self.no_gas = np.zeros(self.border.shape, dtype=bool)
+        if self.pool.size == 0:
+            self.pool = np.zeros(self.border.shape, dtype=bool)
 
     @property
     def n_labels(self) -> int:
@@ -98,8 +106,8 @@ class Segmentation:
 
     @property
     def bubbles(self) -> np.ndarray:
-        """Labels of the whole bubbles: neither cut by the border, nor oversize, nor without gas."""
-        ok = ~(self.border | self.oversize | self.no_gas)
+        """Labels of the whole bubbles: neither cut by the border, nor oversize, nor without gas, nor in a pool."""
+        ok = ~(self.border | self.oversize | self.no_gas | self.pool)
         ok[0] = False
         return np.flatnonzero(ok)
 
@@ -515,8 +523,11 @@ def check_film_network(
     on 34 px bubbles fills 0.69 of its cells, as much as a wine frame. Films wider than
     :data:`MAX_FILM_FRACTION` of the bubble diameter (both as estimated) are refused too, and so are
     frames where more than :data:`~analysis.reconstruction.gas.MAX_NO_GAS_SHARE` of the whole cells
-    hold no gas (``stats["no_gas_share"]``, :func:`~analysis.reconstruction.gas.gas_levels`: pools of
-    liquid between round bubbles cut into cells). Wet foams are refused, not
+    hold no gas outside the frame's one connected liquid pool (``stats["no_gas_share"]``,
+    :func:`~analysis.reconstruction.gas.gas_levels`: liquid spread between round bubbles cut into
+    cells). The pool (:func:`~analysis.reconstruction.pools.liquid_pools`: its cells without gas and
+    the rim cells that run into it) is flagged ``seg.pool`` and left out of the whole bubbles and of
+    the liquid share: a dry foam beside a puddle is reconstructed. Wet foams are refused, not
     reconstructed: a mesh of thin films would misplace their vertices by the Plateau borders' size.
 
     Parameters
@@ -536,6 +547,12 @@ def check_film_network(
         Naming ``source``, the measured share and the limit.
     """
     head = f"{source}: " if source else ""
+    whole = ~(seg.border | seg.oversize)
+    whole[0] = False
+    seg.pool, pools = liquid_pools(
+        seg.labels, seg.no_gas, seg.liquid, seg.area, whole, max_liquid=max_liquid, max_no_gas=MAX_NO_GAS_SHARE
+    )
+    seg.stats.update(pools)
     ok = seg.bubbles
     if ok.size < min_bubbles:
         raise NoFilmNetworkError(
@@ -549,9 +566,7 @@ def check_film_network(
             f"{head}no connected film network: the films are {w:.3g} px wide on {d:.3g} px bubbles, more than "
             f"{MAX_FILM_FRACTION:g} of a bubble diameter: liquid between bubbles, not thin films"
         )
-    cells = float(seg.area[ok].sum())
-    off = float((seg.liquid[ok] * seg.area[ok]).sum()) / cells if cells > 0 else 0.0
-    seg.stats["off_film_liquid"] = off
+    off = pools["off_film_liquid"]
     if off > max_liquid:
         k = seg.stats.get("off_film_distance", "?")
         raise NoFilmNetworkError(
@@ -559,14 +574,11 @@ def check_film_network(
             f"{k} px from every film (a foam of thin films has at most {100 * max_liquid:.2f}%): the bubbles are "
             "separated by liquid, not by thin films"
         )
-    whole = ~(seg.border | seg.oversize)
-    whole[0] = False
-    n_cells = int(whole.sum())
-    share = int(seg.no_gas.sum()) / n_cells if n_cells else 0.0
-    seg.stats["no_gas_share"] = share
+    share = pools["no_gas_share"]
     if share > MAX_NO_GAS_SHARE:
         raise NoFilmNetworkError(
             f"{head}no connected film network: {100 * share:.1f}% of the whole cells hold no gas (their brightest "
             f"point under {MIN_GAS_LEVEL:g} of the way from the films' level to the cells'; a foam of thin films has "
-            f"at most {100 * MAX_NO_GAS_SHARE:g}%): liquid pools between bubbles, not thin films"
+            f"at most {100 * MAX_NO_GAS_SHARE:g}%, and no {MAX_POOLS} connected pools hold the rest): liquid "
+            "spread between bubbles, not thin films"
         )

@@ -39,6 +39,11 @@ QUALITY_COLUMNS = (
     "pool_y0",
     "pool_x1",
     "pool_y1",
+    "foam_px",
+    "foam_x0",
+    "foam_y0",
+    "foam_x1",
+    "foam_y1",
 )
 
 
@@ -60,9 +65,13 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
     (``rejected_sliver``: markers, not regions, 0 where films are single); the cells of the frame's
     liquid pool (``rejected_pool``: its cells without gas, counted in ``rejected_no_gas`` too, and
     the bubbles on its rim that run into it, :func:`~analysis.reconstruction.pools.liquid_pools`),
-    its area (``pool_px``, px^2) and box (``pool_*``, px, ends exclusive; -1 without a pool).
+    its area (``pool_px``, px^2) and box (``pool_*``, px, ends exclusive; -1 without a pool); and the
+    part of the frame the mesh covers (``foam_px``: the pixels of its bubbles' cells, ``foam_*``: their
+    box, px, ends exclusive; -1 without bubbles), which leaves out empty regions (flat background
+    with no films: cut off by the foam region, or one oversize region where there is none).
     """
     box = stats.get("pool_box") or (-1, -1, -1, -1)
+    foam = stats.get("foam_box") or (-1, -1, -1, -1)
     roi = stats.get("roi") or (0, 0, int(shape[1]), int(shape[0]))
     return {
         "bubble_diameter_px": round(float(stats["bubble_diameter"]), 3),
@@ -92,6 +101,11 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
         "pool_y0": int(box[1]),
         "pool_x1": int(box[2]),
         "pool_y1": int(box[3]),
+        "foam_px": int(stats.get("foam_px", 0)),
+        "foam_x0": int(foam[0]),
+        "foam_y0": int(foam[1]),
+        "foam_x1": int(foam[2]),
+        "foam_y1": int(foam[3]),
     }
 
 
@@ -101,7 +115,8 @@ def quality_text(q: dict[str, Any]) -> str:
     rej += q["rejected_at_vertex"] + q["rejected_outside_cluster"]
     return (
         f"bubble {q['bubble_diameter_px']:.1f} px, film {q['film_width_px']:.1f} px ({q['scale_source']}), "
-        f"{q['films']} films, foam region x {q['roi_x0']}-{q['roi_x1']}, y {q['roi_y0']}-{q['roi_y1']}\n"
+        f"{q['films']} films, foam region x {q['roi_x0']}-{q['roi_x1']}, y {q['roi_y0']}-{q['roi_y1']}, "
+        f"mesh x {q['foam_x0']}-{q['foam_x1']}, y {q['foam_y0']}-{q['foam_y1']}\n"
         f"{q['n_bubbles']} bubbles, {q['n_vertices']} vertices, {q['n_four_fold']} four-fold, "
         f"{q['n_uncertain']} uncertain; rejected {rej}: {q['rejected_border']} cut, {q['rejected_oversize']} "
         f"oversize, {q['rejected_no_gas']} no gas, {q['rejected_open_boundary']} open, "

@@ -255,6 +255,19 @@ def build_mesh(
     return mesh, np.sort(owner[keep_c]), used_v.astype(np.int64), film_index, counts
 
 
+def foam_extent(labels: np.ndarray, bubble_label: np.ndarray) -> dict[str, Any]:
+    """The pixels of the mesh bubbles' cells: ``foam_px`` (their count) and ``foam_box`` (``(x0, y0, x1, y1)``,
+    px, ends exclusive; None without bubbles), the part of the frame that holds the foam reconstructed."""
+    keep = np.zeros(int(labels.max()) + 1, dtype=bool)
+    keep[bubble_label] = True
+    inside = keep[np.maximum(labels, 0)]
+    rows, cols = np.flatnonzero(inside.any(axis=1)), np.flatnonzero(inside.any(axis=0))
+    if rows.size == 0:
+        return {"foam_px": 0, "foam_box": None}
+    box = (int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1)
+    return {"foam_px": int(np.count_nonzero(inside)), "foam_box": box}
+
+
 def reconstruct_frame(
     image: np.ndarray | str | Path,
     *,
@@ -298,6 +311,7 @@ def reconstruct_frame(
         "n_four_fold": net.n_four_fold,
         "n_uncertain": len(net.uncertain),
         "n_bad_regions": len(net.bad_labels),
+        **foam_extent(seg.labels, labels),
     }
     stats["quality"] = quality_report(stats, seg.labels.shape)
     return FrameResult(seg, net, mesh, labels, vidx, fidx, stats)

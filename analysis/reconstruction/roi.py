@@ -190,11 +190,13 @@ def detect_roi(
         sub = correct_background(g, background)  # illumination gradients out; narrow dark lines stay
         del g
     rows, cols = sub.shape
-    mid_c = slice(cols // 4, max(cols * 3 // 4, cols // 4 + 1))
+    run = max(1, int(round(background / 2.4)))  # a bubble diameter
+    empty_r, empty_c = empty_lines(sub, 1, fraction, run), empty_lines(sub, 0, fraction, run)
     # rows: the brightest tenth of each row is bubble interior unless the row is in a dark band
+    mid_c = _middle(~empty_c)
     prof_r = line_quantile(sub[:, mid_c], 0.9, axis=1)
-    ref_r = float(np.median(prof_r))
-    r0, r1 = _longest_run(~_fill_short(prof_r < fraction * ref_r, min_run))
+    ref_r = float(np.median(prof_r[~empty_r])) if (~empty_r).any() else float(np.median(prof_r))
+    r0, r1 = _longest_run(~_fill_short(prof_r < fraction * ref_r, min_run) & ~empty_r)
     if r1 - r0 < rows // 4:
         r0, r1 = 0, rows
     # columns: a wall's dark edge darkens the median of its columns, and all along them
@@ -202,7 +204,7 @@ def detect_roi(
     ref = float(np.median(prof_c[mid_c]))
     span = 1.5 * background / 2.4 if window is None else float(window)
     dark_c = _uniformly_dark(sub[r0:r1], _fill_short(prof_c < fraction * ref, min_run), mid_c, span, uniform)
-    c0, c1 = _longest_run(~dark_c)
+    c0, c1 = _longest_run(~dark_c & ~empty_c)
     if c1 - c0 < cols // 4:
         c0, c1 = 0, cols
     good_r = ~_fill_short(prof_r < fraction * ref_r, min_run)
@@ -210,6 +212,36 @@ def detect_roi(
     y0, y1 = _edges(good_r, r0, r1, margin, wall)
     x0, x1 = _edges(good_c, c0, c1, margin, wall)
     return x0, y0, x1, y1
+
+
+#: Largest share of a row's or column's pixels darker than ``fraction`` of the foam's level (films) for it
+#: to be empty (no foam: flat background). Measured (background-corrected, the darkest of 0.78): flat
+#: background with noise of 1-4% of its level 0, 6% 0.0067; rendered foams (12-100 px bubbles, films 1-6 px,
+#: noise 0-10%) 0.003-0.17 on most lines, down to 0 on a few single lines (rows along a film's edge), so
+#: only runs of empty lines a bubble diameter long count.
+EMPTY_SHARE = 0.01
+
+
+def empty_lines(sub: np.ndarray, axis: int, fraction: float = 0.78, min_run: int = 1) -> np.ndarray:
+    """Columns (``axis=0``) or rows (``axis=1``) of ``sub`` (films dark, background-corrected) that no film
+    crosses: at most :data:`EMPTY_SHARE` of their pixels darker than ``fraction`` of the foam's level (the
+    frame's 90% quantile, the bubbles' interiors), in runs at least ``min_run`` lines long."""
+    step = max(1, sub.size // 500000)
+    ref = float(np.percentile(sub.ravel()[::step], 90))
+    share = np.count_nonzero(sub < fraction * ref, axis=axis) / sub.shape[axis]
+    empty = share <= EMPTY_SHARE
+    starts, ends = _runs(empty)
+    for s0, e0 in zip(starts, ends, strict=True):
+        if e0 - s0 < min_run:
+            empty[s0:e0] = False
+    return empty
+
+
+def _middle(keep: np.ndarray) -> slice:
+    """The middle half of the columns between the first and last ``keep`` column (all of them if none)."""
+    idx = np.flatnonzero(keep)
+    a, b = (int(idx[0]), int(idx[-1]) + 1) if idx.size else (0, keep.size)
+    return slice(a + (b - a) // 4, max(a + 3 * (b - a) // 4, a + (b - a) // 4 + 1))
 
 
 def _uniformly_dark(sub: np.ndarray, dark: np.ndarray, mid: slice, window: float, uniform: float) -> np.ndarray:

@@ -5,7 +5,9 @@
 piece gets no bubble when it is a speck (under the area floor), or a sliver between the two
 images of a doubled film in a frame whose films are doubled. Where the films are single, the
 bright ridges that the film-scale top-hat takes for film (the narrow gap a small bubble squeezed
-between larger ones leaves between its films) are added to the interiors first.
+between larger ones leaves between its films) are added to the interiors first. After the flood,
+:func:`sliver_cells` finds the cells that are slivers or fragments of doubled films all the same
+(their markers looked like bubbles'), for the segmentation to flood again without them.
 """
 
 from __future__ import annotations
@@ -51,6 +53,15 @@ MAX_AREA_FLOOR = 12.0
 #: 8.5 px across) has a squeezed small bubble whose interior is 10 px^2 (118 -> 120 of 120 found), and
 #: resized x0.5 (small bubbles 4.2 px across, markers on the doubled image) 93 -> 112 of 120.
 SINGLE_FILM_FLOOR = 4.0
+
+
+#: Where films are doubled (:data:`MIN_SLIVER_SHARE`), a flooded cell under this share of the median whole
+#: cell is a fragment between the two images of the films at a vertex (a triangle of about the shift
+#: squared), not a bubble: measured 23-44 px^2 on a relaxed 120-bubble foam rendered at 34 px per bubble
+#: (3 px films, second image 5 px off at half the depth; median cell 900 px^2), 10 extra "bubbles" there,
+#: while the small bubbles of a 1:10 bidisperse foam are 0.1-0.2 of the median (issue 13: bubbles 10x
+#: smaller than the median are kept).
+MIN_CELL_FRACTION = 0.05
 
 
 def shape_moments(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -116,6 +127,33 @@ def _choose(
     return markers, n, sizes, keep, sliver, least, int(sliver.sum()) / max(1, int(keep[1:].sum()))
 
 
+def sliver_cells(mom: np.ndarray, d: float, edge: np.ndarray) -> np.ndarray:
+    """The flooded cells that lie between the two images of one film, one bool per label 0..n.
+
+    For frames whose films are doubled. The gap between a film and its second image that kept a marker
+    (its marker was not a sliver's shape, or it is a bright ridge between the two images that the
+    top-hat took for film) floods into a sliver cell: more elongated than :data:`MAX_ELONGATION` and
+    thinner than :data:`SLIVER_WIDTH` bubble diameters (the smaller principal standard deviation).
+    Cells under :data:`MIN_CELL_FRACTION` of the median whole cell are fragments of the two images at a
+    vertex. Cells at the edge (``edge``, cut by it) are neither: the part of a bubble that a border
+    cuts may be thin. Returns True for the cells to drop.
+
+    Parameters
+    ----------
+    mom : (6, n + 1) float
+        Moments of the cells (:func:`analysis.reconstruction.components.image_moments`).
+    d : float
+        Bubble diameter (px of the cells' image).
+    edge : (n + 1,) bool
+        Cells cut by the image border or the region of interest.
+    """
+    cnt, e, w = shape_moments(mom)
+    whole = ~edge & (cnt > 0)
+    whole[0] = False
+    med = float(np.median(cnt[whole])) if whole.any() else 0.0
+    return whole & (((e > MAX_ELONGATION) & (w < SLIVER_WIDTH * d)) | (cnt < MIN_CELL_FRACTION * med))
+
+
 def select_markers(
     interior: np.ndarray,
     ridge: np.ndarray | None,
@@ -154,11 +192,13 @@ def select_markers(
     n : int
         Their number.
     info : dict
-        ``floor`` (working px^2), ``n_slivers`` (dropped), ``sliver_share``, ``n_ridge_px`` (ridge pixels added).
+        ``floor`` (working px^2), ``n_slivers`` (dropped), ``sliver_share``, ``n_ridge_px`` (ridge pixels
+        added), ``doubled`` (the films are doubled: the slivers were dropped).
     """
     markers, n, sizes, keep, sliver, least, share = _choose(interior, d_w, floor, min_area_fraction)
     n_sliver, n_ridge = int(sliver.sum()), 0
-    if n and share >= MIN_SLIVER_SHARE:  # doubled films: the slivers get no bubble
+    doubled = bool(n and share >= MIN_SLIVER_SHARE)
+    if doubled:  # doubled films: the slivers get no bubble
         keep &= ~sliver
         floor = max(floor, least)
     elif n:  # single films: these are squeezed small bubbles
@@ -181,4 +221,5 @@ def select_markers(
         floor = max(floor, least)
     if n:
         n = keep_labels(markers, keep)
-    return markers, n, {"floor": floor, "n_slivers": n_sliver, "sliver_share": share, "n_ridge_px": n_ridge}
+    info = {"floor": floor, "n_slivers": n_sliver, "sliver_share": share, "n_ridge_px": n_ridge, "doubled": doubled}
+    return markers, n, info

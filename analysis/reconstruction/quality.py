@@ -62,7 +62,7 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
     :func:`~analysis.reconstruction.segment.gas_levels`), a boundary that is not one closed chain
     of films, at a junction that could not be made three-fold, outside the largest connected
     cluster; and the slivers between two images of one film that got no bubble
-    (``rejected_sliver``: markers, not regions, 0 where films are single); the cells of the frame's
+    (``rejected_sliver``: markers and flooded cells, 0 where films are single); the cells of the frame's
     liquid pool (``rejected_pool``: its cells without gas, counted in ``rejected_no_gas`` too, and
     the bubbles on its rim that run into it, :func:`~analysis.reconstruction.pools.liquid_pools`),
     its area (``pool_px``, px^2) and box (``pool_*``, px, ends exclusive; -1 without a pool); and the

@@ -25,7 +25,7 @@ from analysis.reconstruction.components import image_moments
 from analysis.reconstruction.frames import detect_polarity, to_grey
 from analysis.reconstruction.gas import MAX_NO_GAS_SHARE, MIN_GAS_LEVEL, gas_levels
 from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian, square_max, square_min
-from analysis.reconstruction.markers import MAX_AREA_FLOOR, keep_labels, select_markers
+from analysis.reconstruction.markers import MAX_AREA_FLOOR, MIN_SLIVER_SHARE, keep_labels, select_markers, sliver_cells
 from analysis.reconstruction.pools import MAX_POOLS, liquid_pools
 from analysis.reconstruction.roi import detect_roi
 from analysis.reconstruction.scale import ScaleError, block_mean, estimate_scale
@@ -241,6 +241,23 @@ def _upsample_markers(markers: np.ndarray, f: int, shape: tuple[int, int]) -> np
     return out
 
 
+def _border(labels: np.ndarray, mask: np.ndarray, has_roi: bool, n: int) -> np.ndarray:
+    """Labels 0..n within 3 px of the image border, or (``has_roi``) within 2 px of the outside of ``mask``."""
+    border = np.zeros(n + 1, dtype=bool)
+    for strip in (labels[:3], labels[-3:], labels[:, :3], labels[:, -3:]):
+        border[np.unique(strip[strip > 0])] = True
+    if has_roi:
+        # within 2 px of the outside: only the box around the outside pixels, 2 px wider, can hold them
+        rr, cc = np.flatnonzero(~mask.all(axis=1)), np.flatnonzero(~mask.all(axis=0))
+        if rr.size:
+            r0, r1 = max(rr[0] - 2, 0), min(rr[-1] + 3, mask.shape[0])
+            c0, c1 = max(cc[0] - 2, 0), min(cc[-1] + 3, mask.shape[1])
+            near = square_min(mask[r0:r1, c0:c1].view(np.uint8), 5) == 0
+            box = labels[r0:r1, c0:c1]
+            border[np.unique(box[near & (box > 0)])] = True
+    return border
+
+
 def _auto(value: Any, derived: float, per: float) -> float | None:
     """``derived`` (working px) for "auto", None for None, else the given value in full-resolution px / ``per``."""
     if isinstance(value, str):
@@ -301,7 +318,9 @@ def segment(
         get no bubble of their own. Neither do small, elongated, thin markers (slivers between two
         images of one film) in a frame where they are at least
         :data:`~analysis.reconstruction.markers.MIN_SLIVER_SHARE` of the markers
-        (``stats["n_slivers"]``, ``stats["sliver_share"]``); elsewhere they are squeezed small
+        (``stats["sliver_share"]``), nor there (or where that share of the cells are) cells that are slivers
+        or fragments (:func:`~analysis.reconstruction.markers.sliver_cells`, flooded again; ``stats["n_slivers"]``
+        counts both); elsewhere they are squeezed small
         bubbles and are kept, and the bright ridges between two films that the top-hat took for
         film are interior too (``stats["n_ridge_px"]``, :func:`~analysis.reconstruction.markers.select_markers`).
     max_area_factor : float
@@ -426,33 +445,29 @@ def segment(
         markers = _upsample_markers(markers, f, g_full.shape)
         half = _upsample_markers(half.astype(np.int32), f, g_full.shape) > 0
     del g_full
-    labels = markers  # flooded in place
-    if roi is not None:
-        labels[~mask] = OUTSIDE
-    flood_watershed(levels, labels, 256)
-    mom, origin = image_moments(labels, n)
+    labels = markers.copy()  # flooded in place
+    for attempt in range(2):
+        if roi is not None:
+            labels[~mask] = OUTSIDE
+        flood_watershed(levels, labels, 256)
+        mom, origin = image_moments(labels, n)
+        border = _border(labels, mask, roi is not None, n)
+        # doubled films (by the markers, or by the cells where the gaps top-hat as ridges): the slivers' and
+        # fragments' markers go and the films' bubbles flood their cells
+        thin = sliver_cells(mom, sc.bubble_diameter, border)
+        doubled = picked["doubled"] or thin.sum() >= MIN_SLIVER_SHARE * (~border[1:]).sum()
+        if attempt or not doubled or not thin.any():
+            break
+        picked["n_slivers"] += int(thin.sum())
+        n = keep_labels(markers, ~thin)
+        labels = markers
     area, sx, sy = mom[0], mom[1] + mom[0] * origin[0], mom[2] + mom[0] * origin[1]
     # the dark pixels farther than half a film width (+1 px) from every watershed line: liquid, not film
     k = off_film_distance(sc.film_width, px)
     half_px, off_px = _count_where(labels, half, square_max(_lines(labels), 2 * k + 1), n)
     del half
     with np.errstate(invalid="ignore", divide="ignore"):
-        cx = sx / area
-        cy = sy / area
-        fill = half_px / area
-        liquid = off_px / area
-    border = np.zeros(n + 1, dtype=bool)
-    for strip in (labels[:3], labels[-3:], labels[:, :3], labels[:, -3:]):
-        border[np.unique(strip[strip > 0])] = True
-    if roi is not None:
-        # within 2 px of the outside: only the box around the outside pixels, 2 px wider, can hold them
-        rr, cc = np.flatnonzero(~mask.all(axis=1)), np.flatnonzero(~mask.all(axis=0))
-        if rr.size:
-            r0, r1 = max(rr[0] - 2, 0), min(rr[-1] + 3, mask.shape[0])
-            c0, c1 = max(cc[0] - 2, 0), min(cc[-1] + 3, mask.shape[1])
-            near = square_min(mask[r0:r1, c0:c1].view(np.uint8), 5) == 0
-            box = labels[r0:r1, c0:c1]
-            border[np.unique(box[near & (box > 0)])] = True
+        cx, cy, fill, liquid = sx / area, sy / area, half_px / area, off_px / area
     med = float(np.median(area[1:][~border[1:]])) if (~border[1:]).any() else float(np.median(area[1:]))
     oversize = area > max_area_factor * med
     oversize[0] = False

@@ -42,6 +42,8 @@ class RenderOptions(TypedDict, total=False):
     gradient: float
     contrast: float
     films: str
+    second_image: tuple[float, float] | None
+    second_depth: float
 
 
 def render_foam(
@@ -54,6 +56,8 @@ def render_foam(
     gradient: float = 0.3,
     contrast: float = 0.7,
     films: str = "dark",
+    second_image: tuple[float, float] | None = None,
+    second_depth: float = 0.6,
     seed: int | None = 0,
 ) -> np.ndarray:
     """Render ``mesh`` (pixel units, x = column, y = row) as a grey photograph in [0, 1].
@@ -77,11 +81,45 @@ def render_foam(
         Darkening of a film relative to the bubble interior (0..1).
     films : {"dark", "bright"}
         Dark films on a bright background (transmission) or the inverse.
+    second_image : (dx, dy), optional
+        Draw every film twice, the second image shifted by ``(dx, dy)`` px (x = column, y = row),
+        as a foam between two glass plates shows it: the films meet the two plates in Plateau
+        borders along each plate, which a camera not quite normal to the plates sees apart by a
+        fixed parallax shift (a few px). Films parallel to the shift overlap their own second
+        image; the others show two dark lines with a bright gap between them.
+    second_depth : float
+        Depth of the second image relative to the first (0..1; the far plate's borders are out of
+        focus and fainter). The two images absorb independently: the transmitted light is the
+        product of the two images' transmissions.
     seed : int or None
         Seed of the noise.
     """
     rows, cols = int(shape[0]), int(shape[1])
     pts = _film_samples(mesh, spacing=0.25)
+    cover = _film_cover(pts, rows, cols, film_width)
+    if second_image is not None:
+        shift = np.asarray(second_image, dtype=float)
+        if shift.shape != (2,) or not np.isfinite(shift).all() or not 0.0 <= second_depth <= 1.0:
+            raise ValueError(
+                f"second_image must be a finite (dx, dy) and second_depth in [0, 1], got "
+                f"{second_image!r}, {second_depth!r}"
+            )
+        second = _film_cover(pts + shift, rows, cols, film_width)
+        # the transmissions multiply: 1 - c cover = (1 - c cover1) (1 - c depth cover2) before the blur
+        cover = cover + second_depth * second * (1.0 - contrast * cover)
+    if blur > 0:
+        cover = ndimage.gaussian_filter(cover, blur)
+    img = 1.0 - contrast * cover if films == "dark" else 0.15 + contrast * cover
+    yy, xx = np.mgrid[0:rows, 0:cols]
+    img = img * (1.0 - gradient * xx / max(cols - 1, 1) - 0.5 * gradient * yy / max(rows - 1, 1))
+    rng = np.random.default_rng(seed)
+    img = img + noise * rng.standard_normal(img.shape)
+    return np.clip(img, 0.0, 1.0)
+
+
+def _film_cover(pts: np.ndarray, rows: int, cols: int, film_width: float) -> np.ndarray:
+    """Share (0..1) of each pixel covered by a band ``film_width`` px wide around the points ``pts``
+    (x, y), anti-aliased over one pixel."""
     reach = film_width / 2.0 + 1.0
     near = np.zeros((rows, cols), dtype=bool)
     ij = np.round(pts[:, ::-1]).astype(int)
@@ -92,14 +130,7 @@ def render_foam(
     d, _ = cKDTree(pts).query(np.column_stack([c, r]).astype(float), distance_upper_bound=reach + 1.0)
     cover = np.zeros((rows, cols))
     cover[r, c] = np.clip(film_width / 2.0 + 0.5 - np.where(np.isfinite(d), d, 1e9), 0.0, 1.0)
-    if blur > 0:
-        cover = ndimage.gaussian_filter(cover, blur)
-    img = 1.0 - contrast * cover if films == "dark" else 0.15 + contrast * cover
-    yy, xx = np.mgrid[0:rows, 0:cols]
-    img = img * (1.0 - gradient * xx / max(cols - 1, 1) - 0.5 * gradient * yy / max(rows - 1, 1))
-    rng = np.random.default_rng(seed)
-    img = img + noise * rng.standard_normal(img.shape)
-    return np.clip(img, 0.0, 1.0)
+    return cover
 
 
 def pixel_foam(n_bubbles: int, *, bubble_diameter: float, margin: float, seed: int) -> tuple[fm.FoamMesh, int]:

@@ -44,6 +44,7 @@ QUALITY_COLUMNS = (
     "foam_y0",
     "foam_x1",
     "foam_y1",
+    "wall_films",
 )
 
 
@@ -68,7 +69,10 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
     its area (``pool_px``, px^2) and box (``pool_*``, px, ends exclusive; -1 without a pool); and the
     part of the frame the mesh covers (``foam_px``: the pixels of its bubbles' cells, ``foam_*``: their
     box, px, ends exclusive; -1 without bubbles), which leaves out empty regions (flat background
-    with no films: cut off by the foam region, or one oversize region where there is none).
+    with no films: cut off by the foam region, or one oversize region where there is none); and the
+    lines found to be walls (``wall_films``: straight through their junctions,
+    :func:`~analysis.reconstruction.walls.wall_films`), through which no bubble joins the mesh's
+    cluster (what lies beyond them is counted in ``rejected_outside_cluster``).
     """
     box = stats.get("pool_box") or (-1, -1, -1, -1)
     foam = stats.get("foam_box") or (-1, -1, -1, -1)
@@ -106,6 +110,7 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
         "foam_y0": int(foam[1]),
         "foam_x1": int(foam[2]),
         "foam_y1": int(foam[3]),
+        "wall_films": int(stats.get("n_wall_films", 0)),
     }
 
 

@@ -26,6 +26,7 @@ from analysis.reconstruction.quality import quality_report
 from analysis.reconstruction.segment import Segmentation, SegmentationError, check_film_network, segment
 from analysis.reconstruction.skeleton import Network, extract_network
 from analysis.reconstruction.untangle import untangle
+from analysis.reconstruction.walls import wall_films
 
 
 @dataclass
@@ -182,12 +183,13 @@ def _walk_cycles(fp, ends, cand, xy, pix_off, pix):  # pragma: no cover - numba
     )
 
 
-def _largest_cluster(net: Network, labels: np.ndarray) -> np.ndarray:
-    """The labels of the largest set of bubbles connected through shared films (one mesh component)."""
+def _largest_cluster(net: Network, labels: np.ndarray, walls: np.ndarray) -> np.ndarray:
+    """The labels of the largest set of bubbles connected through shared films (one mesh component), not
+    through the lines that are ``walls``."""
     if labels.size < 2:
         return labels
     fp = net.film_pair
-    ok = np.isin(fp[:, 0], labels) & np.isin(fp[:, 1], labels)
+    ok = np.isin(fp[:, 0], labels) & np.isin(fp[:, 1], labels) & ~walls
     a = np.searchsorted(labels, fp[ok, 0])
     b = np.searchsorted(labels, fp[ok, 1])
     g = coo_matrix((np.ones(a.size), (a, b)), shape=(labels.size, labels.size))
@@ -203,7 +205,10 @@ def build_mesh(
     Heights are the fitted arc heights, scaled down towards the chord for films whose arcs
     would cross (see :mod:`analysis.reconstruction.untangle`), so the mesh passes ``check(geometry=True)``
     unless ``counts["n_still_crossing"]`` is positive; each cycle is oriented counter-clockwise in (x, y)
-    so "positive = bulging away from the bubble" is "to the right of the directed edge".
+    so "positive = bulging away from the bubble" is "to the right of the directed edge". The mesh is the
+    largest cluster of bubbles joined through films; lines that run straight through their junctions
+    (walls, :func:`analysis.reconstruction.walls.wall_films`, ``counts["n_wall_films"]``) join none, so
+    regions beyond a wall are left out (``counts["n_outside_main_cluster"]``).
     """
     cand = np.array(sorted(set(seg.bubbles.tolist()) - net.bad_labels), dtype=np.int64)
     # regions at a vertex that could not be made three-fold are dropped too
@@ -217,7 +222,10 @@ def build_mesh(
     vert, film, fwd, offsets, owner, failed = _walk_cycles(
         net.film_pair, net.film_ends, mask, net.vertex_xy, net.pix_offsets, net.pix_xy
     )
-    labels = _largest_cluster(net, np.sort(owner))
+    walls = wall_films(
+        net.vertex_xy, net.film_ends, net.pix_offsets, net.pix_xy, float(seg.stats.get("bubble_diameter", 0.0))
+    )
+    labels = _largest_cluster(net, np.sort(owner), walls)
     if labels.size == 0:
         raise SegmentationError(
             f"no whole bubble with a closed film boundary ({seg.n_labels} regions, "
@@ -250,6 +258,7 @@ def build_mesh(
         "n_cycle_failures": int(failed.size),
         "n_dropped_at_vertex": int(over.size),
         "n_outside_main_cluster": n_other,
+        "n_wall_films": int(walls.sum()),
         **flat,
     }
     return mesh, np.sort(owner[keep_c]), used_v.astype(np.int64), film_index, counts

@@ -79,5 +79,5 @@ def wall_films(
         hit = (dirs[:, i] * dirs[:, j]).sum(axis=1) < limit
         straight[slots[hit, i]] = True
         straight[slots[hit, j]] = True
-    out: np.ndarray = straight.reshape(nf, 2).all(axis=1)
-    return out
+    pairs = straight.reshape(nf, 2)
+    return pairs[:, 0] & pairs[:, 1]

@@ -30,7 +30,9 @@ def test_the_band_beyond_the_right_hand_wall_is_not_in_the_mesh():
         res = reconstruct_frame(f, roi=None)
         c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]
         assert (c[:, 0] > 735).sum() <= 3  # 9 and 8 before (the truth is 0)
-        assert ((c[:, 0] > 48) & (c[:, 0] < 735)).sum() >= 470  # the foam's bubbles are kept (481, 485; 482, 485 before)
+        assert (
+            (c[:, 0] > 48) & (c[:, 0] < 735)
+        ).sum() >= 470  # the foam's bubbles are kept (481, 485; 482, 485 before)
         assert res.stats["quality"]["wall_films"] >= 10
         if k == 0:
             d, _ = cKDTree(c).query(truth)

@@ -29,7 +29,7 @@ def test_the_band_beyond_the_right_hand_wall_is_not_in_the_mesh():
     for k, f in enumerate(files[:2]):
         res = reconstruct_frame(f, roi=None)
         c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]
-        assert (c[:, 0] > 735).sum() <= 3  # 9 and 8 before (the truth is 0)
+        assert (c[:, 0] > 735).sum() <= 2  # 9 and 8 before, now 1 and 0 (the truth is 0)
         assert (
             (c[:, 0] > 48) & (c[:, 0] < 735)
         ).sum() >= 470  # the foam's bubbles are kept (481, 485; 482, 485 before)

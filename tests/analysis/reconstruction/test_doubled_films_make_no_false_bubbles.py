@@ -30,6 +30,14 @@ CASES = {
     "poly-w3-s5": ("poly120_pinned", 3.0, 5.0, -37.0, 0.5),
     "poly-w2-s5": ("poly120_pinned", 2.0, 5.0, 0.0, 0.5),
     "bi-w2-s5": ("bidisperse120_free", 2.0, 5.0, 60.0, 0.5),
+    "bi-w2-s4": ("bidisperse120_free", 2.0, 4.0, 60.0, 0.5),
+}
+
+#: Cases that do not meet the targets yet, with the measured figures.
+XFAIL = {
+    "bi-w2-s4": "measured: 112/120 found once, 116 mesh bubbles: the markers show doubled films (sliver share "
+    "0.033) and the squeezed small bubbles, whose interiors the second image cuts to slivers' shape "
+    "(elongation 2.5-4.4, 0.9-1.1 px wide), are dropped with the slivers",
 }
 
 
@@ -72,7 +80,9 @@ def test_the_second_image_absorbs_independently_of_the_first():
         render_foam(mesh, size, second_image=(3.0, 0.0), second_depth=1.5, **kw)
 
 
-@pytest.mark.parametrize("key", list(CASES))
+@pytest.mark.parametrize(
+    "key", [pytest.param(k, marks=pytest.mark.xfail(strict=True, reason=XFAIL[k])) if k in XFAIL else k for k in CASES]
+)
 def test_doubled_films_every_bubble_found_once_and_none_made(key, synthetic_scores):
     mesh, res = _case(key)
     s = synthetic_scores(mesh, res)

@@ -20,6 +20,8 @@ against 0.12 s for :func:`numpy.median` along the columns; the whole region 0.08
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numba import njit
 from scipy import ndimage
@@ -191,7 +193,7 @@ def detect_roi(
         del g
     rows, cols = sub.shape
     run = max(1, int(round(background / 2.4)))  # a bubble diameter
-    empty_r, empty_c = empty_lines(sub, 1, fraction, run), empty_lines(sub, 0, fraction, run)
+    empty_r, empty_c = empty_lines(sub, None, fraction, run)
     # rows: the brightest tenth of each row is bubble interior unless the row is in a dark band
     mid_c = _middle(~empty_c)
     prof_r = line_quantile(sub[:, mid_c], 0.9, axis=1)
@@ -222,19 +224,24 @@ def detect_roi(
 EMPTY_SHARE = 0.01
 
 
-def empty_lines(sub: np.ndarray, axis: int, fraction: float = 0.78, min_run: int = 1) -> np.ndarray:
+def empty_lines(sub: np.ndarray, axis: int | None, fraction: float = 0.78, min_run: int = 1) -> Any:
     """Columns (``axis=0``) or rows (``axis=1``) of ``sub`` (films dark, background-corrected) that no film
     crosses: at most :data:`EMPTY_SHARE` of their pixels darker than ``fraction`` of the foam's level (the
-    frame's 90% quantile, the bubbles' interiors), in runs at least ``min_run`` lines long."""
-    step = max(1, sub.size // 500000)
-    ref = float(np.percentile(sub.ravel()[::step], 90))
-    share = np.count_nonzero(sub < fraction * ref, axis=axis) / sub.shape[axis]
-    empty = share <= EMPTY_SHARE
-    starts, ends = _runs(empty)
-    for s0, e0 in zip(starts, ends, strict=True):
-        if e0 - s0 < min_run:
-            empty[s0:e0] = False
-    return empty
+    frame's 90% quantile, the bubbles' interiors), in runs at least ``min_run`` lines long. ``axis=None``
+    gives ``(rows, columns)`` from one pass over the pixels."""
+    vals = sub.ravel()[:: max(1, sub.size // 500000)]
+    k = int(0.9 * (vals.size - 1))
+    ref = float(np.partition(vals, k)[k])
+    dark = sub < fraction * ref
+    out = []
+    for ax in (1, 0) if axis is None else (axis,):
+        empty = np.count_nonzero(dark, axis=ax) <= EMPTY_SHARE * sub.shape[ax]
+        starts, ends = _runs(empty)
+        for s0, e0 in zip(starts, ends, strict=True):
+            if e0 - s0 < min_run:
+                empty[s0:e0] = False
+        out.append(empty)
+    return tuple(out) if axis is None else out[0]
 
 
 def _middle(keep: np.ndarray) -> slice:

@@ -4,10 +4,11 @@ Run from the repository root, after one ``foam bench cycles ... --seeds K > NAME
 
     python docs/figures/active_t1_candidates.py OUT.json NAME=FILE.out[=ARGS] ...
 
-Each ``.out`` file holds the bench's JSON lines (one per seed as it finishes, the pooled line last);
-every seed's line is read, so a run stopped part-way still counts its finished seeds. ``ARGS`` is the
-candidate's bench arguments, recorded as given. For each candidate the file holds
-:func:`solvers.dynamics.bench_cycles.pooled` over its seeds and the comparison figures:
+Each ``.out`` file holds the bench's JSON lines (one per seed as it finishes, the pooled line last)
+or is a study file of ``active_t1_seeds.py``; every seed's line is read, so a run stopped part-way
+still counts its finished seeds. ``ARGS`` is the candidate's bench arguments, recorded as given.
+For each candidate the file holds :func:`solvers.dynamics.bench_cycles.pooled` over its seeds and
+the comparison figures:
 
 ``seeds_with_reversible_late``
     Seeds with a reversible T1 in cycles 8-10, and ``reversible_late`` their count per seed.
@@ -15,6 +16,9 @@ candidate's bench arguments, recorded as given. For each candidate the file hold
     Irreversible T1s in cycle 1 and in cycles 8-10, summed over the seeds.
 ``median_distance_diameters``
     Median of the seeds' median T1 distances from the active bubble (mean diameters).
+``distance_median_reversible``, ``distance_median_irreversible``, ``distance_fraction_4_to_8``
+    Pooled over the seeds whose runs list each T1's distance (``distance_seeds``): the median
+    distance of each class, and the fraction of T1s 4-8 D from the site (the paper's region).
 ``inflation``, ``deflation``
     T1s in the inflating (ramp and hold) and deflating halves of the cycles, summed.
 ``new_film_deflated_over_t1_length``, ``new_film_deflated_diameters``
@@ -34,13 +38,15 @@ import numpy as np
 
 
 def runs_of(path: str) -> list[dict[str, Any]]:
-    """The per-seed JSON objects of one ``.out`` file (the last of each seed)."""
+    """The per-seed JSON objects of one ``.out`` file (the last of each seed), or the ``runs`` of a study
+    file (``active_t1_seeds_*.json``)."""
     seen: dict[int, dict[str, Any]] = {}
-    for line in Path(path).read_text().splitlines():
-        if line.startswith("{"):
-            r = json.loads(line)
-            for one in r.get("runs", [r]):
-                seen[one["seed"]] = one
+    text = Path(path).read_text()
+    lines = [text] if text.startswith("{\n") else [ln for ln in text.splitlines() if ln.startswith("{")]
+    for line in lines:
+        r = json.loads(line)
+        for one in r.get("runs", [r]):
+            seen[one["seed"]] = one
     return [seen[s] for s in sorted(seen)]
 
 
@@ -62,6 +68,7 @@ def compare(runs: list[dict[str, Any]]) -> dict[str, Any]:
         "irreversible_late": int(sum(sum(r["t1_irreversible_per_cycle"][7:10]) for r in runs)),
         "median_distance_diameters": float(np.median(med)) if med else None,
         "median_distance_diameters_per_seed": med,
+        **_distances(runs),
         "inflation": int(sum(sum(r["t1_inflation_per_cycle"]) for r in runs)),
         "deflation": int(sum(sum(r["t1_deflation_per_cycle"]) for r in runs)),
         "new_film_deflated_over_t1_length": float(np.median([m / lc for m, lc, _ in margins])) if margins else None,
@@ -71,6 +78,24 @@ def compare(runs: list[dict[str, Any]]) -> dict[str, Any]:
         "cpu_s": [r["cpu_s"] for r in runs],
         "load_1min": [r["load_1min"] for r in runs],
         "pooled": pooled(runs),
+    }
+
+
+def _distances(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """Pooled per-T1 distances (mean diameters) by class, from runs that list them (``t1_distance_diameters``)."""
+    have = [r for r in runs if "t1_distance_diameters" in r]
+    d = np.array([x for r in have for x in r["t1_distance_diameters"]], dtype=float)
+    rev = np.array([x for r in have for x in r["t1_is_reversible"]], dtype=bool)
+
+    def med(x: np.ndarray) -> float | None:
+        return float(np.median(x)) if x.size else None
+
+    return {
+        "distance_seeds": [r["seed"] for r in have],
+        "distance_median_reversible": med(d[rev]),
+        "distance_median_irreversible": med(d[~rev]),
+        "distance_fraction_4_to_8": float(np.mean((d >= 4) & (d <= 8))) if d.size else None,
+        "distance_max": float(d.max()) if d.size else None,
     }
 
 

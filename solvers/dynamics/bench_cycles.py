@@ -11,9 +11,16 @@ displacement of the active bubble's boundary in mean bubble diameters (``--radiu
 see :class:`solvers.dynamics.drive.Drive`). Besides wall time and solver counters the JSON
 line holds the T1 counts (``t1_count``, ``t1_reversible``, ``t1_irreversible``, and per
 cycle: reversible, irreversible, inflation = phases 0-1, deflation = phases 2-3), the median
-distance of the T1s from the active bubble in mean diameters, and the T2 count. With
+distance of the T1s from the active bubble in mean diameters, and the T2 count; per T1 its
+distance (``t1_distance_diameters``) and class (``t1_is_reversible``), and per irreversible T1
+its new film's shortest length at the deflated cycle ends after it
+(``t1_irreversible_new_film_deflated_m``, :func:`deflated_new_films`). With
 ``--seeds K`` it runs seeds ``seed .. seed + K - 1`` and adds their per-seed figures and pooled
 ratios (``seeds``).
+
+The T1 threshold is ``--t1-length`` (m) or the Plateau borders' size at ``--liquid-fraction``
+(:func:`solvers.dynamics.params.wet_t1_length`); the foam is built and relaxed with the run's
+T1 lengths. ``--area-cv`` is the hand-made foam's spread of bubble areas.
 
 The Voronoi foam is relaxed (untimed) by Newton's method (``--relax newton``, default) or by
 the continuation (``--relax continuation``: the foams of the 10^3-bubble seed studies in
@@ -111,6 +118,8 @@ def t1_figures(sim: Simulation, n_cycles: int, center: np.ndarray, diameter: flo
         "t1_inflation_per_cycle": per(infl),
         "t1_deflation_per_cycle": per(~infl),
         "t1_median_distance_diameters": float(np.median(dist)) if len(dist) else None,
+        "t1_distance_diameters": [round(float(x), 4) for x in dist],
+        "t1_is_reversible": [bool(x) for x in rev],
         "t1_inflation_over_deflation": float(infl.sum() / (~infl).sum()) if (~infl).any() else None,
         "t2_count": len(sim.t2_log),
     }

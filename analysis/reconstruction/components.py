@@ -13,7 +13,9 @@ same pass, without a full-size label image where none is needed:
 * :func:`drop_specks`: the image without its small 8-connected components (noise specks in the
   scale estimate's film mask);
 * :func:`region_reach`: the largest distance to the background in each 4-connected region and
-  whether it touches the image border (the inscribed discs of the scale estimate).
+  whether it touches the image border (the inscribed discs of the scale estimate);
+* :func:`labels_extent`: the pixel count and bounding box of a set of labels of a label image (the
+  foam's and a liquid pool's extent in the quality report).
 
 Measured on the 2048^2 bench frame (one core, load 15): the markers' labels and moments 0.036 ->
 0.016 CPU s (:func:`scipy.ndimage.label` and a moments pass); the speck filter of a 1024^2 film
@@ -298,3 +300,27 @@ def region_reach(free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     reach = np.sqrt(np.maximum(d2, 0).astype(np.float64)).astype(np.float32)
     reach[d2 < 0] = np.inf
     return reach, edge
+
+
+def labels_extent(labels: np.ndarray, keep: np.ndarray) -> tuple[int, tuple[int, int, int, int] | None]:
+    """Pixel count and bounding box of the labels ``keep`` of a label image.
+
+    Parameters
+    ----------
+    labels : (rows, cols) int
+        Labels 1..n (0 on lines, -1 outside; neither is ever counted).
+    keep : (n + 1,) bool
+        The labels to take.
+
+    Returns
+    -------
+    px : int
+        Their pixels.
+    box : tuple of int or None
+        ``(x0, y0, x1, y1)`` (px, ends exclusive); None when they have no pixel.
+    """
+    inside = keep[np.maximum(labels, 0)] & (labels > 0)
+    rows, cols = np.flatnonzero(inside.any(axis=1)), np.flatnonzero(inside.any(axis=0))
+    if rows.size == 0:
+        return 0, None
+    return int(np.count_nonzero(inside)), (int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1)

@@ -36,6 +36,8 @@ from numba import njit
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
+from analysis.reconstruction.components import labels_extent
+
 #: Least share of a cell that is liquid off the films (:attr:`Segmentation.liquid
 #: <analysis.reconstruction.segment.Segmentation>`) for a cell touching a pool to be taken as part of it
 #: (a bubble whose cell runs into the liquid). Measured: rendered dry foams 0 (films 1-6 px, bidisperse,
@@ -192,7 +194,6 @@ def liquid_pools(
         else:
             return np.zeros(n + 1, dtype=bool), stats  # a wet foam: the caller refuses it on the whole cells
     if pool.any():
-        rr, cc = np.nonzero(pool[np.maximum(labels, 0)] & (labels > 0))
-        stats.update(off_film_liquid=off, no_gas_share=share, n_pool=int(pool.sum()), pool_px=int(rr.size))
-        stats["pool_box"] = (int(cc.min()), int(rr.min()), int(cc.max()) + 1, int(rr.max()) + 1)
+        px, box = labels_extent(labels, pool)
+        stats.update(off_film_liquid=off, no_gas_share=share, n_pool=int(pool.sum()), pool_px=px, pool_box=box)
     return pool, stats

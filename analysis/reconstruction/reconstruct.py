@@ -21,6 +21,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 import foammesh as fm
+from analysis.reconstruction.components import labels_extent
 from analysis.reconstruction.frames import read_frame
 from analysis.reconstruction.quality import quality_report
 from analysis.reconstruction.segment import Segmentation, SegmentationError, check_film_network, segment
@@ -269,12 +270,8 @@ def foam_extent(labels: np.ndarray, bubble_label: np.ndarray) -> dict[str, Any]:
     px, ends exclusive; None without bubbles), the part of the frame that holds the foam reconstructed."""
     keep = np.zeros(int(labels.max()) + 1, dtype=bool)
     keep[bubble_label] = True
-    inside = keep[np.maximum(labels, 0)]
-    rows, cols = np.flatnonzero(inside.any(axis=1)), np.flatnonzero(inside.any(axis=0))
-    if rows.size == 0:
-        return {"foam_px": 0, "foam_box": None}
-    box = (int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1)
-    return {"foam_px": int(np.count_nonzero(inside)), "foam_box": box}
+    px, box = labels_extent(labels, keep)
+    return {"foam_px": px, "foam_box": box}
 
 
 def reconstruct_frame(

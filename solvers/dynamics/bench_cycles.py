@@ -185,7 +185,8 @@ def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
     traj = sim.run(args.cycles)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     st = sim.evolver.stats
-    margins = deflated_new_films(sim, traj, ~reversible_t1s(sim))
+    t1 = t1_figures(sim, args.cycles, center, sim.drive.diameter)
+    margins = deflated_new_films(sim, traj, ~np.array(t1["t1_is_reversible"], dtype=bool))
     passive = np.ones(gas0.size, dtype=bool)
     passive[sim.active] = False
     out = {
@@ -211,7 +212,7 @@ def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
         "crossings_left": st.crossings_left,
         "solves": st.solves,
         "gmres_iterations": st.gmres_iterations,
-        **t1_figures(sim, args.cycles, center, sim.drive.diameter),
+        **t1,
         "t1_irreversible_new_film_deflated_m": margins,
         "t1_irreversible_new_film_deflated_median_over_t1_length": (
             float(np.median([m for m in margins if m is not None]) / params.t1_length)

@@ -78,17 +78,22 @@ def _state(mesh: fm.FoamMesh) -> dict[str, np.ndarray]:
     return {k: getattr(mesh, k).copy() for k in fm.FoamMesh.ARRAYS}
 
 
-def _resume_half(mid_dir: str, cycles: int, result: str) -> None:
-    """Resume ``mid_dir`` for ``cycles`` cycles and save its last state in ``result`` (.npz), in a process
-    of its own; it may run on any core, not only the ones its parent was bound to."""
-    if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, range(os.cpu_count() or 1))
+def _resumed(mid_dir: str | Path, cycles: int, progress: bool) -> tuple[dict[str, np.ndarray], int, float]:
+    """Resume ``mid_dir`` for ``cycles`` cycles: its last state, its T1 count and the wall s it took."""
     t0 = time.perf_counter()
-    again = Simulation.resume(mid_dir, progress=False, vtk=False)
+    again = Simulation.resume(mid_dir, progress=progress, vtk=False)
     again.run(cycles)
     again.close()
-    arrays = _state(again.mesh) | {"t1_count": np.array(again.evolver.t1_count),
-                                   "wall_s": np.array(time.perf_counter() - t0)}  # fmt: skip
+    return _state(again.mesh), again.evolver.t1_count, time.perf_counter() - t0
+
+
+def _resume_half(mid_dir: str, cycles: int, result: str) -> None:
+    """:func:`_resumed` in a process of its own, saved in ``result`` (.npz); it may run on any core, not
+    only the ones its parent was bound to."""
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, range(os.cpu_count() or 1))
+    state, t1_count, wall = _resumed(mid_dir, cycles, progress=False)
+    arrays = state | {"t1_count": np.array(t1_count), "wall_s": np.array(wall)}
     np.savez(result, **arrays)  # type: ignore[arg-type]  # numpy's stubs read **arrays as allow_pickle
 
 
@@ -190,12 +195,7 @@ def soak(
                 other = {k: z[k] for k in final}
                 other_t1, res["resume_wall_s"] = int(z["t1_count"]), float(z["wall_s"])
         else:
-            t1 = time.perf_counter()
-            again = Simulation.resume(mid_dir, progress=progress, vtk=False)
-            again.run(n_cycles - mid)
-            again.close()
-            res["resume_wall_s"] = time.perf_counter() - t1
-            other, other_t1 = _state(again.mesh), again.evolver.t1_count
+            other, other_t1, res["resume_wall_s"] = _resumed(mid_dir, n_cycles - mid, progress)
         res["resume_alongside"] = bool(helper)
         diff = [k for k in final if not np.array_equal(final[k], other[k])]
         res["resume_differs_in"] = diff

@@ -21,7 +21,8 @@ from analysis.measure import cycles, displacement, energy_series, hysteresis, ms
 from analysis.measure.pipeline import analyze, measure, summarize
 from analysis.reconstruction.frames import FrameError, FrameRef, detect_polarity, list_frames, read_frame
 from analysis.reconstruction.reconstruct import FrameResult, build_mesh, reconstruct, reconstruct_frame
-from analysis.reconstruction.segment import NoFilmNetworkError, Segmentation, SegmentationError, segment
+from analysis.reconstruction.segment import segment
+from analysis.reconstruction.segmentation import NoFilmNetworkError, Segmentation, SegmentationError
 from analysis.reconstruction.skeleton import Network, extract_network, fit_arcs
 from analysis.reconstruction.t1detect import detect_t1, t1_arrays
 from analysis.reconstruction.track import (

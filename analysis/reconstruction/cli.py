@@ -87,7 +87,7 @@ def draw_overlay(
 def _reconstruct_ref(ref: Any, options: dict[str, Any]) -> Any:
     """Worker task: read and reconstruct one frame; errors come back as one line naming the frame."""
     from analysis.reconstruction.frames import FrameError, read_frame
-    from analysis.reconstruction.segment import SegmentationError
+    from analysis.reconstruction.segmentation import SegmentationError
     from analysis.reconstruction.track import reconstruct_in_sequence
 
     try:

@@ -7,13 +7,13 @@ into a cell. Where it lies tells a dry foam with a pool from a wet foam:
   the liquid interface) is one connected body: its cells touch each other, and the foam around it is
   dry. The bubbles on its rim are not bounded by films all round: on the pool's side their cell runs
   into the liquid, so a share of the cell that no film explains is liquid (:attr:`Segmentation.liquid
-  <analysis.reconstruction.segment.Segmentation>` over :data:`MAX_RIM_LIQUID`). The pool (its cells
+  <analysis.reconstruction.segmentation.Segmentation>` over :data:`MAX_RIM_LIQUID`). The pool (its cells
   without gas and, within :data:`RIM_STEPS` contacts of them, those rim cells) is left out of the
   mesh and reported (``stats["n_pool"]``, ``stats["pool_px"]``, ``stats["pool_box"]``);
 - a **wet foam** (liquid between all the bubbles) puts its liquid cells everywhere, between bubbles
   that are themselves round and separated: they make dozens to hundreds of small bodies, not one.
   With its :data:`MAX_POOLS` largest bodies set aside it still holds more liquid off the films or
-  more cells without gas than a dry foam (:func:`~analysis.reconstruction.segment.check_film_network`)
+  more cells without gas than a dry foam (:func:`~analysis.reconstruction.film_network.check_film_network`)
   and is refused.
 
 Measured: a rendered dry foam (34 px bubbles, 3 px films) with a textured pool painted at 0.4-0.5
@@ -39,7 +39,7 @@ from scipy.sparse.csgraph import connected_components
 from analysis.reconstruction.components import labels_extent
 
 #: Least share of a cell that is liquid off the films (:attr:`Segmentation.liquid
-#: <analysis.reconstruction.segment.Segmentation>`) for a cell touching a pool to be taken as part of it
+#: <analysis.reconstruction.segmentation.Segmentation>`) for a cell touching a pool to be taken as part of it
 #: (a bubble whose cell runs into the liquid). Measured: rendered dry foams 0 (films 1-6 px, bidisperse,
 #: 34 and 68 px bubbles), the development frames' dry foam above the wet bottom row under 0.02; the
 #: bubbles on the rim of a pool painted into a rendered foam 0.05-0.23.

@@ -57,10 +57,10 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
     junctions (split into three-fold ones) and uncertain contacts (bubble pairs at a four-fold
     junction whose contact is below the resolution), the median share of a cell that is bubble
     interior, the share of the cells that is liquid off the films (the wet-foam test of
-    :func:`~analysis.reconstruction.segment.check_film_network`), and the regions rejected: cut
+    :func:`~analysis.reconstruction.film_network.check_film_network`), and the regions rejected: cut
     by the frame or the foam region's edge, oversize (not a bubble: liquid, the space around the
     foam), no gas behind the cell (``rejected_no_gas``: a liquid pool,
-    :func:`~analysis.reconstruction.segment.gas_levels`), a boundary that is not one closed chain
+    :func:`~analysis.reconstruction.gas.gas_levels`), a boundary that is not one closed chain
     of films, at a junction that could not be made three-fold, outside the largest connected
     cluster; and the slivers between two images of one film that got no bubble
     (``rejected_sliver``: markers and flooded cells, 0 where films are single); the cells of the frame's

@@ -22,9 +22,11 @@ from scipy.sparse.csgraph import connected_components
 
 import foammesh as fm
 from analysis.reconstruction.components import labels_extent
+from analysis.reconstruction.film_network import check_film_network
 from analysis.reconstruction.frames import read_frame
 from analysis.reconstruction.quality import quality_report
-from analysis.reconstruction.segment import Segmentation, SegmentationError, check_film_network, segment
+from analysis.reconstruction.segment import segment
+from analysis.reconstruction.segmentation import Segmentation, SegmentationError
 from analysis.reconstruction.skeleton import Network, extract_network
 from analysis.reconstruction.untangle import untangle
 from analysis.reconstruction.walls import wall_films
@@ -352,10 +354,10 @@ def reconstruct(image: np.ndarray | str | Path, **options: Any) -> fm.FoamMesh:
     ------
     analysis.reconstruction.frames.FrameError
         An unreadable or missing file (named).
-    analysis.reconstruction.segment.SegmentationError
+    analysis.reconstruction.segmentation.SegmentationError
         A uniform or empty image, no bubble found; :class:`NoFilmNetworkError` (naming the
         file) when the bubbles are not packed by a connected film network: fewer than three
         whole bubbles, or more liquid off the films than a foam of thin films holds (a wet foam,
-        a bubbly liquid; :func:`analysis.reconstruction.segment.check_film_network`).
+        a bubbly liquid; :func:`analysis.reconstruction.film_network.check_film_network`).
     """
     return reconstruct_frame(image, **options).mesh

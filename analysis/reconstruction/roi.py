@@ -1,4 +1,5 @@
-"""Automatic rectangular region of interest: the foam between cell walls and above dark bands.
+"""The region of interest: a mask from the user's rectangle, polygon or mask (:func:`roi_mask`), or found
+automatically as a rectangle, the foam between cell walls and above dark bands (:func:`detect_roi`).
 
 In a photograph of a foam in a cell (transmission, films dark), the bubble
 interiors make the rows and columns of the foam bright: their median grey level is
@@ -25,9 +26,11 @@ from typing import Any
 import numpy as np
 from numba import njit
 from scipy import ndimage
+from skimage.draw import polygon as draw_polygon
 
 from analysis.reconstruction.frames import detect_polarity, to_grey
 from analysis.reconstruction.imfilters import correct_background
+from analysis.reconstruction.segmentation import SegmentationError
 
 
 @njit(cache=True)
@@ -288,3 +291,34 @@ def _edges(good: np.ndarray, a: int, b: int, margin: int, wall: int) -> tuple[in
             e += 1
         hi = min(n, e + margin) if e - b <= wall else b - margin
     return lo, hi
+
+
+def roi_mask(roi: Any, shape: tuple[int, int]) -> np.ndarray:
+    """A boolean mask of ``shape`` from a region of interest.
+
+    ``roi`` is None (the whole image), a rectangle ``(x0, y0, x1, y1)`` in pixels
+    (x = column, y = row, ends exclusive), a polygon ``(k, 2)`` of (x, y) corners
+    (k >= 3), or a boolean mask of the image's shape.
+    """
+    if roi is None:
+        return np.ones(shape, dtype=bool)
+    a = np.asarray(roi)
+    if a.dtype == bool:
+        if a.shape != tuple(shape):
+            raise SegmentationError(f"region-of-interest mask has shape {a.shape}, image has {tuple(shape)}")
+        return a.copy()
+    if a.shape == (4,):
+        x0, y0, x1, y1 = (int(round(float(v))) for v in a)
+        if not (x1 > x0 and y1 > y0):
+            raise SegmentationError(f"region-of-interest rectangle {tuple(a.tolist())} is empty (want x0<x1, y0<y1)")
+        m = np.zeros(shape, dtype=bool)
+        m[max(y0, 0) : min(y1, shape[0]), max(x0, 0) : min(x1, shape[1])] = True
+        return m
+    if a.ndim == 2 and a.shape[1] == 2 and a.shape[0] >= 3:
+        m = np.zeros(shape, dtype=bool)
+        rr, cc = draw_polygon(a[:, 1], a[:, 0], shape=shape)
+        m[rr, cc] = True
+        return m
+    raise SegmentationError(
+        f"region of interest must be (x0, y0, x1, y1), a (k, 2) polygon or a mask, got shape {a.shape}"
+    )

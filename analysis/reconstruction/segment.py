@@ -13,249 +13,32 @@ neither is dropped from the labels, so their films with the foam remain.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numba import njit
 from scipy import ndimage
-from skimage.draw import polygon as draw_polygon
 
+from analysis.reconstruction.cells import _border, _count_where, _lines
+from analysis.reconstruction.cells import off_film_distance as off_film_distance
 from analysis.reconstruction.components import image_moments
+from analysis.reconstruction.film_network import MAX_FILM_FRACTION as MAX_FILM_FRACTION
+from analysis.reconstruction.film_network import MAX_OFF_FILM_LIQUID as MAX_OFF_FILM_LIQUID
+from analysis.reconstruction.film_network import check_film_network as check_film_network
 from analysis.reconstruction.frames import detect_polarity, to_grey
-from analysis.reconstruction.gas import MAX_NO_GAS_SHARE, MIN_GAS_LEVEL, gas_levels
-from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian, square_max, square_min
+from analysis.reconstruction.gas import gas_levels
+from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian, square_max
+from analysis.reconstruction.levels import _level_range, _levels, _quantize, _upsample_markers
+from analysis.reconstruction.levels import full_levels as full_levels
+from analysis.reconstruction.levels import working_factor as working_factor
 from analysis.reconstruction.markers import MAX_AREA_FLOOR, MIN_SLIVER_SHARE, keep_labels, select_markers, sliver_cells
-from analysis.reconstruction.pools import MAX_POOLS, liquid_pools
 from analysis.reconstruction.roi import detect_roi
+from analysis.reconstruction.roi import roi_mask as roi_mask
 from analysis.reconstruction.scale import ScaleError, block_mean, estimate_scale
+from analysis.reconstruction.segmentation import LINE as LINE
+from analysis.reconstruction.segmentation import OUTSIDE, Segmentation, SegmentationError
+from analysis.reconstruction.segmentation import NoFilmNetworkError as NoFilmNetworkError
 from analysis.reconstruction.thresholds import block_reduce, interior_masks, noise_grid, tophat_threshold
 from analysis.reconstruction.watershed import flood_watershed
-
-OUTSIDE = -1
-LINE = 0
-
-
-class SegmentationError(ValueError):
-    """An image in which no foam can be segmented (uniform, empty, no bubbles, no film network)."""
-
-
-class NoFilmNetworkError(SegmentationError):
-    """The bubbles are not separated by a connected network of thin films (e.g. a bubbly liquid)."""
-
-
-@dataclass
-class Segmentation:
-    """Labelled bubbles of one frame (pixel units: x = column, y = row of the pixel centre).
-
-    Attributes
-    ----------
-    labels : (rows, cols) int32
-        Bubble label 1..n, 0 on the one-pixel watershed lines, -1 outside the region of interest.
-    films : {"dark", "bright"}
-        The polarity used.
-    area : (n + 1,) float
-        Pixel count of each label (index 0 unused).
-    centroid : (n + 1, 2) float
-        Centroid (x, y) of each label.
-    border : (n + 1,) bool
-        Label cut by the image border or the edge of the region of interest.
-    oversize : (n + 1,) bool
-        Label larger than ``max_area_factor`` times the median bubble area.
-    fill : (n + 1,) float
-        Fraction of each region brighter than half the local film depth (the rest is film or liquid).
-    no_gas : (n + 1,) bool
-        Region whose brightest point stays under :data:`~analysis.reconstruction.gas.MIN_GAS_LEVEL`
-        of the way from the films' level to the whole cells' median brightest level: no gas behind
-        it (a liquid pool between separated bubbles, a textured band), so no bubble
-        (:func:`~analysis.reconstruction.gas.gas_levels`). Default: no region flagged.
-    pool : (n + 1,) bool
-        Region of the frame's liquid pool: its cells without gas and the cells on its rim that run
-        into the liquid (:func:`~analysis.reconstruction.pools.liquid_pools`, set by
-        :func:`check_film_network`). Default: no region flagged.
-    liquid : (n + 1,) float
-        Fraction of each region darker than half the local film depth and farther than
-        :func:`off_film_distance` from every watershed line: liquid that no thin film explains
-        (Plateau borders, liquid between separated bubbles).
-    stats : dict
-        Thresholds and counts, for reports.
-    """
-
-    labels: np.ndarray
-    films: str
-    area: np.ndarray
-    centroid: np.ndarray
-    border: np.ndarray
-    oversize: np.ndarray
-    fill: np.ndarray
-    liquid: np.ndarray = field(default_factory=lambda: np.zeros(1))
-    stats: dict[str, Any] = field(default_factory=dict)
-    no_gas: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
-    pool: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
-
-    def __post_init__(self) -> None:
-        if self.no_gas.size == 0:  # no gas levels read (a segmentation made elsewhere): every region may hold gas
-            self.no_gas = np.zeros(self.border.shape, dtype=bool)
-        if self.pool.size == 0:
-            self.pool = np.zeros(self.border.shape, dtype=bool)
-
-    @property
-    def n_labels(self) -> int:
-        """Number of labelled regions (bubbles, border bubbles and oversize regions)."""
-        return int(self.area.shape[0] - 1)
-
-    @property
-    def bubbles(self) -> np.ndarray:
-        """Labels of the whole bubbles: neither cut by the border, nor oversize, nor without gas, nor in a pool."""
-        ok = ~(self.border | self.oversize | self.no_gas | self.pool)
-        ok[0] = False
-        return np.flatnonzero(ok)
-
-
-def roi_mask(roi: Any, shape: tuple[int, int]) -> np.ndarray:
-    """A boolean mask of ``shape`` from a region of interest.
-
-    ``roi`` is None (the whole image), a rectangle ``(x0, y0, x1, y1)`` in pixels
-    (x = column, y = row, ends exclusive), a polygon ``(k, 2)`` of (x, y) corners
-    (k >= 3), or a boolean mask of the image's shape.
-    """
-    if roi is None:
-        return np.ones(shape, dtype=bool)
-    a = np.asarray(roi)
-    if a.dtype == bool:
-        if a.shape != tuple(shape):
-            raise SegmentationError(f"region-of-interest mask has shape {a.shape}, image has {tuple(shape)}")
-        return a.copy()
-    if a.shape == (4,):
-        x0, y0, x1, y1 = (int(round(float(v))) for v in a)
-        if not (x1 > x0 and y1 > y0):
-            raise SegmentationError(f"region-of-interest rectangle {tuple(a.tolist())} is empty (want x0<x1, y0<y1)")
-        m = np.zeros(shape, dtype=bool)
-        m[max(y0, 0) : min(y1, shape[0]), max(x0, 0) : min(x1, shape[1])] = True
-        return m
-    if a.ndim == 2 and a.shape[1] == 2 and a.shape[0] >= 3:
-        m = np.zeros(shape, dtype=bool)
-        rr, cc = draw_polygon(a[:, 1], a[:, 0], shape=shape)
-        m[rr, cc] = True
-        return m
-    raise SegmentationError(
-        f"region of interest must be (x0, y0, x1, y1), a (k, 2) polygon or a mask, got shape {a.shape}"
-    )
-
-
-@njit(cache=True)
-def _count_where(
-    labels: np.ndarray, where: np.ndarray, near: np.ndarray, n: int
-) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - numba
-    """Pixel counts of each label 0..n (labels > 0): where ``where`` is True, and where neither
-    ``where`` nor ``near`` is (dark pixels away from the watershed lines)."""
-    out = np.zeros(n + 1)
-    off = np.zeros(n + 1)
-    for r in range(labels.shape[0]):
-        for c in range(labels.shape[1]):
-            v = labels[r, c]
-            if v > 0:
-                if where[r, c]:
-                    out[v] += 1.0
-                elif near[r, c] == 0:
-                    off[v] += 1.0
-    return out, off
-
-
-@njit(cache=True)
-def _lines(labels: np.ndarray) -> np.ndarray:  # pragma: no cover - numba
-    """1 on the watershed lines (label 0), else 0 (uint8)."""
-    out = np.empty(labels.shape, np.uint8)
-    for r in range(labels.shape[0]):
-        for c in range(labels.shape[1]):
-            out[r, c] = 1 if labels[r, c] == 0 else 0
-    return out
-
-
-def off_film_distance(film_width: float, working_factor: float = 1.0) -> int:
-    """Distance (px, along rows and columns: a square of ``2 k + 1`` px) from a watershed line beyond
-    which a dark pixel is liquid rather than film: half a film width plus 1 px, rounded up, plus
-    ``working_factor - 1`` (rounded up) where the dark pixels were found on an image reduced by
-    that factor (their edge is known to a working pixel only: without it a rendered dry
-    bidisperse foam of 68 px bubbles and 1 px films read as 2.1% liquid and was refused)."""
-    return int(np.ceil(0.5 * film_width)) + 1 + max(0, int(np.ceil(working_factor)) - 1)
-
-
-@njit(cache=True)
-def _quantize(g, origin, scale, top, out):  # pragma: no cover - numba
-    """``(g - origin) * scale`` clipped to ``0..top`` (float32), truncated into the integer array ``out``."""
-    zero = np.float32(0.0)
-    for r in range(g.shape[0]):
-        for c in range(g.shape[1]):
-            out[r, c] = min(max((g[r, c] - origin) * scale, zero), top)
-    return out
-
-
-def _level_range(g: np.ndarray, mask: np.ndarray) -> tuple[float, float]:
-    """The 0.1 and 99.9 percentiles of ``g`` inside ``mask`` (on at most ~500000 of its pixels)."""
-    vals = (g.ravel() if mask.all() else g[mask])[:: max(1, mask.size // 500000)]
-    lo, hi = (float(v) for v in np.percentile(vals, [0.1, 99.9]))
-    return lo, hi
-
-
-def _levels(g: np.ndarray, lo: float, hi: float) -> np.ndarray:
-    """Flooding levels of ``g`` (films dark) as uint8, films high: ``hi`` -> 0, ``lo`` -> 255."""
-    return _quantize(
-        g, np.float32(hi), np.float32(-255.0 / max(hi - lo, 1e-12)), np.float32(255.0), np.empty(g.shape, np.uint8)
-    )
-
-
-def working_factor(bubble_diameter: float) -> int:
-    """Block size of the working image: bubbles larger than 48 px are segmented at about 32 px per diameter."""
-    return 1 if bubble_diameter <= 48.0 else max(1, int(round(bubble_diameter / 32.0)))
-
-
-def full_levels(
-    g_full: np.ndarray, film_width: float, background: float | None, mask: np.ndarray, smooth: bool = True
-) -> np.ndarray:
-    """Flooding levels at full resolution (uint8, films high): the input (films dark) smoothed over a
-    quarter of a film width (at least 1 px; not when ``smooth`` is False), background-corrected over
-    ``background`` px (None: not), stretched between its 0.1 and 99.9 percentiles inside ``mask``.
-
-    The watershed lines then run along the films' centre lines as the input shows them. Levels
-    interpolated from the working image (blocks of ``f`` px, smoothed over a working pixel) put them
-    where the blurred working image has its ridges instead, off the films by up to a few px near the
-    vertices. Measured on the relaxed 120-bubble foam of ``tests/data/relaxed_foams`` rendered at 50,
-    100, 150 and 250 px per bubble (``f`` = 2, 3, 5, 9; films 1-6 px): median error of the three-fold
-    vertices 0.40, 0.55-0.59, 1.30, 2.86-2.99 px before, 0.23, 0.17-0.22, 0.15, 0.10-0.11 px with these
-    levels; median arc-height error 0.16, 0.31-0.35, 0.69, 1.28 px before, 0.13, 0.10, 0.09, 0.06 px
-    after; the outer films read as one arc again (at 250 px 134-151 two-fold corners before, 4-15 after).
-    Cost: one separable Gaussian and one background division over the frame's pixels.
-    """
-    g = gaussian(g_full, max(1.0, 0.25 * film_width)) if smooth else g_full
-    if background:
-        g = correct_background(g, background)
-    return _levels(g, *_level_range(g, mask))
-
-
-def _upsample_markers(markers: np.ndarray, f: int, shape: tuple[int, int]) -> np.ndarray:
-    """Markers of the working image repeated onto the full ``shape``; the ragged edge is left to flood (0)."""
-    out = np.zeros(shape, dtype=np.int32)
-    r, c = markers.shape
-    out[: r * f, : c * f] = np.repeat(np.repeat(markers, f, axis=0), f, axis=1)
-    return out
-
-
-def _border(labels: np.ndarray, mask: np.ndarray, has_roi: bool, n: int) -> np.ndarray:
-    """Labels 0..n within 3 px of the image border, or (``has_roi``) within 2 px of the outside of ``mask``."""
-    border = np.zeros(n + 1, dtype=bool)
-    for strip in (labels[:3], labels[-3:], labels[:, :3], labels[:, -3:]):
-        border[np.unique(strip[strip > 0])] = True
-    if has_roi:
-        # within 2 px of the outside: only the box around the outside pixels, 2 px wider, can hold them
-        rr, cc = np.flatnonzero(~mask.all(axis=1)), np.flatnonzero(~mask.all(axis=0))
-        if rr.size:
-            r0, r1 = max(rr[0] - 2, 0), min(rr[-1] + 3, mask.shape[0])
-            c0, c1 = max(cc[0] - 2, 0), min(cc[-1] + 3, mask.shape[1])
-            near = square_min(mask[r0:r1, c0:c1].view(np.uint8), 5) == 0
-            box = labels[r0:r1, c0:c1]
-            border[np.unique(box[near & (box > 0)])] = True
-    return border
 
 
 def _auto(value: Any, derived: float, per: float) -> float | None:
@@ -286,9 +69,10 @@ def segment(
     The pixel scale is read from the image (:func:`analysis.reconstruction.scale.estimate_scale`)
     unless ``bubble_diameter`` and ``film_width`` are given; every "auto" parameter follows from it,
     so the result does not depend on the magnification. Frames with bubbles over 48 px are
-    segmented on an image reduced by :func:`working_factor` (markers), and flooded at full
-    resolution from there on levels made from the input itself (:func:`full_levels`), so the
-    labels and skeleton have the input's size and follow its films;
+    segmented on an image reduced by :func:`~analysis.reconstruction.levels.working_factor`
+    (markers), and flooded at full resolution from there on levels made from the input itself
+    (:func:`~analysis.reconstruction.levels.full_levels`), so the labels and skeleton have the
+    input's size and follow its films;
     bubbles under 20 px get their markers on an image interpolated to twice the size.
 
     Parameters
@@ -296,17 +80,18 @@ def segment(
     image : array
         Grey or RGB image (any numeric type).
     roi : optional
-        Region of interest, see :func:`roi_mask`; pixels outside it are label -1. ``"auto"``
-        finds the rectangle between cell walls and above dark bands (:func:`analysis.reconstruction.roi.detect_roi`);
-        ``stats["roi"]`` records the rectangle used.
+        Region of interest, see :func:`~analysis.reconstruction.roi.roi_mask`; pixels outside it are
+        label -1. ``"auto"`` finds the rectangle between cell walls and above dark bands
+        (:func:`analysis.reconstruction.roi.detect_roi`); ``stats["roi"]`` records the rectangle used.
     films : {"auto", "dark", "bright"}
         Film polarity; ``"auto"`` uses :func:`~analysis.reconstruction.frames.detect_polarity`.
     background : float, "auto" or None
         Scale (px) of the background correction; "auto" is 2.4 bubble diameters; None skips it.
     smooth : float
         Gaussian smoothing (px of the working image) before thresholding and flooding; 0 for binary skeletons.
-        A reduced working image is flooded at full resolution on :func:`full_levels` (smoothed over a
-        quarter of a film width, none for 0).
+        A reduced working image is flooded at full resolution on
+        :func:`~analysis.reconstruction.levels.full_levels` (smoothed over a quarter of a film width,
+        none for 0).
     film_size : float, "auto" or None
         Widest film (px) picked up by a black top-hat, so that faint thin films count as film
         whatever their contrast; "auto" is a third of a bubble diameter (at least twice the film
@@ -496,104 +281,3 @@ def segment(
         "cpu_s": {"scale": t1 - t0, "region": t2 - t1, "segment": time.process_time() - t2 + t0 - t_in},
     }
     return Segmentation(labels, pol, area, np.column_stack([cx, cy]), border, oversize, fill, liquid, stats, no_gas)
-
-
-#: Largest share of the whole bubbles' cells that may be liquid off the films
-#: (:attr:`Segmentation.liquid`, summed over the cells) in a foam of thin films. Measured: the
-#: development foam's nine frames 0.0057-0.0063 (its wet bottom row of bubbles; the foam between
-#: the walls above it 0.0013), that foam at x0.5, x0.6, x2, x4, cropped and inverted at most 0.0063,
-#: the epithelium skeletons at most 0.0039, photographs rendered from relaxed dry foams (films of
-#: 1-6 px, x0.5 to x4, crops, inverted, rotated; bidisperse ones at 68 and 136 px per bubble) at most
-#: 0.0064; the sparkling-wine frames 041, 060, 077 give 0.0178, 0.0135, 0.0181 (060 at x0.25 0.0268).
-#: The limit is 1.4x the wettest dry figure and 1/1.5 of the driest wine frame. Not caught: the wine
-#: frame 060's top-left quarter (0.0047); the centre half of frame 041 (0.0064) is caught by
-#: :data:`MAX_FILM_FRACTION`.
-MAX_OFF_FILM_LIQUID = 0.009
-
-#: Largest ratio of the estimated film width to the estimated bubble diameter in a foam of thin films.
-#: Films a quarter of a bubble wide hold about half the frame: liquid, not films. Measured: the
-#: development foam (x0.5 to x4, crops, inverted) 0.040-0.105, the epithelium 0.013, photographs
-#: rendered from relaxed dry foams 0.014-0.150 (6 px films on 34 px bubbles); the sparkling-wine
-#: frame 041's centre half 0.38 and top-left quarter 0.41 (segmented with the wrong polarity: tiles of
-#: the liquid's texture), the other wine frames and variants 0.06-0.16.
-MAX_FILM_FRACTION = 0.25
-
-
-def check_film_network(
-    seg: Segmentation,
-    *,
-    max_liquid: float = MAX_OFF_FILM_LIQUID,
-    min_bubbles: int = 3,
-    source: str | None = None,
-) -> None:
-    """Raise :class:`NoFilmNetworkError` unless the bubbles are packed against each other by thin films.
-
-    In a foam of thin films every dark pixel of a cell lies within half a film width of the
-    watershed line that runs along the film (:func:`off_film_distance`); in a wet foam or a
-    bubbly liquid the liquid collects in Plateau borders and gaps between separated bubbles,
-    away from any line. The share of the whole bubbles' cells that is such liquid
-    (``stats["off_film_liquid"]``) must stay under ``max_liquid`` (:data:`MAX_OFF_FILM_LIQUID`,
-    whose docstring gives the measured margins). The median share of a cell brighter than half
-    the film depth (``stats["median_fill"]``) is recorded but not used: a dry foam with 6 px films
-    on 34 px bubbles fills 0.69 of its cells, as much as a wine frame. Films wider than
-    :data:`MAX_FILM_FRACTION` of the bubble diameter (both as estimated) are refused too, and so are
-    frames where more than :data:`~analysis.reconstruction.gas.MAX_NO_GAS_SHARE` of the whole cells
-    hold no gas outside the frame's one connected liquid pool (``stats["no_gas_share"]``,
-    :func:`~analysis.reconstruction.gas.gas_levels`: liquid spread between round bubbles cut into
-    cells). The pool (:func:`~analysis.reconstruction.pools.liquid_pools`: its cells without gas and
-    the rim cells that run into it) is flagged ``seg.pool`` and left out of the whole bubbles and of
-    the liquid share: a dry foam beside a puddle is reconstructed. Wet foams are refused, not
-    reconstructed: a mesh of thin films would misplace their vertices by the Plateau borders' size.
-
-    Parameters
-    ----------
-    seg : Segmentation
-        The frame's segmentation.
-    max_liquid : float
-        Largest share of liquid off the films (0..1).
-    min_bubbles : int
-        Fewest whole bubbles.
-    source : str, optional
-        The frame's name (a file), put at the head of the message.
-
-    Raises
-    ------
-    NoFilmNetworkError
-        Naming ``source``, the measured share and the limit.
-    """
-    head = f"{source}: " if source else ""
-    whole = ~(seg.border | seg.oversize)
-    whole[0] = False
-    seg.pool, pools = liquid_pools(
-        seg.labels, seg.no_gas, seg.liquid, seg.area, whole, max_liquid=max_liquid, max_no_gas=MAX_NO_GAS_SHARE
-    )
-    seg.stats.update(pools)
-    ok = seg.bubbles
-    if ok.size < min_bubbles:
-        raise NoFilmNetworkError(
-            f"{head}no connected film network: only {ok.size} whole bubble(s) found "
-            f"({seg.n_labels} regions, {seg.stats['n_border']} cut by the border, {seg.stats['n_oversize']} oversize)"
-        )
-    seg.stats["median_fill"] = float(np.median(seg.fill[ok]))
-    d, w = float(seg.stats.get("bubble_diameter", np.inf)), float(seg.stats.get("film_width", 0.0))
-    if w > MAX_FILM_FRACTION * d:
-        raise NoFilmNetworkError(
-            f"{head}no connected film network: the films are {w:.3g} px wide on {d:.3g} px bubbles, more than "
-            f"{MAX_FILM_FRACTION:g} of a bubble diameter: liquid between bubbles, not thin films"
-        )
-    off = pools["off_film_liquid"]
-    if off > max_liquid:
-        k = seg.stats.get("off_film_distance", "?")
-        raise NoFilmNetworkError(
-            f"{head}no connected film network: {100 * off:.2f}% of the bubbles' cells is liquid farther than "
-            f"{k} px from every film (a foam of thin films has at most {100 * max_liquid:.2f}%): the bubbles are "
-            "separated by liquid, not by thin films"
-        )
-    share = pools["no_gas_share"]
-    if share > MAX_NO_GAS_SHARE:
-        raise NoFilmNetworkError(
-            f"{head}no connected film network: {100 * share:.1f}% of the whole cells hold no gas (their brightest "
-            f"point under {MIN_GAS_LEVEL:g} of the way from the films' level to the cells'; a foam of thin films has "
-            f"at most {100 * MAX_NO_GAS_SHARE:g}%, and no {MAX_POOLS} connected pools hold the rest): liquid "
-            "spread between bubbles, not thin films"
-        )

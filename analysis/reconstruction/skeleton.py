@@ -22,7 +22,7 @@ from numba import njit
 
 from analysis.reconstruction.components import _root, _union
 from analysis.reconstruction.junctions import split_junctions
-from analysis.reconstruction.segment import LINE, OUTSIDE
+from analysis.reconstruction.segmentation import LINE, OUTSIDE
 from analysis.reconstruction.vertexfit import _csr, refine_vertices
 
 _NONE = np.iinfo(np.int64).max

@@ -25,7 +25,7 @@ from tqdm import tqdm
 import foammesh as fm
 from analysis.reconstruction.frames import FrameError, read_frame
 from analysis.reconstruction.reconstruct import FrameResult, reconstruct_frame
-from analysis.reconstruction.segment import OUTSIDE
+from analysis.reconstruction.segmentation import OUTSIDE
 from analysis.reconstruction.skeleton import _NONE
 from analysis.reconstruction.t1detect import detect_t1, t1_arrays
 from foammesh.trajectory import Trajectory

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from analysis.reconstruction.scale import ScaleError, estimate_scale
-from analysis.reconstruction.segment import SegmentationError, segment
+from analysis.reconstruction.segment import segment
+from analysis.reconstruction.segmentation import SegmentationError
 from analysis.reconstruction.synth import pixel_foam, render_foam
 
 

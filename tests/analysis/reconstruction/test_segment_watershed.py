@@ -7,8 +7,10 @@ from scipy import ndimage
 from skimage.segmentation import watershed
 
 from analysis.reconstruction.frames import detect_polarity
-from analysis.reconstruction.segment import flood_watershed, roi_mask, segment
+from analysis.reconstruction.roi import roi_mask
+from analysis.reconstruction.segment import segment
 from analysis.reconstruction.synth import pixel_foam, render_foam
+from analysis.reconstruction.watershed import flood_watershed
 
 
 @pytest.fixture(scope="module")

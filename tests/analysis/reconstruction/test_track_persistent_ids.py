@@ -4,7 +4,7 @@ and the tracked meshes carry those ids into the Trajectory."""
 import numpy as np
 
 from analysis.reconstruction.reconstruct import FrameResult
-from analysis.reconstruction.segment import Segmentation
+from analysis.reconstruction.segmentation import Segmentation
 from analysis.reconstruction.synth import pixel_foam, render_foam
 from analysis.reconstruction.track import reconstruct_sequence, track_bubbles
 

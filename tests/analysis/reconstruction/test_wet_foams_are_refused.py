@@ -16,8 +16,8 @@ from skimage.transform import rescale
 
 import foammesh as fm
 from analysis import NoFilmNetworkError, reconstruct_frame
+from analysis.reconstruction.film_network import MAX_OFF_FILM_LIQUID
 from analysis.reconstruction.frames import read_frame
-from analysis.reconstruction.segment import MAX_OFF_FILM_LIQUID
 from analysis.reconstruction.synth import render_foam, to_pixels
 
 DATA = Path(__file__).resolve().parents[3].parent / "shared" / "data"

@@ -111,7 +111,9 @@ class Evolver:
         (T1s, zips) of the films it made cross: no two films cross beyond the T1 length of a vertex.
     on_t2 : callable, optional
         Called as ``on_t2(event, t)`` for each T2: a three-sided bubble one of whose
-        films fell below ``params.t1_length`` (it cannot T1) vanishes into a vertex.
+        films fell below ``params.t1_length`` (it cannot T1) vanishes into a vertex. Called once
+        the step's topology is final (after its T1s and the contact pass), with the mesh the
+        solver goes on from.
     on_step : callable, optional
         Called as ``on_step(t)`` after every accepted step, with the mesh holding the
         step's state (the gas exchange of a permeable foam re-anchors there).
@@ -163,6 +165,7 @@ class Evolver:
         self._foam_topology: tuple[bytes, ...] = ()
         self._resolving = False  # inside _resolve: a contact's T1 leaves the crossings to it
         self._pending: list[T1Event] = []  # T1s done and not yet reported to on_t1
+        self._pending_t2: list[T2Event] = []  # T2s of this step, reported to on_t2 once its T1s and contacts are done
 
     def _fun(self, t: float, y: np.ndarray) -> np.ndarray:
         if self.gas_at is not None:
@@ -250,7 +253,13 @@ class Evolver:
         if not self.do_t1:
             return False
         done = self._threshold_t1s(y, t)
-        return self._contact_t1s(y, t, loaded=done) or done
+        done = self._contact_t1s(y, t, loaded=done) or done
+        # The step's T2s are reported once its topology is final (its T1s and contacts done), as its T1s are.
+        pending, self._pending_t2 = self._pending_t2, []
+        if self.on_t2 is not None:
+            for ev2 in pending:
+                self.on_t2(ev2, t)
+        return done
 
     def _contact_t1s(self, y: np.ndarray, t: float, *, loaded: bool) -> bool:
         """Two films of one face that crossed in the last step: their contact, a T1 or a zip
@@ -383,8 +392,7 @@ class Evolver:
             restore_areas(m, around, target, within=ev2.neighbors)
             self.t2_count += 1
             done = True
-            if self.on_t2 is not None:
-                self.on_t2(ev2, t)
+            self._pending_t2.append(ev2)
         if done:
             self.system.refresh()
             todo = [f for f in todo if m.he_origin[2 * f] >= 0]

@@ -2,7 +2,9 @@
 
 :func:`initial_foam` builds ``n_bubbles`` bubbles of 5 mm mean diameter (1 mm gap, atmospheric
 gas) in a free disk-shaped cluster (or a pinned container) and relaxes them to mechanical
-equilibrium through T1s. Its ``kind`` is how the structure was made:
+equilibrium through T1s. A ``"polydisperse"`` foam in a container is built and relaxed free, then
+its outer vertices are pinned where they stand (:func:`pin_outline`) and it is relaxed again: a
+container shaped like the relaxed foam's outline. Its ``kind`` is how the structure was made:
 
 ``"lloyd"``
     Voronoi cells of Poisson seeds after two Lloyd steps: near-monodisperse (area coefficient of
@@ -65,7 +67,8 @@ def initial_foam(
     seed : int
         Random seed of the Voronoi seeds (and of the target areas).
     boundary : {"free", "pinned"}
-        A free cluster in air or a container of pinned outer vertices.
+        A free cluster in air or a container of pinned outer vertices (``"polydisperse"``: the
+        free cluster's outline after its relaxation, :func:`pin_outline`).
     area_cv : float
         ``"polydisperse"``: coefficient of variation (std / mean, > 0) of the log-normal bubble
         areas. Hand-made 2D foams are typically 0.5-1.
@@ -106,7 +109,9 @@ def initial_foam(
         relax(mesh, p, method="continuation")
         return mesh
     if kind == "polydisperse":
-        mesh = fm.voronoi_foam(n_bubbles, seed=seed, shape="disk", boundary=boundary, lloyd=0)
+        # Built free even in a container: reaching the log-normal areas takes T1s of films on the
+        # outline, which a pinned wall refuses. The container is then the relaxed foam's outline.
+        mesh = fm.voronoi_foam(n_bubbles, seed=seed, shape="disk", boundary="free", lloyd=0)
         mesh.set_gas_from_pressure()
         bub = mesh.bubble_ids()
         area = mesh.bubble_areas()[bub]
@@ -114,8 +119,49 @@ def initial_foam(
         w = np.random.default_rng([seed, 1]).lognormal(-s2 / 2, np.sqrt(s2), bub.size)
         relax(mesh, p, areas=area.sum() * w / w.sum())
         relax(mesh, p, method="continuation")
+        if boundary == "pinned":
+            pin_outline(mesh)
+            relax(mesh, p, method="continuation")
         return mesh
     return _coarsened(n_bubbles, seed, boundary, coarsen_factor, p, progress)
+
+
+def pin_outline(mesh: FoamMesh) -> np.ndarray:
+    """Make a free cluster a container: pin every vertex on its outside where it stands.
+
+    The wall holds the outer films' ends where the cluster put them, as plates and walls hold a
+    foam that was made in them: the container is the cluster's outline. The outer films stay
+    films (their arcs bound the outside, at ``p_ext``); their ends no longer move, and no film
+    ending on them T1s (:mod:`foammesh.topology`, walls). A cluster at equilibrium stays at
+    equilibrium: the forces on the other vertices and films do not change.
+
+    Parameters
+    ----------
+    mesh : FoamMesh
+        A free cluster (``boundary == "free"``, no pinned vertex); changed in place
+        (``pinned``, ``boundary = "pinned"``).
+
+    Returns
+    -------
+    numpy.ndarray
+        The ids of the vertices pinned (on an exterior face), ascending.
+
+    Raises
+    ------
+    ValueError
+        If ``mesh`` is already a container or has pinned vertices, or has no outside; nothing changed.
+    """
+    if mesh.boundary != "free" or mesh.pinned.any():
+        raise ValueError(f"pin_outline: needs a free cluster without pinned vertices, got boundary "
+                         f"{mesh.boundary!r} with {int(mesh.pinned.sum())} pinned vertices")  # fmt: skip
+    live = mesh.he_origin >= 0
+    outer = live & mesh.exterior[np.maximum(mesh.he_bubble, 0)]
+    if not outer.any():
+        raise ValueError("pin_outline: the foam has no film on an outside to pin")
+    vids = np.unique(mesh.he_origin[outer])
+    mesh.pinned[vids] = True
+    mesh.boundary = "pinned"
+    return vids
 
 
 def _coarsened(n_bubbles: int, seed: int, boundary: str, factor: float, p: Params, progress: bool) -> FoamMesh:

@@ -45,6 +45,8 @@ QUALITY_COLUMNS = (
     "foam_x1",
     "foam_y1",
     "wall_films",
+    "walls",
+    "rejected_beyond_wall",
 )
 
 
@@ -70,9 +72,10 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
     part of the frame the mesh covers (``foam_px``: the pixels of its bubbles' cells, ``foam_*``: their
     box, px, ends exclusive; -1 without bubbles), which leaves out empty regions (flat background
     with no films: cut off by the foam region, or one oversize region where there is none); and the
-    lines found to be walls (``wall_films``: straight through their junctions,
-    :func:`~analysis.reconstruction.walls.wall_films`), through which no bubble joins the mesh's
-    cluster (what lies beyond them is counted in ``rejected_outside_cluster``).
+    walls: the long straight lines of the network (``walls``: their number,
+    :func:`~analysis.reconstruction.walls.find_walls`) and the lines that are their pieces or run
+    straight through their junctions (``wall_films``), through which no bubble joins the mesh's
+    cluster; the cells beyond a wall, on its far side from the foam (``rejected_beyond_wall``).
     """
     box = stats.get("pool_box") or (-1, -1, -1, -1)
     foam = stats.get("foam_box") or (-1, -1, -1, -1)
@@ -111,13 +114,15 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
         "foam_x1": int(foam[2]),
         "foam_y1": int(foam[3]),
         "wall_films": int(stats.get("n_wall_films", 0)),
+        "walls": int(stats.get("n_walls", 0)),
+        "rejected_beyond_wall": int(stats.get("n_beyond_wall", 0)),
     }
 
 
 def quality_text(q: dict[str, Any]) -> str:
     """Two lines summarising a quality report, for an overlay."""
     rej = q["rejected_border"] + q["rejected_oversize"] + q["rejected_no_gas"] + q["rejected_open_boundary"]
-    rej += q["rejected_at_vertex"] + q["rejected_outside_cluster"]
+    rej += q["rejected_at_vertex"] + q["rejected_outside_cluster"] + q["rejected_beyond_wall"]
     return (
         f"bubble {q['bubble_diameter_px']:.1f} px, film {q['film_width_px']:.1f} px ({q['scale_source']}), "
         f"{q['films']} films, foam region x {q['roi_x0']}-{q['roi_x1']}, y {q['roi_y0']}-{q['roi_y1']}, "
@@ -126,6 +131,7 @@ def quality_text(q: dict[str, Any]) -> str:
         f"{q['n_uncertain']} uncertain; rejected {rej}: {q['rejected_border']} cut, {q['rejected_oversize']} "
         f"oversize, {q['rejected_no_gas']} no gas, {q['rejected_open_boundary']} open, "
         f"{q['rejected_at_vertex']} at vertex, "
-        f"{q['rejected_outside_cluster']} outside cluster, {q['rejected_pool']} in a pool; "
+        f"{q['rejected_outside_cluster']} outside cluster, {q['rejected_beyond_wall']} beyond a wall, "
+        f"{q['rejected_pool']} in a pool; "
         f"{q['rejected_sliver']} doubled-film slivers"
     )

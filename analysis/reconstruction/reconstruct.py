@@ -29,7 +29,7 @@ from analysis.reconstruction.segment import segment
 from analysis.reconstruction.segmentation import Segmentation, SegmentationError
 from analysis.reconstruction.skeleton import Network, extract_network
 from analysis.reconstruction.untangle import untangle
-from analysis.reconstruction.walls import wall_films
+from analysis.reconstruction.walls import MAX_GAP, beyond_walls, find_walls
 
 
 @dataclass
@@ -209,9 +209,11 @@ def build_mesh(
     would cross (see :mod:`analysis.reconstruction.untangle`), so the mesh passes ``check(geometry=True)``
     unless ``counts["n_still_crossing"]`` is positive; each cycle is oriented counter-clockwise in (x, y)
     so "positive = bulging away from the bubble" is "to the right of the directed edge". The mesh is the
-    largest cluster of bubbles joined through films; lines that run straight through their junctions
-    (walls, :func:`analysis.reconstruction.walls.wall_films`, ``counts["n_wall_films"]``) join none, so
-    regions beyond a wall are left out (``counts["n_outside_main_cluster"]``).
+    largest cluster of bubbles joined through films. Walls (long straight lines of the network,
+    :func:`analysis.reconstruction.walls.find_walls`, ``counts["n_walls"]``) bound it: the cells beyond a
+    wall, on its far side from the foam, are not bubbles (``counts["n_beyond_wall"]``), and the wall's
+    pieces and the lines straight through their junctions (``counts["n_wall_films"]``) join no bubbles, so
+    what only they join to the foam is left out too (``counts["n_outside_main_cluster"]``).
     """
     cand = np.array(sorted(set(seg.bubbles.tolist()) - net.bad_labels), dtype=np.int64)
     # regions at a vertex that could not be made three-fold are dropped too
@@ -225,16 +227,18 @@ def build_mesh(
     vert, film, fwd, offsets, owner, failed = _walk_cycles(
         net.film_pair, net.film_ends, mask, net.vertex_xy, net.pix_offsets, net.pix_xy
     )
-    walls = wall_films(
-        net.vertex_xy, net.film_ends, net.pix_offsets, net.pix_xy, float(seg.stats.get("bubble_diameter", 0.0))
+    d = float(seg.stats.get("bubble_diameter", 0.0))
+    walls = find_walls(
+        net.vertex_xy, net.film_ends, net.pix_offsets, net.pix_xy, d, seg.centroid[owner], seg.area[owner]
     )
-    labels = _largest_cluster(net, np.sort(owner), walls)
+    beyond = beyond_walls(walls, seg.centroid[owner], MAX_GAP * d)
+    labels = _largest_cluster(net, np.sort(owner[~beyond]), walls.films)
     if labels.size == 0:
         raise SegmentationError(
             f"no whole bubble with a closed film boundary ({seg.n_labels} regions, "
             f"{seg.stats['n_border']} cut by the border, {seg.stats['n_oversize']} oversize)"
         )
-    n_other = owner.size - labels.size
+    n_other = owner.size - int(beyond.sum()) - labels.size
     keep_c = np.flatnonzero(np.isin(owner, labels))
     keep_c = keep_c[np.argsort(owner[keep_c])]
     lens = np.diff(offsets)[keep_c]
@@ -261,7 +265,9 @@ def build_mesh(
         "n_cycle_failures": int(failed.size),
         "n_dropped_at_vertex": int(over.size),
         "n_outside_main_cluster": n_other,
-        "n_wall_films": int(walls.sum()),
+        "n_wall_films": int(walls.films.sum()),
+        "n_walls": int(walls.lines.shape[0]),
+        "n_beyond_wall": int(beyond.sum()),
         **flat,
     }
     return mesh, np.sort(owner[keep_c]), used_v.astype(np.int64), film_index, counts

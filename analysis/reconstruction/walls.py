@@ -1,34 +1,59 @@
-"""Walls in the film network: lines that run straight through their junctions, which films never do.
+"""Walls in the film network: long straight lines, which films never make, and what lies beyond them.
 
 By Plateau's laws the films of a dry foam meet three at a junction at 120 degrees; a film meets a
-solid wall at 90 degrees, and the wall runs on straight through the junction. A line of the network
-(a chain of watershed-line pixels between two junctions) whose directions at both of its ends continue
-straight into another line, within :data:`STRAIGHT_DEG` of 180 degrees, is a piece of wall: the cell
-wall's edge, the edge of a band beyond it, the box of a rendered foam. The regions on its two sides are
-not joined by a film through it, so what lies beyond a wall (the grey band inside the development
-frames' right-hand wall, whose small regions look like bubbles) is not part of the foam's connected
-cluster (:func:`analysis.reconstruction.reconstruct.build_mesh`).
+solid wall at 90 degrees, and the wall runs on straight through the junction. So a wall is a straight
+line of the network (chains of watershed-line pixels between junctions) that runs for several bubble
+diameters: a cell wall's edge, a container's side, the edge of a band. Found in three steps:
 
-Measured (directions over a quarter of a bubble diameter of each line, read both from the fitted
-junction and along the line's own pixels): on the development frames without a region of interest
-39-53 lines of about 1700, nearly all along the two walls (x 731-736 and 760-763, x 42) and a few in
-the wet bottom row; the regions beyond the right-hand wall that passed as bubbles drop from 9, 8, 8, 8,
-8, 8, 8, 8, 8 to 1, 0, 0, 0, 0, 2, 0, 2, 8 (on frame 9 the wall's line has a gap), the foam's bubbles and
-the test region's counts unchanged. Rendered relaxed foams: no line inside the foam (bidisperse, free
-boundary: none at all; pinned in a box: some of the box's sides). Not caught: a rendered foam in its
-box with another foam's cells beyond the box's side, where the watershed does not run along the side
-everywhere (the cells on both sides meet through ordinary films): those cells stay in the mesh.
+1. seeds (:func:`straight_films`): lines whose directions at both ends continue straight into another
+   line, within :data:`STRAIGHT_DEG` of 180 degrees;
+2. lines (:func:`wall_lines`): collinear seeds gathered and fitted; then every line of the network
+   lying along the fit (within :data:`LINE_TOL_PX` px or :data:`LINE_TOL_D` bubble diameters) is a
+   piece of the wall whatever the angles at its junctions; pieces are joined across gaps of up to
+   :data:`MAX_GAP` bubble diameters, and a run covering :data:`MIN_LENGTH` bubble diameters and
+   :data:`MIN_SHARE` of its extent, its pieces along it (:data:`ALONG_DEG`), is a wall;
+3. sides (:func:`find_walls`): the foam is on the side of a wall that faces the other walls (a
+   container's sides face each other; not counted, those within :data:`MAX_GAP` bubble diameters of its
+   line: the other edge of the same wall), or with a lone wall the side holding more of the cells.
+
+A wall's pieces join no two bubbles into the mesh's cluster, and the cells beyond it (on its far side,
+along it and up to :data:`MAX_GAP` bubble diameters past its ends: :func:`beyond_walls`) are not bubbles
+(:func:`analysis.reconstruction.reconstruct.build_mesh`).
+
+Measured, the development frames without a region of interest: walls read junction by junction (step 1
+alone) left 1, 0, 0, 0, 0, 2, 0, 2, 8 false bubbles beyond the right-hand wall; now 0 on all nine. On
+frames 8 and 9 films meet the wall from its two sides 7-9 px apart (frame 9: y 70-77 and 162-171): the
+6 px piece between their junctions reads 20-23 degrees off straight on the pixel grid, which let the
+band through; on frame 6 a 3 px piece kinks to a junction 2 px off the wall (22 and 42 degrees); on
+frame 1 the pieces bow by a pixel (24-37 degrees at their ends) and wet bubbles' films run beside the
+wall above the liquid (y 347-420), where no line lies on it: the wall's line is found above and below
+that stretch and what lies beyond it is cut off. 2-5 walls a frame: x 41-45 (left), x 731-738 above
+the wet row and 739-745 below it (the right-hand wall, 14 px out of plumb over the frame, bowed 1.5 px:
+hence the 0.12 bubble diameter tolerance), x 760 (its outer edge). The foam's bubbles (481-488) and the
+test region's counts unchanged; rejected, the films between the last dry row and the wet row of frame 9,
+within 3 px of a line over 7 bubble diameters but their chords 12 degrees off it (walls' pieces 1-3).
+A rendered relaxed foam in a box of 5-8 px dark walls with another foam's cells all round (more than
+inside), upright or turned by 12 degrees: 255, 101 and 74 outside cells were in the mesh, now none, every
+bubble inside found. The right halves of the development frames (x 400-768: the wall's two edges alone,
+a bubble diameter apart) keep their 222-225 bubbles (7-27 if every other wall voted for the side). Not caught: walls of 12 px and more (0.4 bubble diameters) make the bubbles along
+them the rim of a liquid pool (:mod:`analysis.reconstruction.pools`), a quarter of the box's bubbles lost;
+a box drawn only as a 1.5 px film, where the cells on its two sides merge across it in places.
+Cost on the 2048^2 bench frame (15,000 lines, 309 seeds, 4 walls): 13.5 ms, the seeds 1.5 ms of it
+(numba; 13 ms in numpy before).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+from numba import njit
 
 #: Largest deviation (degrees) from a straight continuation through a junction for two lines to be one wall.
 STRAIGHT_DEG = 20.0
 
 
-def wall_films(
+def straight_films(
     vertex_xy: np.ndarray, film_ends: np.ndarray, pix_offsets: np.ndarray, pix_xy: np.ndarray, bubble_diameter: float
 ) -> np.ndarray:
     """The lines of a network that continue straight through the three-fold junctions at both their ends.
@@ -49,53 +74,339 @@ def wall_films(
     (nf,) bool
         True for the pieces of wall.
     """
-    nf = film_ends.shape[0]
-    if nf == 0:
+    if film_ends.shape[0] == 0:
         return np.zeros(0, dtype=bool)
     k = max(2, int(0.25 * bubble_diameter))
-    start, stop = pix_offsets[:-1], pix_offsets[1:]
-    n = stop - start
-    step = np.minimum(np.maximum(n - 1, 0), k)
-    # two readings of each end's direction: from the fitted junction to the chain pixel ``step`` along, and
-    # along the chain from its end pixel (the junction may sit a pixel off the line, which bends a piece a few
-    # px long by 20-30 degrees; the pixel chain alone is as uneven on others): a pair is straight if either is
-    has = n > 1
-    last = pix_xy.shape[0] - 1
-    a0 = np.minimum(last, np.where(has, start, 0))
-    a1 = np.minimum(last, np.where(has, start + step, 0))
-    b0 = np.minimum(last, np.where(has, stop - 1, 0))
-    b1 = np.minimum(last, np.where(has, stop - 1 - step, 0))
-    u, v = film_ends[:, 0], film_ends[:, 1]
-    fu, fv = vertex_xy[v] - vertex_xy[u], vertex_xy[u] - vertex_xy[v]  # no chain: the chord
-    readings = (
-        np.stack(
-            [
-                np.where(has[:, None], pix_xy[a1] - vertex_xy[u], fu),
-                np.where(has[:, None], pix_xy[b1] - vertex_xy[v], fv),
-            ],
-            axis=1,
-        ),
-        np.stack(
-            [np.where(has[:, None], pix_xy[a1] - pix_xy[a0], fu), np.where(has[:, None], pix_xy[b1] - pix_xy[b0], fv)],
-            axis=1,
-        ),
-    )
-    # the three line ends at each three-fold junction
-    ends = film_ends.ravel()
-    order = np.argsort(ends, kind="stable")
-    counts = np.bincount(ends, minlength=vertex_xy.shape[0])
-    three = np.flatnonzero(counts == 3)
-    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    slots = order[first[three][:, None] + np.arange(3)]  # (m, 3) flat (film * 2 + end)
     limit = -np.cos(np.radians(STRAIGHT_DEG))
-    straight = np.zeros(2 * nf, dtype=bool)
-    for d in readings:
-        norm = np.hypot(d[..., 0], d[..., 1])
-        unit = np.where(norm[..., None] > 0, d / np.maximum(norm, 1e-12)[..., None], 0.0)
-        dirs = unit.reshape(-1, 2)[slots]  # (m, 3, 2)
-        for i, j in ((0, 1), (0, 2), (1, 2)):
-            hit = (dirs[:, i] * dirs[:, j]).sum(axis=1) < limit
-            straight[slots[hit, i]] = True
-            straight[slots[hit, j]] = True
-    pairs = straight.reshape(nf, 2)
-    return pairs[:, 0] & pairs[:, 1]
+    return _straight_films(
+        np.ascontiguousarray(vertex_xy, dtype=np.float64),
+        np.ascontiguousarray(film_ends, dtype=np.int64),
+        np.ascontiguousarray(pix_offsets, dtype=np.int64),
+        np.ascontiguousarray(pix_xy, dtype=np.float64).reshape(-1, 2),
+        k,
+        limit,
+    )
+
+
+@njit(cache=True)
+def _straight_films(vxy, fe, off, pix, k, limit):  # pragma: no cover - numba
+    """:func:`straight_films` (numba): at each three-fold junction, the directions of its three line ends,
+    read twice (from the fitted junction to the chain pixel ``k`` along, and along the chain from its end
+    pixel: the junction may sit a pixel off the line, which bends a piece a few px long by 20-30 degrees, and
+    the pixel chain alone is as uneven on others; a chain of one pixel or none: the chord); two ends are
+    straight through the junction if either reading's dot product is below ``limit``."""
+    nf, nv = fe.shape[0], vxy.shape[0]
+    start = np.zeros(nv + 1, np.int64)
+    for f in range(nf):
+        for e in range(2):
+            start[fe[f, e] + 1] += 1
+    for v in range(nv):
+        start[v + 1] += start[v]
+    fill = start[:-1].copy()
+    slot = np.empty(2 * nf, np.int64)
+    for f in range(nf):
+        for e in range(2):
+            v = fe[f, e]
+            slot[fill[v]] = 2 * f + e
+            fill[v] += 1
+    straight = np.zeros(2 * nf, np.bool_)
+    d = np.zeros((2, 3, 2))
+    for v in range(nv):
+        if start[v + 1] - start[v] != 3:
+            continue
+        for q in range(3):
+            s = slot[start[v] + q]
+            f, e = s // 2, s % 2
+            a, b = off[f], off[f + 1]
+            n = b - a
+            if n > 1:
+                st = min(n - 1, k)
+                p0, p1 = (a, a + st) if e == 0 else (b - 1, b - 1 - st)
+                for c in range(2):
+                    d[0, q, c] = pix[p1, c] - vxy[v, c]
+                    d[1, q, c] = pix[p1, c] - pix[p0, c]
+            else:
+                w = fe[f, 1 - e]
+                for c in range(2):
+                    d[0, q, c] = vxy[w, c] - vxy[v, c]
+                    d[1, q, c] = d[0, q, c]
+            for r in range(2):
+                nn = np.hypot(d[r, q, 0], d[r, q, 1])
+                for c in range(2):
+                    d[r, q, c] = d[r, q, c] / nn if nn > 0 else 0.0
+        for r in range(2):
+            for i, j in ((0, 1), (0, 2), (1, 2)):
+                if d[r, i, 0] * d[r, j, 0] + d[r, i, 1] * d[r, j, 1] < limit:
+                    straight[slot[start[v] + i]] = True
+                    straight[slot[start[v] + j]] = True
+    out = np.empty(nf, np.bool_)
+    for f in range(nf):
+        out[f] = straight[2 * f] and straight[2 * f + 1]
+    return out
+
+
+#: Shortest wall (bubble diameters): a straight run of the network's lines covering at least this length (gaps
+#: not counted) is a wall.
+MIN_LENGTH = 4.0
+#: Longest gap (bubble diameters) bridged along a wall's line.
+MAX_GAP = 2.0
+#: Least length (bubble diameters) the lines straight through their junctions must cover along a line for
+#: it to be tried as a wall.
+MIN_SEEDS = 1.0
+#: Least share of a wall's extent its lines cover.
+MIN_SHARE = 0.6
+#: Largest angle (degrees) between a wall's line and the chords of its pieces (their median, weighted by length):
+#: a wall is straight piece by piece, whereas a chain of films lying along a line within the tolerance
+#: zig-zags (the films between the last dry row and the wet row of the development frames: 12 degrees;
+#: their walls 1-3 degrees).
+ALONG_DEG = 5.0
+#: Largest distance (px, and at least this share of a bubble diameter) of a line's pixels from a wall's line
+#: for it to be a piece of that wall.
+LINE_TOL_PX, LINE_TOL_D = 2.0, 0.12
+
+
+@dataclass
+class Walls:
+    """The walls of a film network.
+
+    Attributes
+    ----------
+    films : (nf,) bool
+        The network's lines that are pieces of wall: straight through both junctions
+        (:func:`straight_films`) or lying along a wall's line.
+    lines : (m, 6) float
+        One row per wall: a point on its line ``(cx, cy)`` (px), its unit direction ``(tx, ty)``, and the
+        extent ``(lo, hi)`` (px along the direction from the point) its pieces cover, gaps included.
+    foam_side : (m,) float
+        +1 or -1: the side of each wall that holds the foam, along the normal ``(-ty, tx)``.
+    """
+
+    films: np.ndarray
+    lines: np.ndarray
+    foam_side: np.ndarray
+
+
+def _fit(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The total-least-squares line through the points ``p``: its centroid and unit direction."""
+    c = p.mean(axis=0)
+    _, _, vt = np.linalg.svd(p - c, full_matrices=False)
+    return c, vt[0]
+
+
+def _ranges(start: np.ndarray, n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The indices ``start[i] ... start[i] + n[i] - 1`` of every ``i``, concatenated, and where each run begins."""
+    off = np.concatenate([[0], np.cumsum(n)[:-1]]).astype(np.int64)
+    return np.repeat(start - off, n) + np.arange(int(n.sum())), off
+
+
+def _chains(pix_offsets: np.ndarray, films: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The pixel indices of the chains of ``films``, and the position in ``films`` of each."""
+    n = pix_offsets[films + 1] - pix_offsets[films]
+    return _ranges(pix_offsets[films], n)[0], np.repeat(np.arange(films.size), n)
+
+
+def _pieces(
+    c: np.ndarray,
+    t: np.ndarray,
+    vertex_xy: np.ndarray,
+    film_ends: np.ndarray,
+    pix_offsets: np.ndarray,
+    pix_xy: np.ndarray,
+    tol: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The lines of the network along the line through ``c`` with direction ``t``: both junctions and every
+    pixel of the chain within ``tol`` px of it, and longer along it than across. Returns the lines and the
+    extent of each along it, ``lo`` and ``hi`` (px from ``c``)."""
+    nrm = np.array([-t[1], t[0]])
+    near = np.abs((vertex_xy[:, 0] - c[0]) * nrm[0] + (vertex_xy[:, 1] - c[1]) * nrm[1]) <= tol
+    cand = np.flatnonzero(near[film_ends[:, 0]] & near[film_ends[:, 1]])
+    ends = vertex_xy[film_ends[cand]] - c  # (k, 2, 2)
+    ea, ee = ends @ t, ends @ nrm
+    lo, hi, elo, ehi = ea.min(axis=1), ea.max(axis=1), ee.min(axis=1), ee.max(axis=1)
+    pix, who = _chains(pix_offsets, cand)
+    pa, pe = (pix_xy[pix] - c) @ t, (pix_xy[pix] - c) @ nrm
+    np.minimum.at(lo, who, pa)
+    np.maximum.at(hi, who, pa)
+    np.minimum.at(elo, who, pe)
+    np.maximum.at(ehi, who, pe)
+    ok = (np.maximum(-elo, ehi) <= tol) & (hi - lo >= ehi - elo)
+    return cand[ok], lo[ok], hi[ok]
+
+
+def _runs_along(lo: np.ndarray, hi: np.ndarray, gap: float) -> list[tuple[np.ndarray, float, float, float]]:
+    """The intervals ``[lo, hi]`` joined into runs across gaps up to ``gap``: each run's members (indices), its
+    extent and the length its intervals cover."""
+    order = np.argsort(lo, kind="stable")
+    runs: list[tuple[np.ndarray, float, float, float]] = []
+    cur: list[int] = []
+    end, covered, start = -np.inf, 0.0, 0.0
+    for i in order:
+        if cur and lo[i] > end + gap:
+            runs.append((np.array(cur), start, end, covered))
+            cur = []
+        if not cur:
+            start, end, covered = float(lo[i]), float(lo[i]), 0.0
+        covered += max(0.0, float(hi[i]) - max(float(lo[i]), end))
+        end = max(end, float(hi[i]))
+        cur.append(int(i))
+    if cur:
+        runs.append((np.array(cur), start, end, covered))
+    return runs
+
+
+def _weighted_median(x: np.ndarray, w: np.ndarray) -> float:
+    """The median of ``x`` weighted by ``w`` (inf for no weight)."""
+    o = np.argsort(x)
+    cw = np.cumsum(w[o])
+    if cw.size == 0 or cw[-1] <= 0:
+        return float("inf")
+    return float(x[o][np.searchsorted(cw, 0.5 * cw[-1])])
+
+
+def wall_lines(
+    vertex_xy: np.ndarray,
+    film_ends: np.ndarray,
+    pix_offsets: np.ndarray,
+    pix_xy: np.ndarray,
+    seeds: np.ndarray,
+    bubble_diameter: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The walls: long straight runs of the network's lines, started from the ``seeds`` (lines straight
+    through their junctions).
+
+    Seeds are taken longest first; each gathers the others whose pixels all lie within the tolerance
+    (:data:`LINE_TOL_PX`, :data:`LINE_TOL_D`) of its line, refitted to the pixels gathered. Then every line
+    of the network along that line (:func:`_pieces`) is gathered, whatever the angles at its junctions, and
+    the line refitted to them (two rounds). The pieces are joined into runs across gaps of up to
+    :data:`MAX_GAP` bubble diameters; a run holding a seed, covering at least :data:`MIN_LENGTH` bubble
+    diameters and :data:`MIN_SHARE` of its extent, is a wall.
+
+    Returns
+    -------
+    lines : (m, 6) float
+        As :attr:`Walls.lines`.
+    pieces : (nf,) bool
+        The network's lines that are pieces of these walls.
+    """
+    nf = film_ends.shape[0]
+    pieces = np.zeros(nf, dtype=bool)
+    idx = np.flatnonzero(seeds & (pix_offsets[1:] - pix_offsets[:-1] > 1))
+    if idx.size == 0:
+        return np.zeros((0, 6)), pieces
+    pix, owner = _chains(pix_offsets, idx)
+    pts = pix_xy[pix]
+    first = np.concatenate([[0], np.flatnonzero(np.diff(owner)) + 1])
+    last = np.r_[first[1:], owner.size]
+    ends = vertex_xy[film_ends[idx]]  # (k, 2, 2)
+    tol = max(LINE_TOL_PX, LINE_TOL_D * bubble_diameter)
+    free = np.ones(idx.size, dtype=bool)
+    lines = []
+    for s in np.argsort(first - last, kind="stable"):
+        if not free[s]:
+            continue
+        c, t = ends[s].mean(axis=0), ends[s, 1] - ends[s, 0]  # its chord, first
+        t = t / max(float(np.hypot(t[0], t[1])), 1e-12)
+        nrm = np.array([-t[1], t[0]])
+        free[s] = False
+        near = np.flatnonzero((np.abs((ends - c) @ nrm).max(axis=1) <= tol) & free)
+        if near.size == 0 and last[s] - first[s] < MIN_SEEDS * bubble_diameter:
+            continue  # a lone short seed (its pixels cover less than their number)
+        at, off = _ranges(first[near], last[near] - first[near])
+        far = np.maximum.reduceat(np.abs((pts[at] - c) @ nrm), off) if at.size else np.zeros(0)
+        grp = np.union1d(near[far <= tol], [s])
+        sel = pts[np.isin(owner, grp)]
+        c, t = _fit(sel)
+        free[grp] = False
+        if np.unique(np.floor((sel - c) @ t)).size < MIN_SEEDS * bubble_diameter:
+            continue  # straight through a junction or two by chance, as films in a foam are now and then
+        for _ in range(2):
+            got, lo, hi = _pieces(c, t, vertex_xy, film_ends, pix_offsets, pix_xy, tol)
+            if got.size == 0:
+                break
+            pp, _ = _chains(pix_offsets, got)
+            c, t = _fit(np.vstack([pix_xy[pp], vertex_xy[film_ends[got]].reshape(-1, 2)]))
+        got, lo, hi = _pieces(c, t, vertex_xy, film_ends, pix_offsets, pix_xy, tol)
+        free[np.isin(idx, got)] = False
+        chord = vertex_xy[film_ends[got, 1]] - vertex_xy[film_ends[got, 0]]
+        length = np.hypot(chord[:, 0], chord[:, 1])
+        ang = np.degrees(np.arcsin(np.minimum(1.0, np.abs(chord @ np.array([-t[1], t[0]])) / np.maximum(length, 1e-9))))
+        for run, a, b, covered in _runs_along(lo, hi, MAX_GAP * bubble_diameter):
+            along = _weighted_median(ang[run], length[run]) <= ALONG_DEG
+            if along and covered >= MIN_LENGTH * bubble_diameter and covered >= MIN_SHARE * (b - a):
+                lines.append([c[0], c[1], t[0], t[1], a, b])
+                pieces[got[run]] = True
+    return np.array(lines).reshape(-1, 6), pieces
+
+
+def _foam_side(lines: np.ndarray, cell_xy: np.ndarray, cell_area: np.ndarray, bubble_diameter: float) -> np.ndarray:
+    """The side of each wall holding the foam (+1 or -1 along its normal): the side the other walls are on,
+    as the walls of a container face each other (weighted by their lengths; walls within :data:`MAX_GAP`
+    bubble diameters of its line do not count: its other pieces, the other edge of the same wall); where
+    that does not decide, the side holding more of the cells' area (``cell_xy``, px; ``cell_area``, px^2)."""
+    m = lines.shape[0]
+    side = np.ones(m)
+    mid = lines[:, :2] + lines[:, 2:4] * (0.5 * (lines[:, 4] + lines[:, 5]))[:, None]
+    length = lines[:, 5] - lines[:, 4]
+    for i in range(m):
+        c, t = lines[i, :2], lines[i, 2:4]
+        nrm = np.array([-t[1], t[0]])
+        d = (np.delete(mid, i, axis=0) - c) @ nrm
+        vote = float(np.sum(np.sign(d) * np.delete(length, i) * (np.abs(d) > MAX_GAP * bubble_diameter)))
+        if vote == 0.0:
+            s = (cell_xy - c) @ nrm
+            vote = float(cell_area[s > 0].sum() - cell_area[s < 0].sum())
+        side[i] = 1.0 if vote >= 0.0 else -1.0
+    return side
+
+
+def find_walls(
+    vertex_xy: np.ndarray,
+    film_ends: np.ndarray,
+    pix_offsets: np.ndarray,
+    pix_xy: np.ndarray,
+    bubble_diameter: float,
+    cell_xy: np.ndarray,
+    cell_area: np.ndarray,
+) -> Walls:
+    """The walls of a film network: long straight lines, their pieces, and the side of each that holds the foam.
+
+    Films meet at 120 degrees, so a chain of the network's lines that runs straight for
+    :data:`MIN_LENGTH` bubble diameters is no chain of films: it is a wall (a container's side, a wall's
+    edge). It is found from its lines straight through their junctions (:func:`straight_films`), and
+    then holds every line of the network along it (:func:`wall_lines`), whatever the angles at its
+    junctions: a short piece between two films meeting the wall from its two sides a few px apart, or a
+    piece bowed by a pixel, reads 20-40 degrees off straight on the pixel grid.
+
+    Parameters
+    ----------
+    vertex_xy, film_ends, pix_offsets, pix_xy
+        The network, as in :func:`straight_films`.
+    bubble_diameter : float
+        px.
+    cell_xy : (k, 2) float, cell_area : (k,) float
+        Centroids (px) and areas (px^2) of the candidate bubbles, for the foam's side of a lone wall.
+
+    Returns
+    -------
+    Walls
+    """
+    seeds = straight_films(vertex_xy, film_ends, pix_offsets, pix_xy, bubble_diameter)
+    lines, pieces = wall_lines(vertex_xy, film_ends, pix_offsets, pix_xy, seeds, bubble_diameter)
+    return Walls(seeds | pieces, lines, _foam_side(lines, cell_xy, cell_area, bubble_diameter))
+
+
+def beyond_walls(walls: Walls, xy: np.ndarray, reach: float) -> np.ndarray:
+    """Which of the points ``xy`` ((k, 2), px) lie beyond a wall: on its far side from the foam, along its
+    extent continued by ``reach`` px at both ends (a wall's line continues over a gap it would bridge, so
+    :data:`MAX_GAP` bubble diameters).
+
+    Returns
+    -------
+    (k,) bool
+    """
+    out = np.zeros(xy.shape[0], dtype=bool)
+    for (cx, cy, tx, ty, lo, hi), side in zip(walls.lines, walls.foam_side, strict=True):
+        d = xy - np.array([cx, cy])
+        a = d @ np.array([tx, ty])
+        out |= (side * (d @ np.array([-ty, tx])) < 0.0) & (a >= lo - reach) & (a <= hi + reach)
+    return out

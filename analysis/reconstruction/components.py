@@ -15,7 +15,8 @@ same pass, without a full-size label image where none is needed:
 * :func:`region_reach`: the largest distance to the background in each 4-connected region and
   whether it touches the image border (the inscribed discs of the scale estimate);
 * :func:`labels_extent`: the pixel count and bounding box of a set of labels of a label image (the
-  foam's and a liquid pool's extent in the quality report).
+  foam's and a liquid pool's extent in the quality report), in one pass without a mask image (the
+  foam of the 2048^2 bench frame: 6 CPU ms, 14 ms by numpy masks; one core, load 8).
 
 Measured on the 2048^2 bench frame (one core, load 15): the markers' labels and moments 0.036 ->
 0.016 CPU s (:func:`scipy.ndimage.label` and a moments pass); the speck filter of a 1024^2 film
@@ -319,8 +320,31 @@ def labels_extent(labels: np.ndarray, keep: np.ndarray) -> tuple[int, tuple[int,
     box : tuple of int or None
         ``(x0, y0, x1, y1)`` (px, ends exclusive); None when they have no pixel.
     """
-    inside = keep[np.maximum(labels, 0)] & (labels > 0)
-    rows, cols = np.flatnonzero(inside.any(axis=1)), np.flatnonzero(inside.any(axis=0))
-    if rows.size == 0:
+    px, r0, c0, r1, c1 = _extent(labels, np.ascontiguousarray(keep, dtype=np.bool_))
+    if px == 0:
         return 0, None
-    return int(np.count_nonzero(inside)), (int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1)
+    return int(px), (int(c0), int(r0), int(c1) + 1, int(r1) + 1)
+
+
+@njit(cache=True)
+def _extent(labels, keep):  # pragma: no cover - numba
+    """Pixels of the labels ``keep`` (labels > 0 only) and their first and last row and column, in one pass."""
+    px = 0
+    r0, c0, r1, c1 = labels.shape[0], labels.shape[1], -1, -1
+    n = keep.shape[0]
+    for r in range(labels.shape[0]):
+        m, first, last = 0, -1, -1
+        for c in range(labels.shape[1]):
+            v = labels[r, c]
+            if v > 0 and v < n and keep[v]:
+                m += 1
+                last = c
+                if first < 0:
+                    first = c
+        if m:
+            px += m
+            r0 = min(r0, r)
+            r1 = r
+            c0 = min(c0, first)
+            c1 = max(c1, last)
+    return px, r0, c0, r1, c1

@@ -91,15 +91,17 @@ def shape_moments(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 @njit(cache=True)
 def _relabel(markers: np.ndarray, remap: np.ndarray) -> None:  # pragma: no cover - numba
-    """Relabel ``markers`` in place through ``remap``."""
+    """Relabel the markers (> 0) of ``markers`` in place through ``remap``; 0 and -1 (outside) stay."""
     for r in range(markers.shape[0]):
         for c in range(markers.shape[1]):
-            markers[r, c] = remap[markers[r, c]]
+            v = markers[r, c]
+            if v > 0:
+                markers[r, c] = remap[v]
 
 
 def keep_labels(markers: np.ndarray, keep: np.ndarray) -> int:
     """Keep the labels ``keep`` (bool, one per label 0..n; 0 is never kept) of ``markers``, renumbered
-    1..k in their order, in place; the others become 0. Returns k."""
+    1..k in their order, in place; the others become 0, and pixels outside (-1) stay. Returns k."""
     keep = keep.copy()
     keep[0] = False
     remap = np.zeros(keep.size, dtype=np.int32)

@@ -24,7 +24,9 @@ cells). The development frames with their test region: pools of 8 and 4 cells in
 row of frames 7 and 9 (one cell without gas there), none elsewhere. Still refused: the sparkling-wine
 frames 041, 060, 077 (1.9%, 1.1%, 4.9% liquid off the films once their two largest bodies are set
 aside), 060's top-left quarter (16.7% of its cells without gas; its largest body 19 cells) and 060 at
-x0.25 (2.6%). One pass over the labels (numba) for the cells' contacts: about 0.01 CPU s on a 768^2 frame.
+x0.25 (2.6%). One pass over the labels (numba) for the cells' contacts, each pair kept once as it is found
+(a small table of each cell's larger neighbours) instead of one code per line pixel sorted afterwards: 19 CPU ms
+on the 2048^2 bench frame (57 ms before), 2.2 ms on a 768^2 development frame (5.7 ms; one core, load 8).
 """
 
 from __future__ import annotations
@@ -54,41 +56,79 @@ MAX_POOLS = 2
 RIM_STEPS = 2
 
 
+#: Larger neighbours of a label held in its row of the contacts' table; more go to an overflow list.
+_TABLE = 16
+
+
+@njit(cache=True)
+def _add_pair(seen, cnt, extra, a, b, n):  # pragma: no cover - numba
+    """Note the pair ``a < b`` once: in ``a``'s row of ``seen`` (``cnt[a]`` used), else (the row full) its code
+    ``a * (n + 1) + b`` appended to ``extra``, where it may repeat."""
+    m = cnt[a]
+    for j in range(min(m, _TABLE)):
+        if seen[a, j] == b:
+            return
+    if m < _TABLE:
+        seen[a, m] = b
+        cnt[a] = m + 1
+    else:
+        extra.append(a * (n + 1) + b)
+
+
 @njit(cache=True)
 def _contacts(labels: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover - numba
     """Codes ``a * (n + 1) + b`` (a < b) of the label pairs that touch: across a watershed-line pixel (in its
-    3x3 neighbourhood) or side by side; repeated pairs are kept (the caller makes them unique)."""
+    3x3 neighbourhood) or side by side. Each pair is kept once in a table of each label's larger neighbours
+    (a cell has a few), so the caller sorts about as many codes as there are pairs, not one per line pixel
+    (a 2048^2 frame of 5000 cells: 15000 pairs, 2.0 M contacts); pairs past a row's :data:`_TABLE` may repeat."""
     rows, cols = labels.shape
-    out = []
+    seen = np.zeros((n + 1, _TABLE), np.int32)
+    cnt = np.zeros(n + 1, np.int64)
+    extra = [np.int64(0) for _ in range(0)]
     nb = np.empty(8, np.int64)
+    last_a, last_b = np.int64(-1), np.int64(-1)
     for r in range(rows):
         for c in range(cols):
             v = labels[r, c]
             if v == 0:
-                k = 0
+                k = 0  # the distinct labels around the line pixel
                 for dr in range(-1, 2):
                     for dc in range(-1, 2):
                         rr, cc = r + dr, c + dc
                         if (dr != 0 or dc != 0) and 0 <= rr < rows and 0 <= cc < cols:
                             w = labels[rr, cc]
                             if w > 0:
-                                nb[k] = w
-                                k += 1
+                                new = True
+                                for i in range(k):
+                                    if nb[i] == w:
+                                        new = False
+                                if new:
+                                    nb[k] = w
+                                    k += 1
                 for i in range(k):
                     for j in range(i + 1, k):
-                        a, b = nb[i], nb[j]
-                        if a != b:
-                            out.append(min(a, b) * (n + 1) + max(a, b))
+                        a, b = min(nb[i], nb[j]), max(nb[i], nb[j])
+                        if a != last_a or b != last_b:  # the line's next pixel mostly sees the same pair
+                            _add_pair(seen, cnt, extra, a, b, n)
+                            last_a, last_b = a, b
             elif v > 0:
                 if c + 1 < cols and labels[r, c + 1] > 0 and labels[r, c + 1] != v:
                     w = labels[r, c + 1]
-                    out.append(min(v, w) * (n + 1) + max(v, w))
+                    _add_pair(seen, cnt, extra, min(v, w), max(v, w), n)
                 if r + 1 < rows and labels[r + 1, c] > 0 and labels[r + 1, c] != v:
                     w = labels[r + 1, c]
-                    out.append(min(v, w) * (n + 1) + max(v, w))
-    res = np.empty(len(out), np.int64)
-    for i in range(len(out)):
-        res[i] = out[i]
+                    _add_pair(seen, cnt, extra, min(v, w), max(v, w), n)
+    total = len(extra)
+    for a in range(n + 1):
+        total += min(cnt[a], _TABLE)
+    res = np.empty(total, np.int64)
+    k = 0
+    for a in range(n + 1):
+        for j in range(min(cnt[a], _TABLE)):
+            res[k] = a * (n + 1) + seen[a, j]
+            k += 1
+    for i in range(len(extra)):
+        res[k + i] = extra[i]
     return res
 
 

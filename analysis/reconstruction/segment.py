@@ -38,7 +38,8 @@ from analysis.reconstruction.segmentation import LINE as LINE
 from analysis.reconstruction.segmentation import OUTSIDE, Segmentation, SegmentationError
 from analysis.reconstruction.segmentation import NoFilmNetworkError as NoFilmNetworkError
 from analysis.reconstruction.thresholds import block_reduce, interior_masks, noise_grid, tophat_threshold
-from analysis.reconstruction.watershed import flood_watershed
+from analysis.reconstruction.watershed import flood_into
+from analysis.reconstruction.watershed import flood_watershed as flood_watershed
 
 
 def _auto(value: Any, derived: float, per: float) -> float | None:
@@ -230,11 +231,11 @@ def segment(
         markers = _upsample_markers(markers, f, g_full.shape)
         half = _upsample_markers(half.astype(np.int32), f, g_full.shape) > 0
     del g_full
-    labels = markers.copy()  # flooded in place
+    if roi is not None:
+        markers[~mask] = OUTSIDE
+    labels = np.empty_like(markers)  # the markers stay as they are, for a second flood without a copy
     for attempt in range(2):
-        if roi is not None:
-            labels[~mask] = OUTSIDE
-        flood_watershed(levels, labels, 256)
+        flood_into(levels, markers, 256, labels)
         mom, origin = image_moments(labels, n)
         border = _border(labels, mask, roi is not None, n)
         # doubled films (by the markers, or by the cells where the gaps top-hat as ridges): the slivers' and
@@ -245,7 +246,7 @@ def segment(
             break
         picked["n_slivers"] += int(thin.sum())
         n = keep_labels(markers, ~thin)
-        labels = markers
+    del markers
     area, sx, sy = mom[0], mom[1] + mom[0] * origin[0], mom[2] + mom[0] * origin[1]
     # the dark pixels farther than half a film width (+1 px) from every watershed line: liquid, not film
     k = off_film_distance(sc.film_width, px)

@@ -47,8 +47,12 @@ def _prefetch(typingctx, arr, idx):  # pragma: no cover - numba
 
 
 @njit(cache=True)
-def flood_watershed(levels: np.ndarray, labels: np.ndarray, n_levels: int) -> None:  # pragma: no cover - numba
-    """Meyer's flooding with a one-pixel watershed line, in place, on 4-connected pixels.
+def flood_into(
+    levels: np.ndarray, labels: np.ndarray, n_levels: int, out: np.ndarray
+) -> None:  # pragma: no cover - numba
+    """Meyer's flooding with a one-pixel watershed line on 4-connected pixels, from the markers ``labels``
+    into ``out`` (an int32 array of their shape; ``labels`` itself for a flood in place, else ``labels`` is
+    left as it is: a segmentation that may flood again from fewer markers keeps them without a copy).
 
     ``levels`` (rows, cols) are integer elevations in ``0..n_levels-1`` (films high, ``n_levels`` at most
     256); ``labels`` holds the markers (> 0), 0 for pixels to flood and -1 for pixels outside the mask.
@@ -175,8 +179,15 @@ def flood_watershed(levels: np.ndarray, labels: np.ndarray, n_levels: int) -> No
         for c in range(cols):
             a = st[base + c] >> 8
             if a == 0:
-                labels[r, c] = 0
+                out[r, c] = 0
             elif a <= 3:
-                labels[r, c] = -1
+                out[r, c] = -1
             else:
-                labels[r, c] = a - 3
+                out[r, c] = a - 3
+
+
+@njit(cache=True)
+def flood_watershed(levels: np.ndarray, labels: np.ndarray, n_levels: int) -> None:  # pragma: no cover - numba
+    """Meyer's flooding with a one-pixel watershed line, in place, on 4-connected pixels
+    (:func:`flood_into` with ``labels`` as both the markers and the output)."""
+    flood_into(levels, labels, n_levels, labels)

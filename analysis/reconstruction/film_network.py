@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from analysis.reconstruction.gas import MAX_NO_GAS_SHARE, MIN_GAS_LEVEL
-from analysis.reconstruction.pools import MAX_POOLS, liquid_pools
+from analysis.reconstruction.pools import MAX_POOLS, liquid_shares
 from analysis.reconstruction.segmentation import NoFilmNetworkError, Segmentation
 
 #: Largest share of the whole bubbles' cells that may be liquid off the films
@@ -57,10 +57,12 @@ def check_film_network(
     frames where more than :data:`~analysis.reconstruction.gas.MAX_NO_GAS_SHARE` of the whole cells
     hold no gas outside the frame's one connected liquid pool (``stats["no_gas_share"]``,
     :func:`~analysis.reconstruction.gas.gas_levels`: liquid spread between round bubbles cut into
-    cells). The pool (:func:`~analysis.reconstruction.pools.liquid_pools`: its cells without gas and
-    the rim cells that run into it) is flagged ``seg.pool`` and left out of the whole bubbles and of
-    the liquid share: a dry foam beside a puddle is reconstructed. Wet foams are refused, not
-    reconstructed: a mesh of thin films would misplace their vertices by the Plateau borders' size.
+    cells). The pool (``seg.pool``, found by :func:`~analysis.reconstruction.segment.segment` with
+    :func:`~analysis.reconstruction.pools.liquid_pools` against :data:`MAX_OFF_FILM_LIQUID`: its cells
+    without gas and the rim cells that run into it) is left out of the whole bubbles and of the liquid
+    share: a dry foam beside a puddle is reconstructed. Wet foams are refused, not reconstructed: a mesh
+    of thin films would misplace their vertices by the Plateau borders' size. The check reads the
+    segmentation and changes nothing.
 
     Parameters
     ----------
@@ -81,24 +83,20 @@ def check_film_network(
     head = f"{source}: " if source else ""
     whole = ~(seg.border | seg.oversize)
     whole[0] = False
-    seg.pool, pools = liquid_pools(
-        seg.labels, seg.no_gas, seg.liquid, seg.area, whole, max_liquid=max_liquid, max_no_gas=MAX_NO_GAS_SHARE
-    )
-    seg.stats.update(pools)
     ok = seg.bubbles
     if ok.size < min_bubbles:
         raise NoFilmNetworkError(
             f"{head}no connected film network: only {ok.size} whole bubble(s) found "
             f"({seg.n_labels} regions, {seg.stats['n_border']} cut by the border, {seg.stats['n_oversize']} oversize)"
         )
-    seg.stats["median_fill"] = float(np.median(seg.fill[ok]))
     d, w = float(seg.stats.get("bubble_diameter", np.inf)), float(seg.stats.get("film_width", 0.0))
     if w > MAX_FILM_FRACTION * d:
         raise NoFilmNetworkError(
             f"{head}no connected film network: the films are {w:.3g} px wide on {d:.3g} px bubbles, more than "
             f"{MAX_FILM_FRACTION:g} of a bubble diameter: liquid between bubbles, not thin films"
         )
-    off = pools["off_film_liquid"]
+    # the shares of the cells left out of the pool (stats["off_film_liquid"], stats["no_gas_share"])
+    off, share = liquid_shares(seg.no_gas, seg.liquid, seg.area, whole, seg.pool)
     if off > max_liquid:
         k = seg.stats.get("off_film_distance", "?")
         raise NoFilmNetworkError(
@@ -106,7 +104,6 @@ def check_film_network(
             f"{k} px from every film (a foam of thin films has at most {100 * max_liquid:.2f}%): the bubbles are "
             "separated by liquid, not by thin films"
         )
-    share = pools["no_gas_share"]
     if share > MAX_NO_GAS_SHARE:
         raise NoFilmNetworkError(
             f"{head}no connected film network: {100 * share:.1f}% of the whole cells hold no gas (their brightest "

@@ -6,8 +6,10 @@ from markers in the bubble interiors, on the film intensity. The result is a
 label image whose 0 pixels form a one-pixel-wide skeleton; -1 marks pixels
 outside the region of interest. Bubbles cut by the image border or the region
 of interest are flagged (``border``), regions far larger than the typical
-bubble (liquid, the space around a cluster) are flagged (``oversize``);
-neither is dropped from the labels, so their films with the foam remain.
+bubble (liquid, the space around a cluster) are flagged (``oversize``), cells without
+gas (``no_gas``) and the frame's liquid pool, if it has one (``pool``,
+:func:`analysis.reconstruction.pools.liquid_pools`); none is dropped from the labels, so
+their films with the foam remain.
 """
 
 from __future__ import annotations
@@ -25,12 +27,13 @@ from analysis.reconstruction.film_network import MAX_FILM_FRACTION as MAX_FILM_F
 from analysis.reconstruction.film_network import MAX_OFF_FILM_LIQUID as MAX_OFF_FILM_LIQUID
 from analysis.reconstruction.film_network import check_film_network as check_film_network
 from analysis.reconstruction.frames import detect_polarity, to_grey
-from analysis.reconstruction.gas import gas_levels
+from analysis.reconstruction.gas import MAX_NO_GAS_SHARE, gas_levels
 from analysis.reconstruction.imfilters import black_tophat, correct_background, gaussian, square_max
 from analysis.reconstruction.levels import _level_range, _levels, _quantize, _upsample_markers
 from analysis.reconstruction.levels import full_levels as full_levels
 from analysis.reconstruction.levels import working_factor as working_factor
 from analysis.reconstruction.markers import MAX_AREA_FLOOR, MIN_SLIVER_SHARE, keep_labels, select_markers, sliver_cells
+from analysis.reconstruction.pools import liquid_pools
 from analysis.reconstruction.roi import detect_roi
 from analysis.reconstruction.roi import roi_mask as roi_mask
 from analysis.reconstruction.scale import ScaleError, block_mean, estimate_scale
@@ -114,6 +117,15 @@ def segment(
         space around a cluster); bubbles ten times the median are kept.
     bubble_diameter, film_width : float, optional
         The scale (px), overriding the estimate from the image.
+
+    Returns
+    -------
+    Segmentation
+        Its ``stats`` hold the thresholds and counts, the liquid pool's figures and the shares of the
+        cells left out of it (``off_film_liquid``, ``no_gas_share``, ``n_pool``, ``pool_px``, ``pool_box``,
+        the pool found against :data:`~analysis.reconstruction.film_network.MAX_OFF_FILM_LIQUID`), the
+        whole bubbles' median share brighter than half the film depth (``median_fill``; NaN without
+        one) and ``cpu_s``.
 
     Raises
     ------
@@ -259,6 +271,13 @@ def segment(
     oversize[0] = False
     no_gas, gas = gas_levels(g, labels, f, up, ~(border | oversize), float(np.median(sig)))
     del g
+    # the frame's liquid pool, if one connected body of liquid cells makes the rest a dry foam
+    whole = ~(border | oversize)
+    whole[0] = False
+    pool, pools = liquid_pools(
+        labels, no_gas, liquid, area, whole, max_liquid=MAX_OFF_FILM_LIQUID, max_no_gas=MAX_NO_GAS_SHARE
+    )
+    ok = whole & ~no_gas & ~pool  # the whole bubbles (Segmentation.bubbles)
     stats = {
         "bubble_diameter": sc.bubble_diameter,
         "film_width": sc.film_width,
@@ -280,5 +299,8 @@ def segment(
         "n_ridge_px": picked["n_ridge_px"],
         # CPU s of this process (one core): the scale estimate, the foam region, the rest
         "cpu_s": {"scale": t1 - t0, "region": t2 - t1, "segment": time.process_time() - t2 + t0 - t_in},
+        **pools,
+        "median_fill": float(np.median(fill[ok])) if ok.any() else float("nan"),
     }
-    return Segmentation(labels, pol, area, np.column_stack([cx, cy]), border, oversize, fill, liquid, stats, no_gas)
+    centroid = np.column_stack([cx, cy])
+    return Segmentation(labels, pol, area, centroid, border, oversize, fill, liquid, stats, no_gas, pool)

@@ -1,7 +1,7 @@
 """The segmentation of one frame: its labels, per-region flags and measures, and its errors.
 
 :func:`analysis.reconstruction.segment.segment` makes a :class:`Segmentation`;
-:func:`analysis.reconstruction.film_network.check_film_network` checks it and flags its liquid pool;
+:func:`analysis.reconstruction.film_network.check_film_network` checks it;
 :mod:`~analysis.reconstruction.skeleton` and :mod:`~analysis.reconstruction.track` read its labels
 (:data:`LINE` on the watershed lines, :data:`OUTSIDE` outside the region of interest).
 """
@@ -53,7 +53,7 @@ class Segmentation:
     pool : (n + 1,) bool
         Region of the frame's liquid pool: its cells without gas and the cells on its rim that run
         into the liquid (:func:`~analysis.reconstruction.pools.liquid_pools`, set by
-        :func:`~analysis.reconstruction.film_network.check_film_network`). Default: no region flagged.
+        :func:`~analysis.reconstruction.segment.segment`). Default: no region flagged.
     liquid : (n + 1,) float
         Fraction of each region darker than half the local film depth and farther than
         :func:`~analysis.reconstruction.cells.off_film_distance` from every watershed line: liquid that no

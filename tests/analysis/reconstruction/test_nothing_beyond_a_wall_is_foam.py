@@ -2,8 +2,9 @@
 
 The development frames hold the foam between two cell walls; beyond the right-hand one (x > 735 px,
 the README's geometry) a grey band is cut into regions that look like small bubbles, but no bubble
-of the foam lies there (the truth: 0 on every frame). Over the whole frame (no region of interest)
-none of them may be in the mesh, on all nine frames, while every hand-checked bubble
+of the foam lies there (the truth: 0 on every frame). Over the whole frame (no region of interest), and
+in the region found (which reaches past the wall on two frames), none of them may be in the mesh, on
+all nine frames, while every hand-checked bubble
 (``tests/data/trackpy_frame1_truth``) is. On frame 9 the wall's straight line is broken where films
 meet it from its two sides a few px apart (the piece between their junctions reads 21-23 degrees off
 straight on the pixel grid), on frame 1 where wet bubbles' films run along it: 8 and 1 false bubbles
@@ -41,8 +42,11 @@ def test_the_band_beyond_the_right_hand_wall_is_not_in_the_mesh():
     if not files:
         pytest.skip("real data trackpy-foam not available")
     truth = np.loadtxt(TRUTH / "bubbles.csv", delimiter=",", skiprows=1)
-    beyond = []
+    beyond, beyond_auto = [], []
     for k, f in enumerate(files):
+        auto = reconstruct_frame(f)  # the region found reaches past the wall on frames 6 and 9 (x 31-768)
+        c = auto.mesh.bubble_centroids()[auto.mesh.bubble_ids()]
+        beyond_auto.append(int((c[:, 0] > 735).sum()))
         res = reconstruct_frame(f, roi=None)
         c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]
         beyond.append(int((c[:, 0] > 735).sum()))
@@ -52,6 +56,7 @@ def test_the_band_beyond_the_right_hand_wall_is_not_in_the_mesh():
             d, _ = cKDTree(c).query(truth)
             assert np.mean(d < 3.0) >= 0.98
     assert beyond == [0] * len(files)  # 1, 0, 0, 0, 0, 2, 0, 2, 8 with walls read junction by junction
+    assert beyond_auto == [0] * len(files)  # 0, 0, 0, 0, 0, 2, 0, 0, 6
 
 
 def test_a_crop_holding_one_wall_keeps_the_foam_on_its_side():

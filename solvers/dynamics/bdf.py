@@ -41,6 +41,41 @@ iteration). (iv) The iteration stops when its estimated remaining error is below
 the iteration's error then stays a few percent of the local error the step is allowed.
 The Radau comparisons (smooth drive, and across the ramp-hold drive's corners) hold with
 their tolerances unchanged.
+
+What limits the step, measured attempt by attempt (``foam bench cycles --bubbles N --cycles 1
+--radius-change 1``, seed 0; every error test, step-size decision and Newton failure of this class
+logged; load 4-8). Steps per segment: ramp up, hold, ramp down, hold; "capped": step-size decisions
+whose growth the Newton cap held, of all decisions; "err < 0.02": accepted steps whose error estimate
+was below 0.02 of the tolerance.
+
+=========  =====  ===================  ====  ===  =================  ==========  ==========
+bubbles    steps  rejected (Newton)    LUs   T1s  steps per segment  capped      err < 0.02
+=========  =====  ===================  ====  ===  =================  ==========  ==========
+10^3       574    16 (14)              361   3    267, 91, 119, 96   9 / 143     11 %
+3 10^3     677    36 (30)              480   6    251, 174, 155, 96  10 / 173    12 %
+10^4       522    25 (23)              363   3    182, 84, 160, 95   19 / 143    14 %
+3 10^4     741    26 (24)              443   4    343, 75, 140, 182  121 / 208   54 %
+=========  =====  ===================  ====  ===  =================  ==========  ==========
+
+The error norm is scipy's RMS over all ``2 nv + nf`` unknowns with the scale ``atol + rtol |y|``,
+not a max norm: an error confined to the drive's neighbourhood counts less in a larger foam, so no
+tolerance tightens with N. The film heights carry it (median share of the squared norm 0.98-0.99):
+their scale is ``atol`` (1 nm) everywhere, a vertex's is ``atol + rtol |x|`` with ``x`` measured from
+the disk's centre, where the active bubble is (6 nm there, 250 nm 50 D away). No step was limited by a
+film near its T1 length (films shorter than three T1 lengths: 0.000 of the norm) or by the free
+boundary (0.001). Up to 3 10^3 bubbles 97-98 % of the norm lies within 10 D of the active bubble;
+from 10^4 on, in the holds, the far field takes over (36-52 % of the steps have most of the norm
+beyond 30 D, spread film by film out to the boundary, the per-film error flat from 10 to 60 D), and
+the far field does move: at 10^4, at the start of the hold, vertices 20-60 D away move at 1-4 um/s
+and heights at 0.1-2 um/s, ~60 nm of height in a 0.03 s step. Each drive corner restarts the solver
+(an accuracy-limited transient: ``docs/active_t1_study.rst``), each T1 drops the step 300-1000 fold
+(20-190 steps to grow back), and the rejected attempts are Newton failures, 6-10 halvings in a row at
+the first T1 of a segment (the carry keeps the step before it), not the error test (2-6). Up to 10^4
+the steps are ~420 + ~45 per T1. What grows from 10^4 to 3 10^4 is the Newton cap: one Newton failure
+at the start of the last hold (t = 24 s, ``h`` = 1.5 ms) held all of its 8 s to 3 % growth a step,
+182 steps whose iterations converged in 2 iterations and whose error estimates were 0.000-0.005 (the
+controller asked for 3-7 times the step), where 10^4's hold took 95. The 10^5 cycle's 3.6 rate
+evaluations a step (4.3 at 3 10^4, 5.2 at 10^4) fits more of these easy, capped steps.
 """
 
 from __future__ import annotations

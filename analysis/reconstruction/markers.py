@@ -2,12 +2,14 @@
 
 :func:`analysis.reconstruction.segment.segment` floods from these markers. The interiors
 (:func:`analysis.reconstruction.thresholds.interior_masks`) are cut into 4-connected pieces; a
-piece gets no bubble when it is a speck (under the area floor), or a sliver between the two
-images of a doubled film in a frame whose films are doubled. Where the films are single, the
+piece gets no bubble when it is a speck (under the area floor). Where the films are single, the
 bright ridges that the film-scale top-hat takes for film (the narrow gap a small bubble squeezed
-between larger ones leaves between its films) are added to the interiors first. After the flood,
-:func:`sliver_cells` finds the cells that are slivers or fragments of doubled films all the same
-(their markers looked like bubbles'), for the segmentation to flood again without them.
+between larger ones leaves between its films) are added to the interiors first. Where they are
+doubled, the pieces of a sliver's shape (the gaps between a film and its second image, but also the
+interiors of squeezed small bubbles that the second image cuts to that shape) are flooded like the
+others; after the flood, :func:`sliver_cells` and :func:`faint_cells` find the cells that lie between
+the two images of a film (parted from the larger bubble they lie in by a film fainter than the frame's
+films: the second image), for the segmentation to flood again without their markers.
 """
 
 from __future__ import annotations
@@ -64,6 +66,28 @@ SINGLE_FILM_FLOOR = 4.0
 MIN_CELL_FRACTION = 0.05
 
 
+#: Where films are doubled, a cell that a small width or size makes a candidate lies between the two images
+#: of a film only if a film fainter than the films of the (larger) neighbour across it parts the two: the
+#: second image, which cuts the gap off the bubble it lies in. A bubble's cell is bounded by the films' first
+#: images all round (its marker's flood crosses the second images of its own films and stops at the first).
+#: The limit is this share of the neighbour's films: the median contrast (level over the cells' median level,
+#: films high) of the line they share, over the length-weighted mean of the neighbour's boundaries' contrasts
+#: (local: a crop of the frame gives the same ratios), on boundaries of :data:`MIN_BOUNDARY` px or more.
+#: Measured on candidates: gaps and fragments of rendered foams (second image at half the depth) 0.40-0.72;
+#: squeezed small bubbles of rendered 1:10 bidisperse foams 0.86-1.07; the development frames' gaps spread to
+#: 1.15 (their second image is in places about as dark as the first: :func:`sliver_cells` drops those whose
+#: cells stay a sliver's shape).
+FAINT_BOUNDARY = 0.9
+
+#: Shortest boundary (line px) between two cells that :data:`FAINT_BOUNDARY` reads (fewer are noise).
+MIN_BOUNDARY = 3
+
+#: Floods of a frame whose films are doubled, at most: a sliver whose faintest boundary is with another
+#: sliver (two gaps side by side, or a small bubble cut in two by its second image) is dropped, or kept,
+#: once the smaller one has gone and its neighbours have flooded its place.
+SLIVER_FLOODS = 3
+
+
 def shape_moments(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pixel count, elongation and smaller principal standard deviation of labelled pixel sets.
 
@@ -99,6 +123,119 @@ def _relabel(markers: np.ndarray, remap: np.ndarray) -> None:  # pragma: no cove
                 markers[r, c] = remap[v]
 
 
+@njit(cache=True)
+def _pair_of(labels: np.ndarray, r: int, c: int, n: int) -> int:  # pragma: no cover - numba
+    """Pair code ``lo * (n + 1) + hi`` of the two cells a line pixel parts (-1: none, or one only)."""
+    rows, cols = labels.shape
+    lo, hi = n + 1, 0
+    for dr, dc in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+        rr, cc = r + dr, c + dc
+        if 0 <= rr < rows and 0 <= cc < cols:
+            v = labels[rr, cc]
+            if v > 0:
+                lo, hi = min(lo, v), max(hi, v)
+    return lo * (n + 1) + hi if lo < hi else -1
+
+
+@njit(cache=True)
+def _line_pairs(labels: np.ndarray, levels: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
+    """Pair code (:func:`_pair_of`) and level of every line pixel (label 0) between two cells."""
+    rows, cols = labels.shape
+    k = 0
+    for r in range(rows):
+        for c in range(cols):
+            if labels[r, c] == 0 and _pair_of(labels, r, c, n) >= 0:
+                k += 1
+    code = np.empty(k, np.int64)
+    lev = np.empty(k, np.int64)
+    k = 0
+    for r in range(rows):
+        for c in range(cols):
+            if labels[r, c] == 0:
+                p = _pair_of(labels, r, c, n)
+                if p >= 0:
+                    code[k] = p
+                    lev[k] = levels[r, c]
+                    k += 1
+    return code, lev
+
+
+def faint_cells(labels: np.ndarray, levels: np.ndarray, area: np.ndarray) -> np.ndarray:
+    """The cells that a film fainter than the frame's films parts from a neighbour, one bool per label 0..n.
+
+    Where films are doubled, the second image parts a sliver or a fragment from the bubble it lies in; a
+    bubble's cell is bounded by the first images all round (:data:`FAINT_BOUNDARY`).
+
+    Parameters
+    ----------
+    labels : (rows, cols) int32
+        Flooded cells 1..n with one-pixel watershed lines (0) between them, < 0 outside.
+    levels : (rows, cols) uint8
+        The flooding levels (films high).
+    area : (n + 1,) float
+        The cells' pixel counts.
+    """
+    weak, across = weakest_boundary(labels, levels, area.size - 1)
+    # the second image parts a gap from the (larger) bubble it lies in
+    return (weak < FAINT_BOUNDARY) & (area[across] > area)
+
+
+def weakest_boundary(labels: np.ndarray, levels: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each cell's faintest boundary with another cell, relative to the frame's films.
+
+    Parameters
+    ----------
+    labels : (rows, cols) int32
+        Flooded cells 1..n with one-pixel watershed lines (0) between them, < 0 outside.
+    levels : (rows, cols) uint8
+        The flooding levels (films high, 0..255).
+    n : int
+        Number of cells.
+
+    Returns
+    -------
+    weak : (n + 1,) float
+        The lowest median level of the line pixels a cell shares with one neighbour (over boundaries of
+        at least :data:`MIN_BOUNDARY` px), over the median level of all line pixels between two cells;
+        ``inf`` for a cell without such a boundary (and label 0).
+    across : (n + 1,) int
+        The neighbour across that boundary (0 where there is none).
+    """
+    weak = np.full(n + 1, np.inf)
+    across = np.zeros(n + 1, dtype=np.int64)
+    code, lev = _line_pairs(labels, levels, n)
+    if code.size == 0:
+        return weak, across
+    key = np.sort(code * 256 + lev)  # by boundary, then level (0..255)
+    code, lev = key >> 8, (key & 255).astype(np.float64)
+    start = np.flatnonzero(np.r_[True, code[1:] != code[:-1]])
+    cnt = np.diff(np.r_[start, code.size])
+    mid = lev[start + cnt // 2]  # each boundary's median level
+    # contrasts over the bubbles' level (the median of the cells' pixels, mostly interior): the levels'
+    # zero is wherever the frame's level range put it
+    hist = np.bincount(levels[::2, ::2][labels[::2, ::2] > 0], minlength=256)
+    base = float(np.searchsorted(np.cumsum(hist), hist.sum() / 2.0)) if hist.sum() else 0.0
+    mid = mid - base
+    ok = cnt >= MIN_BOUNDARY
+    pair, mid, cnt = code[start[ok]], mid[ok], cnt[ok]
+    if pair.size == 0:
+        return weak, across
+    a, b = pair // (n + 1), pair % (n + 1)
+    # each cell's films: the mean contrast of its boundaries, weighted by their length
+    tot = np.bincount(np.r_[a, b], weights=np.r_[mid * cnt, mid * cnt], minlength=n + 1)
+    length = np.bincount(np.r_[a, b], weights=np.r_[cnt, cnt].astype(float), minlength=n + 1)
+    own = tot / np.maximum(length, 1.0)
+    # each boundary over the films of the neighbour across it (the bubble a gap lies in)
+    cell, other, m2 = np.r_[a, b], np.r_[b, a], np.r_[mid, mid]
+    rel = m2 / np.maximum(own[other], 1e-9)
+    order = np.lexsort((rel, cell))
+    cell, other, rel = cell[order], other[order], rel[order]
+    first = np.r_[True, cell[1:] != cell[:-1]]
+    weak[cell[first]] = rel[first]
+    across[cell[first]] = other[first]
+    return weak, across
+
+
 def keep_labels(markers: np.ndarray, keep: np.ndarray) -> int:
     """Keep the labels ``keep`` (bool, one per label 0..n; 0 is never kept) of ``markers``, renumbered
     1..k in their order, in place; the others become 0, and pixels outside (-1) stay. Returns k."""
@@ -129,16 +266,21 @@ def _choose(
     return markers, n, sizes, keep, sliver, least, int(sliver.sum()) / max(1, int(keep[1:].sum()))
 
 
-def sliver_cells(mom: np.ndarray, d: float, edge: np.ndarray) -> np.ndarray:
-    """The flooded cells that lie between the two images of one film, one bool per label 0..n.
+def sliver_cells(
+    mom: np.ndarray, d: float, edge: np.ndarray, candidate: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The flooded cells that lie, or may lie, between the two images of one film, one bool per label 0..n.
 
-    For frames whose films are doubled. The gap between a film and its second image that kept a marker
-    (its marker was not a sliver's shape, or it is a bright ridge between the two images that the
-    top-hat took for film) floods into a sliver cell: more elongated than :data:`MAX_ELONGATION` and
-    thinner than :data:`SLIVER_WIDTH` bubble diameters (the smaller principal standard deviation).
-    Cells under :data:`MIN_CELL_FRACTION` of the median whole cell are fragments of the two images at a
-    vertex. Cells at the edge (``edge``, cut by it) are neither: the part of a bubble that a border
-    cuts may be thin. Returns True for the cells to drop.
+    For frames whose films are doubled. A cell flooded from a marker of a sliver's shape (``candidate``,
+    :func:`select_markers`) is a gap when the cell is still more elongated than :data:`MAX_ELONGATION`: a
+    squeezed small bubble whose interior the second image cut to that shape mostly regains a compact cell
+    once its marker floods the crescents cut off (a small bubble cell elongated that much is lost with the
+    gaps). Candidates, for :func:`faint_cells` to decide, are the other cells of such markers (cut by the
+    edge or not); the whole cells thinner than :data:`SLIVER_WIDTH` bubble diameters (the smaller principal
+    standard deviation: a gap that kept a marker, e.g. a bright ridge the top-hat took for film, or the
+    triangle the two images leave at a vertex, which need not be elongated); and the whole cells under
+    :data:`MIN_CELL_FRACTION` of the median whole cell (fragments). Cells cut by the edge (``edge``) are no
+    candidates by their shape: the part of a bubble that a border cuts may be thin.
 
     Parameters
     ----------
@@ -148,12 +290,25 @@ def sliver_cells(mom: np.ndarray, d: float, edge: np.ndarray) -> np.ndarray:
         Bubble diameter (px of the cells' image).
     edge : (n + 1,) bool
         Cells cut by the image border or the region of interest.
+    candidate : (n + 1,) bool, optional
+        Cells flooded from markers of a sliver's shape.
+
+    Returns
+    -------
+    gap, maybe : (n + 1,) bool
+        The cells to drop; the candidates.
     """
     cnt, e, w = shape_moments(mom)
     whole = ~edge & (cnt > 0)
     whole[0] = False
     med = float(np.median(cnt[whole])) if whole.any() else 0.0
-    return whole & (((e > MAX_ELONGATION) & (w < SLIVER_WIDTH * d)) | (cnt < MIN_CELL_FRACTION * med))
+    cand = whole & ((w < SLIVER_WIDTH * d) | (cnt < MIN_CELL_FRACTION * med))
+    sure = np.zeros_like(cand)
+    if candidate is not None:
+        cand |= candidate & (cnt > 0)
+        sure = candidate & (cnt > 0) & (e > MAX_ELONGATION)
+    cand[0] = sure[0] = False
+    return sure, cand & ~sure
 
 
 def select_markers(
@@ -165,7 +320,7 @@ def select_markers(
     *,
     auto_floor: bool = True,
     min_area_fraction: float = 0.01,
-) -> tuple[np.ndarray, int, dict[str, float]]:
+) -> tuple[np.ndarray, int, dict[str, float], np.ndarray]:
     """Markers of the bubbles (labels 1..n, 0 elsewhere) from the interior pixels of a working image.
 
     Parameters
@@ -194,17 +349,18 @@ def select_markers(
     n : int
         Their number.
     info : dict
-        ``floor`` (working px^2), ``n_slivers`` (dropped), ``sliver_share``, ``n_ridge_px`` (ridge pixels
-        added), ``doubled`` (the films are doubled: the slivers were dropped).
+        ``floor`` (working px^2), ``n_slivers`` (0: the cells' check counts them), ``sliver_share``,
+        ``n_ridge_px`` (ridge pixels added), ``doubled`` (the films are doubled).
+    candidate : (n + 1,) bool
+        Where the films are doubled, the markers of a sliver's shape (their cells decide,
+        :func:`sliver_cells`); else all False.
     """
     markers, n, sizes, keep, sliver, least, share = _choose(interior, d_w, floor, min_area_fraction)
-    n_sliver, n_ridge = int(sliver.sum()), 0
+    n_ridge = 0
     doubled = bool(n and share >= MIN_SLIVER_SHARE)
-    if doubled:  # doubled films: the slivers get no bubble
-        keep &= ~sliver
+    if doubled:  # doubled films: the slivers' markers are candidates, for their cells to decide (sliver_cells)
         floor = max(floor, least)
     elif n:  # single films: these are squeezed small bubbles
-        n_sliver = 0
         if ridge is not None and ridge.any():
             with_ridges = _choose(interior | ridge, d_w, floor, min_area_fraction)
             # the gaps between two images of one film are bright ridges too: where they make slivers, the
@@ -221,7 +377,13 @@ def select_markers(
             keep = sizes >= max(floor, least)
             keep[0] = False
         floor = max(floor, least)
+    candidate = np.zeros(1, dtype=bool)
     if n:
+        keep[0] = False
+        if doubled:
+            candidate = np.concatenate([[False], sliver[keep]])
         n = keep_labels(markers, keep)
-    info = {"floor": floor, "n_slivers": n_sliver, "sliver_share": share, "n_ridge_px": n_ridge, "doubled": doubled}
-    return markers, n, info
+    if candidate.size != n + 1:
+        candidate = np.zeros(n + 1, dtype=bool)
+    info = {"floor": floor, "n_slivers": 0, "sliver_share": share, "n_ridge_px": n_ridge, "doubled": doubled}
+    return markers, n, info, candidate

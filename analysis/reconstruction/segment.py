@@ -32,7 +32,15 @@ from analysis.reconstruction.imfilters import black_tophat, correct_background, 
 from analysis.reconstruction.levels import _level_range, _levels, _quantize, _upsample_markers
 from analysis.reconstruction.levels import full_levels as full_levels
 from analysis.reconstruction.levels import working_factor as working_factor
-from analysis.reconstruction.markers import MAX_AREA_FLOOR, MIN_SLIVER_SHARE, keep_labels, select_markers, sliver_cells
+from analysis.reconstruction.markers import (
+    MAX_AREA_FLOOR,
+    MIN_SLIVER_SHARE,
+    SLIVER_FLOODS,
+    faint_cells,
+    keep_labels,
+    select_markers,
+    sliver_cells,
+)
 from analysis.reconstruction.pools import liquid_pools
 from analysis.reconstruction.roi import detect_roi
 from analysis.reconstruction.roi import roi_mask as roi_mask
@@ -220,7 +228,7 @@ def segment(
     del hat
     # the area floor: 1/60 of a bubble diameter squared, but never above MAX_AREA_FLOOR input pixels' worth
     floor = _auto(min_area, min(d_w * d_w / 60.0, MAX_AREA_FLOOR * max(1.0, 1.0 / px) ** 2), px * px) or 0.0
-    markers, n, picked = select_markers(
+    markers, n, picked, candidate = select_markers(
         interior, ridge, d_w, px, floor, auto_floor=isinstance(min_area, str), min_area_fraction=min_area_fraction
     )
     del ridge
@@ -238,6 +246,8 @@ def segment(
         half = half[::up, ::up]
         present = np.zeros(n + 1, dtype=bool)
         present[markers.ravel()] = True
+        present[0] = False
+        candidate = np.concatenate([[False], candidate[present]])
         n = keep_labels(markers, present)
     if f > 1:
         markers = _upsample_markers(markers, f, g_full.shape)
@@ -246,18 +256,29 @@ def segment(
     if roi is not None:
         markers[~mask] = OUTSIDE
     labels = np.empty_like(markers)  # the markers stay as they are, for a second flood without a copy
-    for attempt in range(2):
+    doubled = picked["doubled"]
+    for attempt in range(SLIVER_FLOODS):
         flood_into(levels, markers, 256, labels)
         mom, origin = image_moments(labels, n)
         border = _border(labels, mask, roi is not None, n)
+        if attempt == SLIVER_FLOODS - 1:
+            break
         # doubled films (by the markers, or by the cells where the gaps top-hat as ridges): the slivers' and
         # fragments' markers go and the films' bubbles flood their cells
-        thin = sliver_cells(mom, sc.bubble_diameter, border)
-        doubled = picked["doubled"] or thin.sum() >= MIN_SLIVER_SHARE * (~border[1:]).sum()
-        if attempt or not doubled or not thin.any():
+        thin, maybe = sliver_cells(mom, sc.bubble_diameter, border, candidate)
+        least = MIN_SLIVER_SHARE * (~border[1:]).sum()  # so many gaps where the markers did not show them
+        if not (doubled or (thin | maybe).sum() >= least) or not (thin | maybe).any():
+            break
+        if maybe.any():  # the candidates that the second image parts from the bubble they lie in
+            thin |= maybe & faint_cells(labels, levels, mom[0])
+        doubled = doubled or thin.sum() >= least
+        if not doubled or not thin.any():
             break
         picked["n_slivers"] += int(thin.sum())
-        n = keep_labels(markers, ~thin)
+        keep = ~thin
+        keep[0] = False
+        candidate = np.concatenate([[False], candidate[keep]])
+        n = keep_labels(markers, keep)
     del markers
     area, sx, sy = mom[0], mom[1] + mom[0] * origin[0], mom[2] + mom[0] * origin[1]
     # the dark pixels farther than half a film width (+1 px) from every watershed line: liquid, not film

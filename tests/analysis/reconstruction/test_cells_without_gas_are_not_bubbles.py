@@ -24,7 +24,8 @@ def test_the_grey_band_inside_a_wall_gives_fewer_false_bubbles():
     seg = res.segmentation
     flagged = np.flatnonzero(seg.no_gas)
     assert flagged.size >= 5
-    assert (seg.centroid[flagged, 0] > 735).all()  # all in the wall band: no bubble of the foam is lost
+    x = seg.centroid[flagged, 0]
+    assert ((x < 48) | (x > 735)).all()  # all in the walls' bands: no bubble of the foam is lost
     c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]
     assert ((c[:, 0] > 48) & (c[:, 0] < 735)).sum() >= 430  # the foam's bubbles are all kept
     assert (c[:, 0] > 735).sum() <= 9  # 18 before (the truth is 0; the band's brighter cells remain)

@@ -9,7 +9,9 @@ checked below against the closed form of the transmitted light). The truth is th
 120-bubble foam of ``tests/data/relaxed_foams`` at 34 px per bubble; the films' position is that of
 the first (darker) image. Before the flooded cells were checked for slivers and fragments, these
 frames read as single-filmed (no sliver markers: the gaps top-hat as bright ridges or flood into
-small cells) and gave 126, 121 and 133 mesh bubbles for 120 (the three cases below, in order). Targets are issue 13's: >= 99% of the whole bubbles found once, >= 98% of the
+small cells) and gave 126, 121 and 133 mesh bubbles for 120 (the first three cases below, in order).
+A flooded cell that a sliver's shape or a small size makes a candidate is dropped only where a film fainter
+than the frame's films (the second image) parts it from a larger neighbour (the exact check below). Targets are issue 13's: >= 99% of the whole bubbles found once, >= 98% of the
 reported bubbles real, median vertex error <= 0.5 px. Scores: ``conftest.score``.
 """
 
@@ -20,6 +22,7 @@ import numpy as np
 import pytest
 
 import foammesh as fm
+from analysis.reconstruction.markers import faint_cells, weakest_boundary
 from analysis.reconstruction.reconstruct import reconstruct_frame
 from analysis.reconstruction.synth import render_foam, to_pixels
 
@@ -30,14 +33,23 @@ CASES = {
     "poly-w3-s5": ("poly120_pinned", 3.0, 5.0, -37.0, 0.5),
     "poly-w2-s5": ("poly120_pinned", 2.0, 5.0, 0.0, 0.5),
     "bi-w2-s5": ("bidisperse120_free", 2.0, 5.0, 60.0, 0.5),
+    # the second image cuts squeezed small bubbles' interiors to a sliver's shape (elongation 2.5-4.4,
+    # 0.9-1.1 px wide): 112/120 found when such markers were dropped
     "bi-w2-s4": ("bidisperse120_free", 2.0, 4.0, 60.0, 0.5),
+    # fragments at the vertices (18-46 px^2, not elongated) over 0.05 of a median cell that the slivers and
+    # small bubbles make 144 px^2: 132 mesh bubbles for 120 when only the median's fraction found them
+    "bi-w3-s5": ("bidisperse120_free", 3.0, 5.0, 120.0, 0.5),
 }
+
+#: Cases whose gaps kept no marker of their own (2 px between the images, blurred shut): nothing to refuse.
+NO_GAP_MARKERS = {"bi-w2-s4"}
 
 #: Cases that do not meet the targets yet, with the measured figures.
 XFAIL = {
-    "bi-w2-s4": "measured: 112/120 found once, 116 mesh bubbles: the markers show doubled films (sliver share "
-    "0.033) and the squeezed small bubbles, whose interiors the second image cuts to slivers' shape "
-    "(elongation 2.5-4.4, 0.9-1.1 px wide), are dropped with the slivers",
+    "bi-w2-s4": "measured: 118/120 found once, 119 mesh bubbles (112, 116 when sliver-shaped markers were dropped "
+    "before the flood): one squeezed small bubble's cell stays a sliver's shape (elongation 3.05, 0.045 bubble "
+    "diameters wide) and is dropped, as the development frames' gaps whose second image is about as dark as the "
+    "film (their faintest boundary 0.92-1.0 of the films, the small bubble's 1.07) must be",
 }
 
 
@@ -94,4 +106,22 @@ def test_doubled_films_every_bubble_found_once_and_none_made(key, synthetic_scor
     assert real >= 0.98 * res.mesh.n_bubbles
     assert res.mesh.n_bubbles <= mesh.n_bubbles
     assert np.median(s.vertex_error) <= 0.5
-    assert res.segmentation.stats["n_slivers"] > 0  # the gaps were seen and refused, not missed
+    if key not in NO_GAP_MARKERS:
+        assert res.segmentation.stats["n_slivers"] > 0  # the gaps were seen and refused, not missed
+
+
+def test_a_cell_parted_from_a_larger_one_by_a_fainter_film_is_a_gap():
+    # four cells, one-pixel lines between them, interiors at level 0: full films (200) between A and B, A and
+    # D, C and D; a second image at half the contrast (100) between the narrow B and C, the cell B lies in
+    labels = np.zeros((20, 30), dtype=np.int32)
+    labels[:, :10], labels[:10, 11:13], labels[:10, 14:], labels[11:, 11:] = 1, 2, 3, 4
+    levels = np.zeros(labels.shape, dtype=np.uint8)
+    levels[:, 10], levels[10, 11:] = 200, 200
+    levels[:10, 13] = 100
+    weak, across = weakest_boundary(labels, levels, 4)
+    # each boundary over the mean of the films of the cell across it (B's 150, C's (100 * 10 + 200 * 16) / 26;
+    # B-D is 2 px long, under MIN_BOUNDARY): A and D 200 / 200, B 100 / (4200 / 26), C 100 / 150
+    np.testing.assert_allclose(weak[1:], [1.0, 26 / 42, 2 / 3, 1.0])
+    np.testing.assert_array_equal(across[1:], [4, 3, 2, 1])
+    area = np.bincount(labels.ravel(), minlength=5).astype(float)
+    assert faint_cells(labels, levels, area).tolist() == [False, False, True, False, False]  # B only, not C

@@ -76,6 +76,16 @@ at the start of the last hold (t = 24 s, ``h`` = 1.5 ms) held all of its 8 s to 
 182 steps whose iterations converged in 2 iterations and whose error estimates were 0.000-0.005 (the
 controller asked for 3-7 times the step), where 10^4's hold took 95. The 10^5 cycle's 3.6 rate
 evaluations a step (4.3 at 3 10^4, 5.2 at 10^4) fits more of these easy, capped steps.
+
+Hence (v) an accepted step whose iteration converged at its first test (2 iterations: Newton is
+nowhere near failing at this ``h``) grows the cap by :attr:`FoamBDF.easy_growth` (1.5) instead of
+:attr:`FoamBDF.cap_growth` (1.03); steps that needed more iterations keep the slow growth, so the cap
+still holds where Newton fails again as the step grows (seen at 10^4 in the ramp down: failures at
+0.07-0.25 s with 4-10 iterations a step). Measured with it (same runs, load 4-8): 10^3 573 steps
+(357 LUs, 17 rejected), 10^4 524 (385, 29), 3 10^4 524 (450, 27; the last hold 74 steps, 45 of 146
+decisions capped, 23 % of the errors below 0.02; 418 CPU s against 493), the same T1s;
+``--bubbles 1000 --cycles 10``: 4347 steps against 4393, 2507 LUs against 2400, 78 rejected against 59,
+54.9 CPU s against 54.5.
 """
 
 from __future__ import annotations
@@ -106,7 +116,8 @@ class FoamBDF(BDF):
     factor ``0.9 (2 s + 1) / (2 s + iterations)`` is taken against (6). ``min_growth``:
     a step-size increase smaller than this factor is not taken (1.5, as CVODE). After Newton's iteration fails at a
     step ``h``, steps are capped at ``newton_cap * h`` (0.8), a cap that grows by
-    ``cap_growth`` (1.03) per accepted step. :meth:`uncap` lifts the cap, and keeps the
+    ``cap_growth`` (1.03) per accepted step, and by ``easy_growth`` (1.5) per accepted step whose
+    iteration converged at its first test (``easy_iter``, 2 iterations). :meth:`uncap` lifts the cap, and keeps the
     failures before the next accepted step from setting one (after a topology change: a
     step that failed on the old state says nothing about the steps on the new one).
     """
@@ -119,6 +130,8 @@ class FoamBDF(BDF):
     min_growth = 1.5
     newton_cap = 0.8
     cap_growth = 1.03
+    easy_growth = 1.5
+    easy_iter = 2
     _h_cap = np.inf
     rejected = 0  # step attempts thrown away (Newton failed, or the error test), this solver
     _cap_free = False  # no Newton cap until the next accepted step (set after a carry across a T1)
@@ -294,7 +307,7 @@ class FoamBDF(BDF):
                 step_accepted = True
         self.n_equal_steps += 1
         self._cap_free = False
-        self._h_cap *= self.cap_growth
+        self._h_cap *= self.easy_growth if n_iter <= self.easy_iter else self.cap_growth
         self.t = t_new
         self.y = y_new
         self.h_abs = h_abs

@@ -153,6 +153,11 @@ def iter_frames(refs: Iterable[FrameRef]) -> Iterable[tuple[FrameRef, np.ndarray
         yield ref, img
 
 
+def _tail(a: np.ndarray) -> float:
+    """The 99th percentile of ``a`` (a top-hat: the films' side of the few percent of film pixels)."""
+    return float(np.percentile(a, 99))
+
+
 def detect_polarity(grey: np.ndarray) -> str:
     """``"dark"`` if the films are darker than the bubbles, else ``"bright"``.
 
@@ -160,9 +165,15 @@ def detect_polarity(grey: np.ndarray) -> str:
     films) or white (bright films) top-hat picks out: the mean black top-hat over 5 px is
     2.0x the white one on the development foam and 0.08x on the bright membranes of a
     tissue, whatever the illumination (a slow gradient, the light falling to a fifth across
-    the frame, changes neither). Where the two are within 30% of each other, and for 1D
-    input, the histogram decides: the bubble interiors set the median, and the films make
-    the longer tail on their side of it.
+    the frame, changes neither). Faint films (1 px wide, blurred, in noise: the mean black
+    top-hat only 1.22-1.26x the white one, the rest is the noise inside the bubbles) are a
+    few percent of the pixels, so where the means are within 30% of each other the tails
+    decide: the 99th percentile of the black top-hat is 1.76x the white one on such films
+    (rendered 120-bubble foams, 34 px bubbles, blur 0.8 px, noise 0.04, gradient 0.35),
+    0.56x with the contrast inverted. Where those are within 30% too, and for 1D input,
+    the histogram decides: the bubble interiors set the median, and the films make the
+    longer tail on their side of it (an illumination gradient widens both tails: it read
+    those 1 px films as bright).
     """
     g = np.asarray(grey, dtype=np.float32)
     if g.ndim == 2 and min(g.shape) >= 16:
@@ -172,11 +183,13 @@ def detect_polarity(grey: np.ndarray) -> str:
         cols = (max(0, g.shape[1] // 4 - 256), max(0, 3 * g.shape[1] // 4 - 256))
         tiles = [g] if max(g.shape) <= 1024 else [g[r : r + 512, c : c + 512] for r in rows for c in cols]
         # square_max/square_min give scipy.ndimage.grey_closing/grey_opening's values at a third of the cost
-        black = float(np.mean([(square_min(square_max(t, 5), 5) - t).mean() for t in tiles]))
-        white = float(np.mean([(t - square_max(square_min(t, 5), 5)).mean() for t in tiles]))
-        if black > 1.3 * white:
-            return "dark"
-        if white > 1.3 * black:
-            return "bright"
+        hats = [(square_min(square_max(t, 5), 5) - t, t - square_max(square_min(t, 5), 5)) for t in tiles]
+        for stat in (np.mean, _tail):
+            black = float(np.mean([stat(b) for b, _ in hats]))
+            white = float(np.mean([stat(w) for _, w in hats]))
+            if black > 1.3 * white:
+                return "dark"
+            if white > 1.3 * black:
+                return "bright"
     lo, med, hi = np.percentile(g[:: max(1, g.shape[0] // 512)] if g.ndim == 2 else g, [1, 50, 99])
     return "dark" if med - lo >= hi - med else "bright"

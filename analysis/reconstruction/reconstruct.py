@@ -212,8 +212,8 @@ def build_mesh(
     largest cluster of bubbles joined through films. Walls (long straight lines of the network,
     :func:`analysis.reconstruction.walls.find_walls`, ``counts["n_walls"]``) bound it: the cells beyond a
     wall, on its far side from the foam, are not bubbles (``counts["n_beyond_wall"]``), and the wall's
-    pieces and the lines straight through their junctions (``counts["n_wall_films"]``) join no bubbles, so
-    what only they join to the foam is left out too (``counts["n_outside_main_cluster"]``).
+    pieces (``counts["n_wall_films"]``) join no bubbles, so what only they join to the foam is left out
+    too (``counts["n_outside_main_cluster"]``).
     """
     cand = np.array(sorted(set(seg.bubbles.tolist()) - net.bad_labels), dtype=np.int64)
     # regions at a vertex that could not be made three-fold are dropped too
@@ -312,7 +312,9 @@ def reconstruct_frame(
     )
     check_film_network(seg, source=str(image) if isinstance(image, (str, Path)) else None)
     t0 = time.process_time()
-    net = extract_network(seg.labels, seg.centroid, excluded=seg.border | seg.oversize | seg.no_gas | seg.pool)
+    net = extract_network(
+        seg.labels, seg.centroid, excluded=seg.border | seg.oversize | seg.no_gas | seg.pool, background=seg.border
+    )
     t1 = time.process_time()
     mesh, labels, vidx, fidx, counts = build_mesh(seg, net, boundary=boundary)
     seg.stats["cpu_s"].update(network=t1 - t0, mesh=time.process_time() - t1)

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
+from scipy import ndimage
 
 from analysis.reconstruction.components import _root, _union
 from analysis.reconstruction.junctions import split_junctions
@@ -343,11 +344,64 @@ def fit_arcs(
     )  # fmt: skip
 
 
+def _background_pieces(
+    fr: np.ndarray,
+    fc: np.ndarray,
+    pid: np.ndarray,
+    pkeys: np.ndarray,
+    big: int,
+    ncon: np.ndarray,
+    background: np.ndarray | None,
+    excluded: np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """The film pixels' pairs with each contact between a region and the background cut into its pieces.
+
+    Two bubbles share one film; a bubble and the background around a free cluster (the regions
+    ``background``, and the pixels outside the region of interest) share one film per stretch of the
+    bubble's boundary between other bubbles: where a small bubble sits on the cluster's edge, the large
+    bubble behind it meets the background on either side of it. The pixels of such a pair of the
+    background and a bubble (a region not ``excluded``) that has not two vertex contacts (``ncon``) are
+    cut into their 8-connected pieces, each a pair of its own (appended to
+    ``pkeys``). Returns the new ``(pid, pkeys)``, or None when no pair is cut.
+    """
+    a, b = pkeys // big - 1, pkeys % big - 1
+    bg_a, bg_b = a < 0, b < 0
+    if background is not None:
+        bg_a |= background[np.clip(a, 0, background.size - 1)]
+        bg_b |= background[np.clip(b, 0, background.size - 1)]
+    if excluded is not None:  # the other side a bubble
+        ok_a, ok_b = (
+            (a > 0) & ~excluded[np.clip(a, 0, excluded.size - 1)],
+            (b > 0) & ~excluded[np.clip(b, 0, excluded.size - 1)],
+        )
+    else:
+        ok_a, ok_b = a > 0, b > 0
+    todo = np.flatnonzero(((bg_a & ok_b) | (bg_b & ok_a)) & (ncon != 2))
+    if todo.size == 0:
+        return None
+    pid = pid.copy()
+    extra: list[int] = []
+    for k in todo.tolist():
+        idx = np.flatnonzero(pid == k)
+        r, c = fr[idx] - fr[idx].min(), fc[idx] - fc[idx].min()
+        img = np.zeros((int(r.max()) + 1, int(c.max()) + 1), dtype=bool)
+        img[r, c] = True
+        piece, n = ndimage.label(img, structure=np.ones((3, 3), dtype=bool))
+        p = piece[r, c]
+        for j in range(2, n + 1):
+            pid[idx[p == j]] = pkeys.size + len(extra)
+            extra.append(int(pkeys[k]))
+    if not extra:
+        return None
+    return pid, np.concatenate([pkeys, np.array(extra, dtype=pkeys.dtype)])
+
+
 def extract_network(
     labels: np.ndarray,
     centroid: np.ndarray | None = None,
     excluded: np.ndarray | None = None,
     max_residual: float = 1.0,
+    background: np.ndarray | None = None,
 ) -> Network:
     """Vertices and films of a label image (0 = one-pixel skeleton, -1 = outside, > 0 regions).
 
@@ -356,7 +410,9 @@ def extract_network(
     ``excluded[label]`` marks regions that will be the mesh's outside: a film along one of
     them whose pixels stray more than ``max_residual`` px (RMS) from one arc is cut at its
     farthest pixel into films joined by a two-fold corner vertex (allowed on the outside),
-    up to four times.
+    up to four times. ``background[label]`` marks the regions of the background around the foam (those
+    cut by the frame's border): a bubble may meet it along several films, each its own
+    (:func:`_background_pieces`); two other regions sharing more than one stretch of line are bad.
     """
     lab = np.pad(labels.astype(np.int32, copy=False), 1, constant_values=OUTSIDE)
     pr, pc, cnt, labs2, jl = _classify(lab, LINE, int(np.count_nonzero(lab[1:-1, 1:-1] == LINE)))
@@ -384,6 +440,12 @@ def extract_network(
     vlab: list = [None] * nj  # regions at each vertex: None = those in ``pairs``; lists for changed/new vertices
     con = np.column_stack([ck // (nj + 1), ck % (nj + 1)])
     ncon = np.bincount(con[:, 0], minlength=pkeys.size)
+    split = _background_pieces(fr, fc, pid, pkeys, big, ncon, background, excluded)
+    if split is not None:  # the background shares several films with a bubble: each piece is a film of its own
+        pid, pkeys = split
+        jid, nj, ck = _branch_groups(lab.shape, pr, pc, isj, fr, fc, pid, pkeys.size)
+        con = np.column_stack([ck // (nj + 1), ck % (nj + 1)])
+        ncon = np.bincount(con[:, 0], minlength=pkeys.size)
     good_pair = ncon == 2
     bad: set[int] = set()
     for k in np.flatnonzero(~good_pair):

@@ -173,8 +173,10 @@ class Walls:
     Attributes
     ----------
     films : (nf,) bool
-        The network's lines that are pieces of wall: straight through both junctions
-        (:func:`straight_films`) or lying along a wall's line.
+        The network's lines that are pieces of a wall (lying along a wall's line). A line straight
+        through both its junctions (:func:`straight_films`) that no wall's line runs along is a film
+        straight by chance (the film between a bubble and a thin small bubble on the cluster's edge,
+        an arc of the bubble's outline): it joins its two bubbles.
     lines : (m, 6) float
         One row per wall: a point on its line ``(cx, cy)`` (px), its unit direction ``(tx, ty)``, and the
         extent ``(lo, hi)`` (px along the direction from the point) its pieces cover, gaps included.
@@ -393,7 +395,7 @@ def find_walls(
     """
     seeds = straight_films(vertex_xy, film_ends, pix_offsets, pix_xy, bubble_diameter)
     lines, pieces = wall_lines(vertex_xy, film_ends, pix_offsets, pix_xy, seeds, bubble_diameter)
-    return Walls(seeds | pieces, lines, _foam_side(lines, cell_xy, cell_area, bubble_diameter))
+    return Walls(pieces, lines, _foam_side(lines, cell_xy, cell_area, bubble_diameter))
 
 
 def beyond_walls(walls: Walls, xy: np.ndarray, reach: float) -> np.ndarray:

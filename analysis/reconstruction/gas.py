@@ -5,13 +5,15 @@ through the gas), whatever the bubble's size, once the illumination is divided o
 liquid (a pool between separated bubbles, a textured band inside a wall) cut into a cell by the
 watershed never does. :func:`gas_levels` reads each region's brightest point on the working
 image of :func:`analysis.reconstruction.segment.segment` and compares it with the films' level and
-the cells' median. One pass over the working image (numba): 0.02 CPU s on the 2048^2 bench frame.
+the cells' median. One pass over the working image (numba): 0.02 CPU s on the 2048^2 bench frame; the
+flagged cells' inscribed discs (:data:`NARROW_CELL`) one more pass for their boxes, 4 ms at 2048^2.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from scipy import ndimage
 
 #: Least level of a region's brightest point, as a share of the way from the films' level (the median
 #: on the watershed lines) to the median brightest level of the whole cells, for it to hold gas (a
@@ -34,6 +36,14 @@ FILM_QUANTILE = 0.5
 
 #: Fewest noise levels by which a cell's brightest point must lie under the cells' median to hold no gas.
 GAS_NOISE = 8.0
+
+#: A cell whose inscribed disc's radius is under this many film widths is narrower than its films' dark
+#: bands (the blurred bands of two facing films overlap at its centre): its brightest point cannot reach
+#: the gas level, so it is not judged by it. Measured: a squeezed small bubble of a rendered 1:10
+#: bidisperse foam (6 px films, 34 px bubbles, film width read 3.3 px) 0.96 (level 0.38); the cells of
+#: the grey band inside the development frames' right-hand wall, which hold no gas, 1.4-5.4 (2.0-7.6 px,
+#: films 1.4 px).
+NARROW_CELL = 1.2
 
 
 @njit(cache=True)
@@ -59,7 +69,13 @@ def _peaks(g, labels, f, up, n):  # pragma: no cover - numba
 
 
 def gas_levels(
-    g: np.ndarray, labels: np.ndarray, f: int, up: int, whole: np.ndarray, noise: float = 0.0
+    g: np.ndarray,
+    labels: np.ndarray,
+    f: int,
+    up: int,
+    whole: np.ndarray,
+    noise: float = 0.0,
+    film_width: float | None = None,
 ) -> tuple[np.ndarray, float]:
     """Regions with no gas behind them: their brightest point under :data:`MIN_GAS_LEVEL` of the way from
     the films' level to the whole cells' median brightest level.
@@ -79,6 +95,9 @@ def gas_levels(
         The noise level of ``g``: a cell holds no gas only where its brightest point lies more than
         :data:`GAS_NOISE` noise levels under the cells' median too (faint thin films on a reduced
         image leave the films' level within a few noise levels of the cells').
+    film_width : float, optional
+        Width of the films' dark band (px): a cell whose inscribed disc's radius is under
+        :data:`NARROW_CELL` of it is not flagged (narrower than its films' bands, it cannot show its gas).
 
     Returns
     -------
@@ -104,4 +123,40 @@ def gas_levels(
     level = (peak - film) / max(float(np.median(peak[cells])) - film, 1e-12)
     med = float(np.median(peak[cells]))
     no_gas[cells] = (level[cells] < MIN_GAS_LEVEL) & (med - peak[cells] > GAS_NOISE * noise)
+    if film_width is not None and no_gas.any():
+        no_gas[_narrow(labels, np.flatnonzero(no_gas), NARROW_CELL * film_width)] = False
     return no_gas, float(np.percentile(level[cells], 5))
+
+
+@njit(cache=True)
+def _boxes(labels, pick):  # pragma: no cover - numba
+    """Bounding box ``(r0, r1, c0, c1)`` (end exclusive) of each label ``l`` with ``pick[l]``, one pass."""
+    box = np.empty((pick.size, 4), np.int64)
+    box[:, 0] = box[:, 2] = np.iinfo(np.int64).max
+    box[:, 1] = box[:, 3] = -1
+    for r in range(labels.shape[0]):
+        for c in range(labels.shape[1]):
+            v = labels[r, c]
+            if v > 0 and v < pick.size and pick[v]:
+                box[v, 0] = min(box[v, 0], r)
+                box[v, 1] = max(box[v, 1], r + 1)
+                box[v, 2] = min(box[v, 2], c)
+                box[v, 3] = max(box[v, 3], c + 1)
+    return box
+
+
+def _narrow(labels: np.ndarray, ids: np.ndarray, radius: float) -> np.ndarray:
+    """Those of the regions ``ids`` of ``labels`` whose inscribed disc's radius (px, the distance transform's
+    maximum inside the region) is under ``radius``."""
+    pick = np.zeros(int(ids.max()) + 1, dtype=np.bool_)
+    pick[ids] = True
+    box = _boxes(labels, pick)
+    out = []
+    for i in ids.tolist():
+        r0, r1, c0, c1 = box[i]
+        if r1 < 0:  # no pixel
+            continue
+        inside = np.pad(labels[r0:r1, c0:c1] == i, 1)
+        if float(ndimage.distance_transform_edt(inside).max()) < radius:
+            out.append(i)
+    return np.array(out, dtype=np.int64)

@@ -290,7 +290,7 @@ def segment(
     med = float(np.median(area[1:][~border[1:]])) if (~border[1:]).any() else float(np.median(area[1:]))
     oversize = area > max_area_factor * med
     oversize[0] = False
-    no_gas, gas = gas_levels(g, labels, f, up, ~(border | oversize), float(np.median(sig)))
+    no_gas, gas = gas_levels(g, labels, f, up, ~(border | oversize), float(np.median(sig)), sc.film_width)
     del g
     # the frame's liquid pool, if one connected body of liquid cells makes the rest a dry foam
     whole = ~(border | oversize)

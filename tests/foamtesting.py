@@ -28,3 +28,22 @@ def bidisperse_targets(m: fm.FoamMesh, ratio: float = 10.0, seed: int = 0) -> np
     target = np.full(m.n_bubble_slots, np.nan)
     target[bub] = w * a[bub].sum() / w.sum()
     return target
+
+
+def three_sided(m: fm.FoamMesh, b: int) -> fm.FoamMesh:
+    """A copy of ``m`` in which one T1 of a film of bubble ``b`` (areas restored around it) leaves ``b``
+    three-sided, about to vanish in a T2; ``check(geometry=True)`` holds on it."""
+    from solvers.dynamics.conserve import restore_areas  # only the dynamics tests call this
+
+    nb = m.n_bubble_slots
+    for h in list(m.bubble(b).halfedges()):
+        f = int(h) >> 1
+        if m.he_bubble[h ^ 1] < nb and m.can_t1(f):
+            trial = m.copy()
+            ev = trial.t1(f, length=3e-4)
+            faces = [k for k in (*ev.lost, *ev.gained) if k < nb]
+            restore_areas(trial, faces, m.bubble_areas()[faces], within=(*ev.lost, *ev.gained))
+            if trial.bubble(b).n_sides == 3:
+                trial.check(geometry=True)
+                return trial
+    raise AssertionError("no T1 makes the bubble three-sided")

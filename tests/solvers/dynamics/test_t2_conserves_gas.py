@@ -4,6 +4,7 @@ after the T2 is its area before plus an equal share of the vanished one's, no ot
 the mesh passes ``check(geometry=True)``."""
 
 import numpy as np
+from foamtesting import three_sided
 
 import foammesh as fm
 from solvers import Params, relax
@@ -11,27 +12,12 @@ from solvers.dynamics.conserve import restore_areas
 from solvers.dynamics.evolve import Evolver
 
 
-def _make_three_sided(m, b):
-    nb = m.n_bubble_slots
-    for h in list(m.bubble(b).halfedges()):
-        f = int(h) >> 1
-        if m.he_bubble[h ^ 1] < nb and m.can_t1(f):
-            trial = m.copy()
-            ev = trial.t1(f, length=3e-4)
-            faces = [k for k in (*ev.lost, *ev.gained) if k < nb]
-            restore_areas(trial, faces, m.bubble_areas()[faces], within=(*ev.lost, *ev.gained))
-            if trial.bubble(b).n_sides == 3:
-                trial.check(geometry=True)
-                return trial
-    raise AssertionError("no T1 makes the bubble three-sided")
-
-
 def test_a_t2_hands_the_gas_and_area_to_the_neighbours():
     m = fm.voronoi_foam(30, seed=3, boundary="free", lloyd=1)
     relax(m, method="continuation")
     b = 26
     assert m.bubble(b).n_sides == 4 and not m.bubble(b).on_boundary
-    m = _make_three_sided(m, b)
+    m = three_sided(m, b)
     assert m.bubble(b).n_sides == 3
     verts = [int(m.he_origin[h]) for h in m.bubble(b).halfedges()]
     nbrs = [int(m.he_bubble[h ^ 1]) for h in m.bubble(b).halfedges()]

@@ -8,26 +8,13 @@ Called in the old place (before the same step's T1s), it saw the short film stil
 """
 
 import numpy as np
+from foamtesting import three_sided
 
 import foammesh as fm
 from foammesh.topology import t1_code
 from solvers import Params, relax
 from solvers.dynamics.conserve import restore_areas
 from solvers.dynamics.evolve import Evolver
-
-
-def _three_sided(m, b):
-    nb = m.n_bubble_slots
-    for h in list(m.bubble(b).halfedges()):
-        f = int(h) >> 1
-        if m.he_bubble[h ^ 1] < nb and m.can_t1(f):
-            trial = m.copy()
-            ev = trial.t1(f, length=3e-4)
-            faces = [k for k in (*ev.lost, *ev.gained) if k < nb]
-            restore_areas(trial, faces, m.bubble_areas()[faces], within=(*ev.lost, *ev.gained))
-            if trial.bubble(b).n_sides == 3:
-                return trial
-    raise AssertionError("no T1 makes the bubble three-sided")
 
 
 def _short_flippable(m, p):
@@ -46,7 +33,7 @@ def test_on_t2_sees_the_steps_t1s_done():
     m = fm.voronoi_foam(30, seed=3, boundary="free", lloyd=1)
     relax(m, method="continuation")
     b = 26
-    m = _three_sided(m, b)
+    m = three_sided(m, b)
     verts = [int(m.he_origin[h]) for h in m.bubble(b).halfedges()]
     nbrs = [int(m.he_bubble[h ^ 1]) for h in m.bubble(b).halfedges()]
     a0 = m.bubble_areas()

@@ -248,6 +248,14 @@ def keep_labels(markers: np.ndarray, keep: np.ndarray) -> int:
     return k
 
 
+def keep_flagged(markers: np.ndarray, keep: np.ndarray, flags: np.ndarray) -> tuple[int, np.ndarray]:
+    """:func:`keep_labels`, and the per-label ``flags`` (bool, one per label 0..n) of the labels kept,
+    renumbered as they are (0 False). Returns k and the flags, one per label 0..k."""
+    keep = keep.copy()
+    keep[0] = False
+    return keep_labels(markers, keep), np.concatenate([[False], flags[keep]])
+
+
 def _choose(
     interior: np.ndarray, d_w: float, floor: float, least_fraction: float
 ) -> tuple[np.ndarray, int, np.ndarray, np.ndarray, np.ndarray, float, float]:
@@ -349,8 +357,8 @@ def select_markers(
     n : int
         Their number.
     info : dict
-        ``floor`` (working px^2), ``n_slivers`` (0: the cells' check counts them), ``sliver_share``,
-        ``n_ridge_px`` (ridge pixels added), ``doubled`` (the films are doubled).
+        ``floor`` (working px^2), ``sliver_share``, ``n_ridge_px`` (ridge pixels added), ``doubled`` (the
+        films are doubled; the slivers are counted where their cells are dropped, ``segment``'s ``n_slivers``).
     candidate : (n + 1,) bool
         Where the films are doubled, the markers of a sliver's shape (their cells decide,
         :func:`sliver_cells`); else all False.
@@ -379,11 +387,6 @@ def select_markers(
         floor = max(floor, least)
     candidate = np.zeros(1, dtype=bool)
     if n:
-        keep[0] = False
-        if doubled:
-            candidate = np.concatenate([[False], sliver[keep]])
-        n = keep_labels(markers, keep)
-    if candidate.size != n + 1:
-        candidate = np.zeros(n + 1, dtype=bool)
-    info = {"floor": floor, "n_slivers": 0, "sliver_share": share, "n_ridge_px": n_ridge, "doubled": doubled}
+        n, candidate = keep_flagged(markers, keep, sliver if doubled else np.zeros(keep.size, dtype=bool))
+    info = {"floor": floor, "sliver_share": share, "n_ridge_px": n_ridge, "doubled": doubled}
     return markers, n, info, candidate

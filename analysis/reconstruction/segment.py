@@ -37,7 +37,7 @@ from analysis.reconstruction.markers import (
     MIN_SLIVER_SHARE,
     SLIVER_FLOODS,
     faint_cells,
-    keep_labels,
+    keep_flagged,
     select_markers,
     sliver_cells,
 )
@@ -246,9 +246,7 @@ def segment(
         half = half[::up, ::up]
         present = np.zeros(n + 1, dtype=bool)
         present[markers.ravel()] = True
-        present[0] = False
-        candidate = np.concatenate([[False], candidate[present]])
-        n = keep_labels(markers, present)
+        n, candidate = keep_flagged(markers, present, candidate)
     if f > 1:
         markers = _upsample_markers(markers, f, g_full.shape)
         half = _upsample_markers(half.astype(np.int32), f, g_full.shape) > 0
@@ -256,7 +254,7 @@ def segment(
     if roi is not None:
         markers[~mask] = OUTSIDE
     labels = np.empty_like(markers)  # the markers stay as they are, for a second flood without a copy
-    doubled = picked["doubled"]
+    doubled, n_slivers = picked["doubled"], 0
     for attempt in range(SLIVER_FLOODS):
         flood_into(levels, markers, 256, labels)
         mom, origin = image_moments(labels, n)
@@ -274,11 +272,8 @@ def segment(
         doubled = doubled or thin.sum() >= least
         if not doubled or not thin.any():
             break
-        picked["n_slivers"] += int(thin.sum())
-        keep = ~thin
-        keep[0] = False
-        candidate = np.concatenate([[False], candidate[keep]])
-        n = keep_labels(markers, keep)
+        n_slivers += int(thin.sum())
+        n, candidate = keep_flagged(markers, ~thin, candidate)
     del markers
     area, sx, sy = mom[0], mom[1] + mom[0] * origin[0], mom[2] + mom[0] * origin[1]
     # the dark pixels farther than half a film width (+1 px) from every watershed line: liquid, not film
@@ -315,7 +310,7 @@ def segment(
         "gas_level_q05": gas,
         "median_area": med,
         "off_film_distance": k,
-        "n_slivers": picked["n_slivers"],
+        "n_slivers": n_slivers,
         "sliver_share": picked["sliver_share"],
         "n_ridge_px": picked["n_ridge_px"],
         # CPU s of this process (one core): the scale estimate, the foam region, the rest

@@ -46,6 +46,7 @@ QUALITY_COLUMNS = (
     "foam_y1",
     "wall_films",
     "walls",
+    "wall_bands",
     "rejected_beyond_wall",
 )
 
@@ -75,7 +76,9 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
     walls: the long straight lines of the network (``walls``: their number,
     :func:`~analysis.reconstruction.walls.find_walls`) and the lines that are their pieces or run
     straight through their junctions (``wall_films``), through which no bubble joins the mesh's
-    cluster; the cells beyond a wall, on its far side from the foam (``rejected_beyond_wall``).
+    cluster; the thick walls' dark bands, each a region of its own that bounds the foam (``wall_bands``,
+    :func:`~analysis.reconstruction.wallbands.mark_wall_bands`); the cells beyond a wall, on its far side
+    from the foam (``rejected_beyond_wall``).
     """
     box = stats.get("pool_box") or (-1, -1, -1, -1)
     foam = stats.get("foam_box") or (-1, -1, -1, -1)
@@ -115,6 +118,7 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
         "foam_y1": int(foam[3]),
         "wall_films": int(stats.get("n_wall_films", 0)),
         "walls": int(stats.get("n_walls", 0)),
+        "wall_bands": int(stats.get("n_wall_bands", 0)),
         "rejected_beyond_wall": int(stats.get("n_beyond_wall", 0)),
     }
 

@@ -140,6 +140,7 @@ def detect_roi(
     background: float = 64.0,
     min_run: int = 1,
     wall: int = 0,
+    inner_wall: int = 0,
     corrected: np.ndarray | None = None,
     window: float | None = None,
     uniform: float = 0.86,
@@ -166,6 +167,11 @@ def detect_roi(
         Dark runs up to this width (px) are walls' edges or a container's films: the rectangle ends
         ``margin`` px outside them, so the bubbles they bound stay whole; wider runs (bands) are left
         out with ``margin`` px more. 0 (the default) treats every run as a band.
+    inner_wall : int
+        Dark runs up to this width (px) that do not reach the frame's edge (something lies beyond them)
+        are walls too: a thick wall, whose band the segmentation finds
+        (:func:`analysis.reconstruction.wallbands.mark_wall_bands`). A dark band along the frame's edge is
+        left out whatever its width, as with ``wall``.
     corrected : array, optional
         ``image`` already background-corrected at ``background`` px with films dark (what
         :func:`~analysis.reconstruction.imfilters.correct_background` gives), when the caller has it; it is
@@ -214,8 +220,8 @@ def detect_roi(
         c0, c1 = 0, cols
     good_r = ~_fill_short(prof_r < fraction * ref_r, min_run)
     good_c = ~dark_c
-    y0, y1 = _edges(good_r, r0, r1, margin, wall)
-    x0, x1 = _edges(good_c, c0, c1, margin, wall)
+    y0, y1 = _edges(good_r, r0, r1, margin, wall, inner_wall)
+    x0, x1 = _edges(good_c, c0, c1, margin, wall, inner_wall)
     return x0, y0, x1, y1
 
 
@@ -292,22 +298,23 @@ def _uniformly_dark(sub: np.ndarray, dark: np.ndarray, mid: slice, window: float
     return out
 
 
-def _edges(good: np.ndarray, a: int, b: int, margin: int, wall: int) -> tuple[int, int]:
+def _edges(good: np.ndarray, a: int, b: int, margin: int, wall: int, inner_wall: int = 0) -> tuple[int, int]:
     """The ends of the foam's run ``[a, b)`` of ``good`` rows or columns: inside a wide dark run (a band)
-    by ``margin``, outside a narrow one (at most ``wall`` px: a wall's dark edge, which bounds the bubbles
-    next to it) by ``margin``, so those bubbles stay whole."""
+    by ``margin``, outside a narrow one (at most ``wall`` px, or ``inner_wall`` px where it does not reach
+    the frame's edge: a wall's dark edge or a thick wall, which bounds the bubbles next to it) by ``margin``,
+    so those bubbles stay whole."""
     n = good.size
     lo, hi = a, b
     if a > 0:
         s = a
         while s > 0 and not good[s - 1]:
             s -= 1
-        lo = max(0, s - margin) if a - s <= wall else a + margin
+        lo = max(0, s - margin) if a - s <= (wall if s == 0 else max(wall, inner_wall)) else a + margin
     if b < n:
         e = b
         while e < n and not good[e]:
             e += 1
-        hi = min(n, e + margin) if e - b <= wall else b - margin
+        hi = min(n, e + margin) if e - b <= (wall if e == n else max(wall, inner_wall)) else b - margin
     return lo, hi
 
 

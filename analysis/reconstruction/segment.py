@@ -9,7 +9,9 @@ of interest are flagged (``border``), regions far larger than the typical
 bubble (liquid, the space around a cluster) are flagged (``oversize``), cells without
 gas (``no_gas``) and the frame's liquid pool, if it has one (``pool``,
 :func:`analysis.reconstruction.pools.liquid_pools`); none is dropped from the labels, so
-their films with the foam remain.
+their films with the foam remain. A thick wall's dark band is flooded from a marker of its own
+(:func:`analysis.reconstruction.wallbands.mark_wall_bands`, the last labels,
+``stats["n_wall_bands"]``) and flagged with the border: it bounds the foam.
 """
 
 from __future__ import annotations
@@ -49,6 +51,7 @@ from analysis.reconstruction.segmentation import LINE as LINE
 from analysis.reconstruction.segmentation import OUTSIDE, Segmentation, SegmentationError
 from analysis.reconstruction.segmentation import NoFilmNetworkError as NoFilmNetworkError
 from analysis.reconstruction.thresholds import block_reduce, interior_masks, noise_grid, tophat_threshold
+from analysis.reconstruction.wallbands import dark_mask, mark_wall_bands
 from analysis.reconstruction.watershed import flood_into
 from analysis.reconstruction.watershed import flood_watershed as flood_watershed
 
@@ -181,10 +184,13 @@ def segment(
         d = sc.bubble_diameter
         if px == 1 and isinstance(background, str) and background == "auto":
             corrected = correct_background(g_full, 2.4 * d)
-        # the strip left outside a wall's edge must hold a marker of its own
+        # the strip left outside a wall's edge must hold a marker of its own; dark runs up to a bubble diameter
+        # are walls' edges, and up to two with something beyond them thick walls (the bubbles along them stay
+        # whole: the segmentation finds the wall's band), wider ones or along the frame's edge bands
         m = max(3, int(round(0.35 * d)))
         roi = detect_roi(
             g_full, films="dark", margin=m, background=2.4 * d, min_run=max(4, int(0.15 * d)), wall=int(d),
+            inner_wall=int(2 * d),
             corrected=corrected,
         )  # fmt: skip
         if roi == (0, 0, g_full.shape[1], g_full.shape[0]):
@@ -235,6 +241,12 @@ def segment(
     floor = picked["floor"]
     if n == 0:
         raise SegmentationError(f"no bubble found (no bright region of at least {floor * px * px:g} px inside films)")
+    # thick walls: a marker of their own, so the bubbles along them end at the band's edge
+    k_w = int(np.ceil(off_film_distance(sc.film_width, px) / px))
+    n_walls, _ = mark_wall_bands(markers, dark_mask(g, half, mask_w), d_w, k_w, n)
+    if n_walls:
+        n += n_walls
+        candidate = np.concatenate([candidate, np.zeros(max(0, n + 1 - candidate.size), dtype=bool)])
     # flooding levels, films high: from the input itself at full resolution where the working image is reduced
     if f > 1:
         levels = full_levels(g_full, sc.film_width, bg * px if bg else None, mask, smooth > 0)
@@ -246,6 +258,7 @@ def segment(
         half = half[::up, ::up]
         present = np.zeros(n + 1, dtype=bool)
         present[markers.ravel()] = True
+        n_walls = int(present[n + 1 - n_walls :].sum()) if n_walls else 0  # still the last labels
         n, candidate = keep_flagged(markers, present, candidate)
     if f > 1:
         markers = _upsample_markers(markers, f, g_full.shape)
@@ -259,6 +272,7 @@ def segment(
         flood_into(levels, markers, 256, labels)
         mom, origin = image_moments(labels, n)
         border = _border(labels, mask, roi is not None, n)
+        border[n + 1 - n_walls :] = True  # a wall band bounds the foam
         if attempt == SLIVER_FLOODS - 1:
             break
         # doubled films (by the markers, or by the cells where the gaps top-hat as ridges): the slivers' and
@@ -272,6 +286,7 @@ def segment(
         doubled = doubled or thin.sum() >= least
         if not doubled or not thin.any():
             break
+        thin[n + 1 - n_walls :] = False  # (the wall bands stay the last labels)
         n_slivers += int(thin.sum())
         n, candidate = keep_flagged(markers, ~thin, candidate)
     del markers
@@ -304,7 +319,7 @@ def segment(
         "films": pol,
         "roi": tuple(int(v) for v in roi) if isinstance(roi, tuple) else None,
         "n_labels": n,
-        "n_border": int(border[1:].sum()),
+        "n_border": int(border[1:].sum()) - n_walls,
         "n_oversize": int(oversize.sum()),
         "n_no_gas": int(no_gas.sum()),
         "gas_level_q05": gas,
@@ -313,6 +328,7 @@ def segment(
         "n_slivers": n_slivers,
         "sliver_share": picked["sliver_share"],
         "n_ridge_px": picked["n_ridge_px"],
+        "n_wall_bands": n_walls,
         # CPU s of this process (one core): the scale estimate, the foam region, the rest
         "cpu_s": {"scale": t1 - t0, "region": t2 - t1, "segment": time.process_time() - t2 + t0 - t_in},
         **pools,

@@ -36,9 +36,11 @@ A rendered relaxed foam in a box of 5-8 px dark walls with another foam's cells 
 inside), upright or turned by 12 degrees: 255, 101 and 74 outside cells were in the mesh, now none, every
 bubble inside found. The right halves of the development frames (x 400-768: the wall's two edges alone,
 a bubble diameter apart) keep their 222-225 bubbles (7-27 if every other wall voted for the side).
-Not caught: walls of 12 px and more (0.4 bubble diameters) make the bubbles along them the rim of a
-liquid pool (:mod:`analysis.reconstruction.pools`), a quarter of the box's bubbles lost; a box drawn
-only as a 1.5 px film, where the cells on its two sides merge across it in places.
+Walls of 12 px and more (0.4 bubble diameters) made the bubbles along them the rim of a liquid pool
+(:mod:`analysis.reconstruction.pools`), a quarter of the box's bubbles lost, or the frame read as a wet
+foam: their dark bands are now regions of their own (:mod:`analysis.reconstruction.wallbands`), and the
+lines along the bands' edges are the walls found here. Not caught: a box drawn only as a 1.5 px film,
+where the cells on its two sides merge across it in places.
 Cost on the 2048^2 bench frame (15,000 lines, 309 seeds, 4 walls): 13.5 ms, the seeds 1.5 ms of it
 (numba; 13 ms in numpy before).
 """

@@ -1,0 +1,103 @@
+"""A thick wall is a wall, not a liquid pool's rim: the foam in a box of 12-40 px walls ends at the box.
+
+A rendered relaxed foam of 120 bubbles (34 px; the truth: the mesh it was drawn from) inside a box whose
+dark sides, 12, 20 or 40 px thick (0.35-1.2 bubble diameters), are drawn outward from the foam's
+straight outer films, with another foam's cells all round outside the box (more of them than inside);
+upright and turned by 12 degrees, films dark or (inverted) bright. Every bubble inside must be found
+where the truth has it and no cell outside the box may be in the mesh. Before the bands were marked, the
+cells along the walls ran into their dark bands (liquid off the films): with 12 px walls the frame was
+refused as a wet foam (2.0-2.6% of the cells' area liquid), with 20 and 40 px walls 35 of the 120
+bubbles were lost as a pool's rim (38-50 in the region found). The band detector itself is checked on
+masks drawn by hand: a straight band is marked, a disc, a ring of liquid round bubbles and a wavy band
+of the same width are not.
+"""
+
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import ndimage
+from scipy.spatial import cKDTree
+
+import foammesh as fm
+from analysis import reconstruct_frame
+from analysis.reconstruction.synth import pixel_foam, render_foam, to_pixels
+from analysis.reconstruction.wallbands import mark_wall_bands
+
+FOAMS = Path(__file__).resolve().parents[2] / "data" / "relaxed_foams"
+
+
+@cache
+def _foam_in_a_thick_box(out, wall, seed, turn):
+    """The frame, the true bubbles' centroids, the box (before the turn) and the turn as (centre, matrix)."""
+    d = 34.0
+    mesh, size = to_pixels(fm.io.load(FOAMS / "poly120_pinned.foam.npz"), d, 0.0)
+    mesh.xy += out
+    side = size + 2 * out
+    xy = mesh.xy[mesh.vertex_ids()]
+    x0, y0 = np.round(xy.min(axis=0)).astype(int)
+    x1, y1 = np.round(xy.max(axis=0)).astype(int)
+    outer, _ = pixel_foam(int(1.7 * (side / (0.8 * d)) ** 2), bubble_diameter=0.8 * d, margin=-20.0, seed=seed)
+    img = render_foam(outer, (side, side), noise=0.03, gradient=0.0, seed=seed)
+    inner = render_foam(mesh, (side, side), noise=0.03, gradient=0.0, seed=seed + 1)
+    img[y0 : y1 + 1, x0 : x1 + 1] = inner[y0 : y1 + 1, x0 : x1 + 1]
+    # the wall's inner face on the outer films' inner edge (their half width, 1 px, inside the box line)
+    a0, a1, b0, b1 = x0 + 1 - wall, x1 - 1 + wall, y0 + 1 - wall, y1 - 1 + wall
+    img[b0 : b1 + 1, a0 : x0 + 2] = img[b0 : b1 + 1, x1 - 1 : a1 + 1] = 0.25
+    img[b0 : y0 + 2, a0 : a1 + 1] = img[y1 - 1 : b1 + 1, a0 : a1 + 1] = 0.25
+    centre, t = np.array([side, side]) / 2.0 - 0.5, np.radians(turn)
+    r = np.array([[np.cos(t), np.sin(t)], [-np.sin(t), np.cos(t)]])
+    img = ndimage.rotate(img, turn, reshape=False, order=1, mode="nearest") if turn else img
+    truth = (mesh.bubble_centroids()[mesh.bubble_ids()] - centre) @ r.T + centre
+    return img, truth, (x0, y0, x1, y1), (centre, r)
+
+
+@pytest.mark.parametrize(
+    ("wall", "turn", "inverted", "roi"),
+    [
+        (12, 0.0, False, None),
+        (12, 12.0, True, "auto"),
+        (20, 0.0, True, None),
+        (20, 12.0, False, "auto"),
+        (40, 0.0, False, "auto"),
+        (40, 12.0, True, None),
+    ],
+)
+def test_a_foam_in_a_box_of_thick_walls_ends_at_the_box(wall, turn, inverted, roi):
+    img, truth, (x0, y0, x1, y1), (centre, r) = _foam_in_a_thick_box(102 if turn == 0 else 70, wall, 5, turn)
+    res = reconstruct_frame(1.0 - img if inverted else img.copy(), roi=roi)
+    assert res.stats["films"] == ("bright" if inverted else "dark")
+    c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]
+    d, _ = cKDTree(c).query(truth)
+    assert np.mean(d < 3.0) == 1.0  # every bubble in the box, where the truth has it (before: 85 of 120, or refused)
+    x, y = ((c - centre) @ r + centre).T  # where they were before the turn
+    assert ((x > x0) & (x < x1) & (y > y0) & (y < y1)).all()  # and nothing beyond the walls
+    assert res.stats["n_wall_bands"] >= 1
+
+
+def _marked(dark, d=30.0, off_film=3):
+    markers = np.zeros(dark.shape, np.int32)
+    m, _ = mark_wall_bands(markers, dark, d, off_film, 0)
+    return m, markers > 0
+
+
+def test_a_straight_band_is_a_wall_and_a_disc_a_ring_or_a_wavy_band_are_not():
+    yy, xx = np.mgrid[:400, :400]
+    band = (np.abs(xx - 200) <= 7) & (yy > 40) & (yy < 360)  # 15 px wide, 320 px (10.7 diameters) long
+    m, marked = _marked(band)
+    assert m == 1 and marked[200, 200] and not marked[~band].any()
+    area = int(band.sum())
+    disc = np.hypot(xx - 200, yy - 200) <= np.sqrt(area / np.pi)  # a pool holding as much liquid
+    assert _marked(disc)[0] == 0
+    # liquid round a row of bubbles (a wet row): 15 px bands round 30 px holes
+    ring = np.zeros_like(band)
+    for cx in range(50, 360, 44):
+        rho = np.hypot(xx - cx, yy - 200)
+        ring |= rho <= 22 + 7
+    for cx in range(50, 360, 44):
+        ring &= np.hypot(xx - cx, yy - 200) > 15
+    assert _marked(ring)[0] == 0
+    wavy = np.abs(xx - 200 - 40 * np.sin(yy / 20.0)) <= 7 / np.cos(np.arctan(2.0 * np.cos(yy / 20.0)))
+    wavy &= (yy > 40) & (yy < 360)
+    assert _marked(wavy)[0] == 0

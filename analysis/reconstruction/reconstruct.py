@@ -313,7 +313,12 @@ def reconstruct_frame(
     check_film_network(seg, source=str(image) if isinstance(image, (str, Path)) else None)
     t0 = time.process_time()
     net = extract_network(
-        seg.labels, seg.centroid, excluded=seg.border | seg.oversize | seg.no_gas | seg.pool, background=seg.border
+        seg.labels,
+        seg.centroid,
+        excluded=seg.border | seg.oversize | seg.no_gas | seg.pool,
+        background=seg.border,
+        dark=seg.levels,
+        film_width=float(seg.stats["film_width"]),
     )
     t1 = time.process_time()
     mesh, labels, vidx, fidx, counts = build_mesh(seg, net, boundary=boundary)

@@ -335,4 +335,4 @@ def segment(
         "median_fill": float(np.median(fill[ok])) if ok.any() else float("nan"),
     }
     centroid = np.column_stack([cx, cy])
-    return Segmentation(labels, pol, area, centroid, border, oversize, fill, liquid, stats, no_gas, pool)
+    return Segmentation(labels, pol, area, centroid, border, oversize, fill, liquid, stats, no_gas, pool, levels)

@@ -60,6 +60,9 @@ class Segmentation:
         thin film explains (Plateau borders, liquid between separated bubbles).
     stats : dict
         Thresholds and counts, for reports.
+    levels : (rows, cols) uint8, optional
+        The levels the labels were flooded on (films high, 0 at the bubbles' level), from which
+        :mod:`~analysis.reconstruction.filmcentre` reads the films' centre lines. None: not kept.
     """
 
     labels: np.ndarray
@@ -73,6 +76,7 @@ class Segmentation:
     stats: dict[str, Any] = field(default_factory=dict)
     no_gas: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
     pool: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    levels: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.no_gas.size == 0:  # no gas levels read (a segmentation made elsewhere): every region may hold gas

@@ -22,6 +22,7 @@ from numba import njit
 from scipy import ndimage
 
 from analysis.reconstruction.components import _root, _union
+from analysis.reconstruction.filmcentre import SecondImage, estimate_second_image, film_centres
 from analysis.reconstruction.junctions import split_junctions
 from analysis.reconstruction.segmentation import LINE, OUTSIDE
 from analysis.reconstruction.vertexfit import _csr, refine_vertices
@@ -74,6 +75,7 @@ class Network:
     chord_residual: np.ndarray
     bad_labels: set[int] = field(default_factory=set)
     uncertain: set[tuple[int, int]] = field(default_factory=set)
+    second_image: SecondImage | None = None
 
     @property
     def n_four_fold(self) -> int:
@@ -402,6 +404,8 @@ def extract_network(
     excluded: np.ndarray | None = None,
     max_residual: float = 1.0,
     background: np.ndarray | None = None,
+    dark: np.ndarray | None = None,
+    film_width: float = 2.0,
 ) -> Network:
     """Vertices and films of a label image (0 = one-pixel skeleton, -1 = outside, > 0 regions).
 
@@ -463,6 +467,14 @@ def extract_network(
     owner = owner[keep]
     jxy0 = jxy
     jxy = refine_vertices(jxy, ends, pix, owner)
+    second = None
+    if dark is not None and owner.size:
+        # the line pixels moved to their films' centres (a second image taken out), the vertices fitted again
+        p, q = jxy[ends[:, 0]], jxy[ends[:, 1]]
+        h0, _, _ = fit_arcs(pix, owner, p, q)
+        second = estimate_second_image(dark, pix, owner, p, q, h0, film_width)
+        pix = film_centres(dark, pix, owner, p, q, h0, film_width, second)
+        jxy = refine_vertices(jxy0, ends, pix, owner)
     # two nearby branch points whose refined positions swapped sides would make their films cross: keep them put
     flip = ((jxy[ends[:, 1]] - jxy[ends[:, 0]]) * (jxy0[ends[:, 1]] - jxy0[ends[:, 0]])).sum(axis=1) <= 0
     if flip.any():
@@ -518,7 +530,9 @@ def extract_network(
             ls = sorted(ls)[:8]
             vl[j] = _NONE
             vl[j, : len(ls)] = ls
-    return Network(jxy, vl, fold[:nv], film_pair, ends, offsets, pix, c, h, curv, arc_rms, chord_rms, bad, uncertain)
+    return Network(
+        jxy, vl, fold[:nv], film_pair, ends, offsets, pix, c, h, curv, arc_rms, chord_rms, bad, uncertain, second
+    )
 
 
 def _add_corners(

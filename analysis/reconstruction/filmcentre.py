@@ -1,0 +1,380 @@
+"""Sub-pixel film centre lines, with a second image of every film taken out.
+
+The watershed line runs on whole pixels, up to half a pixel off its film's centre line, and a frame
+whose films all show twice (the Plateau borders on the two plates of a cell seen a few px apart by a
+camera not quite normal to them: ``render_foam(second_image=...)``) puts it between the two images
+where they merge. Each line pixel is moved across its film (along the normal of the film's arc fitted
+to the line) to the darkness centroid of the film's profile there (:func:`film_centres`), with the
+second image, when the frame has one, taken out of the profile first: the light a second image
+``(dx, dy)`` px off at ``d`` times the first's depth adds to a profile is ``d g(u - delta)``
+(``delta = (dx, dy) . n`` across a film of normal ``n``, ``g`` the first image's profile), so ``g``
+solves ``g(u) + d g(u - delta) = v(u)``, one pass from the bubble on the far side of the first image
+(:func:`_deghost`). The shift and depth are the frame's (:func:`estimate_second_image`): those that
+make the films' mean profiles symmetric about their centroids. Vertices and arcs are then fitted to
+the moved pixels (:mod:`analysis.reconstruction.vertexfit`).
+
+Measured on the relaxed 120-bubble foams of ``tests/data/relaxed_foams`` (34 px per bubble, blur 0.8 px,
+noise 0.04, render seed 1), median vertex error from the line pixels -> from the moved ones: single 3 px
+films 0.35 -> 0.11 px (arc heights 0.18 -> 0.06 px); a second image 3 px off at depth 0.5 0.59 -> 0.13,
+at 0.7 (2 px films) 0.80 -> 0.17, 4 px off at 0.7 0.71 -> 0.26, 5 px off (its gaps seen as slivers)
+0.45 -> 0.29; 2 px off at 0.5 0.54 -> 0.35 (images that merge leave the shift and depth poorly
+determined: 2.5 px at 0.17). Without the second image taken out the centroids of doubled films lean
+towards it (0.80 -> 1.04 px). Cost on a 2048^2 frame of 5000 bubbles (one core): the profiles and the
+search 0.014 CPU s, the centroids 0.06 s, the second vertex fit 0.06 s (``foam bench reconstruct``'s
+network stage 0.17 -> 0.35 CPU s).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+#: Largest move (px) of a line pixel to its film's centre; a pixel whose centroid lies farther stays put.
+MAX_MOVE = 1.5
+
+#: A frame's films show a second image when taking it out leaves at most this share of the profiles'
+#: asymmetry (single films: 0.9-1.0; second images 2-5 px off at 0.5-0.7 depth: 0.04-0.4).
+MAX_ASYMMETRY = 0.45
+
+#: Shortest and longest shift (px) of a second image that is looked for.
+MIN_SHIFT, MAX_SHIFT = 2.0, 8.0
+
+#: Films whose mean profiles decide the shift (evenly spread over the frame's films): at most, at least.
+MAX_PROFILE_FILMS, MIN_PROFILE_FILMS = 150, 30
+
+
+class SecondImage(NamedTuple):
+    """The second image of a frame's films: shift ``(dx, dy)`` (px, x = column, y = row) from the first
+    image, depth ``d`` relative to it, and the share of the profiles' asymmetry left (``residual``)."""
+
+    dx: float
+    dy: float
+    depth: float
+    residual: float
+
+
+@njit(cache=True)
+def _sample(dark, x, y):  # pragma: no cover - numba
+    """Bilinear value of ``dark`` at (x = column, y = row); 0 outside."""
+    nr, nc = dark.shape
+    if x < 0.0 or y < 0.0 or x > nc - 1.0 or y > nr - 1.0:
+        return 0.0
+    c0, r0 = int(x), int(y)
+    c1, r1 = min(c0 + 1, nc - 1), min(r0 + 1, nr - 1)
+    fx, fy = x - c0, y - r0
+    a = dark[r0, c0] * (1.0 - fx) + dark[r0, c1] * fx
+    b = dark[r1, c0] * (1.0 - fx) + dark[r1, c1] * fx
+    return a * (1.0 - fy) + b * fy
+
+
+@njit(cache=True)
+def _profiles(dark, pix, owner, p, q, h, use, reach, step, margin):  # pragma: no cover - numba
+    """Per film ``use[f] >= 0`` (row ``use[f]`` of the result), the mean darkness at signed distances ``u``
+    (``-reach..reach``, ``step`` px) from its fitted arc, along the normal on the chord's right, over its pixels
+    farther than ``margin`` px from both ends; and how many pixels each mean holds."""
+    nu = int(np.round(reach / step))
+    nf = 0
+    for f in range(use.size):
+        nf = max(nf, use[f] + 1)
+    prof = np.zeros((nf, 2 * nu + 1))
+    cnt = np.zeros(nf)
+    for i in range(pix.shape[0]):
+        f = owner[i]
+        r = use[f]
+        if r < 0:
+            continue
+        x, y = pix[i, 0], pix[i, 1]
+        px, py, qx, qy = p[f, 0], p[f, 1], q[f, 0], q[f, 1]
+        if np.hypot(x - px, y - py) < margin or np.hypot(x - qx, y - qy) < margin:
+            continue
+        nx, ny, ax, ay = _arc_normal(x, y, px, py, qx, qy, h[f])
+        if nx == 0.0 and ny == 0.0:
+            continue
+        for j in range(2 * nu + 1):
+            u = (j - nu) * step
+            prof[r, j] += _sample(dark, ax + u * nx, ay + u * ny)
+        cnt[r] += 1.0
+    for f in range(nf):
+        if cnt[f] > 0:
+            prof[f] /= cnt[f]
+    return prof, cnt
+
+
+@njit(cache=True)
+def _deghost(v, delta, d, step):  # pragma: no cover - numba
+    """The solution ``g`` of ``g(u) + d g(u - delta) = v(u)`` on the grid of ``step`` px (ends held)."""
+    n = v.size
+    if abs(delta) < 1e-9:
+        return v / (1.0 + d)
+    w = v if delta > 0 else v[::-1].copy()
+    s = abs(delta) / step
+    g = np.empty(n)
+    for j in range(n):
+        t = j - s
+        if t <= 0:
+            g[j] = w[j] / (1.0 + d) if j == 0 else w[j] - d * g[0]
+            continue
+        k = int(t)
+        fr = t - k
+        if k + 1 >= j:  # the interpolation reaches g[j] itself
+            g[j] = (w[j] - d * (1.0 - fr) * g[k]) / (1.0 + d * fr) if k < j else w[j] / (1.0 + d)
+        else:
+            g[j] = w[j] - d * ((1.0 - fr) * g[k] + fr * g[k + 1])
+    return g if delta > 0 else g[::-1].copy()
+
+
+@njit(cache=True)
+def _asymmetry(prof, normal, sx, sy, d, step, hw):  # pragma: no cover - numba
+    """Sum over films of the asymmetry of the profile with the second image ``(sx, sy)`` of depth ``d`` taken
+    out (``G = V - d G(u - delta)``, ``delta`` the shift across the film): squared differences of ``G`` at equal
+    distances either side of its centroid over ``+-(hw + 2)`` px, over the sum of squares there."""
+    nf, nu = prof.shape
+    mid = nu // 2
+    tn, td = 0.0, 0.0
+    for f in range(nf):
+        delta = sx * normal[f, 0] + sy * normal[f, 1]
+        v = prof[f]
+        g = _deghost(v, delta, d, step)
+        # the darkest sample within hw of the middle, then the centroid over +-hw
+        best, jc = -1e30, mid
+        for j in range(nu):
+            if abs(j - mid) * step <= hw and g[j] > best:
+                best, jc = g[j], j
+        sw, st = 0.0, 0.0
+        base = 1e30
+        for j in range(nu):
+            if abs(j - jc) * step <= hw and g[j] < base:
+                base = g[j]
+        for j in range(nu):
+            if abs(j - jc) * step <= hw:
+                sw += g[j] - base
+                st += (g[j] - base) * (j - mid)
+        cen = mid + st / sw if sw > 0 else float(jc)
+        reach = (hw + 2.0) / step
+        num, den = 0.0, 0.0
+        k = 0.0
+        while k <= reach:
+            a, b = cen + k, cen - k
+            if a > nu - 1 or b < 0:
+                break
+            ia, ib = int(a), int(b)
+            va = g[ia] if ia >= nu - 1 else g[ia] * (1 - (a - ia)) + g[ia + 1] * (a - ia)
+            vb = g[ib] if ib >= nu - 1 else g[ib] * (1 - (b - ib)) + g[ib + 1] * (b - ib)
+            num += (va - vb) ** 2
+            den += va * va + vb * vb
+            k += 1.0
+        tn += num
+        td += den
+    return tn / td if td > 0 else 0.0
+
+
+@njit(cache=True)
+def _lean(prof, step, hw):  # pragma: no cover - numba
+    """Per film, how its profile leans: the sum of ``u (v(c + u) - v(c - u))`` over ``0 < u <= hw + 2`` px
+    about its centroid ``c`` (positive when the + side is the darker)."""
+    nf, nu = prof.shape
+    mid = nu // 2
+    out = np.zeros(nf)
+    for f in range(nf):
+        g = prof[f]
+        best, jc = -1e30, mid
+        for j in range(nu):
+            if abs(j - mid) * step <= hw and g[j] > best:
+                best, jc = g[j], j
+        base = 1e30
+        for j in range(nu):
+            if abs(j - jc) * step <= hw and g[j] < base:
+                base = g[j]
+        sw, st = 0.0, 0.0
+        for j in range(nu):
+            if abs(j - jc) * step <= hw:
+                sw += g[j] - base
+                st += (g[j] - base) * j
+        jc = int(np.round(st / sw)) if sw > 0 else jc
+        acc = 0.0
+        for k in range(1, int((hw + 2.0) / step) + 1):
+            if jc + k > nu - 1 or jc - k < 0:
+                break
+            acc += k * step * (g[jc + k] - g[jc - k])
+        out[f] = acc
+    return out
+
+
+@njit(cache=True)
+def _arc_normal(x, y, px, py, qx, qy, hh):  # pragma: no cover - numba
+    """Unit normal (on the chord's right side) of the arc through p -> q of height ``hh`` at the point of
+    it nearest (x, y), and that point; ``(0, 0, x, y)`` for a degenerate chord."""
+    dx, dy = qx - px, qy - py
+    c = np.sqrt(dx * dx + dy * dy)
+    if c < 1e-9:
+        return 0.0, 0.0, x, y
+    cnx, cny = dy / c, -dx / c
+    if abs(hh) > 1e-3:
+        a = 0.5 * c
+        rad = (a * a + hh * hh) / (2.0 * abs(hh))
+        off = hh - rad if hh > 0 else hh + rad
+        ccx, ccy = 0.5 * (px + qx) + off * cnx, 0.5 * (py + qy) + off * cny
+        ex, ey = x - ccx, y - ccy
+        r = np.hypot(ex, ey)
+        if r < 1e-9:
+            return 0.0, 0.0, x, y
+        nx, ny = ex / r, ey / r
+        if nx * cnx + ny * cny < 0:
+            nx, ny = -nx, -ny
+        return nx, ny, ccx + ex / r * rad, ccy + ey / r * rad
+    e = (x - px) * cnx + (y - py) * cny
+    return cnx, cny, x - e * cnx, y - e * cny
+
+
+@njit(cache=True)
+def _centres(dark, pix, owner, p, q, h, hw, max_move, sx, sy, depth, out):  # pragma: no cover - numba
+    """Each pixel moved along its arc's normal to the darkness centroid over ``+-hw`` px (three centroid
+    steps from the darkest sample within ``max_move``; the window's least value subtracted), the second
+    image ``(sx, sy, depth)`` taken out of the profile first; pixels whose centroid moves farther stay."""
+    step = 0.5
+    ns = int(np.ceil((max_move + hw + 1.0) / step))
+    ts = np.empty(2 * ns + 1)
+    vs = np.empty(2 * ns + 1)
+    for j in range(2 * ns + 1):
+        ts[j] = (j - ns) * step
+    for i in range(pix.shape[0]):
+        f = owner[i]
+        x, y = pix[i, 0], pix[i, 1]
+        out[i, 0], out[i, 1] = x, y
+        nx, ny, _, _ = _arc_normal(x, y, p[f, 0], p[f, 1], q[f, 0], q[f, 1], h[f])
+        if nx == 0.0 and ny == 0.0:
+            continue
+        for j in range(2 * ns + 1):
+            vs[j] = _sample(dark, x + ts[j] * nx, y + ts[j] * ny)
+        g = _deghost(vs, sx * nx + sy * ny, depth, step) if depth > 0.0 else vs
+        best, cen = -1e30, 0.0
+        for j in range(2 * ns + 1):
+            if abs(ts[j]) <= max_move and g[j] > best:
+                best, cen = g[j], ts[j]
+        ok = True
+        for _ in range(3):
+            base = 1e30
+            for j in range(2 * ns + 1):
+                if abs(ts[j] - cen) <= hw + 0.5 * step and g[j] < base:
+                    base = g[j]
+            sw, st = 0.0, 0.0
+            for j in range(2 * ns + 1):
+                if abs(ts[j] - cen) <= hw + 0.5 * step:
+                    sw += g[j] - base
+                    st += (g[j] - base) * ts[j]
+            if sw <= 0.0:
+                ok = False
+                break
+            cen = st / sw
+            if abs(cen) > max_move:
+                ok = False
+                break
+        if ok:
+            out[i, 0], out[i, 1] = x + cen * nx, y + cen * ny
+
+
+def _f64(a: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def film_centres(
+    dark: np.ndarray,
+    pix: np.ndarray,
+    owner: np.ndarray,
+    p: np.ndarray,
+    q: np.ndarray,
+    h: np.ndarray,
+    film_width: float,
+    second: SecondImage | None = None,
+) -> np.ndarray:
+    """The film pixels ``pix`` (n, 2; x, y px) moved across their films to the films' centre lines.
+
+    ``dark`` (rows, cols) is the frame's darkness (films high, e.g. the flooding levels), ``owner`` (n,)
+    the pixels' films, ``p, q`` (nf, 2) the films' ends and ``h`` (nf,) the heights of their arcs fitted to
+    the pixels (positive to the right of ``p -> q``); ``film_width`` (px) sets the centroid's window (half
+    a film width + 1 px either side); ``second`` the frame's second image (:func:`estimate_second_image`),
+    taken out of each profile. A pixel whose centroid lies more than :data:`MAX_MOVE` px off stays put.
+    """
+    out = np.empty((pix.shape[0], 2))
+    sx, sy, d = (second.dx, second.dy, second.depth) if second is not None else (0.0, 0.0, 0.0)
+    _centres(
+        np.ascontiguousarray(dark), _f64(pix), np.ascontiguousarray(owner, dtype=np.int64), _f64(p), _f64(q),
+        _f64(h), 0.5 * float(film_width) + 1.0, MAX_MOVE, float(sx), float(sy), float(d), out,
+    )  # fmt: skip
+    return out
+
+
+def estimate_second_image(
+    dark: np.ndarray,
+    pix: np.ndarray,
+    owner: np.ndarray,
+    p: np.ndarray,
+    q: np.ndarray,
+    h: np.ndarray,
+    film_width: float,
+) -> SecondImage | None:
+    """The second image of the frame's films, or None when they show once (arguments as :func:`film_centres`).
+
+    Every film's mean profile across its arc (its pixels more than the profile's reach from its ends,
+    at most :data:`MAX_PROFILE_FILMS` films) is symmetric about its centroid when the films show once;
+    a second image makes it lean towards it, by an amount that varies with the film's direction. The
+    shift (between :data:`MIN_SHIFT` and :data:`MAX_SHIFT` px, any direction) and depth (0.05-0.9) that
+    leave the least asymmetry once taken out (:func:`_asymmetry`) are searched on a grid (7.5 degrees,
+    0.5 px, depths 0.2-0.8 by 0.15), then refined three times by halving steps around the best; the
+    frame has a second image when that leaves at most :data:`MAX_ASYMMETRY` of the asymmetry.
+    """
+    step = 0.25
+    hw = 0.5 * float(film_width) + 1.0
+    reach = hw + MAX_SHIFT + 2.0
+    margin = hw + 4.0
+    chord = np.hypot(*(q - p).T)
+    long = np.flatnonzero(chord >= 2.0 * margin + 3.0)  # films with pixels away from their ends
+    if long.size < MIN_PROFILE_FILMS:
+        return None
+    if long.size > MAX_PROFILE_FILMS:
+        long = long[np.linspace(0, long.size - 1, MAX_PROFILE_FILMS).astype(np.int64)]
+    use = np.full(p.shape[0], -1, dtype=np.int64)
+    use[long] = np.arange(long.size)
+    prof, cnt = _profiles(
+        np.ascontiguousarray(dark), _f64(pix), np.ascontiguousarray(owner, dtype=np.int64), _f64(p), _f64(q),
+        _f64(h), use, reach, step, margin,
+    )  # fmt: skip
+    ok = cnt >= 3
+    if ok.sum() < MIN_PROFILE_FILMS:
+        return None
+    d_ = (q - p)[long[ok]]
+    c = np.hypot(*d_.T)
+    normal = np.column_stack([d_[:, 1] / c, -d_[:, 0] / c])
+    prof = prof[ok]
+    base = _asymmetry(prof, normal, 0.0, 0.0, 0.0, step, hw)
+    if base <= 0:
+        return None
+    # the direction the profiles lean to (least squares of each film's lean on its normal), then the shift's
+    # length and the depth along it and near it
+    lean = _lean(prof, step, hw)
+    a, *_ = np.linalg.lstsq(normal, lean, rcond=None)
+    if not np.isfinite(a).all() or not a.any():
+        return None
+    best = (base, 0.0, 0.0, 0.0)
+    for ang in np.arctan2(a[1], a[0]) + np.deg2rad(np.arange(-15.0, 15.1, 7.5)):
+        for ln in np.arange(MIN_SHIFT, MAX_SHIFT + 1e-9, 1.0):
+            for d in (0.25, 0.5, 0.75):
+                v = _asymmetry(prof, normal, ln * np.cos(ang), ln * np.sin(ang), d, step, hw)
+                if v < best[0]:
+                    best = (v, ln * np.cos(ang), ln * np.sin(ang), d)
+    for scale in (0.5, 0.25, 0.125, 0.0625):
+        _, sx, sy, d = best
+        for ddx in (-scale, 0.0, scale):
+            for ddy in (-scale, 0.0, scale):
+                for dd in (-0.2 * scale, 0.0, 0.2 * scale):
+                    x, y, dn = sx + ddx, sy + ddy, min(max(d + dd, 0.05), 0.9)
+                    if not MIN_SHIFT <= np.hypot(x, y) <= MAX_SHIFT:
+                        continue
+                    v = _asymmetry(prof, normal, x, y, dn, step, hw)
+                    if v < best[0]:
+                        best = (v, x, y, dn)
+    if best[3] <= 0.0 or best[0] > MAX_ASYMMETRY * base:
+        return None
+    return SecondImage(float(best[1]), float(best[2]), float(best[3]), float(best[0] / base))

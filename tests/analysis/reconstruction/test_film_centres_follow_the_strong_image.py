@@ -1,0 +1,74 @@
+"""Vertices and arcs follow the films' centre lines, and the first (strong) image where every film shows twice.
+
+The watershed line runs on whole pixels, and where a film's second image (a few px off, fainter) merges
+with the first it runs between the two. The line pixels are moved to the darkness centroid across their
+film, the second image taken out of the profile first (:mod:`analysis.reconstruction.filmcentre`). Truth:
+the relaxed 120-bubble foam of ``tests/data/relaxed_foams`` at 34 px per bubble, its films drawn by the
+renderer, the second image ``second_image`` px from the first (the truth is the first). Before, the
+doubled frame below gave a median vertex error of 0.77 px and the single-film frame 0.31 px (the two
+tests fail there); scores from ``conftest.score``.
+"""
+
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+import foammesh as fm
+from analysis.reconstruction.filmcentre import _deghost
+from analysis.reconstruction.reconstruct import reconstruct_frame
+from analysis.reconstruction.synth import render_foam, to_pixels
+
+DATA = Path(__file__).resolve().parents[2] / "data" / "relaxed_foams"
+SHIFT = 3.0 * np.array([np.cos(np.deg2rad(20.0)), np.sin(np.deg2rad(20.0))])  # px, of the second image
+
+
+@cache
+def _case(width, second):
+    mesh, size = to_pixels(fm.io.load(DATA / "poly120_pinned.foam.npz"), 34.0, 10.0)
+    kw = {"second_image": tuple(SHIFT), "second_depth": 0.7} if second else {}
+    img = render_foam(mesh, (size, size), film_width=width, blur=0.8, noise=0.04, gradient=0.35, seed=2, **kw)
+    return mesh, reconstruct_frame(img)
+
+
+def _along(mesh, res):
+    """Median component (px) along the shift of each reconstructed vertex's offset from the nearest true one."""
+    tv = mesh.xy[mesh.vertex_ids()][mesh.vertex_degrees()[mesh.vertex_ids()] == 3]
+    rv = res.mesh.xy[res.mesh.vertex_ids()]
+    _, j = cKDTree(tv).query(rv)
+    return float(np.median((rv - tv[j]) @ (SHIFT / np.hypot(*SHIFT))))
+
+
+def test_the_second_image_is_found_and_vertices_follow_the_first(synthetic_scores):
+    mesh, res = _case(2.0, True)
+    si = res.network.second_image
+    assert si is not None
+    assert np.hypot(si.dx - SHIFT[0], si.dy - SHIFT[1]) < 0.5  # the shift, sign included
+    s = synthetic_scores(mesh, res)
+    assert s.found >= 0.99 * mesh.n_bubbles
+    assert np.median(s.vertex_error) <= 0.3
+    assert abs(_along(mesh, res)) <= 0.15  # not pulled towards the second image
+    assert s.matched >= 0.95 and np.median(s.height_error) <= 0.2
+
+
+def test_single_films_read_to_a_fraction_of_a_pixel(synthetic_scores):
+    mesh, res = _case(3.0, False)
+    assert res.network.second_image is None
+    s = synthetic_scores(mesh, res)
+    assert s.found >= 0.99 * mesh.n_bubbles
+    assert np.median(s.vertex_error) <= 0.2
+    assert s.matched >= 0.95 and np.median(s.height_error) <= 0.1
+
+
+@pytest.mark.parametrize("delta", [2.3, -1.1, 0.1])
+def test_deghost_solves_the_two_image_profile(delta):
+    # a Gaussian film profile g and its image delta px off at depth d: v = g + d g(u - delta) exactly on the
+    # grid (delta a multiple of the step after rounding it), so g comes back to rounding error
+    step, d = 0.25, 0.6
+    delta = round(delta / step) * step
+    u = np.arange(-40, 41) * step
+    g = np.exp(-0.5 * (u / 1.2) ** 2)
+    v = g + d * np.exp(-0.5 * ((u - delta) / 1.2) ** 2)
+    np.testing.assert_allclose(_deghost(v, delta, d, step), g, atol=1e-6)

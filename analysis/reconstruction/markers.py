@@ -4,7 +4,9 @@
 (:func:`analysis.reconstruction.thresholds.interior_masks`) are cut into 4-connected pieces; a
 piece gets no bubble when it is a speck (under the area floor). Where the films are single, the
 bright ridges that the film-scale top-hat takes for film (the narrow gap a small bubble squeezed
-between larger ones leaves between its films) are added to the interiors first. Where they are
+between larger ones leaves between its films) are added to the interiors first. Whether they are
+doubled is read from the pieces of a sliver's shape that do not lie between two films of the same
+depth (:mod:`analysis.reconstruction.pairing`: a squeezed small bubble does). Where they are
 doubled, the pieces of a sliver's shape (the gaps between a film and its second image, but also the
 interiors of squeezed small bubbles that the second image cuts to that shape) are flooded like the
 others; after the flood, :func:`sliver_cells` and :func:`faint_cells` find the cells that lie between
@@ -16,8 +18,10 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from scipy.spatial import cKDTree
 
 from analysis.reconstruction.components import label_moments
+from analysis.reconstruction.pairing import two_film_slivers
 
 #: A marker under 0.35 of the median marker size, more elongated than :data:`MAX_ELONGATION` (ratio of its
 #: principal standard deviations) and thinner than :data:`SLIVER_WIDTH` bubble diameters (its smaller
@@ -36,7 +40,18 @@ SLIVER_WIDTH = 0.045
 #: lower, wetter rows), at x0.5 0.065, x0.6 0.090, x2 0.098, x4 0.20; photographs rendered from relaxed
 #: foams (single films) 0 (polydisperse) and 0-0.017 (bidisperse 1:10: squeezed small bubbles, which are
 #: bubbles). The limit is about the geometric mean of 0.017 and 0.037: a margin of 1.5 each way only.
+#: Bidisperse foams of other seeds make up to 0.167 (6 px films) of such markers between two films: those
+#: are not counted (:data:`GAP_REACH`); without them 0-0.034, the development frames 0.154-0.171.
 MIN_SLIVER_SHARE = 0.025
+
+#: A sliver-shaped marker between two films of the same depth (a squeezed small bubble,
+#: :func:`analysis.reconstruction.pairing.two_film_slivers`) counts for no doubled films, and stays a bubble's
+#: marker unless at least :data:`MIN_GAPS_NEAR` of the other sliver-shaped markers (gaps) lie within
+#: :data:`GAP_REACH` bubble diameters: where films are doubled, some gaps' second image is about as dark as the
+#: film. Measured on the two-film slivers: the development frames' (42 on three frames) have 2-18 gaps that
+#: near, those of single-film 1:10 bidisperse renders (166 on 30 frames) 0-2 (5 have 2).
+GAP_REACH = 3.0
+MIN_GAPS_NEAR = 2
 
 #: Largest area floor of a marker (px^2 of the working image; of the input image where it is interpolated
 #: to twice the size): a disc of 4 px. Bubbles ten times smaller than the median keep their marker: in a
@@ -257,11 +272,12 @@ def keep_flagged(markers: np.ndarray, keep: np.ndarray, flags: np.ndarray) -> tu
 
 
 def _choose(
-    interior: np.ndarray, d_w: float, floor: float, least_fraction: float
+    interior: np.ndarray, d_w: float, floor: float, least_fraction: float, image: np.ndarray | None, w_w: float
 ) -> tuple[np.ndarray, int, np.ndarray, np.ndarray, np.ndarray, float, float]:
-    """Label ``interior``; its pieces' sizes, the kept ones (over the floor), the slivers among them, the
-    specks' floor from ``least_fraction`` and the slivers' share."""
-    markers, n, mom, _ = label_moments(interior)  # 4-connected, numbered as scipy.ndimage.label does
+    """Label ``interior``; its pieces' sizes, the kept ones (over the floor), the slivers among them (not
+    those between two films, where ``image`` is given), the specks' floor from ``least_fraction`` and the
+    slivers' share."""
+    markers, n, mom, origin = label_moments(interior)  # 4-connected, numbered as scipy.ndimage.label does
     if n == 0:
         return markers, 0, np.zeros(1), np.zeros(1, bool), np.zeros(1, bool), floor, 0.0
     sizes, e, w = shape_moments(mom)
@@ -271,7 +287,19 @@ def _choose(
     small = sizes < 0.35 * float(np.median(big)) if big.size else np.zeros(n + 1, dtype=bool)
     sliver = small & keep & (e > MAX_ELONGATION) & (w < SLIVER_WIDTH * d_w)
     sliver[0] = keep[0] = False
-    return markers, n, sizes, keep, sliver, least, int(sliver.sum()) / max(1, int(keep[1:].sum()))
+    share = int(sliver.sum()) / max(1, int(keep[1:].sum()))
+    if image is not None and sliver.any():
+        # squeezed small bubbles (two films) count for no doubled films, and are no slivers away from the gaps
+        ids = np.flatnonzero(sliver)
+        two = two_film_slivers(image, markers, ids, (mom, origin), d_w, w_w)
+        cnt = np.maximum(mom[0, ids], 1.0)
+        xy = np.column_stack([mom[1, ids] / cnt + origin[0, ids], mom[2, ids] / cnt + origin[1, ids]])
+        near = np.zeros(ids.size, dtype=np.int64)
+        if two.any() and not two.all():
+            near[two] = cKDTree(xy[~two]).query_ball_point(xy[two], GAP_REACH * d_w, return_length=True)
+        share = int((~two).sum()) / max(1, int(keep[1:].sum()))
+        sliver[ids[two & (near < MIN_GAPS_NEAR)]] = False
+    return markers, n, sizes, keep, sliver, least, share
 
 
 def sliver_cells(
@@ -328,6 +356,8 @@ def select_markers(
     *,
     auto_floor: bool = True,
     min_area_fraction: float = 0.01,
+    image: np.ndarray | None = None,
+    film_width: float = 1.0,
 ) -> tuple[np.ndarray, int, dict[str, float], np.ndarray]:
     """Markers of the bubbles (labels 1..n, 0 elsewhere) from the interior pixels of a working image.
 
@@ -349,6 +379,13 @@ def select_markers(
         (on a reduced image at most :data:`MAX_AREA_FLOOR` input px^2 too).
     min_area_fraction : float
         Pieces under this share of the median piece over the floor are specks too.
+    image : (rows, cols) float, optional
+        The working image (films dark): where given, the sliver-shaped markers that lie between two films
+        of the same depth with gas between them (squeezed small bubbles,
+        :func:`analysis.reconstruction.pairing.two_film_slivers`) count for no doubled films, and are no
+        slivers unless other slivers lie near (:data:`GAP_REACH`).
+    film_width : float
+        Film width (working px), for ``image``.
 
     Returns
     -------
@@ -363,14 +400,14 @@ def select_markers(
         Where the films are doubled, the markers of a sliver's shape (their cells decide,
         :func:`sliver_cells`); else all False.
     """
-    markers, n, sizes, keep, sliver, least, share = _choose(interior, d_w, floor, min_area_fraction)
+    markers, n, sizes, keep, sliver, least, share = _choose(interior, d_w, floor, min_area_fraction, image, film_width)
     n_ridge = 0
     doubled = bool(n and share >= MIN_SLIVER_SHARE)
     if doubled:  # doubled films: the slivers' markers are candidates, for their cells to decide (sliver_cells)
         floor = max(floor, least)
     elif n:  # single films: these are squeezed small bubbles
         if ridge is not None and ridge.any():
-            with_ridges = _choose(interior | ridge, d_w, floor, min_area_fraction)
+            with_ridges = _choose(interior | ridge, d_w, floor, min_area_fraction, image, film_width)
             # the gaps between two images of one film are bright ridges too: where they make slivers, the
             # films are doubled after all (their gaps all top-hat) and the ridges get no markers
             if with_ridges[-1] < MIN_SLIVER_SHARE:

@@ -34,7 +34,8 @@ CASES = {
     "poly-w2-s5": ("poly120_pinned", 2.0, 5.0, 0.0, 0.5),
     "bi-w2-s5": ("bidisperse120_free", 2.0, 5.0, 60.0, 0.5),
     # the second image cuts squeezed small bubbles' interiors to a sliver's shape (elongation 2.5-4.4,
-    # 0.9-1.1 px wide): 112/120 found when such markers were dropped
+    # 0.9-1.1 px wide): 112/120 found when such markers were dropped, 118 while the squeezed small bubbles
+    # between two films counted as slivers (the frame read as doubled; pairing.two_film_slivers)
     "bi-w2-s4": ("bidisperse120_free", 2.0, 4.0, 60.0, 0.5),
     # fragments at the vertices (18-46 px^2, not elongated) over 0.05 of a median cell that the slivers and
     # small bubbles make 144 px^2: 132 mesh bubbles for 120 when only the median's fraction found them
@@ -45,12 +46,7 @@ CASES = {
 NO_GAP_MARKERS = {"bi-w2-s4"}
 
 #: Cases that do not meet the targets yet, with the measured figures.
-XFAIL = {
-    "bi-w2-s4": "measured: 118/120 found once, 119 mesh bubbles (112, 116 when sliver-shaped markers were dropped "
-    "before the flood): one squeezed small bubble's cell stays a sliver's shape (elongation 3.05, 0.045 bubble "
-    "diameters wide) and is dropped, as the development frames' gaps whose second image is about as dark as the "
-    "film (their faintest boundary 0.92-1.0 of the films, the small bubble's 1.07) must be",
-}
+XFAIL: dict[str, str] = {}
 
 
 def _shift(length, degrees):

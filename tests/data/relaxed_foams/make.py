@@ -10,6 +10,7 @@ FOAMS = {
     "poly120_pinned": {"areas": 0.3, "boundary": "pinned", "seed": 1},
     "bidisperse120_free": {"areas": "bidisperse", "boundary": "free", "seed": 1},
     "bidisperse120_free_seed3": {"areas": "bidisperse", "boundary": "free", "seed": 3},
+    "bidisperse120_free_seed4": {"areas": "bidisperse", "boundary": "free", "seed": 4},
 }
 
 if __name__ == "__main__":

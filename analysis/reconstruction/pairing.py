@@ -1,0 +1,165 @@
+"""Whether a sliver-shaped marker lies between two films or between a film and its second image.
+
+A marker of a sliver's shape (:mod:`analysis.reconstruction.markers`) is either the gap between a
+film and the fainter second image that the other glass plate gives of it, or the interior of a small
+bubble squeezed between two larger ones. Their shapes overlap; the lines that bound them do not. Across
+the sliver, the image (films dark) falls to one line on each side: a squeezed small bubble's two lines
+are two real films of the same depth, with the bubble's gas level between them; a gap lies between a
+film and a second image of about half its depth (the renders' second image at half the depth, and
+most of the development frames' gaps), or between two lines so close that the gap between them stays
+darker than the gas (the blurred rest). :func:`two_film_slivers` measures both along the sliver.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: A sliver lies between two films (a squeezed small bubble) when the shallower of its two bounding lines
+#: is at least this share of the deeper one's depth (below the local gas level) ...
+MIN_DEPTH_RATIO = 0.9
+
+#: ... and the brightest point of its interior rises at least this share of the way from the deeper bounding
+#: line to the gas level. Measured on the sliver-shaped markers (medians along each sliver): of the squeezed
+#: small bubbles of single-film 1:10 bidisperse renders (6 unseen seeds x films of 1-6 px, 178 slivers)
+#: depth ratio 0.88-1.0 (5% under 0.94), interior 0.53-0.99 (5% under 0.69), 170 of 178 over both limits;
+#: the gaps of doubled renders (second image at half the depth, 43) ratio 0.46-0.66, interior 0.54-0.70; the
+#: development frames' slivers (342 on three frames) ratio median 0.83, interior median 0.65: 20-25 of the
+#: 113-116 of a frame pass both, which leaves them doubled (sliver share 0.18 -> 0.16).
+MIN_INTERIOR = 0.7
+
+#: Half the length (along the sliver, in its larger principal standard deviations) over which profiles
+#: across it are read.
+SPAN = 1.2
+
+
+@njit(cache=True)
+def _bilinear(g: np.ndarray, r: float, c: float) -> float:  # pragma: no cover - numba
+    """The image ``g`` at (row ``r``, column ``c``), bilinear, clamped to the image."""
+    rows, cols = g.shape
+    r = min(max(r, 0.0), rows - 1.0)
+    c = min(max(c, 0.0), cols - 1.0)
+    r0, c0 = min(int(r), rows - 2), min(int(c), cols - 2)
+    fr, fc = r - r0, c - c0
+    top = (1 - fc) * g[r0, c0] + fc * g[r0, c0 + 1]
+    return (1 - fr) * top + fr * ((1 - fc) * g[r0 + 1, c0] + fc * g[r0 + 1, c0 + 1])
+
+
+@njit(cache=True)
+def _profiles(g, markers, ids, axes, reach, window):  # pragma: no cover - numba
+    """Depth ratio and interior rise (see :func:`two_film_slivers`) of each marker ``ids[k]``; NaN where no
+    line across it could be read. ``axes[k]``: centroid row, col, unit normal (dr, dc), larger std (px)."""
+    rows, cols = markers.shape
+    out = np.full((ids.size, 2), np.nan)
+    half = 16.0 + reach
+    ns = int(2 * half / 0.5) + 1
+    vals = np.empty(ns)
+    inm = np.zeros(ns, dtype=np.bool_)
+    for k in range(ids.size):
+        lab = ids[k]
+        cr, cc, nr, nc, big = axes[k, 0], axes[k, 1], axes[k, 2], axes[k, 3], axes[k, 4]
+        # the local gas level: the upper decile of the image within a bubble diameter
+        r0, r1 = max(0, int(cr) - window), min(rows, int(cr) + window + 1)
+        c0, c1 = max(0, int(cc) - window), min(cols, int(cc) + window + 1)
+        gas = np.percentile(g[r0:r1:2, c0:c1:2].copy().ravel(), 90.0)
+        nl = int(2 * SPAN * big) + 1
+        left = np.empty(nl)
+        right = np.empty(nl)
+        top = np.empty(nl)
+        m = 0
+        for j in range(nl):
+            u = -SPAN * big + j
+            pr, pc = cr - nc * u, cc + nr * u  # along the sliver: the normal turned by 90 degrees
+            for i in range(ns):
+                s = -half + 0.5 * i
+                rr, ci = pr + s * nr, pc + s * nc
+                ir, ic = int(np.floor(rr + 0.5)), int(np.floor(ci + 0.5))
+                inm[i] = 0 <= ir < rows and 0 <= ic < cols and markers[ir, ic] == lab
+                vals[i] = _bilinear(g, rr, ci)
+            mid = ns // 2
+            if not inm[mid]:
+                continue
+            a, b = mid, mid
+            while a > 0 and inm[a - 1]:
+                a -= 1
+            while b < ns - 1 and inm[b + 1]:
+                b += 1
+            steps = int(2 * reach)
+            lo_l = vals[max(0, a - steps) : a + 1].min()
+            lo_r = vals[b : min(ns, b + steps + 1)].min()
+            left[m], right[m], top[m] = lo_l, lo_r, vals[a : b + 1].max()
+            m += 1
+        if m == 0:
+            continue
+        pl, pr_, pt = np.median(left[:m]), np.median(right[:m]), np.median(top[:m])
+        dl, dr = gas - pl, gas - pr_
+        deep = max(dl, dr)
+        if deep <= 0:
+            continue
+        out[k, 0] = min(dl, dr) / deep
+        out[k, 1] = (pt - min(pl, pr_)) / deep
+    return out
+
+
+def two_film_slivers(
+    image: np.ndarray,
+    markers: np.ndarray,
+    ids: np.ndarray,
+    moments: tuple[np.ndarray, np.ndarray],
+    d: float,
+    film_width: float,
+) -> np.ndarray:
+    """Which sliver-shaped markers lie between two films of the same depth, with gas between them.
+
+    Across the sliver, through points along its length (:data:`SPAN`), the lowest level within
+    ``film_width + 4`` px of the marker on either side is a bounding line; the medians along the
+    sliver give each line's depth below the local gas level (the upper decile within a bubble diameter)
+    and the interior's brightest level. Two films: the shallower line at least :data:`MIN_DEPTH_RATIO`
+    of the deeper one and the interior at least :data:`MIN_INTERIOR` of the way up to the gas.
+
+    Parameters
+    ----------
+    image : (rows, cols) float
+        The working image the markers were found on (films dark, background corrected).
+    markers : (rows, cols) int32
+        Labelled interiors.
+    ids : (k,) int
+        The labels to judge.
+    moments : (6, n + 1) float and (2, n + 1) float
+        Pixel count and sums of x, y, x^2, y^2, x y of each label about its origin (x, y), as
+        :func:`analysis.reconstruction.components.label_moments` gives them.
+    d, film_width : float
+        Bubble diameter and film width (px of ``image``).
+
+    Returns
+    -------
+    (k,) bool
+        True where the marker lies between two films (a squeezed small bubble).
+    """
+    ids = np.asarray(ids, dtype=np.int64)
+    if ids.size == 0:
+        return np.zeros(0, dtype=bool)
+    g = np.ascontiguousarray(image, dtype=np.float32)
+    prof = _profiles(g, markers, ids, _axes(ids, moments), float(film_width) + 4.0, max(2, int(round(d))))
+    with np.errstate(invalid="ignore"):
+        return (prof[:, 0] >= MIN_DEPTH_RATIO) & (prof[:, 1] >= MIN_INTERIOR)
+
+
+def _axes(ids: np.ndarray, moments: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """Centroid (row, col), unit normal (dr, dc; across the smaller principal axis) and larger principal standard
+    deviation of each label ``ids``, from their moments about their origins, one row each."""
+    mom, origin = moments
+    cnt = np.maximum(mom[0, ids], 1.0)
+    mc, mr = mom[1, ids] / cnt, mom[2, ids] / cnt
+    vcc = mom[3, ids] / cnt - mc**2 + 1.0 / 12
+    vrr = mom[4, ids] / cnt - mr**2 + 1.0 / 12
+    vrc = mom[5, ids] / cnt - mr * mc
+    tr, det = vrr + vcc, vrr * vcc - vrc**2
+    big = np.sqrt(np.maximum(tr / 2 + np.sqrt(np.maximum(tr * tr / 4 - det, 0.0)), 1e-12))
+    # the normal: the eigenvector of the smaller eigenvalue of [[vrr, vrc], [vrc, vcc]]
+    lam = tr / 2 - np.sqrt(np.maximum(tr * tr / 4 - det, 0.0))
+    nr, nc = vrc, lam - vrr
+    flat = np.hypot(nr, nc) < 1e-9
+    nr, nc = np.where(flat, np.where(vrr <= vcc, 1.0, 0.0), nr), np.where(flat, np.where(vrr <= vcc, 0.0, 1.0), nc)
+    norm = np.hypot(nr, nc)
+    return np.column_stack([mr + origin[1, ids], mc + origin[0, ids], nr / norm, nc / norm, big])

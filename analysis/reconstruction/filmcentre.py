@@ -15,13 +15,15 @@ the moved pixels (:mod:`analysis.reconstruction.vertexfit`).
 
 Measured on the relaxed 120-bubble foams of ``tests/data/relaxed_foams`` (34 px per bubble, blur 0.8 px,
 noise 0.04, render seed 1), median vertex error from the line pixels -> from the moved ones: single 3 px
-films 0.35 -> 0.11 px (arc heights 0.18 -> 0.06 px); a second image 3 px off at depth 0.5 0.59 -> 0.13,
-at 0.7 (2 px films) 0.80 -> 0.17, 4 px off at 0.7 0.71 -> 0.26, 5 px off (its gaps seen as slivers)
-0.45 -> 0.29; 2 px off at 0.5 0.54 -> 0.35 (images that merge leave the shift and depth poorly
-determined: 2.5 px at 0.17). Without the second image taken out the centroids of doubled films lean
-towards it (0.80 -> 1.04 px). Cost on a 2048^2 frame of 5000 bubbles (one core): the profiles and the
-search 0.014 CPU s, the centroids 0.06 s, the second vertex fit 0.06 s (``foam bench reconstruct``'s
-network stage 0.17 -> 0.35 CPU s).
+films 0.35 -> 0.11 px (arc heights 0.18 -> 0.06 px); a second image 3 px off at depth 0.5 0.59 -> 0.17,
+at 0.7 (2 px films) 0.80 -> 0.17, 2 px off at 0.5 (merged) 0.54 -> 0.19, 4 px off at 0.7 0.71 -> 0.26,
+5 px off (its gaps seen as slivers) 0.45 -> 0.28. On three other relaxed foams (seeds 2, 4, 5, render
+seeds 3-5): single 1-4 px films 0.31-0.41 -> 0.13-0.19 px; second images 2-4 px off at 0.5-0.7
+0.50-0.91 -> 0.19-0.34 px, but for three of the 15 frames, whose shift and depth came out wrong or were not
+found (2 px off: 0.61 -> 0.48, 0.57 -> 0.58; 3 px at 0.7: 0.91 -> 0.49). Without the second image taken
+out, the centroids of doubled films lean towards it (0.80 -> 1.04 px). Cost on a 2048^2 frame of 5000
+bubbles (one core): the profiles and the search 0.014 CPU s, the centroids 0.06 s, the second vertex fit
+0.06 s (``foam bench reconstruct``'s network stage 0.17 -> 0.35 CPU s).
 """
 
 from __future__ import annotations
@@ -40,6 +42,10 @@ MAX_ASYMMETRY = 0.45
 
 #: Shortest and longest shift (px) of a second image that is looked for.
 MIN_SHIFT, MAX_SHIFT = 2.0, 8.0
+
+#: How far (px) past half a film width + 1 px the profiles' symmetry is measured: when the frame's second
+#: image is looked for (as far as the film's own blur), and when its shift and depth are refined.
+WIDE = 6.0
 
 #: Films whose mean profiles decide the shift (evenly spread over the frame's films): at most, at least.
 MAX_PROFILE_FILMS, MIN_PROFILE_FILMS = 150, 30
@@ -126,10 +132,10 @@ def _deghost(v, delta, d, step):  # pragma: no cover - numba
 
 
 @njit(cache=True)
-def _asymmetry(prof, normal, sx, sy, d, step, hw):  # pragma: no cover - numba
+def _asymmetry(prof, normal, sx, sy, d, step, hw, wide=2.0):  # pragma: no cover - numba
     """Sum over films of the asymmetry of the profile with the second image ``(sx, sy)`` of depth ``d`` taken
     out (``G = V - d G(u - delta)``, ``delta`` the shift across the film): squared differences of ``G`` at equal
-    distances either side of its centroid over ``+-(hw + 2)`` px, over the sum of squares there."""
+    distances either side of its centroid over ``+-(hw + wide)`` px, over the sum of squares there."""
     nf, nu = prof.shape
     mid = nu // 2
     tn, td = 0.0, 0.0
@@ -152,7 +158,7 @@ def _asymmetry(prof, normal, sx, sy, d, step, hw):  # pragma: no cover - numba
                 sw += g[j] - base
                 st += (g[j] - base) * (j - mid)
         cen = mid + st / sw if sw > 0 else float(jc)
-        reach = (hw + 2.0) / step
+        reach = (hw + wide) / step
         num, den = 0.0, 0.0
         k = 0.0
         while k <= reach:
@@ -364,6 +370,26 @@ def estimate_second_image(
                 v = _asymmetry(prof, normal, ln * np.cos(ang), ln * np.sin(ang), d, step, hw)
                 if v < best[0]:
                     best = (v, ln * np.cos(ang), ln * np.sin(ang), d)
+    best = _refine(best, prof, normal, step, hw, 2.0)
+    if best[3] <= 0.0 or best[0] > MAX_ASYMMETRY * base:
+        return None
+    # the shift and depth again, about the first, with the window reaching over the second image: a window
+    # only as wide as the film trades a longer shift for a fainter image where the two images merge
+    _, sx0, sy0, d0 = best
+    ang0, ln0 = np.arctan2(sy0, sx0), np.hypot(sx0, sy0)
+    wide = (np.inf, 0.0, 0.0, 0.0)
+    for ang in ang0 + np.deg2rad(np.arange(-15.0, 15.1, 7.5)):
+        for ln in np.arange(max(MIN_SHIFT, ln0 - 1.5), min(MAX_SHIFT, ln0 + 1.5) + 1e-9, 0.5):
+            for d in np.arange(0.2, 0.81, 0.1):
+                v = _asymmetry(prof, normal, ln * np.cos(ang), ln * np.sin(ang), d, step, hw, WIDE)
+                if v < wide[0]:
+                    wide = (v, ln * np.cos(ang), ln * np.sin(ang), d)
+    wide = _refine(wide, prof, normal, step, hw, WIDE)
+    return SecondImage(float(wide[1]), float(wide[2]), float(wide[3]), float(best[0] / base))
+
+
+def _refine(best, prof, normal, step, hw, wide):
+    """``best`` (cost, dx, dy, depth) refined by halving steps of the shift and depth around it."""
     for scale in (0.5, 0.25, 0.125, 0.0625):
         _, sx, sy, d = best
         for ddx in (-scale, 0.0, scale):
@@ -372,9 +398,7 @@ def estimate_second_image(
                     x, y, dn = sx + ddx, sy + ddy, min(max(d + dd, 0.05), 0.9)
                     if not MIN_SHIFT <= np.hypot(x, y) <= MAX_SHIFT:
                         continue
-                    v = _asymmetry(prof, normal, x, y, dn, step, hw)
+                    v = _asymmetry(prof, normal, x, y, dn, step, hw, wide)
                     if v < best[0]:
                         best = (v, x, y, dn)
-    if best[3] <= 0.0 or best[0] > MAX_ASYMMETRY * base:
-        return None
-    return SecondImage(float(best[1]), float(best[2]), float(best[3]), float(best[0] / base))
+    return best

@@ -5,8 +5,8 @@ with the first it runs between the two. The line pixels are moved to the darknes
 film, the second image taken out of the profile first (:mod:`analysis.reconstruction.filmcentre`). Truth:
 the relaxed 120-bubble foam of ``tests/data/relaxed_foams`` at 34 px per bubble, its films drawn by the
 renderer, the second image ``second_image`` px from the first (the truth is the first). Before, the
-doubled frame below gave a median vertex error of 0.77 px and the single-film frame 0.31 px (the two
-tests fail there); scores from ``conftest.score``.
+doubled frames below gave a median vertex error of 0.77 and 0.56 px and the single-film frame 0.31 px
+(the tests fail there); scores from ``conftest.score``.
 """
 
 from functools import cache
@@ -22,39 +22,49 @@ from analysis.reconstruction.reconstruct import reconstruct_frame
 from analysis.reconstruction.synth import render_foam, to_pixels
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "relaxed_foams"
-SHIFT = 3.0 * np.array([np.cos(np.deg2rad(20.0)), np.sin(np.deg2rad(20.0))])  # px, of the second image
+#: name: (foam, film width px, shift length px, shift direction degrees, depth of the second image)
+DOUBLED = {
+    "poly-w2-s3": ("poly120_pinned", 2.0, 3.0, 20.0, 0.7),
+    "bi-w2-s2": ("bidisperse120_free", 2.0, 2.0, 60.0, 0.5),  # the two images merge into one band
+}
+
+
+def _shift(length, degrees):
+    return length * np.array([np.cos(np.deg2rad(degrees)), np.sin(np.deg2rad(degrees))])
 
 
 @cache
-def _case(width, second):
-    mesh, size = to_pixels(fm.io.load(DATA / "poly120_pinned.foam.npz"), 34.0, 10.0)
-    kw = {"second_image": tuple(SHIFT), "second_depth": 0.7} if second else {}
+def _case(name, width, length=0.0, degrees=0.0, depth=0.0):
+    mesh, size = to_pixels(fm.io.load(DATA / f"{name}.foam.npz"), 34.0, 10.0)
+    kw = {"second_image": tuple(_shift(length, degrees)), "second_depth": depth} if length else {}
     img = render_foam(mesh, (size, size), film_width=width, blur=0.8, noise=0.04, gradient=0.35, seed=2, **kw)
     return mesh, reconstruct_frame(img)
 
 
-def _along(mesh, res):
+def _along(mesh, res, shift):
     """Median component (px) along the shift of each reconstructed vertex's offset from the nearest true one."""
     tv = mesh.xy[mesh.vertex_ids()][mesh.vertex_degrees()[mesh.vertex_ids()] == 3]
     rv = res.mesh.xy[res.mesh.vertex_ids()]
     _, j = cKDTree(tv).query(rv)
-    return float(np.median((rv - tv[j]) @ (SHIFT / np.hypot(*SHIFT))))
+    return float(np.median((rv - tv[j]) @ (shift / np.hypot(*shift))))
 
 
-def test_the_second_image_is_found_and_vertices_follow_the_first(synthetic_scores):
-    mesh, res = _case(2.0, True)
+@pytest.mark.parametrize("key", DOUBLED)
+def test_the_second_image_is_found_and_vertices_follow_the_first(key, synthetic_scores):
+    mesh, res = _case(*DOUBLED[key])
+    shift = _shift(*DOUBLED[key][2:4])
     si = res.network.second_image
     assert si is not None
-    assert np.hypot(si.dx - SHIFT[0], si.dy - SHIFT[1]) < 0.5  # the shift, sign included
+    assert np.hypot(si.dx - shift[0], si.dy - shift[1]) < 0.5  # the shift, sign included
     s = synthetic_scores(mesh, res)
     assert s.found >= 0.99 * mesh.n_bubbles
     assert np.median(s.vertex_error) <= 0.3
-    assert abs(_along(mesh, res)) <= 0.15  # not pulled towards the second image
+    assert abs(_along(mesh, res, shift)) <= 0.15  # not pulled towards the second image
     assert s.matched >= 0.95 and np.median(s.height_error) <= 0.2
 
 
 def test_single_films_read_to_a_fraction_of_a_pixel(synthetic_scores):
-    mesh, res = _case(3.0, False)
+    mesh, res = _case("poly120_pinned", 3.0)
     assert res.network.second_image is None
     s = synthetic_scores(mesh, res)
     assert s.found >= 0.99 * mesh.n_bubbles

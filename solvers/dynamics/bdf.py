@@ -86,6 +86,31 @@ still holds where Newton fails again as the step grows (seen at 10^4 in the ramp
 decisions capped, 23 % of the errors below 0.02; 418 CPU s against 493), the same T1s;
 ``--bubbles 1000 --cycles 10``: 4347 steps against 4393, 2507 LUs against 2400, 78 rejected against 59,
 54.9 CPU s against 54.5.
+
+Why each factorisation is made (:attr:`FoamBDF.lu_reasons`; one cycle at ``radius_change=1``, seed
+0): at 10^3 bubbles, of 349, 154 are refreshes within the iteration ("slow"), 139 follow a failed
+iteration on an old Jacobian ("fail"), 5 a halved step, 40 a ``c`` out of the factors' range (18
+step-size, 22 order changes), 11 a new solver or a step cut at a segment's end; at 10^4, of 322: 137,
+127, 8, 39, 11; at 3 10^4 (before the carry's first-step change), of 450: 205, 167, 25, 41, 12. 125 of
+the 154 refreshes and 110 of the 139 failures at 10^3 (114 of 137 and 94 of 127 at 10^4) were on
+factors made for that very ``c`` (``c / c_lu = 1``: made in this step, or in the last one at the same
+step size; a median of one accepted step old before the change): the drag's slope moves too fast
+across a step for the Jacobian, not the step coefficient. CVODE's rule (refactor when
+``|c / c_lu - 1| > 0.3``, or after 20 steps on the same factors; scale each correction; test the first
+increment with the contraction carried from the last solve) therefore does not pay here: at 10^3
+(before the carry's change), 394 factorisations (101 for ``c``: growth below 1.5 is not taken, so each
+step-size change exceeds 0.3) against 357, 552 steps, and no factors lived 20 steps; carrying the
+contraction alone, with the scaling: 375. An option: (vi) CVODE's scaling
+(:attr:`FoamBDF.gamrat`). A correction solved with the factors of ``c_lu`` comes out ``r = c / c_lu``
+times too large on the stiff modes and right on the slow ones; scaled by ``2 / (1 + r)`` every mode
+contracts at most at ``|r - 1| / (r + 1)`` (1/3 over the kept range) instead of ``|1 - r|`` (up to 1),
+so fewer iterations on kept factors stall into a refresh. Measured (consecutive runs on one core, with
+the carry's first step of the T1 transient): 10^3 349 -> 311 factorisations, 146 -> 124 Jacobians,
+2722 -> 2740 solves, 564 -> 572 steps, 9 -> 12 rejected, the same 3 T1s within 0.01 D; 10^4 322 ->
+313, 134 -> 126, 2620 -> 2543, 511 -> 516, 9 -> 11, 91.6 -> 85.9 CPU s, the same 3 T1s within 0.005
+D; passive gas exact in all. Off by default: in the hard-driven 100-bubble cycle of
+``test_many_t1s_keep_the_solver`` (dozens of T1s) the carried and the cold-restarted runs then see
+film 204's second T1 0.075 s apart (limit 0.06 s; 0.017 s without), and the gain at 10^4 is 3 %.
 """
 
 from __future__ import annotations
@@ -117,7 +142,9 @@ class FoamBDF(BDF):
     a step-size increase smaller than this factor is not taken (1.5, as CVODE). After Newton's iteration fails at a
     step ``h``, steps are capped at ``newton_cap * h`` (0.8), a cap that grows by
     ``cap_growth`` (1.03) per accepted step, and by ``easy_growth`` (1.5) per accepted step whose
-    iteration converged at its first test (``easy_iter``, 2 iterations). :meth:`uncap` lifts the cap, and keeps the
+    iteration converged at its first test (``easy_iter``, 2 iterations). ``gamrat``: corrections solved with
+    factors of ``c_lu`` are scaled by ``2 / (1 + c / c_lu)`` (CVODE's; False: see the module docstring).
+    :meth:`uncap` lifts the cap, and keeps the
     failures before the next accepted step from setting one (after a topology change: a
     step that failed on the old state says nothing about the steps on the new one).
     """
@@ -127,6 +154,8 @@ class FoamBDF(BDF):
     lu_ratio = 2.0
     safety_iter = 6
     _lu_c = np.nan  # the c = h / alpha of the factors held in self.LU
+    _lu_order = 0  # the order of the step the factors in self.LU were made for
+    gamrat = False
     min_growth = 1.5
     newton_cap = 0.8
     cap_growth = 1.03
@@ -138,6 +167,12 @@ class FoamBDF(BDF):
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
+        #: Factorisations by cause: "start" (a new or carried solver), "step" / "order" (the step's
+        #: ``c`` left the factors' range after a step-size / order change),
+        #: "slow" (a refresh within Newton's iteration), "fail" (Newton failed on an old Jacobian),
+        #: "halve" (after a failed attempt), "bound" (a step cut at t_bound), "singular" (a Jacobian
+        #: at the last good state after a singular matrix).
+        self.lu_reasons: dict[str, int] = {}
         # scipy's tolerance is min(0.03, rtol ** 0.5) of the error scale, 1e-3 at rtol 1e-6 (see the class doc).
         self.newton_tol = max(10 * np.finfo(float).eps / self.rtol, self.newton_coef)
         # scipy's wrappers close over the solver, a reference cycle that keeps every finished solver
@@ -173,17 +208,35 @@ class FoamBDF(BDF):
         self._h_cap = np.inf
         self._cap_free = True
 
+    def _factorise(self, c: float, why: str, jac: Any = None) -> Any:
+        """Factors of ``I - c J`` (``J = jac`` if given, else ``self.J``), counted under ``why``."""
+        self.lu_reasons[why] = self.lu_reasons.get(why, 0) + 1
+        lu = self.lu(self.I - c * (self.J if jac is None else jac))
+        self._lu_c, self._lu_order = c, self.order
+        return lu
+
+    def _keeps(self, c: float) -> str | None:
+        """None if the factors made for ``c_lu`` serve a step of ``c``, else why they do not."""
+        if 1.0 / self.lu_ratio <= c / self._lu_c <= self.lu_ratio:
+            return None
+        return "order" if self.order != self._lu_order else "step"
+
     def _newton(self, t_new, y_predict, c, psi, lu, scale, tol, fresh=False):
         d = 0.0
         y = y_predict.copy()
         dy_norm_old = None
         first = True  # the first contraction estimate of this solve is still to come
+        # CVODE's scaling of a correction solved with the factors of c_lu: the stiff modes' increments
+        # come out c / c_lu times too large, the slow modes' right; 2 / (1 + c / c_lu) splits the error.
+        gain = 2.0 / (1.0 + c / self._lu_c) if self.gamrat else 1.0
         k = 0
         for k in range(NEWTON_MAXITER):  # noqa: B007 (k is returned)
             f = self.fun(t_new, y)
             if not np.all(np.isfinite(f)):
                 break
             dy = self.solve_lu(lu, c * f - psi - d)
+            if gain != 1.0:
+                dy *= gain
             dy_norm = norm(dy / scale)
             if not np.isfinite(dy_norm):
                 break
@@ -208,11 +261,11 @@ class FoamBDF(BDF):
                 update = getattr(self, "jac_update", None)
                 try:
                     jac = self.jac(t_new, y) if update is None else update(t_new, y, self.J)
-                    lu = self.lu(self.I - c * jac)
-                    self._lu_c = c
+                    lu = self._factorise(c, "slow", jac)
                 except RuntimeError:  # a singular or non-finite matrix at a wild iterate: let the step shrink
                     break
                 self.J = jac
+                gain = 1.0
                 dy_norm_old = None
                 continue
             dy_norm_old = dy_norm
@@ -236,6 +289,7 @@ class FoamBDF(BDF):
         atol, rtol, order = self.atol, self.rtol, self.order
         alpha, gamma, error_const = self.alpha, self.gamma, self.error_const
         lu = self.LU
+        why = "start"  # the cause of the next factorisation, if lu is None
         current_jac = False
         step_accepted = False
         while not step_accepted:
@@ -247,7 +301,8 @@ class FoamBDF(BDF):
                 t_new = self.t_bound
                 change_D(D, order, np.abs(t_new - t) / h_abs)
                 self.n_equal_steps = 0
-                lu = None
+                if lu is not None:
+                    lu, why = None, "bound"
             h = t_new - t
             h_abs = np.abs(h)
             y_predict = np.sum(D[: order + 1], axis=0)
@@ -255,18 +310,20 @@ class FoamBDF(BDF):
             psi = np.dot(D[1 : order + 1].T, gamma[1 : order + 1]) / alpha[order]
             converged = False
             c = h / alpha[order]
-            if lu is not None and not 1.0 / self.lu_ratio <= c / self._lu_c <= self.lu_ratio:
-                lu = None  # factors of a step too different from this one (CVODE's rule)
+            if lu is not None:
+                stale = self._keeps(c)  # factors of a step too different from this one (CVODE's rule)
+                if stale is not None:
+                    lu, why = None, stale
             while not converged:
                 if lu is None:
                     try:
-                        lu = self.lu(self.I - c * self.J)
-                        self._lu_c = c
+                        lu = self._factorise(c, why)
                     except RuntimeError:  # a singular or non-finite matrix: a Jacobian at the last good state
                         if current_jac:
                             break
                         self.J = self.jac(t, self.y)
                         current_jac = True
+                        why = "singular"
                         continue
                 converged, n_iter, y_new, d, lu = self._newton(
                     t_new, y_predict, c, psi, lu, scale, self.newton_tol, current_jac
@@ -275,7 +332,7 @@ class FoamBDF(BDF):
                     if current_jac:
                         break
                     self.J = self.jac(t_new, y_predict)
-                    lu = None
+                    lu, why = None, "fail"
                     current_jac = True
             if not converged:
                 # Newton's failure, not the error, limits h here: without a cap the controller
@@ -285,7 +342,7 @@ class FoamBDF(BDF):
                 h_abs *= 0.5
                 change_D(D, order, 0.5)
                 self.n_equal_steps = 0
-                lu = None
+                lu, why = None, "halve"
                 self.rejected += 1
                 continue
             safety = 0.9 * (2 * self.safety_iter + 1) / (2 * self.safety_iter + n_iter)
@@ -295,7 +352,7 @@ class FoamBDF(BDF):
                 h_abs *= 0.5
                 change_D(D, order, 0.5)
                 self.n_equal_steps = 0
-                lu = None
+                lu, why = None, "halve"
                 continue
             if error_norm > 1:
                 self.rejected += 1

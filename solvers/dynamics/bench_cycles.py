@@ -205,6 +205,7 @@ def one_run(args: argparse.Namespace, seed: int) -> dict[str, Any]:
         "restarts": st.restarts,
         "jacobians": st.jacobians,
         "factorisations": st.factorisations,
+        "factorisation_causes": dict(st.lu_causes),
         "rejected_steps": st.rejected,
         "fallbacks": st.fallbacks,
         "contact_t1s": st.contact_t1s,

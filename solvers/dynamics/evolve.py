@@ -27,7 +27,7 @@ state or rate is non-finite, or moves anything faster than ``params.max_speed``,
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
@@ -76,7 +76,8 @@ class StepStats:
     factorisations, step attempts rejected (Newton failed or the error test), T1s of two films that
     crossed and zips of two films of a vertex (:mod:`solvers.dynamics.contact`), accepted steps that
     end with two films crossed that neither resolves, linear solves, GMRES iterations on an older
-    factorisation (``linear_solver="reuse"``)."""
+    factorisation (``linear_solver="reuse"``), and the factorisations by cause
+    (:attr:`solvers.dynamics.bdf.FoamBDF.lu_reasons`)."""
 
     steps: int = 0
     rate_evals: int = 0
@@ -91,6 +92,7 @@ class StepStats:
     crossings_left: int = 0
     solves: int = 0
     gmres_iterations: int = 0
+    lu_causes: dict[str, int] = field(default_factory=dict)
 
 
 class Evolver:
@@ -458,6 +460,8 @@ class Evolver:
         self.stats.rejected += getattr(solver, "rejected", 0)
         self.stats.solves += getattr(solver, "nsolve", 0)
         self.stats.gmres_iterations += getattr(solver, "ngmres", 0)
+        for why, n in getattr(solver, "lu_reasons", {}).items():
+            self.stats.lu_causes[why] = self.stats.lu_causes.get(why, 0) + n
 
     def _run(self, solver: BDF, t1: float, rec: list[float], on_record: Callable[[float], None] | None) -> float:
         ri = 0

@@ -1,0 +1,58 @@
+"""On a linear stiff system with its exact Jacobian, the factors kept across step-size changes never ask for a refresh.
+
+``FoamBDF`` keeps the factors of ``I - c_lu J`` for steps whose ``c = h / alpha`` is within a factor
+``lu_ratio`` (2) of ``c_lu``. Solved with them, the increments of a stiff mode (``c |lambda| >> 1``)
+come out ``c / c_lu`` times too large and those of a slow mode right, so the plain iteration contracts
+at ``|1 - c / c_lu|`` on the stiff modes: up to 1 (no convergence) at the ratio's edge. Scaled by
+``2 / (1 + c / c_lu)`` (CVODE's BDF correction), every mode contracts at most at
+``|r - 1| / (r + 1)`` (``r = c / c_lu``), 1/3 over the kept range, below the refresh threshold
+``slow_rate`` (0.6) (``FoamBDF.gamrat``, an option). The law: y' = A (y - g(t)) + g'(t) with A symmetric, eigenvalues -1 to -1e5,
+has the solution y = g(t) from y(0) = g(0); with the exact (constant) Jacobian the integration
+needs no Jacobian beyond the first, makes every factorisation for a change of ``c`` alone (none for
+a slow or failed iteration), makes far fewer factorisations than steps, and follows g to a few times
+the tolerance (scipy's BDF: 1.1-3.4 times on these seeds). Without the scaling 5 of these 6 seeds
+re-evaluate the Jacobian (1-2 slow refreshes each).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from solvers.dynamics.bdf import FoamBDF
+
+LAM = np.array([1.0, 30.0, 1e3, 1e4, 1e5])  # s^-1: slow vertex-like modes to fast pressure-like ones
+OMEGA = np.array([0.3, 0.7, 1.1, 0.5, 0.9])  # rad/s of the exact solution's components
+RTOL, ATOL = 1e-6, 1e-9
+
+
+def _g(t: float) -> np.ndarray:
+    return 2.0 + np.sin(OMEGA * t) + 0.1 * t
+
+
+def _dg(t: float) -> np.ndarray:
+    return OMEGA * np.cos(OMEGA * t) + 0.1
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_linear_stiff_system_keeps_its_jacobian(seed: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(FoamBDF, "gamrat", True)
+    q, _ = np.linalg.qr(np.random.default_rng(seed).standard_normal((LAM.size, LAM.size)))
+    a = -(q * LAM) @ q.T
+
+    def fun(t: float, y: np.ndarray) -> np.ndarray:
+        return a @ (y - _g(t)) + _dg(t)
+
+    s = FoamBDF(fun, 0.0, _g(0.0), 20.0, jac=lambda t, y: a, rtol=RTOL, atol=ATOL)
+    steps, worst = 0, 0.0
+    while s.status == "running":
+        s.step()
+        steps += 1
+        exact = _g(s.t)
+        worst = max(worst, float(np.max(np.abs(s.y - exact) / (ATOL + RTOL * np.abs(exact)))))
+    assert s.status == "finished"
+    assert s.njev == 1  # the exact Jacobian is never re-evaluated
+    assert set(s.lu_reasons) <= {"start", "step", "order", "bound"}, s.lu_reasons
+    assert sum(s.lu_reasons.values()) == s.nlu
+    assert s.nlu * 10 < steps
+    assert worst < 10.0

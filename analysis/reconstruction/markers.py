@@ -21,7 +21,7 @@ from numba import njit
 from scipy.spatial import cKDTree
 
 from analysis.reconstruction.components import label_moments
-from analysis.reconstruction.pairing import two_film_slivers
+from analysis.reconstruction.pairing import facing_the_edge, two_film_slivers
 
 #: A marker under 0.35 of the median marker size, more elongated than :data:`MAX_ELONGATION` (ratio of its
 #: principal standard deviations) and thinner than :data:`SLIVER_WIDTH` bubble diameters (its smaller
@@ -272,7 +272,13 @@ def keep_flagged(markers: np.ndarray, keep: np.ndarray, flags: np.ndarray) -> tu
 
 
 def _choose(
-    interior: np.ndarray, d_w: float, floor: float, least_fraction: float, image: np.ndarray | None, w_w: float
+    interior: np.ndarray,
+    d_w: float,
+    floor: float,
+    least_fraction: float,
+    image: np.ndarray | None,
+    w_w: float,
+    inside: np.ndarray | None = None,
 ) -> tuple[np.ndarray, int, np.ndarray, np.ndarray, np.ndarray, float, float]:
     """Label ``interior``; its pieces' sizes, the kept ones (over the floor), the slivers among them (not
     those between two films, where ``image`` is given), the specks' floor from ``least_fraction`` and the
@@ -292,6 +298,11 @@ def _choose(
         # squeezed small bubbles (two films) count for no doubled films, and are no slivers away from the gaps
         ids = np.flatnonzero(sliver)
         two = two_film_slivers(image, markers, ids, (mom, origin), d_w, w_w)
+        # a strip along the border or the region's edge has a line on one side only: a gap where the frame
+        # shows gaps of its own elsewhere, the cut part of a bubble where it shows none
+        edge = facing_the_edge(ids, (mom, origin), np.ones(image.shape, bool) if inside is None else inside)
+        if not (~two & ~edge).any():
+            two |= edge
         cnt = np.maximum(mom[0, ids], 1.0)
         xy = np.column_stack([mom[1, ids] / cnt + origin[0, ids], mom[2, ids] / cnt + origin[1, ids]])
         near = np.zeros(ids.size, dtype=np.int64)
@@ -358,6 +369,7 @@ def select_markers(
     min_area_fraction: float = 0.01,
     image: np.ndarray | None = None,
     film_width: float = 1.0,
+    inside: np.ndarray | None = None,
 ) -> tuple[np.ndarray, int, dict[str, float], np.ndarray]:
     """Markers of the bubbles (labels 1..n, 0 elsewhere) from the interior pixels of a working image.
 
@@ -386,6 +398,9 @@ def select_markers(
         slivers unless other slivers lie near (:data:`GAP_REACH`).
     film_width : float
         Film width (working px), for ``image``.
+    inside : (rows, cols) bool, optional
+        The region of interest, for ``image``: the slivers along its edge or the image border
+        (:func:`analysis.reconstruction.pairing.facing_the_edge`) count as gaps only where other slivers do.
 
     Returns
     -------
@@ -400,14 +415,16 @@ def select_markers(
         Where the films are doubled, the markers of a sliver's shape (their cells decide,
         :func:`sliver_cells`); else all False.
     """
-    markers, n, sizes, keep, sliver, least, share = _choose(interior, d_w, floor, min_area_fraction, image, film_width)
+    markers, n, sizes, keep, sliver, least, share = _choose(
+        interior, d_w, floor, min_area_fraction, image, film_width, inside
+    )
     n_ridge = 0
     doubled = bool(n and share >= MIN_SLIVER_SHARE)
     if doubled:  # doubled films: the slivers' markers are candidates, for their cells to decide (sliver_cells)
         floor = max(floor, least)
     elif n:  # single films: these are squeezed small bubbles
         if ridge is not None and ridge.any():
-            with_ridges = _choose(interior | ridge, d_w, floor, min_area_fraction, image, film_width)
+            with_ridges = _choose(interior | ridge, d_w, floor, min_area_fraction, image, film_width, inside)
             # the gaps between two images of one film are bright ridges too: where they make slivers, the
             # films are doubled after all (their gaps all top-hat) and the ridges get no markers
             if with_ridges[-1] < MIN_SLIVER_SHARE:

@@ -145,6 +145,43 @@ def two_film_slivers(
         return (prof[:, 0] >= MIN_DEPTH_RATIO) & (prof[:, 1] >= MIN_INTERIOR)
 
 
+def facing_the_edge(ids: np.ndarray, moments: tuple[np.ndarray, np.ndarray], inside: np.ndarray) -> np.ndarray:
+    """Which sliver-shaped markers lie along the image border or the region's edge, one bool per ``ids``.
+
+    Such a marker (the strip of a bubble between the border and a film parallel to it, as a frame cut
+    through the foam leaves along its edges) has a line on one side only: across it, one pixel beyond its
+    width (two smaller principal standard deviations from its centroid) on one side, lies a pixel outside
+    ``inside`` or the image. A gap that the border cuts across its length does not, nor one that lies
+    along the border a few pixels inside it (both its lines are in the frame).
+
+    Parameters
+    ----------
+    ids, moments
+        As for :func:`two_film_slivers`.
+    inside : (rows, cols) bool
+        The region of interest (all True for the whole image).
+    """
+    ids = np.asarray(ids, dtype=np.int64)
+    if ids.size == 0:
+        return np.zeros(0, dtype=bool)
+    ax = _axes(ids, moments)
+    mom = moments[0]
+    cnt = np.maximum(mom[0, ids], 1.0)
+    var = (mom[3, ids] + mom[4, ids]) / cnt - (mom[1, ids] / cnt) ** 2 - (mom[2, ids] / cnt) ** 2 + 1.0 / 6
+    small = np.sqrt(np.maximum(var - ax[:, 4] ** 2, 1e-12))  # the smaller principal standard deviation
+    reach = 2.0 * small + 1.0
+    rows, cols = inside.shape
+    off = np.zeros(ids.size, dtype=bool)
+    for sign in (-1.0, 1.0):
+        r = np.floor(ax[:, 0] + sign * reach * ax[:, 2] + 0.5).astype(np.int64)
+        c = np.floor(ax[:, 1] + sign * reach * ax[:, 3] + 0.5).astype(np.int64)
+        out = (r < 0) | (r >= rows) | (c < 0) | (c >= cols)
+        ok = ~out
+        out[ok] = ~inside[r[ok], c[ok]]
+        off |= out
+    return off
+
+
 def _axes(ids: np.ndarray, moments: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
     """Centroid (row, col), unit normal (dr, dc; across the smaller principal axis) and larger principal standard
     deviation of each label ``ids``, from their moments about their origins, one row each."""

@@ -236,7 +236,7 @@ def segment(
     floor = _auto(min_area, min(d_w * d_w / 60.0, MAX_AREA_FLOOR * max(1.0, 1.0 / px) ** 2), px * px) or 0.0
     markers, n, picked, candidate = select_markers(
         interior, ridge, d_w, px, floor, auto_floor=isinstance(min_area, str), min_area_fraction=min_area_fraction,
-        image=g, film_width=w_w,
+        image=g, film_width=w_w, inside=mask_w,
     )  # fmt: skip
     del ridge
     floor = picked["floor"]

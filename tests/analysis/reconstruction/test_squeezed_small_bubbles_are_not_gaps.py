@@ -19,7 +19,7 @@ from scipy import ndimage
 
 import foammesh as fm
 from analysis.reconstruction.components import label_moments
-from analysis.reconstruction.markers import MIN_SLIVER_SHARE
+from analysis.reconstruction.markers import MIN_SLIVER_SHARE, select_markers
 from analysis.reconstruction.pairing import two_film_slivers
 from analysis.reconstruction.reconstruct import reconstruct_frame
 from analysis.reconstruction.synth import render_foam, to_pixels
@@ -73,3 +73,32 @@ def test_single_films_of_a_bidisperse_foam_are_not_read_as_doubled(width, synthe
     assert s.found >= 0.99 * mesh.n_bubbles
     assert res.mesh.n_bubbles <= mesh.n_bubbles  # no bubble made of a squeezed one's pieces
     assert np.median(s.vertex_error) <= 0.5
+
+
+def _grid(second_image):
+    """Square bubbles 30 px apart (films 2 px, depth 0.6, on gas of level 1), a bright strip 2 px high along the
+    top border above the first row of films and one 2 px wide along the left border; with ``second_image``,
+    every third row of horizontal films has a second image of half the depth 4 px below it. Interiors: brighter
+    than 0.8."""
+    g = np.ones((302, 302))
+    for k in range(2, 302, 30):
+        g[:, k : k + 2] = 0.4
+        g[k : k + 2, :] = 0.4
+        if second_image and k % 90 == 2:
+            g[k + 5 : k + 7, :] *= 0.7
+    g = ndimage.gaussian_filter(g, 0.5)
+    return g, g > 0.8
+
+
+@pytest.mark.parametrize("second_image", [False, True])
+def test_strips_along_the_border_alone_make_no_doubled_films(second_image):
+    g, interior = _grid(second_image)
+    info = select_markers(interior, None, 30.0, 1.0, 4.0, image=g, film_width=2.0)[2]
+    # the strips cut by the border are slivers by their shape, as the gaps are
+    _, _, old, _ = select_markers(interior, None, 30.0, 1.0, 4.0)
+    assert old["doubled"] and old["sliver_share"] > 0.05
+    # the border's strips (a line on one side only) count for no doubled films where they are all there is,
+    # and as gaps where the frame shows gaps between a film and its second image (as the x4 bench frame and
+    # crops of the development frames, whose gaps the border cuts, need)
+    assert info["doubled"] == second_image
+    assert (info["sliver_share"] > MIN_SLIVER_SHARE) if second_image else info["sliver_share"] == 0.0

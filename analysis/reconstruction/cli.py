@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 import foammesh as fm
+from analysis.reconstruction.segmentation import LINE
 
 #: The list of source frames in a reconstructed run directory (columns frame, path, index).
 FRAMES_FILE = "frames.csv"
@@ -46,26 +47,29 @@ def draw_overlay(
 ) -> None:
     """Write a PNG of ``image`` with the watershed skeleton (red), the region left out (blue), mesh films
     (cyan), vertices (yellow; four-fold split vertices are ordinary vertices here), bubble centroids (green),
-    T1s (magenta rings) and ``title`` (lines) at the top left."""
+    T1s (magenta rings) and ``title`` (lines) at the top left.
+
+    The frame, skeleton and region are blended into one 8-bit RGB image, the rest drawn by matplotlib on
+    a transparent canvas of the same size (the films as one line collection) and laid over it row block by
+    row block: matplotlib's own image layers, a float64 RGBA layer and a line per film, took 15.9 GB and
+    5.6 min for an 8192^2 frame of 85000 bubbles."""
+    import imageio.v3 as iio
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
 
     rows, cols = labels.shape
     dpi = 100
     scale = max(1.0, 1000.0 / max(rows, cols))
     fig = plt.figure(figsize=(cols * scale / dpi, rows * scale / dpi), dpi=dpi)
+    fig.patch.set_alpha(0.0)
     ax = fig.add_axes((0, 0, 1, 1))
-    ax.imshow(image, cmap="gray", interpolation="nearest")
-    rgba = np.zeros((rows, cols, 4))
-    rgba[labels == 0] = (1.0, 0.1, 0.1, 0.55)
-    rgba[labels < 0] = (0.0, 0.0, 0.6, 0.25)
-    ax.imshow(rgba, interpolation="nearest")
+    ax.patch.set_alpha(0.0)
     if mesh is not None:
         pts = mesh.sample_films(8)
-        for f in mesh.film_ids():
-            ax.plot(pts[f, :, 0], pts[f, :, 1], "-", color="cyan", lw=0.6)
+        ax.add_collection(LineCollection(pts[mesh.film_ids()], colors="cyan", linewidths=0.6))
         v = mesh.vertex_ids()
         ax.plot(mesh.xy[v, 0], mesh.xy[v, 1], ".", color="yellow", ms=2.5)
     if centroids is not None and len(centroids):
@@ -80,8 +84,27 @@ def draw_overlay(
     ax.set_xlim(-0.5, cols - 0.5)
     ax.set_ylim(rows - 0.5, -0.5)
     ax.axis("off")
-    fig.savefig(path, dpi=dpi)
+    fig.canvas.draw()
+    layer = np.asarray(fig.canvas.buffer_rgba())  # type: ignore[attr-defined]  # (h, w, 4) uint8 (Agg)
+    h, w = layer.shape[:2]
+    ri = np.minimum((np.arange(h) * rows) // h, rows - 1)  # the frame's pixel under each canvas pixel
+    ci = np.minimum((np.arange(w) * cols) // w, cols - 1)
+    g = np.asarray(image)
+    lo, k = float(g.min()), 255.0 / max(float(g.max()) - float(g.min()), 1e-12)  # imshow's grey scale
+    out = np.empty((h, w, 3), np.uint8)
+    step = max(1, (1 << 16) // max(w, 1))  # rows at a time: no full-size float temporary
+    paint = ((LINE, (255.0, 26.0, 26.0), 0.55), (-1, (0.0, 0.0, 153.0), 0.25))
+    for r in range(0, h, step):
+        sub = np.ix_(ri[r : r + step], ci)
+        rgb = np.repeat(np.clip((g[sub].astype(np.float32) - lo) * k, 0, 255)[..., None], 3, axis=2)
+        lab = labels[sub]
+        for value, colour, alpha in paint:
+            at = (lab == value) if value == LINE else (lab < 0)
+            rgb[at] = (1.0 - alpha) * rgb[at] + alpha * np.array(colour, np.float32)
+        a = layer[r : r + step, :, 3:4].astype(np.float32) / 255.0
+        out[r : r + step] = np.round((1.0 - a) * rgb + a * layer[r : r + step, :, :3]).astype(np.uint8)
     plt.close(fig)
+    iio.imwrite(path, out)
 
 
 def _reconstruct_ref(ref: Any, options: dict[str, Any]) -> Any:
@@ -91,7 +114,7 @@ def _reconstruct_ref(ref: Any, options: dict[str, Any]) -> Any:
     from analysis.reconstruction.track import reconstruct_in_sequence
 
     try:
-        return reconstruct_in_sequence(read_frame(ref), options)
+        return reconstruct_in_sequence(read_frame(ref, dtype=np.float32), options)
     except (FrameError, SegmentationError, fm.TopologyError) as exc:
         return f"{ref.path}{'' if ref.index is None else f' frame {ref.index}'}: {exc}"
 
@@ -222,7 +245,7 @@ def write_outputs(seq: Any, refs: list[Any], out: Path, *, overlays: bool = True
             for v in mesh.vertex_ids():
                 verts.append([int(v), k, f"{mesh.xy[v, 0]:.3f}", f"{mesh.xy[v, 1]:.3f}"])
             if overlays:
-                img = read_frame(refs[k])
+                img = read_frame(refs[k], dtype=np.float32)
                 xy = np.array(by_frame.get(k, [])).reshape(-1, 2)
                 draw_overlay(
                     img, seg.labels, out / "overlays" / f"frame_{k:05d}.png", mesh=mesh,

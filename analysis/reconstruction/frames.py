@@ -95,7 +95,9 @@ def to_grey(image: np.ndarray, *, name: str = "image", dtype: Any = np.float64, 
     a = np.asarray(image)
     if a.ndim == 3 and a.shape[2] in (3, 4):
         scale = np.iinfo(a.dtype).max if np.issubdtype(a.dtype, np.integer) else 1.0
-        g = a[..., :3].mean(axis=2, dtype=np.float64).astype(dtype, copy=False)
+        # the mean in float32 for a float32 result (exact sums of 8- and 16-bit channels): no float64 frame
+        acc = np.float32 if np.dtype(dtype) == np.float32 else np.float64
+        g = a[..., :3].mean(axis=2, dtype=acc).astype(dtype, copy=False)
     elif a.ndim == 2:
         scale = np.iinfo(a.dtype).max if np.issubdtype(a.dtype, np.integer) else 1.0
         g = a.astype(dtype, copy=copy)
@@ -119,8 +121,11 @@ def to_grey(image: np.ndarray, *, name: str = "image", dtype: Any = np.float64, 
     return np.clip(g, 0.0, 1.0, out=g)
 
 
-def read_frame(ref: FrameRef | str | Path) -> np.ndarray:
-    """The frame ``ref`` as a grey float image in [0, 1]; :class:`FrameError` names the file on failure."""
+def read_frame(ref: FrameRef | str | Path, *, dtype: Any = np.float64) -> np.ndarray:
+    """The frame ``ref`` as a grey float image in [0, 1] (``dtype``); :class:`FrameError` names the file on failure.
+
+    The reconstruction reads float32, as it works in it (:func:`analysis.reconstruction.segment.segment`):
+    float64 was a needless full-size copy, 512 MB of an 8192^2 frame's 2.2 GB peak."""
     if not isinstance(ref, FrameRef):
         ref = FrameRef(Path(ref))
     p = ref.path
@@ -137,7 +142,7 @@ def read_frame(ref: FrameRef | str | Path) -> np.ndarray:
         raise FrameError(f"{p}: cannot read frame{'' if ref.index is None else f' {ref.index}'} ({exc})") from exc
     if a.ndim == 3 and a.shape[0] in (3, 4) and a.shape[2] not in (3, 4):
         a = np.moveaxis(a, 0, -1)  # planar TIFF
-    return to_grey(a, name=str(p) if ref.index is None else f"{p} frame {ref.index}")
+    return to_grey(a, name=str(p) if ref.index is None else f"{p} frame {ref.index}", dtype=dtype)
 
 
 def iter_frames(refs: Iterable[FrameRef]) -> Iterable[tuple[FrameRef, np.ndarray]]:

@@ -297,7 +297,7 @@ def reconstruct_frame(
     film_width: float | None = None,
 ) -> FrameResult:
     """Reconstruct one frame: segmentation, network and mesh (see :func:`reconstruct`)."""
-    img = read_frame(image) if isinstance(image, (str, Path)) else image
+    img = read_frame(image, dtype=np.float32) if isinstance(image, (str, Path)) else image
     seg = segment(
         img,
         roi=roi,

@@ -300,7 +300,7 @@ def reconstruct_sequence(
         if isinstance(f, FrameResult):
             r = f
         else:
-            img = read_frame(f) if isinstance(f, (str, Path)) else np.asarray(f)
+            img = read_frame(f, dtype=np.float32) if isinstance(f, (str, Path)) else np.asarray(f)
             if shape is not None and img.shape[:2] != shape:
                 raise FrameError(
                     f"frame {k} ({f if isinstance(f, (str, Path)) else 'array'}) has size {img.shape[:2]}, "

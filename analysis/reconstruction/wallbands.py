@@ -76,7 +76,7 @@ def _square_erode(mask: np.ndarray, r: int) -> np.ndarray:
     """``mask`` eroded by a square of side ``2 r + 1`` (bool)."""
     if r <= 0:
         return mask.copy()
-    return square_min(np.ascontiguousarray(mask).view(np.uint8), 2 * r + 1).astype(bool)
+    return square_min(np.ascontiguousarray(mask).view(np.uint8), 2 * r + 1).view(bool)  # 0 or 1: no copy
 
 
 def _is_band(comp: np.ndarray, bubble_diameter: float) -> tuple[bool, float, float, int]:
@@ -106,7 +106,10 @@ def dark_mask(g: np.ndarray, half: np.ndarray, mask: np.ndarray) -> np.ndarray:
     if hs.all() or not hs.any():
         return ~half & mask
     level = 0.5 * (float(np.median(gs[~hs])) + float(np.median(gs[hs])))
-    return (~half | (g < level)) & mask
+    out = np.less(g, np.float32(level))
+    out |= ~half  # (one full-size temporary: 64 MB of an 8192^2 frame)
+    out &= mask
+    return out
 
 
 def _straight(core: np.ndarray, width: float, bubble_diameter: float) -> np.ndarray:

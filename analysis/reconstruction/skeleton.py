@@ -473,7 +473,15 @@ def extract_network(
         p, q = jxy[ends[:, 0]], jxy[ends[:, 1]]
         h0, _, _ = fit_arcs(pix, owner, p, q)
         second = estimate_second_image(dark, pix, owner, p, q, h0, film_width)
-        pix = film_centres(dark, pix, owner, p, q, h0, film_width, second)
+        moved = film_centres(dark, pix, owner, p, q, h0, film_width, second)
+        if excluded is not None:
+            # a line along a region with no gas of its own (a wall's band, a pool, an oversize region; not a
+            # bubble the frame's border cuts) is the edge of a dark area, not a film: its darkness centroid lies
+            # inside that area, up to MAX_MOVE px off the straight edge a wall is found by (walls.find_walls)
+            other = excluded if background is None else excluded & ~background
+            edge = ((film_pair >= 0) & other[np.clip(film_pair, 0, other.size - 1)]).any(axis=1)[owner]
+            moved[edge] = pix[edge]
+        pix = moved
         jxy = refine_vertices(jxy0, ends, pix, owner)
     # two nearby branch points whose refined positions swapped sides would make their films cross: keep them put
     flip = ((jxy[ends[:, 1]] - jxy[ends[:, 0]]) * (jxy0[ends[:, 1]] - jxy0[ends[:, 0]])).sum(axis=1) <= 0

@@ -110,7 +110,9 @@ the carry's first step of the T1 transient): 10^3 349 -> 311 factorisations, 146
 313, 134 -> 126, 2620 -> 2543, 511 -> 516, 9 -> 11, 91.6 -> 85.9 CPU s, the same 3 T1s within 0.005
 D; passive gas exact in all. Off by default: in the hard-driven 100-bubble cycle of
 ``test_many_t1s_keep_the_solver`` (dozens of T1s) the carried and the cold-restarted runs then see
-film 204's second T1 0.075 s apart (limit 0.06 s; 0.017 s without), and the gain at 10^4 is 3 %.
+film 204's second T1 0.075 s apart (limit 0.06 s; 0.017 s without), the gain at 10^4 is 3 %, and at
+3 10^4 (before the carry's change) it loses: 450 -> 470 factorisations, 524 -> 532 steps, 2821 -> 2892
+solves, 396 -> 429 CPU s, the same 4 T1s.
 """
 
 from __future__ import annotations

@@ -2,9 +2,15 @@
 
 from __future__ import annotations
 
+import functools
+from pathlib import Path
+
 import numpy as np
 
 import foammesh as fm
+
+#: Relaxed foams stored for the tests.
+FOAMS = Path(__file__).resolve().parent / "data" / "relaxed_foams"
 
 
 def snapshot(m: fm.FoamMesh) -> dict[str, np.ndarray]:
@@ -47,3 +53,44 @@ def three_sided(m: fm.FoamMesh, b: int) -> fm.FoamMesh:
                 trial.check(geometry=True)
                 return trial
     raise AssertionError("no T1 makes the bubble three-sided")
+
+
+@functools.cache
+def foam_in_a_box(out: int, wall: int, seed: int, turn: float, outward: bool = False):
+    """A rendered relaxed foam of 120 bubbles (34 px) in a box of dark (0.25) sides ``wall`` px thick, with
+    ``out`` px of a Voronoi foam of smaller bubbles (0.8 of the size) all round it, the frame turned by
+    ``turn`` degrees about its centre. The sides are centred on the foam's outline, or (``outward``) drawn
+    out from the outer films' inner edge. Returns the image, the true bubbles' centroids (px, after the
+    turn), the box ``(x0, y0, x1, y1)`` before the turn and the turn as ``(centre, matrix)``."""
+    from scipy import ndimage
+
+    from analysis.reconstruction.synth import pixel_foam, render_foam, to_pixels  # only reconstruction tests
+
+    d = 34.0
+    mesh, size = to_pixels(fm.io.load(FOAMS / "poly120_pinned.foam.npz"), d, 0.0)
+    mesh.xy += out
+    side = size + 2 * out
+    xy = mesh.xy[mesh.vertex_ids()]
+    x0, y0 = np.round(xy.min(axis=0)).astype(int)
+    x1, y1 = np.round(xy.max(axis=0)).astype(int)
+    n_out = int(1.7 * (side / (0.8 * d)) ** 2)  # enough cells to fill the frame
+    outer, _ = pixel_foam(n_out, bubble_diameter=0.8 * d, margin=-20.0, seed=seed)
+    img = render_foam(outer, (side, side), noise=0.03, gradient=0.0, seed=seed)
+    inner = render_foam(mesh, (side, side), noise=0.03, gradient=0.0, seed=seed + 1)
+    img[y0 : y1 + 1, x0 : x1 + 1] = inner[y0 : y1 + 1, x0 : x1 + 1]
+    if outward:  # the wall's inner face on the outer films' inner edge (their half width, 1 px, inside the box line)
+        a0, a1, b0, b1 = x0 + 1 - wall, x1 - 1 + wall, y0 + 1 - wall, y1 - 1 + wall
+        img[b0 : b1 + 1, a0 : x0 + 2] = img[b0 : b1 + 1, x1 - 1 : a1 + 1] = 0.25
+        img[b0 : y0 + 2, a0 : a1 + 1] = img[y1 - 1 : b1 + 1, a0 : a1 + 1] = 0.25
+    else:
+        h = wall // 2
+        for a, b in ((x0 - h, x0 + h), (x1 - h, x1 + h)):
+            img[y0 - h : y1 + h + 1, a : b + 1] = 0.25
+        for a, b in ((y0 - h, y0 + h), (y1 - h, y1 + h)):
+            img[a : b + 1, x0 - h : x1 + h + 1] = 0.25
+    # scipy turns the array's (x, y) about its centre by r below
+    centre, t = np.array([side, side]) / 2.0 - 0.5, np.radians(turn)
+    r = np.array([[np.cos(t), np.sin(t)], [-np.sin(t), np.cos(t)]])
+    img = ndimage.rotate(img, turn, reshape=False, order=1, mode="nearest") if turn else img
+    truth = (mesh.bubble_centroids()[mesh.bubble_ids()] - centre) @ r.T + centre
+    return img, truth, (x0, y0, x1, y1), (centre, r)

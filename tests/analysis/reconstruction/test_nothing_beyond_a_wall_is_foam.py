@@ -18,22 +18,18 @@ The right half of a frame, holding the right-hand wall alone, keeps the foam on 
 whole frame gives there) and nothing beyond it. Skipped where the development data are absent (the box case always runs).
 """
 
-from functools import cache
 from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy import ndimage
+from foamtesting import foam_in_a_box
 from scipy.spatial import cKDTree
 
-import foammesh as fm
 from analysis import reconstruct_frame
 from analysis.reconstruction.frames import read_frame
-from analysis.reconstruction.synth import pixel_foam, render_foam, to_pixels
 
 HERE = Path(__file__).resolve()
 TRUTH = HERE.parents[2] / "data" / "trackpy_frame1_truth"
-FOAMS = HERE.parents[2] / "data" / "relaxed_foams"
 DATA = HERE.parents[3].parent / "shared" / "data" / "trackpy-foam"
 
 
@@ -77,40 +73,10 @@ def test_a_crop_holding_one_wall_keeps_the_foam_on_its_side():
     assert res.stats["n_walls"] >= 2
 
 
-@cache
-def _foam_in_a_box(out, wall, seed, turn):
-    """A relaxed foam of 120 bubbles (34 px) in a box of ``wall`` px thick dark sides, ``out`` px of a
-    Voronoi foam of smaller bubbles all round it, the frame turned by ``turn`` degrees about its centre;
-    the image, the true bubbles' centroids, the box (before the turn) and the turn as (centre, matrix)."""
-    d = 34.0
-    mesh, size = to_pixels(fm.io.load(FOAMS / "poly120_pinned.foam.npz"), d, 0.0)
-    mesh.xy += out
-    side = size + 2 * out
-    xy = mesh.xy[mesh.vertex_ids()]
-    x0, y0 = np.round(xy.min(axis=0)).astype(int)
-    x1, y1 = np.round(xy.max(axis=0)).astype(int)
-    n_out = int(1.7 * (side / (0.8 * d)) ** 2)  # enough cells to fill the frame
-    outer, _ = pixel_foam(n_out, bubble_diameter=0.8 * d, margin=-20.0, seed=seed)
-    img = render_foam(outer, (side, side), noise=0.03, gradient=0.0, seed=seed)
-    inner = render_foam(mesh, (side, side), noise=0.03, gradient=0.0, seed=seed + 1)
-    img[y0 : y1 + 1, x0 : x1 + 1] = inner[y0 : y1 + 1, x0 : x1 + 1]
-    h = wall // 2
-    for a, b in ((x0 - h, x0 + h), (x1 - h, x1 + h)):
-        img[y0 - h : y1 + h + 1, a : b + 1] = 0.25
-    for a, b in ((y0 - h, y0 + h), (y1 - h, y1 + h)):
-        img[a : b + 1, x0 - h : x1 + h + 1] = 0.25
-    # scipy turns the array's (x, y) about its centre by r below
-    centre, t = np.array([side, side]) / 2.0 - 0.5, np.radians(turn)
-    r = np.array([[np.cos(t), np.sin(t)], [-np.sin(t), np.cos(t)]])
-    img = ndimage.rotate(img, turn, reshape=False, order=1, mode="nearest") if turn else img
-    truth = (mesh.bubble_centroids()[mesh.bubble_ids()] - centre) @ r.T + centre
-    return img, truth, (x0, y0, x1, y1), (centre, r)
-
-
 @pytest.mark.parametrize("roi", [None, "auto"])
 @pytest.mark.parametrize(("out", "wall", "seed", "turn"), [(102, 8, 5, 0.0), (50, 5, 6, 12.0)])
 def test_a_foam_in_a_box_ends_at_the_box(out, wall, seed, turn, roi):
-    img, truth, (x0, y0, x1, y1), (centre, r) = _foam_in_a_box(out, wall, seed, turn)
+    img, truth, (x0, y0, x1, y1), (centre, r) = foam_in_a_box(out, wall, seed, turn)
     res = reconstruct_frame(img.copy(), roi=roi)
     c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]
     d, _ = cKDTree(c).query(truth)

@@ -12,45 +12,13 @@ masks drawn by hand: a straight band is marked, a disc, a ring of liquid round b
 of the same width are not.
 """
 
-from functools import cache
-from pathlib import Path
-
 import numpy as np
 import pytest
-from scipy import ndimage
+from foamtesting import foam_in_a_box
 from scipy.spatial import cKDTree
 
-import foammesh as fm
 from analysis import reconstruct_frame
-from analysis.reconstruction.synth import pixel_foam, render_foam, to_pixels
 from analysis.reconstruction.wallbands import mark_wall_bands
-
-FOAMS = Path(__file__).resolve().parents[2] / "data" / "relaxed_foams"
-
-
-@cache
-def _foam_in_a_thick_box(out, wall, seed, turn):
-    """The frame, the true bubbles' centroids, the box (before the turn) and the turn as (centre, matrix)."""
-    d = 34.0
-    mesh, size = to_pixels(fm.io.load(FOAMS / "poly120_pinned.foam.npz"), d, 0.0)
-    mesh.xy += out
-    side = size + 2 * out
-    xy = mesh.xy[mesh.vertex_ids()]
-    x0, y0 = np.round(xy.min(axis=0)).astype(int)
-    x1, y1 = np.round(xy.max(axis=0)).astype(int)
-    outer, _ = pixel_foam(int(1.7 * (side / (0.8 * d)) ** 2), bubble_diameter=0.8 * d, margin=-20.0, seed=seed)
-    img = render_foam(outer, (side, side), noise=0.03, gradient=0.0, seed=seed)
-    inner = render_foam(mesh, (side, side), noise=0.03, gradient=0.0, seed=seed + 1)
-    img[y0 : y1 + 1, x0 : x1 + 1] = inner[y0 : y1 + 1, x0 : x1 + 1]
-    # the wall's inner face on the outer films' inner edge (their half width, 1 px, inside the box line)
-    a0, a1, b0, b1 = x0 + 1 - wall, x1 - 1 + wall, y0 + 1 - wall, y1 - 1 + wall
-    img[b0 : b1 + 1, a0 : x0 + 2] = img[b0 : b1 + 1, x1 - 1 : a1 + 1] = 0.25
-    img[b0 : y0 + 2, a0 : a1 + 1] = img[y1 - 1 : b1 + 1, a0 : a1 + 1] = 0.25
-    centre, t = np.array([side, side]) / 2.0 - 0.5, np.radians(turn)
-    r = np.array([[np.cos(t), np.sin(t)], [-np.sin(t), np.cos(t)]])
-    img = ndimage.rotate(img, turn, reshape=False, order=1, mode="nearest") if turn else img
-    truth = (mesh.bubble_centroids()[mesh.bubble_ids()] - centre) @ r.T + centre
-    return img, truth, (x0, y0, x1, y1), (centre, r)
 
 
 @pytest.mark.parametrize(
@@ -65,7 +33,7 @@ def _foam_in_a_thick_box(out, wall, seed, turn):
     ],
 )
 def test_a_foam_in_a_box_of_thick_walls_ends_at_the_box(wall, turn, inverted, roi):
-    img, truth, (x0, y0, x1, y1), (centre, r) = _foam_in_a_thick_box(102 if turn == 0 else 70, wall, 5, turn)
+    img, truth, (x0, y0, x1, y1), (centre, r) = foam_in_a_box(102 if turn == 0 else 70, wall, 5, turn, outward=True)
     res = reconstruct_frame(1.0 - img if inverted else img.copy(), roi=roi)
     assert res.stats["films"] == ("bright" if inverted else "dark")
     c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]

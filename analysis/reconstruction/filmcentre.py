@@ -312,6 +312,33 @@ def film_centres(
     return out
 
 
+def centre_lines(
+    dark: np.ndarray,
+    pix: np.ndarray,
+    owner: np.ndarray,
+    p: np.ndarray,
+    q: np.ndarray,
+    h: np.ndarray,
+    film_width: float,
+    film_pair: np.ndarray,
+    edge: np.ndarray | None = None,
+) -> tuple[np.ndarray, SecondImage | None]:
+    """The line pixels moved to their films' centres and the frame's second image (arguments as
+    :func:`film_centres`; ``film_pair`` (nf, 2) the regions either side of each film, -1 outside).
+
+    The lines along a region ``edge[label]`` (regions with no gas of their own: a wall's band, a pool, an
+    oversize region) stay where they are: such a line is the edge of a dark area, not a film, and its
+    darkness centroid lies inside the area, up to :data:`MAX_MOVE` px off the straight edge a wall is found
+    by (:func:`~analysis.reconstruction.walls.find_walls`).
+    """
+    second = estimate_second_image(dark, pix, owner, p, q, h, film_width)
+    moved = film_centres(dark, pix, owner, p, q, h, film_width, second)
+    if edge is not None:
+        still = ((film_pair >= 0) & edge[np.clip(film_pair, 0, edge.size - 1)]).any(axis=1)[owner]
+        moved[still] = pix[still]
+    return moved, second
+
+
 def estimate_second_image(
     dark: np.ndarray,
     pix: np.ndarray,

@@ -22,7 +22,7 @@ from numba import njit
 from scipy import ndimage
 
 from analysis.reconstruction.components import _root, _union
-from analysis.reconstruction.filmcentre import SecondImage, estimate_second_image, film_centres
+from analysis.reconstruction.filmcentre import SecondImage, centre_lines
 from analysis.reconstruction.junctions import split_junctions
 from analysis.reconstruction.segmentation import LINE, OUTSIDE
 from analysis.reconstruction.vertexfit import _csr, refine_vertices
@@ -59,6 +59,8 @@ class Network:
     uncertain : set of (int, int)
         Region pairs whose contact is below the resolution: opposite regions at a four-fold
         vertex (one pair got the zero-length film, the other did not; either may be true).
+    second_image : SecondImage or None
+        The second image of the frame's films (:mod:`~analysis.reconstruction.filmcentre`); None: they show once.
     """
 
     vertex_xy: np.ndarray
@@ -417,6 +419,9 @@ def extract_network(
     up to four times. ``background[label]`` marks the regions of the background around the foam (those
     cut by the frame's border): a bubble may meet it along several films, each its own
     (:func:`_background_pieces`); two other regions sharing more than one stretch of line are bad.
+    With ``dark`` (the frame's darkness, films high) the line pixels are moved to their films' centres, a
+    second image of the films taken out (:func:`~analysis.reconstruction.filmcentre.centre_lines`, its window
+    set by ``film_width`` px), before the vertices and arcs are fitted.
     """
     lab = np.pad(labels.astype(np.int32, copy=False), 1, constant_values=OUTSIDE)
     pr, pc, cnt, labs2, jl = _classify(lab, LINE, int(np.count_nonzero(lab[1:-1, 1:-1] == LINE)))
@@ -471,17 +476,8 @@ def extract_network(
     if dark is not None and owner.size:
         # the line pixels moved to their films' centres (a second image taken out), the vertices fitted again
         p, q = jxy[ends[:, 0]], jxy[ends[:, 1]]
-        h0, _, _ = fit_arcs(pix, owner, p, q)
-        second = estimate_second_image(dark, pix, owner, p, q, h0, film_width)
-        moved = film_centres(dark, pix, owner, p, q, h0, film_width, second)
-        if excluded is not None:
-            # a line along a region with no gas of its own (a wall's band, a pool, an oversize region; not a
-            # bubble the frame's border cuts) is the edge of a dark area, not a film: its darkness centroid lies
-            # inside that area, up to MAX_MOVE px off the straight edge a wall is found by (walls.find_walls)
-            other = excluded if background is None else excluded & ~background
-            edge = ((film_pair >= 0) & other[np.clip(film_pair, 0, other.size - 1)]).any(axis=1)[owner]
-            moved[edge] = pix[edge]
-        pix = moved
+        edge = None if excluded is None else excluded if background is None else excluded & ~background
+        pix, second = centre_lines(dark, pix, owner, p, q, fit_arcs(pix, owner, p, q)[0], film_width, film_pair, edge)
         jxy = refine_vertices(jxy0, ends, pix, owner)
     # two nearby branch points whose refined positions swapped sides would make their films cross: keep them put
     flip = ((jxy[ends[:, 1]] - jxy[ends[:, 0]]) * (jxy0[ends[:, 1]] - jxy0[ends[:, 0]])).sum(axis=1) <= 0

@@ -87,32 +87,32 @@ decisions capped, 23 % of the errors below 0.02; 418 CPU s against 493), the sam
 ``--bubbles 1000 --cycles 10``: 4347 steps against 4393, 2507 LUs against 2400, 78 rejected against 59,
 54.9 CPU s against 54.5.
 
-Why each factorisation is made (:attr:`FoamBDF.lu_reasons`; one cycle at ``radius_change=1``, seed
-0): at 10^3 bubbles, of 349, 154 are refreshes within the iteration ("slow"), 139 follow a failed
-iteration on an old Jacobian ("fail"), 5 a halved step, 40 a ``c`` out of the factors' range (18
-step-size, 22 order changes), 11 a new solver or a step cut at a segment's end; at 10^4, of 322: 137,
-127, 8, 39, 11; at 3 10^4 (before the carry's first-step change), of 450: 205, 167, 25, 41, 12. 125 of
-the 154 refreshes and 110 of the 139 failures at 10^3 (114 of 137 and 94 of 127 at 10^4) were on
-factors made for that very ``c`` (``c / c_lu = 1``: made in this step, or in the last one at the same
-step size; a median of one accepted step old before the change): the drag's slope moves too fast
-across a step for the Jacobian, not the step coefficient. CVODE's rule (refactor when
+Why each factorisation is made (:attr:`FoamBDF.lu_reasons`; one cycle at ``radius_change=1``, seed 0; at
+10^3 and 10^4 with a change of the T1 carry's first step since reverted, 357 and 385 LUs without it, see
+``docs/active_t1_study.rst``): at 10^3 bubbles, of 349, 154 are refreshes within the iteration ("slow"),
+139 follow a failed iteration on an old Jacobian ("fail"), 5 a halved step, 40 a ``c`` out of the
+factors' range (18 step-size, 22 order changes), 11 a new solver or a step cut at a segment's end; at
+10^4, of 322: 137, 127, 8, 39, 11; at 3 10^4 (before the carry's first-step change), of 450: 205, 167,
+25, 41, 12. 125 of the 154 refreshes and 110 of the 139 failures at 10^3 (114 of 137 and 94 of 127 at
+10^4) were on factors made for that very ``c`` (``c / c_lu = 1``: made in this step, or in the last one
+at the same step size; a median of one accepted step old before the change): the drag's slope moves too
+fast across a step for the Jacobian, not the step coefficient. CVODE's rule (refactor when
 ``|c / c_lu - 1| > 0.3``, or after 20 steps on the same factors; scale each correction; test the first
-increment with the contraction carried from the last solve) therefore does not pay here: at 10^3
-(before the carry's change), 394 factorisations (101 for ``c``: growth below 1.5 is not taken, so each
-step-size change exceeds 0.3) against 357, 552 steps, and no factors lived 20 steps; carrying the
-contraction alone, with the scaling: 375. An option: (vi) CVODE's scaling
-(:attr:`FoamBDF.gamrat`). A correction solved with the factors of ``c_lu`` comes out ``r = c / c_lu``
-times too large on the stiff modes and right on the slow ones; scaled by ``2 / (1 + r)`` every mode
-contracts at most at ``|r - 1| / (r + 1)`` (1/3 over the kept range) instead of ``|1 - r|`` (up to 1),
-so fewer iterations on kept factors stall into a refresh. Measured (consecutive runs on one core, with
-the carry's first step of the T1 transient): 10^3 349 -> 311 factorisations, 146 -> 124 Jacobians,
-2722 -> 2740 solves, 564 -> 572 steps, 9 -> 12 rejected, the same 3 T1s within 0.01 D; 10^4 322 ->
-313, 134 -> 126, 2620 -> 2543, 511 -> 516, 9 -> 11, 91.6 -> 85.9 CPU s, the same 3 T1s within 0.005
-D; passive gas exact in all. Off by default: in the hard-driven 100-bubble cycle of
-``test_many_t1s_keep_the_solver`` (dozens of T1s) the carried and the cold-restarted runs then see
-film 204's second T1 0.075 s apart (limit 0.06 s; 0.017 s without), the gain at 10^4 is 3 %, and at
-3 10^4 (before the carry's change) it loses: 450 -> 470 factorisations, 524 -> 532 steps, 2821 -> 2892
-solves, 396 -> 429 CPU s, the same 4 T1s.
+increment with the contraction carried from the last solve) therefore does not pay here: at 10^3 (before
+the carry's change), 394 factorisations (101 for ``c``: growth below 1.5 is not taken, so each step-size
+change exceeds 0.3) against 357, 552 steps, and no factors lived 20 steps; carrying the contraction
+alone, with the scaling: 375. An option: (vi) CVODE's scaling (:attr:`FoamBDF.gamrat`). A correction
+solved with the factors of ``c_lu`` comes out ``r = c / c_lu`` times too large on the stiff modes and
+right on the slow ones; scaled by ``2 / (1 + r)`` every mode contracts at most at ``|r - 1| / (r + 1)``
+(1/3 over the kept range) instead of ``|1 - r|`` (up to 1), so fewer iterations on kept factors stall
+into a refresh. Measured (consecutive runs on one core, with the reverted carry's first step of the T1
+transient): 10^3 349 -> 311 factorisations, 146 -> 124 Jacobians, 2722 -> 2740 solves, 564 -> 572 steps,
+9 -> 12 rejected, the same 3 T1s within 0.01 D; 10^4 322 -> 313, 134 -> 126, 2620 -> 2543, 511 -> 516, 9
+-> 11, 91.6 -> 85.9 CPU s, the same 3 T1s within 0.005 D; passive gas exact in all. Off by default: in
+the hard-driven 100-bubble cycle of ``test_many_t1s_keep_the_solver`` (dozens of T1s) the carried and
+the cold-restarted runs then see film 204's second T1 0.075 s apart (limit 0.06 s; 0.017 s without), the
+gain at 10^4 is 3 %, and at 3 10^4 (before the carry's change) it loses: 450 -> 470 factorisations, 524
+-> 532 steps, 2821 -> 2892 solves, 396 -> 429 CPU s, the same 4 T1s.
 """
 
 from __future__ import annotations

@@ -34,7 +34,6 @@ import scipy.sparse as sp
 from numba import njit
 from scipy.integrate import BDF
 from scipy.integrate._ivp.bdf import change_D
-from scipy.integrate._ivp.common import select_initial_step
 
 from foammesh import FoamMesh, T1Error, T1Event, T2Event
 from foammesh.crossings import first_crossing
@@ -163,8 +162,7 @@ class Evolver:
         self.structured = structured
         self.warm = warm
         self.prescribed = {int(b) for b in prescribed}
-        # The first step taken after the last carry (s), kept across segments (a checkpoint holds it).
-        self._t1_step: float | None = None
+        self._t1_step: float | None = None  # the first step taken after the last carry (s), this segment
         self._foam: StructuredFoam | None = None
         self._foam_topology: tuple[bytes, ...] = ()
         self._resolving = False  # inside _resolve: a contact's T1 leaves the crossings to it
@@ -227,31 +225,16 @@ class Evolver:
         ``D[1] = h f``, as a fresh BDF's do. The Jacobian is rebuilt on the new
         topology (keeping the previous fill-reducing order). A cold restart would
         instead begin at order 1 from a tiny step, about 40 steps of warm-up per T1.
-
-        The step is not kept when it is larger than twice the first step the last T1's transient
-        allowed (kept across the drive's corners and in checkpoints) or, at the run's first T1, than
-        the standard starting-step estimate on the new state: a T1 drops the accepted step 10^2-10^3
-        fold (the foam relaxes from the T1 over four decades of time, ``docs/active_t1_study.rst``).
         """
         t, y = solver.t, self.system.state()
         changed = np.flatnonzero(y != solver.y)
         d = solver.D
+        if self._t1_step is not None and solver.h_abs > 2.0 * self._t1_step:
+            # Start from twice the first step the last T1's transient allowed, not from a step the
+            # error test would reject three or four times over (a ~10^2 smaller step is typical).
+            change_D(d, solver.order, 2.0 * self._t1_step / solver.h_abs)
+            solver.h_abs = 2.0 * self._t1_step
         f = self._fun(t, y)
-        if self._t1_step is not None:
-            # Start from twice the first step the last T1's transient allowed (in this segment or an
-            # earlier one: it is set by the T1's own relaxation, 1-5e-4 s from 10^2 to 10^4 bubbles), not
-            # from the step before the T1, 10^2-10^3 times larger, at which Newton's iteration failed 6-9
-            # times in a row (each attempt a Jacobian and ~3 LUs) when the memory ended with the segment.
-            h0 = 2.0 * self._t1_step
-        else:
-            # The run's first T1: the standard starting-step estimate at the solver's order (Hairer,
-            # Norsett & Wanner I, II.4) on the new state, 2-5 failed attempts instead of 6-9.
-            h0 = select_initial_step(self._fun, t, y, solver.t_bound, solver.max_step, f, solver.direction,
-                                     solver.order, solver.rtol, solver.atol)  # fmt: skip
-            f = self._fun(t, y)  # the estimate's probe left the drive's gas and the forces at t + h0
-        if solver.h_abs > h0:
-            change_D(d, solver.order, h0 / solver.h_abs)
-            solver.h_abs = h0
         d[0] = y
         d[1:, changed] = 0.0
         d[1, changed] = solver.h_abs * solver.direction * f[changed]
@@ -466,6 +449,7 @@ class Evolver:
     def _run(self, solver: BDF, t1: float, rec: list[float], on_record: Callable[[float], None] | None) -> float:
         ri = 0
         flipped_last = False
+        self._t1_step = None
         carried_at: float | None = None
         carried = False  # the live solver went through a carry
         while True:

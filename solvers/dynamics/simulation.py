@@ -275,7 +275,6 @@ class Simulation:
             t=self.t, cycles_done=self.cycles_done, gap=m.gap, p_ext=m.p_ext, boundary=m.boundary,
             params=self.params.to_dict(), protocol=_protocol_spec(self.protocol), active=self.active,
             record_every=self.record_every, t1_count=self.evolver.t1_count, t2_count=self.evolver.t2_count,
-            t1_step=self.evolver._t1_step,
             t2=[[r.time, r.cycle, r.phase, r.event.bubble, r.event.vertex, list(r.event.removed_vertices),
                  list(r.event.removed_films), list(r.event.neighbors), r.event.position.tolist()] for r in self.t2_log],
             n_frames=self.writer.n_frames if self.writer else 0, n_t1=self.writer.n_t1 if self.writer else 0,
@@ -316,8 +315,6 @@ class Simulation:
         self.t = float(meta["t"])
         self.cycles_done = int(meta["cycles_done"])
         self.evolver.t1_count = int(meta["t1_count"])
-        # The carry's first step after a T1 comes from the last T1's transient: a resumed run starts from the same.
-        self.evolver._t1_step = meta.get("t1_step")
         self.t2_log = [T2Record(float(t), int(c), int(ph), T2Event(int(b), int(v), tuple(rv), tuple(rf), tuple(nb),
                                                                       np.array(pos)))
                        for t, c, ph, b, v, rv, rf, nb, pos in meta.get("t2", [])]  # fmt: skip

@@ -170,7 +170,10 @@ def detect_roi(
     inner_wall : int
         Dark runs up to this width (px) that do not reach the frame's edge (something lies beyond them)
         are walls too: a thick wall, whose band the segmentation finds
-        (:func:`analysis.reconstruction.wallbands.mark_wall_bands`). A dark band along the frame's edge is
+        (:func:`analysis.reconstruction.wallbands.mark_wall_bands`). The width of a wider run is also read
+        across it, line by line (the median count of its dark pixels): a wall turned off the axes darkens a
+        run of lines wider than itself (a 40 px wall turned by 12 degrees over 330 px: 79 columns, where
+        the region ended inside it and cut 38 of 120 bubbles). A dark band along the frame's edge is
         left out whatever its width, as with ``wall``.
     corrected : array, optional
         ``image`` already background-corrected at ``background`` px with films dark (what
@@ -220,8 +223,17 @@ def detect_roi(
         c0, c1 = 0, cols
     good_r = ~_fill_short(prof_r < fraction * ref_r, min_run)
     good_c = ~dark_c
-    y0, y1 = _edges(good_r, r0, r1, margin, wall, inner_wall)
-    x0, x1 = _edges(good_c, c0, c1, margin, wall, inner_wall)
+
+    # a wall turned off the axes darkens a run of lines wider than itself (a 40 px wall turned by 12 degrees
+    # over 330 px: 79 columns): its width is the dark pixels' count across the run, line by line (median)
+    def across_c(s: int, e: int) -> float:
+        return float(np.median((sub[r0:r1, s:e] < fraction * ref).sum(axis=1)))
+
+    def across_r(s: int, e: int) -> float:
+        return float(np.median((sub[s:e, mid_c] < fraction * ref_r).sum(axis=0)))
+
+    y0, y1 = _edges(good_r, r0, r1, margin, wall, inner_wall, across_r)
+    x0, x1 = _edges(good_c, c0, c1, margin, wall, inner_wall, across_c)
     return x0, y0, x1, y1
 
 
@@ -298,23 +310,34 @@ def _uniformly_dark(sub: np.ndarray, dark: np.ndarray, mid: slice, window: float
     return out
 
 
-def _edges(good: np.ndarray, a: int, b: int, margin: int, wall: int, inner_wall: int = 0) -> tuple[int, int]:
+def _edges(
+    good: np.ndarray, a: int, b: int, margin: int, wall: int, inner_wall: int = 0, across: Any = None
+) -> tuple[int, int]:
     """The ends of the foam's run ``[a, b)`` of ``good`` rows or columns: inside a wide dark run (a band)
     by ``margin``, outside a narrow one (at most ``wall`` px, or ``inner_wall`` px where it does not reach
     the frame's edge: a wall's dark edge or a thick wall, which bounds the bubbles next to it) by ``margin``,
-    so those bubbles stay whole."""
+    so those bubbles stay whole. ``across(s, e)``, if given, is the width (px) of the dark run of lines
+    ``[s, e)`` read across it, for a run that does not reach the frame's edge and is wider than ``inner_wall``
+    (a turned wall)."""
     n = good.size
     lo, hi = a, b
+
+    def narrow(s: int, e: int, edge: bool) -> bool:
+        if edge:
+            return e - s <= wall
+        limit = max(wall, inner_wall)
+        return e - s <= limit or (across is not None and inner_wall > 0 and across(s, e) <= limit)
+
     if a > 0:
         s = a
         while s > 0 and not good[s - 1]:
             s -= 1
-        lo = max(0, s - margin) if a - s <= (wall if s == 0 else max(wall, inner_wall)) else a + margin
+        lo = max(0, s - margin) if narrow(s, a, s == 0) else a + margin
     if b < n:
         e = b
         while e < n and not good[e]:
             e += 1
-        hi = min(n, e + margin) if e - b <= (wall if e == n else max(wall, inner_wall)) else b - margin
+        hi = min(n, e + margin) if narrow(b, e, e == n) else b - margin
     return lo, hi
 
 

@@ -39,8 +39,17 @@ a bubble diameter apart) keep their 222-225 bubbles (7-27 if every other wall vo
 Walls of 12 px and more (0.4 bubble diameters) made the bubbles along them the rim of a liquid pool
 (:mod:`analysis.reconstruction.pools`), a quarter of the box's bubbles lost, or the frame read as a wet
 foam: their dark bands are now regions of their own (:mod:`analysis.reconstruction.wallbands`), and the
-lines along the bands' edges are the walls found here. Not caught: a box drawn only as a 1.5 px film,
-where the cells on its two sides merge across it in places.
+lines along the bands' edges are the walls found here. A box drawn as a 1 px line on the outline of a foam
+of 3 px films, with the other foam's films meeting it from outside: its junctions sit 1-2 px off the line,
+on the side of the film meeting it there, so its pieces (8-40 px) zig-zag, their chords 5-14 degrees off
+the side. Few pieces read as straight through both junctions and a seed's own chord misses the others: 1,
+1, 2 and 1 of the four sides were found (four renders, upright and turned by 12 degrees). The lines
+straight through a junction by their chords too, the seeds gathered along the line through two seeds'
+midpoints (:func:`_seed_group`), and the pieces' chords read :data:`JUNCTION_SLACK` px straighter at each
+end: 4, 3, 3 and 1 sides, the outside cells in the mesh 189, 57, 191, 103 -> 16, 20, 55, 103. Still
+not caught: where the strips of the outside cells along the line are read as gaps between doubled films,
+their markers go and the cells inside flood across the line (the line's depth a third of a film's after the
+smoothing), which breaks the side.
 Cost on the 2048^2 bench frame (15,000 lines, 309 seeds, 4 walls): 13.5 ms, the seeds 1.5 ms of it
 (numba; 13 ms in numpy before).
 """
@@ -94,10 +103,12 @@ def straight_films(
 @njit(cache=True)
 def _straight_films(vxy, fe, off, pix, k, limit):  # pragma: no cover - numba
     """:func:`straight_films` (numba): at each three-fold junction, the directions of its three line ends,
-    read twice (from the fitted junction to the chain pixel ``k`` along, and along the chain from its end
-    pixel: the junction may sit a pixel off the line, which bends a piece a few px long by 20-30 degrees, and
-    the pixel chain alone is as uneven on others; a chain of one pixel or none: the chord); two ends are
-    straight through the junction if either reading's dot product is below ``limit``."""
+    read three times (from the fitted junction to the chain pixel ``k`` along, along the chain from its end
+    pixel, and the chord to the line's other junction: the junction may sit a pixel off the line, which bends
+    a piece a few px long by 20-30 degrees, the pixel chain alone is as uneven on others, and a thin wall's
+    junctions sit 1-2 px off it on alternate sides, which its pieces' chords average; a chain of one pixel or
+    none: the chord); two ends are straight through the junction if any reading's dot product is below
+    ``limit``."""
     nf, nv = fe.shape[0], vxy.shape[0]
     start = np.zeros(nv + 1, np.int64)
     for f in range(nf):
@@ -113,7 +124,7 @@ def _straight_films(vxy, fe, off, pix, k, limit):  # pragma: no cover - numba
             slot[fill[v]] = 2 * f + e
             fill[v] += 1
     straight = np.zeros(2 * nf, np.bool_)
-    d = np.zeros((2, 3, 2))
+    d = np.zeros((3, 3, 2))
     for v in range(nv):
         if start[v + 1] - start[v] != 3:
             continue
@@ -122,6 +133,9 @@ def _straight_films(vxy, fe, off, pix, k, limit):  # pragma: no cover - numba
             f, e = s // 2, s % 2
             a, b = off[f], off[f + 1]
             n = b - a
+            w = fe[f, 1 - e]
+            for c in range(2):
+                d[2, q, c] = vxy[w, c] - vxy[v, c]
             if n > 1:
                 st = min(n - 1, k)
                 p0, p1 = (a, a + st) if e == 0 else (b - 1, b - 1 - st)
@@ -129,15 +143,14 @@ def _straight_films(vxy, fe, off, pix, k, limit):  # pragma: no cover - numba
                     d[0, q, c] = pix[p1, c] - vxy[v, c]
                     d[1, q, c] = pix[p1, c] - pix[p0, c]
             else:
-                w = fe[f, 1 - e]
                 for c in range(2):
-                    d[0, q, c] = vxy[w, c] - vxy[v, c]
-                    d[1, q, c] = d[0, q, c]
-            for r in range(2):
+                    d[0, q, c] = d[2, q, c]
+                    d[1, q, c] = d[2, q, c]
+            for r in range(3):
                 nn = np.hypot(d[r, q, 0], d[r, q, 1])
                 for c in range(2):
                     d[r, q, c] = d[r, q, c] / nn if nn > 0 else 0.0
-        for r in range(2):
+        for r in range(3):
             for i, j in ((0, 1), (0, 2), (1, 2)):
                 if d[r, i, 0] * d[r, j, 0] + d[r, i, 1] * d[r, j, 1] < limit:
                     straight[slot[start[v] + i]] = True
@@ -163,6 +176,9 @@ MIN_SHARE = 0.6
 #: zig-zags (the films between the last dry row and the wet row of the development frames: 12 degrees;
 #: their walls 1-3 degrees).
 ALONG_DEG = 5.0
+#: Distance (px) a junction on a wall may sit off its line, towards the film meeting it there: the chords of a
+#: wall's pieces are read this much straighter at each end.
+JUNCTION_SLACK = 1.0
 #: Largest distance (px, and at least this share of a bubble diameter) of a line's pixels from a wall's line
 #: for it to be a piece of that wall.
 LINE_TOL_PX, LINE_TOL_D = 2.0, 0.12
@@ -268,6 +284,60 @@ def _weighted_median(x: np.ndarray, w: np.ndarray) -> float:
     return float(x[o][np.searchsorted(cw, 0.5 * cw[-1])])
 
 
+def _gather(
+    c: np.ndarray,
+    t: np.ndarray,
+    ends: np.ndarray,
+    first: np.ndarray,
+    last: np.ndarray,
+    pts: np.ndarray,
+    free: np.ndarray,
+    tol: float,
+) -> np.ndarray:
+    """The ``free`` seeds whose ends (``ends``, (k, 2, 2)) and pixels (``pts[first[i]:last[i]]``) all lie within ``tol``
+    px of the line through ``c`` with unit direction ``t``."""
+    nrm = np.array([-t[1], t[0]])
+    near = np.flatnonzero((np.abs((ends - c) @ nrm).max(axis=1) <= tol) & free)
+    if near.size == 0:
+        return near
+    at, off = _ranges(first[near], last[near] - first[near])
+    far = np.maximum.reduceat(np.abs((pts[at] - c) @ nrm), off)
+    return near[far <= tol]
+
+
+def _seed_group(
+    s: int,
+    ends: np.ndarray,
+    first: np.ndarray,
+    last: np.ndarray,
+    pts: np.ndarray,
+    free: np.ndarray,
+    tol: float,
+    reach: float,
+) -> np.ndarray:
+    """The seeds gathered by seed ``s``: those along its chord (:func:`_gather`), or, where more of them lie along it,
+    along the line through its midpoint and another free seed's within ``reach`` px, both chords within
+    :data:`STRAIGHT_DEG` of that line. A thin wall's junctions sit a pixel or two off its line, on the side of the
+    film meeting it, so a short piece's chord is several degrees off the wall (2 px over 15 px: 8 degrees) and
+    misses the other pieces; the line through two pieces' midpoints, tens of px apart, does not."""
+    mids, chord = ends.mean(axis=1), ends[:, 1] - ends[:, 0]
+    unit = chord / np.maximum(np.hypot(chord[:, 0], chord[:, 1]), 1e-12)[:, None]
+    best = _gather(mids[s], unit[s], ends, first, last, pts, free, tol)
+    size = int((last[best] - first[best]).sum())
+    cos = np.cos(np.radians(STRAIGHT_DEG))
+    sep = mids - mids[s]
+    dist = np.hypot(sep[:, 0], sep[:, 1])
+    for j in np.flatnonzero(free & (dist <= reach) & (dist > 0) & (np.abs(unit @ unit[s]) >= cos)):
+        u = sep[j] / dist[j]
+        if abs(float(u @ unit[s])) < cos or abs(float(u @ unit[j])) < cos:
+            continue
+        grp = _gather(mids[s], u, ends, first, last, pts, free, tol)
+        n = int((last[grp] - first[grp]).sum())
+        if n > size:
+            best, size = grp, n
+    return np.union1d(best, [s])
+
+
 def wall_lines(
     vertex_xy: np.ndarray,
     film_ends: np.ndarray,
@@ -280,11 +350,13 @@ def wall_lines(
     through their junctions).
 
     Seeds are taken longest first; each gathers the others whose pixels all lie within the tolerance
-    (:data:`LINE_TOL_PX`, :data:`LINE_TOL_D`) of its line, refitted to the pixels gathered. Then every line
+    (:data:`LINE_TOL_PX`, :data:`LINE_TOL_D`) of its chord's line or of the line through its midpoint and
+    another seed's (:func:`_seed_group`), refitted to the pixels gathered. Then every line
     of the network along that line (:func:`_pieces`) is gathered, whatever the angles at its junctions, and
     the line refitted to them (two rounds). The pieces are joined into runs across gaps of up to
     :data:`MAX_GAP` bubble diameters; a run holding a seed, covering at least :data:`MIN_LENGTH` bubble
-    diameters and :data:`MIN_SHARE` of its extent, is a wall.
+    diameters and :data:`MIN_SHARE` of its extent, its pieces' chords (less :data:`JUNCTION_SLACK` px at each
+    end) along it, is a wall.
 
     Returns
     -------
@@ -305,20 +377,15 @@ def wall_lines(
     ends = vertex_xy[film_ends[idx]]  # (k, 2, 2)
     tol = max(LINE_TOL_PX, LINE_TOL_D * bubble_diameter)
     free = np.ones(idx.size, dtype=bool)
+    reach = MIN_LENGTH * bubble_diameter
     lines = []
     for s in np.argsort(first - last, kind="stable"):
         if not free[s]:
             continue
-        c, t = ends[s].mean(axis=0), ends[s, 1] - ends[s, 0]  # its chord, first
-        t = t / max(float(np.hypot(t[0], t[1])), 1e-12)
-        nrm = np.array([-t[1], t[0]])
         free[s] = False
-        near = np.flatnonzero((np.abs((ends - c) @ nrm).max(axis=1) <= tol) & free)
-        if near.size == 0 and last[s] - first[s] < MIN_SEEDS * bubble_diameter:
+        grp = _seed_group(s, ends, first, last, pts, free, tol, reach)
+        if grp.size == 1 and last[s] - first[s] < MIN_SEEDS * bubble_diameter:
             continue  # a lone short seed (its pixels cover less than their number)
-        at, off = _ranges(first[near], last[near] - first[near])
-        far = np.maximum.reduceat(np.abs((pts[at] - c) @ nrm), off) if at.size else np.zeros(0)
-        grp = np.union1d(near[far <= tol], [s])
         sel = pts[np.isin(owner, grp)]
         c, t = _fit(sel)
         free[grp] = False
@@ -334,7 +401,8 @@ def wall_lines(
         free[np.isin(idx, got)] = False
         chord = vertex_xy[film_ends[got, 1]] - vertex_xy[film_ends[got, 0]]
         length = np.hypot(chord[:, 0], chord[:, 1])
-        ang = np.degrees(np.arcsin(np.minimum(1.0, np.abs(chord @ np.array([-t[1], t[0]])) / np.maximum(length, 1e-9))))
+        across = np.maximum(np.abs(chord @ np.array([-t[1], t[0]])) - 2.0 * JUNCTION_SLACK, 0.0)
+        ang = np.degrees(np.arcsin(np.minimum(1.0, across / np.maximum(length, 1e-9))))
         for run, a, b, covered in _runs_along(lo, hi, MAX_GAP * bubble_diameter):
             along = _weighted_median(ang[run], length[run]) <= ALONG_DEG
             if along and covered >= MIN_LENGTH * bubble_diameter and covered >= MIN_SHARE * (b - a):

@@ -1,0 +1,70 @@
+"""A box drawn as a thin line is found side by side, and a turned thick box is not cut by the region found.
+
+A rendered relaxed foam of 120 bubbles (34 px; the truth: the mesh it was drawn from) in a box, with
+another foam's cells all round outside it (:func:`foamtesting.foam_in_a_box`).
+
+Drawn as a 1 px dark line on the foam's outline (the films meeting it from its two sides are 3 px wide),
+the junctions on the line sit a pixel or two off it, on the side of the film meeting it there, so its
+pieces zig-zag and few of them read as straight through their junctions: one side of the four was found
+as a wall (the truth: the four sides drawn). Each side found must lie within 2 px and 1 degree of the
+line drawn.
+
+With 40 px walls drawn outward and the frame turned by 12 degrees, each turned side darkens a run of
+79 columns, wider than the two bubble diameters up to which a dark run with something beyond it is a
+thick wall: the region found ended inside it and cut the bubbles along the turned sides (82 of 120).
+"""
+
+import numpy as np
+import pytest
+from foamtesting import foam_in_a_box
+from scipy.spatial import cKDTree
+
+import analysis.reconstruction.reconstruct as rc
+from analysis import reconstruct_frame
+
+
+def _sides_found(lines: np.ndarray, box, centre, r) -> int:
+    x0, y0, x1, y1 = box
+    corners = (np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float) - centre) @ r.T + centre
+    found = 0
+    for k in range(4):
+        p, q = corners[k], corners[(k + 1) % 4]
+        t = (q - p) / np.hypot(*(q - p))
+        n = np.array([-t[1], t[0]])
+        for cx, cy, tx, ty, _, _ in lines:
+            if abs(tx * t[0] + ty * t[1]) > np.cos(np.radians(1.0)) and abs((np.array([cx, cy]) - p) @ n) < 2.0:
+                found += 1
+                break
+    return found
+
+
+@pytest.mark.parametrize(
+    ("seed", "turn", "inverted", "least"),
+    [(5, 0.0, False, 4), (5, 0.0, True, 4), (7, 0.0, False, 3), (6, 12.0, True, 3)],
+)
+def test_a_box_drawn_as_a_thin_line_is_found_side_by_side(monkeypatch, seed, turn, inverted, least):
+    img, _, box, (centre, r) = foam_in_a_box(102 if turn == 0 else 70, 1, seed, turn)
+    got = {}
+    find = rc.find_walls
+
+    def keep(*args):
+        got["walls"] = find(*args)
+        return got["walls"]
+
+    monkeypatch.setattr(rc, "find_walls", keep)
+    reconstruct_frame(1.0 - img if inverted else img.copy(), roi=None)
+    # before: 1, 1, 1 and 2 sides (the pieces' chords 5-14 degrees off the side, few seeds, none gathered)
+    assert _sides_found(got["walls"].lines, box, centre, r) >= least
+
+
+@pytest.mark.parametrize("inverted", [False, True])
+def test_a_turned_thick_box_is_not_cut_by_the_region_found(inverted):
+    img, truth, (x0, y0, x1, y1), (centre, r) = foam_in_a_box(70, 40, 6, 12.0, outward=True)
+    res = reconstruct_frame(1.0 - img if inverted else img.copy(), roi="auto")
+    c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]
+    d, _ = cKDTree(c).query(truth)
+    # 82 of 120 before; 118 now (the two bubbles in the turned box's corners nearest the region's top and
+    # bottom edges, which cut the turned bands there, are cut too)
+    assert (d < 3.0).sum() >= 118
+    x, y = ((c - centre) @ r + centre).T
+    assert ((x > x0) & (x < x1) & (y > y0) & (y < y1)).all()

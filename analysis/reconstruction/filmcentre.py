@@ -10,8 +10,8 @@ second image, when the frame has one, taken out of the profile first: the light 
 (``delta = (dx, dy) . n`` across a film of normal ``n``, ``g`` the first image's profile), so ``g``
 solves ``g(u) + d g(u - delta) = v(u)``, one pass from the bubble on the far side of the first image
 (:func:`_deghost`). The shift and depth are the frame's (:func:`estimate_second_image`): those that
-make the films' mean profiles symmetric about their centroids. Vertices and arcs are then fitted to
-the moved pixels (:mod:`analysis.reconstruction.vertexfit`).
+make the films' mean profiles symmetric about their centroids and alike in shape. Vertices and arcs are
+then fitted to the moved pixels (:mod:`analysis.reconstruction.vertexfit`).
 
 Measured on the relaxed 120-bubble foams of ``tests/data/relaxed_foams`` (34 px per bubble, blur 0.8 px,
 noise 0.04, render seed 1), median vertex error from the line pixels -> from the moved ones: single 3 px
@@ -19,10 +19,16 @@ films 0.35 -> 0.11 px (arc heights 0.18 -> 0.06 px); a second image 3 px off at 
 at 0.7 (2 px films) 0.80 -> 0.17, 2 px off at 0.5 (merged) 0.54 -> 0.19, 4 px off at 0.7 0.71 -> 0.26,
 5 px off (its gaps seen as slivers) 0.45 -> 0.28. On three other relaxed foams (seeds 2, 4, 5, render
 seeds 3-5): single 1-4 px films 0.31-0.41 -> 0.13-0.19 px; second images 2-4 px off at 0.5-0.7
-0.50-0.91 -> 0.19-0.34 px, but for three of the 15 frames, whose shift and depth came out wrong or were not
-found (2 px off: 0.61 -> 0.48, 0.57 -> 0.58; 3 px at 0.7: 0.91 -> 0.49). Without the second image taken
-out, the centroids of doubled films lean towards it (0.80 -> 1.04 px). Cost on a 2048^2 frame of 5000
-bubbles (one core): the profiles and the search 0.014 CPU s, the centroids 0.06 s, the second vertex fit
+0.50-0.91 -> 0.14-0.30 px (the shift within 0.2 px of the rendered one). Where the two images merge the
+profiles' symmetry alone trades the shift's length for the depth (2 px off at 0.5: a shift 3.3 px long at
+depth 0.08, 0.48 px; with the films' shapes made alike 0.15 px). Of 12 doubled frames held out from the
+tuning (a fourth foam, other render seeds, films 1-4 px, 2-5 px off at 0.4-0.7), the 7 whose second image is
+found give 0.12-0.32 px (0.12-0.45 with the symmetry alone); for the 5 others, 2-2.5 px off with films as wide
+as the shift, it is not (their profiles' asymmetry falls to 0.52-0.75, single films 1.0, but that of the
+development photographs to 0.48-0.76) and they stay at 0.60-0.95 px. Without the second image taken out,
+the centroids of doubled films lean towards it (0.80 -> 1.04 px). Cost on a 2048^2 frame of 5000
+bubbles (one core): the profiles and the search 0.014 CPU s (a frame with a second image 0.09 s,
+0.07 s before the shapes were compared), the centroids 0.06 s, the second vertex fit
 0.06 s (``foam bench reconstruct``'s network stage 0.17 -> 0.35 CPU s).
 """
 
@@ -46,6 +52,13 @@ MIN_SHIFT, MAX_SHIFT = 2.0, 8.0
 #: How far (px) past half a film width + 1 px the profiles' symmetry is measured: when the frame's second
 #: image is looked for (as far as the film's own blur), and when its shift and depth are refined.
 WIDE = 6.0
+
+#: How far (px) past half a film width + 1 px the films' shapes are compared when the shift and depth are
+#: refined (:func:`_costs`).
+SHAPE_REACH = 2.0
+
+#: Largest share of a film in the spread of the films' shapes, in medians of the films' shares.
+SPREAD_CAP = 5.0
 
 #: Films whose mean profiles decide the shift (evenly spread over the frame's films): at most, at least.
 MAX_PROFILE_FILMS, MIN_PROFILE_FILMS = 150, 30
@@ -132,17 +145,29 @@ def _deghost(v, delta, d, step):  # pragma: no cover - numba
 
 
 @njit(cache=True)
-def _asymmetry(prof, normal, sx, sy, d, step, hw, wide=2.0):  # pragma: no cover - numba
-    """Sum over films of the asymmetry of the profile with the second image ``(sx, sy)`` of depth ``d`` taken
-    out (``G = V - d G(u - delta)``, ``delta`` the shift across the film): squared differences of ``G`` at equal
-    distances either side of its centroid over ``+-(hw + wide)`` px, over the sum of squares there."""
+def _at(g, a):  # pragma: no cover - numba
+    """Linear value of the samples ``g`` at the fractional index ``a`` (0 <= a <= g.size - 1)."""
+    ia = int(a)
+    return g[ia] if ia >= g.size - 1 else g[ia] * (1 - (a - ia)) + g[ia + 1] * (a - ia)
+
+
+@njit(cache=True)
+def _costs(prof, normal, sx, sy, d, step, hw, wide, reach):  # pragma: no cover - numba
+    """How far the films' profiles, the second image ``(sx, sy)`` of depth ``d`` taken out (``G = V - d G(u -
+    delta)``, ``delta`` the shift across the film), are from one film's: their asymmetry (squared differences of
+    ``G`` at equal distances either side of its centroid over ``+-(hw + wide)`` px, over the sum of squares
+    there) and, when ``reach`` > 0, the spread of their shapes (each ``G`` over ``+-reach`` px about its
+    centroid, less its mean at the window's ends, over its area, against the films' mean shape made
+    symmetric: squared differences over the mean's sum of squares)."""
     nf, nu = prof.shape
     mid = nu // 2
     tn, td = 0.0, 0.0
+    nk = int(reach / step)
+    shapes = np.zeros((nf, 2 * nk + 1))
+    whole = np.zeros(nf, dtype=np.bool_)
     for f in range(nf):
         delta = sx * normal[f, 0] + sy * normal[f, 1]
-        v = prof[f]
-        g = _deghost(v, delta, d, step)
+        g = _deghost(prof[f], delta, d, step)
         # the darkest sample within hw of the middle, then the centroid over +-hw
         best, jc = -1e30, mid
         for j in range(nu):
@@ -158,22 +183,55 @@ def _asymmetry(prof, normal, sx, sy, d, step, hw, wide=2.0):  # pragma: no cover
                 sw += g[j] - base
                 st += (g[j] - base) * (j - mid)
         cen = mid + st / sw if sw > 0 else float(jc)
-        reach = (hw + wide) / step
         num, den = 0.0, 0.0
         k = 0.0
-        while k <= reach:
+        while k <= (hw + wide) / step:
             a, b = cen + k, cen - k
             if a > nu - 1 or b < 0:
                 break
-            ia, ib = int(a), int(b)
-            va = g[ia] if ia >= nu - 1 else g[ia] * (1 - (a - ia)) + g[ia + 1] * (a - ia)
-            vb = g[ib] if ib >= nu - 1 else g[ib] * (1 - (b - ib)) + g[ib + 1] * (b - ib)
+            va, vb = _at(g, a), _at(g, b)
             num += (va - vb) ** 2
             den += va * va + vb * vb
             k += 1.0
         tn += num
         td += den
-    return tn / td if td > 0 else 0.0
+        if nk == 0 or cen - nk < 0 or cen + nk > nu - 1:
+            continue
+        end = 0.0
+        for i in range(2 * nk + 1):
+            shapes[f, i] = _at(g, cen + i - nk)
+            if i < 3 or i > 2 * nk - 3:
+                end += shapes[f, i] / 6.0
+        shapes[f] -= end
+        area = shapes[f].sum()
+        if area > 0:
+            shapes[f] /= area
+            whole[f] = True
+    nw = whole.sum()
+    if nk == 0 or nw == 0:
+        return (tn / td if td > 0 else 0.0), 0.0
+    mean = np.zeros(2 * nk + 1)
+    for f in range(nf):
+        if whole[f]:
+            mean += 0.5 * (shapes[f] + shapes[f, ::-1]) / nw
+    sd = (mean**2).sum()
+    if sd <= 0:
+        return (tn / td if td > 0 else 0.0), 0.0
+    each = np.empty(nw)
+    i = 0
+    for f in range(nf):
+        if whole[f]:
+            each[i] = ((shapes[f] - mean) ** 2).sum() / sd
+            i += 1
+    # each film's share held to SPREAD_CAP times the median's: one film crossed by another's end, or by
+    # a neighbouring film within the window, would otherwise decide the frame's shift
+    cap = SPREAD_CAP * np.median(each)
+    return (tn / td if td > 0 else 0.0), np.minimum(each, cap).mean()
+
+
+def _asymmetry(prof, normal, sx, sy, d, step, hw, wide=2.0):
+    """The films' asymmetry with the second image ``(sx, sy)`` of depth ``d`` taken out (:func:`_costs`)."""
+    return _costs(prof, normal, sx, sy, d, step, hw, wide, 0.0)[0]
 
 
 @njit(cache=True)
@@ -356,7 +414,11 @@ def estimate_second_image(
     shift (between :data:`MIN_SHIFT` and :data:`MAX_SHIFT` px, any direction) and depth (0.05-0.9) that
     leave the least asymmetry once taken out (:func:`_asymmetry`) are searched on a grid (7.5 degrees,
     0.5 px, depths 0.2-0.8 by 0.15), then refined three times by halving steps around the best; the
-    frame has a second image when that leaves at most :data:`MAX_ASYMMETRY` of the asymmetry.
+    frame has a second image when that leaves at most :data:`MAX_ASYMMETRY` of the asymmetry. The shift
+    and depth are then searched again about that one, on the asymmetry measured past the second image
+    (:data:`WIDE`) and the spread of the films' shapes (:data:`SHAPE_REACH`), each relative to its value
+    at the first: where the two images merge, a film across the shift shows wider than one along it
+    until the shift and depth are right, which the lean alone does not tell from a longer, fainter image.
     """
     step = 0.25
     hw = 0.5 * float(film_width) + 1.0
@@ -397,26 +459,37 @@ def estimate_second_image(
                 v = _asymmetry(prof, normal, ln * np.cos(ang), ln * np.sin(ang), d, step, hw)
                 if v < best[0]:
                     best = (v, ln * np.cos(ang), ln * np.sin(ang), d)
-    best = _refine(best, prof, normal, step, hw, 2.0)
+    best = _refine(best, lambda x, y, d: _asymmetry(prof, normal, x, y, d, step, hw))
     if best[3] <= 0.0 or best[0] > MAX_ASYMMETRY * base:
         return None
-    # the shift and depth again, about the first, with the window reaching over the second image: a window
-    # only as wide as the film trades a longer shift for a fainter image where the two images merge
+    # the shift and depth again, about the first, with the window reaching over the second image (a window
+    # only as wide as the film trades a longer shift for a fainter image where the two images merge) and the
+    # films' shapes made alike: where the images merge, the profile's lean alone leaves the shift's length and
+    # the depth traded for each other, but a film across the shift shows wider than one along it until both
+    # are right
     _, sx0, sy0, d0 = best
     ang0, ln0 = np.arctan2(sy0, sx0), np.hypot(sx0, sy0)
+    reach = hw + SHAPE_REACH
+    a0, s0 = _costs(prof, normal, sx0, sy0, d0, step, hw, WIDE, reach)
+
+    def cost(x, y, d):
+        a, s = _costs(prof, normal, x, y, d, step, hw, WIDE, reach)
+        return a / max(a0, 1e-300) + s / max(s0, 1e-300)
+
     wide = (np.inf, 0.0, 0.0, 0.0)
     for ang in ang0 + np.deg2rad(np.arange(-15.0, 15.1, 7.5)):
         for ln in np.arange(max(MIN_SHIFT, ln0 - 1.5), min(MAX_SHIFT, ln0 + 1.5) + 1e-9, 0.5):
             for d in np.arange(0.2, 0.81, 0.1):
-                v = _asymmetry(prof, normal, ln * np.cos(ang), ln * np.sin(ang), d, step, hw, WIDE)
+                v = cost(ln * np.cos(ang), ln * np.sin(ang), d)
                 if v < wide[0]:
                     wide = (v, ln * np.cos(ang), ln * np.sin(ang), d)
-    wide = _refine(wide, prof, normal, step, hw, WIDE)
+    wide = _refine(wide, cost)
     return SecondImage(float(wide[1]), float(wide[2]), float(wide[3]), float(best[0] / base))
 
 
-def _refine(best, prof, normal, step, hw, wide):
-    """``best`` (cost, dx, dy, depth) refined by halving steps of the shift and depth around it."""
+def _refine(best, cost):
+    """``best`` (cost, dx, dy, depth) refined by halving steps of the shift and depth around it, ``cost(dx, dy,
+    depth)`` the measure minimised."""
     for scale in (0.5, 0.25, 0.125, 0.0625):
         _, sx, sy, d = best
         for ddx in (-scale, 0.0, scale):
@@ -425,7 +498,7 @@ def _refine(best, prof, normal, step, hw, wide):
                     x, y, dn = sx + ddx, sy + ddy, min(max(d + dd, 0.05), 0.9)
                     if not MIN_SHIFT <= np.hypot(x, y) <= MAX_SHIFT:
                         continue
-                    v = _asymmetry(prof, normal, x, y, dn, step, hw, wide)
+                    v = cost(x, y, dn)
                     if v < best[0]:
                         best = (v, x, y, dn)
     return best

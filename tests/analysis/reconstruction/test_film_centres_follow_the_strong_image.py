@@ -6,7 +6,8 @@ film, the second image taken out of the profile first (:mod:`analysis.reconstruc
 the relaxed 120-bubble foam of ``tests/data/relaxed_foams`` at 34 px per bubble, its films drawn by the
 renderer, the second image ``second_image`` px from the first (the truth is the first). Before, the
 doubled frames below gave a median vertex error of 0.77 and 0.56 px and the single-film frame 0.31 px
-(the tests fail there); scores from ``conftest.score``.
+(the tests fail there); before the films' shapes entered the second image's estimate, the frame of 3 px films
+2.5 px apart gave 0.45 px; scores from ``conftest.score``.
 """
 
 from functools import cache
@@ -22,10 +23,13 @@ from analysis.reconstruction.reconstruct import reconstruct_frame
 from analysis.reconstruction.synth import render_foam, to_pixels
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "relaxed_foams"
-#: name: (foam, film width px, shift length px, shift direction degrees, depth of the second image)
+#: name: (foam, film width px, shift length px, shift direction degrees, depth of the second image, noise seed)
 DOUBLED = {
-    "poly-w2-s3": ("poly120_pinned", 2.0, 3.0, 20.0, 0.7),
-    "bi-w2-s2": ("bidisperse120_free", 2.0, 2.0, 60.0, 0.5),  # the two images merge into one band
+    "poly-w2-s3": ("poly120_pinned", 2.0, 3.0, 20.0, 0.7, 2),
+    "bi-w2-s2": ("bidisperse120_free", 2.0, 2.0, 60.0, 0.5, 2),  # the two images merge into one band
+    # merged, 3 px films 2.5 px apart: the profiles' lean alone gave a shift 0.9 px off (2.77, 1.05) at depth 0.3,
+    # vertices 0.45 px off and 0.39 px towards the second image; the films' shapes made alike settle it
+    "bi-w3-s2.5": ("bidisperse120_free", 3.0, 2.5, 5.0, 0.7, 7),
 }
 
 
@@ -34,10 +38,10 @@ def _shift(length, degrees):
 
 
 @cache
-def _case(name, width, length=0.0, degrees=0.0, depth=0.0):
+def _case(name, width, length=0.0, degrees=0.0, depth=0.0, seed=2):
     mesh, size = to_pixels(fm.io.load(DATA / f"{name}.foam.npz"), 34.0, 10.0)
     kw = {"second_image": tuple(_shift(length, degrees)), "second_depth": depth} if length else {}
-    img = render_foam(mesh, (size, size), film_width=width, blur=0.8, noise=0.04, gradient=0.35, seed=2, **kw)
+    img = render_foam(mesh, (size, size), film_width=width, blur=0.8, noise=0.04, gradient=0.35, seed=seed, **kw)
     return mesh, reconstruct_frame(img)
 
 

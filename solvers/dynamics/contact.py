@@ -68,7 +68,7 @@ def pressed_film(mesh: FoamMesh, pair: tuple[int, int], short: float) -> int | N
     f, g = pair
     ef, eg = _ends(mesh, f), _ends(mesh, g)
     if set(ef) & set(eg):
-        chord = {e: _chord(mesh, e) for e in pair}
+        chord = {e: film_chord(mesh, e) for e in pair}
         e = min(pair, key=lambda x: chord[x])
         return e if chord[e] < short and mesh.can_t1(e) else None
     faces = {int(mesh.he_bubble[h]) for h in (2 * f, 2 * f + 1)} & {int(mesh.he_bubble[h]) for h in (2 * g, 2 * g + 1)}
@@ -84,7 +84,7 @@ def pressed_film(mesh: FoamMesh, pair: tuple[int, int], short: float) -> int | N
         pocket = min(sides, key=len)
         if len(set(pocket) & set(pair)) or not 2 <= len(pocket) <= MAX_POCKET:
             continue
-        for e in sorted(pocket, key=lambda x: _chord(mesh, x)):
+        for e in sorted(pocket, key=lambda x: film_chord(mesh, x)):
             if mesh.can_t1(e):
                 return e
     return None
@@ -105,7 +105,8 @@ def _cycle(mesh: FoamMesh, face: int) -> list[int]:
             return out
 
 
-def _chord(mesh: FoamMesh, f: int) -> float:
+def film_chord(mesh: FoamMesh, f: int) -> float:
+    """Distance (m) between the end vertices of film ``f``."""
     a, b = _ends(mesh, f)
     return float(np.hypot(*(mesh.xy[b] - mesh.xy[a])))
 
@@ -189,7 +190,7 @@ def zip_films(mesh: FoamMesh, pair: tuple[int, int]) -> int | None:
     if q is None or not np.all(np.isfinite(q)):
         return None
     (e,) = [x for x in out if x not in pair]
-    ce = _chord(mesh, e)
+    ce = film_chord(mesh, e)
     if not all(_on_arc(mesh, x, q) for x in pair):
         return None
     heights = {x: _sub_height(mesh, x, q, _other(mesh, x, v)) for x in pair}
@@ -197,7 +198,7 @@ def zip_films(mesh: FoamMesh, pair: tuple[int, int]) -> int | None:
     mesh.xy[v] = q
     for x, h in heights.items():
         mesh.height[x] = h
-    mesh.height[e] = ratio * _chord(mesh, e)
+    mesh.height[e] = ratio * film_chord(mesh, e)
     return v
 
 

@@ -40,7 +40,7 @@ from foammesh.crossings import first_crossing
 from foammesh.topology import t1_code
 from solvers.dynamics.bdf import FoamBDF
 from solvers.dynamics.conserve import restore_areas
-from solvers.dynamics.contact import pressed_film, zip_films
+from solvers.dynamics.contact import film_chord, pressed_film, zip_films
 from solvers.dynamics.drive import t2_heirs
 from solvers.dynamics.errors import SimulationError
 from solvers.dynamics.integrate import jacobian_sparsity
@@ -409,9 +409,7 @@ class Evolver:
 
     def _still_short(self, f: int) -> bool:
         """Whether film ``f`` is live and its chord (mesh state) is below ``params.t1_length``."""
-        m = self.mesh
-        a, b = int(m.he_origin[2 * f]), int(m.he_origin[2 * f + 1])
-        return a >= 0 and float(np.hypot(*(m.xy[b] - m.xy[a]))) < self.params.t1_length
+        return bool(self.mesh.he_origin[2 * f] >= 0) and film_chord(self.mesh, f) < self.params.t1_length
 
     def advance(
         self,

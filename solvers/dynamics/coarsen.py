@@ -81,6 +81,7 @@ from solvers.dynamics.permeation import (
 )
 from solvers.dynamics.predictor import predict
 from solvers.dynamics.relax import relax
+from solvers.dynamics.vanish import vanish
 
 _T2_KEYS = ("time", "bubble", "sides", "xy")
 _CLOCK_KEYS = ("time", "bubbles", "steps", "wall_s", "cpu_s")  # summary["progress"], per recorded frame
@@ -429,7 +430,7 @@ class _Run:
             self.t2[k].append(v)
 
     def _vanish(self, b: int, q: np.ndarray, t: float, sides: int) -> bool:
-        """Shrink bubble ``b`` to a point: squeeze it below the T1 length, T1s to three sides, T2.
+        """Shrink bubble ``b`` to a point (:func:`solvers.dynamics.vanish.vanish`) and share out its gas.
 
         Its gas goes to its neighbours in proportion to its outflows through each film
         (``q``, :func:`~solvers.dynamics.permeation.film_fluxes` before the step), the
@@ -443,26 +444,9 @@ class _Run:
         w = np.maximum(outflow, 0.0)  # zero through closed films
         if not w.sum() > 0:
             w = (other < nb).astype(float)
-        saved = {n: getattr(m, n).copy() for n in FoamMesh.ARRAYS}
-        verts = m.he_origin[he]
-        centre = m.xy[verts].mean(axis=0)  # the squeeze's centre (the T2 logs where the bubble ends)
-        r = float(np.max(np.hypot(*(m.xy[verts] - centre).T)))
-        m.xy[verts] = centre + min(1.0, 0.25 * p.t1_length / r) * (m.xy[verts] - centre)
-        m.height[he >> 1] = 0.0
-        t1s = []
         try:
-            while (films := np.fromiter(m.bubble(b).halfedges(), dtype=np.int64) >> 1).size > 3:
-                ends = m.xy[m.he_origin[2 * films]] - m.xy[m.he_origin[2 * films + 1]]
-                films = films[np.argsort(np.hypot(*ends.T))]  # shortest chord first (straight films)
-                f = next((int(f) for f in films if m.can_t1(int(f))), None)
-                if f is None:
-                    raise T1Error(f"no film of bubble {b} can T1")
-                t1s.append(m.t1(f, length=p.t1_new_length))
-            gas = float(m.gas[b])
-            ev2 = m.t2(b)
+            t1s, gas, ev2 = vanish(m, b, p.t1_length, p.t1_new_length)
         except T1Error:
-            for n, a in saved.items():
-                getattr(m, n)[...] = a
             self.refused += 1
             return False
         for ev in t1s:

@@ -8,6 +8,14 @@ are two real films of the same depth, with the bubble's gas level between them; 
 film and a second image of about half its depth (the renders' second image at half the depth, and
 most of the development frames' gaps), or between two lines so close that the gap between them stays
 darker than the gas (the blurred rest). :func:`two_film_slivers` measures both along the sliver.
+
+A squeezed small bubble's gas between wide films is narrow too, and the blur keeps it below the gas level
+as well (films 6 px wide: 0.39-0.68 of the way up); its lines, though, are the frame's films, as deep as the
+deepest lines nearby, where the development frames' slivers lie between lines much fainter than the films
+around them (each one image of a film: the deepest lines of a doubled frame are the films whose two images
+lie on each other, and the thick, saturated Plateau borders). So a sliver whose interior stays dark is
+still between two films where it is narrow and both its lines are about as deep as the films within a bubble
+diameter.
 """
 
 from __future__ import annotations
@@ -28,6 +36,27 @@ MIN_DEPTH_RATIO = 0.9
 #: 113-116 of a frame pass both, which leaves them doubled (sliver share 0.18 -> 0.16).
 MIN_INTERIOR = 0.7
 
+#: ... or, where its interior stays darker, its shallower bounding line is at least this share of the depth (below
+#: the gas level) of the films nearby: the :data:`FILM_PERCENTILE` percentile of the image within a bubble
+#: diameter. Measured on the sliver-shaped markers with a depth ratio over :data:`MIN_DEPTH_RATIO`: the squeezed
+#: small bubbles of single-film 1:10 bidisperse renders (6 seeds x films of 1-6 px, 445) 0.92-1.15, those whose
+#: interior stays under :data:`MIN_INTERIOR` (42, 32 of them between films 4-6 px wide) 0.95-1.03; the
+#: development frames' slivers (258 of 1035 on nine frames) 0.08-0.73; the doubled renders' (70; squeezed small
+#: bubbles that a second image cuts, their gaps have ratios under 0.9) 0.82-1.09. The limit is about the
+#: geometric mean of 0.73 and 0.92: no development frame's sliver changes, and no single-film render reaches the
+#: doubled films' sliver share (their largest 0.050 -> 0.017).
+MIN_FILM_DEPTH = 0.82
+FILM_PERCENTILE = 5.0
+
+#: ... and the sliver is narrow: its median width across (px) at most this many film widths. The blur dims
+#: only a narrow strip of gas; a wider interior that stays dark is no gas (a film seen between its two
+#: images, or a second image running through it). Measured on the slivers whose interior stays under
+#: :data:`MIN_INTERIOR`: the squeezed small bubbles between 4-6 px films (32) 0.44-1.23 film widths (2-4 px);
+#: the doubled renders' with lines as deep as the films nearby 0.86-1.08 and, where a second image runs through
+#: a small bubble, 2.6-2.9 (6, in one frame); a strip 5 px wide at the films' level between two 2 px lines
+#: (``test_squeezed_small_bubbles_are_not_gaps``) 2.75.
+NARROW = 1.5
+
 #: Half the length (along the sliver, in its larger principal standard deviations) over which profiles
 #: across it are read.
 SPAN = 1.2
@@ -47,10 +76,11 @@ def _bilinear(g: np.ndarray, r: float, c: float) -> float:  # pragma: no cover -
 
 @njit(cache=True)
 def _profiles(g, markers, ids, axes, reach, window):  # pragma: no cover - numba
-    """Depth ratio and interior rise (see :func:`two_film_slivers`) of each marker ``ids[k]``; NaN where no
-    line across it could be read. ``axes[k]``: centroid row, col, unit normal (dr, dc), larger std (px)."""
+    """Depth ratio, interior rise, the shallower line's depth over the films' nearby and the median width
+    across (px; see :func:`two_film_slivers`) of each marker ``ids[k]``; NaN where no line across it could
+    be read. ``axes[k]``: centroid row, col, unit normal (dr, dc), larger std (px)."""
     rows, cols = markers.shape
-    out = np.full((ids.size, 2), np.nan)
+    out = np.full((ids.size, 4), np.nan)
     half = 16.0 + reach
     ns = int(2 * half / 0.5) + 1
     vals = np.empty(ns)
@@ -61,11 +91,14 @@ def _profiles(g, markers, ids, axes, reach, window):  # pragma: no cover - numba
         # the local gas level: the upper decile of the image within a bubble diameter
         r0, r1 = max(0, int(cr) - window), min(rows, int(cr) + window + 1)
         c0, c1 = max(0, int(cc) - window), min(cols, int(cc) + window + 1)
-        gas = np.percentile(g[r0:r1:2, c0:c1:2].copy().ravel(), 90.0)
+        near = g[r0:r1:2, c0:c1:2].copy().ravel()
+        gas = np.percentile(near, 90.0)
+        film = np.percentile(near, FILM_PERCENTILE)
         nl = int(2 * SPAN * big) + 1
         left = np.empty(nl)
         right = np.empty(nl)
         top = np.empty(nl)
+        across = np.empty(nl)
         m = 0
         for j in range(nl):
             u = -SPAN * big + j
@@ -88,6 +121,7 @@ def _profiles(g, markers, ids, axes, reach, window):  # pragma: no cover - numba
             lo_l = vals[max(0, a - steps) : a + 1].min()
             lo_r = vals[b : min(ns, b + steps + 1)].min()
             left[m], right[m], top[m] = lo_l, lo_r, vals[a : b + 1].max()
+            across[m] = 0.5 * (b - a + 1)
             m += 1
         if m == 0:
             continue
@@ -98,6 +132,9 @@ def _profiles(g, markers, ids, axes, reach, window):  # pragma: no cover - numba
             continue
         out[k, 0] = min(dl, dr) / deep
         out[k, 1] = (pt - min(pl, pr_)) / deep
+        if gas > film:
+            out[k, 2] = min(dl, dr) / (gas - film)
+        out[k, 3] = np.median(across[:m])
     return out
 
 
@@ -115,7 +152,9 @@ def two_film_slivers(
     ``film_width + 4`` px of the marker on either side is a bounding line; the medians along the
     sliver give each line's depth below the local gas level (the upper decile within a bubble diameter)
     and the interior's brightest level. Two films: the shallower line at least :data:`MIN_DEPTH_RATIO`
-    of the deeper one and the interior at least :data:`MIN_INTERIOR` of the way up to the gas.
+    of the deeper one, and the interior at least :data:`MIN_INTERIOR` of the way up to the gas or, where
+    the sliver is no wider than :data:`NARROW` film widths, the shallower line at least
+    :data:`MIN_FILM_DEPTH` of the depth of the films nearby (a narrow gas strip between wide films).
 
     Parameters
     ----------
@@ -142,7 +181,8 @@ def two_film_slivers(
     g = np.ascontiguousarray(image, dtype=np.float32)
     prof = _profiles(g, markers, ids, _axes(ids, moments), float(film_width) + 4.0, max(2, int(round(d))))
     with np.errstate(invalid="ignore"):
-        return (prof[:, 0] >= MIN_DEPTH_RATIO) & (prof[:, 1] >= MIN_INTERIOR)
+        narrow = (prof[:, 2] >= MIN_FILM_DEPTH) & (prof[:, 3] <= NARROW * film_width)
+        return (prof[:, 0] >= MIN_DEPTH_RATIO) & ((prof[:, 1] >= MIN_INTERIOR) | narrow)
 
 
 def facing_the_edge(ids: np.ndarray, moments: tuple[np.ndarray, np.ndarray], inside: np.ndarray) -> np.ndarray:

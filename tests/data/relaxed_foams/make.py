@@ -11,6 +11,7 @@ FOAMS = {
     "bidisperse120_free": {"areas": "bidisperse", "boundary": "free", "seed": 1},
     "bidisperse120_free_seed3": {"areas": "bidisperse", "boundary": "free", "seed": 3},
     "bidisperse120_free_seed4": {"areas": "bidisperse", "boundary": "free", "seed": 4},
+    "bidisperse120_free_seed15": {"areas": "bidisperse", "boundary": "free", "seed": 15},
 }
 
 if __name__ == "__main__":

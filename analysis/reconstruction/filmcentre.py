@@ -21,19 +21,22 @@ at 0.7 (2 px films) 0.80 -> 0.17, 2 px off at 0.5 (merged) 0.54 -> 0.19, 4 px of
 seeds 3-5): single 1-4 px films 0.31-0.41 -> 0.13-0.19 px; second images 2-4 px off at 0.5-0.7
 0.50-0.91 -> 0.14-0.30 px (the shift within 0.2 px of the rendered one). Where the two images merge the
 profiles' symmetry alone trades the shift's length for the depth (2 px off at 0.5: a shift 3.3 px long at
-depth 0.08, 0.48 px; with the films' shapes made alike 0.15 px). Of 12 doubled frames held out from the
-tuning (a fourth foam, other render seeds, films 1-4 px, 2-5 px off at 0.4-0.7), the 7 whose second image is
-found give 0.12-0.32 px (0.12-0.45 with the symmetry alone); for the 5 others, 2-2.5 px off with films as wide
-as the shift, it is not (their profiles' asymmetry falls to 0.52-0.75, single films 1.0, but that of the
+depth 0.08, 0.48 px; with the films' shapes made alike 0.15 px). Of 12 doubled frames held out from the tuning
+(a fourth foam, other render seeds, films 1-4 px, 2-5 px off at 0.4-0.7), the 7 whose second image is found
+give 0.12-0.32 px (0.12-0.45 with the symmetry alone); for the 5 others, 2-2.5 px off with films as wide as
+the shift, it is not (their profiles' asymmetry falls to 0.52-0.75, single films 1.0, but that of the
 development photographs to 0.48-0.76) and they stay at 0.60-0.95 px (0.13-0.17 with the rendered shift and
 depth; with the threshold lifted the estimate finds it to 0.01-0.36 px, but finds one 4-5 px off at depth
-0.1-0.35 in 9 of 15 development frames too: 8 of the nine in the test region, the whole first one). Ten more held out (render seed 9, 25 and 50 px per bubble):
-found 0.15-0.31 px (0.18-0.31 before the shapes entered), 2 of 8 doubled (2-2.5 px off) not found, 0.68 and
-0.83. A test that might tell them apart: each film's own best shift across it, at the frame's depth, lies a
-median 0.15-0.86 px from the frame's shift projected on its normal on the doubled renders, 1.10-1.61 px on
-the development frames; too close to decide by. Without the second image taken out,
-the centroids of doubled films lean towards it (0.80 -> 1.04 px). Cost on a 2048^2 frame of 5000
-bubbles (one core): the profiles and the search 0.014 CPU s (a frame with a second image 0.09 s,
+0.1-0.35 in 9 of 15 development frames too: 8 of the nine in the test region, the whole first one). Ten more
+held out (render seed 9, 25 and 50 px per bubble): found 0.15-0.31 px (0.18-0.31 before the shapes entered), 2
+of 8 doubled (2-2.5 px off) not found, 0.68 and 0.83. A test that might tell them apart: each film's own best
+shift across it, at the frame's depth, lies a median 0.15-0.86 px from the frame's shift projected on its
+normal on the doubled renders, 1.10-1.61 px on the development frames; too close to decide by. Nor is the
+undershoot the estimate leaves (the deghosted profile's least value between the film and its second image,
+below the far bubble's level, over the peak): its lower quartile over the films -0.004 to -0.065 on the
+doubled renders, -0.15 to -0.22 on the development frames' test region but -0.074 on the whole first frame.
+Without the second image taken out, the centroids of doubled films lean towards it (0.80 -> 1.04 px). Cost on
+a 2048^2 frame of 5000 bubbles (one core): the profiles and the search 0.014 CPU s (a frame with a second image 0.09 s,
 0.07 s before the shapes were compared), the centroids 0.06 s, the second vertex fit
 0.06 s (``foam bench reconstruct``'s network stage 0.17 -> 0.35 CPU s).
 """

@@ -50,6 +50,12 @@ end: 4, 3, 3 and 1 sides, the outside cells in the mesh 189, 57, 191, 103 -> 16,
 not caught: where the strips of the outside cells along the line are read as gaps between doubled films,
 their markers go and the cells inside flood across the line (the line's depth a third of a film's after the
 smoothing), which breaks the side.
+A frame mirrored with its empty margins (four copies of a render, empty strips 60-80 px wide between them)
+has each copy's straight outline as walls; voted by the other walls, the side of those facing a strip was
+the other copy, every cell was beyond some wall and the frame was refused: a wall with no cells along it on
+one side (:data:`EMPTY_SIDE`) now faces an empty region, its foam is on the other side and nothing beyond it
+is cut off (1024^2, 4 x 300 bubbles: refused -> the 300 of one copy, the mesh being one foam; 2048^2, 4 x
+1250: refused -> 1250).
 Cost on the 2048^2 bench frame (15,000 lines, 309 seeds, 4 walls): 13.5 ms, the seeds 1.5 ms of it
 (numba; 13 ms in numpy before).
 """
@@ -200,11 +206,16 @@ class Walls:
         extent ``(lo, hi)`` (px along the direction from the point) its pieces cover, gaps included.
     foam_side : (m,) float
         +1 or -1: the side of each wall that holds the foam, along the normal ``(-ty, tx)``.
+    faces_empty : (m,) bool
+        Walls whose other side holds no cells along them: a foam's edge facing an empty region. Nothing
+        beyond them is cut off (:func:`beyond_walls`): what lies past the empty region (another foam, as in a
+        mirrored frame) is joined to this foam by no film.
     """
 
     films: np.ndarray
     lines: np.ndarray
     foam_side: np.ndarray
+    faces_empty: np.ndarray
 
 
 def _fit(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -411,25 +422,45 @@ def wall_lines(
     return np.array(lines).reshape(-1, 6), pieces
 
 
-def _foam_side(lines: np.ndarray, cell_xy: np.ndarray, cell_area: np.ndarray, bubble_diameter: float) -> np.ndarray:
-    """The side of each wall holding the foam (+1 or -1 along its normal): the side the other walls are on,
-    as the walls of a container face each other (weighted by their lengths; walls within :data:`MAX_GAP`
-    bubble diameters of its line do not count: its other pieces, the other edge of the same wall); where
-    that does not decide, the side holding more of the cells' area (``cell_xy``, px; ``cell_area``, px^2)."""
+#: Largest share of the cells' area along a wall (within :data:`MAX_GAP` bubble diameters of it) on its emptier side
+#: for that side to be empty: the wall is the edge of a foam facing no foam, and the foam is on its other side.
+EMPTY_SIDE = 0.05
+
+
+def _foam_side(
+    lines: np.ndarray, cell_xy: np.ndarray, cell_area: np.ndarray, bubble_diameter: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The side of each wall holding the foam (+1 or -1 along its normal), and whether its other side is empty.
+
+    A wall with no more than :data:`EMPTY_SIDE` of the cells' area (``cell_xy``, px; ``cell_area``, px^2) along
+    it, within :data:`MAX_GAP` bubble diameters, on one side is a foam's edge facing an empty region: the foam
+    is on its other side. Otherwise the side the other walls are on, as the walls of a container face each other
+    (weighted by their lengths; walls within :data:`MAX_GAP` bubble diameters of its line do not count: its
+    other pieces, the other edge of the same wall); where that does not decide, the side holding more of the
+    cells' area."""
     m = lines.shape[0]
     side = np.ones(m)
+    empty = np.zeros(m, dtype=bool)
     mid = lines[:, :2] + lines[:, 2:4] * (0.5 * (lines[:, 4] + lines[:, 5]))[:, None]
     length = lines[:, 5] - lines[:, 4]
     for i in range(m):
         c, t = lines[i, :2], lines[i, 2:4]
         nrm = np.array([-t[1], t[0]])
+        # a foam's edge facing an empty region (no cells along it on one side) holds the foam on the other
+        a, s = (cell_xy - c) @ t, (cell_xy - c) @ nrm
+        reach = MAX_GAP * bubble_diameter  # as far along as beyond_walls cuts off
+        along = (a >= lines[i, 4] - reach) & (a <= lines[i, 5] + reach) & (np.abs(s) <= reach)
+        pos, neg = float(cell_area[along & (s > 0)].sum()), float(cell_area[along & (s < 0)].sum())
+        if min(pos, neg) <= EMPTY_SIDE * max(pos, neg) and max(pos, neg) > 0:
+            side[i], empty[i] = (1.0 if pos > neg else -1.0), True
+            continue
         d = (np.delete(mid, i, axis=0) - c) @ nrm
         vote = float(np.sum(np.sign(d) * np.delete(length, i) * (np.abs(d) > MAX_GAP * bubble_diameter)))
         if vote == 0.0:
             s = (cell_xy - c) @ nrm
             vote = float(cell_area[s > 0].sum() - cell_area[s < 0].sum())
         side[i] = 1.0 if vote >= 0.0 else -1.0
-    return side
+    return side, empty
 
 
 def find_walls(
@@ -465,7 +496,8 @@ def find_walls(
     """
     seeds = straight_films(vertex_xy, film_ends, pix_offsets, pix_xy, bubble_diameter)
     lines, pieces = wall_lines(vertex_xy, film_ends, pix_offsets, pix_xy, seeds, bubble_diameter)
-    return Walls(pieces, lines, _foam_side(lines, cell_xy, cell_area, bubble_diameter))
+    side, empty = _foam_side(lines, cell_xy, cell_area, bubble_diameter)
+    return Walls(pieces, lines, side, empty)
 
 
 def beyond_walls(walls: Walls, xy: np.ndarray, reach: float) -> np.ndarray:
@@ -478,7 +510,9 @@ def beyond_walls(walls: Walls, xy: np.ndarray, reach: float) -> np.ndarray:
     (k,) bool
     """
     out = np.zeros(xy.shape[0], dtype=bool)
-    for (cx, cy, tx, ty, lo, hi), side in zip(walls.lines, walls.foam_side, strict=True):
+    for (cx, cy, tx, ty, lo, hi), side, empty in zip(walls.lines, walls.foam_side, walls.faces_empty, strict=True):
+        if empty:
+            continue
         d = xy - np.array([cx, cy])
         a = d @ np.array([tx, ty])
         out |= (side * (d @ np.array([-ty, tx])) < 0.0) & (a >= lo - reach) & (a <= hi + reach)

@@ -21,7 +21,7 @@ from numba import njit
 from scipy.spatial import cKDTree
 
 from analysis.reconstruction.components import label_moments
-from analysis.reconstruction.pairing import facing_the_edge, two_film_slivers
+from analysis.reconstruction.pairing import facing_the_edge, principal_axes, two_film_slivers
 
 #: A marker under 0.35 of the median marker size, more elongated than :data:`MAX_ELONGATION` (ratio of its
 #: principal standard deviations) and thinner than :data:`SLIVER_WIDTH` bubble diameters (its smaller
@@ -298,10 +298,11 @@ def _choose(
     if image is not None and sliver.any():
         # squeezed small bubbles (two films) count for no doubled films, and are no slivers away from the gaps
         ids = np.flatnonzero(sliver)
-        two = two_film_slivers(image, markers, ids, (mom, origin), d_w, w_w)
+        ax = principal_axes(ids, (mom, origin))
+        two = two_film_slivers(image, markers, ids, (mom, origin), d_w, w_w, ax)
         # a strip along the border or the region's edge has a line on one side only: a gap where the frame
         # shows gaps of its own elsewhere, the cut part of a bubble where it shows none
-        edge = facing_the_edge(ids, (mom, origin), np.ones(image.shape, bool) if inside is None else inside)
+        edge = facing_the_edge(ids, (mom, origin), np.ones(image.shape, bool) if inside is None else inside, ax)
         if not (~two & ~edge).any():
             two |= edge
         cnt = np.maximum(mom[0, ids], 1.0)

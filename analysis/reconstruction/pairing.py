@@ -78,7 +78,7 @@ def _bilinear(g: np.ndarray, r: float, c: float) -> float:  # pragma: no cover -
 def _profiles(g, markers, ids, axes, reach, window):  # pragma: no cover - numba
     """Depth ratio, interior rise, the shallower line's depth over the films' nearby and the median width
     across (px; see :func:`two_film_slivers`) of each marker ``ids[k]``; NaN where no line across it could
-    be read. ``axes[k]``: centroid row, col, unit normal (dr, dc), larger std (px)."""
+    be read. ``axes[k]``: :func:`principal_axes` (centroid row, col, unit normal (dr, dc), larger std (px), ...)."""
     rows, cols = markers.shape
     out = np.full((ids.size, 4), np.nan)
     half = 16.0 + reach
@@ -145,6 +145,7 @@ def two_film_slivers(
     moments: tuple[np.ndarray, np.ndarray],
     d: float,
     film_width: float,
+    axes: np.ndarray | None = None,
 ) -> np.ndarray:
     """Which sliver-shaped markers lie between two films of the same depth, with gas between them.
 
@@ -169,6 +170,8 @@ def two_film_slivers(
         :func:`analysis.reconstruction.components.label_moments` gives them.
     d, film_width : float
         Bubble diameter and film width (px of ``image``).
+    axes : (k, 6) float, optional
+        :func:`principal_axes` of ``ids``, where the caller has them.
 
     Returns
     -------
@@ -179,13 +182,16 @@ def two_film_slivers(
     if ids.size == 0:
         return np.zeros(0, dtype=bool)
     g = np.ascontiguousarray(image, dtype=np.float32)
-    prof = _profiles(g, markers, ids, _axes(ids, moments), float(film_width) + 4.0, max(2, int(round(d))))
+    ax = principal_axes(ids, moments) if axes is None else axes
+    prof = _profiles(g, markers, ids, ax, float(film_width) + 4.0, max(2, int(round(d))))
     with np.errstate(invalid="ignore"):
         narrow = (prof[:, 2] >= MIN_FILM_DEPTH) & (prof[:, 3] <= NARROW * film_width)
         return (prof[:, 0] >= MIN_DEPTH_RATIO) & ((prof[:, 1] >= MIN_INTERIOR) | narrow)
 
 
-def facing_the_edge(ids: np.ndarray, moments: tuple[np.ndarray, np.ndarray], inside: np.ndarray) -> np.ndarray:
+def facing_the_edge(
+    ids: np.ndarray, moments: tuple[np.ndarray, np.ndarray], inside: np.ndarray, axes: np.ndarray | None = None
+) -> np.ndarray:
     """Which sliver-shaped markers lie along the image border or the region's edge, one bool per ``ids``.
 
     Such a marker (the strip of a bubble between the border and a film parallel to it, as a frame cut
@@ -196,7 +202,7 @@ def facing_the_edge(ids: np.ndarray, moments: tuple[np.ndarray, np.ndarray], ins
 
     Parameters
     ----------
-    ids, moments
+    ids, moments, axes
         As for :func:`two_film_slivers`.
     inside : (rows, cols) bool
         The region of interest (all True for the whole image).
@@ -204,12 +210,8 @@ def facing_the_edge(ids: np.ndarray, moments: tuple[np.ndarray, np.ndarray], ins
     ids = np.asarray(ids, dtype=np.int64)
     if ids.size == 0:
         return np.zeros(0, dtype=bool)
-    ax = _axes(ids, moments)
-    mom = moments[0]
-    cnt = np.maximum(mom[0, ids], 1.0)
-    var = (mom[3, ids] + mom[4, ids]) / cnt - (mom[1, ids] / cnt) ** 2 - (mom[2, ids] / cnt) ** 2 + 1.0 / 6
-    small = np.sqrt(np.maximum(var - ax[:, 4] ** 2, 1e-12))  # the smaller principal standard deviation
-    reach = 2.0 * small + 1.0
+    ax = principal_axes(ids, moments) if axes is None else axes
+    reach = 2.0 * ax[:, 5] + 1.0
     rows, cols = inside.shape
     off = np.zeros(ids.size, dtype=bool)
     for sign in (-1.0, 1.0):
@@ -222,9 +224,10 @@ def facing_the_edge(ids: np.ndarray, moments: tuple[np.ndarray, np.ndarray], ins
     return off
 
 
-def _axes(ids: np.ndarray, moments: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
-    """Centroid (row, col), unit normal (dr, dc; across the smaller principal axis) and larger principal standard
-    deviation of each label ``ids``, from their moments about their origins, one row each."""
+def principal_axes(ids: np.ndarray, moments: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """Centroid (row, col), unit normal (dr, dc; across the smaller principal axis), larger and smaller principal
+    standard deviations (px) of each label ``ids``, from their moments about their origins (as for
+    :func:`two_film_slivers`), one row each."""
     mom, origin = moments
     cnt = np.maximum(mom[0, ids], 1.0)
     mc, mr = mom[1, ids] / cnt, mom[2, ids] / cnt
@@ -239,4 +242,5 @@ def _axes(ids: np.ndarray, moments: tuple[np.ndarray, np.ndarray]) -> np.ndarray
     flat = np.hypot(nr, nc) < 1e-9
     nr, nc = np.where(flat, np.where(vrr <= vcc, 1.0, 0.0), nr), np.where(flat, np.where(vrr <= vcc, 0.0, 1.0), nc)
     norm = np.hypot(nr, nc)
-    return np.column_stack([mr + origin[1, ids], mc + origin[0, ids], nr / norm, nc / norm, big])
+    small = np.sqrt(np.maximum(tr - big**2, 1e-12))
+    return np.column_stack([mr + origin[1, ids], mc + origin[0, ids], nr / norm, nc / norm, big, small])

@@ -22,7 +22,7 @@ from scipy import ndimage
 import foammesh as fm
 from analysis.reconstruction.components import label_moments
 from analysis.reconstruction.markers import MIN_SLIVER_SHARE
-from analysis.reconstruction.pairing import MIN_INTERIOR, _axes, _profiles, two_film_slivers
+from analysis.reconstruction.pairing import MIN_INTERIOR, _profiles, principal_axes, two_film_slivers
 from analysis.reconstruction.reconstruct import reconstruct_frame
 from analysis.reconstruction.synth import render_foam, to_pixels
 
@@ -45,7 +45,7 @@ def _narrow_strip(depth, films=None):
     labels, n, mom, origin = label_moments(marker)
     assert n == 1
     ids = np.array([1])
-    rise = _profiles(g.astype(np.float32), labels, ids, _axes(ids, (mom, origin)), 8.0, 40)[0, 1]
+    rise = _profiles(g.astype(np.float32), labels, ids, principal_axes(ids, (mom, origin)), 8.0, 40)[0, 1]
     return two_film_slivers(g, labels, ids, (mom, origin), 40.0, 4.0)[0], rise
 
 

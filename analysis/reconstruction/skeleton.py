@@ -166,13 +166,12 @@ def _classify(lab: np.ndarray, line: int, n: int):  # pragma: no cover - numba
 
 
 @njit(cache=True)
-def _branch_groups(shape, pr, pc, isj, fr, fc, pid, nf):  # pragma: no cover - numba
-    """Touching branch pixels (8-connected) as vertices, and the vertices each film pixel touches.
+def _branch_groups(shape, pr, pc, isj):  # pragma: no cover - numba
+    """Touching branch pixels (8-connected) as vertices.
 
-    ``pr, pc`` are the skeleton pixels in raster order, ``isj`` marks the branch pixels; ``fr, fc`` are the
-    film pixels and ``pid`` their film (``0..nf-1``). Returns ``(jid, nj, contacts)``: the vertex of each branch
-    pixel, numbered in raster order of their first pixel (as :func:`scipy.ndimage.label`), their count, and
-    the sorted unique keys ``film * (nj + 1) + vertex`` of the films' pixels' 8-neighbours that are branch pixels.
+    ``pr, pc`` are the skeleton pixels in raster order, ``isj`` marks the branch pixels. Returns ``(jid, nj, at)``:
+    the vertex of each branch pixel, numbered in raster order of their first pixel (as :func:`scipy.ndimage.label`),
+    their count, and the branch pixel at each pixel (-1: none; for :func:`_film_contacts`).
     """
     rows, cols = shape
     at = np.full(rows * cols, -1, np.int32)  # branch pixel index at each pixel
@@ -205,6 +204,13 @@ def _branch_groups(shape, pr, pc, isj, fr, fc, pid, nf):  # pragma: no cover - n
             nj += 1
         else:
             comp[i] = comp[a]
+    return comp, nj, at
+
+
+@njit(cache=True)
+def _film_contacts(at, cols, comp, nj, fr, fc, pid):  # pragma: no cover - numba
+    """The sorted unique keys ``film * (nj + 1) + vertex`` of the film pixels' (``fr, fc``, of films ``pid``)
+    8-neighbours that are branch pixels (``at``, ``comp``, ``nj``: :func:`_branch_groups`)."""
     keys = np.empty(8 * fr.size, np.int64)
     m = 0
     for i in range(fr.size):
@@ -216,7 +222,7 @@ def _branch_groups(shape, pr, pc, isj, fr, fc, pid, nf):  # pragma: no cover - n
                 if o >= 0:
                     keys[m] = pid[i] * (nj + 1) + comp[o]
                     m += 1
-    return comp, nj, np.unique(keys[:m])
+    return np.unique(keys[:m])
 
 
 @njit(cache=True)
@@ -432,17 +438,10 @@ def extract_network(
     fa, fb = labs2[isf, 0], labs2[isf, 1]
     pkeys, pid = _group_pairs(fa + 1, fb + 1, big)  # np.unique of the pair keys, with the inverse
     fr, fc = pr[isf], pc[isf]
-    jid, nj, ck = _branch_groups(lab.shape, pr, pc, isj, fr, fc, pid, pkeys.size)
-    jn = np.bincount(jid, minlength=nj).astype(float)
-    jxy = (
-        np.column_stack(
-            [
-                np.bincount(jid, weights=pc[isj] - 1.0, minlength=nj),
-                np.bincount(jid, weights=pr[isj] - 1.0, minlength=nj),
-            ]
-        )
-        / np.maximum(jn, 1)[:, None]
-    )
+    jid, nj, at = _branch_groups(lab.shape, pr, pc, isj)
+    ck = _film_contacts(at, lab.shape[1], jid, nj, fr, fc, pid)
+    jn = np.maximum(np.bincount(jid, minlength=nj), 1)[:, None]
+    jxy = np.column_stack([np.bincount(jid, weights=w - 1.0, minlength=nj) for w in (pc[isj], pr[isj])]) / jn
     pk = np.repeat(jid, 8) * big + (jl.ravel() + 1)
     pk = np.unique(pk[jl.ravel() != _NONE])
     pairs = np.column_stack([pk // big, pk % big - 1])
@@ -452,7 +451,7 @@ def extract_network(
     split = _background_pieces(fr, fc, pid, pkeys, big, ncon, background, excluded)
     if split is not None:  # the background shares several films with a bubble: each piece is a film of its own
         pid, pkeys = split
-        jid, nj, ck = _branch_groups(lab.shape, pr, pc, isj, fr, fc, pid, pkeys.size)
+        ck = _film_contacts(at, lab.shape[1], jid, nj, fr, fc, pid)  # the vertices stay: they are the branch pixels
         con = np.column_stack([ck // (nj + 1), ck % (nj + 1)])
         ncon = np.bincount(con[:, 0], minlength=pkeys.size)
     good_pair = ncon == 2

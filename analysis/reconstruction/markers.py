@@ -180,7 +180,9 @@ def faint_cells(labels: np.ndarray, levels: np.ndarray, area: np.ndarray) -> np.
     """The cells that a film fainter than the frame's films parts from a neighbour, one bool per label 0..n.
 
     Where films are doubled, the second image parts a sliver or a fragment from the bubble it lies in; a
-    bubble's cell is bounded by the first images all round (:data:`FAINT_BOUNDARY`).
+    bubble's cell is bounded by the first images all round (:data:`FAINT_BOUNDARY`). The cell flagged is the
+    smaller of the two; of two the same size (a small bubble that its second image cuts into halves), the one
+    of the higher label.
 
     Parameters
     ----------
@@ -192,8 +194,11 @@ def faint_cells(labels: np.ndarray, levels: np.ndarray, area: np.ndarray) -> np.
         The cells' pixel counts.
     """
     weak, across = weakest_boundary(labels, levels, area.size - 1)
-    # the second image parts a gap from the (larger) bubble it lies in
-    return (weak < FAINT_BOUNDARY) & (area[across] > area)
+    # the second image parts a gap from the (larger) bubble it lies in; of two halves of the same size (a small
+    # bubble the second image cuts in two) the one of the higher label goes, for the other to flood the bubble
+    own = np.arange(area.size)
+    larger = (area[across] > area) | ((area[across] == area) & (across < own) & (across > 0))
+    return (weak < FAINT_BOUNDARY) & larger
 
 
 def weakest_boundary(labels: np.ndarray, levels: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:

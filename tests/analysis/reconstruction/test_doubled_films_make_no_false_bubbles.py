@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 import foammesh as fm
-from analysis.reconstruction.markers import faint_cells, weakest_boundary
+from analysis.reconstruction.markers import FAINT_BOUNDARY, faint_cells, weakest_boundary
 from analysis.reconstruction.reconstruct import reconstruct_frame
 from analysis.reconstruction.synth import render_foam, to_pixels
 
@@ -121,3 +121,21 @@ def test_a_cell_parted_from_a_larger_one_by_a_fainter_film_is_a_gap():
     np.testing.assert_array_equal(across[1:], [4, 3, 2, 1])
     area = np.bincount(labels.ravel(), minlength=5).astype(float)
     assert faint_cells(labels, levels, area).tolist() == [False, False, True, False, False]  # B only, not C
+
+
+def test_of_two_halves_of_one_size_parted_by_a_fainter_film_one_goes():
+    # a small bubble that its second image (100) cuts into two halves of 5 x 18 px, full films (200) between
+    # them and the large cell around; the halves' faintest boundary is the one between them, and neither is
+    # larger than the other: one half goes (its marker), for the other to flood the whole bubble
+    labels = np.full((40, 40), 3, dtype=np.int32)
+    labels[9:22, 9:29] = 0
+    labels[10:15, 10:28], labels[16:21, 10:28] = 1, 2
+    levels = np.zeros(labels.shape, dtype=np.uint8)
+    levels[labels == 0] = 200
+    levels[15, 10:28] = 100
+    area = np.bincount(labels.ravel(), minlength=4).astype(float)
+    assert area[1] == area[2]
+    weak, across = weakest_boundary(labels, levels, 3)
+    assert across[1:3].tolist() == [2, 1] and (weak[1:3] < FAINT_BOUNDARY).all()
+    flagged = faint_cells(labels, levels, area)
+    assert flagged.tolist() == [False, False, True, False]  # one half (the higher label), not the large cell

@@ -113,6 +113,35 @@ the hard-driven 100-bubble cycle of ``test_many_t1s_keep_the_solver`` (dozens of
 the cold-restarted runs then see film 204's second T1 0.075 s apart (limit 0.06 s; 0.017 s without), the
 gain at 10^4 is 3 %, and at 3 10^4 (before the carry's change) it loses: 450 -> 470 factorisations, 524
 -> 532 steps, 2821 -> 2892 solves, 396 -> 429 CPU s, the same 4 T1s.
+
+What the iteration does before a refresh, logged solve by solve (10^3 bubbles, one cycle at
+``radius_change=1``): of 128 failures on an old Jacobian, 84 diverge at the second iteration, most at a
+contraction of 1.04-1.16 with a first increment 50-150 times the iteration's tolerance, and 76 come in the
+step after one that itself failed and recovered on the Jacobian at its predictor (the Jacobian held at a step's
+start is then that predictor's, a step old); the 156 refreshes within the iteration come at a median contraction of
+0.8 with the increment a median 22 times the tolerance, and only 15 of them could have converged at that
+rate within the iteration budget. Hence (vii) a factorisation that a step makes anyway at its start (its
+``c`` left the factors' range, it was halved, or cut at ``t_bound``: :attr:`FoamBDF.fresh_causes`) takes
+the full Jacobian at the step's predicted state instead of the one held, the same Jacobian a failure on an
+old one takes (:attr:`FoamBDF.fresh_jacobian`). Measured (consecutive runs on one core, the same code
+otherwise; steps, LUs, Jacobians, solves, rejected): 10^3 573 -> 552, 357 -> 307, 135 -> 172, 2724 -> 2497,
+17 -> 16, the same 3 T1s (the same bubble pairs, 0.02-0.06 s apart); 10^4 524 -> 507, 385 -> 319, 142 -> 195,
+2762 -> 2603, 29 -> 22, the same 3 T1s (0.00-0.08 s apart), 119.4 -> 94.6 CPU s (load 5); 3 10^4 (with a
+first version that, after a failure on these factors, took the same Jacobian again: one LU more at 10^3)
+524 -> 513, 450 -> 446, 175 -> 227, 2821 -> 2898, 27 -> 28, the same 4 T1s within 0.02 D, 524 CPU s at load 6
+(main 396 at load 4.5, an earlier run): at 3 10^4 the refreshes do not drop (slow 205 -> 219, failed 167 ->
+158), so the rule's gain shrinks with the foam and its extra Jacobians (94 ms each there) about cancel it.
+
+Measured and not kept (10^3, one cycle, against main's 573 steps and 357 LUs): skipping a refresh when the
+contraction predicts convergence within the iteration budget: 584 steps, 359 LUs (140 failures against
+128); only the drag's slopes at the predictor (:meth:`~solvers.dynamics.stiff.StructuredFoam.reslope`) for
+(vii): 551, 327; (vii) with the full Jacobian also at a refresh within the iteration: 569, 306 but 306
+Jacobians against 172; (vii) with :attr:`FoamBDF.lu_ratio` 1.5: 566, 334; the slopes alone after a failed
+iteration too (no full Jacobian after the start): 3869 steps, 11096 LUs, the geometry's drift makes every
+iteration fail. A low-rank (Woodbury) correction of the held factors for the films whose slope moved was
+weighed and not built: at a refresh a median 13 films' slopes moved by more than 30 % (90th percentile 712),
+at a failure 7 (31), and ``k`` solves with ``k`` right-hand sides cost 0.5-0.8 of a solve each at 10^4
+bubbles (PARDISO, 8 to 64 columns), so a correction of ``k`` ~ 10 films costs half a factorisation.
 """
 
 from __future__ import annotations
@@ -144,7 +173,9 @@ class FoamBDF(BDF):
     a step-size increase smaller than this factor is not taken (1.5, as CVODE). After Newton's iteration fails at a
     step ``h``, steps are capped at ``newton_cap * h`` (0.8), a cap that grows by
     ``cap_growth`` (1.03) per accepted step, and by ``easy_growth`` (1.5) per accepted step whose
-    iteration converged at its first test (``easy_iter``, 2 iterations). ``gamrat``: corrections solved with
+    iteration converged at its first test (``easy_iter``, 2 iterations). ``fresh_jacobian``: a factorisation a
+    step makes at its start for one of ``fresh_causes`` takes the Jacobian at the step's predicted state (True;
+    see the module docstring, (vii)). ``gamrat``: corrections solved with
     factors of ``c_lu`` are scaled by ``2 / (1 + c / c_lu)`` (CVODE's; False: see the module docstring).
     :meth:`uncap` lifts the cap, and keeps the
     failures before the next accepted step from setting one (after a topology change: a
@@ -166,6 +197,9 @@ class FoamBDF(BDF):
     _h_cap = np.inf
     rejected = 0  # step attempts thrown away (Newton failed, or the error test), this solver
     _cap_free = False  # no Newton cap until the next accepted step (set after a carry across a T1)
+    fresh_jacobian = True
+    #: Causes of a factorisation at a step's start whose Jacobian is taken afresh at the step's predicted state.
+    fresh_causes = ("step", "order", "halve", "bound")
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
@@ -317,6 +351,14 @@ class FoamBDF(BDF):
                 if stale is not None:
                     lu, why = None, stale
             while not converged:
+                if lu is None and self.fresh_jacobian and why in self.fresh_causes:
+                    # The factors are made anyway: make them of the Jacobian at this step's predicted state, not
+                    # the one the drag's slopes had a step or more ago (see the module docstring, (vii)).
+                    try:
+                        self.J = self.jac(t_new, y_predict)
+                        current_jac = True
+                    except RuntimeError:  # a wild predictor: keep the Jacobian held
+                        pass
                 if lu is None:
                     try:
                         lu = self._factorise(c, why)

@@ -8,10 +8,10 @@ at ``|1 - c / c_lu|`` on the stiff modes: up to 1 (no convergence) at the ratio'
 ``|r - 1| / (r + 1)`` (``r = c / c_lu``), 1/3 over the kept range, below the refresh threshold
 ``slow_rate`` (0.6) (``FoamBDF.gamrat``, an option). The law: y' = A (y - g(t)) + g'(t) with A symmetric, eigenvalues -1 to -1e5,
 has the solution y = g(t) from y(0) = g(0); with the exact (constant) Jacobian the integration
-needs no Jacobian beyond the first, makes every factorisation for a change of ``c`` alone (none for
-a slow or failed iteration), makes far fewer factorisations than steps, and follows g to a few times
-the tolerance (scipy's BDF: 1.1-3.4 times on these seeds). Without the scaling 5 of these 6 seeds
-re-evaluate the Jacobian (1-2 slow refreshes each).
+needs no Jacobian beyond the first but those a factorisation for a new step takes anyway (``FoamBDF.fresh_causes``),
+makes every factorisation for a change of ``c`` alone (none for a slow or failed iteration), makes far
+fewer factorisations than steps, and follows g to a few times the tolerance (scipy's BDF: 1.1-3.4 times on
+these seeds). Without the scaling 5 of these 6 seeds refresh the Jacobian (1-2 slow refreshes each).
 """
 
 from __future__ import annotations
@@ -51,7 +51,8 @@ def test_linear_stiff_system_keeps_its_jacobian(seed: int, monkeypatch: pytest.M
         exact = _g(s.t)
         worst = max(worst, float(np.max(np.abs(s.y - exact) / (ATOL + RTOL * np.abs(exact)))))
     assert s.status == "finished"
-    assert s.njev == 1  # the exact Jacobian is never re-evaluated
+    # The exact Jacobian is re-evaluated only where a step factors anyway (FoamBDF.fresh_causes), never to refresh.
+    assert s.njev == 1 + sum(s.lu_reasons.get(why, 0) for why in FoamBDF.fresh_causes)
     assert set(s.lu_reasons) <= {"start", "step", "order", "bound"}, s.lu_reasons
     assert sum(s.lu_reasons.values()) == s.nlu
     assert s.nlu * 10 < steps

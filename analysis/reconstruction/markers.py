@@ -41,8 +41,9 @@ SLIVER_WIDTH = 0.045
 #: foams (single films) 0 (polydisperse) and 0-0.017 (bidisperse 1:10: squeezed small bubbles, which are
 #: bubbles). The limit is about the geometric mean of 0.017 and 0.037: a margin of 1.5 each way only.
 #: Bidisperse foams of other seeds make up to 0.167 (6 px films) of such markers between two films: those
-#: are not counted (:data:`GAP_REACH`); without them 0-0.017 (18 seeds, films 1-6 px), the development frames
-#: 0.154-0.171.
+#: are not counted (:data:`GAP_REACH`); without them 0-0.0248 (18 seeds, films 1-6 px; the largest with 1 px
+#: films, whose squeezed bubbles' dark interiors are wider than
+#: :data:`analysis.reconstruction.pairing.NARROW` film widths), the development frames 0.154-0.171.
 MIN_SLIVER_SHARE = 0.025
 
 #: A sliver-shaped marker between two films of the same depth (a squeezed small bubble,

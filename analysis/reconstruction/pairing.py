@@ -43,8 +43,8 @@ MIN_INTERIOR = 0.7
 #: interior stays under :data:`MIN_INTERIOR` (42, 32 of them between films 4-6 px wide) 0.95-1.03; the
 #: development frames' slivers (258 of 1035 on nine frames) 0.08-0.73; the doubled renders' (70; squeezed small
 #: bubbles that a second image cuts, their gaps have ratios under 0.9) 0.82-1.09. The limit is about the
-#: geometric mean of 0.73 and 0.92: no development frame's sliver changes, and no single-film render reaches the
-#: doubled films' sliver share (their largest 0.050 -> 0.017).
+#: geometric mean of 0.73 and 0.92: no development frame's sliver changes, and the single-film renders with 6 px
+#: films no longer reach the doubled films' sliver share (their largest 0.050 -> 0).
 MIN_FILM_DEPTH = 0.82
 FILM_PERCENTILE = 5.0
 

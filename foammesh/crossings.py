@@ -286,7 +286,12 @@ def round_off(mesh: FoamMesh, xy: np.ndarray | None = None) -> float:
     """
     xy = mesh.xy if xy is None else xy
     vids = mesh.vertex_ids()
-    return 1e-9 * max(float(np.ptp(xy[vids], axis=0).max()) if vids.size else 1.0, 1e-300)
+    return _extent_round_off(xy[vids]) if vids.size else 1e-9
+
+
+def _extent_round_off(points: np.ndarray) -> float:
+    """1e-9 times the larger side of the bounding box of ``points`` ``(n, 2)`` (their units; at least 1e-309)."""
+    return 1e-9 * max(float(np.ptp(points, axis=0).max()), 1e-300)
 
 
 def first_crossing(
@@ -337,7 +342,7 @@ def arcs_cross(a0: np.ndarray, a1: np.ndarray, ha: float, b0: np.ndarray, b1: np
         xy[2 + shared[1]] = xy[shared[0]]
         ends[2 + shared[1]] = shared[0]
     height = np.array([ha, hb], dtype=float)
-    near = 1e-9 * max(float(np.ptp(xy, axis=0).max()), 1e-300)
+    near = _extent_round_off(xy)
     return bool(_pair_cross(xy, ends, height, near))
 
 

@@ -397,8 +397,8 @@ def t2(mesh: FoamMesh, bubble: int) -> T2Event:
         raise T1Error(f"T2 refused: bubble {b} has {mesh.bubble(b).n_sides} sides, not 3")
     e = e[:3]
     verts = [int(mesh.he_origin[h]) for h in e]
-    deg = mesh.vertex_degrees()
-    if any(deg[v] != 3 for v in verts):
+    out = [_outgoing(mesh, v) for v in verts]  # each vertex's half-edges (no whole-mesh pass)
+    if any(len(o) != 3 for o in out):
         raise T1Error(f"T2 refused: a vertex of bubble {b} is not trivalent")
     if any(mesh.pinned[v] for v in verts):
         raise T1Error(f"T2 refused: a vertex of bubble {b} is pinned")
@@ -420,9 +420,8 @@ def t2(mesh: FoamMesh, bubble: int) -> T2Event:
         fc = int(mesh.he_bubble[tw])
         if mesh.b_halfedge[fc] == tw:
             mesh.b_halfedge[fc] = n
-    for v in verts:
-        out_h = np.flatnonzero(mesh.he_origin == v)
-        mesh.he_origin[out_h] = keep
+    for o in out:
+        mesh.he_origin[o] = keep
     for h in e:
         mesh.he_origin[h] = -1
         mesh.he_origin[h ^ 1] = -1
@@ -431,14 +430,25 @@ def t2(mesh: FoamMesh, bubble: int) -> T2Event:
         mesh.he_bubble[h] = mesh.he_bubble[h ^ 1] = -1
         mesh.height[h >> 1] = 0.0
     mesh.xy[keep] = pos
-    alive_out = np.flatnonzero(mesh.he_origin == keep)
-    mesh.v_halfedge[keep] = alive_out[0]
+    mesh.v_halfedge[keep] = min(h for o in out for h in o if mesh.he_origin[h] == keep)  # the first, as before
     for v in verts[1:]:
         mesh.v_halfedge[v] = -1
         mesh.xy[v] = np.nan
     mesh.b_halfedge[b] = -1
     mesh.gas[b] = 0.0
     return T2Event(b, keep, (verts[1], verts[2]), tuple(h >> 1 for h in e), tuple(nbrs), pos)  # type: ignore[arg-type]
+
+
+def _outgoing(mesh: FoamMesh, v: int, limit: int = 64) -> list[int]:
+    """The half-edges out of vertex ``v`` (around it by ``he_prev`` and the twin), at most ``limit``."""
+    h0 = h = int(mesh.v_halfedge[v])
+    out: list[int] = []
+    while h >= 0 and len(out) < limit:
+        out.append(h)
+        h = int(mesh.he_prev[h]) ^ 1
+        if h == h0:
+            break
+    return out
 
 
 def _cycle_length(mesh: FoamMesh, start: int) -> int:
@@ -452,9 +462,12 @@ def _cycle_length(mesh: FoamMesh, start: int) -> int:
 def _face_centroid(mesh: FoamMesh, halfedges: list[int]) -> np.ndarray:
     """Exact centroid of the face bounded by ``halfedges``: :meth:`FoamMesh.bubble_centroids`'s value for it,
     bit for bit (the same half-edges, reference point and order), without the pass over every face."""
-    face = np.full(mesh.he_bubble.shape[0], -1, dtype=mesh.he_bubble.dtype)
-    face[halfedges] = 0
-    a, sx, sy = arcs.face_moments(mesh.xy, mesh.he_origin, face, mesh.height, 1)
+    # Over its films only, in id order (the whole mesh's half-edge order, so the same sums and reference point).
+    films = np.array(sorted({h >> 1 for h in halfedges}), dtype=np.int64)
+    he = np.column_stack([2 * films, 2 * films + 1]).ravel()
+    face = np.full(he.size, -1, dtype=mesh.he_bubble.dtype)
+    face[np.isin(he, halfedges)] = 0
+    a, sx, sy = arcs.face_moments(mesh.xy, mesh.he_origin[he], face, mesh.height[films], 1)
     return np.array([sx[0] / a[0], sy[0] / a[0]])
 
 

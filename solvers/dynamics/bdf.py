@@ -128,9 +128,10 @@ otherwise; steps, LUs, Jacobians, solves, rejected): 10^3 573 -> 552, 357 -> 307
 17 -> 16, the same 3 T1s (the same bubble pairs, 0.02-0.06 s apart); 10^4 524 -> 507, 385 -> 319, 142 -> 195,
 2762 -> 2603, 29 -> 22, the same 3 T1s (0.00-0.08 s apart), 119.4 -> 94.6 CPU s (load 5); 3 10^4 (with a
 first version that, after a failure on these factors, took the same Jacobian again: one LU more at 10^3)
-524 -> 513, 450 -> 446, 175 -> 227, 2821 -> 2898, 27 -> 28, the same 4 T1s within 0.02 D, 524 CPU s at load 6
-(main 396 at load 4.5, an earlier run): at 3 10^4 the refreshes do not drop (slow 205 -> 219, failed 167 ->
-158), so the rule's gain shrinks with the foam and its extra Jacobians (94 ms each there) about cancel it.
+524 -> 513, 450 -> 446, 175 -> 227, 2821 -> 2898, 27 -> 28, the same 4 T1s (the same bubble pairs, 0.00-0.12 s
+apart), 524 CPU s at load 6 against main's 471 at load 2 (not comparable; by the counts ~1 % more): at
+3 10^4 the refreshes do not drop (slow 205 -> 219, failed 167 -> 158), so the rule's gain shrinks with the
+foam and its extra Jacobians (94 ms each there) about cancel it.
 
 Measured and not kept (10^3, one cycle, against main's 573 steps and 357 LUs): skipping a refresh when the
 contraction predicts convergence within the iteration budget: 584 steps, 359 LUs (140 failures against

@@ -21,7 +21,12 @@ to x4 and on rendered foams of 12 to 250 px bubbles):
   ``sqrt(4 A / pi)`` of polygonal bubbles (calibrated on rendered Voronoi foams with
   films of 1-6 px, blur 0.8 px: within 8% from 12 to 250 px). The first window is half
   the shorter side; it is then set to three inscribed diameters (a window smaller than
-  a bubble sees only noise inside it) and the estimate repeated once.
+  a bubble sees only noise inside it) and the estimate repeated once. Where the reduction
+  leaves the inscribed discs under :data:`COARSE_INSCRIBED` px across (small bubbles in a
+  large frame) their diameters take only a few values (2, 2.8, 4 px) and the median jumps
+  between them: a 2048^2 render of 31.0 px bubbles (read 31.0 px) mirrored to 8192^2 and
+  reduced x8 read 42.6 px. The estimate is then repeated on a central crop of at most
+  :data:`MAX_SIDE` px reduced less (x2 there): 31.9 px.
 * The film width is the area of the film mask per pixel of its skeleton
   (:func:`skimage.morphology.skeletonize`), minus one pixel (the mask's widening by the
   blur), on a central full-resolution crop of at least 512 px or four bubble diameters.
@@ -69,6 +74,14 @@ MIN_BUBBLE_DIAMETER = 8.0
 
 #: Longest side (px) of the reduced image on which the bubble diameter is measured.
 MAX_SIDE = 1024
+
+#: Under this many reduced px the inscribed diameters are too coarse (twice the square roots of whole
+#: numbers: 2, 2.8, 4, 4.5, ...): the estimate is made again on a central crop reduced less, with about
+#: :data:`FINE_INSCRIBED` reduced px across the inscribed discs.
+COARSE_INSCRIBED = 8.0
+
+#: Inscribed diameter (reduced px) the finer reduction aims for.
+FINE_INSCRIBED = 12.0
 
 
 class ScaleError(ValueError):
@@ -259,7 +272,22 @@ def estimate_scale(
         din = inscribed_diameter(small, max(3.0 * din, 6.0))
         if not np.isfinite(din):
             raise ScaleError(f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: no closed region between films")
-        d = EQUIVALENT_PER_INSCRIBED * din * f
+        fc = f
+        while din < COARSE_INSCRIBED and fc > 1:
+            # bubbles of a few reduced px: the discs' diameters take a few values and their median jumps
+            # (8192^2 of 31 px bubbles reduced x8: 2 or 4 px across, read as 42.6 px bubbles); a central
+            # crop reduced less, again to at most MAX_SIDE px a side, has them about FINE_INSCRIBED across
+            f2 = max(1, min(fc - 1, int(fc * din / FINE_INSCRIBED)))
+            side = MAX_SIDE * f2
+            r0, c0 = max(0, (g.shape[0] - side) // 2), max(0, (g.shape[1] - side) // 2)
+            sub = block_mean(g[r0 : r0 + side, c0 : c0 + side], f2)
+            d2 = inscribed_diameter(sub, max(3.0 * din * fc / f2, 6.0))
+            if np.isfinite(d2):
+                d2 = inscribed_diameter(sub, max(3.0 * d2, 6.0))
+            if not np.isfinite(d2):
+                break  # the crop holds no closed region between films: the coarse estimate stands
+            din, fc = d2, f2
+        d = EQUIVALENT_PER_INSCRIBED * din * fc
         if d < MIN_BUBBLE_DIAMETER:
             raise ScaleError(
                 f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: the regions between dark pixels are "

@@ -94,3 +94,38 @@ def foam_in_a_box(out: int, wall: int, seed: int, turn: float, outward: bool = F
     img = ndimage.rotate(img, turn, reshape=False, order=1, mode="nearest") if turn else img
     truth = (mesh.bubble_centroids()[mesh.bubble_ids()] - centre) @ r.T + centre
     return img, truth, (x0, y0, x1, y1), (centre, r)
+
+
+#: A linear stiff law with a known solution, y' = A (y - g(t)) + g'(t), A symmetric with eigenvalues ``-STIFF_LAM``
+#: (s^-1: slow vertex-like modes to fast pressure-like ones): from y(0) = g(0) its solution is y = g(t).
+STIFF_LAM = np.array([1.0, 30.0, 1e3, 1e4, 1e5])
+STIFF_OMEGA = np.array([0.3, 0.7, 1.1, 0.5, 0.9])  # rad/s of the solution's components
+
+
+def stiff_g(t: float) -> np.ndarray:
+    """The linear stiff law's solution g(t) (dimensionless)."""
+    return 2.0 + np.sin(STIFF_OMEGA * t) + 0.1 * t
+
+
+def stiff_dg(t: float) -> np.ndarray:
+    """g'(t) of :func:`stiff_g` (s^-1)."""
+    return STIFF_OMEGA * np.cos(STIFF_OMEGA * t) + 0.1
+
+
+def stiff_basis(seed: int) -> np.ndarray:
+    """A random orthogonal basis for the stiff law's A = -(Q diag(lambda) Q^T)."""
+    q, _ = np.linalg.qr(np.random.default_rng(seed).standard_normal((STIFF_LAM.size, STIFF_LAM.size)))
+    return q
+
+
+def follow_to_the_end(s, rtol: float, atol: float) -> tuple[int, float]:  # type: ignore[no-untyped-def]
+    """Step the solver ``s`` (scipy's ``OdeSolver`` interface) to its end on the stiff law; returns the steps
+    taken and the largest error against g in units of ``atol + rtol |g|``."""
+    steps, worst = 0, 0.0
+    while s.status == "running":
+        s.step()
+        steps += 1
+        exact = stiff_g(s.t)
+        worst = max(worst, float(np.max(np.abs(s.y - exact) / (atol + rtol * np.abs(exact)))))
+    assert s.status == "finished"
+    return steps, worst

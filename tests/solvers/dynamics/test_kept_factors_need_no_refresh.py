@@ -18,39 +18,24 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from foamtesting import STIFF_LAM, follow_to_the_end, stiff_basis, stiff_dg, stiff_g
 
 from solvers.dynamics.bdf import FoamBDF
 
-LAM = np.array([1.0, 30.0, 1e3, 1e4, 1e5])  # s^-1: slow vertex-like modes to fast pressure-like ones
-OMEGA = np.array([0.3, 0.7, 1.1, 0.5, 0.9])  # rad/s of the exact solution's components
 RTOL, ATOL = 1e-6, 1e-9
-
-
-def _g(t: float) -> np.ndarray:
-    return 2.0 + np.sin(OMEGA * t) + 0.1 * t
-
-
-def _dg(t: float) -> np.ndarray:
-    return OMEGA * np.cos(OMEGA * t) + 0.1
 
 
 @pytest.mark.parametrize("seed", range(6))
 def test_linear_stiff_system_keeps_its_jacobian(seed: int, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(FoamBDF, "gamrat", True)
-    q, _ = np.linalg.qr(np.random.default_rng(seed).standard_normal((LAM.size, LAM.size)))
-    a = -(q * LAM) @ q.T
+    q = stiff_basis(seed)
+    a = -(q * STIFF_LAM) @ q.T
 
     def fun(t: float, y: np.ndarray) -> np.ndarray:
-        return a @ (y - _g(t)) + _dg(t)
+        return a @ (y - stiff_g(t)) + stiff_dg(t)
 
-    s = FoamBDF(fun, 0.0, _g(0.0), 20.0, jac=lambda t, y: a, rtol=RTOL, atol=ATOL)
-    steps, worst = 0, 0.0
-    while s.status == "running":
-        s.step()
-        steps += 1
-        exact = _g(s.t)
-        worst = max(worst, float(np.max(np.abs(s.y - exact) / (ATOL + RTOL * np.abs(exact)))))
-    assert s.status == "finished"
+    s = FoamBDF(fun, 0.0, stiff_g(0.0), 20.0, jac=lambda t, y: a, rtol=RTOL, atol=ATOL)
+    steps, worst = follow_to_the_end(s, RTOL, ATOL)
     # The exact Jacobian is re-evaluated only where a step factors anyway (FoamBDF.fresh_causes), never to refresh.
     assert s.njev == 1 + sum(s.lu_reasons.get(why, 0) for why in FoamBDF.fresh_causes)
     assert set(s.lu_reasons) <= {"start", "step", "order", "bound"}, s.lu_reasons

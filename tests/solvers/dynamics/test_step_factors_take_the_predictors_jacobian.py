@@ -16,32 +16,23 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from foamtesting import STIFF_LAM, follow_to_the_end, stiff_basis, stiff_dg, stiff_g
 
 from solvers.dynamics.bdf import FoamBDF
 
-LAM = np.array([1.0, 30.0, 1e3, 1e4, 1e5])  # s^-1: slow vertex-like modes to fast pressure-like ones
-OMEGA = np.array([0.3, 0.7, 1.1, 0.5, 0.9])  # rad/s of the exact solution's components
 NU = 0.4  # rad/s of the eigenvalues' modulation
 RTOL, ATOL = 1e-6, 1e-9
 
 
-def _g(t: float) -> np.ndarray:
-    return 2.0 + np.sin(OMEGA * t) + 0.1 * t
-
-
-def _dg(t: float) -> np.ndarray:
-    return OMEGA * np.cos(OMEGA * t) + 0.1
-
-
 @pytest.mark.parametrize("seed", range(4))
 def test_factors_made_at_a_step_start_are_of_its_own_jacobian(seed: int, monkeypatch: pytest.MonkeyPatch) -> None:
-    q, _ = np.linalg.qr(np.random.default_rng(seed).standard_normal((LAM.size, LAM.size)))
+    q = stiff_basis(seed)
 
     def a_at(t: float) -> np.ndarray:
-        return -(q * (LAM * (1.0 + 0.5 * np.sin(NU * t + seed)))) @ q.T
+        return -(q * (STIFF_LAM * (1.0 + 0.5 * np.sin(NU * t + seed)))) @ q.T
 
     def fun(t: float, y: np.ndarray) -> np.ndarray:
-        return a_at(t) @ (y - _g(t)) + _dg(t)
+        return a_at(t) @ (y - stiff_g(t)) + stiff_dg(t)
 
     evaluated: list[tuple[np.ndarray, float]] = []  # every Jacobian handed out, with its time
 
@@ -59,13 +50,8 @@ def test_factors_made_at_a_step_start_are_of_its_own_jacobian(seed: int, monkeyp
         return factorise(self, c, why, j)
 
     monkeypatch.setattr(FoamBDF, "_factorise", spy)
-    s = FoamBDF(fun, 0.0, _g(0.0), 20.0, jac=jac, rtol=RTOL, atol=ATOL)
-    worst = 0.0
-    while s.status == "running":
-        s.step()
-        exact = _g(s.t)
-        worst = max(worst, float(np.max(np.abs(s.y - exact) / (ATOL + RTOL * np.abs(exact)))))
-    assert s.status == "finished"
+    s = FoamBDF(fun, 0.0, stiff_g(0.0), 20.0, jac=jac, rtol=RTOL, atol=ATOL)
+    _, worst = follow_to_the_end(s, RTOL, ATOL)
     assert worst < 10.0
     fresh = [(at, t_new) for why, at, t_new in made if why in FoamBDF.fresh_causes]
     assert len(fresh) >= 3, s.lu_reasons  # step-size changes and t_bound do cut the factors

@@ -22,19 +22,27 @@ seeds 3-5): single 1-4 px films 0.31-0.41 -> 0.13-0.19 px; second images 2-4 px 
 0.50-0.91 -> 0.14-0.30 px (the shift within 0.2 px of the rendered one). Where the two images merge the
 profiles' symmetry alone trades the shift's length for the depth (2 px off at 0.5: a shift 3.3 px long at
 depth 0.08, 0.48 px; with the films' shapes made alike 0.15 px). Of 12 doubled frames held out from the tuning
-(a fourth foam, other render seeds, films 1-4 px, 2-5 px off at 0.4-0.7), the 7 whose second image is found
-give 0.12-0.32 px (0.12-0.45 with the symmetry alone); for the 5 others, 2-2.5 px off with films as wide as
-the shift, it is not (their profiles' asymmetry falls to 0.52-0.75, single films 1.0, but that of the
-development photographs to 0.48-0.76) and they stay at 0.60-0.95 px (0.13-0.17 with the rendered shift and
-depth; with the threshold lifted the estimate finds it to 0.01-0.36 px, but finds one 4-5 px off at depth
-0.1-0.35 in 9 of 15 development frames too: 8 of the nine in the test region, the whole first one). Ten more
-held out (render seed 9, 25 and 50 px per bubble): found 0.15-0.31 px (0.18-0.31 before the shapes entered), 2
-of 8 doubled (2-2.5 px off) not found, 0.68 and 0.83. A test that might tell them apart: each film's own best
-shift across it, at the frame's depth, lies a median 0.15-0.86 px from the frame's shift projected on its
-normal on the doubled renders, 1.10-1.61 px on the development frames; too close to decide by. Nor is the
-undershoot the estimate leaves (the deghosted profile's least value between the film and its second image,
-below the far bubble's level, over the peak): its lower quartile over the films -0.004 to -0.065 on the
-doubled renders, -0.15 to -0.22 on the development frames' test region but -0.074 on the whole first frame.
+(a fourth foam, other render seeds, films 1-4 px, 2-5 px off at 0.4-0.7) and 8 more (render seed 9, 25 and 50
+px per bubble), 13 gave 0.12-0.32 px; in the 7 others, 2-2.5 px off with films about as wide as the shift,
+taking the best second image out left 0.52-0.75 of the asymmetry, above :data:`MAX_ASYMMETRY`, and they
+read 0.60-0.95 px. The development photographs' best second image leaves as much (0.48-0.76 in 9 of 15
+frames), but it lies 4.8-6 px off (3.4-4.3 film widths) at depth 0.15-0.25, where a second image stands
+apart and taking it out leaves at most 0.07 (doubled renders 4-5 px off); the 7 lie 2.5-3.3 px (0.8-1.4
+widths) off. Within :data:`MERGED_SHIFT` film widths no second image lowers the asymmetry of the
+photographs' profiles or of single-film renders at all, so a merged one is found where at most
+:data:`MAX_MERGED_ASYMMETRY` is left: the 7 then read 0.11-0.18 px (the shift within 0.01-0.36 px); the
+frames found before are the same bit for bit. Of 12 merged frames held out from that (foams
+``bidisperse120_free_seed3``, ``_seed4``, ``_seed15`` and three others, render seeds 11-13, 25-50 px per
+bubble, 1-3 px films 2-2.5 px off at 0.4-0.7), 7 were found before (0.11-0.19 px) and 3 more are now
+(0.88 -> 0.19, 0.75 -> 0.22, 0.57 -> 0.09 px); 2, with 1 and 2 px films at 25-34 px per bubble, leave 0.87 and 0.92
+and stay at 0.70 and 0.77 px. Two other tests did not tell merged images from the photographs: each film's own
+best shift across it, at the frame's depth, lies a median 0.15-0.86 px from the frame's shift projected on its
+normal on the doubled renders, 1.10-1.61 px on the development frames; and the undershoot the estimate leaves
+(the deghosted profile's least value between the film and its second image, below the far bubble's level,
+over the peak): its lower quartile over the films -0.004 to -0.065 on the doubled renders, -0.15 to -0.22 on
+the development frames' test region but -0.074 on the whole first frame. Nor the share of the films' leans
+that one direction explains (:func:`_lean` fitted on the normals): 0.12-0.39 on the 7, 0.05-0.18 on the
+photographs, 0.003-0.07 on single-film renders.
 Without the second image taken out, the centroids of doubled films lean towards it (0.80 -> 1.04 px). Cost on
 a 2048^2 frame of 5000 bubbles (one core): the profiles and the search 0.014 CPU s (a frame with a second image 0.09 s,
 0.07 s before the shapes were compared), the centroids 0.06 s, the second vertex fit
@@ -54,6 +62,12 @@ MAX_MOVE = 1.5
 #: A frame's films show a second image when taking it out leaves at most this share of the profiles'
 #: asymmetry (single films: 0.9-1.0; second images 2-5 px off at 0.5-0.7 depth: 0.04-0.4).
 MAX_ASYMMETRY = 0.45
+
+#: Where the second image found is at most :data:`MERGED_SHIFT` film widths off the first, the two merge into one
+#: band and taking it out leaves more of the asymmetry (the films' noise and the band's shape): such a frame
+#: has a second image when at most :data:`MAX_MERGED_ASYMMETRY` of it is left. A second image farther off
+#: stands apart, and taking it out leaves at most 0.07 (4-5 px off) of the asymmetry.
+MERGED_SHIFT, MAX_MERGED_ASYMMETRY = 2.0, 0.8
 
 #: Shortest and longest shift (px) of a second image that is looked for.
 MIN_SHIFT, MAX_SHIFT = 2.0, 8.0
@@ -469,7 +483,8 @@ def estimate_second_image(
                 if v < best[0]:
                     best = (v, ln * np.cos(ang), ln * np.sin(ang), d)
     best = _refine(best, lambda x, y, d: _asymmetry(prof, normal, x, y, d, step, hw))
-    if best[3] <= 0.0 or best[0] > MAX_ASYMMETRY * base:
+    merged = np.hypot(best[1], best[2]) <= MERGED_SHIFT * float(film_width)
+    if best[3] <= 0.0 or best[0] > (MAX_MERGED_ASYMMETRY if merged else MAX_ASYMMETRY) * base:
         return None
     # the shift and depth again, about the first, with the window reaching over the second image (a window
     # only as wide as the film trades a longer shift for a fainter image where the two images merge) and the

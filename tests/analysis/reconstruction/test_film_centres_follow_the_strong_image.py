@@ -30,6 +30,11 @@ DOUBLED = {
     # merged, 3 px films 2.5 px apart: the profiles' lean alone gave a shift 0.9 px off (2.77, 1.05) at depth 0.3,
     # vertices 0.45 px off and 0.39 px towards the second image; the films' shapes made alike settle it
     "bi-w3-s2.5": ("bidisperse120_free", 3.0, 2.5, 5.0, 0.7, 7),
+    # merged into one band, 3 and 2 px films 2 px apart: taking the second image out leaves 0.61 and 0.48 of the
+    # profiles' asymmetry (a second image that stands apart leaves at most 0.07), so it was not found at all
+    # (vertices 0.66 and 0.68 px off, 0.63 and 0.65 px towards it); a merged one is found where at most 0.8 is left
+    "poly-w3-s2": ("poly120_pinned", 3.0, 2.0, -80.0, 0.6, 7),
+    "bi-w2-s2-down": ("bidisperse120_free", 2.0, 2.0, -30.0, 0.6, 2),
 }
 
 

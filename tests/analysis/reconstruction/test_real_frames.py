@@ -56,3 +56,13 @@ def test_forsys_skeletons_give_meshes_directly():
     assert all(m.n_bubbles >= 40 for m in seq.meshes)
     for m in seq.meshes:
         m.check(geometry=True)
+
+
+def test_trackpy_films_are_not_read_as_doubled():
+    # the photographs' films show once to the second image's estimate (filmcentre): the best second image there
+    # is 4.8-6 px off (3.4-4.3 film widths, where a real one stands apart from the first), depth 0.15-0.25, and
+    # leaves 0.48-0.76 of the profiles' asymmetry; one that far off leaves at most 0.07 on doubled renders
+    files = _files("trackpy-foam", "*.tif")
+    for f in files:
+        assert reconstruct_frame(f, roi=(48, 0, 735, 640)).network.second_image is None
+    assert reconstruct_frame(files[0]).network.second_image is None  # the whole frame, walls and liquid too

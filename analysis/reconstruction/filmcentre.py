@@ -56,6 +56,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from analysis.reconstruction.sampling import bilinear
+
 #: Largest move (px) of a line pixel to its film's centre; a pixel whose centroid lies farther stays put.
 MAX_MOVE = 1.5
 
@@ -98,20 +100,6 @@ class SecondImage(NamedTuple):
 
 
 @njit(cache=True)
-def _sample(dark, x, y):  # pragma: no cover - numba
-    """Bilinear value of ``dark`` at (x = column, y = row); 0 outside."""
-    nr, nc = dark.shape
-    if x < 0.0 or y < 0.0 or x > nc - 1.0 or y > nr - 1.0:
-        return 0.0
-    c0, r0 = int(x), int(y)
-    c1, r1 = min(c0 + 1, nc - 1), min(r0 + 1, nr - 1)
-    fx, fy = x - c0, y - r0
-    a = dark[r0, c0] * (1.0 - fx) + dark[r0, c1] * fx
-    b = dark[r1, c0] * (1.0 - fx) + dark[r1, c1] * fx
-    return a * (1.0 - fy) + b * fy
-
-
-@njit(cache=True)
 def _profiles(dark, pix, owner, p, q, h, use, reach, step, margin):  # pragma: no cover - numba
     """Per film ``use[f] >= 0`` (row ``use[f]`` of the result), the mean darkness at signed distances ``u``
     (``-reach..reach``, ``step`` px) from its fitted arc, along the normal on the chord's right, over its pixels
@@ -136,7 +124,7 @@ def _profiles(dark, pix, owner, p, q, h, use, reach, step, margin):  # pragma: n
             continue
         for j in range(2 * nu + 1):
             u = (j - nu) * step
-            prof[r, j] += _sample(dark, ax + u * nx, ay + u * ny)
+            prof[r, j] += bilinear(dark, ax + u * nx, ay + u * ny, False)
         cnt[r] += 1.0
     for f in range(nf):
         if cnt[f] > 0:
@@ -334,7 +322,7 @@ def _centres(dark, pix, owner, p, q, h, hw, max_move, sx, sy, depth, out):  # pr
         if nx == 0.0 and ny == 0.0:
             continue
         for j in range(2 * ns + 1):
-            vs[j] = _sample(dark, x + ts[j] * nx, y + ts[j] * ny)
+            vs[j] = bilinear(dark, x + ts[j] * nx, y + ts[j] * ny, False)
         g = _deghost(vs, sx * nx + sy * ny, depth, step) if depth > 0.0 else vs
         best, cen = -1e30, 0.0
         for j in range(2 * ns + 1):

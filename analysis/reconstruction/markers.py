@@ -311,8 +311,7 @@ def _choose(
         edge = facing_the_edge(ids, (mom, origin), np.ones(image.shape, bool) if inside is None else inside, ax)
         if not (~two & ~edge).any():
             two |= edge
-        cnt = np.maximum(mom[0, ids], 1.0)
-        xy = np.column_stack([mom[1, ids] / cnt + origin[0, ids], mom[2, ids] / cnt + origin[1, ids]])
+        xy = ax[:, 1::-1]  # the centroids (x, y): principal_axes gives (row, col)
         near = np.zeros(ids.size, dtype=np.int64)
         if two.any() and not two.all():
             near[two] = cKDTree(xy[~two]).query_ball_point(xy[two], GAP_REACH * d_w, return_length=True)

@@ -23,6 +23,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from analysis.reconstruction.sampling import bilinear
+
 #: A sliver lies between two films (a squeezed small bubble) when the shallower of its two bounding lines
 #: is at least this share of the deeper one's depth (below the local gas level) ...
 MIN_DEPTH_RATIO = 0.9
@@ -63,18 +65,6 @@ SPAN = 1.2
 
 
 @njit(cache=True)
-def _bilinear(g: np.ndarray, r: float, c: float) -> float:  # pragma: no cover - numba
-    """The image ``g`` at (row ``r``, column ``c``), bilinear, clamped to the image."""
-    rows, cols = g.shape
-    r = min(max(r, 0.0), rows - 1.0)
-    c = min(max(c, 0.0), cols - 1.0)
-    r0, c0 = min(int(r), rows - 2), min(int(c), cols - 2)
-    fr, fc = r - r0, c - c0
-    top = (1 - fc) * g[r0, c0] + fc * g[r0, c0 + 1]
-    return (1 - fr) * top + fr * ((1 - fc) * g[r0 + 1, c0] + fc * g[r0 + 1, c0 + 1])
-
-
-@njit(cache=True)
 def _profiles(g, markers, ids, axes, reach, window):  # pragma: no cover - numba
     """Depth ratio, interior rise, the shallower line's depth over the films' nearby and the median width
     across (px; see :func:`two_film_slivers`) of each marker ``ids[k]``; NaN where no line across it could
@@ -108,7 +98,7 @@ def _profiles(g, markers, ids, axes, reach, window):  # pragma: no cover - numba
                 rr, ci = pr + s * nr, pc + s * nc
                 ir, ic = int(np.floor(rr + 0.5)), int(np.floor(ci + 0.5))
                 inm[i] = 0 <= ir < rows and 0 <= ic < cols and markers[ir, ic] == lab
-                vals[i] = _bilinear(g, rr, ci)
+                vals[i] = bilinear(g, ci, rr, True)  # clamped: the border's value beyond it
             mid = ns // 2
             if not inm[mid]:
                 continue
@@ -235,9 +225,10 @@ def principal_axes(ids: np.ndarray, moments: tuple[np.ndarray, np.ndarray]) -> n
     vrr = mom[4, ids] / cnt - mr**2 + 1.0 / 12
     vrc = mom[5, ids] / cnt - mr * mc
     tr, det = vrr + vcc, vrr * vcc - vrc**2
-    big = np.sqrt(np.maximum(tr / 2 + np.sqrt(np.maximum(tr * tr / 4 - det, 0.0)), 1e-12))
+    half = np.sqrt(np.maximum(tr * tr / 4 - det, 0.0))  # half the eigenvalues' difference
+    big = np.sqrt(np.maximum(tr / 2 + half, 1e-12))
     # the normal: the eigenvector of the smaller eigenvalue of [[vrr, vrc], [vrc, vcc]]
-    lam = tr / 2 - np.sqrt(np.maximum(tr * tr / 4 - det, 0.0))
+    lam = tr / 2 - half
     nr, nc = vrc, lam - vrr
     flat = np.hypot(nr, nc) < 1e-9
     nr, nc = np.where(flat, np.where(vrr <= vcc, 1.0, 0.0), nr), np.where(flat, np.where(vrr <= vcc, 0.0, 1.0), nc)

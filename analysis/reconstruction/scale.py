@@ -212,6 +212,12 @@ def inscribed_diameter(g: np.ndarray, window: float) -> float:
     return float(d[np.searchsorted(cw, 0.5 * cw[-1])])
 
 
+def _refined(g: np.ndarray, d: float) -> float:
+    """The median inscribed diameter (px) of ``g`` read again with the window at three times a first estimate
+    ``d`` (px, at least 6 px): the local decision's window about the bubbles' own size. NaN for a NaN ``d``."""
+    return inscribed_diameter(g, max(3.0 * d, 6.0)) if np.isfinite(d) else d
+
+
 def film_width_of(g: np.ndarray, bubble_diameter: float) -> float:
     """Width (px) of the films' dark band of ``g`` (films dark), given the bubble diameter (px)."""
     film = _film_mask(g, max(2.0 * bubble_diameter, 6.0))
@@ -269,7 +275,7 @@ def estimate_scale(
             din = inscribed_diameter(small, window)
         if not np.isfinite(din):
             raise ScaleError(f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: no closed region between films")
-        din = inscribed_diameter(small, max(3.0 * din, 6.0))
+        din = _refined(small, din)
         if not np.isfinite(din):
             raise ScaleError(f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: no closed region between films")
         fc = f
@@ -281,9 +287,7 @@ def estimate_scale(
             side = MAX_SIDE * f2
             r0, c0 = max(0, (g.shape[0] - side) // 2), max(0, (g.shape[1] - side) // 2)
             sub = block_mean(g[r0 : r0 + side, c0 : c0 + side], f2)
-            d2 = inscribed_diameter(sub, max(3.0 * din * fc / f2, 6.0))
-            if np.isfinite(d2):
-                d2 = inscribed_diameter(sub, max(3.0 * d2, 6.0))
+            d2 = _refined(sub, _refined(sub, din * fc / f2))
             if not np.isfinite(d2):
                 break  # the crop holds no closed region between films: the coarse estimate stands
             din, fc = d2, f2

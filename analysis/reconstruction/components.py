@@ -14,6 +14,8 @@ same pass, without a full-size label image where none is needed:
   scale estimate's film mask);
 * :func:`region_reach`: the largest distance to the background in each 4-connected region and
   whether it touches the image border (the inscribed discs of the scale estimate);
+* :func:`component_boxes`: the bounding boxes of the 8-connected components (whether any of the specks
+  left by the cheap erosion of the dark pixels can be a wall's core, :mod:`analysis.reconstruction.wallbands`);
 * :func:`labels_extent`: the pixel count and bounding box of a set of labels of a label image (the
   foam's and a liquid pool's extent in the quality report), in one pass without a mask image (the
   foam of the 2048^2 bench frame: 6 CPU ms, 14 ms by numpy masks; one core, load 8).
@@ -301,6 +303,30 @@ def region_reach(free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     reach = np.sqrt(np.maximum(d2, 0).astype(np.float64)).astype(np.float32)
     reach[d2 < 0] = np.inf
     return reach, edge
+
+
+@njit(cache=True)
+def _boxes(mask, reach, rs, re, rl, rr, parent):  # pragma: no cover - numba
+    nrun = _all_runs(mask, reach, rs, re, rl, rr, parent)
+    final, n = _numbering(parent, nrun)
+    box = np.empty((n + 1, 4), np.int64)
+    box[:, :2] = max(mask.shape[0], mask.shape[1])
+    box[:, 2:] = -1
+    for i in range(nrun):
+        k = final[rl[i]]
+        box[k, 0] = min(box[k, 0], rr[i])
+        box[k, 1] = min(box[k, 1], rs[i])
+        box[k, 2] = max(box[k, 2], rr[i] + 1)
+        box[k, 3] = max(box[k, 3], re[i])
+    return box[1:]
+
+
+def component_boxes(mask: np.ndarray) -> np.ndarray:
+    """Bounding boxes of the 8-connected components of ``mask``, numbered as :func:`scipy.ndimage.label`
+    numbers them (its ``find_objects`` slices): (n, 4) int, first row, first column, row and column past
+    the last (px)."""
+    mask = np.ascontiguousarray(mask, dtype=np.bool_)
+    return _boxes(mask, 1, *_run_arrays(mask.shape))
 
 
 def labels_extent(labels: np.ndarray, keep: np.ndarray) -> tuple[int, tuple[int, int, int, int] | None]:

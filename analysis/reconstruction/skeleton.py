@@ -466,7 +466,11 @@ def extract_network(
     ends = cg[:, 1].reshape(-1, 2)  # con is sorted by pair, two rows per good pair
     film_pair = np.column_stack([pkeys[gp] // big - 1, pkeys[gp] % big - 1])
     owner = remap[pid]
-    keep = owner >= 0
+    # the films' pixels film by film (stable: each film's in raster order, as every kernel below reads them
+    # through a counting sort by film, :func:`~analysis.reconstruction.vertexfit._csr`), so that those reads
+    # run along the arrays instead of across a frame's worth of pixels (the results are the same bits)
+    keep = np.flatnonzero(owner >= 0)
+    keep = keep[np.argsort(owner[keep], kind="stable")]
     pix = np.column_stack([fc[keep] - 1.0, fr[keep] - 1.0])
     owner = owner[keep]
     jxy0 = jxy

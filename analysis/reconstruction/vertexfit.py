@@ -63,12 +63,15 @@ def _tangent_sums(ref, ends, pix, owner, near, far):  # pragma: no cover - numba
     acc_a = np.zeros((nv, 2, 2))
     acc_b = np.zeros((nv, 2))
     mom = np.zeros((nf, 6))
+    box = far * (1.0 + 1e-7)  # a pixel this far along x or y is beyond far (hypot's rounding spared)
     for side in range(2):
         mom[:] = 0.0
         for i in range(pix.shape[0]):
             f = owner[i]
             v = ends[f, side]
             x, y = pix[i, 0], pix[i, 1]
+            if abs(x - ref[v, 0]) > box or abs(y - ref[v, 1]) > box:
+                continue
             r = np.hypot(x - ref[v, 0], y - ref[v, 1])
             if r >= near and r <= far:
                 mom[f, 0] += 1.0

@@ -1,12 +1,18 @@
 """Connected components by runs give scipy.ndimage's labels (the same numbering), exact moments, the
-speck filter of scipy's 8-connected labels, and each region's largest distance to the background as
+speck filter of scipy's 8-connected labels, their bounding boxes as scipy's find_objects gives them, and each region's largest distance to the background as
 scipy's Euclidean distance transform gives it."""
 
 import numpy as np
 import pytest
 from scipy import ndimage
 
-from analysis.reconstruction.components import drop_specks, image_moments, label_moments, region_reach
+from analysis.reconstruction.components import (
+    component_boxes,
+    drop_specks,
+    image_moments,
+    label_moments,
+    region_reach,
+)
 
 RNG = np.random.default_rng(5)
 CROSS = ndimage.generate_binary_structure(2, 1)
@@ -41,6 +47,14 @@ def test_specks_are_the_small_eight_connected_components(mask):
     keep = np.bincount(lab.ravel(), minlength=n + 1) >= 6
     keep[0] = False
     assert np.array_equal(drop_specks(mask, 6), keep[lab])
+
+
+@pytest.mark.parametrize("mask", MASKS)
+def test_boxes_of_the_eight_connected_components(mask):
+    lab, n = ndimage.label(mask, structure=np.ones((3, 3), dtype=bool))
+    want = [[r.start, c.start, r.stop, c.stop] for r, c in ndimage.find_objects(lab)]
+    box = component_boxes(mask)
+    assert box.shape == (n, 4) and box.tolist() == want
 
 
 @pytest.mark.parametrize("mask", MASKS)

@@ -22,6 +22,7 @@ from scipy.spatial import cKDTree
 
 from analysis.reconstruction.components import label_moments
 from analysis.reconstruction.pairing import facing_the_edge, principal_axes, two_film_slivers
+from analysis.reconstruction.strips import beside_a_wall
 
 #: A marker under 0.35 of the median marker size, more elongated than :data:`MAX_ELONGATION` (ratio of its
 #: principal standard deviations) and thinner than :data:`SLIVER_WIDTH` bubble diameters (its smaller
@@ -44,6 +45,10 @@ SLIVER_WIDTH = 0.045
 #: are not counted (:data:`GAP_REACH`); without them 0-0.0248 (18 seeds, films 1-6 px; the largest with 1 px
 #: films, whose squeezed bubbles' dark interiors are wider than
 #: :data:`analysis.reconstruction.pairing.NARROW` film widths), the development frames 0.154-0.171.
+#: Nor are the slivers beside a long straight line (:func:`analysis.reconstruction.strips.beside_a_wall`): the
+#: strips that a wall drawn as a thin line cuts off the cells beyond it, 0.030-0.038 of the markers of four
+#: single-film renders (a 1 px box line), which read them as doubled; on the development frames the slivers
+#: beside a wall (most along their walls, 0-2 of a frame in the foam) leave 0.148-0.171 (their counts unchanged).
 MIN_SLIVER_SHARE = 0.025
 
 #: A sliver-shaped marker between two films of the same depth (a squeezed small bubble,
@@ -309,13 +314,17 @@ def _choose(
         # a strip along the border or the region's edge has a line on one side only: a gap where the frame
         # shows gaps of its own elsewhere, the cut part of a bubble where it shows none
         edge = facing_the_edge(ids, (mom, origin), np.ones(image.shape, bool) if inside is None else inside, ax)
-        if not (~two & ~edge).any():
+        # a strip that a wall's line cuts off a cell beyond it is no gap (and makes none of the edge's count)
+        wall = np.zeros(ids.size, dtype=bool)
+        if (~two).any():
+            wall[~two] = beside_a_wall(image, markers, ids[~two], (mom, origin), d_w, w_w, ax[~two])
+        if not (~two & ~edge & ~wall).any():
             two |= edge
         xy = ax[:, 1::-1]  # the centroids (x, y): principal_axes gives (row, col)
         near = np.zeros(ids.size, dtype=np.int64)
         if two.any() and not two.all():
             near[two] = cKDTree(xy[~two]).query_ball_point(xy[two], GAP_REACH * d_w, return_length=True)
-        share = int((~two).sum()) / max(1, int(keep[1:].sum()))
+        share = int((~two & ~wall).sum()) / max(1, int(keep[1:].sum()))
         sliver[ids[two & (near < MIN_GAPS_NEAR)]] = False
     return markers, n, sizes, keep, sliver, least, share
 

@@ -36,11 +36,13 @@ from analysis.reconstruction.levels import full_levels as full_levels
 from analysis.reconstruction.levels import working_factor as working_factor
 from analysis.reconstruction.markers import (
     MAX_AREA_FLOOR,
+    MAX_ELONGATION,
     MIN_SLIVER_SHARE,
     SLIVER_FLOODS,
     faint_cells,
     keep_flagged,
     select_markers,
+    shape_moments,
     sliver_cells,
 )
 from analysis.reconstruction.pools import liquid_pools
@@ -50,6 +52,7 @@ from analysis.reconstruction.scale import ScaleError, block_mean, estimate_scale
 from analysis.reconstruction.segmentation import LINE as LINE
 from analysis.reconstruction.segmentation import OUTSIDE, Segmentation, SegmentationError
 from analysis.reconstruction.segmentation import NoFilmNetworkError as NoFilmNetworkError
+from analysis.reconstruction.strips import beside_a_wall
 from analysis.reconstruction.thresholds import block_reduce, interior_masks, noise_grid, tophat_threshold
 from analysis.reconstruction.wallbands import dark_mask, mark_wall_bands
 from analysis.reconstruction.watershed import flood_into
@@ -120,8 +123,9 @@ def segment(
         :data:`~analysis.reconstruction.markers.MIN_SLIVER_SHARE` of the markers
         (``stats["sliver_share"]``), nor there (or where that share of the cells are) cells that are slivers
         or fragments (:func:`~analysis.reconstruction.markers.sliver_cells`, flooded again; ``stats["n_slivers"]``
-        counts both); elsewhere they are squeezed small
-        bubbles and are kept, and the bright ridges between two films that the top-hat took for
+        counts both; where the markers showed no doubled films, cells beside a long straight line, the strips a
+        wall cuts off, are neither counted nor dropped: :mod:`~analysis.reconstruction.strips`); elsewhere they are
+        squeezed small bubbles and are kept, and the bright ridges between two films that the top-hat took for
         film are interior too (``stats["n_ridge_px"]``, :func:`~analysis.reconstruction.markers.select_markers`).
     max_area_factor : float
         Regions larger than this times the median bubble area are flagged ``oversize`` (liquid, the
@@ -284,6 +288,13 @@ def segment(
             break
         if maybe.any():  # the candidates that the second image parts from the bubble they lie in
             thin |= maybe & faint_cells(labels, levels, mom[0])
+        if not picked["doubled"] and thin.any():
+            # where the markers showed no gaps, the strips a wall's thin line cuts off the cells beyond it are
+            # none either: they stay, and the line with them (flooded across it, the wall's line is broken); not
+            # the triangles between a wall and its second image where a film meets it (not elongated)
+            ids = np.flatnonzero(thin & (shape_moments(mom)[1] > MAX_ELONGATION))
+            wall = beside_a_wall(levels, labels, ids, (mom, origin), sc.bubble_diameter, sc.film_width, films="bright")
+            thin[ids[wall]] = False
         doubled = doubled or thin.sum() >= least
         if not doubled or not thin.any():
             break

@@ -46,10 +46,14 @@ the side. Few pieces read as straight through both junctions and a seed's own ch
 1, 2 and 1 of the four sides were found (four renders, upright and turned by 12 degrees). The lines
 straight through a junction by their chords too, the seeds gathered along the line through two seeds'
 midpoints (:func:`_seed_group`), and the pieces' chords read :data:`JUNCTION_SLACK` px straighter at each
-end: 4, 3, 3 and 1 sides, the outside cells in the mesh 189, 57, 191, 103 -> 16, 20, 55, 103. Still
-not caught: where the strips of the outside cells along the line are read as gaps between doubled films,
-their markers go and the cells inside flood across the line (the line's depth a third of a film's after the
-smoothing), which breaks the side.
+end: 4, 3, 3 and 1 sides, the outside cells in the mesh 189, 57, 191, 103 -> 16, 20, 55, 103. The rest came
+from the strips of the outside cells along the line, read as gaps between doubled films: their markers went
+and the cells inside flooded across the line (its depth a third of a film's after the smoothing), which broke
+the side. A strip beside a long straight line is no gap now (:mod:`analysis.reconstruction.strips`): 16, 55
+-> 0 on the upright renders of seeds 5 and 7 (dark and bright films), 30, 103 -> 0, 1 turned (seeds 6 with 70 px
+of outside foam, and 8); still 20 on seed 6 turned with 50 px of outside foam (the smeared corners of the turned
+frame make slivers of their own), and 27 and 16 on the upright renders of seeds 9 and 13, whose left side is
+not found.
 A frame mirrored with its empty margins (four copies of a render, empty strips 60-80 px wide between them)
 has each copy's straight outline as walls; voted by the other walls, the side of those facing a strip was
 the other copy, every cell was beyond some wall and the frame was refused: a wall with no cells along it on

@@ -7,7 +7,10 @@ Drawn as a 1 px dark line on the foam's outline (the films meeting it from its t
 the junctions on the line sit a pixel or two off it, on the side of the film meeting it there, so its
 pieces zig-zag and few of them read as straight through their junctions: one side of the four was found
 as a wall (the truth: the four sides drawn). Each side found must lie within 2 px and 1 degree of the
-line drawn.
+line drawn, and no cell outside the box may be in the mesh: the outside cells that the line cuts leave strips
+along it of a sliver's shape, which read the frame's films as doubled (their markers went, and the inside cells
+flooded across the line, breaking it) until strips beside a long straight line no longer counted as gaps
+(:mod:`analysis.reconstruction.strips`).
 
 With 40 px walls drawn outward and the frame turned by 12 degrees, each turned side darkens a run of
 79 columns, wider than the two bubble diameters up to which a dark run with something beyond it is a
@@ -40,10 +43,10 @@ def _sides_found(lines: np.ndarray, box, centre, r) -> int:
 
 @pytest.mark.parametrize(
     ("seed", "turn", "inverted", "least"),
-    [(5, 0.0, False, 4), (5, 0.0, True, 4), (7, 0.0, False, 3), (6, 12.0, True, 3)],
+    [(5, 0.0, False, 4), (5, 0.0, True, 4), (7, 0.0, False, 4), (6, 12.0, True, 4)],
 )
 def test_a_box_drawn_as_a_thin_line_is_found_side_by_side(monkeypatch, seed, turn, inverted, least):
-    img, _, box, (centre, r) = foam_in_a_box(102 if turn == 0 else 70, 1, seed, turn)
+    img, truth, box, (centre, r) = foam_in_a_box(102 if turn == 0 else 70, 1, seed, turn)
     got = {}
     find = rc.find_walls
 
@@ -52,9 +55,18 @@ def test_a_box_drawn_as_a_thin_line_is_found_side_by_side(monkeypatch, seed, tur
         return got["walls"]
 
     monkeypatch.setattr(rc, "find_walls", keep)
-    reconstruct_frame(1.0 - img if inverted else img.copy(), roi=None)
-    # before: 1, 1, 1 and 2 sides (the pieces' chords 5-14 degrees off the side, few seeds, none gathered)
+    res = reconstruct_frame(1.0 - img if inverted else img.copy(), roi=None)
+    # before: 1, 1, 1 and 2 sides (the pieces' chords 5-14 degrees off the side, few seeds, none gathered); then
+    # 4, 4, 3, 3 while the strips along the line made the frame's films read as doubled
     assert _sides_found(got["walls"].lines, box, centre, r) >= least
+    # and nothing beyond the line: the strips that it cuts off the outside cells are no gaps between doubled films
+    # (before: 16, 16, 55 and 30 outside cells in the mesh, the inside cells flooded across the line)
+    c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]
+    x0, y0, x1, y1 = box
+    x, y = ((c - centre) @ r + centre).T
+    assert ((x > x0) & (x < x1) & (y > y0) & (y < y1)).all()
+    d, _ = cKDTree(c).query(truth)
+    assert (d < 3.0).sum() >= 119
 
 
 @pytest.mark.parametrize("inverted", [False, True])

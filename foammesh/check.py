@@ -12,13 +12,18 @@ is raised as a :class:`TopologyError` naming the element):
    face id, and its face points to one of its half-edges;
 7. the fan around every vertex closes; interior vertices have degree 3,
    vertices on the outside degree 2 or 3;
-8. Euler: ``V - E + F = 1 + components`` (a planar embedding);
+8. Euler: ``V - E + F = 2 C`` for ``C`` connected components, every face (bubbles and exterior
+   faces) counted: each face is one cycle (6.), so no face holds two components and each
+   component with its own faces is a sphere's cell complex (``V - E + F = 2``), its outside
+   one exterior face per boundary loop (a foam of several separate foams, e.g. a frame
+   holding several, has one exterior face each, as :meth:`FoamMesh.from_cycles` builds it);
 9. bubbles have at least two sides.
 
 Geometric invariants (``geometry=True``): every bubble area is positive and
 no two films cross: two films of one vertex if their arcs meet again (exact, outside a margin
 ``near`` around the vertex, see :func:`check_geometry`), any other two by their sampled arcs
-(shapely's STR tree).
+(shapely's STR tree); of several components none lies inside a bubble of another (that
+bubble's one cycle would not bound its gas: its area would hold the other foam's).
 """
 
 from __future__ import annotations
@@ -116,10 +121,10 @@ def check(mesh: FoamMesh, geometry: bool = False, near: float | None = None) -> 
     graph = sp.coo_matrix((np.ones(len(ends)), (ends[:, 0], ends[:, 1])), shape=(nv, nv))
     n_comp, _ = connected_components(graph, directed=False)
     n_comp -= nv - n_v  # dead vertices are isolated components
-    if n_v - n_e + n_f != 1 + n_comp:
+    if n_v - n_e + n_f != 2 * n_comp:
         raise TopologyError(
             f"Euler characteristic V - E + F = {n_v} - {n_e} + {n_f} = {n_v - n_e + n_f}, "
-            f"expected {1 + n_comp} for {n_comp} component(s)"
+            f"expected {2 * n_comp} for {n_comp} component(s) (2 each, its exterior faces counted)"
         )
     sides = _kernels.cycle_lengths(mesh.he_next, mesh.he_bubble, mesh.b_halfedge)
     bad = np.flatnonzero(live_b & ~mesh.exterior & (sides < 2))
@@ -160,7 +165,8 @@ def check_geometry(mesh: FoamMesh, points_per_film: int = 24, near: float | None
     Raises
     ------
     TopologyError
-        Naming the bubble of non-positive area or the two crossing films.
+        Naming the bubble of non-positive area, the two crossing films, or a vertex of a
+        component lying inside a bubble of another component.
     """
     import shapely
 
@@ -186,3 +192,44 @@ def check_geometry(mesh: FoamMesh, points_per_film: int = 24, near: float | None
         if set(ends[i].tolist()) & set(ends[j].tolist()):
             continue  # decided exactly above
         raise TopologyError(f"films {fids[i]} and {fids[j]} cross")
+    _check_not_nested(mesh, pts, fids)
+
+
+def _check_not_nested(mesh: FoamMesh, pts: np.ndarray, fids: np.ndarray) -> None:
+    """Raise :class:`TopologyError` if a component of ``mesh`` lies inside a bubble of another.
+
+    ``pts`` are the sampled arcs of the live films ``fids`` (from half-edge ``2f``'s origin). One
+    vertex stands for its component: components do not cross (checked before), so one inside a
+    bubble has every vertex there.
+    """
+    import shapely
+
+    from .vtk import _cycle_order
+
+    nv = mesh.xy.shape[0]
+    ends = mesh.he_origin.reshape(-1, 2)[fids]
+    graph = sp.coo_matrix((np.ones(len(ends)), (ends[:, 0], ends[:, 1])), shape=(nv, nv))
+    _, comp = connected_components(graph, directed=False)
+    live_v = np.flatnonzero(mesh.v_halfedge >= 0)
+    first = np.unique(comp[live_v], return_index=True)[1]
+    if first.size < 2:
+        return
+    rep = live_v[first]
+    bubbles = np.flatnonzero((mesh.b_halfedge >= 0) & ~mesh.exterior)
+    hes, counts = _cycle_order(mesh.he_next, mesh.b_halfedge, bubbles)
+    row = np.full(mesh.height.shape[0], -1, dtype=np.int64)
+    row[fids] = np.arange(fids.size)
+    # each half-edge's arc from its origin, its end left to the next half-edge
+    arc = pts[row[hes >> 1]]
+    arc = np.where((hes & 1)[:, None, None].astype(bool), arc[:, ::-1], arc)[:, :-1]
+    ring_of = np.repeat(np.arange(bubbles.size), counts * arc.shape[1])
+    polys = shapely.polygons(shapely.linearrings(arc.reshape(-1, 2), indices=ring_of))
+    inside, bub = shapely.STRtree(polys).query(shapely.points(mesh.xy[rep]), predicate="within")
+    owner = comp[mesh.he_origin[mesh.b_halfedge[bubbles[bub]]]]
+    bad = np.flatnonzero(owner != comp[rep[inside]])
+    if bad.size:
+        k = bad[0]
+        raise TopologyError(
+            f"vertex {rep[inside[k]]}'s component lies inside bubble {bubbles[bub[k]]} of another component "
+            "(a bubble's cycle must bound its gas alone)"
+        )

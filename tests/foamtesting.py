@@ -6,6 +6,7 @@ import functools
 from pathlib import Path
 
 import numpy as np
+from scipy.optimize import brentq
 
 import foammesh as fm
 
@@ -129,3 +130,68 @@ def follow_to_the_end(s, rtol: float, atol: float) -> tuple[int, float]:  # type
         worst = max(worst, float(np.max(np.abs(s.y - exact) / (atol + rtol * np.abs(exact)))))
     assert s.status == "finished"
     return steps, worst
+
+
+def side_by_side(a: fm.FoamMesh, b: fm.FoamMesh, shift: tuple[float, float]) -> fm.FoamMesh:
+    """One mesh holding ``a`` and ``b`` moved by ``shift`` (mesh units) as separate foams: ``a``'s
+    arrays then ``b``'s, ids offset, bubbles before exterior faces (``a``'s first in each), each
+    foam keeping its own exterior faces. Both must be compact (no dead elements)."""
+    for m in (a, b):
+        assert (m.v_halfedge >= 0).all() and (m.he_origin >= 0).all() and (m.b_halfedge >= 0).all()
+    nba, nbb = a.n_bubble_slots, b.n_bubble_slots
+    nea, neb = a.b_halfedge.size - nba, b.b_halfedge.size - nbb
+    fa = np.where(a.exterior, np.arange(a.b_halfedge.size) + nbb, np.arange(a.b_halfedge.size))
+    fb = np.where(b.exterior, np.arange(b.b_halfedge.size) + nba + nea, np.arange(b.b_halfedge.size) + nba)
+    nva, nha = a.xy.shape[0], a.he_origin.size
+    face = np.empty(nba + nbb + nea + neb, dtype=np.int64)
+    face[fa], face[fb] = a.b_halfedge, b.b_halfedge + nha
+    gas = np.zeros(face.size)
+    gas[fa], gas[fb] = a.gas, b.gas
+    return fm.FoamMesh(
+        np.concatenate([a.xy, b.xy + np.asarray(shift, dtype=float)]),
+        np.concatenate([a.pinned, b.pinned]),
+        np.concatenate([a.v_halfedge, b.v_halfedge + nha]),
+        np.concatenate([a.he_origin, b.he_origin + nva]),
+        np.concatenate([a.he_next, b.he_next + nha]),
+        np.concatenate([a.he_prev, b.he_prev + nha]),
+        np.concatenate([fa[a.he_bubble], fb[b.he_bubble]]),
+        np.concatenate([a.height, b.height]),
+        face,
+        gas,
+        np.r_[np.zeros(nba + nbb, dtype=bool), np.ones(nea + neb, dtype=bool)],
+        gap=a.gap,
+        p_ext=a.p_ext,
+        boundary=a.boundary,
+    )
+
+
+def _segment(r: float, alpha: float) -> float:
+    return r * r * (alpha - np.sin(alpha) * np.cos(alpha))
+
+
+def standard_double_bubble(a1: float, a2: float) -> tuple[float, float]:
+    """Closed form (Foisy et al. 1993): perimeter and middle curvature of the double bubble of areas a1 >= a2.
+
+    Common chord d; at each vertex the arcs make 120 degrees, so the outer arcs
+    have half-angles 120 - delta and 120 + delta and the middle one delta; the
+    area ratio fixes delta, the scale fixes d.
+    """
+
+    def parts(delta, d):
+        al1, al2 = 2 * np.pi / 3 - delta, 2 * np.pi / 3 + delta
+        r1, r2 = d / 2 / np.sin(al1), d / 2 / np.sin(al2)
+        s3 = 0.0 if delta == 0 else np.sign(delta) * _segment(d / 2 / np.sin(abs(delta)), abs(delta))
+        area1, area2 = _segment(r1, al1) + s3, _segment(r2, al2) - s3
+        l3 = d if delta == 0 else d / np.sin(abs(delta)) * abs(delta)
+        return area1, area2, 2 * r1 * al1 + 2 * r2 * al2 + l3, 2 * np.sin(delta) / d
+
+    if abs(a1 / a2 - 1) < 1e-12:
+        delta = 0.0
+    else:
+        delta = brentq(
+            lambda dl: (lambda p: p[0] / p[1])(parts(dl, 1.0)) - a1 / a2, -np.pi / 3 + 1e-6, np.pi / 3 - 1e-6
+        )
+    p = parts(delta, 1.0)
+    d = np.sqrt(a1 / p[0])
+    q = parts(delta, d)
+    return q[2], q[3]

@@ -21,6 +21,7 @@ QUALITY_COLUMNS = (
     "roi_x1",
     "roi_y1",
     "n_bubbles",
+    "n_foams",
     "n_vertices",
     "n_four_fold",
     "n_uncertain",
@@ -56,7 +57,8 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
 
     Keys are :data:`QUALITY_COLUMNS`: the estimated (or given) bubble diameter and film width (px)
     and where they came from, the film polarity, the foam region used (``roi_*``, px, ends
-    exclusive; the whole frame when none), the bubbles and vertices of the mesh, four-fold
+    exclusive; the whole frame when none), the bubbles, separate foams (``n_foams``, the mesh's
+    components) and vertices of the mesh, four-fold
     junctions (split into three-fold ones) and uncertain contacts (bubble pairs at a four-fold
     junction whose contact is below the resolution), the median share of a cell that is bubble
     interior, the share of the cells that is liquid off the films (the wet-foam test of
@@ -64,9 +66,10 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
     by the frame or the foam region's edge, oversize (not a bubble: liquid, the space around the
     foam), no gas behind the cell (``rejected_no_gas``: a liquid pool,
     :func:`~analysis.reconstruction.gas.gas_levels`), a boundary that is not one closed chain
-    of films, at a junction that could not be made three-fold, outside the largest connected
-    cluster; and the slivers between two images of one film that got no bubble
-    (``rejected_sliver``: markers and flooded cells, 0 where films are single); the cells of the frame's
+    of films, at a junction that could not be made three-fold, in a cluster that is no foam (a few
+    cells that only walls or excluded regions join to a foam, none of them bounded by bubbles
+    alone); and the slivers between two images of one film that got no bubble (``rejected_sliver``:
+    markers and flooded cells, 0 where films are single); the cells of the frame's
     liquid pool (``rejected_pool``: its cells without gas, counted in ``rejected_no_gas`` too, and
     the bubbles on its rim that run into it, :func:`~analysis.reconstruction.pools.liquid_pools`),
     its area (``pool_px``, px^2) and box (``pool_*``, px, ends exclusive; -1 without a pool); and the
@@ -93,6 +96,7 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
         "roi_x1": int(roi[2]),
         "roi_y1": int(roi[3]),
         "n_bubbles": int(stats["n_bubbles"]),
+        "n_foams": int(stats.get("n_foams", 1)),
         "n_vertices": int(stats["n_vertices"]),
         "n_four_fold": int(stats["n_four_fold"]),
         "n_uncertain": int(stats["n_uncertain"]),
@@ -131,7 +135,8 @@ def quality_text(q: dict[str, Any]) -> str:
         f"bubble {q['bubble_diameter_px']:.1f} px, film {q['film_width_px']:.1f} px ({q['scale_source']}), "
         f"{q['films']} films, foam region x {q['roi_x0']}-{q['roi_x1']}, y {q['roi_y0']}-{q['roi_y1']}, "
         f"mesh x {q['foam_x0']}-{q['foam_x1']}, y {q['foam_y0']}-{q['foam_y1']}\n"
-        f"{q['n_bubbles']} bubbles, {q['n_vertices']} vertices, {q['n_four_fold']} four-fold, "
+        f"{q['n_bubbles']} bubbles ({q['n_foams']} foam{'s' if q['n_foams'] != 1 else ''}), "
+        f"{q['n_vertices']} vertices, {q['n_four_fold']} four-fold, "
         f"{q['n_uncertain']} uncertain; rejected {rej}: {q['rejected_border']} cut, {q['rejected_oversize']} "
         f"oversize, {q['rejected_no_gas']} no gas, {q['rejected_open_boundary']} open, "
         f"{q['rejected_at_vertex']} at vertex, "

@@ -186,18 +186,33 @@ def _walk_cycles(fp, ends, cand, xy, pix_off, pix):  # pragma: no cover - numba
     )
 
 
-def _largest_cluster(net: Network, labels: np.ndarray, walls: np.ndarray) -> np.ndarray:
-    """The labels of the largest set of bubbles connected through shared films (one mesh component), not
-    through the lines that are ``walls``."""
+def _foam_clusters(net: Network, labels: np.ndarray, walls: np.ndarray) -> np.ndarray:
+    """The labels of the separate foams among ``labels``: the sets of bubbles connected
+    through shared films (one mesh component each), not through the lines that are ``walls``, of which
+    those that hold a bubble with every film shared with bubbles of its set (the largest always kept).
+
+    A frame may hold several foams (e.g. copies with empty strips between them); each is kept. What a
+    cluster without one inner bubble is, a few cells that only walls or excluded regions join to the
+    foam (1-3 of them beside a wall in the development frames' whole frames), is left out.
+    """
     if labels.size < 2:
         return labels
     fp = net.film_pair
-    ok = np.isin(fp[:, 0], labels) & np.isin(fp[:, 1], labels) & ~walls
+    both = np.isin(fp[:, 0], labels) & np.isin(fp[:, 1], labels)
+    ok = both & ~walls
     a = np.searchsorted(labels, fp[ok, 0])
     b = np.searchsorted(labels, fp[ok, 1])
     g = coo_matrix((np.ones(a.size), (a, b)), shape=(labels.size, labels.size))
     _, comp = connected_components(g, directed=False)
-    return labels[comp == np.bincount(comp).argmax()]
+    # a bubble is inner when none of its films faces a non-bubble or is a wall's
+    side = np.concatenate([fp[~ok, 0], fp[~ok, 1]])
+    side = side[np.isin(side, labels)]
+    inner = np.ones(labels.size, dtype=bool)
+    inner[np.searchsorted(labels, side)] = False
+    keep = np.zeros(int(comp.max()) + 1, dtype=bool)
+    keep[comp[inner]] = True
+    keep[np.bincount(comp).argmax()] = True
+    return labels[keep[comp]]
 
 
 def build_mesh(
@@ -208,12 +223,14 @@ def build_mesh(
     Heights are the fitted arc heights, scaled down towards the chord for films whose arcs
     would cross (see :mod:`analysis.reconstruction.untangle`), so the mesh passes ``check(geometry=True)``
     unless ``counts["n_still_crossing"]`` is positive; each cycle is oriented counter-clockwise in (x, y)
-    so "positive = bulging away from the bubble" is "to the right of the directed edge". The mesh is the
-    largest cluster of bubbles joined through films. Walls (long straight lines of the network,
-    :func:`analysis.reconstruction.walls.find_walls`, ``counts["n_walls"]``) bound it: the cells beyond a
+    so "positive = bulging away from the bubble" is "to the right of the directed edge". The mesh holds
+    every separate foam of the frame (``counts["n_foams"]`` components, each with its own outside): every
+    cluster of bubbles joined through films that holds a bubble bounded by the cluster's bubbles alone,
+    and the largest cluster. Walls (long straight lines of the network,
+    :func:`analysis.reconstruction.walls.find_walls`, ``counts["n_walls"]``) bound them: the cells beyond a
     wall, on its far side from the foam, are not bubbles (``counts["n_beyond_wall"]``), and the wall's
-    pieces (``counts["n_wall_films"]``) join no bubbles, so what only they join to the foam is left out
-    too (``counts["n_outside_main_cluster"]``).
+    pieces (``counts["n_wall_films"]``) join no bubbles, so the few cells only they join to a foam are left
+    out too (``counts["n_outside_main_cluster"]``).
     """
     cand = np.array(sorted(set(seg.bubbles.tolist()) - net.bad_labels), dtype=np.int64)
     # regions at a vertex that could not be made three-fold are dropped too
@@ -232,7 +249,7 @@ def build_mesh(
         net.vertex_xy, net.film_ends, net.pix_offsets, net.pix_xy, d, seg.centroid[owner], seg.area[owner]
     )
     beyond = beyond_walls(walls, seg.centroid[owner], MAX_GAP * d)
-    labels = _largest_cluster(net, np.sort(owner[~beyond]), walls.films)
+    labels = _foam_clusters(net, np.sort(owner[~beyond]), walls.films)
     if labels.size == 0:
         raise SegmentationError(
             f"no whole bubble with a closed film boundary ({seg.n_labels} regions, "
@@ -258,6 +275,10 @@ def build_mesh(
         xy[used_v], cycles, heights=heights, edge_ids=eids, boundary=boundary, gap=1.0, oriented=True
     )
     mesh.check()
+    ends = mesh.film_ends()
+    n_foams = connected_components(
+        coo_matrix((np.ones(len(ends)), (ends[:, 0], ends[:, 1])), shape=(mesh.xy.shape[0],) * 2), directed=False
+    )[0]
     flat = untangle(mesh)  # arcs fitted across a neighbouring film are flattened until none cross
     # mesh film f was created in first-seen order of the edge labels: recover the network film
     film_index = np.unique(film)
@@ -265,6 +286,7 @@ def build_mesh(
         "n_cycle_failures": int(failed.size),
         "n_dropped_at_vertex": int(over.size),
         "n_outside_main_cluster": n_other,
+        "n_foams": int(n_foams),
         "n_wall_films": int(walls.films.sum()),
         "n_walls": int(walls.lines.shape[0]),
         "n_beyond_wall": int(beyond.sum()),

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
+from foamtesting import standard_double_bubble
 
 import foammesh as fm
 from solvers import Params, relax
@@ -22,38 +22,6 @@ def test_single_free_bubble_becomes_a_circle_with_laplace_pressure():
     assert m.bubble_perimeters()[0] == pytest.approx(2 * np.pi * r, rel=1e-9)
     assert np.allclose(m.film_curvatures()[m.film_ids()], 1 / r, rtol=1e-8)  # every arc on one circle
     assert m.bubble_pressures()[0] - m.p_ext == pytest.approx(LAM / r, rel=1e-6)
-
-
-def _segment(r, alpha):
-    return r * r * (alpha - np.sin(alpha) * np.cos(alpha))
-
-
-def standard_double_bubble(a1, a2):
-    """Closed form (Foisy et al. 1993): perimeter and middle curvature of the double bubble of areas a1 >= a2.
-
-    Common chord d; at each vertex the arcs make 120 degrees, so the outer arcs
-    have half-angles 120 - delta and 120 + delta and the middle one delta; the
-    area ratio fixes delta, the scale fixes d.
-    """
-
-    def parts(delta, d):
-        al1, al2 = 2 * np.pi / 3 - delta, 2 * np.pi / 3 + delta
-        r1, r2 = d / 2 / np.sin(al1), d / 2 / np.sin(al2)
-        s3 = 0.0 if delta == 0 else np.sign(delta) * _segment(d / 2 / np.sin(abs(delta)), abs(delta))
-        area1, area2 = _segment(r1, al1) + s3, _segment(r2, al2) - s3
-        l3 = d if delta == 0 else d / np.sin(abs(delta)) * abs(delta)
-        return area1, area2, 2 * r1 * al1 + 2 * r2 * al2 + l3, 2 * np.sin(delta) / d
-
-    if abs(a1 / a2 - 1) < 1e-12:
-        delta = 0.0
-    else:
-        delta = brentq(
-            lambda dl: (lambda p: p[0] / p[1])(parts(dl, 1.0)) - a1 / a2, -np.pi / 3 + 1e-6, np.pi / 3 - 1e-6
-        )
-    p = parts(delta, 1.0)
-    d = np.sqrt(a1 / p[0])
-    q = parts(delta, d)
-    return q[2], q[3]
 
 
 @pytest.mark.parametrize(

@@ -28,14 +28,20 @@ taking the best second image out left 0.52-0.75 of the asymmetry, above :data:`M
 read 0.60-0.95 px. The development photographs' best second image leaves as much (0.48-0.76 in 9 of 15
 frames), but it lies 4.8-6 px off (3.4-4.3 film widths) at depth 0.15-0.25, where a second image stands
 apart and taking it out leaves at most 0.07 (doubled renders 4-5 px off); the 7 lie 2.5-3.3 px (0.8-1.4
-widths) off. Within :data:`MERGED_SHIFT` film widths no second image lowers the asymmetry of the
-photographs' profiles or of single-film renders at all, so a merged one is found where at most
+widths) off. Within :data:`MERGED_SHIFT` film widths the least asymmetry that any second image leaves
+(every direction, depths 0.05-0.8) is 0.93-1.03 on the photographs and 0.89-1.09 on 24 single-film renders
+(the search along the films' lean finds none there that lowers it), so a merged one is found where at most
 :data:`MAX_MERGED_ASYMMETRY` is left: the 7 then read 0.11-0.18 px (the shift within 0.01-0.36 px); the
 frames found before are the same bit for bit. Of 12 merged frames held out from that (foams
 ``bidisperse120_free_seed3``, ``_seed4``, ``_seed15`` and three others, render seeds 11-13, 25-50 px per
 bubble, 1-3 px films 2-2.5 px off at 0.4-0.7), 7 were found before (0.11-0.19 px) and 3 more are now
 (0.88 -> 0.19, 0.75 -> 0.22, 0.57 -> 0.09 px); 2, with 1 and 2 px films at 25-34 px per bubble, leave 0.87 and 0.92
-and stay at 0.70 and 0.77 px. Two other tests did not tell merged images from the photographs: each film's own
+and stay at 0.70 and 0.77 px. Of 12 more held out after the rule was set (render seeds 21-23, nine foams,
+1-3 px films 2-2.5 px off, 25-50 px per bubble), 7 were not found (0.49-0.84 px): 6 now are (0.15-0.26 px),
+one is not (1 px films, where no second image on the search's grid lowers the asymmetry: 0.84 px); its 12
+single-film frames find none. At most 0.95 left would find the 2 above (0.70 -> 0.24, 0.77 -> 0.23 px) but
+keeps no margin to single films (0.89), and a merged range of 2.5 widths (3.5 px on the photographs) reaches
+their structure 4-5 px off (0.79 left). Two other tests did not tell merged images from the photographs: each film's own
 best shift across it, at the frame's depth, lies a median 0.15-0.86 px from the frame's shift projected on its
 normal on the doubled renders, 1.10-1.61 px on the development frames; and the undershoot the estimate leaves
 (the deghosted profile's least value between the film and its second image, below the far bubble's level,

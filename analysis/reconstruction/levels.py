@@ -66,9 +66,28 @@ def full_levels(
     return _levels(g, *_level_range(g, mask))
 
 
+@njit(cache=True)
+def _repeat_into(a, f, out):  # pragma: no cover - numba
+    """Each pixel of ``a`` written as an ``f`` x ``f`` block of ``out`` (from its top left corner): each row of
+    blocks once, then copied, with no full-size temporary."""
+    r, c = a.shape
+    for i in range(r):
+        row = out[i * f]
+        for j in range(c):
+            v = a[i, j]
+            for m in range(f):
+                row[j * f + m] = v
+        for k in range(1, f):
+            out[i * f + k, : c * f] = row[: c * f]
+
+
 def _upsample_markers(markers: np.ndarray, f: int, shape: tuple[int, int]) -> np.ndarray:
-    """Markers of the working image repeated onto the full ``shape``; the ragged edge is left to flood (0)."""
-    out = np.zeros(shape, dtype=np.int32)
+    """Markers (int32; or a bool mask) of the working image repeated onto the full ``shape``; the ragged
+    edge is left to flood (0, False). One pass: ``np.repeat`` along each axis made two full-size temporaries
+    (the x4 bench frame's markers and half-depth mask: 0.027 -> 0.006 CPU s)."""
     r, c = markers.shape
-    out[: r * f, : c * f] = np.repeat(np.repeat(markers, f, axis=0), f, axis=1)
+    if r * f > shape[0] or c * f > shape[1]:
+        raise ValueError(f"{r}x{c} markers repeated {f} times do not fit a frame of shape {shape}")
+    out = np.zeros(shape, dtype=bool if markers.dtype == bool else np.int32)
+    _repeat_into(np.ascontiguousarray(markers), int(f), out)
     return out

@@ -267,7 +267,7 @@ def segment(
         n, candidate = keep_flagged(markers, present, candidate)
     if f > 1:
         markers = _upsample_markers(markers, f, g_full.shape)
-        half = _upsample_markers(half.astype(np.int32), f, g_full.shape) > 0
+        half = _upsample_markers(half, f, g_full.shape)
     del g_full
     if roi is not None:
         markers[~mask] = OUTSIDE

@@ -49,11 +49,19 @@ midpoints (:func:`_seed_group`), and the pieces' chords read :data:`JUNCTION_SLA
 end: 4, 3, 3 and 1 sides, the outside cells in the mesh 189, 57, 191, 103 -> 16, 20, 55, 103. The rest came
 from the strips of the outside cells along the line, read as gaps between doubled films: their markers went
 and the cells inside flooded across the line (its depth a third of a film's after the smoothing), which broke
-the side. A strip beside a long straight line is no gap now (:mod:`analysis.reconstruction.strips`): 16, 55
--> 0 on the upright renders of seeds 5 and 7 (dark and bright films), 30, 103 -> 0, 1 turned (seeds 6 with 70 px
-of outside foam, and 8); still 20 on seed 6 turned with 50 px of outside foam (the smeared corners of the turned
-frame make slivers of their own), and 27 and 16 on the upright renders of seeds 9 and 13, whose left side is
-not found.
+the side. A strip beside a long straight line is no gap now (:mod:`analysis.reconstruction.strips`): 16, 55 -> 0 on
+the upright renders of seeds 5 and 7 (dark and bright films), 30, 103 -> 0, 1 turned (seeds 6 with 70 px of outside
+foam, and 8); still 20 on seed 6 turned with 50 px of outside foam (the smeared corners of the turned frame make
+slivers of their own), and 27 and 16 on the upright renders of seeds 9 and 13, whose left side was found along its
+lower 100-200 px only, 4 degrees off (its junctions 1-2 px off the line on alternate sides: the line fitted to a
+few pieces, and the rest of the side beyond the tolerance). A wall found is now turned by up to
+:data:`MAX_TURN_DEG` to the line along which the network covers the most (:func:`_best_turn`), where that covers a
+bubble diameter more: 27, 16 -> 0; none outside on 24 of 25 renders of 1-3 px lines (seeds 5-14, upright and
+turned, dark and bright films, whole frame and region found), the one above the 25th. It costs the 2048^2 bench
+frame's mesh stage 0.071 -> 0.094 CPU s (whole steps of a degree first, then quarter steps). On the development
+frames the outer edge of the right-hand wall (x 760) is found straighter and longer (frame 3: 150 + 199 px -> 481
+px; frame 5: one line 1 degree off -> two along x 760-761), their bubbles the same; a turned line mostly along a
+wall found already is no new wall (the left-hand wall's two edges, 5 px apart, made a diagonal one).
 A frame mirrored with its empty margins (four copies of a render, empty strips 60-80 px wide between them)
 has each copy's straight outline as walls; voted by the other walls, the side of those facing a strip was
 the other copy, every cell was beyond some wall and the frame was refused: a wall with no cells along it on
@@ -353,6 +361,94 @@ def _seed_group(
     return np.union1d(best, [s])
 
 
+#: Turns (degrees) of a wall's fitted line tried about its centre, in steps of :data:`TURN_STEP_DEG`, for the line
+#: along which the network's lines cover the most: a thin wall's junctions sit 1-2 px off it on alternate sides, so
+#: a line fitted to a few of its pieces can be several degrees off and miss the rest of the wall beyond the
+#: tolerance.
+MAX_TURN_DEG, TURN_STEP_DEG = 5.0, 0.25
+
+
+def _best_turn(
+    c: np.ndarray,
+    t: np.ndarray,
+    lo: float,
+    hi: float,
+    net: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    tol: float,
+    reach: float,
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """The line, turned by up to :data:`MAX_TURN_DEG` about ``c`` from the direction ``t`` and shifted across (to
+    the offset holding the most junctions within ``tol`` px), along which the network's lines (``net``: vertex_xy,
+    film_ends, pix_offsets, pix_xy) within ``tol`` cover the most length, over the extent ``lo .. hi`` (px along
+    ``t`` from ``c``) continued by ``reach`` px; its point and direction, or None where the line through ``c``
+    along ``t`` covers nearly as much (less than half ``reach`` less: a bubble diameter)."""
+    vertex_xy, film_ends, pix_offsets, pix_xy = net
+    nrm = np.array([-t[1], t[0]])
+    p = vertex_xy - c
+    a, e = p @ t, p @ nrm
+    far = max(abs(lo), abs(hi)) + reach
+    band = (a >= lo - reach) & (a <= hi + reach) & (np.abs(e) <= tol + far * np.sin(np.radians(MAX_TURN_DEG)))
+    if band.sum() < 2:
+        return None
+    films = np.flatnonzero(band[film_ends[:, 0]] & band[film_ends[:, 1]])
+    q = p[band]
+    # the lines in the band, with their pixel chains, for _pieces to search
+    n = pix_offsets[films + 1] - pix_offsets[films]
+    sub_pix = pix_xy[_ranges(pix_offsets[films], n)[0]]
+    sub_off = np.concatenate([[0], np.cumsum(n)]).astype(np.int64)
+    at = np.flatnonzero(band)
+    local = np.full(vertex_xy.shape[0], -1, dtype=np.int64)
+    local[at] = np.arange(at.size)
+    sub_xy, sub_ends = vertex_xy[at], local[film_ends[films]]  # the band's junctions alone, for speed
+
+    def covered(th: float) -> tuple[float, np.ndarray, np.ndarray]:
+        tt = np.array([np.cos(th) * t[0] - np.sin(th) * t[1], np.sin(th) * t[0] + np.cos(th) * t[1]])
+        nn = np.array([-tt[1], tt[0]])
+        off = np.sort(q @ nn)
+        cnt = np.searchsorted(off, off + 2.0 * tol, side="right") - np.arange(off.size)
+        j = int(np.argmax(cnt))
+        cc = c + 0.5 * (off[j] + off[j + cnt[j] - 1]) * nn
+        _, lo_, hi_ = _pieces(cc, tt, sub_xy, sub_ends, sub_off, sub_pix, tol)
+        return max((r[3] for r in _runs_along(lo_, hi_, reach)), default=0.0), cc, tt
+
+    _, lo0, hi0 = _pieces(c, t, sub_xy, sub_ends, sub_off, sub_pix, tol)
+    base = max((r[3] for r in _runs_along(lo0, hi0, reach)), default=0.0)
+    # whole steps first, then the quarter steps about the best of them
+    step = np.radians(TURN_STEP_DEG)
+    coarse = [covered(th) for th in np.radians(np.arange(-MAX_TURN_DEG, MAX_TURN_DEG + 0.5, 1.0))]
+    k = int(np.argmax([r[0] for r in coarse]))
+    th0 = np.radians(-MAX_TURN_DEG + k)
+    fine = [covered(th0 + i * step) for i in (-3, -2, -1, 1, 2, 3)]
+    cov, cc, tt = max([coarse[k], *fine], key=lambda r: r[0])
+    return (cc, tt) if cov > base + 0.5 * reach else None  # (a bubble diameter more)
+
+
+def _accepted(
+    c: np.ndarray,
+    t: np.ndarray,
+    net: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    pieces: np.ndarray,
+    tol: float,
+    d: float,
+) -> list[tuple[np.ndarray, float, bool, float, float]]:
+    """The runs of the network's lines along the line through ``c`` with direction ``t`` that are walls (see
+    :func:`wall_lines`): each run's lines, the length it covers, whether most of its length is already ``pieces`` of
+    a wall, and its extent ``(a, b)`` (px along ``t`` from ``c``)."""
+    vertex_xy, film_ends, pix_offsets, pix_xy = net
+    got, lo, hi = _pieces(c, t, vertex_xy, film_ends, pix_offsets, pix_xy, tol)
+    chord = vertex_xy[film_ends[got, 1]] - vertex_xy[film_ends[got, 0]]
+    length = np.hypot(chord[:, 0], chord[:, 1])
+    across = np.maximum(np.abs(chord @ np.array([-t[1], t[0]])) - 2.0 * JUNCTION_SLACK, 0.0)
+    ang = np.degrees(np.arcsin(np.minimum(1.0, across / np.maximum(length, 1e-9))))
+    out = []
+    for run, a, b, covered in _runs_along(lo, hi, MAX_GAP * d):
+        along = _weighted_median(ang[run], length[run]) <= ALONG_DEG
+        if along and covered >= MIN_LENGTH * d and covered >= MIN_SHARE * (b - a):
+            known = length[run][pieces[got[run]]].sum() >= 0.5 * length[run].sum()
+            out.append((got[run], covered, bool(known), a, b))
+    return out
+
+
 def wall_lines(
     vertex_xy: np.ndarray,
     film_ends: np.ndarray,
@@ -412,17 +508,26 @@ def wall_lines(
                 break
             pp, _ = _chains(pix_offsets, got)
             c, t = _fit(np.vstack([pix_xy[pp], vertex_xy[film_ends[got]].reshape(-1, 2)]))
+        net = (vertex_xy, film_ends, pix_offsets, pix_xy)
+        found = _accepted(c, t, net, pieces, tol, bubble_diameter) if got.size else []
+        reach_gap = MAX_GAP * bubble_diameter
+        # a wall fitted to a few of its pieces, turned to the line along which the network covers the most (not a
+        # line that is no wall: turned, a chain of films across it made a wall a degree off it)
+        turned = _best_turn(c, t, float(lo.min()), float(hi.max()), net, tol, reach_gap) if found else None
+        if turned is not None:
+            got, _, _ = _pieces(*turned, vertex_xy, film_ends, pix_offsets, pix_xy, tol)
+            if got.size:
+                pp, _ = _chains(pix_offsets, got)
+                ct = _fit(np.vstack([pix_xy[pp], vertex_xy[film_ends[got]].reshape(-1, 2)]))
+                # a turned line mostly along a wall found already (across its two edges) is no new wall
+                other = [r for r in _accepted(*ct, net, pieces, tol, bubble_diameter) if not r[2]]
+                if sum(r[1] for r in other) > sum(r[1] for r in found):
+                    found, (c, t) = other, ct
         got, lo, hi = _pieces(c, t, vertex_xy, film_ends, pix_offsets, pix_xy, tol)
         free[np.isin(idx, got)] = False
-        chord = vertex_xy[film_ends[got, 1]] - vertex_xy[film_ends[got, 0]]
-        length = np.hypot(chord[:, 0], chord[:, 1])
-        across = np.maximum(np.abs(chord @ np.array([-t[1], t[0]])) - 2.0 * JUNCTION_SLACK, 0.0)
-        ang = np.degrees(np.arcsin(np.minimum(1.0, across / np.maximum(length, 1e-9))))
-        for run, a, b, covered in _runs_along(lo, hi, MAX_GAP * bubble_diameter):
-            along = _weighted_median(ang[run], length[run]) <= ALONG_DEG
-            if along and covered >= MIN_LENGTH * bubble_diameter and covered >= MIN_SHARE * (b - a):
-                lines.append([c[0], c[1], t[0], t[1], a, b])
-                pieces[got[run]] = True
+        for run, _, _, a, b in found:
+            lines.append([c[0], c[1], t[0], t[1], a, b])
+            pieces[run] = True
     return np.array(lines).reshape(-1, 6), pieces
 
 

@@ -43,7 +43,7 @@ def _sides_found(lines: np.ndarray, box, centre, r) -> int:
 
 @pytest.mark.parametrize(
     ("seed", "turn", "inverted", "least"),
-    [(5, 0.0, False, 4), (5, 0.0, True, 4), (7, 0.0, False, 4), (6, 12.0, True, 4)],
+    [(5, 0.0, False, 4), (5, 0.0, True, 4), (7, 0.0, False, 4), (6, 12.0, True, 4), (9, 0.0, False, 4)],
 )
 def test_a_box_drawn_as_a_thin_line_is_found_side_by_side(monkeypatch, seed, turn, inverted, least):
     img, truth, box, (centre, r) = foam_in_a_box(102 if turn == 0 else 70, 1, seed, turn)
@@ -60,7 +60,8 @@ def test_a_box_drawn_as_a_thin_line_is_found_side_by_side(monkeypatch, seed, tur
     # 4, 4, 3, 3 while the strips along the line made the frame's films read as doubled
     assert _sides_found(got["walls"].lines, box, centre, r) >= least
     # and nothing beyond the line: the strips that it cuts off the outside cells are no gaps between doubled films
-    # (before: 16, 16, 55 and 30 outside cells in the mesh, the inside cells flooded across the line)
+    # (before: 16, 16, 55 and 30 outside cells in the mesh, the inside cells flooded across the line; seed 9: 27,
+    # its left side found 4 degrees off, along its lower part only, before walls were turned to the best line)
     c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]
     x0, y0, x1, y1 = box
     x, y = ((c - centre) @ r + centre).T

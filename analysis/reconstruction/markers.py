@@ -4,7 +4,10 @@
 (:func:`analysis.reconstruction.thresholds.interior_masks`) are cut into 4-connected pieces; a
 piece gets no bubble when it is a speck (under the area floor). Where the films are single, the
 bright ridges that the film-scale top-hat takes for film (the narrow gap a small bubble squeezed
-between larger ones leaves between its films) are added to the interiors first. Whether they are
+between larger ones leaves between its films) are added to the interiors first, joined along diagonals
+(:func:`bridge_diagonals`); a piece holding ridge pixels keeps its marker over the area floor alone (a thin
+small bubble's ridge is 5-11 px^2, under the specks' floor of 1% of the median piece), and the markers the
+ridges give only so are dropped where their cell is a fragment (:func:`ridge_fragments`). Whether they are
 doubled is read from the pieces of a sliver's shape that do not lie between two films of the same
 depth (:mod:`analysis.reconstruction.pairing`: a squeezed small bubble does). Where they are
 doubled, the pieces of a sliver's shape (the gaps between a film and its second image, but also the
@@ -374,6 +377,53 @@ def sliver_cells(
     return sure, cand & ~sure
 
 
+def ridge_fragments(labels: np.ndarray, levels: np.ndarray, area: np.ndarray, rescued: np.ndarray) -> np.ndarray:
+    """The cells of single films' rescued ridge markers that are fragments, one bool per label 0..n.
+
+    A bright-ridge marker that the ridges give only under the specks' floor, or joined along a diagonal
+    (:func:`select_markers`), marks a squeezed small bubble, or a tip or corner of a bubble that has a marker of
+    its own, or the gap between two images of a film in a frame read as single-filmed: there a line fainter than
+    the films parts its cell from that bubble's (:func:`faint_cells`: under :data:`FAINT_BOUNDARY` of the
+    neighbour's films; measured 0.35-0.50 on such fragments of rendered 1:10 bidisperse foams, 0.98-1.02 on
+    their squeezed small bubbles).
+
+    Parameters
+    ----------
+    labels : (rows, cols) int32
+        Flooded cells 1..n with one-pixel watershed lines (0) between them, < 0 outside.
+    levels : (rows, cols) uint8
+        The flooding levels (films high).
+    area : (n + 1,) float
+        The cells' pixel counts.
+    rescued : (n + 1,) bool
+        Cells flooded from the rescued ridge markers (:func:`select_markers`'s ``candidate``).
+    """
+    return rescued & faint_cells(labels, levels, area)
+
+
+def bridge_diagonals(ridge: np.ndarray, interior: np.ndarray, image: np.ndarray | None) -> np.ndarray:
+    """``ridge`` with its diagonal steps bridged, so that a diagonal ridge is one 4-connected piece.
+
+    A bright ridge one pixel wide along a diagonal (a thin small bubble squeezed across the pixel grid) holds
+    only diagonal neighbours: cut into 4-connected pieces it would give one small bubble several markers. Of
+    the two pixels beside each diagonal step that is in neither ``ridge`` nor ``interior``, the brighter in
+    ``image`` (the first where it is None) joins the ridge.
+    """
+    m = ridge | interior
+    out = ridge.copy()
+    for a, b, c, d in (
+        (np.s_[:-1, :-1], np.s_[1:, 1:], np.s_[:-1, 1:], np.s_[1:, :-1]),  # steps down-right
+        (np.s_[:-1, 1:], np.s_[1:, :-1], np.s_[:-1, :-1], np.s_[1:, 1:]),  # steps down-left
+    ):
+        step = ridge[a] & ridge[b] & ~m[c] & ~m[d]
+        if not step.any():
+            continue
+        first = np.ones_like(step) if image is None else image[c] >= image[d]
+        out[c] |= step & first
+        out[d] |= step & ~first
+    return out
+
+
 def select_markers(
     interior: np.ndarray,
     ridge: np.ndarray | None,
@@ -429,22 +479,28 @@ def select_markers(
         films are doubled; the slivers are counted where their cells are dropped, ``segment``'s ``n_slivers``).
     candidate : (n + 1,) bool
         Where the films are doubled, the markers of a sliver's shape (their cells decide,
-        :func:`sliver_cells`); else all False.
+        :func:`sliver_cells`); else the markers that the bright ridges give only under the specks' floor or
+        joined along a diagonal (their cells decide, :func:`ridge_fragments`).
     """
     markers, n, sizes, keep, sliver, least, share = _choose(
         interior, d_w, floor, min_area_fraction, image, film_width, inside
     )
     n_ridge = 0
+    rescued = np.zeros(n + 1, dtype=bool)
     doubled = bool(n and share >= MIN_SLIVER_SHARE)
     if doubled:  # doubled films: the slivers' markers are candidates, for their cells to decide (sliver_cells)
         floor = max(floor, least)
     elif n:  # single films: these are squeezed small bubbles
+        before = None  # the pieces of the ridges as they are, and their sizes
         if ridge is not None and ridge.any():
             with_ridges = _choose(interior | ridge, d_w, floor, min_area_fraction, image, film_width, inside)
             # the gaps between two images of one film are bright ridges too: where they make slivers, the
             # films are doubled after all (their gaps all top-hat) and the ridges get no markers
             if with_ridges[-1] < MIN_SLIVER_SHARE:
-                markers, n, sizes, keep, _, least, _ = with_ridges
+                before, _, before_sizes, _, _, least, _ = with_ridges
+                ridge = bridge_diagonals(ridge, interior, image)  # a diagonal ridge is one piece
+                markers, n, mom, _ = label_moments(interior | ridge)
+                sizes = mom[0]
                 n_ridge = int(np.count_nonzero(ridge & ~interior))
             else:
                 share = with_ridges[-1]
@@ -452,11 +508,19 @@ def select_markers(
             # no fragments of doubled films to drop, only specks of noise: at most SINGLE_FILM_FLOOR working
             # px^2, and MAX_AREA_FLOOR input px^2 on a reduced image (at least 2 working px)
             floor = min(floor, SINGLE_FILM_FLOOR, max(MAX_AREA_FLOOR / (px * px), 2.0) if px > 1 else np.inf)
-            keep = sizes >= max(floor, least)
-            keep[0] = False
+        keep = sizes >= max(floor, least)
+        if before is not None and ridge is not None:
+            # the pieces that hold ridge pixels keep their marker over the floor alone (a squeezed small bubble's
+            # ridge is under the specks' floor); those that hold no piece that the ridges gave over both floors
+            # unjoined are new, for their cells to decide (ridge_fragments)
+            ridged = np.bincount(np.maximum(markers[ridge & ~interior], 0), minlength=n + 1) > 0
+            keep |= ridged & (sizes >= floor)
+            old = (before_sizes >= max(floor, least))[np.maximum(before, 0)] & (before > 0)
+            rescued = keep & (np.bincount(np.maximum(markers[old], 0), minlength=n + 1) == 0)
+        keep[0] = rescued[0] = False
         floor = max(floor, least)
     candidate = np.zeros(1, dtype=bool)
     if n:
-        n, candidate = keep_flagged(markers, keep, sliver if doubled else np.zeros(keep.size, dtype=bool))
+        n, candidate = keep_flagged(markers, keep, sliver if doubled else rescued)
     info = {"floor": floor, "sliver_share": share, "n_ridge_px": n_ridge, "doubled": doubled}
     return markers, n, info, candidate

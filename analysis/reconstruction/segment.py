@@ -41,6 +41,7 @@ from analysis.reconstruction.markers import (
     SLIVER_FLOODS,
     faint_cells,
     keep_flagged,
+    ridge_fragments,
     select_markers,
     shape_moments,
     sliver_cells,
@@ -273,12 +274,24 @@ def segment(
         markers[~mask] = OUTSIDE
     labels = np.empty_like(markers)  # the markers stay as they are, for a second flood without a copy
     doubled, n_slivers = picked["doubled"], 0
-    for attempt in range(SLIVER_FLOODS):
+    # single films: the candidates are the new ridge markers, whose cells go where they are fragments (one flood
+    # more where some do)
+    rescued = np.zeros(n + 1, dtype=bool) if doubled else candidate
+    candidate = candidate if doubled else np.zeros(n + 1, dtype=bool)
+    extra = 0
+    for attempt in range(SLIVER_FLOODS + 1):
         flood_into(levels, markers, 256, labels)
         mom, origin = image_moments(labels, n)
         border = _border(labels, mask, roi is not None, n)
         border[n + 1 - n_walls :] = True  # a wall band bounds the foam
-        if attempt == SLIVER_FLOODS - 1:
+        if attempt == 0 and rescued.any():
+            frag = ridge_fragments(labels, levels, mom[0], rescued)
+            frag[n + 1 - n_walls :] = False
+            if frag.any():
+                n, candidate = keep_flagged(markers, ~frag, candidate)
+                extra = 1
+                continue
+        if attempt == SLIVER_FLOODS - 1 + extra:
             break
         # doubled films (by the markers, or by the cells where the gaps top-hat as ridges): the slivers' and
         # fragments' markers go and the films' bubbles flood their cells

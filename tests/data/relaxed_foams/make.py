@@ -12,6 +12,7 @@ FOAMS = {
     "bidisperse120_free_seed3": {"areas": "bidisperse", "boundary": "free", "seed": 3},
     "bidisperse120_free_seed4": {"areas": "bidisperse", "boundary": "free", "seed": 4},
     "bidisperse120_free_seed15": {"areas": "bidisperse", "boundary": "free", "seed": 15},
+    "bidisperse120_free_seed25": {"areas": "bidisperse", "boundary": "free", "seed": 25},
 }
 
 if __name__ == "__main__":

@@ -33,7 +33,10 @@ to x4 and on rendered foams of 12 to 250 px bubbles):
   Measured: rendered films of 1, 2, 3, 4, 5, 6 px (blur 0.8 px) read 1.3-1.6, 2.1-2.3,
   2.7-2.8, 3.3-3.4, 3.9-4.1, 4.5-4.8 px; the development foam's films 1.3, 1.5, 1.4 px
   per x1 pixel at x1, x2, x4 (the median distance transform on the skeleton, used before,
-  gave 1.0, 2.3, 2.3).
+  gave 1.0, 2.3, 2.3). Where the central crop holds few of the bubbles the diameter estimate
+  finds (empty strips crossing the centre of a mirrored frame with margins, whose noise reads as
+  1 px films: 3 px films read 1.0 px), the crop that holds the most is used (:func:`foam_crop`):
+  2.65 and 2.74 px for renders that read 2.59 and 2.70 px unmirrored.
 * Isolated dark specks (under :data:`MIN_FILM_PIXELS`) are not film: with 1 px films the
   local deviation is mostly noise and the specks stood in the bubbles' inscribed discs.
 
@@ -50,7 +53,9 @@ numba pass of running box sums, its specks go in one pass over its runs of pixel
 one pass that labels the regions by runs while it builds the distance transform row by row
 (:func:`analysis.reconstruction.components.region_reach`: the values of
 :func:`analysis.reconstruction.imfilters.distance_transform`, no label image). The reduced image and
-the crop are at most ~1 M px each, so the cost stays bounded for larger frames. A sequence estimates
+the crop are at most ~1 M px each, so the cost stays bounded for larger frames. Choosing the crop adds
+0.02 CPU s at 2048^2 (a film mask, scipy's labelling and the bubble pixels per cell of the reduced image:
+0.085 -> 0.109 s, medians of 5, one core). A sequence estimates
 once, on its first frame (:func:`analysis.reconstruction.track.sequence_options`).
 """
 
@@ -60,6 +65,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
+from scipy import ndimage
 from skimage.morphology import skeletonize
 
 from analysis.reconstruction.components import drop_specks, region_reach
@@ -229,6 +235,56 @@ def film_width_of(g: np.ndarray, bubble_diameter: float) -> float:
     return float(max(1.0, film.sum() / sk.sum() - 1.0))
 
 
+#: The central crop measures the film width unless the bubbles found cover less than this share of the
+#: most any crop of its size holds (then the crop that holds the most, nearest the centre, does).
+#: Measured: the nine development frames (x0.5-x4, whole and test region) 0.60-0.79, their films being
+#: leaky enough that a bubble region often runs on to the edge; rendered foams 0.98-0.995; the same
+#: renders mirrored with empty strips 160-240 px wide 0.19-0.35 (their widths read 1.0 px for 3 px),
+#: with strips of 60 px 0.70-0.74 (read 6-38% low, and still do).
+CENTRAL_COVER = 0.45
+
+
+def foam_crop(small: np.ndarray, f: int, shape: tuple[int, int], side: int, inscribed: float) -> tuple[int, int]:
+    """Top-left corner (px of the full image of ``shape``) of the ``side`` x ``side`` crop for the film width.
+
+    ``small`` is the image reduced ``f`` times and ``inscribed`` the median inscribed diameter there (px):
+    the bubbles are its closed regions between films (not cut by its edge) of 8 px or more (the diameter
+    estimate counts those whose inscribed disc is 3 px across or more). The central crop is kept where it holds at least
+    :data:`CENTRAL_COVER` of the bubble pixels of the best crop of its size (a foam filling the frame):
+    a frame with empty margins, mirrored, has empty strips through its centre, whose noise the film mask
+    takes for films of a pixel (3 px films read 1.0 px).
+    """
+    centre = ((shape[0] - side) // 2, (shape[1] - side) // 2)
+    if inscribed >= 2.0 * COARSE_INSCRIBED:  # halved again, the bubbles' map costs a quarter
+        small, f, inscribed = block_mean(small, 2), 2 * f, inscribed / 2.0
+    cs = side // f
+    if cs < 1 or min(small.shape) <= cs:
+        return centre
+    lab, n = ndimage.label(~_film_mask(small, max(3.0 * inscribed, 6.0)))
+    if n == 0:
+        return centre
+    # regions of 8 px or more (an inscribed disc of 3 px), not cut by the edge
+    bubble = np.bincount(lab.ravel(), minlength=n + 1) >= 8
+    bubble[0] = False
+    bubble[np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))] = False
+    # bubble pixels per cell of an eighth of the crop's side; the crops' counts from their running sums
+    step = max(1, cs // 8)
+    k = cs // step
+    nr, nc = small.shape[0] // step, small.shape[1] // step
+    cells = bubble[lab][: nr * step, : nc * step].reshape(nr, step, nc, step).sum(axis=(1, 3))
+    cover = np.zeros((nr + 1, nc + 1))
+    cover[1:, 1:] = cells.cumsum(axis=0).cumsum(axis=1)
+    held = cover[k:, k:] - cover[:-k, k:] - cover[k:, :-k] + cover[:-k, :-k]
+    best = float(held.max())
+    rc = min(int(round(centre[0] / f / step)), held.shape[0] - 1)
+    cc = min(int(round(centre[1] / f / step)), held.shape[1] - 1)
+    if best <= 0 or float(held[rc, cc]) >= CENTRAL_COVER * best:
+        return centre
+    top = np.argwhere(held >= best)
+    i, j = top[np.argmin(np.hypot(top[:, 0] - rc, top[:, 1] - cc))]
+    return min(int(i) * step * f, shape[0] - side), min(int(j) * step * f, shape[1] - side)
+
+
 def estimate_scale(
     g: np.ndarray,
     *,
@@ -263,8 +319,9 @@ def estimate_scale(
         rr, cc = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
         g = g[rr[0] : rr[-1] + 1, cc[0] : cc[-1] + 1]
     d = float(bubble_diameter) if bubble_diameter is not None else float("nan")
+    f = max(1, int(np.ceil(max(g.shape) / MAX_SIDE)))
+    small = None
     if bubble_diameter is None:
-        f = max(1, int(np.ceil(max(g.shape) / MAX_SIDE)))
         small = block_mean(g, f)
         window = min(small.shape) / 2.0
         din = inscribed_diameter(small, window)
@@ -300,7 +357,9 @@ def estimate_scale(
     w = film_width
     if w is None:
         c = int(min(g.shape[0], g.shape[1], max(512, 4 * d)))
-        r0, c0 = (g.shape[0] - c) // 2, (g.shape[1] - c) // 2
+        if small is None:
+            small = block_mean(g, f)
+        r0, c0 = foam_crop(small, f, g.shape, c, d / EQUIVALENT_PER_INSCRIBED / f)
         w = film_width_of(g[r0 : r0 + c, c0 : c0 + c], d)
     src = "image" if bubble_diameter is None and film_width is None else "mixed"
     return Scale(float(d), float(w), src)

@@ -31,9 +31,14 @@ to x4 and on rendered foams of 12 to 250 px bubbles):
   (:func:`skimage.morphology.skeletonize`), minus one pixel (the mask's widening by the
   blur), on a central full-resolution crop of at least 512 px or four bubble diameters.
   Measured: rendered films of 1, 2, 3, 4, 5, 6 px (blur 0.8 px) read 1.3-1.6, 2.1-2.3,
-  2.7-2.8, 3.3-3.4, 3.9-4.1, 4.5-4.8 px; the development foam's films 1.3, 1.5, 1.4 px
-  per x1 pixel at x1, x2, x4 (the median distance transform on the skeleton, used before,
-  gave 1.0, 2.3, 2.3). Where the central crop holds few of the bubbles the diameter estimate
+  2.7-2.8, 3.3-3.4, 3.9-4.1, 4.5-4.8 px. It is the films' apparent width, blur included, and
+  holds to about 35% across magnifications: the same foam rendered at x1, x2, x4 (film width and
+  blur scaled, the noise not) reads 2.06, 2.22, 1.33 px per x1 pixel for 1 px films, 2.35, 2.79,
+  2.39 for 2 px and 2.87, 3.31, 3.07 for 3 px; the development foam's first frame resized by
+  :func:`scipy.ndimage.zoom` (order 1) reads 1.41, 2.71, 3.22 (its test region 1.40, 2.87, 2.91;
+  the interpolation also smooths the noise, which the renders do not).
+  The parameters derived from it tolerate that (the resized frames' counts within 2% of x1).
+  Where the central crop holds few of the bubbles the diameter estimate
   finds (empty strips crossing the centre of a mirrored frame with margins, whose noise reads as
   1 px films: 3 px films read 1.0 px), the crop that holds the most is used (:func:`foam_crop`):
   2.65 and 2.74 px for renders that read 2.59 and 2.70 px unmirrored.

@@ -294,13 +294,13 @@ def _choose(
     image: np.ndarray | None,
     w_w: float,
     inside: np.ndarray | None = None,
-) -> tuple[np.ndarray, int, np.ndarray, np.ndarray, np.ndarray, float, float]:
+) -> tuple[np.ndarray, int, np.ndarray, np.ndarray, np.ndarray, float, float, np.ndarray]:
     """Label ``interior``; its pieces' sizes, the kept ones (over the floor), the slivers among them (not
     those between two films, where ``image`` is given), the specks' floor from ``least_fraction`` and the
     slivers' share."""
     markers, n, mom, origin = label_moments(interior)  # 4-connected, numbered as scipy.ndimage.label does
     if n == 0:
-        return markers, 0, np.zeros(1), np.zeros(1, bool), np.zeros(1, bool), floor, 0.0
+        return markers, 0, np.zeros(1), np.zeros(1, bool), np.zeros(1, bool), floor, 0.0, origin
     sizes, e, w = shape_moments(mom)
     big = sizes[1:][sizes[1:] >= floor]
     least = least_fraction * float(np.median(big)) if big.size else 0.0
@@ -329,7 +329,7 @@ def _choose(
             near[two] = cKDTree(xy[~two]).query_ball_point(xy[two], GAP_REACH * d_w, return_length=True)
         share = int((~two & ~wall).sum()) / max(1, int(keep[1:].sum()))
         sliver[ids[two & (near < MIN_GAPS_NEAR)]] = False
-    return markers, n, sizes, keep, sliver, least, share
+    return markers, n, sizes, keep, sliver, least, share, origin
 
 
 def sliver_cells(
@@ -407,20 +407,28 @@ def bridge_diagonals(ridge: np.ndarray, interior: np.ndarray, image: np.ndarray 
     A bright ridge one pixel wide along a diagonal (a thin small bubble squeezed across the pixel grid) holds
     only diagonal neighbours: cut into 4-connected pieces it would give one small bubble several markers. Of
     the two pixels beside each diagonal step that is in neither ``ridge`` nor ``interior``, the brighter in
-    ``image`` (the first where it is None) joins the ridge.
+    ``image`` (the first where it is None) joins the ridge. Returns ``ridge`` itself where there is no such
+    step.
     """
-    m = ridge | interior
+    cols = ridge.shape[1]
+    r, c = np.nonzero(ridge[:-1])  # each ridge pixel's steps down to the right and to the left
+    add_r, add_c = [], []
+    for dc in (1, -1):
+        ok = (c + dc >= 0) & (c + dc < cols)
+        rr, cc = r[ok], c[ok]
+        step = ridge[rr + 1, cc + dc]
+        rr, cc = rr[step], cc[step]
+        free = ~(ridge[rr, cc + dc] | interior[rr, cc + dc] | ridge[rr + 1, cc] | interior[rr + 1, cc])
+        rr, cc = rr[free], cc[free]
+        # beside the step: (r, c + dc) or (r + 1, c), the brighter
+        first = np.ones(rr.size, dtype=bool) if image is None else image[rr, cc + dc] >= image[rr + 1, cc]
+        add_r += [rr[first], rr[~first] + 1]
+        add_c += [cc[first] + dc, cc[~first]]
+    ar, ac = np.concatenate(add_r), np.concatenate(add_c)
+    if ar.size == 0:
+        return ridge
     out = ridge.copy()
-    for a, b, c, d in (
-        (np.s_[:-1, :-1], np.s_[1:, 1:], np.s_[:-1, 1:], np.s_[1:, :-1]),  # steps down-right
-        (np.s_[:-1, 1:], np.s_[1:, :-1], np.s_[:-1, :-1], np.s_[1:, 1:]),  # steps down-left
-    ):
-        step = ridge[a] & ridge[b] & ~m[c] & ~m[d]
-        if not step.any():
-            continue
-        first = np.ones_like(step) if image is None else image[c] >= image[d]
-        out[c] |= step & first
-        out[d] |= step & ~first
+    out[ar, ac] = True
     return out
 
 
@@ -482,7 +490,7 @@ def select_markers(
         :func:`sliver_cells`); else the markers that the bright ridges give only under the specks' floor or
         joined along a diagonal (their cells decide, :func:`ridge_fragments`).
     """
-    markers, n, sizes, keep, sliver, least, share = _choose(
+    markers, n, sizes, keep, sliver, least, share, _ = _choose(
         interior, d_w, floor, min_area_fraction, image, film_width, inside
     )
     n_ridge = 0
@@ -496,14 +504,17 @@ def select_markers(
             with_ridges = _choose(interior | ridge, d_w, floor, min_area_fraction, image, film_width, inside)
             # the gaps between two images of one film are bright ridges too: where they make slivers, the
             # films are doubled after all (their gaps all top-hat) and the ridges get no markers
-            if with_ridges[-1] < MIN_SLIVER_SHARE:
-                before, _, before_sizes, _, _, least, _ = with_ridges
-                ridge = bridge_diagonals(ridge, interior, image)  # a diagonal ridge is one piece
-                markers, n, mom, _ = label_moments(interior | ridge)
-                sizes = mom[0]
+            if with_ridges[6] < MIN_SLIVER_SHARE:
+                before, n, before_sizes, _, _, least, _, before_origin = with_ridges
+                markers, sizes = before, before_sizes
+                joined = bridge_diagonals(ridge, interior, image)  # a diagonal ridge is one piece
+                if joined is not ridge:
+                    ridge = joined
+                    markers, n, mom, _ = label_moments(interior | ridge)
+                    sizes = mom[0]
                 n_ridge = int(np.count_nonzero(ridge & ~interior))
             else:
-                share = with_ridges[-1]
+                share = with_ridges[6]
         if auto_floor:
             # no fragments of doubled films to drop, only specks of noise: at most SINGLE_FILM_FLOOR working
             # px^2, and MAX_AREA_FLOOR input px^2 on a reduced image (at least 2 working px)
@@ -515,8 +526,11 @@ def select_markers(
             # unjoined are new, for their cells to decide (ridge_fragments)
             ridged = np.bincount(np.maximum(markers[ridge & ~interior], 0), minlength=n + 1) > 0
             keep |= ridged & (sizes >= floor)
-            old = (before_sizes >= max(floor, least))[np.maximum(before, 0)] & (before > 0)
-            rescued = keep & (np.bincount(np.maximum(markers[old], 0), minlength=n + 1) == 0)
+            old = np.flatnonzero(before_sizes >= max(floor, least))
+            old = old[old > 0]  # each one's first pixel, in the joined pieces
+            held = np.zeros(n + 1, dtype=bool)
+            held[markers[before_origin[1, old].astype(np.int64), before_origin[0, old].astype(np.int64)]] = True
+            rescued = keep & ~held
         keep[0] = rescued[0] = False
         floor = max(floor, least)
     candidate = np.zeros(1, dtype=bool)

@@ -22,6 +22,7 @@ from scipy.sparse.linalg import SuperLU, splu
 
 from foammesh import FoamMesh
 from foammesh.crossings import first_crossing_in_faces
+from foammesh.crossings import round_off as extent_round_off
 from solvers.dynamics.hessian import film_derivatives, film_gradients, film_values, height_area_gradient
 from solvers.dynamics.params import Params
 from solvers.dynamics.saddle import SaddleLayout
@@ -85,7 +86,7 @@ class ScaledFoam:
         self.lay = SaddleLayout(mesh, perm, None if previous is None else previous.lay, spare)
         # Two films of a vertex meeting again closer to it than the T1 length: below the Plateau borders'
         # size, where the model resolves nothing (a new film turning into place after a T1), not a tangle.
-        self.near = max(params.t1_length / l0, 1e-9 * float(np.ptp(self.X[mesh.vertex_ids()], axis=0).max(initial=0.0)))
+        self.near = max(params.t1_length / l0, extent_round_off(mesh, self.X))
 
     def read(self) -> None:
         """Scaled positions and heights from the mesh."""

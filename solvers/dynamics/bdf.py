@@ -133,6 +133,37 @@ apart), 524 CPU s at load 6 against main's 471 at load 2 (not comparable; by the
 3 10^4 the refreshes do not drop (slow 205 -> 219, failed 167 -> 158), so the rule's gain shrinks with the
 foam and its extra Jacobians (94 ms each there) about cancel it.
 
+Why the old Jacobian fails, logged solve by solve (10^3 bubbles, one cycle at ``radius_change=1``, with (vii)): at
+the 102 failures on an old Jacobian the last increment's scaled norm lies 86 % (median) in its 10 largest entries,
+film heights (the vertices hold 4 %), of films whose own stiffness ``c |J_ff|`` is only 0.04-0.2 and whose drag
+slopes moved 2-5 fold since the factors were made: their stiffness is their bubbles' pressure (the ``U`` coupling),
+so a slope that moved on a handful of films leaves one or two modes of the iteration with a factor beyond one while
+every other mode has converged. The more films, the more steps have such a handful: the refreshes and failures were
+244 of 552 steps at 10^3, 254 of 507 at 10^4 and 463 of 612 at 10^5. Hence (viii) the increments are mixed
+(Anderson's type II mixing over :attr:`FoamBDF.anderson` (3) past differences, :mod:`solvers.dynamics.anderson`): a
+least-squares secant on the few modes the increments span, for a few dot products an iteration and no solve; with
+it a refresh waits for a contraction above :attr:`FoamBDF.slow_rate_mixed` (0.7), and a divergence on an old
+Jacobian goes on for one iteration where the mixing's linear model leaves less than :attr:`FoamBDF.mix_diverged`
+(0.5) of the increment. Measured (10^3, one cycle at ``radius_change=1``; steps, LUs, Jacobians, solves): 552 ->
+555, 307 -> 259 (slow 135 -> 116, failed 109 -> 71), 172 -> 143, 2497 -> 2644, the same 3 T1s (the same bubble
+pairs, 0.043, 0.228 and 0.018 s apart: the second, a film shrinking slowly through the threshold, came at 6.13-6.38
+s across every variant below). The depth and the refresh threshold at 10^3 (LUs): depth 3 at 0.6, 0.7, 0.8, 0.9,
+0.95: 294, 259, 204, 182, 203; depth 4 at 0.9: 217; with the row scaling below, depth 1, 2, 3, 5 at 0.6: 271, 272,
+303, 309, and no mixing at 0.8: 288 (failed 127). In the hard-driven 100-bubble cycle of
+``test_many_t1s_keep_the_solver`` (LUs of the carried and the cold-restarted runs, and the largest gap between
+their times of one film's T1, limit 0.06 s): no mixing 529, 500, 0.049 s; depth 3 at 0.6: 403, 400, 0.022 s; at
+0.7: 346, 364, 0.031 s; at 0.8: 308, 328, 0.061 s; at 0.9: 287, 304, 0.055 s (the steps there are 0.045-0.058 s),
+and the largest gap between the two runs' final vertices (limit the new film's length, 0.3 mm): 5.6, 1.9, 81, -,
+323 um. 0.7 is the largest threshold measured at which that test holds; 0.9 would save a further ~30 % of the
+factorisations. At 10^4 (one cycle, the same measure, one core): 507 -> 493 steps, 319 -> 291 LUs, 195 -> 152
+Jacobians, 2603 -> 2714 solves, 92.0 CPU s at load 4.8 -> 83.2 at load 2.1 (at 0.9: 513 steps, 215 LUs, 163
+Jacobians, 2898 solves, 80.1 CPU s at load 5.2); 10 cycles at 10^3: 4278 -> 4073, 2162 -> 1857, 1385 -> 1120, 17453
+-> 17380, 57.3 CPU s at load 5.7 -> 43.0 at load 2.0 (at 0.9: 4167, 1492, 1150, 18223, 51.8 at load 5.9); the same
+T1s (the same bubble pairs; 10^4 0.029, 0.124, 0.015 s apart). Not kept: the film rows of the right-hand side
+scaled to the drag slopes at the iterate (the row's diagonal of ``I - c J`` at the iterate over the factors'):
+alone 307 -> 295 LUs, with the mixing 214 against 182 (a preconditioner that changes every iteration breaks the
+secant's premise of one fixed map).
+
 Measured and not kept (10^3, one cycle, against main's 573 steps and 357 LUs): skipping a refresh when the
 contraction predicts convergence within the iteration budget: 584 steps, 359 LUs (140 failures against
 128); only the drag's slopes at the predictor (:meth:`~solvers.dynamics.stiff.StructuredFoam.reslope`) for
@@ -154,6 +185,8 @@ import numpy as np
 from scipy.integrate import BDF
 from scipy.integrate._ivp.bdf import MAX_FACTOR, MAX_ORDER, MIN_FACTOR, change_D
 from scipy.integrate._ivp.common import norm
+
+from solvers.dynamics.anderson import Anderson
 
 #: Newton iterations per implicit solve (scipy uses 4; refreshes restart the count of the rate only).
 NEWTON_MAXITER = 10
@@ -178,6 +211,11 @@ class FoamBDF(BDF):
     step makes at its start for one of ``fresh_causes`` takes the Jacobian at the step's predicted state (True;
     see the module docstring, (vii)). ``gamrat``: corrections solved with
     factors of ``c_lu`` are scaled by ``2 / (1 + c / c_lu)`` (CVODE's; False: see the module docstring).
+    ``anderson``: the iteration's increments are mixed over this many past differences
+    (:class:`~solvers.dynamics.anderson.Anderson`, 3; 0 for the plain iteration); with it a refresh
+    waits for a contraction above ``slow_rate_mixed`` (0.7) instead of ``slow_rate``, and a divergence on
+    an old Jacobian goes on once where the mixing's linear model leaves under ``mix_diverged`` (0.5) of
+    the increment (module docstring, (viii)).
     :meth:`uncap` lifts the cap, and keeps the
     failures before the next accepted step from setting one (after a topology change: a
     step that failed on the old state says nothing about the steps on the new one).
@@ -199,6 +237,9 @@ class FoamBDF(BDF):
     rejected = 0  # step attempts thrown away (Newton failed, or the error test), this solver
     _cap_free = False  # no Newton cap until the next accepted step (set after a carry across a T1)
     fresh_jacobian = True
+    anderson = 3
+    mix_diverged = 0.5
+    slow_rate_mixed = 0.7
     #: Causes of a factorisation at a step's start whose Jacobian is taken afresh at the step's predicted state.
     fresh_causes = ("step", "order", "halve", "bound")
 
@@ -259,13 +300,16 @@ class FoamBDF(BDF):
         return "order" if self.order != self._lu_order else "step"
 
     def _newton(self, t_new, y_predict, c, psi, lu, scale, tol, fresh=False):
-        d = 0.0
+        d: Any = 0.0  # the iterate less the predictor (an array after the first increment)
         y = y_predict.copy()
         dy_norm_old = None
         first = True  # the first contraction estimate of this solve is still to come
         # CVODE's scaling of a correction solved with the factors of c_lu: the stiff modes' increments
         # come out c / c_lu times too large, the slow modes' right; 2 / (1 + c / c_lu) splits the error.
         gain = 2.0 / (1.0 + c / self._lu_c) if self.gamrat else 1.0
+        mix = Anderson(self.anderson, scale) if self.anderson else None
+        diverged = False  # a divergence on an old Jacobian already passed to the mixing in this solve
+        slow = self.slow_rate if mix is None else self.slow_rate_mixed
         k = 0
         for k in range(NEWTON_MAXITER):  # noqa: B007 (k is returned)
             f = self.fun(t_new, y)
@@ -278,15 +322,20 @@ class FoamBDF(BDF):
             if not np.isfinite(dy_norm):
                 break
             rate = None if dy_norm_old is None else dy_norm / dy_norm_old
-            y += dy
-            d += dy
+            step = dy if mix is None else mix.step(y, dy)
+            y += step
+            d += step
             if dy_norm == 0 or (rate is not None and rate < 1 and rate / (1 - rate) * dy_norm < tol):
                 return True, k + 1, y, d, lu
             if rate is not None and rate >= 1 and not fresh:
+                if mix is not None and not diverged and mix.predicted < self.mix_diverged:
+                    # The mixing's secant cancels the diverging modes: go on once, against the smaller increment.
+                    diverged = True
+                    continue
                 # Diverging on an old Jacobian: a refresh at this iterate starts from a worse point
                 # than the caller's full Jacobian at the predictor does.
                 break
-            if rate is not None and first and self.slow_rate < rate < 1:
+            if rate is not None and first and slow < rate < 1:
                 # The ratio of the first two increments overstates the contraction of the rest (seen in
                 # the ramps: 0.75 on a Jacobian whose drag slopes were within 1%, then 0.03 after a
                 # refresh that changed almost nothing): measure it again from the second increment on
@@ -294,7 +343,7 @@ class FoamBDF(BDF):
                 first = False
                 dy_norm_old = None
                 continue
-            if rate is not None and rate > self.slow_rate and k < NEWTON_MAXITER - 1:
+            if rate is not None and rate > slow and k < NEWTON_MAXITER - 1:
                 update = getattr(self, "jac_update", None)
                 try:
                     jac = self.jac(t_new, y) if update is None else update(t_new, y, self.J)
@@ -304,6 +353,8 @@ class FoamBDF(BDF):
                 self.J = jac
                 gain = 1.0
                 dy_norm_old = None
+                if mix is not None:
+                    mix.reset()
                 continue
             dy_norm_old = dy_norm
         return False, k + 1, y, d, lu

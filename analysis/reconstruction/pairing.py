@@ -65,6 +65,31 @@ SPAN = 1.2
 
 
 @njit(cache=True)
+def profile_across(g, sign, markers, lab, pr, pc, nr, nc, half, vals, inm):  # pragma: no cover - numba
+    """The profile across a marker through ``(pr, pc)`` along its unit normal ``(nr, nc)`` (numba): ``vals[i]``
+    is ``sign`` times the image (clamped at the border) at ``s = -half + 0.5 i`` px, ``inm[i]`` whether that
+    point's pixel is in ``lab``; returns the first and last index ``(a, b)`` of the marker's run through the
+    middle point, or ``(-1, -1)`` where the middle point is not in it."""
+    rows, cols = markers.shape
+    ns = vals.size
+    for i in range(ns):
+        s = -half + 0.5 * i
+        rr, ci = pr + s * nr, pc + s * nc
+        ir, ic = int(np.floor(rr + 0.5)), int(np.floor(ci + 0.5))
+        inm[i] = 0 <= ir < rows and 0 <= ic < cols and markers[ir, ic] == lab
+        vals[i] = sign * bilinear(g, ci, rr, True)  # clamped: the border's value beyond it
+    mid = ns // 2
+    if not inm[mid]:
+        return -1, -1
+    a, b = mid, mid
+    while a > 0 and inm[a - 1]:
+        a -= 1
+    while b < ns - 1 and inm[b + 1]:
+        b += 1
+    return a, b
+
+
+@njit(cache=True)
 def _profiles(g, markers, ids, axes, reach, window):  # pragma: no cover - numba
     """Depth ratio, interior rise, the shallower line's depth over the films' nearby and the median width
     across (px; see :func:`two_film_slivers`) of each marker ``ids[k]``; NaN where no line across it could
@@ -93,20 +118,9 @@ def _profiles(g, markers, ids, axes, reach, window):  # pragma: no cover - numba
         for j in range(nl):
             u = -SPAN * big + j
             pr, pc = cr - nc * u, cc + nr * u  # along the sliver: the normal turned by 90 degrees
-            for i in range(ns):
-                s = -half + 0.5 * i
-                rr, ci = pr + s * nr, pc + s * nc
-                ir, ic = int(np.floor(rr + 0.5)), int(np.floor(ci + 0.5))
-                inm[i] = 0 <= ir < rows and 0 <= ic < cols and markers[ir, ic] == lab
-                vals[i] = bilinear(g, ci, rr, True)  # clamped: the border's value beyond it
-            mid = ns // 2
-            if not inm[mid]:
+            a, b = profile_across(g, 1.0, markers, lab, pr, pc, nr, nc, half, vals, inm)
+            if a < 0:
                 continue
-            a, b = mid, mid
-            while a > 0 and inm[a - 1]:
-                a -= 1
-            while b < ns - 1 and inm[b + 1]:
-                b += 1
             steps = int(2 * reach)
             lo_l = vals[max(0, a - steps) : a + 1].min()
             lo_r = vals[b : min(ns, b + steps + 1)].min()

@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from analysis.reconstruction.pairing import principal_axes
+from analysis.reconstruction.pairing import principal_axes, profile_across
 from analysis.reconstruction.sampling import bilinear
 
 #: Length (bubble diameters) of the straight dark line beside a sliver on a wall: the wall's own line runs on
@@ -69,20 +69,9 @@ def _beside(
         near = g[r0:r1:2, c0:c1:2].copy().ravel().astype(np.float64)
         gas = sign * np.percentile(sign * near, 90.0)
         # across the sliver through its centroid: its extent, and the darkest point beyond it on each side
-        for i in range(ns):
-            s = -half + 0.5 * i
-            rr, ci = cr + s * nr, cc + s * nc
-            ir, ic = int(np.floor(rr + 0.5)), int(np.floor(ci + 0.5))
-            inm[i] = 0 <= ir < rows and 0 <= ic < cols and markers[ir, ic] == lab
-            vals[i] = sign * bilinear(g, ci, rr, True)
-        mid = ns // 2
-        if not inm[mid]:
+        a, b = profile_across(g, sign, markers, lab, cr, cc, nr, nc, half, vals, inm)
+        if a < 0:
             continue
-        a, b = mid, mid
-        while a > 0 and inm[a - 1]:
-            a -= 1
-        while b < ns - 1 and inm[b + 1]:
-            b += 1
         steps = int(2 * reach)
         found = np.zeros(2, np.bool_)
         for side in range(2):

@@ -117,10 +117,7 @@ def check(mesh: FoamMesh, geometry: bool = False, near: float | None = None) -> 
         raise TopologyError(f"vertex {bad[0]}: boundary vertex of degree {deg[bad[0]]}, not 2 or 3")
 
     n_v, n_e, n_f = int(live_v.sum()), int(live_f.sum()), int(live_b.sum())
-    ends = mesh.he_origin.reshape(-1, 2)[live_f]
-    graph = sp.coo_matrix((np.ones(len(ends)), (ends[:, 0], ends[:, 1])), shape=(nv, nv))
-    n_comp, _ = connected_components(graph, directed=False)
-    n_comp -= nv - n_v  # dead vertices are isolated components
+    n_comp = np.unique(_components(mesh, np.flatnonzero(live_f))[live_v]).size
     if n_v - n_e + n_f != 2 * n_comp:
         raise TopologyError(
             f"Euler characteristic V - E + F = {n_v} - {n_e} + {n_f} = {n_v - n_e + n_f}, "
@@ -195,6 +192,14 @@ def check_geometry(mesh: FoamMesh, points_per_film: int = 24, near: float | None
     _check_not_nested(mesh, pts, fids)
 
 
+def _components(mesh: FoamMesh, fids: np.ndarray) -> np.ndarray:
+    """The connected component of each vertex slot in the graph of the films ``fids``."""
+    nv = mesh.xy.shape[0]
+    ends = mesh.he_origin.reshape(-1, 2)[fids]
+    graph = sp.coo_matrix((np.ones(len(ends)), (ends[:, 0], ends[:, 1])), shape=(nv, nv))
+    return connected_components(graph, directed=False)[1]
+
+
 def _check_not_nested(mesh: FoamMesh, pts: np.ndarray, fids: np.ndarray) -> None:
     """Raise :class:`TopologyError` if a component of ``mesh`` lies inside a bubble of another.
 
@@ -206,10 +211,7 @@ def _check_not_nested(mesh: FoamMesh, pts: np.ndarray, fids: np.ndarray) -> None
 
     from .vtk import _cycle_order
 
-    nv = mesh.xy.shape[0]
-    ends = mesh.he_origin.reshape(-1, 2)[fids]
-    graph = sp.coo_matrix((np.ones(len(ends)), (ends[:, 0], ends[:, 1])), shape=(nv, nv))
-    _, comp = connected_components(graph, directed=False)
+    comp = _components(mesh, fids)
     live_v = np.flatnonzero(mesh.v_halfedge >= 0)
     first = np.unique(comp[live_v], return_index=True)[1]
     if first.size < 2:

@@ -17,10 +17,11 @@ class Scores:
     """How a reconstruction compares with its truth mesh (pixel units)."""
 
     found: int  # true bubbles whose centroid lies in a mesh bubble that no other true centroid lies in
-    vertex_error: np.ndarray  # px, from every reconstructed vertex to the nearest true three-fold vertex
+    vertex_error: np.ndarray  # px, from every reconstructed vertex to the nearest true vertex of its kind
     height_error: np.ndarray  # px, |fitted - true| arc height of the matched films
     height_true: np.ndarray  # px, |true| arc height of the matched films
     matched: float  # share of the true films between two true bubbles found between the same two
+    rim: np.ndarray  # per reconstructed vertex (as vertex_error): on a film to the mesh's outside
 
 
 def score(mesh, res):
@@ -29,8 +30,18 @@ def score(mesh, res):
     lab = res.segmentation.labels[np.round(c[:, 1]).astype(int), np.round(c[:, 0]).astype(int)]
     uniq, counts = np.unique(lab[np.isin(lab, res.bubble_label)], return_counts=True)
     found = int(np.isin(lab, uniq[counts == 1]).sum())
-    tv = mesh.xy[mesh.vertex_ids()][mesh.vertex_degrees()[mesh.vertex_ids()] == 3]  # not the box corners
-    verr, _ = cKDTree(tv).query(res.mesh.xy[res.mesh.vertex_ids()])
+    # a three-fold vertex against the true three-fold ones; a two-fold corner (the reconstruction's on its
+    # outside, where a film along it is no single arc) against every true vertex, the box's corners included:
+    # scored against the three-fold ones only, a box corner found within a pixel read 8-18 px off
+    tid, rid = mesh.vertex_ids(), res.mesh.vertex_ids()
+    three = mesh.vertex_degrees()[tid] == 3
+    rv, corner = res.mesh.xy[rid], res.mesh.vertex_degrees()[rid] == 2
+    verr = cKDTree(mesh.xy[tid][three]).query(rv)[0]
+    verr[corner] = cKDTree(mesh.xy[tid]).query(rv[corner])[0]
+    hb = res.mesh.he_bubble.reshape(-1, 2)
+    fid = res.mesh.film_ids()
+    outer = res.mesh.film_ends()[fid][res.mesh.exterior[hb[fid]].any(axis=1)]
+    rim = np.isin(rid, outer)
     label_to_true = dict(zip(lab.tolist(), mesh.bubble_ids().tolist(), strict=True))
     face_true = np.array([label_to_true.get(int(b), -1) for b in res.bubble_label])
 
@@ -48,7 +59,7 @@ def score(mesh, res):
     common = sorted(set(truth) & set(got))
     herr = np.abs(np.array([got[k] - truth[k] for k in common]))
     htrue = np.abs(np.array([truth[k] for k in common]))
-    return Scores(found, verr, herr, htrue, len(common) / len(truth))
+    return Scores(found, verr, herr, htrue, len(common) / len(truth), rim)
 
 
 @pytest.fixture(scope="session")

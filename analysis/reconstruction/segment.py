@@ -249,7 +249,7 @@ def segment(
         raise SegmentationError(f"no bubble found (no bright region of at least {floor * px * px:g} px inside films)")
     # thick walls: a marker of their own, so the bubbles along them end at the band's edge
     k_w = int(np.ceil(off_film_distance(sc.film_width, px) / px))
-    n_walls, _ = mark_wall_bands(markers, dark_mask(g, half, mask_w), d_w, k_w, n)
+    n_walls, _ = mark_wall_bands(markers, dark_mask(g, half, mask_w), d_w, k_w, n, None if roi is None else mask_w)
     if n_walls:
         n += n_walls
         candidate = np.concatenate([candidate, np.zeros(max(0, n + 1 - candidate.size), dtype=bool)])

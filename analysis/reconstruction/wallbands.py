@@ -31,7 +31,8 @@ dark and inverted, over the whole frame and in the region found: before, the fra
 were refused as wet foams (2.0-2.6% of the cells' area liquid off the films), 20 and 40 px walls lost
 35-36 of the 120 bubbles as a pool's rim (79-97 cells set aside) over the whole frame, 38 and 50 in the
 region found; now all 120 are found, none outside the box, in every case but the 40 px box turned within
-the region found (82 of 120, 70 before: the rectangle cuts the turned box's sides). The development
+the region found (82 of 120, 70 before: the rectangle cuts the turned box's sides; since the turned bands are read
+across, 118-119, and 120 since a band the region's edge cuts is marked up to that edge). The development
 frames: no band in the test region; 1-2 in the region found (the right-hand wall's grey band, the
 left-hand wall's lower stretch), none over the whole frame; their bubbles unchanged (456-461 in the test
 region, 479-489 and 481-491). On the 2048^2 bench frame (no wall): 8 ms for the dark mask and 25 ms for
@@ -131,7 +132,12 @@ def _straight(core: np.ndarray, width: float, bubble_diameter: float) -> np.ndar
 
 
 def mark_wall_bands(
-    markers: np.ndarray, dark: np.ndarray, bubble_diameter: float, off_film: int, n: int
+    markers: np.ndarray,
+    dark: np.ndarray,
+    bubble_diameter: float,
+    off_film: int,
+    n: int,
+    region: np.ndarray | None = None,
 ) -> tuple[int, list[tuple[float, float, int]]]:
     """Give each thick wall band of the image a marker of its own, labels ``n + 1 ... n + m``.
 
@@ -151,6 +157,14 @@ def mark_wall_bands(
         sides, so the cells along the wall hold about half of it.
     n : int
         The bubbles' markers.
+    region : (rows, cols) bool, optional
+        The region of interest (``dark`` is False outside it). A band found that the region's edge cuts goes
+        on beyond it: its marker grows into the pixels that are as deep as its core only if those outside the
+        region count as dark (by at most its depth), so it reaches the edge, as it reaches the frame's edge;
+        what is a band is decided inside the region alone (a rectangle cutting a wall's grey band a few px from
+        its edge makes none). Else the rim left along the edge, dark and unmarked, joined the cells at a corner
+        of the band to the region's edge: a box of 40 px walls turned by 12 degrees, whose corners the region
+        found cuts, lost the bubble in each cut corner (118, 119, 119 of 120 on three seeds).
 
     Returns
     -------
@@ -160,6 +174,7 @@ def mark_wall_bands(
         Each band's core mean width and length (px) and the holes it encloses (for the report).
     """
     depth = max(int(off_film), int(np.ceil(MIN_DEPTH_D * bubble_diameter)))
+    deep = dark if region is None or region.all() else dark | ~region  # (the band goes on beyond the region)
     # a pixel deeper than ``depth`` has the square of half-side depth / sqrt(2) around it dark: that cheap
     # erosion finds where to look (none in a foam without walls), the Euclidean distance decides there
     pre = _square_erode(dark, int(depth / np.sqrt(2.0)))
@@ -189,7 +204,10 @@ def mark_wall_bands(
             max(0, rr[0] - r0) : max(0, rr[0] - r0) + sub.shape[0],
             max(0, cc[0] - c0) : max(0, cc[0] - c0) + sub.shape[1],
         ] = sub
-        lab, _ = ndimage.label((distance_transform(dark[r0:r1, c0:c1]) > depth) & mine, structure=eight)
+        inner = distance_transform(dark[r0:r1, c0:c1]) > depth
+        lab, _ = ndimage.label(inner & mine, structure=eight)
+        # what is core only as if the band went on beyond the region's edge: an accepted band's marker grows into it
+        grow = None if deep is dark else (distance_transform(deep[r0:r1, c0:c1]) > depth) & dark[r0:r1, c0:c1] & ~inner
         for i, sl in enumerate(ndimage.find_objects(lab), start=1):
             if sl is None:
                 continue
@@ -197,6 +215,11 @@ def mark_wall_bands(
             ok, width, length, holes = _is_band(np.pad(part, 1), bubble_diameter)
             if not ok or (part & _straight(part, width, bubble_diameter)).sum() < MIN_STRAIGHT_SHARE * part.sum():
                 continue  # not straight: e.g. the liquid outline of a wet row of bubbles joined to a wall
+            if grow is not None:  # (by as much as the core lacks there, its depth: not along the region's edge)
+                core = lab == i
+                full = core | (grow & (distance_transform(~core) <= depth + 1))
+                sl = ndimage.find_objects(full.view(np.uint8))[0]
+                part = full[sl]
             # the marker is the core: the band's rim, ``depth`` px, is flooded from both sides, its line in the
             # middle (a marker reaching nearer the band's edge made regions touch diagonally, without a line)
             win = markers[r0 + sl[0].start : r0 + sl[0].stop, c0 + sl[1].start : c0 + sl[1].stop]  # a view

@@ -69,3 +69,22 @@ def test_a_straight_band_is_a_wall_and_a_disc_a_ring_or_a_wavy_band_are_not():
     wavy = np.abs(xx - 200 - 40 * np.sin(yy / 20.0)) <= 7 / np.cos(np.arctan(2.0 * np.cos(yy / 20.0)))
     wavy &= (yy > 40) & (yy < 360)
     assert _marked(wavy)[0] == 0
+
+
+def test_a_band_cut_by_the_region_edge_is_marked_to_the_edge():
+    # a straight band 15 px wide, 320 px long, running out of the region of interest (rows under 300): its marker
+    # reaches the region's edge as it reaches the frame's (before: it stopped its depth, 5 px, short of it)
+    yy, xx = np.mgrid[:400, :400]
+    band = (np.abs(xx - 200) <= 7) & (yy > 40) & (yy < 360)
+    region = yy < 300
+    markers = np.zeros(band.shape, np.int32)
+    m, _ = mark_wall_bands(markers, band & region, 30.0, 3, 0, region)
+    assert m == 1 and (markers[299, 198:203] == 1).all() and not (markers[~(band & region)] > 0).any()
+    # cut off at the frame's edge instead, the same band is marked to the edge
+    markers = np.zeros((300, 400), np.int32)
+    assert mark_wall_bands(markers, band[:300], 30.0, 3, 0)[0] == 1 and (markers[299, 198:203] == 1).all()
+    # and the region's edge adds no depth to a band it does not cut, nor makes a band of a thin dark strip along it
+    markers = np.zeros(band.shape, np.int32)
+    strip = band | ((yy >= 296) & (yy < 300))
+    assert mark_wall_bands(markers, strip & region, 30.0, 3, 0, region)[0] == 1
+    assert not (markers[296:300, :150] > 0).any() and not (markers[296:300, 250:] > 0).any()

@@ -70,14 +70,15 @@ def test_a_box_drawn_as_a_thin_line_is_found_side_by_side(monkeypatch, seed, tur
     assert (d < 3.0).sum() >= 119
 
 
-@pytest.mark.parametrize("inverted", [False, True])
-def test_a_turned_thick_box_is_not_cut_by_the_region_found(inverted):
-    img, truth, (x0, y0, x1, y1), (centre, r) = foam_in_a_box(70, 40, 6, 12.0, outward=True)
+@pytest.mark.parametrize(("seed", "inverted"), [(6, False), (6, True), (5, False), (10, True)])
+def test_a_turned_thick_box_is_not_cut_by_the_region_found(seed, inverted):
+    img, truth, (x0, y0, x1, y1), (centre, r) = foam_in_a_box(70, 40, seed, 12.0, outward=True)
     res = reconstruct_frame(1.0 - img if inverted else img.copy(), roi="auto")
     c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]
     d, _ = cKDTree(c).query(truth)
-    # 82 of 120 before; 118 now (the two bubbles in the turned box's corners nearest the region's top and
-    # bottom edges, which cut the turned bands there, are cut too)
-    assert (d < 3.0).sum() >= 118
+    # 82 of 120 before the turned bands were read across; then 118, 119 and 119 (seeds 6, 5, 10): the region's
+    # top and bottom edges cut the turned bands at the box's corners, and the band's marker stopped its depth
+    # short of the edge, so the bubble in a cut corner flooded along the unmarked rim to the region's edge
+    assert (d < 3.0).sum() == 120
     x, y = ((c - centre) @ r + centre).T
     assert ((x > x0) & (x < x1) & (y > y0) & (y < y1)).all()

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import arcs, energy, evolver, graphs, trajectory, vtk
+from . import arcs, energy, evolver, graphs, order, trajectory, vtk
 from .builders import from_polygons, honeycomb, voronoi_foam
 from .errors import FoamError, FoamFormatError, T1Error, TopologyError
 from .evolver import read_evolver, write_evolver
@@ -49,6 +49,7 @@ __all__ = [
     "from_polygons",
     "honeycomb",
     "load",
+    "order",
     "read_evolver",
     "save",
     "t1_many",

@@ -20,7 +20,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import QhullError, Voronoi, cKDTree
 
-from . import arcs
+from . import arcs, order
 from .errors import TopologyError
 from .mesh import GAP, P_ATM, FoamMesh
 
@@ -44,6 +44,7 @@ def voronoi_foam(
     pressure: float = P_ATM,
     gap: float = GAP,
     p_ext: float = P_ATM,
+    numbering: str = "hilbert",
 ) -> FoamMesh:
     """A Voronoi foam of about ``n_bubbles`` bubbles in a box or a disk.
 
@@ -76,6 +77,15 @@ def voronoi_foam(
         Diameter (m) of the circle with the mean bubble area.
     pressure, gap, p_ext : float
         Initial bubble pressure (Pa), plate gap (m), outside pressure (Pa).
+    numbering : {"hilbert", "seeds"}
+        ``"hilbert"``: bubbles numbered along a Hilbert curve of their seeds,
+        vertices and films as the bubbles are first met
+        (the order :func:`foammesh.order.renumber` gives a foam), so neighbours
+        have near ids and the kernels that walk films -> vertices -> bubbles read
+        memory in order.
+        ``"seeds"``: bubble ``i`` is the cell of seed ``i``, vertices and films in
+        the tessellation's order, as foammesh numbered them before the Hilbert
+        order (the ids that earlier results refer to). The foam is the same.
 
     Raises
     ------
@@ -88,6 +98,8 @@ def voronoi_foam(
         raise ValueError(f"shape must be 'box' or 'disk', not {shape!r}")
     if seeds not in ("poisson", "einstein"):
         raise ValueError(f"seeds must be 'poisson' or 'einstein', not {seeds!r}")
+    if numbering not in ("hilbert", "seeds"):
+        raise ValueError(f"numbering must be 'hilbert' or 'seeds', not {numbering!r}")
     rng = np.random.default_rng(seed)
     total = n_bubbles * _mean_area(bubble_diameter)
     size = np.sqrt(total) if shape == "box" else np.sqrt(total / np.pi)
@@ -106,7 +118,24 @@ def voronoi_foam(
         xy, regions = _clipped_voronoi(pts, shape, size)
         pts = _polygon_centroids(xy, regions)
     xy, regions = _clipped_voronoi(pts, shape, size)
+    if numbering == "hilbert":
+        xy, regions = _along_the_curve(pts, xy, regions)
     return _assemble(xy, regions, boundary=boundary, pressure=pressure, gap=gap, p_ext=p_ext)
+
+
+def _along_the_curve(pts: np.ndarray, xy: np.ndarray, regions: list[np.ndarray]) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The cells in their seeds' order along a Hilbert curve, the vertices numbered as the cells meet them.
+
+    Random seeds number the cells in random places; in the curve's order neighbours have near ids, so the
+    kernels that walk films -> vertices -> bubbles read memory in order. The films, numbered by
+    :meth:`FoamMesh.from_cycles` as the cycles meet them, follow.
+    """
+    regions = [regions[i] for i in np.argsort(order.hilbert_index(pts), kind="stable")]
+    vals, first = np.unique(np.concatenate(regions), return_index=True)
+    old = vals[np.argsort(first, kind="stable")]
+    new = np.full(len(xy), -1, dtype=np.int64)
+    new[old] = np.arange(old.size)
+    return xy[old], [new[r] for r in regions]
 
 
 def _poisson(rng: _RNG, n: int, shape: str, size: float) -> np.ndarray:

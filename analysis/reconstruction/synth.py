@@ -135,7 +135,10 @@ def _film_cover(pts: np.ndarray, rows: int, cols: int, film_width: float) -> np.
 
 def pixel_foam(n_bubbles: int, *, bubble_diameter: float, margin: float, seed: int) -> tuple[fm.FoamMesh, int]:
     """A Voronoi foam in pixel units shifted by ``margin`` px, and the square image size holding it."""
-    mesh = fm.voronoi_foam(n_bubbles, seed=seed, bubble_diameter=bubble_diameter, lloyd=2, boundary="pinned")
+    # The seeds' numbering: the renders' random choices (T1 films, areas) go by id, and the seeds' order keeps
+    # every seed's render the one the reconstruction's figures were measured on.
+    mesh = fm.voronoi_foam(n_bubbles, seed=seed, bubble_diameter=bubble_diameter, lloyd=2, boundary="pinned",
+                           numbering="seeds")  # fmt: skip
     mesh.xy += margin
     size = int(np.ceil(mesh.xy[mesh.v_halfedge >= 0].max() + margin))
     return mesh, size
@@ -171,7 +174,8 @@ def relaxed_foam(
     progress : bool
         Show the relaxation's progress bar.
     """
-    mesh = fm.voronoi_foam(n_bubbles, seed=seed, bubble_diameter=1.0, lloyd=2, boundary=boundary)
+    # The seeds' numbering: the areas are drawn by id (as for pixel_foam's renders).
+    mesh = fm.voronoi_foam(n_bubbles, seed=seed, bubble_diameter=1.0, lloyd=2, boundary=boundary, numbering="seeds")
     bub = mesh.bubble_ids()
     a = mesh.bubble_areas()[bub]
     rng = np.random.default_rng(seed)

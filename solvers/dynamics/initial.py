@@ -111,13 +111,18 @@ def initial_foam(
     if kind == "polydisperse":
         # Built free even in a container: reaching the log-normal areas takes T1s of films on the
         # outline, which a pinned wall refuses. The container is then the relaxed foam's outline.
-        mesh = fm.voronoi_foam(n_bubbles, seed=seed, shape="disk", boundary="free", lloyd=0)
+        mesh = fm.voronoi_foam(n_bubbles, seed=seed, shape="disk", boundary="free", lloyd=0, numbering="seeds")
         mesh.set_gas_from_pressure()
-        bub = mesh.bubble_ids()
-        area = mesh.bubble_areas()[bub]
         s2 = np.log1p(area_cv**2)
-        w = np.random.default_rng([seed, 1]).lognormal(-s2 / 2, np.sqrt(s2), bub.size)
-        relax(mesh, p, areas=area.sum() * w / w.sum())
+        # The areas drawn in the seeds' order, bubble i the i-th draw, then renumbered along the Hilbert
+        # curve with the foam: the same foam for a seed as before the renumbering.
+        w = np.random.default_rng([seed, 1]).lognormal(-s2 / 2, np.sqrt(s2), mesh.n_bubbles)
+        seeds_order = mesh.bubble_ids()
+        maps = fm.order.renumber(mesh)
+        target = np.empty(mesh.n_bubbles)
+        target[maps["bubble"][seeds_order]] = w
+        area = mesh.bubble_areas()[mesh.bubble_ids()]
+        relax(mesh, p, areas=area.sum() * target / target.sum())
         relax(mesh, p, method="continuation")
         if boundary == "pinned":
             pin_outline(mesh)

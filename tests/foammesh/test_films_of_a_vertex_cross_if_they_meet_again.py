@@ -43,9 +43,12 @@ def _height_through(a, b, q):
     return side * (r + (centre - 0.5 * (np.asarray(a) + np.asarray(b))) @ n)
 
 
-def _bent(beyond):
+def _bent(beyond, v=None):
+    """The foam with a film ``g`` of vertex ``v`` re-bent (default: the first interior vertex whose bent
+    film, both ways, crosses no film but the one under test)."""
     m = fm.voronoi_foam(12, seed=1, boundary="free")
-    v = next(v.id for v in m.vertices() if not v.on_boundary and v.degree == 3)
+    if v is None:
+        return _bent(beyond, next(v for v in _interior(m) if _only_the_pair(v)))
     f, g, _ = (int(h) >> 1 for h in m.vertex(v).halfedges())
     # q: a point of f's circle 50 um from v, on the film (beyond=False) or past v (beyond=True)
     fa, fb = _ends(m, f)
@@ -63,6 +66,19 @@ def _bent(beyond):
     ga, gb = _ends(m, g)
     m.height[g] = _height_through(m.xy[ga], m.xy[gb], q)
     return m, v, f, g
+
+
+def _interior(m):
+    return [v.id for v in m.vertices() if not v.on_boundary and v.degree == 3]
+
+
+def _only_the_pair(v):
+    """Bent toward ``f``, ``g`` crosses no film of a vertex but ``f``; bent away, it crosses nothing."""
+    m, _, f, g = _bent(False, v)
+    if _pairs(m, round_off(m)) - {(min(f, g), max(f, g))}:
+        return False
+    m, _, f, g = _bent(True, v)
+    return not _pairs(m, round_off(m)) and first_crossing(m) is None
 
 
 def _truth(m, v, f, g, n=200001):

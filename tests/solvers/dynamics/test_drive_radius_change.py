@@ -12,7 +12,7 @@ from solvers.dynamics.simulation import central_bubble as _central
 
 @pytest.fixture(scope="module")
 def foam():
-    m = fm.voronoi_foam(40, seed=2, boundary="free", lloyd=1)
+    m = fm.voronoi_foam(40, seed=2, boundary="free", lloyd=1, numbering="seeds")
     m.set_gas_from_pressure()
     relax(m, method="continuation")
     return m

@@ -67,7 +67,7 @@ def test_a_target_that_is_not_a_positive_area_is_refused_by_bubble(bad):
 
 
 def test_a_bubble_squeezed_to_a_hundredth_still_meets_its_target():
-    m = fm.voronoi_foam(16, seed=4, boundary="free")
+    m = fm.voronoi_foam(16, seed=4, boundary="free", numbering="seeds")
     target = m.bubble_areas()
     target[5] *= 1e-2
     rep = relax(m, areas=target)
@@ -82,7 +82,7 @@ def test_a_wall_film_squeezed_to_nothing_is_named_and_the_mesh_stays_valid():
     Newton stops where two films of bubble 8 are pressed together (before the crossing check, it went
     through them and on until film 41, ending on the wall, shrank to nothing, leaving crossed films).
     """
-    m = fm.voronoi_foam(20, seed=1)
+    m = fm.voronoi_foam(20, seed=1, numbering="seeds")
     target = m.bubble_areas() * np.random.default_rng(1).uniform(0.5, 2.0, m.n_bubble_slots)
     with pytest.raises(SimulationError, match=r"(film \d+ shrinks|films \d+ and \d+ of bubble \d+).*pinned") as err:
         relax(m, areas=target)

@@ -11,7 +11,7 @@ from solvers.dynamics.params import Params
 
 @pytest.fixture(scope="module")
 def foam():
-    m = fm.voronoi_foam(30, seed=3, boundary="free")
+    m = fm.voronoi_foam(30, seed=3, boundary="free", numbering="seeds")
     rng = np.random.default_rng(0)
     c = m.film_arcs()[0]
     m.height[:] = rng.normal(0, 0.15, m.height.size) * c  # curved films, both signs

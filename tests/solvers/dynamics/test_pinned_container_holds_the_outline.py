@@ -20,12 +20,16 @@ N, SEED, CV = 40, 3, 0.8
 
 
 def _targets():
-    """The builder's law: bubble i of the Poisson-Voronoi disk gets the i-th log-normal draw, the total kept."""
-    m = fm.voronoi_foam(N, seed=SEED, shape="disk", boundary="free", lloyd=0)
+    """The builder's law: bubble i of the Poisson-Voronoi disk in its seeds' order gets the i-th log-normal
+    draw, the total kept, and keeps it when the foam is renumbered along the Hilbert curve."""
+    m = fm.voronoi_foam(N, seed=SEED, shape="disk", boundary="free", lloyd=0, numbering="seeds")
     a = m.bubble_areas()[m.bubble_ids()]
     s2 = np.log1p(CV**2)
     w = np.random.default_rng([SEED, 1]).lognormal(-s2 / 2, np.sqrt(s2), a.size)
-    return a.sum() * w / w.sum()
+    new = fm.order.renumber(m)["bubble"][m.bubble_ids()]
+    out = np.empty(a.size)
+    out[new] = a.sum() * w / w.sum()
+    return out
 
 
 def _outer(m):

@@ -57,7 +57,7 @@ def test_two_foams_relaxed_together_are_each_relaxed_alone():
 
 
 def test_a_bubble_of_one_foam_vanishes_by_t1s_and_a_t2_and_the_other_foam_stays():
-    one = fm.voronoi_foam(30, seed=3, boundary="free", lloyd=1)
+    one = fm.voronoi_foam(30, seed=3, boundary="free", lloyd=1, numbering="seeds")
     relax(one, method="continuation")
     m = side_by_side(one, one, (0.05, 0.0))
     b = 26  # four-sided, inside the first foam

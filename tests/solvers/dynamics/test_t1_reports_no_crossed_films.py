@@ -39,7 +39,7 @@ def _face_films(m, face):
 
 @pytest.fixture(scope="module")
 def pressed():
-    m = fm.voronoi_foam(40, seed=0, shape="disk", boundary="free", lloyd=2)
+    m = fm.voronoi_foam(40, seed=0, shape="disk", boundary="free", lloyd=2, numbering="seeds")
     relax(m, method="continuation")
     p = Params()
     nb = m.n_bubble_slots

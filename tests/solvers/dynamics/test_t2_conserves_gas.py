@@ -13,7 +13,7 @@ from solvers.dynamics.evolve import Evolver
 
 
 def test_a_t2_hands_the_gas_and_area_to_the_neighbours():
-    m = fm.voronoi_foam(30, seed=3, boundary="free", lloyd=1)
+    m = fm.voronoi_foam(30, seed=3, boundary="free", lloyd=1, numbering="seeds")
     relax(m, method="continuation")
     b = 26
     assert m.bubble(b).n_sides == 4 and not m.bubble(b).on_boundary

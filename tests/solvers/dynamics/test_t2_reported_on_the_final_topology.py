@@ -30,7 +30,7 @@ def _short_flippable(m, p):
 
 def test_on_t2_sees_the_steps_t1s_done():
     p = Params()
-    m = fm.voronoi_foam(30, seed=3, boundary="free", lloyd=1)
+    m = fm.voronoi_foam(30, seed=3, boundary="free", lloyd=1, numbering="seeds")
     relax(m, method="continuation")
     b = 26
     m = three_sided(m, b)

@@ -12,7 +12,7 @@ from solvers.dynamics.evolve import Evolver
 
 @pytest.fixture(scope="module")
 def relaxed():
-    m = fm.voronoi_foam(30, seed=3, boundary="free", lloyd=1)
+    m = fm.voronoi_foam(30, seed=3, boundary="free", lloyd=1, numbering="seeds")
     relax(m, method="continuation")
     return m
 

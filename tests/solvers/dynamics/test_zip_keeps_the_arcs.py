@@ -22,7 +22,7 @@ def _circle(a, b, h):
 
 def _folded(seed):
     """A relaxed foam and an interior vertex whose two films on one bubble are bent into that bubble until they cross."""
-    m = fm.voronoi_foam(30, seed=seed, shape="disk", boundary="free", lloyd=2)
+    m = fm.voronoi_foam(30, seed=seed, shape="disk", boundary="free", lloyd=2, numbering="seeds")
     nb = m.n_bubble_slots
     for b in m.bubble_ids():
         hs = list(m.bubble(int(b)).halfedges())

@@ -14,6 +14,7 @@ from typing import Any
 QUALITY_COLUMNS = (
     "bubble_diameter_px",
     "film_width_px",
+    "film_scale_px",
     "scale_source",
     "films",
     "roi_x0",
@@ -55,11 +56,14 @@ QUALITY_COLUMNS = (
 def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, Any]:
     """The quality report of a frame of ``shape`` (rows, cols) from its reconstruction ``stats``.
 
-    Keys are :data:`QUALITY_COLUMNS`: the estimated (or given) bubble diameter and film width (px)
-    and where they came from, the film polarity, the foam region used (``roi_*``, px, ends
-    exclusive; the whole frame when none), the bubbles, separate foams (``n_foams``, the mesh's
-    components) and vertices of the mesh, four-fold
-    junctions (split into three-fold ones) and uncertain contacts (bubble pairs at a four-fold
+    Keys are :data:`QUALITY_COLUMNS`: the estimated (or given) bubble diameter (px), the films' width
+    (``film_width_px``: the full width at half depth of their profiles, blur included, always measured
+    from the image, :func:`~analysis.reconstruction.filmwidth.half_depth_width`; NaN where no profile
+    could be read) and the segmentation's film scale (``film_scale_px``: estimated or given,
+    :attr:`~analysis.reconstruction.scale.Scale.film_width`), where they came from, the film polarity,
+    the foam region used (``roi_*``, px, ends exclusive; the whole frame when none), the bubbles,
+    separate foams (``n_foams``, the mesh's components) and vertices of the mesh, four-fold junctions
+    (split into three-fold ones) and uncertain contacts (bubble pairs at a four-fold
     junction whose contact is below the resolution), the median share of a cell that is bubble
     interior, the share of the cells that is liquid off the films (the wet-foam test of
     :func:`~analysis.reconstruction.film_network.check_film_network`), and the regions rejected: cut
@@ -88,7 +92,8 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
     roi = stats.get("roi") or (0, 0, int(shape[1]), int(shape[0]))
     return {
         "bubble_diameter_px": round(float(stats["bubble_diameter"]), 3),
-        "film_width_px": round(float(stats["film_width"]), 3),
+        "film_width_px": round(float(stats.get("film_fwhm", float("nan"))), 3),
+        "film_scale_px": round(float(stats["film_width"]), 3),
         "scale_source": stats["scale_source"],
         "films": stats["films"],
         "roi_x0": int(roi[0]),

@@ -27,21 +27,24 @@ to x4 and on rendered foams of 12 to 250 px bubbles):
   between them: a 2048^2 render of 31.0 px bubbles (read 31.0 px) mirrored to 8192^2 and
   reduced x8 read 42.6 px. The estimate is then repeated on a central crop of at most
   :data:`MAX_SIDE` px reduced less (x2 there): 31.9 px.
-* The film width is the area of the film mask per pixel of its skeleton
-  (:func:`skimage.morphology.skeletonize`), minus one pixel (the mask's widening by the
-  blur), on a central full-resolution crop of at least 512 px or four bubble diameters.
-  Measured: rendered films of 1, 2, 3, 4, 5, 6 px (blur 0.8 px) read 1.3-1.6, 2.1-2.3,
-  2.7-2.8, 3.3-3.4, 3.9-4.1, 4.5-4.8 px. It is the films' apparent width, blur included, and
-  holds to about 35% across magnifications: the same foam rendered at x1, x2, x4 (film width and
-  blur scaled, the noise not) reads 2.06, 2.22, 1.33 px per x1 pixel for 1 px films, 2.35, 2.79,
-  2.39 for 2 px and 2.87, 3.31, 3.07 for 3 px; the development foam's first frame resized by
-  :func:`scipy.ndimage.zoom` (order 1) reads 1.41, 2.71, 3.22 (its test region 1.40, 2.87, 2.91;
-  the interpolation also smooths the noise, which the renders do not).
-  The parameters derived from it tolerate that (the resized frames' counts within 2% of x1).
-  Where the central crop holds few of the bubbles the diameter estimate
-  finds (empty strips crossing the centre of a mirrored frame with margins, whose noise reads as
-  1 px films: 3 px films read 1.0 px), the crop that holds the most is used (:func:`foam_crop`):
-  2.65 and 2.74 px for renders that read 2.59 and 2.70 px unmirrored.
+* Two film widths come from a central full-resolution crop of at least 512 px or four bubble
+  diameters. The segmentation's film scale (:attr:`Scale.film_width`, from which the pipeline's
+  pixel-scale parameters follow) is the area of the film mask per pixel of its skeleton
+  (:func:`skimage.morphology.skeletonize`), minus one pixel (the mask's widening by the blur).
+  Measured: rendered films of 1, 2, 3, 4, 5, 6 px (blur 0.8 px) read 1.3-1.6, 2.1-2.3, 2.7-2.8,
+  3.3-3.4, 3.9-4.1, 4.5-4.8 px. It is no calibrated width: it holds to about 35% across
+  magnifications (the same foam rendered at x1, x2, x4, film width and blur scaled, the noise not,
+  reads 2.06, 2.22, 1.33 px per x1 pixel for 1 px films, 2.35, 2.79, 2.39 for 2 px and 2.87, 3.31,
+  3.07 for 3 px; the development foam's first frame resized by :func:`scipy.ndimage.zoom`, order 1,
+  1.41, 2.71, 3.22) and the counts tolerate that (the resized frames' within 2% of x1), so it is
+  kept as it was. The film width reported (:attr:`Scale.film_fwhm`, the quality report's
+  ``film_width_px``) is the films' full width at half depth, read from profiles across them
+  (:mod:`analysis.reconstruction.filmwidth`): within 10% of the construction's on renders from x0.5
+  to x4 and the same with empty margins in the frame. Where the central crop holds few of the
+  bubbles the diameter estimate finds (empty strips crossing the centre of a mirrored frame with
+  margins, whose noise the film mask reads as 1 px films: 3 px films read 1.0 px), the crop that
+  holds the most is used (:func:`foam_crop`): 2.65 and 2.74 px for renders that read 2.59 and 2.70 px
+  unmirrored.
 * Isolated dark specks (under :data:`MIN_FILM_PIXELS`) are not film: with 1 px films the
   local deviation is mostly noise and the specks stood in the bubbles' inscribed discs.
 
@@ -60,7 +63,9 @@ one pass that labels the regions by runs while it builds the distance transform 
 :func:`analysis.reconstruction.imfilters.distance_transform`, no label image). The reduced image and
 the crop are at most ~1 M px each, so the cost stays bounded for larger frames. Choosing the crop adds
 0.02 CPU s at 2048^2 (a film mask, scipy's labelling and the bubble pixels per cell of the reduced image:
-0.085 -> 0.109 s, medians of 5, one core). A sequence estimates
+0.085 -> 0.109 s, medians of 5, one core). The films' profiles add 0.01 CPU s (an estimate of the bench's 2048^2
+frame 0.104 -> 0.099 s with them at 40 000 and at 4000 + 20 000 profiles); where the scale is given the crop, its film
+mask and the profiles are still made for the width reported (0.041 s). A sequence estimates
 once, on its first frame (:func:`analysis.reconstruction.track.sequence_options`).
 """
 
@@ -74,6 +79,7 @@ from scipy import ndimage
 from skimage.morphology import skeletonize
 
 from analysis.reconstruction.components import drop_specks, region_reach
+from analysis.reconstruction.filmwidth import half_depth_width
 
 #: Median equivalent-circle diameter of polygonal bubbles per median inscribed diameter
 #: measured inside the films' dark band (rendered Voronoi foams, 12-250 px bubbles).
@@ -108,14 +114,22 @@ class Scale:
     bubble_diameter : float
         Median equivalent-circle bubble diameter (px).
     film_width : float
-        Width of a film's dark band (px).
+        The segmentation's film scale (px): the film mask's area per pixel of its skeleton, minus one
+        (:func:`film_width_of`), or the ``film_width`` given. The pipeline's pixel-scale parameters follow
+        from it; it is not a calibrated width (it depends on the magnification and the noise).
     source : str
         ``"image"`` (both estimated), ``"given"`` (both given) or ``"mixed"``.
+    film_fwhm : float
+        The films' width (px) as reported: the median full width at half depth of their profiles across
+        them (:func:`analysis.reconstruction.filmwidth.half_depth_width`), the blur and the pixel
+        included; measured from the image also where ``film_width`` is given. NaN where no film profile
+        could be read.
     """
 
     bubble_diameter: float
     film_width: float
     source: str = "image"
+    film_fwhm: float = float("nan")
 
 
 @njit(cache=True)
@@ -229,15 +243,17 @@ def _refined(g: np.ndarray, d: float) -> float:
     return inscribed_diameter(g, max(3.0 * d, 6.0)) if np.isfinite(d) else d
 
 
-def film_width_of(g: np.ndarray, bubble_diameter: float) -> float:
-    """Width (px) of the films' dark band of ``g`` (films dark), given the bubble diameter (px)."""
+def film_width_of(g: np.ndarray, bubble_diameter: float) -> tuple[float, float]:
+    """The segmentation's film scale and the films' full width at half depth (px) of ``g`` (films dark),
+    given the bubble diameter (px)."""
     film = _film_mask(g, max(2.0 * bubble_diameter, 6.0))
     sk = skeletonize(film)
     if not sk.any():
-        return 1.0
+        return 1.0, float("nan")
     # film area per length of its centre line (sub-pixel; the distance transform on the skeleton took
     # only the values 1, 1.83, 3, ... and read the development foam's films as 1 px at x1, 4.7 px at x2)
-    return float(max(1.0, film.sum() / sk.sum() - 1.0))
+    per = float(film.sum() / sk.sum())
+    return max(1.0, per - 1.0), half_depth_width(g, sk, per, bubble_diameter)
 
 
 #: The central crop measures the film width unless the bubbles found cover less than this share of the
@@ -317,8 +333,6 @@ def estimate_scale(
     for name, v in (("bubble_diameter", bubble_diameter), ("film_width", film_width)):
         if v is not None and not (np.isfinite(v) and v > 0):
             raise ScaleError(f"{name} must be a positive number of pixels, got {v!r}")
-    if bubble_diameter is not None and film_width is not None:
-        return Scale(float(bubble_diameter), float(film_width), "given")
     g = np.asarray(g, dtype=np.float32)
     if mask is not None and mask.any() and not mask.all():
         rr, cc = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
@@ -359,12 +373,15 @@ def estimate_scale(
                 f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: the regions between dark pixels are "
                 f"{d:.1f} px across, under the {MIN_BUBBLE_DIAMETER:g} px of the smallest bubbles read (noise?)"
             )
-    w = film_width
-    if w is None:
-        c = int(min(g.shape[0], g.shape[1], max(512, 4 * d)))
-        if small is None:
-            small = block_mean(g, f)
-        r0, c0 = foam_crop(small, f, g.shape, c, d / EQUIVALENT_PER_INSCRIBED / f)
-        w = film_width_of(g[r0 : r0 + c, c0 : c0 + c], d)
-    src = "image" if bubble_diameter is None and film_width is None else "mixed"
-    return Scale(float(d), float(w), src)
+    c = int(min(g.shape[0], g.shape[1], max(512, 4 * d)))
+    if small is None:
+        small = block_mean(g, f)
+    r0, c0 = foam_crop(small, f, g.shape, c, d / EQUIVALENT_PER_INSCRIBED / f)
+    w, fwhm = film_width_of(g[r0 : r0 + c, c0 : c0 + c], d)
+    if film_width is not None:
+        w = film_width
+    if bubble_diameter is None and film_width is None:
+        src = "image"
+    else:
+        src = "given" if bubble_diameter is not None and film_width is not None else "mixed"
+    return Scale(float(d), float(w), src, float(fwhm))

@@ -337,6 +337,7 @@ def segment(
     stats = {
         "bubble_diameter": sc.bubble_diameter,
         "film_width": sc.film_width,
+        "film_fwhm": sc.film_fwhm,
         "scale_source": sc.source,
         "working_factor": px,
         "noise": float(np.median(sig)),

@@ -212,7 +212,7 @@ def _dark_mask(g: np.ndarray, size: int, z: float) -> np.ndarray:  # pragma: no 
 MIN_FILM_PIXELS = 10
 
 
-def _film_mask(g: np.ndarray, window: float) -> np.ndarray:
+def _film_mask(g: np.ndarray, window: float, memo: dict[int, np.ndarray] | None = None) -> np.ndarray:
     """Pixels half a local standard deviation darker than the local mean over a ``window`` px box
     (films, films dark; reflecting borders), without the isolated specks of noise.
 
@@ -220,14 +220,25 @@ def _film_mask(g: np.ndarray, window: float) -> np.ndarray:
     pixels inside a bubble pass the test; those specks would stand in the bubbles' inscribed
     discs (1 px films on 34 px bubbles read as 17 px bubbles). The films are one connected
     network, the specks are not: components of fewer than :data:`MIN_FILM_PIXELS` pixels go.
+
+    ``memo`` (the masks of this ``g`` made so far, by box size) gives back a mask made before with the same
+    box rather than making it again: the crop's choice (:func:`foam_crop`) asks for the mask of the last
+    diameter estimate where the refinement left the box as it was (the bench's 2048^2 frame: 37 px twice).
     """
-    film = _dark_mask(np.ascontiguousarray(g, dtype=np.float32), max(3, int(round(window)) | 1), -0.5)
-    return drop_specks(film, MIN_FILM_PIXELS)
+    size = max(3, int(round(window)) | 1)
+    if memo is not None and size in memo:
+        return memo[size]
+    film = drop_specks(_dark_mask(np.ascontiguousarray(g, dtype=np.float32), size, -0.5), MIN_FILM_PIXELS)
+    if memo is not None:
+        memo[size] = film
+    return film
 
 
-def inscribed_diameter(g: np.ndarray, window: float) -> float:
+def inscribed_diameter(g: np.ndarray, window: float, memo: dict[int, np.ndarray] | None = None) -> float:
     """Median inscribed-disc diameter (px) of the regions between films of ``g`` (films dark); NaN if none."""
-    reach, edge = region_reach(~_film_mask(g, window))  # the inscribed discs' radii, the regions cut by the border
+    reach, edge = region_reach(
+        ~_film_mask(g, window, memo)
+    )  # the inscribed discs' radii, the regions cut by the border
     d = np.sort(2.0 * reach[~edge].astype(float))
     d = d[d >= 3.0]
     if d.size < 3:
@@ -237,10 +248,10 @@ def inscribed_diameter(g: np.ndarray, window: float) -> float:
     return float(d[np.searchsorted(cw, 0.5 * cw[-1])])
 
 
-def _refined(g: np.ndarray, d: float) -> float:
+def _refined(g: np.ndarray, d: float, memo: dict[int, np.ndarray] | None = None) -> float:
     """The median inscribed diameter (px) of ``g`` read again with the window at three times a first estimate
     ``d`` (px, at least 6 px): the local decision's window about the bubbles' own size. NaN for a NaN ``d``."""
-    return inscribed_diameter(g, max(3.0 * d, 6.0)) if np.isfinite(d) else d
+    return inscribed_diameter(g, max(3.0 * d, 6.0), memo) if np.isfinite(d) else d
 
 
 def film_width_of(g: np.ndarray, bubble_diameter: float) -> tuple[float, float]:
@@ -265,7 +276,14 @@ def film_width_of(g: np.ndarray, bubble_diameter: float) -> tuple[float, float]:
 CENTRAL_COVER = 0.45
 
 
-def foam_crop(small: np.ndarray, f: int, shape: tuple[int, int], side: int, inscribed: float) -> tuple[int, int]:
+def foam_crop(
+    small: np.ndarray,
+    f: int,
+    shape: tuple[int, int],
+    side: int,
+    inscribed: float,
+    memo: dict[int, np.ndarray] | None = None,
+) -> tuple[int, int]:
     """Top-left corner (px of the full image of ``shape``) of the ``side`` x ``side`` crop for the film width.
 
     ``small`` is the image reduced ``f`` times and ``inscribed`` the median inscribed diameter there (px):
@@ -273,15 +291,16 @@ def foam_crop(small: np.ndarray, f: int, shape: tuple[int, int], side: int, insc
     estimate counts those whose inscribed disc is 3 px across or more). The central crop is kept where it holds at least
     :data:`CENTRAL_COVER` of the bubble pixels of the best crop of its size (a foam filling the frame):
     a frame with empty margins, mirrored, has empty strips through its centre, whose noise the film mask
-    takes for films of a pixel (3 px films read 1.0 px).
+    takes for films of a pixel (3 px films read 1.0 px). ``memo`` holds the film masks of ``small`` made by
+    the diameter estimate (:func:`_film_mask`).
     """
     centre = ((shape[0] - side) // 2, (shape[1] - side) // 2)
     if inscribed >= 2.0 * COARSE_INSCRIBED:  # halved again, the bubbles' map costs a quarter
-        small, f, inscribed = block_mean(small, 2), 2 * f, inscribed / 2.0
+        small, f, inscribed, memo = block_mean(small, 2), 2 * f, inscribed / 2.0, None
     cs = side // f
     if cs < 1 or min(small.shape) <= cs:
         return centre
-    lab, n = ndimage.label(~_film_mask(small, max(3.0 * inscribed, 6.0)))
+    lab, n = ndimage.label(~_film_mask(small, max(3.0 * inscribed, 6.0), memo))
     if n == 0:
         return centre
     # regions of 8 px or more (an inscribed disc of 3 px), not cut by the edge
@@ -340,18 +359,19 @@ def estimate_scale(
     d = float(bubble_diameter) if bubble_diameter is not None else float("nan")
     f = max(1, int(np.ceil(max(g.shape) / MAX_SIDE)))
     small = None
+    memo: dict[int, np.ndarray] = {}  # the film masks of ``small``, by box size
     if bubble_diameter is None:
         small = block_mean(g, f)
         window = min(small.shape) / 2.0
-        din = inscribed_diameter(small, window)
+        din = inscribed_diameter(small, window, memo)
         while not np.isfinite(din) and window > 16.0:
             # a strong illumination gradient across a wide window leaves the dark side all "film":
             # narrower windows follow the light until closed regions appear
             window /= 2.0
-            din = inscribed_diameter(small, window)
+            din = inscribed_diameter(small, window, memo)
         if not np.isfinite(din):
             raise ScaleError(f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: no closed region between films")
-        din = _refined(small, din)
+        din = _refined(small, din, memo)
         if not np.isfinite(din):
             raise ScaleError(f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: no closed region between films")
         fc = f
@@ -376,7 +396,7 @@ def estimate_scale(
     c = int(min(g.shape[0], g.shape[1], max(512, 4 * d)))
     if small is None:
         small = block_mean(g, f)
-    r0, c0 = foam_crop(small, f, g.shape, c, d / EQUIVALENT_PER_INSCRIBED / f)
+    r0, c0 = foam_crop(small, f, g.shape, c, d / EQUIVALENT_PER_INSCRIBED / f, memo)
     w, fwhm = film_width_of(g[r0 : r0 + c, c0 : c0 + c], d)
     if film_width is not None:
         w = film_width

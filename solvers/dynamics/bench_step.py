@@ -4,7 +4,12 @@ A cycle of the paper's protocol takes about the same number of steps at any
 size (~270-290 at rtol 1e-6, atol 1e-9 m, for 10^3 and for 10^4 bubbles), with
 0.7-1.1 factorisations and ~4 solves per step, so these per-step figures give
 the growth of a cycle's cost from 10^3 to 10^5 bubbles without running one.
-``lu_backend`` says which sparse LU did the work (PARDISO or SuperLU). With
+``lu_backend`` says which sparse LU did the work (PARDISO or SuperLU); with PARDISO,
+``reduce_cpu_ms`` is the part of ``lu_cpu_ms`` that eliminates the arc heights (their Schur
+complement, :mod:`solvers.dynamics.height_schur`). ``crossing_cpu_ms`` is the films' crossing
+check done after every step (:func:`foammesh.crossings.first_crossing`). ``--numbering``
+builds the foam in the Hilbert order (default) or the seeds' order
+(:func:`foammesh.voronoi_foam`), to measure what the memory order costs. With
 ``--solver reuse`` it also times the solve of ``(I - h J) x = b`` by GMRES on the
 factors of ``I - 1.5 h J`` (:mod:`solvers.dynamics.reuse`: ``reuse_solve_ms``,
 ``reuse_gmres_iterations``, ``reuse_rel_error`` against the LU). With
@@ -23,6 +28,7 @@ import time
 import numpy as np
 
 import foammesh as fm
+from foammesh.crossings import first_crossing
 from solvers.dynamics import reuse
 from solvers.dynamics.params import Params
 from solvers.dynamics.pardiso import quiet_blas
@@ -35,6 +41,8 @@ def add_step(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("step", help="one implicit step's Jacobian, LU, solve and rate: ms each")
     p.add_argument("--bubbles", type=int, default=10_000, help="bubbles of the free Voronoi disk")
     p.add_argument("--h", type=float, default=0.05, help="step (s) in the matrix I - h J")
+    p.add_argument("--numbering", choices=("hilbert", "seeds"), default="hilbert",
+                   help="the foam's numbering: along a Hilbert curve (default) or its seeds' random order")  # fmt: skip
     p.add_argument("--solver", choices=("direct", "iterative", "both", "reuse"), default="direct",
                    help="linear solve(s) to time: the sparse LU, GMRES on an incomplete LU, both, or the LU "
                         "and GMRES on the LU of the step 1.5 h for the step h")  # fmt: skip
@@ -60,7 +68,7 @@ def run_step(args: argparse.Namespace) -> int:
 
 
 def _run_step(args: argparse.Namespace) -> int:
-    mesh = fm.voronoi_foam(args.bubbles, seed=0, shape="disk", boundary="free", lloyd=1)
+    mesh = fm.voronoi_foam(args.bubbles, seed=0, shape="disk", boundary="free", lloyd=1, numbering=args.numbering)
     system = FoamSystem(mesh, Params())
     foam = StructuredFoam(system)
     y = system.state()
@@ -72,9 +80,11 @@ def _run_step(args: argparse.Namespace) -> int:
     t_jac = _best(lambda: foam.jacobian(0.0, y), repeat)
     b = system.rate(0.0, y)
     t_jac_cpu = _best(lambda: foam.jacobian(0.0, y), repeat, time.process_time)
+    t_cross = _best(lambda: first_crossing(mesh), 3 * repeat, time.process_time)
     out: dict[str, object] = {"bubbles": mesh.n_bubbles, "unknowns": int(y.size + mesh.n_bubble_slots),
                               "rate_ms": 1e3 * t_rate, "jacobian_ms": 1e3 * t_jac, "jacobian_cpu_ms": 1e3 * t_jac_cpu,
-                              "load_1min": os.getloadavg()[0]}  # fmt: skip
+                              "crossing_cpu_ms": 1e3 * t_cross,
+                              "numbering": args.numbering, "load_1min": os.getloadavg()[0]}  # fmt: skip
     x_lu = None
     if args.solver in ("direct", "both", "reuse"):
         t_lu = _best(lambda: _lu(eye - args.h * jac), repeat)
@@ -86,6 +96,10 @@ def _run_step(args: argparse.Namespace) -> int:
                    lu_cpu_ms=1e3 * _best(lambda: _lu(eye - args.h * jac), repeat, time.process_time))  # fmt: skip
         lu = _lu(eye - args.h * jac)
         out["solve_cpu_ms"] = 1e3 * _best(lambda: _solve(lu, b), 3 * repeat, time.process_time)
+        schur = foam.layout.schur
+        if schur is not None:  # PARDISO factors the heights' Schur complement
+            data = _step_data(eye - args.h * jac)
+            out["reduce_cpu_ms"] = 1e3 * _best(lambda: schur.reduce(data), 3 * repeat, time.process_time)
         print(f"{out['bubbles']} bubbles, {out['unknowns']} unknowns: rate {t_rate * 1e3:.2f} ms, "
               f"Jacobian {t_jac * 1e3:.1f} ms, LU {t_lu * 1e3:.1f} ms (fill {out['lu_fill']}), "
               f"solve {t_solve * 1e3:.2f} ms")  # fmt: skip

@@ -11,7 +11,11 @@ from foammesh.cli import main
     ("argv", "keys"),
     [
         (["bench", "forces", "--bubbles", "40", "--repeat", "3"], {"ns_per_film", "films"}),
-        (["bench", "step", "--bubbles", "40"], {"jacobian_ms", "lu_ms", "solve_ms", "rate_ms", "unknowns"}),
+        (
+            ["bench", "step", "--bubbles", "40"],
+            {"jacobian_ms", "lu_ms", "solve_ms", "rate_ms", "crossing_cpu_ms", "unknowns"},
+        ),
+        (["bench", "step", "--bubbles", "40", "--numbering", "seeds"], {"jacobian_ms", "lu_ms", "crossing_cpu_ms"}),
         (["bench", "relax", "--bubbles", "30"], {"wall_s", "newton_iterations", "energy", "bubbles"}),
         (
             ["bench", "coarsen", "--bubbles", "40", "--left", "0.8", "--no-progress"],
@@ -22,7 +26,7 @@ from foammesh.cli import main
             {"lu_ms", "ilu_ms", "gmres_solve_ms", "gmres_iterations", "gmres_rel_error"},
         ),
     ],
-    ids=["forces", "step", "relax", "coarsen", "step-both"],
+    ids=["forces", "step", "step-seeds", "relax", "coarsen", "step-both"],
 )
 def test_bench_prints_one_json_object_last(argv, keys, capsys):
     assert main(argv) == 0
@@ -33,6 +37,8 @@ def test_bench_prints_one_json_object_last(argv, keys, capsys):
         assert (figures["growth_over_kappa"] is None) == bool(figures["growth_note"])
     assert keys <= set(figures)
     assert all(figures[k] > 0 for k in keys)
+    if figures.get("lu_backend") == "pardiso":  # the heights' elimination is a part of the LU
+        assert 0 < figures["reduce_cpu_ms"] < figures["lu_cpu_ms"]
     if "gmres_rel_error" in figures:  # the iterative solve reaches the LU's solution
         assert figures["gmres_rel_error"] < 1e-8
 

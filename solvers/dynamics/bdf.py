@@ -170,10 +170,26 @@ contraction predicts convergence within the iteration budget: 584 steps, 359 LUs
 (vii): 551, 327; (vii) with the full Jacobian also at a refresh within the iteration: 569, 306 but 306
 Jacobians against 172; (vii) with :attr:`FoamBDF.lu_ratio` 1.5: 566, 334; the slopes alone after a failed
 iteration too (no full Jacobian after the start): 3869 steps, 11096 LUs, the geometry's drift makes every
-iteration fail. A low-rank (Woodbury) correction of the held factors for the films whose slope moved was
-weighed and not built: at a refresh a median 13 films' slopes moved by more than 30 % (90th percentile 712),
-at a failure 7 (31), and ``k`` solves with ``k`` right-hand sides cost 0.5-0.8 of a solve each at 10^4
-bubbles (PARDISO, 8 to 64 columns), so a correction of ``k`` ~ 10 films costs half a factorisation.
+iteration fail.
+
+(ix) Where the refresh would come (contraction above :attr:`FoamBDF.slow_rate_mixed`), the held factors are first
+corrected for the drag slopes at the iterate of the :attr:`FoamBDF.reslope_films` (4) films that dominate the
+increment (:class:`~solvers.dynamics.resloped.ReslopedLU`, Woodbury's identity: one solve with the held factors
+per film, kept with the factors, whose later corrections reuse them); a refresh follows if the iteration is
+still slow or the next increment is larger than the last. Logged solve by solve (one cycle at
+``radius_change=1``), the films that hold the slow increment lie within 1.5 D of the active bubble (median 0.7 D
+at 10^4 of a 51 D disk, 0.85 D at 10^3), and their slopes moved: after the correction the iteration contracts
+at a median 0.2-0.3. A full refresh's first contraction is 0.13, and a Jacobian taken fresh at the predicted
+state contracts at only 0.24 (at the failures' 0.33 on a held one), so the stall is the drag law's curvature
+over the step on those films rather than the Jacobian's age. Measured (steps, LUs, Jacobians, solves; cost in
+solves at a LU = 15.7 / 12.3 solves and a Jacobian = 1.5 / 2.9 at 10^3 / 10^4, ``foam bench step``-like CPU
+timings): 10^3 555 -> 563, 259 -> 206 (slow 116 -> 55), 143 -> 151, 2644 -> 3217, cost 6925 -> 6678; 10^4
+493 -> 502, 291 -> 223 (slow 139 -> 72), 152 -> 151, 2714 -> 3145, cost 6734 -> 6326 (-6 %); the same 3 T1s
+(10^4: 0.02, 0.10, 0.04 s apart). Without the check of the next increment 10^4 took 527 steps, 171 LUs, 3564
+solves (cost 6120), 10^3 7143. Not kept: the drag slopes of a Jacobian at the predicted state taken at the
+step's own rate estimate ``psi / c`` instead of at the predicted state's forces (10^3: 259 -> 294 LUs), the
+correction at a divergence too (179 corrections, failures 75 -> 77), the correction from a contraction of 0.4
+(262 LUs); :attr:`FoamBDF.newton_coef` 0.1 alone (CVODE's) at 10^4: 276 LUs, 2566 solves (cost 6376).
 """
 
 from __future__ import annotations
@@ -187,6 +203,7 @@ from scipy.integrate._ivp.bdf import MAX_FACTOR, MAX_ORDER, MIN_FACTOR, change_D
 from scipy.integrate._ivp.common import norm
 
 from solvers.dynamics.anderson import Anderson
+from solvers.dynamics.resloped import ReslopedLU
 
 #: Newton iterations per implicit solve (scipy uses 4; refreshes restart the count of the rate only).
 NEWTON_MAXITER = 10
@@ -215,7 +232,11 @@ class FoamBDF(BDF):
     (:class:`~solvers.dynamics.anderson.Anderson`, 3; 0 for the plain iteration); with it a refresh
     waits for a contraction above ``slow_rate_mixed`` (0.7) instead of ``slow_rate``, and a divergence on
     an old Jacobian goes on once where the mixing's linear model leaves under ``mix_diverged`` (0.5) of
-    the increment (module docstring, (viii)).
+    the increment (module docstring, (viii)). ``reslope_films``: before such a refresh the held factors
+    are corrected for the slopes of this many films (4; 0 for none), those that dominate the increment among
+    the films whose slope moved by more than a factor ``reslope_min`` (1.1), and up to ``reslope_keep`` (8)
+    films once later corrections of the same factors keep the earlier ones (module docstring, (ix)); ``reslopes``
+    counts the corrections.
     :meth:`uncap` lifts the cap, and keeps the
     failures before the next accepted step from setting one (after a topology change: a
     step that failed on the old state says nothing about the steps on the new one).
@@ -240,6 +261,10 @@ class FoamBDF(BDF):
     anderson = 3
     mix_diverged = 0.5
     slow_rate_mixed = 0.7
+    reslope_films = 4
+    reslope_min = 1.1
+    reslope_keep = 8
+    reslopes = 0
     #: Causes of a factorisation at a step's start whose Jacobian is taken afresh at the step's predicted state.
     fresh_causes = ("step", "order", "halve", "bound")
 
@@ -310,12 +335,15 @@ class FoamBDF(BDF):
         mix = Anderson(self.anderson, scale) if self.anderson else None
         diverged = False  # a divergence on an old Jacobian already passed to the mixing in this solve
         slow = self.slow_rate if mix is None else self.slow_rate_mixed
+        corrected = False  # the kept factors were corrected for moved slopes in this solve
+        after_fix = None  # the increment's norm before the correction, until the next increment
         k = 0
         for k in range(NEWTON_MAXITER):  # noqa: B007 (k is returned)
             f = self.fun(t_new, y)
             if not np.all(np.isfinite(f)):
                 break
-            dy = self.solve_lu(lu, c * f - psi - d)
+            rhs = c * f - psi - d
+            dy = lu.solve(self.solve_lu, rhs) if isinstance(lu, ReslopedLU) else self.solve_lu(lu, rhs)
             if gain != 1.0:
                 dy *= gain
             dy_norm = norm(dy / scale)
@@ -343,14 +371,24 @@ class FoamBDF(BDF):
                 first = False
                 dy_norm_old = None
                 continue
-            if rate is not None and rate > slow and k < NEWTON_MAXITER - 1:
+            room = k < NEWTON_MAXITER - 1
+            refresh = rate is not None and rate > slow and room
+            try_fix = refresh and not corrected  # a correction of the held factors first (module docstring, (ix))
+            if after_fix is not None:  # the first increment on the corrected factors: a refresh if it grew
+                refresh, after_fix = refresh or (dy_norm > after_fix and room), None
+            if refresh:
                 update = getattr(self, "jac_update", None)
                 try:
                     jac = self.jac(t_new, y) if update is None else update(t_new, y, self.J)
-                    lu = self._factorise(c, "slow", jac)
+                    fixed = self._resloped(lu, jac, dy, scale) if try_fix else None
+                    if fixed is None:
+                        lu = self._factorise(c, "slow", jac)
                 except RuntimeError:  # a singular or non-finite matrix at a wild iterate: let the step shrink
                     break
-                self.J = jac
+                if fixed is not None:
+                    lu, corrected, after_fix = fixed, True, dy_norm
+                else:
+                    self.J = jac
                 gain = 1.0
                 dy_norm_old = None
                 if mix is not None:
@@ -358,6 +396,28 @@ class FoamBDF(BDF):
                 continue
             dy_norm_old = dy_norm
         return False, k + 1, y, d, lu
+
+    def _resloped(self, lu, jac, dy, scale):
+        """The kept factors corrected for ``jac``'s slopes on the few films that dominate ``dy``, or None."""
+        if not self.reslope_films or getattr(jac, "slope", None) is None:
+            return None
+        ratio = jac.slope / self.J.slope
+        weight = np.abs(dy / scale) * np.abs(1.0 - 1.0 / ratio)
+        moved = np.abs(np.log(ratio)) > np.log(self.reslope_min)
+        weight = np.where(moved, weight, 0.0)
+        k = min(self.reslope_films, weight.size)
+        rows = np.argpartition(weight, weight.size - k)[weight.size - k :]
+        rows = rows[np.argsort(weight[rows])[::-1]]
+        rows = rows[moved[rows]]
+        if rows.size == 0:
+            return None
+        columns = None
+        if isinstance(lu, ReslopedLU):  # keep the rows still moved, and their solved columns
+            old = lu.rows[moved[lu.rows]]
+            rows = np.concatenate([rows, np.setdiff1d(old, rows)])[: self.reslope_keep]
+            lu, columns = lu.lu, lu.columns
+        self.reslopes += 1
+        return ReslopedLU(lu, self.solve_lu, rows, ratio[rows], dy.size, columns)
 
     def _step_impl(self):
         t = self.t

@@ -254,9 +254,9 @@ def _refined(g: np.ndarray, d: float, memo: dict[int, np.ndarray] | None = None)
     return inscribed_diameter(g, max(3.0 * d, 6.0), memo) if np.isfinite(d) else d
 
 
-def film_width_of(g: np.ndarray, bubble_diameter: float) -> tuple[float, float]:
+def film_width_of(g: np.ndarray, bubble_diameter: float, profiles: bool = True) -> tuple[float, float]:
     """The segmentation's film scale and the films' full width at half depth (px) of ``g`` (films dark),
-    given the bubble diameter (px)."""
+    given the bubble diameter (px); the width NaN without ``profiles``."""
     film = _film_mask(g, max(2.0 * bubble_diameter, 6.0))
     sk = skeletonize(film)
     if not sk.any():
@@ -264,7 +264,7 @@ def film_width_of(g: np.ndarray, bubble_diameter: float) -> tuple[float, float]:
     # film area per length of its centre line (sub-pixel; the distance transform on the skeleton took
     # only the values 1, 1.83, 3, ... and read the development foam's films as 1 px at x1, 4.7 px at x2)
     per = float(film.sum() / sk.sum())
-    return max(1.0, per - 1.0), half_depth_width(g, sk, per, bubble_diameter)
+    return max(1.0, per - 1.0), half_depth_width(g, sk, per, bubble_diameter) if profiles else float("nan")
 
 
 #: The central crop measures the film width unless the bubbles found cover less than this share of the
@@ -274,6 +274,12 @@ def film_width_of(g: np.ndarray, bubble_diameter: float) -> tuple[float, float]:
 #: renders mirrored with empty strips 160-240 px wide 0.19-0.35 (their widths read 1.0 px for 3 px),
 #: with strips of 60 px 0.70-0.74 (read 6-38% low, and still do).
 CENTRAL_COVER = 0.45
+
+
+#: Side of the crop (bubble diameters) at least on which the width reported is read (the films' full width at
+#: half depth): the development frame's films read 2.80, 2.57, 2.47 px on central crops 128, 256, 512 px wide,
+#: and the same at x4 (2.82, 2.56, 2.44 per x1 px), whose 512 px crop (4 diameters) read 2.82 where x1 read 2.47.
+WIDTH_CROP = 16.0
 
 
 def foam_crop(
@@ -397,7 +403,13 @@ def estimate_scale(
     if small is None:
         small = block_mean(g, f)
     r0, c0 = foam_crop(small, f, g.shape, c, d / EQUIVALENT_PER_INSCRIBED / f, memo)
-    w, fwhm = film_width_of(g[r0 : r0 + c, c0 : c0 + c], d)
+    # the width reported on a crop of WIDTH_CROP bubble diameters at least, so on the same share of the foam at
+    # any magnification (the films of a frame differ from place to place)
+    cw = int(min(g.shape[0], g.shape[1], max(c, WIDTH_CROP * d)))
+    w, fwhm = film_width_of(g[r0 : r0 + c, c0 : c0 + c], d, cw == c)
+    if cw > c:
+        r1, c1 = foam_crop(small, f, g.shape, cw, d / EQUIVALENT_PER_INSCRIBED / f, memo)
+        fwhm = film_width_of(g[r1 : r1 + cw, c1 : c1 + cw], d)[1]
     if film_width is not None:
         w = film_width
     if bubble_diameter is None and film_width is None:

@@ -65,3 +65,22 @@ def test_film_width_is_measured_where_the_scale_is_given():
     sc = estimate_scale(img, bubble_diameter=34.0, film_width=2.0)
     assert sc.source == "given" and sc.film_width == 2.0
     assert abs(sc.film_fwhm / half_depth_truth(3.0, 0.8) - 1.0) < 0.10
+
+
+FRAME = Path(__file__).resolve().parents[3].parent / "shared" / "data" / "trackpy-foam" / "V1.75f3.1250001.tif"
+
+
+@pytest.mark.parametrize("mag", [2.0, 4.0])
+def test_the_development_frame_resized_reads_the_same_width(mag):
+    """The same foam resized (scipy.ndimage.zoom, order 1) shows the same films: the width per x1 pixel must
+    hold within 12% (before: 1.41 px at x1, 2.71 at x2, 3.22 at x4; now 2.47, 2.72, 2.51)."""
+    if not FRAME.is_file():
+        pytest.skip("real data trackpy-foam not available")
+    from scipy import ndimage
+
+    from analysis.reconstruction.frames import read_frame
+
+    g = read_frame(FRAME, dtype=np.float32)
+    at1 = estimate_scale(g).film_fwhm
+    got = estimate_scale(ndimage.zoom(g, mag, order=1)).film_fwhm / mag
+    assert abs(got / at1 - 1.0) < 0.12

@@ -48,7 +48,22 @@ normal on the doubled renders, 1.10-1.61 px on the development frames; and the u
 over the peak): its lower quartile over the films -0.004 to -0.065 on the doubled renders, -0.15 to -0.22 on
 the development frames' test region but -0.074 on the whole first frame. Nor the share of the films' leans
 that one direction explains (:func:`_lean` fitted on the normals): 0.12-0.39 on the 7, 0.05-0.18 on the
-photographs, 0.003-0.07 on single-film renders.
+photographs, 0.003-0.07 on single-film renders. But the films' widths tell them: a band of two merged
+images is wider across the shift than along it (:mod:`analysis.reconstruction.filmanisotropy`; single-film
+renders 0.07-0.29, merged ones 0.54-7.8, the photographs 0.12-0.53), and a frame whose widths follow their
+direction is searched by the films' shapes over every shift (:func:`_merged_by_shape`): the photographs'
+best lies 4.0-5.1 px off (2.85-3.65 film widths: their own second image, not a merged one) or nowhere (the
+drawn skeletons: depth 0.05, 0.75-1.07 of the spread left), the merged renders' at the rendered shift. The
+3 frames missed above read 0.77 -> 0.22, 0.70 -> 0.23, 0.84 -> 0.26 px (the shift within 0.04-0.09 px), the
+102 others of that tuning the same bit for bit. Of 16 merged frames held out from it (render seeds 31-36,
+eight foams, 1-2 px films 1.9-2.7 px off at depth 0.4-0.8, contrast 0.5-0.9, dark and bright films, 25-50 px
+per bubble), 11 were found before and are the same, 2 more are now (0.69 -> 0.26, 0.76 -> 0.19 px); 3 at
+depth 0.8 with 1 px films are not (the shapes' best depth there 0.2-0.4, leaving 0.77-0.81 of the spread;
+0.89-1.00 px), and their 12 single-film frames find none. Of 16 more (render seeds 61-66, films 1-2.5 px
+1.9-3 px off at depth 0.3-0.7), 15 were found before and are the same, the 16th is now (0.76 -> 0.13 px); their
+10 single-film frames find none. A spread limit of 0.85 would find those 3 (0.38-0.64
+px) but keeps no margin on the drawn skeletons (one's best 2.08 px off at 2 px, 0.75 of its spread left).
+The search costs 0.2-0.45 CPU s on a frame whose widths lead to it, the widths 0.2 ms on every frame.
 Without the second image taken out, the centroids of doubled films lean towards it (0.80 -> 1.04 px). Cost on
 a 2048^2 frame of 5000 bubbles (one core): the profiles and the search 0.014 CPU s (a frame with a second image 0.09 s,
 0.07 s before the shapes were compared), the centroids 0.06 s, the second vertex fit
@@ -62,6 +77,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from analysis.reconstruction.filmanisotropy import width_anisotropy
 from analysis.reconstruction.sampling import bilinear
 
 #: Largest move (px) of a line pixel to its film's centre; a pixel whose centroid lies farther stays put.
@@ -76,6 +92,13 @@ MAX_ASYMMETRY = 0.45
 #: has a second image when at most :data:`MAX_MERGED_ASYMMETRY` of it is left. A second image farther off
 #: stands apart, and taking it out leaves at most 0.07 (4-5 px off) of the asymmetry.
 MERGED_SHIFT, MAX_MERGED_ASYMMETRY = 2.0, 0.8
+
+#: Where the profiles' lean finds no second image, a frame whose films' widths follow their direction by at
+#: least :data:`MIN_WIDTH_ANISOTROPY` (:func:`~analysis.reconstruction.filmanisotropy.width_anisotropy`; single
+#: films 0.07-0.29) is searched for one by the films' shapes (:func:`_merged_by_shape`): it has one where the
+#: shift and depth that make the films' profiles most alike lie within :data:`MERGED_SHIFT` film widths and
+#: leave at most :data:`MAX_MERGED_SPREAD` of the spread of their shapes.
+MIN_WIDTH_ANISOTROPY, MAX_MERGED_SPREAD = 0.4, 0.7
 
 #: Shortest and longest shift (px) of a second image that is looked for.
 MIN_SHIFT, MAX_SHIFT = 2.0, 8.0
@@ -479,7 +502,9 @@ def estimate_second_image(
     best = _refine(best, lambda x, y, d: _asymmetry(prof, normal, x, y, d, step, hw))
     merged = np.hypot(best[1], best[2]) <= MERGED_SHIFT * float(film_width)
     if best[3] <= 0.0 or best[0] > (MAX_MERGED_ASYMMETRY if merged else MAX_ASYMMETRY) * base:
-        return None
+        best = _merged_by_shape(prof, normal, step, hw, float(film_width))
+        if best is None:
+            return None
     # the shift and depth again, about the first, with the window reaching over the second image (a window
     # only as wide as the film trades a longer shift for a fainter image where the two images merge) and the
     # films' shapes made alike: where the images merge, the profile's lean alone leaves the shift's length and
@@ -503,6 +528,42 @@ def estimate_second_image(
                     wide = (v, ln * np.cos(ang), ln * np.sin(ang), d)
     wide = _refine(wide, cost)
     return SecondImage(float(wide[1]), float(wide[2]), float(wide[3]), float(best[0] / base))
+
+
+def _merged_by_shape(prof, normal, step, hw, film_width):
+    """``(asymmetry, dx, dy, depth)`` of a second image merged with the first, found by the films' shapes where
+    their lean alone does not tell it (1-2 px films, the images 2-2.5 px apart), or None.
+
+    Searched where the films' widths follow their direction (:data:`MIN_WIDTH_ANISOTROPY`): the shift (every
+    10 degrees, :data:`MIN_SHIFT`-:data:`MAX_SHIFT` px by 0.5 px) and depth (0.2-0.8) that leave the least of
+    the asymmetry and the spread of the films' shapes (:func:`_costs`, each over its value with none taken
+    out), refined as the first search is; kept where that shift lies within :data:`MERGED_SHIFT` film widths
+    and leaves at most :data:`MAX_MERGED_SPREAD` of the spread. A photograph's own second image 4-5 px off
+    (3-3.6 film widths) is the best there, and it is not a merged one.
+    """
+    if width_anisotropy(prof, normal, step, hw)[0] < MIN_WIDTH_ANISOTROPY:
+        return None
+    reach = hw + SHAPE_REACH
+    a0, s0 = _costs(prof, normal, 0.0, 0.0, 0.0, step, hw, WIDE, reach)
+    if a0 <= 0.0 or s0 <= 0.0:
+        return None
+
+    def cost(x, y, d):
+        a, s = _costs(prof, normal, x, y, d, step, hw, WIDE, reach)
+        return a / a0 + s / s0
+
+    best = (np.inf, 0.0, 0.0, 0.0)
+    for ang in np.deg2rad(np.arange(0.0, 360.0, 10.0)):
+        for ln in np.arange(MIN_SHIFT, MAX_SHIFT + 1e-9, 0.5):
+            for d in (0.2, 0.4, 0.6, 0.8):
+                v = cost(ln * np.cos(ang), ln * np.sin(ang), d)
+                if v < best[0]:
+                    best = (v, ln * np.cos(ang), ln * np.sin(ang), d)
+    _, sx, sy, d = _refine(best, cost)
+    spread = _costs(prof, normal, sx, sy, d, step, hw, WIDE, reach)[1] / s0
+    if np.hypot(sx, sy) > MERGED_SHIFT * film_width or spread > MAX_MERGED_SPREAD:
+        return None
+    return _asymmetry(prof, normal, sx, sy, d, step, hw), sx, sy, d
 
 
 def _refine(best, cost):

@@ -16,15 +16,15 @@ share of the film: 2.12, 2.50, 3.16, 6.00 px). So it is proportional to the magn
 the pixel itself widens the film (the same foam at x0.5, x1, x2, x4 truly shows 2.40, 2.12, 2.04, 2.02
 px per x1 pixel for 1 px films, 2.78, 2.50, 2.44, 2.42 for 2 px; 3.32-3.12 for 3 px).
 
-Measured on renders of a relaxed foam (34 px bubbles at x1, film width and blur scaled, noise not): 1 px
-films read 2.19, 2.23, 2.05, 1.96 px per x1 px at x0.5, x1, x2, x4; 2 px 2.67, 2.60, 2.45, 2.40; 3 px
-3.17, 3.21, 3.13, 3.09; 6 px 5.99, 5.95, 5.94, 5.92 (each within 10% of the truth above). The development
-foam's first frame resized by :func:`scipy.ndimage.zoom` (order 1) reads 2.47, 2.72, 2.51 px per x1 px at
-x1, x2, x4 (its test region 2.46, 2.73, 2.50; read on crops of at least 16 bubble
-diameters, :data:`analysis.reconstruction.scale.WIDTH_CROP`); at x0.5 (a zoom without averaging, films of about a pixel)
-4.4: a film narrower than about two pixels is not resolved and reads about two. With empty margins: a
-render's 3 px films read 3.21 alone, 3.19-3.21 mirrored with empty strips 60-240 px wide and 3.19 in a
-512^2 frame with 80 px margins (the film mask's width read 1.61 and 1.09 there).
+Measured on renders of a relaxed foam (34 px bubbles at x1, film width and blur scaled, noise not): 1 px films
+read 2.19, 2.23, 2.05, 1.96 px per x1 px at x0.5, x1, x2, x4; 2 px 2.67, 2.60, 2.45, 2.40; 3 px 3.17, 3.21,
+3.13, 3.09; 6 px 5.99, 5.95, 5.94, 5.92 (each within 10% of the truth above). The development foam's first
+frame resized by :func:`scipy.ndimage.zoom` (order 1) reads 2.47, 2.72, 2.57 px per x1 px at x1, x2, x4 (its
+test region 2.46, 2.73, 2.55; read on crops of at least 16 bubble diameters or 1024 px,
+:data:`analysis.reconstruction.scale.WIDTH_CROP`); at x0.5 (a zoom without averaging, films of about a pixel)
+4.4: a film narrower than about two pixels is not resolved and reads about two. With empty margins: a render's
+3 px films read 3.21 alone, 3.19-3.21 mirrored with empty strips 60-240 px wide and 3.19 in a 512^2 frame with
+80 px margins (the film mask's width read 1.61 and 1.09 there).
 
 Cost: about 10 ms on a 512^2 crop (4000 profiles, then up to 20 000, of about 45 samples each).
 """

@@ -281,6 +281,10 @@ CENTRAL_COVER = 0.45
 #: and the same at x4 (2.82, 2.56, 2.44 per x1 px), whose 512 px crop (4 diameters) read 2.82 where x1 read 2.47.
 WIDTH_CROP = 16.0
 
+#: Largest side (px) of that crop: the mask and skeleton of a whole 2048^2 frame of 135 px bubbles cost 0.11 CPU s
+#: (the scale 0.068 -> 0.180 s), of 1024^2 a quarter; the development frame at x4 reads 2.56 per x1 px on it.
+WIDTH_CROP_MAX = 1024
+
 
 def foam_crop(
     small: np.ndarray,
@@ -405,7 +409,7 @@ def estimate_scale(
     r0, c0 = foam_crop(small, f, g.shape, c, d / EQUIVALENT_PER_INSCRIBED / f, memo)
     # the width reported on a crop of WIDTH_CROP bubble diameters at least, so on the same share of the foam at
     # any magnification (the films of a frame differ from place to place)
-    cw = int(min(g.shape[0], g.shape[1], max(c, WIDTH_CROP * d)))
+    cw = int(min(g.shape[0], g.shape[1], max(c, min(WIDTH_CROP * d, WIDTH_CROP_MAX))))
     w, fwhm = film_width_of(g[r0 : r0 + c, c0 : c0 + c], d, cw == c)
     if cw > c:
         r1, c1 = foam_crop(small, f, g.shape, cw, d / EQUIVALENT_PER_INSCRIBED / f, memo)

@@ -73,7 +73,7 @@ FRAME = Path(__file__).resolve().parents[3].parent / "shared" / "data" / "trackp
 @pytest.mark.parametrize("mag", [2.0, 4.0])
 def test_the_development_frame_resized_reads_the_same_width(mag):
     """The same foam resized (scipy.ndimage.zoom, order 1) shows the same films: the width per x1 pixel must
-    hold within 12% (before: 1.41 px at x1, 2.71 at x2, 3.22 at x4; now 2.47, 2.72, 2.51)."""
+    hold within 12% (before: 1.41 px at x1, 2.71 at x2, 3.22 at x4; now 2.47, 2.72, 2.57)."""
     if not FRAME.is_file():
         pytest.skip("real data trackpy-foam not available")
     from scipy import ndimage

@@ -186,14 +186,18 @@ def _walk_cycles(fp, ends, cand, xy, pix_off, pix):  # pragma: no cover - numba
     )
 
 
-def _foam_clusters(net: Network, labels: np.ndarray, walls: np.ndarray) -> np.ndarray:
+def _foam_clusters(net: Network, labels: np.ndarray, walls: np.ndarray, empty: np.ndarray | None = None) -> np.ndarray:
     """The labels of the separate foams among ``labels``: the sets of bubbles connected
     through shared films (one mesh component each), not through the lines that are ``walls``, of which
-    those that hold a bubble with every film shared with bubbles of its set (the largest always kept).
+    those that hold a bubble with every film shared with bubbles of its set (the largest always kept),
+    and those whose every film is shared within the set or faces an ``empty`` region (a bool per label: a
+    region no film crosses, the background round a raft), one and the same region, none a wall's.
 
     A frame may hold several foams (e.g. copies with empty strips between them); each is kept. What a
     cluster without one inner bubble is, a few cells that only walls or excluded regions join to the
-    foam (1-3 of them beside a wall in the development frames' whole frames), is left out.
+    foam (1-3 of them beside a wall in the development frames' whole frames), is left out; a few bubbles
+    apart in an empty region, a double or triple bubble beside a raft, are bounded by films all round and
+    stay (a raft of 170 bubbles with 18 such bubbles round it: 0 -> 18 in the mesh).
     """
     if labels.size < 2:
         return labels
@@ -211,8 +215,29 @@ def _foam_clusters(net: Network, labels: np.ndarray, walls: np.ndarray) -> np.nd
     inner[np.searchsorted(labels, side)] = False
     keep = np.zeros(int(comp.max()) + 1, dtype=bool)
     keep[comp[inner]] = True
+    if empty is not None:
+        # the clusters with a film that is a wall's or faces anything but an empty region, or facing two such
+        # regions (cells along a line across the empty region, not a few bubbles in it)
+        u, v = fp[~ok, 0], fp[~ok, 1]
+        mine = np.where(np.isin(u, labels), u, v)
+        out = np.where(mine == u, v, u)
+        open_ = walls[~ok] | ~np.isin(mine, labels) | np.isin(out, labels) | ~_flag(empty, out)
+        c = comp[np.searchsorted(labels, mine[~open_])]
+        pairs = np.unique(np.column_stack([c, out[~open_]]), axis=0)
+        apart = np.ones(keep.size, dtype=bool)
+        apart[comp[np.searchsorted(labels, mine[open_ & np.isin(mine, labels)])]] = False
+        apart[pairs[1:, 0][pairs[1:, 0] == pairs[:-1, 0]]] = False  # (sorted by cluster)
+        keep |= apart
     keep[np.bincount(comp).argmax()] = True
     return labels[keep[comp]]
+
+
+def _flag(flags: np.ndarray, ids: np.ndarray) -> np.ndarray:
+    """``flags[ids]``, False where an id is not a label (0, -1 outside the region, beyond ``flags``)."""
+    ok = (ids > 0) & (ids < flags.size)
+    out = np.zeros(ids.size, dtype=bool)
+    out[ok] = flags[ids[ok]]
+    return out
 
 
 def build_mesh(
@@ -225,8 +250,9 @@ def build_mesh(
     unless ``counts["n_still_crossing"]`` is positive; each cycle is oriented counter-clockwise in (x, y)
     so "positive = bulging away from the bubble" is "to the right of the directed edge". The mesh holds
     every separate foam of the frame (``counts["n_foams"]`` components, each with its own outside): every
-    cluster of bubbles joined through films that holds a bubble bounded by the cluster's bubbles alone,
-    and the largest cluster. Walls (long straight lines of the network,
+    cluster of bubbles joined through films that holds a bubble bounded by the cluster's bubbles alone or
+    whose films all face its own bubbles or an empty (``oversize``) region, and the largest cluster. Walls
+    (long straight lines of the network,
     :func:`analysis.reconstruction.walls.find_walls`, ``counts["n_walls"]``) bound them: the cells beyond a
     wall, on its far side from the foam, are not bubbles (``counts["n_beyond_wall"]``), and the wall's
     pieces (``counts["n_wall_films"]``) join no bubbles, so the few cells only they join to a foam are left
@@ -249,7 +275,7 @@ def build_mesh(
         net.vertex_xy, net.film_ends, net.pix_offsets, net.pix_xy, d, seg.centroid[owner], seg.area[owner]
     )
     beyond = beyond_walls(walls, seg.centroid[owner], MAX_GAP * d)
-    labels = _foam_clusters(net, np.sort(owner[~beyond]), walls.films)
+    labels = _foam_clusters(net, np.sort(owner[~beyond]), walls.films, seg.oversize)
     if labels.size == 0:
         raise SegmentationError(
             f"no whole bubble with a closed film boundary ({seg.n_labels} regions, "

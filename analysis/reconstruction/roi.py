@@ -5,8 +5,12 @@ In a photograph of a foam in a cell (transmission, films dark), the bubble
 interiors make the rows and columns of the foam bright: their median grey level is
 that of the bubbles. Cell walls, their dark edges and dark bands (a frame, the
 bottom of the cell) make whole columns or rows darker. The region of interest is
-the longest run of rows, and then of columns, whose median (films made dark) is at
-least ``fraction`` of the median over the middle of the image, shrunk by a margin. A run of
+the run of rows, and then of columns, whose median (films made dark) is at
+least ``fraction`` of the median over the middle of the image that holds the most lines crossed by films,
+trimmed to its first and last such line and shrunk by a margin. Empty lines (no film crosses them,
+:func:`empty_lines`) inside the run stay in it: a frame of several foams apart keeps them all (the longest
+run of lines neither dark nor empty held one foam: 300 of the 1200 bubbles of a render mirrored with its empty
+margins, 300 of 500 of two foams side by side or one above the other). A run of
 dark columns is a wall only if one of its columns is dark all along (in most rows, no bubble
 interior within 0.75 bubble diameters up or down): a column running along a chain of thick films
 aligned with it has a dark median too, but meets bubble interiors every bubble diameter or so
@@ -99,13 +103,18 @@ def line_quantile(a: np.ndarray, q: float, axis: int) -> np.ndarray:
     return _line_quantile(a, float(q), int(axis), lo, max(hi - lo, 1e-30) / 65535.0)
 
 
-def _longest_run(good: np.ndarray) -> tuple[int, int]:
-    """Start and end (exclusive) of the longest run of True in ``good`` ((0, 0) if none)."""
+def _foam_run(good: np.ndarray, empty: np.ndarray) -> tuple[int, int]:
+    """Start and end (exclusive) of the run of ``good`` lines (no wall or band) holding the most lines that are not
+    ``empty`` (crossed by films), trimmed to its first and last such line ((0, 0) if none). Empty lines inside
+    the run stay in it: a frame of several foams apart, empty strips between them, keeps them all, and a foam
+    beside an empty margin wider than itself keeps its own run."""
     starts, ends = _runs(good)
-    if starts.size == 0:
+    full = np.r_[0, np.cumsum(~empty)]
+    if starts.size == 0 or not (full[ends] - full[starts]).any():
         return 0, 0
-    k = int(np.argmax(ends - starts))
-    return int(starts[k]), int(ends[k])
+    k = int(np.argmax(full[ends] - full[starts]))
+    idx = starts[k] + np.flatnonzero(~empty[starts[k] : ends[k]])
+    return int(idx[0]), int(idx[-1]) + 1
 
 
 def _runs(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -210,7 +219,7 @@ def detect_roi(
     mid_c = _middle(~empty_c)
     prof_r = line_quantile(sub[:, mid_c], 0.9, axis=1)
     ref_r = float(np.median(prof_r[~empty_r])) if (~empty_r).any() else float(np.median(prof_r))
-    r0, r1 = _longest_run(~_fill_short(prof_r < fraction * ref_r, min_run) & ~empty_r)
+    r0, r1 = _foam_run(~_fill_short(prof_r < fraction * ref_r, min_run), empty_r)
     if r1 - r0 < rows // 4:
         r0, r1 = 0, rows
     # columns: a wall's dark edge darkens the median of its columns, and all along them
@@ -218,7 +227,7 @@ def detect_roi(
     ref = float(np.median(prof_c[mid_c]))
     span = 1.5 * background / 2.4 if window is None else float(window)
     dark_c = _uniformly_dark(sub[r0:r1], _fill_short(prof_c < fraction * ref, min_run), mid_c, span, uniform)
-    c0, c1 = _longest_run(~dark_c & ~empty_c)
+    c0, c1 = _foam_run(~dark_c, empty_c)
     if c1 - c0 < cols // 4:
         c0, c1 = 0, cols
     good_r = ~_fill_short(prof_r < fraction * ref_r, min_run)

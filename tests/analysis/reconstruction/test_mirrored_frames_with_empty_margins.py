@@ -10,11 +10,13 @@ other side, and nothing beyond the empty region is cut off. The mesh holds the f
 each with its own outside): every bubble of each copy, where the truth has it, and nothing else; the mesh
 kept only the largest of them (one copy, 300 of 1200). Two different foams side by side likewise.
 
-These frames are reconstructed whole (``roi=None``): the automatic foam region is the rectangle between
-cell walls, and a foam's straight outline reads as one, so it holds one of the foams.
+The same with the foam region found (``roi="auto"``): it ended at the empty strips, the longest run of rows and
+of columns crossed by films, so it held one of the foams (300 bubbles of the 1200, of the 500 side by side and of the
+500 one above the other). Empty lines inside a run between walls now stay in the region.
 """
 
 import numpy as np
+import pytest
 from scipy.spatial import cKDTree
 
 from analysis import reconstruct_frame
@@ -65,7 +67,8 @@ def _foam(n, seed):
     return mesh, render_foam(mesh, (SIDE, SIDE), film_width=3.0, seed=seed)
 
 
-def test_a_frame_mirrored_with_its_empty_margins_keeps_all_four_foams():
+@pytest.mark.parametrize("roi", [None, "auto"])
+def test_a_frame_mirrored_with_its_empty_margins_keeps_all_four_foams(roi):
     mesh, img = _foam(300, 4)
     big = np.pad(img, ((0, SIDE), (0, SIDE)), mode="symmetric")
     c0 = mesh.bubble_centroids()[mesh.bubble_ids()]
@@ -78,17 +81,18 @@ def test_a_frame_mirrored_with_its_empty_margins_keeps_all_four_foams():
             if fy:
                 c[:, 1] = 2 * SIDE - 1 - c[:, 1]
             copies.append(c)
-    res = reconstruct_frame(big, roi=None)  # before: SegmentationError, then one copy (300 bubbles)
+    res = reconstruct_frame(big, roi=roi)  # before: SegmentationError, then one copy (300 bubbles; "auto": 300)
     found = _every_foam_found(res, copies)
     assert sum(found) >= 0.99 * 1200
     assert res.stats["n_walls"] >= 8  # the outlines facing the strips are walls
 
 
-def test_two_different_foams_side_by_side():
+@pytest.mark.parametrize(("roi", "axis"), [(None, 1), ("auto", 1), ("auto", 0)])
+def test_two_different_foams_side_by_side(roi, axis):
     m1, img1 = _foam(300, 4)
     m2, img2 = _foam(200, 7)
-    frame = np.concatenate([img1, img2], axis=1)  # empty strip 40-50 px wide between them
+    frame = np.concatenate([img1, img2], axis=axis)  # empty strip 40-50 px wide between them
     c1 = m1.bubble_centroids()[m1.bubble_ids()]
-    c2 = m2.bubble_centroids()[m2.bubble_ids()] + [SIDE, 0.0]
-    res = reconstruct_frame(frame, roi=None)  # before: the 300-bubble foam only
+    c2 = m2.bubble_centroids()[m2.bubble_ids()] + ([SIDE, 0.0] if axis == 1 else [0.0, SIDE])
+    res = reconstruct_frame(frame, roi=roi)  # before: the 300-bubble foam only (with either region)
     _every_foam_found(res, [c1, c2])

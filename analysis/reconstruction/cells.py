@@ -51,11 +51,25 @@ def off_film_distance(film_width: float, working_factor: float = 1.0) -> int:
     return int(np.ceil(0.5 * film_width)) + 1 + max(0, int(np.ceil(working_factor)) - 1)
 
 
-def _border(labels: np.ndarray, mask: np.ndarray, has_roi: bool, n: int) -> np.ndarray:
-    """Labels 0..n within 3 px of the image border, or (``has_roi``) within 2 px of the outside of ``mask``."""
+def edge_strip(bubble_diameter: float) -> int:
+    """Width (px) of the strip along the image border in which a cell counts as cut by it: 0.12 of a
+    bubble diameter, 2 to 3 px. A fixed 3 px was 0.23 of a diameter at 13 px bubbles, twice what it
+    is at 26 px: the development foam resized x0.5 lost 7 bubbles a frame along the crop's edges
+    (whole at x1, x2 and x4; their cells 2 px from the border at x0.5), and a Voronoi foam drawn
+    with its box film 2-2.5 px inside the image 15-31 of 150 at 14-20 px bubbles."""
+    return int(min(3, max(2, round(EDGE_STRIP * bubble_diameter))))
+
+
+EDGE_STRIP = 0.12  # bubble diameters; 3 px at the 25 px bubbles from which 3 px came
+
+
+def _border(labels: np.ndarray, mask: np.ndarray, has_roi: bool, n: int, strip: int = 3) -> np.ndarray:
+    """Labels 0..n within ``strip`` px of the image border (:func:`edge_strip`), or (``has_roi``) within
+    2 px of the outside of ``mask``."""
     border = np.zeros(n + 1, dtype=bool)
-    for strip in (labels[:3], labels[-3:], labels[:, :3], labels[:, -3:]):
-        border[np.unique(strip[strip > 0])] = True
+    k = strip
+    for band in (labels[:k], labels[-k:], labels[:, :k], labels[:, -k:]):
+        border[np.unique(band[band > 0])] = True
     if has_roi:
         # within 2 px of the outside: only the box around the outside pixels, 2 px wider, can hold them
         rr, cc = np.flatnonzero(~mask.all(axis=1)), np.flatnonzero(~mask.all(axis=0))

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from scipy import ndimage
 
-from analysis.reconstruction.cells import _border, _count_where, _lines
+from analysis.reconstruction.cells import _border, _count_where, _lines, edge_strip
 from analysis.reconstruction.cells import off_film_distance as off_film_distance
 from analysis.reconstruction.components import image_moments
 from analysis.reconstruction.film_network import MAX_FILM_FRACTION as MAX_FILM_FRACTION
@@ -282,7 +282,7 @@ def segment(
     for attempt in range(SLIVER_FLOODS + 1):
         flood_into(levels, markers, 256, labels)
         mom, origin = image_moments(labels, n)
-        border = _border(labels, mask, roi is not None, n)
+        border = _border(labels, mask, roi is not None, n, edge_strip(sc.bubble_diameter))
         border[n + 1 - n_walls :] = True  # a wall band bounds the foam
         if attempt == 0 and rescued.any():
             frag = ridge_fragments(labels, levels, mom[0], rescued)

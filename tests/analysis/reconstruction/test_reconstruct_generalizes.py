@@ -63,7 +63,8 @@ def test_strong_illumination_gradient(frame):
     assert np.mean(dist < 1.0) >= 0.9
 
 
-@pytest.mark.parametrize(("factor", "count_tol"), [(0.5, 0.04), (2.0, 0.02), (4.0, 0.02)])
+# x0.5: -0.7% of the bubbles (-2.9% while the border strip was 3 px at every scale: cells.edge_strip)
+@pytest.mark.parametrize(("factor", "count_tol"), [(0.5, 0.02), (2.0, 0.02), (4.0, 0.02)])
 def test_magnification(frame, factor, count_tol):
     _, base, res, c = frame
     big = reconstruct_frame(rescale(base, factor, order=1, anti_aliasing=factor < 1))

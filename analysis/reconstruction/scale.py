@@ -212,7 +212,12 @@ def _dark_mask(g: np.ndarray, size: int, z: float) -> np.ndarray:  # pragma: no 
 MIN_FILM_PIXELS = 10
 
 
-def _film_mask(g: np.ndarray, window: float, memo: dict[int, np.ndarray] | None = None) -> np.ndarray:
+def _box(window: float) -> int:
+    """The odd box size (px, at least 3) of the film mask for a ``window`` px window."""
+    return max(3, int(round(window)) | 1)
+
+
+def _film_mask(g: np.ndarray, window: float) -> np.ndarray:
     """Pixels half a local standard deviation darker than the local mean over a ``window`` px box
     (films, films dark; reflecting borders), without the isolated specks of noise.
 
@@ -220,38 +225,34 @@ def _film_mask(g: np.ndarray, window: float, memo: dict[int, np.ndarray] | None 
     pixels inside a bubble pass the test; those specks would stand in the bubbles' inscribed
     discs (1 px films on 34 px bubbles read as 17 px bubbles). The films are one connected
     network, the specks are not: components of fewer than :data:`MIN_FILM_PIXELS` pixels go.
-
-    ``memo`` (the masks of this ``g`` made so far, by box size) gives back a mask made before with the same
-    box rather than making it again: the crop's choice (:func:`foam_crop`) asks for the mask of the last
-    diameter estimate where the refinement left the box as it was (the bench's 2048^2 frame: 37 px twice).
     """
-    size = max(3, int(round(window)) | 1)
-    if memo is not None and size in memo:
-        return memo[size]
-    film = drop_specks(_dark_mask(np.ascontiguousarray(g, dtype=np.float32), size, -0.5), MIN_FILM_PIXELS)
-    if memo is not None:
-        memo[size] = film
-    return film
+    return drop_specks(_dark_mask(np.ascontiguousarray(g, dtype=np.float32), _box(window), -0.5), MIN_FILM_PIXELS)
 
 
-def inscribed_diameter(g: np.ndarray, window: float, memo: dict[int, np.ndarray] | None = None) -> float:
-    """Median inscribed-disc diameter (px) of the regions between films of ``g`` (films dark); NaN if none."""
-    reach, edge = region_reach(
-        ~_film_mask(g, window, memo)
-    )  # the inscribed discs' radii, the regions cut by the border
+def inscribed_diameter(g: np.ndarray, window: float) -> tuple[float, np.ndarray]:
+    """Median inscribed-disc diameter (px) of the regions between films of ``g`` (films dark), NaN if none, and
+    the film mask it was read on (:func:`_film_mask` of ``g`` over ``window`` px)."""
+    film = _film_mask(g, window)
+    reach, edge = region_reach(~film)  # the inscribed discs' radii, the regions cut by the border
     d = np.sort(2.0 * reach[~edge].astype(float))
     d = d[d >= 3.0]
     if d.size < 3:
-        return float("nan")
+        return float("nan"), film
     # weighted by the inscribed disc's area: the slivers between doubled film images are many but small
     cw = np.cumsum(d * d)
-    return float(d[np.searchsorted(cw, 0.5 * cw[-1])])
+    return float(d[np.searchsorted(cw, 0.5 * cw[-1])]), film
 
 
-def _refined(g: np.ndarray, d: float, memo: dict[int, np.ndarray] | None = None) -> float:
+def _refined_window(d: float) -> float:
+    """The window (px) of the refined estimate: three times a first inscribed diameter ``d`` (px), at least 6 px."""
+    return max(3.0 * d, 6.0)
+
+
+def _refined(g: np.ndarray, d: float) -> tuple[float, np.ndarray | None]:
     """The median inscribed diameter (px) of ``g`` read again with the window at three times a first estimate
-    ``d`` (px, at least 6 px): the local decision's window about the bubbles' own size. NaN for a NaN ``d``."""
-    return inscribed_diameter(g, max(3.0 * d, 6.0), memo) if np.isfinite(d) else d
+    ``d`` (px, :func:`_refined_window`): the local decision's window about the bubbles' own size; and the film
+    mask read on. NaN and None for a NaN ``d``."""
+    return inscribed_diameter(g, _refined_window(d)) if np.isfinite(d) else (d, None)
 
 
 def film_width_of(g: np.ndarray, bubble_diameter: float, profiles: bool = True) -> tuple[float, float]:
@@ -290,38 +291,55 @@ def foam_crop(
     small: np.ndarray,
     f: int,
     shape: tuple[int, int],
-    side: int,
+    sides: tuple[int, ...],
     inscribed: float,
-    memo: dict[int, np.ndarray] | None = None,
-) -> tuple[int, int]:
-    """Top-left corner (px of the full image of ``shape``) of the ``side`` x ``side`` crop for the film width.
+    film: np.ndarray | None = None,
+) -> list[tuple[int, int]]:
+    """Top-left corners (px of the full image of ``shape``) of the crops for the film width, one ``side`` x
+    ``side`` crop for each of ``sides``.
 
     ``small`` is the image reduced ``f`` times and ``inscribed`` the median inscribed diameter there (px):
     the bubbles are its closed regions between films (not cut by its edge) of 8 px or more (the diameter
     estimate counts those whose inscribed disc is 3 px across or more). The central crop is kept where it holds at least
     :data:`CENTRAL_COVER` of the bubble pixels of the best crop of its size (a foam filling the frame):
     a frame with empty margins, mirrored, has empty strips through its centre, whose noise the film mask
-    takes for films of a pixel (3 px films read 1.0 px). ``memo`` holds the film masks of ``small`` made by
-    the diameter estimate (:func:`_film_mask`).
+    takes for films of a pixel (3 px films read 1.0 px). ``film`` is the film mask of ``small`` over
+    ``max(3 inscribed, 6)`` px (:func:`_film_mask`) where the caller has it (the diameter estimate's last);
+    the bubbles' map is made once for all the sides.
     """
-    centre = ((shape[0] - side) // 2, (shape[1] - side) // 2)
     if inscribed >= 2.0 * COARSE_INSCRIBED:  # halved again, the bubbles' map costs a quarter
-        small, f, inscribed, memo = block_mean(small, 2), 2 * f, inscribed / 2.0, None
+        small, f, inscribed, film = block_mean(small, 2), 2 * f, inscribed / 2.0, None
+    bubble_px = None
+    out = []
+    for side in sides:
+        centre = ((shape[0] - side) // 2, (shape[1] - side) // 2)
+        cs = side // f
+        if cs < 1 or min(small.shape) <= cs:
+            out.append(centre)
+            continue
+        if bubble_px is None:
+            lab, n = ndimage.label(~(_film_mask(small, max(3.0 * inscribed, 6.0)) if film is None else film))
+            # regions of 8 px or more (an inscribed disc of 3 px), not cut by the edge
+            bubble = np.bincount(lab.ravel(), minlength=n + 1) >= 8
+            bubble[0] = False
+            bubble[np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))] = False
+            bubble_px = bubble[lab]
+        out.append(_best_crop(bubble_px, f, shape, side, centre))
+    return out
+
+
+def _best_crop(
+    bubble_px: np.ndarray, f: int, shape: tuple[int, int], side: int, centre: tuple[int, int]
+) -> tuple[int, int]:
+    """The corner (px of the full image) of the ``side`` px crop for the film width: ``centre`` (the central
+    crop's) unless it holds under :data:`CENTRAL_COVER` of the bubble pixels (``bubble_px``, of the image
+    reduced ``f`` times) of the best crop, else the best crop nearest the centre."""
     cs = side // f
-    if cs < 1 or min(small.shape) <= cs:
-        return centre
-    lab, n = ndimage.label(~_film_mask(small, max(3.0 * inscribed, 6.0), memo))
-    if n == 0:
-        return centre
-    # regions of 8 px or more (an inscribed disc of 3 px), not cut by the edge
-    bubble = np.bincount(lab.ravel(), minlength=n + 1) >= 8
-    bubble[0] = False
-    bubble[np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))] = False
     # bubble pixels per cell of an eighth of the crop's side; the crops' counts from their running sums
     step = max(1, cs // 8)
     k = cs // step
-    nr, nc = small.shape[0] // step, small.shape[1] // step
-    cells = bubble[lab][: nr * step, : nc * step].reshape(nr, step, nc, step).sum(axis=(1, 3))
+    nr, nc = bubble_px.shape[0] // step, bubble_px.shape[1] // step
+    cells = bubble_px[: nr * step, : nc * step].reshape(nr, step, nc, step).sum(axis=(1, 3))
     cover = np.zeros((nr + 1, nc + 1))
     cover[1:, 1:] = cells.cumsum(axis=0).cumsum(axis=1)
     held = cover[k:, k:] - cover[:-k, k:] - cover[k:, :-k] + cover[:-k, :-k]
@@ -369,19 +387,21 @@ def estimate_scale(
     d = float(bubble_diameter) if bubble_diameter is not None else float("nan")
     f = max(1, int(np.ceil(max(g.shape) / MAX_SIDE)))
     small = None
-    memo: dict[int, np.ndarray] = {}  # the film masks of ``small``, by box size
+    film = None  # the film mask of ``small`` the diameter was read on, and its box (px)
+    box = 0
     if bubble_diameter is None:
         small = block_mean(g, f)
         window = min(small.shape) / 2.0
-        din = inscribed_diameter(small, window, memo)
+        din = inscribed_diameter(small, window)[0]
         while not np.isfinite(din) and window > 16.0:
             # a strong illumination gradient across a wide window leaves the dark side all "film":
             # narrower windows follow the light until closed regions appear
             window /= 2.0
-            din = inscribed_diameter(small, window, memo)
+            din = inscribed_diameter(small, window)[0]
         if not np.isfinite(din):
             raise ScaleError(f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: no closed region between films")
-        din = _refined(small, din, memo)
+        box = _box(_refined_window(din))
+        din, film = _refined(small, din)
         if not np.isfinite(din):
             raise ScaleError(f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: no closed region between films")
         fc = f
@@ -393,7 +413,7 @@ def estimate_scale(
             side = MAX_SIDE * f2
             r0, c0 = max(0, (g.shape[0] - side) // 2), max(0, (g.shape[1] - side) // 2)
             sub = block_mean(g[r0 : r0 + side, c0 : c0 + side], f2)
-            d2 = _refined(sub, _refined(sub, din * fc / f2))
+            d2 = _refined(sub, _refined(sub, din * fc / f2)[0])[0]
             if not np.isfinite(d2):
                 break  # the crop holds no closed region between films: the coarse estimate stands
             din, fc = d2, f2
@@ -406,13 +426,18 @@ def estimate_scale(
     c = int(min(g.shape[0], g.shape[1], max(512, 4 * d)))
     if small is None:
         small = block_mean(g, f)
-    r0, c0 = foam_crop(small, f, g.shape, c, d / EQUIVALENT_PER_INSCRIBED / f, memo)
     # the width reported on a crop of WIDTH_CROP bubble diameters at least, so on the same share of the foam at
     # any magnification (the films of a frame differ from place to place)
     cw = int(min(g.shape[0], g.shape[1], max(c, min(WIDTH_CROP * d, WIDTH_CROP_MAX))))
+    inscribed = d / EQUIVALENT_PER_INSCRIBED / f
+    # the diameter estimate's film mask, where the crops' choice reads the same box (the bench's 2048^2 frame: 35 px)
+    film = film if box == _box(max(3.0 * inscribed, 6.0)) else None
+    corners = foam_crop(small, f, g.shape, (c, cw) if cw > c else (c,), inscribed, film)
+    del film
+    r0, c0 = corners[0]
     w, fwhm = film_width_of(g[r0 : r0 + c, c0 : c0 + c], d, cw == c)
     if cw > c:
-        r1, c1 = foam_crop(small, f, g.shape, cw, d / EQUIVALENT_PER_INSCRIBED / f, memo)
+        r1, c1 = corners[1]
         fwhm = film_width_of(g[r1 : r1 + cw, c1 : c1 + cw], d)[1]
     if film_width is not None:
         w = film_width

@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from analysis.reconstruction.sampling import bilinear
+from analysis.reconstruction.sampling import sample_line
 
 #: Step (px) of the samples along a profile.
 STEP = 0.25
@@ -99,8 +99,7 @@ def _profiles(
             dx, dy = 0.0, 1.0
         nn = np.hypot(dx, dy)
         nx, ny = -dy / nn, dx / nn
-        for t in range(-m, m + 1):
-            prof[t + m] = bilinear(g, c0 + t * STEP * nx, r0 + t * STEP * ny, True)
+        sample_line(g, r0, c0, ny, nx, -m * STEP, STEP, True, prof)
         lo = m
         for t in range(m - mc, m + mc + 1):
             if prof[t] < prof[lo]:

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from analysis.reconstruction.sampling import bilinear
+from analysis.reconstruction.sampling import sample_line
 
 #: A sliver lies between two films (a squeezed small bubble) when the shallower of its two bounding lines
 #: is at least this share of the deeper one's depth (below the local gas level) ...
@@ -72,12 +72,12 @@ def profile_across(g, sign, markers, lab, pr, pc, nr, nc, half, vals, inm):  # p
     middle point, or ``(-1, -1)`` where the middle point is not in it."""
     rows, cols = markers.shape
     ns = vals.size
+    sample_line(g, pr, pc, nr, nc, -half, 0.5, True, vals)  # clamped: the border's value beyond it
     for i in range(ns):
         s = -half + 0.5 * i
-        rr, ci = pr + s * nr, pc + s * nc
-        ir, ic = int(np.floor(rr + 0.5)), int(np.floor(ci + 0.5))
+        ir, ic = int(np.floor(pr + s * nr + 0.5)), int(np.floor(pc + s * nc + 0.5))
         inm[i] = 0 <= ir < rows and 0 <= ic < cols and markers[ir, ic] == lab
-        vals[i] = sign * bilinear(g, ci, rr, True)  # clamped: the border's value beyond it
+        vals[i] *= sign
     mid = ns // 2
     if not inm[mid]:
         return -1, -1

@@ -3,6 +3,9 @@
 One function for the two rules at the border that its callers need: a profile across a sliver
 (:mod:`analysis.reconstruction.pairing`) clamps its points to the image (the border pixels repeat), a
 film's darkness profile (:mod:`analysis.reconstruction.filmcentre`) reads 0 beyond it (no film there).
+One loop samples a profile along a straight line (:func:`sample_line`): across a sliver
+(:func:`analysis.reconstruction.pairing.profile_across`) and across a film for its width
+(:mod:`analysis.reconstruction.filmwidth`).
 """
 
 from __future__ import annotations
@@ -31,3 +34,14 @@ def bilinear(g: np.ndarray, x: float, y: float, clamp: bool) -> float:  # pragma
     a = g[r0, c0] * (1.0 - fx) + g[r0, c1] * fx
     b = g[r1, c0] * (1.0 - fx) + g[r1, c1] * fx
     return a * (1.0 - fy) + b * fy
+
+
+@njit(cache=True)
+def sample_line(
+    g: np.ndarray, r: float, c: float, dr: float, dc: float, start: float, step: float, clamp: bool, out: np.ndarray
+) -> None:  # pragma: no cover - numba
+    """``out[i]`` = the image ``g`` (:func:`bilinear`, the border rule ``clamp``) at the point ``s = start + i step``
+    px from ``(r, c)`` (row, column, px) along the unit direction ``(dr, dc)``: a profile across a film, in place."""
+    for i in range(out.size):
+        s = start + i * step
+        out[i] = bilinear(g, c + s * dc, r + s * dr, clamp)

@@ -343,6 +343,7 @@ def reconstruct_frame(
     boundary: str = "pinned",
     bubble_diameter: float | None = None,
     film_width: float | None = None,
+    film_fwhm: float | None = None,
 ) -> FrameResult:
     """Reconstruct one frame: segmentation, network and mesh (see :func:`reconstruct`)."""
     img = read_frame(image, dtype=np.float32) if isinstance(image, (str, Path)) else image
@@ -357,6 +358,7 @@ def reconstruct_frame(
         max_area_factor=max_area_factor,
         bubble_diameter=bubble_diameter,
         film_width=film_width,
+        film_fwhm=film_fwhm,
     )
     check_film_network(seg, source=str(image) if isinstance(image, (str, Path)) else None)
     t0 = time.process_time()
@@ -398,7 +400,8 @@ def reconstruct(image: np.ndarray | str | Path, **options: Any) -> fm.FoamMesh:
         ``"auto"``, the default, to find the rectangle between cell walls and above dark bands),
         ``films`` ("auto",
         "dark", "bright"), ``bubble_diameter`` and ``film_width`` (px; estimated from the
-        image when not given, see :mod:`analysis.reconstruction.scale`), ``background``
+        image when not given, see :mod:`analysis.reconstruction.scale`), ``film_fwhm`` (px, the
+        film width reported; measured when not given), ``background``
         (px scale, "auto" or None), ``smooth`` (px), ``film_size`` (px or "auto"),
         ``min_area`` (px^2 or "auto"), ``max_area_factor``, ``boundary`` ("pinned" or "free").
         The "auto" values follow from the bubble diameter (see

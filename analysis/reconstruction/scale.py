@@ -65,8 +65,8 @@ the crop are at most ~1 M px each, so the cost stays bounded for larger frames. 
 0.02 CPU s at 2048^2 (a film mask, scipy's labelling and the bubble pixels per cell of the reduced image:
 0.085 -> 0.109 s, medians of 5, one core). The films' profiles add 0.01 CPU s (an estimate of the bench's 2048^2
 frame 0.104 -> 0.099 s with them at 40 000 and at 4000 + 20 000 profiles); where the scale is given the crop, its film
-mask and the profiles are still made for the width reported (0.041 s). A sequence estimates
-once, on its first frame (:func:`analysis.reconstruction.track.sequence_options`).
+mask and the profiles are still made for the width reported (0.041 s), unless that is given too (``film_fwhm``). A
+sequence estimates all three once, on its first frame (:func:`analysis.reconstruction.track.sequence_options`).
 """
 
 from __future__ import annotations
@@ -359,6 +359,7 @@ def estimate_scale(
     bubble_diameter: float | None = None,
     film_width: float | None = None,
     mask: np.ndarray | None = None,
+    film_fwhm: float | None = None,
 ) -> Scale:
     """Bubble diameter and film width (px) of a foam image ``g`` with dark films.
 
@@ -370,6 +371,10 @@ def estimate_scale(
         Known values (px); each one given is used as is, the other is estimated.
     mask : (rows, cols) bool, optional
         The region of interest: the estimate uses its bounding box.
+    film_fwhm : float, optional
+        The films' width reported (px, :attr:`Scale.film_fwhm`) where it is known, e.g. a sequence's first
+        frame's: used as is, not measured. With ``bubble_diameter`` and ``film_width`` also given nothing is
+        read from the image.
 
     Raises
     ------
@@ -377,9 +382,15 @@ def estimate_scale(
         When no closed region between films is found (an empty, uniform or foam-free image), or the
         regions found are under :data:`MIN_BUBBLE_DIAMETER` across.
     """
-    for name, v in (("bubble_diameter", bubble_diameter), ("film_width", film_width)):
+    for name, v in (("bubble_diameter", bubble_diameter), ("film_width", film_width), ("film_fwhm", film_fwhm)):
         if v is not None and not (np.isfinite(v) and v > 0):
             raise ScaleError(f"{name} must be a positive number of pixels, got {v!r}")
+    if bubble_diameter is None and film_width is None:
+        src = "image"
+    else:
+        src = "given" if bubble_diameter is not None and film_width is not None else "mixed"
+    if film_width is not None and film_fwhm is not None and bubble_diameter is not None:
+        return Scale(float(bubble_diameter), float(film_width), src, float(film_fwhm))
     g = np.asarray(g, dtype=np.float32)
     if mask is not None and mask.any() and not mask.all():
         rr, cc = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
@@ -423,26 +434,26 @@ def estimate_scale(
                 f"no bubble scale in a {g.shape[1]}x{g.shape[0]} px image: the regions between dark pixels are "
                 f"{d:.1f} px across, under the {MIN_BUBBLE_DIAMETER:g} px of the smallest bubbles read (noise?)"
             )
+    if film_width is not None and film_fwhm is not None:
+        return Scale(float(d), float(film_width), src, float(film_fwhm))
     c = int(min(g.shape[0], g.shape[1], max(512, 4 * d)))
     if small is None:
         small = block_mean(g, f)
     # the width reported on a crop of WIDTH_CROP bubble diameters at least, so on the same share of the foam at
     # any magnification (the films of a frame differ from place to place)
-    cw = int(min(g.shape[0], g.shape[1], max(c, min(WIDTH_CROP * d, WIDTH_CROP_MAX))))
+    cw = c if film_fwhm is not None else int(min(g.shape[0], g.shape[1], max(c, min(WIDTH_CROP * d, WIDTH_CROP_MAX))))
     inscribed = d / EQUIVALENT_PER_INSCRIBED / f
     # the diameter estimate's film mask, where the crops' choice reads the same box (the bench's 2048^2 frame: 35 px)
     film = film if box == _box(max(3.0 * inscribed, 6.0)) else None
     corners = foam_crop(small, f, g.shape, (c, cw) if cw > c else (c,), inscribed, film)
     del film
     r0, c0 = corners[0]
-    w, fwhm = film_width_of(g[r0 : r0 + c, c0 : c0 + c], d, cw == c)
+    w, fwhm = film_width_of(g[r0 : r0 + c, c0 : c0 + c], d, cw == c and film_fwhm is None)
     if cw > c:
         r1, c1 = corners[1]
         fwhm = film_width_of(g[r1 : r1 + cw, c1 : c1 + cw], d)[1]
     if film_width is not None:
         w = film_width
-    if bubble_diameter is None and film_width is None:
-        src = "image"
-    else:
-        src = "given" if bubble_diameter is not None and film_width is not None else "mixed"
+    if film_fwhm is not None:
+        fwhm = film_fwhm
     return Scale(float(d), float(w), src, float(fwhm))

@@ -82,6 +82,7 @@ def segment(
     max_area_factor: float = 100.0,
     bubble_diameter: float | None = None,
     film_width: float | None = None,
+    film_fwhm: float | None = None,
 ) -> Segmentation:
     """Segment one photograph into bubbles separated by a one-pixel watershed skeleton.
 
@@ -133,6 +134,9 @@ def segment(
         space around a cluster); bubbles ten times the median are kept.
     bubble_diameter, film_width : float, optional
         The scale (px), overriding the estimate from the image.
+    film_fwhm : float, optional
+        The films' width reported (px, ``stats["film_fwhm"]``) where it is known (a sequence's first frame's,
+        :func:`analysis.reconstruction.track.sequence_options`): used as is, not measured.
 
     Returns
     -------
@@ -176,7 +180,9 @@ def segment(
     del grey, inside
     t0 = time.process_time()
     try:
-        sc = estimate_scale(g_full, bubble_diameter=bubble_diameter, film_width=film_width, mask=mask)
+        sc = estimate_scale(
+            g_full, bubble_diameter=bubble_diameter, film_width=film_width, mask=mask, film_fwhm=film_fwhm
+        )
     except ScaleError as exc:
         raise SegmentationError(str(exc)) from None
     t1 = time.process_time()

@@ -234,7 +234,12 @@ def _uncertain(fr: FrameResult, bid: np.ndarray) -> set[tuple[int, int]]:
 def sequence_options(first: FrameResult, options: dict[str, Any]) -> dict[str, Any]:
     """``options`` for the frames after ``first``: the foam region and scale found on the first frame are
     kept for the whole sequence (where the options left them to be found), so bubbles and vertices along
-    the region's edge keep their ids."""
+    the region's edge keep their ids.
+
+    Where the scale is fixed for the sequence (found on the first frame, or both ``bubble_diameter`` and
+    ``film_width`` given) the film width reported (``film_fwhm``, ``film_width_px`` of ``frames.csv``) is the
+    first frame's too, repeated on every frame rather than measured again (its crop, film mask and profiles
+    cost about 0.04 CPU s a frame); where it could not be read there (NaN) each frame measures its own."""
     out = dict(options)
     st = first.segmentation.stats
     if out.get("roi", "auto") == "auto":
@@ -242,6 +247,9 @@ def sequence_options(first: FrameResult, options: dict[str, Any]) -> dict[str, A
     if out.get("bubble_diameter") is None and out.get("film_width") is None:
         out["bubble_diameter"], out["film_width"] = st["bubble_diameter"], st["film_width"]
         out["_scale_source"] = "first frame"
+    fixed = out.get("bubble_diameter") is not None and out.get("film_width") is not None
+    if fixed and out.get("film_fwhm") is None and np.isfinite(st.get("film_fwhm", np.nan)):
+        out["film_fwhm"] = st["film_fwhm"]
     return out
 
 

@@ -183,7 +183,10 @@ def detect_roi(
         across it, line by line (the median count of its dark pixels): a wall turned off the axes darkens a
         run of lines wider than itself (a 40 px wall turned by 12 degrees over 330 px: 79 columns, where
         the region ended inside it and cut 38 of 120 bubbles). A dark band along the frame's edge is
-        left out whatever its width, as with ``wall``.
+        left out whatever its width, as with ``wall``, unless read across it is at most ``inner_wall`` px
+        wide and fills at most :data:`TURNED_SHARE` of its run: a turned wall running out of the frame (a 50 px
+        wall turned by 15 degrees, its corner in the frame's last 102 columns: the region ended 12 px inside
+        them and cut 21 of 120 bubbles).
     corrected : array, optional
         ``image`` already background-corrected at ``background`` px with films dark (what
         :func:`~analysis.reconstruction.imfilters.correct_background` gives), when the caller has it; it is
@@ -319,6 +322,12 @@ def _uniformly_dark(sub: np.ndarray, dark: np.ndarray, mid: slice, window: float
     return out
 
 
+#: Largest share of a dark run's width along the frame's edge that its dark pixels fill, read across it line by
+#: line, for the run to be a turned wall running out of the frame rather than a band along the edge (a band
+#: fills its run: 0.9-1; a 50 px wall turned by 15 degrees over 330 px 0.61 of its 102 columns).
+TURNED_SHARE = 0.8
+
+
 def _edges(
     good: np.ndarray, a: int, b: int, margin: int, wall: int, inner_wall: int = 0, across: Any = None
 ) -> tuple[int, int]:
@@ -332,8 +341,11 @@ def _edges(
     lo, hi = a, b
 
     def narrow(s: int, e: int, edge: bool) -> bool:
-        if edge:
-            return e - s <= wall
+        if edge:  # a band, unless a wall turned off the axes runs out of the frame there (read across, narrow)
+            if e - s <= wall or across is None or inner_wall <= 0:
+                return e - s <= wall
+            w = across(s, e)
+            return w <= max(wall, inner_wall) and w <= TURNED_SHARE * (e - s)
         limit = max(wall, inner_wall)
         return e - s <= limit or (across is not None and inner_wall > 0 and across(s, e) <= limit)
 

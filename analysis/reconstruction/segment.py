@@ -259,6 +259,10 @@ def segment(
     if n_walls:
         n += n_walls
         candidate = np.concatenate([candidate, np.zeros(max(0, n + 1 - candidate.size), dtype=bool)])
+        kept = np.bincount(markers[markers > 0], minlength=n + 1) > 0  # the markers a band took are gone
+        kept[n + 1 - n_walls :] = True
+        if not kept[1:].all():
+            n, candidate = keep_flagged(markers, kept, candidate[: n + 1])
     # flooding levels, films high: from the input itself at full resolution where the working image is reduced
     if f > 1:
         levels = full_levels(g_full, sc.film_width, bg * px if bg else None, mask, smooth > 0)

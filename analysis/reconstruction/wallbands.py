@@ -35,9 +35,15 @@ the region found (82 of 120, 70 before: the rectangle cuts the turned box's side
 across, 118-119, and 120 since a band the region's edge cuts is marked up to that edge). The development
 frames: no band in the test region; 1-2 in the region found (the right-hand wall's grey band, the
 left-hand wall's lower stretch), none over the whole frame; their bubbles unchanged (456-461 in the test
-region, 479-489 and 481-491). On the 2048^2 bench frame (no wall): 8 ms for the dark mask and 25 ms for
-the search, the cheap erosion finding 554 px of junctions, none in a piece long enough to hold a wall
-(the Euclidean distance over the whole frame, done first, took 70 ms).
+region, 479-489 and 481-491). Walls wider than a bubble: the local decision reads the middle of a 50 px band (1.5
+bubble diameters) as interior and puts bubbles' markers there; their cells, pure liquid inside the band, made a box
+of 50 px walls turned by 20 degrees read as a wet foam (2.3-3.3% of the cells' area liquid off the films, seeds
+11-13 turned by +-20 degrees). A marker lying mostly on a band's core is now the band's (:data:`SWALLOW_SHARE`):
+116-118 of 120 found, none outside; on the development frames' region found, the cells without gas in the
+right-hand wall's grey band 13, 12, 9, 12 -> 4, 3, 2, 4 (frames 3, 5, 6, 9), their bubbles the same. On the 2048^2
+bench frame (no wall): 8 ms for the dark mask and 25 ms for the search, the cheap erosion finding 554 px of
+junctions, none in a piece long enough to hold a wall (the Euclidean distance over the whole frame, done first,
+took 70 ms).
 """
 
 from __future__ import annotations
@@ -67,6 +73,11 @@ STRAIGHT_TOL = 2.0
 
 #: Least share of a wall band's core along its straight stretches.
 MIN_STRAIGHT_SHARE = 0.8
+
+#: Least share of a bubble's marker on a wall band's core for the marker to be the band's (the middle of a band
+#: wider than a bubble, read as interior by the local decision; the markers of the bubbles along a wall lie on
+#: their bright interiors, off the core).
+SWALLOW_SHARE = 0.5
 
 #: Sides (bubble diameters) of the squares whose areas bound a bubble-sized hole: a wall band encloses
 #: none (a box encloses the foam, many bubbles; texture in a wall leaves specks), whereas the liquid
@@ -145,7 +156,9 @@ def mark_wall_bands(
     ----------
     markers : (rows, cols) int32
         The bubbles' markers 1..n (0 elsewhere); changed in place where a wall band's marker goes (on pixels
-        that hold no bubble's marker).
+        that hold no bubble's marker). A bubble's marker lying for :data:`SWALLOW_SHARE` or more on a band's core
+        (the middle of a band wider than a bubble, read as interior) becomes the band's: its label is left
+        without pixels, for the caller to drop.
     dark : (rows, cols) bool
         The dark pixels (darker than half the local film depth) inside the region of interest.
     bubble_diameter : float
@@ -193,6 +206,7 @@ def mark_wall_bands(
     prelab, _ = ndimage.label(pre[rr[0] : rr[-1] + 1, cc[0] : cc[-1] + 1], structure=eight)
     del pre
     m, bands = 0, []
+    sizes: np.ndarray | None = None  # the bubbles' markers' pixels, counted once a band holds some
     for j, psl in enumerate(ndimage.find_objects(prelab), start=1):
         if psl is None or np.hypot(psl[0].stop - psl[0].start, psl[1].stop - psl[1].start) < shortest:
             continue  # (as above)
@@ -223,10 +237,28 @@ def mark_wall_bands(
             # the marker is the core: the band's rim, ``depth`` px, is flooded from both sides, its line in the
             # middle (a marker reaching nearer the band's edge made regions touch diagonally, without a line)
             win = markers[r0 + sl[0].start : r0 + sl[0].stop, c0 + sl[1].start : c0 + sl[1].stop]  # a view
+            # a bubble's marker lying mostly on the core is the middle of a band wider than a bubble, which the
+            # local decision read as interior: the band's (else the cells flooded from them in a 50 px wall
+            # turned by 20 degrees, 50-130 px of liquid each, made a dry foam read as a wet one)
+            held = win[part]
+            held = held[(held > 0) & (held <= n)]
+            swallowed = np.zeros(0, np.int64)
+            if held.size:
+                if sizes is None:
+                    sizes = np.bincount(markers[(markers > 0) & (markers <= n)], minlength=n + 1)
+                on = np.bincount(held, minlength=n + 1)
+                swallowed = np.flatnonzero(on >= SWALLOW_SHARE * np.maximum(sizes, 1))
+                swallowed = swallowed[swallowed > 0]
             part &= win == 0
-            if not part.any():
+            if not part.any() and not swallowed.size:
                 continue
             m += 1
             win[part] = n + m
+            if swallowed.size:
+                lut = np.zeros(n + m + 1, bool)
+                lut[swallowed] = True
+                markers[lut[np.clip(markers, 0, n + m)]] = n + m
+                if sizes is not None:
+                    sizes[swallowed] = 0
             bands.append((width, length, holes))
     return m, bands

@@ -23,7 +23,8 @@ def test_the_grey_band_inside_a_wall_gives_fewer_false_bubbles():
     res = reconstruct_frame(files[2])  # no region of interest: walls, liquid and band in the frame
     seg = res.segmentation
     flagged = np.flatnonzero(seg.no_gas)
-    assert flagged.size >= 5
+    # 13 of the band's cells before the markers on the wall band's core were the band's, 4 now (fewer cells there)
+    assert flagged.size >= 3
     x = seg.centroid[flagged, 0]
     assert ((x < 48) | (x > 735)).all()  # all in the walls' bands: no bubble of the foam is lost
     c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]

@@ -88,3 +88,32 @@ def test_a_band_cut_by_the_region_edge_is_marked_to_the_edge():
     strip = band | ((yy >= 296) & (yy < 300))
     assert mark_wall_bands(markers, strip & region, 30.0, 3, 0, region)[0] == 1
     assert not (markers[296:300, :150] > 0).any() and not (markers[296:300, 250:] > 0).any()
+
+
+def test_a_band_wider_than_a_bubble_takes_the_markers_in_its_middle():
+    # a straight band 50 px wide (1.7 diameters of 30 px bubbles): the local decision can read its middle as
+    # interior and put bubbles' markers there; the one on its core is the band's, the one beside it stays
+    yy, xx = np.mgrid[:400, :400]
+    band = (np.abs(xx - 200) <= 25) & (yy > 20) & (yy < 380)
+    markers = np.zeros(band.shape, np.int32)
+    markers[150:160, 195:205] = 1  # in the band's middle
+    markers[150:160, 240:250] = 2  # a bubble beside it
+    m, _ = mark_wall_bands(markers, band, 30.0, 3, 2)
+    assert m == 1
+    assert (markers[150:160, 195:205] == 3).all() and (markers[150:160, 240:250] == 2).all()
+    assert not (markers == 1).any() and (markers[200, 190:211] == 3).all()
+
+
+def test_a_turned_box_of_walls_wider_than_a_bubble_is_a_dry_foam():
+    # 50 px walls turned by 20 degrees: the markers in the walls' middle flooded cells of pure liquid (50-130 px
+    # each) inside the band, 3.0% of the cells' area liquid off the films, and the frame was refused as a wet foam
+    # (2.3-3.3% on seeds 11-13 turned by +-20 degrees). Now 116-118 of the 120 are found: the 2-4 others are
+    # pairs of bubbles merged where their film meets the wall
+    img, truth, (x0, y0, x1, y1), (centre, r) = foam_in_a_box(70, 50, 11, 20.0, outward=True)
+    res = reconstruct_frame(img, roi="auto")
+    assert res.stats["n_wall_bands"] >= 1 and res.stats["off_film_liquid"] < 0.005
+    c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]
+    d, _ = cKDTree(c).query(truth)
+    assert (d < 3.0).sum() >= 118
+    x, y = ((c - centre) @ r + centre).T
+    assert ((x > x0) & (x < x1) & (y > y0) & (y < y1)).all()

@@ -24,6 +24,8 @@ from scipy.spatial import cKDTree
 
 import analysis.reconstruction.reconstruct as rc
 from analysis import reconstruct_frame
+from analysis.reconstruction.roi import detect_roi
+from analysis.reconstruction.scale import estimate_scale
 
 
 def _sides_found(lines: np.ndarray, box, centre, r) -> int:
@@ -82,3 +84,26 @@ def test_a_turned_thick_box_is_not_cut_by_the_region_found(seed, inverted):
     assert (d < 3.0).sum() == 120
     x, y = ((c - centre) @ r + centre).T
     assert ((x > x0) & (x < x1) & (y > y0) & (y < y1)).all()
+
+
+def _region(img):
+    """The rectangle found as the segmentation finds it (its scale: walls' edges up to a bubble diameter, thick
+    walls up to two)."""
+    d = estimate_scale(img.astype(np.float32)).bubble_diameter
+    m, run = max(3, int(round(0.35 * d))), max(4, int(0.15 * d))
+    return detect_roi(img, films="dark", margin=m, background=2.4 * d, min_run=run, wall=int(d), inner_wall=int(2 * d))
+
+
+def test_a_turned_wall_running_out_of_the_frame_is_a_wall_not_a_band():
+    # 50 px walls turned by -15 degrees: the box's right-hand corner (x 441 of 479) lies in the frame's last 102
+    # columns, darkened by the turned wall that runs out of the frame there; a dark run along the frame's edge
+    # was a band whatever it held, and the region ended 12 px inside it (x1 365), cutting 21 of the 120 bubbles
+    img, truth, (x0, y0, x1, y1), (centre, r) = foam_in_a_box(70, 50, 13, -15.0, outward=True)
+    corners = (np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float) - centre) @ r.T + centre
+    rx0, ry0, rx1, ry1 = _region(img)
+    assert ((corners[:, 0] >= rx0) & (corners[:, 0] < rx1) & (corners[:, 1] >= ry0) & (corners[:, 1] < ry1)).all()
+    # a straight dark band along the frame's edge (beyond the box, 52 px of cells outside), wider than a bubble and
+    # narrower than two, is still left out
+    img, *_ = foam_in_a_box(102, 50, 13, 0.0, outward=True)
+    img[:, -45:] = 0.25
+    assert _region(img)[2] <= img.shape[1] - 45

@@ -6,7 +6,9 @@ size (~270-290 at rtol 1e-6, atol 1e-9 m, for 10^3 and for 10^4 bubbles), with
 the growth of a cycle's cost from 10^3 to 10^5 bubbles without running one.
 ``lu_backend`` says which sparse LU did the work (PARDISO or SuperLU); with PARDISO,
 ``reduce_cpu_ms`` is the part of ``lu_cpu_ms`` that eliminates the arc heights (their Schur
-complement, :mod:`solvers.dynamics.height_schur`). ``crossing_cpu_ms`` is the films' crossing
+complement, :mod:`solvers.dynamics.height_schur`) and ``step_data_cpu_ms`` the part that forms the
+matrix's values from the Jacobian's. ``reslope_cpu_ms`` is the Jacobian's cheap refresh for new drag slopes
+(:meth:`solvers.dynamics.stiff.StructuredFoam.reslope`). ``crossing_cpu_ms`` is the films' crossing
 check done after every step (:func:`foammesh.crossings.first_crossing`). ``--numbering``
 builds the foam in the Hilbert order (default) or the seeds' order
 (:func:`foammesh.voronoi_foam`), to measure what the memory order costs. With
@@ -81,9 +83,10 @@ def _run_step(args: argparse.Namespace) -> int:
     b = system.rate(0.0, y)
     t_jac_cpu = _best(lambda: foam.jacobian(0.0, y), repeat, time.process_time)
     t_cross = _best(lambda: first_crossing(mesh), 3 * repeat, time.process_time)
+    t_reslope = _best(lambda: foam.reslope(0.0, y, jac), repeat, time.process_time)
     out: dict[str, object] = {"bubbles": mesh.n_bubbles, "unknowns": int(y.size + mesh.n_bubble_slots),
                               "rate_ms": 1e3 * t_rate, "jacobian_ms": 1e3 * t_jac, "jacobian_cpu_ms": 1e3 * t_jac_cpu,
-                              "crossing_cpu_ms": 1e3 * t_cross,
+                              "crossing_cpu_ms": 1e3 * t_cross, "reslope_cpu_ms": 1e3 * t_reslope,
                               "numbering": args.numbering, "load_1min": os.getloadavg()[0]}  # fmt: skip
     x_lu = None
     if args.solver in ("direct", "both", "reuse"):
@@ -97,8 +100,9 @@ def _run_step(args: argparse.Namespace) -> int:
         lu = _lu(eye - args.h * jac)
         out["solve_cpu_ms"] = 1e3 * _best(lambda: _solve(lu, b), 3 * repeat, time.process_time)
         schur = foam.layout.schur
+        data = _step_data(eye - args.h * jac)
+        out["step_data_cpu_ms"] = 1e3 * _best(lambda: _step_data(eye - args.h * jac), 3 * repeat, time.process_time)
         if schur is not None:  # PARDISO factors the heights' Schur complement
-            data = _step_data(eye - args.h * jac)
             out["reduce_cpu_ms"] = 1e3 * _best(lambda: schur.reduce(data), 3 * repeat, time.process_time)
         print(f"{out['bubbles']} bubbles, {out['unknowns']} unknowns: rate {t_rate * 1e3:.2f} ms, "
               f"Jacobian {t_jac * 1e3:.1f} ms, LU {t_lu * 1e3:.1f} ms (fill {out['lu_fill']}), "

@@ -116,6 +116,7 @@ class FilmAssembly:
         rows = np.broadcast_to(idx[:, :, None], (fl.size, 5, 5)).ravel()
         cols = np.broadcast_to(idx[:, None, :], (fl.size, 5, 5)).ravel()
         self.films, self.size = fl, layout.row.size
+        self.rows = idx  # each film's five rows (and columns) in the state
         self.pos_loc = self._where(layout, rows, cols)
         n = layout.n
         u_film, u_row, u_col, u_sign = [], [], [], []
@@ -131,7 +132,8 @@ class FilmAssembly:
         self.u_film = np.concatenate(u_film)
         self.u_row = np.concatenate([np.full(x.size, r) for x, r in zip(u_film, which * 2, strict=True)])
         self.u_sign = np.concatenate(u_sign)
-        self.pos_u = self._where(layout, np.concatenate(u_row), np.concatenate(u_col))
+        self.u_state_row = np.concatenate(u_row)
+        self.pos_u = self._where(layout, self.u_state_row, np.concatenate(u_col))
         self.loc = np.zeros((nf, 5, 5))
         self.u = np.zeros((nf, 5))
 
@@ -142,21 +144,30 @@ class FilmAssembly:
             raise ValueError("FilmAssembly: a film's Jacobian entry is outside the augmented pattern")
         return pos
 
-    def values(self) -> np.ndarray:
-        """``J_loc``'s and ``U``'s entries summed into the layout's value array (zeros elsewhere)."""
+    def values(self, scale: np.ndarray | None = None) -> np.ndarray:
+        """``J_loc``'s and ``U``'s entries summed into the layout's value array (zeros elsewhere).
+
+        ``scale`` (optional, one factor per state row): each entry multiplied by its row's
+        factor as it is added, so a row scaling of the result costs no pass of its own over
+        the whole array (at 3*10^4 bubbles the array is 23 MB, beyond the cache).
+        """
         out = np.zeros(self.size)
-        _scatter(self.films, self.loc, self.pos_loc, self.u_film, self.u_row, self.u_sign, self.u, self.pos_u, out)
+        if scale is None:
+            scale = np.ones(self.rows.max(initial=0) + 1)
+        _scatter(self.films, self.loc, self.pos_loc, self.rows, self.u_film, self.u_row, self.u_state_row, self.u_sign,
+                 self.u, self.pos_u, np.ascontiguousarray(scale, dtype=np.float64), out)  # fmt: skip
         return out
 
 
 @njit(cache=True)
-def _scatter(films, loc, pos_loc, u_film, u_row, u_sign, u, pos_u, out):
+def _scatter(films, loc, pos_loc, rows, u_film, u_row, u_state_row, u_sign, u, pos_u, scale, out):
     k = 0
     for i in range(films.size):
         f = films[i]
         for r in range(5):
+            s = scale[rows[i, r]]
             for c in range(5):
-                out[pos_loc[k]] += loc[f, r, c]
+                out[pos_loc[k]] += s * loc[f, r, c]
                 k += 1
     for j in range(pos_u.size):
-        out[pos_u[j]] += u_sign[j] * u[u_film[j], u_row[j]]
+        out[pos_u[j]] += scale[u_state_row[j]] * (u_sign[j] * u[u_film[j], u_row[j]])

@@ -27,6 +27,20 @@ film drag's nonlinearity is not differenced: ``J_loc`` and ``U`` are taken
 with the drag linear and their film rows scaled by the drag's slope
 (:func:`drag_slope`), which :meth:`StructuredFoam.reslope` updates alone (one
 force evaluation) when Newton's iteration needs a fresher Jacobian.
+
+The value arrays over the augmented pattern hold ~96 entries a bubble (23 MB at 3*10^4
+bubbles, 38 MB at 5*10^4), beyond a 32 MB last-level cache, so the Jacobian passes over
+them as few times as it can: the film blocks are summed in with their row's drag slope and
+sign already applied (:meth:`solvers.dynamics.film_jacobian.FilmAssembly.values`), ``d0``'s
+identity and ``cg G`` entries are set into a zeroed array (``_constant_part``, not a
+``bincount`` and a sum), ``d0 + c d1`` and its finiteness check are one pass
+(``_combine``), the row scaling walks ``indptr`` instead of an int64 row per entry, and
+every such array comes from numpy, which asks the kernel for huge pages (numba's own
+allocation of a 38 MB array took 9400 page faults, ~30 ms). Measured on the bench's Voronoi
+foam (CPU ms, medians of 3 interleaved on one core, load 5-7): the Jacobian 25.5, 81, 166
+before -> 23.7, 66.6, 117 at 10^4, 3*10^4, 5*10^4 bubbles (growth exponent from 10^4 to
+5*10^4 1.16 -> 0.99); the step matrix's values 2.0, 6.6, 14.6 -> 1.1, 3.4, 9.7; the drag
+slopes' refresh at 5*10^4 54 -> 29.
 """
 
 from __future__ import annotations
@@ -76,13 +90,44 @@ def area_gradient(xy, origin, face, height, chord, theta, nv, rows, cols, vals):
 
 
 @njit(cache=True)
-def _scale_rows(data, row, top, n):
-    """``data[k] * top[row[k]]`` where ``row[k] < n``, else ``data[k]`` (:meth:`AugmentedLayout.scale_rows`)."""
-    out = np.empty_like(data)
-    for k in range(data.shape[0]):
-        r = row[k]
-        out[k] = data[k] * top[r] if r < n else data[k]
-    return out
+def _scale_rows(data, indptr, top, n, out):
+    """``data`` with row ``r < n`` times ``top[r]`` and the rest as it is, into ``out``
+    (:meth:`AugmentedLayout.scale_rows`).
+
+    Walks the rows by ``indptr`` rather than reading a row index per entry: the value arrays
+    outgrow the cache at 3*10^4 bubbles, and an int64 row array per entry doubled the traffic.
+    ``out`` comes from numpy, which asks the kernel for huge pages: numba's own allocation of
+    the 38 MB array at 5*10^4 bubbles took 9400 page faults, 34 ms CPU of the 38 MB copy's 7.
+    """
+    for r in range(n):
+        t = top[r]
+        for k in range(indptr[r], indptr[r + 1]):
+            out[k] = data[k] * t
+    for k in range(indptr[n], data.shape[0]):
+        out[k] = data[k]
+
+
+@njit(cache=True)
+def _constant_part(out, at_top, at_bottom, g_pos, g_row, cg, g_val):
+    """``d0 = [[I, 0], [cg G, -I]]`` into the zeroed ``out``: one pass over the entries set, not the whole array."""
+    for k in at_top:
+        out[k] = 1.0
+    for k in at_bottom:
+        out[k] = -1.0
+    for j in range(g_pos.size):  # films share (bubble, vertex) entries: summed in order, as bincount does
+        out[g_pos[j]] += cg[g_row[j]] * g_val[j]
+
+
+@njit(cache=True)
+def _combine(d0, d1, c, out):
+    """``out = d0 + c d1``; False if an entry is not finite (one pass for the sum and the check)."""
+    finite = True
+    for k in range(d0.shape[0]):
+        x = d0[k] + c * d1[k]
+        out[k] = x
+        if not np.isfinite(x):
+            finite = False
+    return finite
 
 
 def drag_slope(x: np.ndarray, expo: float, u0: float) -> np.ndarray:
@@ -196,7 +241,9 @@ class AugmentedLayout:
     def scale_rows(self, data: np.ndarray, top: np.ndarray) -> np.ndarray:
         """Values ``data`` over the pattern with the top block's rows scaled by ``top`` (length ``n``) and the
         bottom rows left as they are (a new array)."""
-        return _scale_rows(data, self.row, top, self.n)
+        out = np.empty_like(data)
+        _scale_rows(data, self.indptr, top, self.n, out)
+        return out
 
     def matrix(self, data: np.ndarray) -> sp.csr_matrix:
         """The pattern with values ``data`` as a CSR matrix."""
@@ -362,17 +409,15 @@ class StructuredFoam:
         cg[ok] = -par.gamma * p0[:nb][ok] / area[:nb][ok]
         lay = self.layout
         d0 = np.zeros(lay.row.size)
-        d0[lay.at_top] = 1.0
-        d0[lay.at_bottom] = -1.0
-        gr, gc = r[keep], c[keep]
+        gr, gc, gv = r[keep], c[keep], v[keep]
         if not (np.array_equal(self._g_at[0], gr) and np.array_equal(self._g_at[1], gc)):
             self._g_at = (gr.copy(), gc.copy(), lay.where(gr + self.n, gc))  # the same until a film's chord is 0
-        d0 += np.bincount(self._g_at[2], weights=cg[gr] * v[keep], minlength=d0.size)  # films share (bubble, vertex)
-        d1 = -fa.values()
-        # Film rows: w(x) of the linear rate x, so d w = w'(x) d x (vertex rows are linear in the force).
+        _constant_part(d0, lay.at_top, lay.at_bottom, self._g_at[2], gr, cg, gv)
+        # Film rows: w(x) of the linear rate x, so d w = w'(x) d x (vertex rows are linear in the force);
+        # the slopes and the sign are applied as the film blocks are summed in.
         slope = self._slopes(r0)
-        d1 = lay.scale_rows(d1, slope)
-        return StructuredJacobian(lay, d0, d1, cg, slope, (gr, gc, v[keep]))
+        d1 = fa.values(-slope)
+        return StructuredJacobian(lay, d0, d1, cg, slope, (gr, gc, gv))
 
     def _pressures_at(self, t: float, y: np.ndarray) -> None:
         """The gas at ``t``, the geometry at ``y`` (into the system's scratch) and the pressures (into ``self.p``)."""
@@ -414,8 +459,8 @@ def _lu(a: _Scaled, backend: str = "auto"):
 
 def _step_data(a: _Scaled) -> np.ndarray:
     """The augmented matrix's values over its layout's pattern for ``I - c J``; raises if one is not finite."""
-    data = a.j.d0 + a.c * a.j.d1
-    if not np.all(np.isfinite(data)):
+    data = np.empty_like(a.j.d0)
+    if not _combine(a.j.d0, a.j.d1, float(a.c), data):
         raise RuntimeError("non-finite entries in the implicit step's matrix")
     return data
 

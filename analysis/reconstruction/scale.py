@@ -27,24 +27,34 @@ to x4 and on rendered foams of 12 to 250 px bubbles):
   between them: a 2048^2 render of 31.0 px bubbles (read 31.0 px) mirrored to 8192^2 and
   reduced x8 read 42.6 px. The estimate is then repeated on a central crop of at most
   :data:`MAX_SIDE` px reduced less (x2 there): 31.9 px.
-* Two film widths come from a central full-resolution crop of at least 512 px or four bubble
-  diameters. The segmentation's film scale (:attr:`Scale.film_width`, from which the pipeline's
-  pixel-scale parameters follow) is the area of the film mask per pixel of its skeleton
-  (:func:`skimage.morphology.skeletonize`), minus one pixel (the mask's widening by the blur).
-  Measured: rendered films of 1, 2, 3, 4, 5, 6 px (blur 0.8 px) read 1.3-1.6, 2.1-2.3, 2.7-2.8,
-  3.3-3.4, 3.9-4.1, 4.5-4.8 px. It is no calibrated width: it holds to about 35% across
-  magnifications (the same foam rendered at x1, x2, x4, film width and blur scaled, the noise not,
-  reads 2.06, 2.22, 1.33 px per x1 pixel for 1 px films, 2.35, 2.79, 2.39 for 2 px and 2.87, 3.31,
-  3.07 for 3 px; the development foam's first frame resized by :func:`scipy.ndimage.zoom`, order 1,
-  1.41, 2.71, 3.22) and the counts tolerate that (the resized frames' within 2% of x1), so it is
-  kept as it was. The film width reported (:attr:`Scale.film_fwhm`, the quality report's
+* Two film widths come from a central full-resolution crop of at least 512 px or four bubble diameters. The
+  segmentation's film scale (:attr:`Scale.film_width`, from which the pipeline's pixel-scale parameters follow) is
+  the area of the film mask per pixel of its skeleton (:func:`skimage.morphology.skeletonize`), minus one pixel
+  (the mask's widening by the blur). Measured: rendered films of 1, 2, 3, 4, 5, 6 px (blur 0.8 px) read 1.3-1.6,
+  2.1-2.3, 2.7-2.8, 3.3-3.4, 3.9-4.1, 4.5-4.8 px. It is no calibrated width: it holds to about 35% across
+  magnifications (the same foam rendered at x1, x2, x4, film width and blur scaled, the noise not, reads 2.06,
+  2.22, 1.33 px per x1 pixel for 1 px films, 2.35, 2.79, 2.39 for 2 px and 2.87, 3.31, 3.07 for 3 px; the
+  development foam's first frame resized by :func:`scipy.ndimage.zoom`, order 1, 1.41, 2.71, 3.22) and the counts
+  tolerate that: the development foam's dry-foam crop (frame 1, the film scale 1.29, 2.04, 2.17 px per x1 pixel at
+  x1, x2, x4) gives the same bubbles with the scale set to 1 to 4 px per x1 pixel at x0.5, x1 and x2 (274, 276,
+  273), and at x4 the same from 1.5 to 3 px (279), 278 at 4 px, while 1 px refuses it as wet (the liquid farther
+  than :func:`~analysis.reconstruction.cells.off_film_distance` from every film 0.98% of the cells, 0.30% at the
+  scale estimated): that check is what the scale moves most. The half-depth width below (to 10% across
+  magnifications) was tried as the film scale: the crop's counts at x0.5-x4 on frames 1-3 the same but one (273 ->
+  272), the development test region's the same but its ninth frame's (454 -> 456, two bubbles of the foam's lower
+  edge), but 10 of the reconstruction's tests failed (among them: of the development frame's junctions checked by
+  eye 0.978 found within 1.5 px, under 0.98; its band beyond the right-hand wall in the mesh; a wine frame and a
+  crop of one no longer refused as wet; vertex errors of 6 px films 0.51-0.54 px, over 0.5): the pipeline's
+  constants were set at x1 with the mask's width, which reads 1.41 px on the development frame where the
+  half-depth width is 2.47, and 2.87 on 3 px rendered films where it is 3.21. Its 0.8 times passes the renders'
+  tests and still fails four, the development frame's two and wine frames' refusals (1.97 px on the development
+  frame). So the mask's width is kept. The film width reported (:attr:`Scale.film_fwhm`, the quality report's
   ``film_width_px``) is the films' full width at half depth, read from profiles across them
-  (:mod:`analysis.reconstruction.filmwidth`): within 10% of the construction's on renders from x0.5
-  to x4 and the same with empty margins in the frame. Where the central crop holds few of the
-  bubbles the diameter estimate finds (empty strips crossing the centre of a mirrored frame with
-  margins, whose noise the film mask reads as 1 px films: 3 px films read 1.0 px), the crop that
-  holds the most is used (:func:`foam_crop`): 2.65 and 2.74 px for renders that read 2.59 and 2.70 px
-  unmirrored.
+  (:mod:`analysis.reconstruction.filmwidth`): within 10% of the construction's on renders from x0.5 to x4 and the
+  same with empty margins in the frame. Where the central crop holds few of the bubbles the diameter estimate
+  finds (empty strips crossing the centre of a mirrored frame with margins, whose noise the film mask reads as 1
+  px films: 3 px films read 1.0 px), the crop that holds the most is used (:func:`foam_crop`): 2.65 and 2.74 px
+  for renders that read 2.59 and 2.70 px unmirrored.
 * Isolated dark specks (under :data:`MIN_FILM_PIXELS`) are not film: with 1 px films the
   local deviation is mostly noise and the specks stood in the bubbles' inscribed discs.
 

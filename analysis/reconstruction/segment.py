@@ -55,6 +55,7 @@ from analysis.reconstruction.segmentation import OUTSIDE, Segmentation, Segmenta
 from analysis.reconstruction.segmentation import NoFilmNetworkError as NoFilmNetworkError
 from analysis.reconstruction.strips import beside_a_wall
 from analysis.reconstruction.thresholds import block_reduce, interior_masks, noise_grid, tophat_threshold
+from analysis.reconstruction.waists import split_waists
 from analysis.reconstruction.wallbands import dark_mask, mark_wall_bands
 from analysis.reconstruction.watershed import flood_into
 from analysis.reconstruction.watershed import flood_watershed as flood_watershed
@@ -253,6 +254,12 @@ def segment(
     floor = picked["floor"]
     if n == 0:
         raise SegmentationError(f"no bubble found (no bright region of at least {floor * px * px:g} px inside films)")
+    # two bubbles' interiors joined through a gap in the faint film between them: a marker each
+    n_cut = n
+    n, _ = split_waists(markers, n)
+    if n > n_cut:
+        candidate = np.concatenate([candidate, np.zeros(n - n_cut, dtype=bool)])
+    n_cut = n - n_cut
     # thick walls: a marker of their own, so the bubbles along them end at the band's edge
     k_w = int(np.ceil(off_film_distance(sc.film_width, px) / px))
     n_walls, _ = mark_wall_bands(markers, dark_mask(g, half, mask_w), d_w, k_w, n, None if roi is None else mask_w)
@@ -364,6 +371,7 @@ def segment(
         "n_slivers": n_slivers,
         "sliver_share": picked["sliver_share"],
         "n_ridge_px": picked["n_ridge_px"],
+        "n_waists": n_cut,
         "n_wall_bands": n_walls,
         # CPU s of this process (one core): the scale estimate, the foam region, the rest
         "cpu_s": {"scale": t1 - t0, "region": t2 - t1, "segment": time.process_time() - t2 + t0 - t_in},

@@ -48,13 +48,20 @@ to x4 and on rendered foams of 12 to 250 px bubbles):
   constants were set at x1 with the mask's width, which reads 1.41 px on the development frame where the
   half-depth width is 2.47, and 2.87 on 3 px rendered films where it is 3.21. Its 0.8 times passes the renders'
   tests and still fails four, the development frame's two and wine frames' refusals (1.97 px on the development
-  frame). So the mask's width is kept. The film width reported (:attr:`Scale.film_fwhm`, the quality report's
-  ``film_width_px``) is the films' full width at half depth, read from profiles across them
-  (:mod:`analysis.reconstruction.filmwidth`): within 10% of the construction's on renders from x0.5 to x4 and the
-  same with empty margins in the frame. Where the central crop holds few of the bubbles the diameter estimate
-  finds (empty strips crossing the centre of a mirrored frame with margins, whose noise the film mask reads as 1
-  px films: 3 px films read 1.0 px), the crop that holds the most is used (:func:`foam_crop`): 2.65 and 2.74 px
-  for renders that read 2.59 and 2.70 px unmirrored.
+  frame). Read on the crop of the width reported at the working resolution instead (block means of
+  :func:`~analysis.reconstruction.levels.working_factor`, times it, for bubbles over 48 px; the rest as now) it
+  holds to 4% on the renders (x1, x2, x4: 2.06, 2.02, 2.03 px per x1 pixel for 1 px films, 2.87, 2.89, 2.90 for 3
+  px, 4.81, 4.83, 4.75 for 6 px) and reads the development frame 1.41, 2.39, 2.62 (the zoom's interpolation blurs
+  its faint films, whose mask widens more than their half-depth width); the reconstruction's tests pass and the
+  development test-region counts are the same, but the crop's count of frame 2 at x2 is 273 -> 272: a bubble on
+  the crop's lower edge that it keeps only at the old scale's value (2.04 px per x1 pixel, 272 at 12 other values
+  from 1.5 to 3.0). So the mask's width at full resolution is kept. The film width reported
+  (:attr:`Scale.film_fwhm`, the quality report's ``film_width_px``) is the films' full width at half depth, read
+  from profiles across them (:mod:`analysis.reconstruction.filmwidth`): within 10% of the construction's on
+  renders from x0.5 to x4 and the same with empty margins in the frame. Where the central crop holds few of the
+  bubbles the diameter estimate finds (empty strips crossing the centre of a mirrored frame with margins, whose
+  noise the film mask reads as 1 px films: 3 px films read 1.0 px), the crop that holds the most is used
+  (:func:`foam_crop`): 2.65 and 2.74 px for renders that read 2.59 and 2.70 px unmirrored.
 * Isolated dark specks (under :data:`MIN_FILM_PIXELS`) are not film: with 1 px films the
   local deviation is mostly noise and the specks stood in the bubbles' inscribed discs.
 

@@ -32,6 +32,7 @@ QUALITY_COLUMNS = (
     "rejected_oversize",
     "rejected_no_gas",
     "rejected_open_boundary",
+    "rejected_lone",
     "rejected_at_vertex",
     "rejected_outside_cluster",
     "rejected_sliver",
@@ -70,7 +71,9 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
     by the frame or the foam region's edge, oversize (not a bubble: liquid, the space around the
     foam), no gas behind the cell (``rejected_no_gas``: a liquid pool,
     :func:`~analysis.reconstruction.gas.gas_levels`), a boundary that is not one closed chain
-    of films, at a junction that could not be made three-fold, in a cluster that is no foam (a few
+    of films, a lone bubble (``rejected_lone``: one closed film without a junction, which the network
+    gives no vertex, :func:`~analysis.reconstruction.reconstruct.lone_bubbles`), at a junction that could
+    not be made three-fold, in a cluster that is no foam (a few
     cells that only walls or excluded regions join to a foam, none of them bounded by bubbles
     alone); and the slivers between two images of one film that got no bubble (``rejected_sliver``:
     markers and flooded cells, 0 where films are single); the cells of the frame's
@@ -88,6 +91,7 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
     from the foam (``rejected_beyond_wall``).
     """
     box = stats.get("pool_box") or (-1, -1, -1, -1)
+    lone = int(stats.get("n_lone", 0))
     foam = stats.get("foam_box") or (-1, -1, -1, -1)
     roi = stats.get("roi") or (0, 0, int(shape[1]), int(shape[0]))
     return {
@@ -110,7 +114,8 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
         "rejected_border": int(stats["n_border"]),
         "rejected_oversize": int(stats["n_oversize"]),
         "rejected_no_gas": int(stats.get("n_no_gas", 0)),
-        "rejected_open_boundary": int(stats["n_bad_regions"]) + int(stats["n_cycle_failures"]),
+        "rejected_open_boundary": int(stats["n_bad_regions"]) + int(stats["n_cycle_failures"]) - lone,
+        "rejected_lone": lone,
         "rejected_at_vertex": int(stats["n_dropped_at_vertex"]),
         "rejected_outside_cluster": int(stats["n_outside_main_cluster"]),
         "rejected_sliver": int(stats.get("n_slivers", 0)),
@@ -135,7 +140,7 @@ def quality_report(stats: dict[str, Any], shape: tuple[int, int]) -> dict[str, A
 def quality_text(q: dict[str, Any]) -> str:
     """Two lines summarising a quality report, for an overlay."""
     rej = q["rejected_border"] + q["rejected_oversize"] + q["rejected_no_gas"] + q["rejected_open_boundary"]
-    rej += q["rejected_at_vertex"] + q["rejected_outside_cluster"] + q["rejected_beyond_wall"]
+    rej += q["rejected_lone"] + q["rejected_at_vertex"] + q["rejected_outside_cluster"] + q["rejected_beyond_wall"]
     return (
         f"bubble {q['bubble_diameter_px']:.1f} px, film {q['film_width_px']:.1f} px ({q['scale_source']}), "
         f"{q['films']} films, foam region x {q['roi_x0']}-{q['roi_x1']}, y {q['roi_y0']}-{q['roi_y1']}, "
@@ -143,7 +148,7 @@ def quality_text(q: dict[str, Any]) -> str:
         f"{q['n_bubbles']} bubbles ({q['n_foams']} foam{'s' if q['n_foams'] != 1 else ''}), "
         f"{q['n_vertices']} vertices, {q['n_four_fold']} four-fold, "
         f"{q['n_uncertain']} uncertain; rejected {rej}: {q['rejected_border']} cut, {q['rejected_oversize']} "
-        f"oversize, {q['rejected_no_gas']} no gas, {q['rejected_open_boundary']} open, "
+        f"oversize, {q['rejected_no_gas']} no gas, {q['rejected_open_boundary']} open, {q['rejected_lone']} lone, "
         f"{q['rejected_at_vertex']} at vertex, "
         f"{q['rejected_outside_cluster']} outside cluster, {q['rejected_beyond_wall']} beyond a wall, "
         f"{q['rejected_pool']} in a pool; "

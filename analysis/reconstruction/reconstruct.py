@@ -330,6 +330,19 @@ def foam_extent(labels: np.ndarray, bubble_label: np.ndarray) -> dict[str, Any]:
     return {"foam_px": px, "foam_box": box}
 
 
+def lone_bubbles(seg: Segmentation, net: Network) -> np.ndarray:
+    """The whole bubbles whose boundary holds no junction: one closed film round them (a lone bubble apart from the
+    foam, or one inside another's cell), no film of the network. The mesh's topology holds such a bubble (three
+    two-fold vertices on its film, as :func:`foammesh.from_polygons` builds a single bubble), but the network gives
+    its loop no vertex: it is left out, counted as ``stats["n_lone"]`` (labels, ascending)."""
+    has_film = np.zeros(seg.n_labels + 2, dtype=bool)
+    fp = net.film_pair[(net.film_pair >= 0) & (net.film_pair <= seg.n_labels)]
+    has_film[fp] = True
+    bad = np.array(sorted(net.bad_labels), dtype=np.int64)
+    bad = bad[(bad > 0) & (bad <= seg.n_labels)]
+    return np.intersect1d(bad[~has_film[bad]], seg.bubbles)
+
+
 def reconstruct_frame(
     image: np.ndarray | str | Path,
     *,
@@ -382,6 +395,7 @@ def reconstruct_frame(
         "n_four_fold": net.n_four_fold,
         "n_uncertain": len(net.uncertain),
         "n_bad_regions": len(net.bad_labels),
+        "n_lone": lone_bubbles(seg, net).size,
         **foam_extent(seg.labels, labels),
     }
     stats["quality"] = quality_report(stats, seg.labels.shape)

@@ -9,8 +9,10 @@ dropped them all (0 of 22 on three renders; 170-178 raft bubbles found). A clust
 or faces an empty region (flagged ``oversize``: no film crosses it), none a wall's, is now kept, with the region found
 and over the whole frame: each is a separate foam of the mesh (``n_foams``).
 
-Not covered: a lone single bubble, one closed film without a junction, has no vertex in the film network and is not in
-the mesh.
+A lone single bubble, one closed film without a junction, has no vertex in the film network and is not in the mesh
+(the mesh's topology could hold it, as three two-fold vertices on its film): it is reported as rejected, with its reason
+(``rejected_lone`` of the quality report), not among the boundaries that are not one closed chain of films
+(``rejected_open_boundary``, where it was counted before).
 """
 
 import numpy as np
@@ -20,6 +22,7 @@ from scipy.spatial import cKDTree
 
 import foammesh as fm
 from analysis import reconstruct_frame
+from analysis.reconstruction.reconstruct import lone_bubbles
 from analysis.reconstruction.synth import pixel_foam, render_foam
 
 SIDE, D = 700, 26.0
@@ -76,3 +79,36 @@ def test_double_and_triple_bubbles_beside_a_raft_are_kept(seed, roi):
     d, _ = cKDTree(np.concatenate([raft, apart])).query(got)
     assert (d < 3.0).all()  # and nothing else
     assert res.stats["n_foams"] == 1 + len(clusters)
+
+
+def test_lone_single_bubbles_are_reported_as_lone():
+    foam, size = pixel_foam(600, bubble_diameter=D, margin=0.0, seed=2)
+    ctr, radius = np.array([size / 2, size / 2]), 0.3 * size
+    cen = foam.bubble_centroids()
+    polys = [
+        foam.xy[[int(v.id) for v in foam.bubble(int(b)).vertices()]] - ctr + SIDE / 2
+        for b in foam.bubble_ids()
+        if np.hypot(*(cen[b] - ctr)) < radius
+    ]
+    raft = fm.from_polygons(polys, boundary="free")
+    cover = _cover(raft)
+    singles = []
+    for k in range(7):  # round bubbles (16-gons drawn as one closed film each), apart from the raft and each other
+        t, r = 2 * np.pi * k / 7, D * (0.4 + 0.05 * k)
+        x, y = SIDE / 2 + (radius + 3 * D) * np.cos(t), SIDE / 2 + (radius + 3 * D) * np.sin(t)
+        a = 2 * np.pi * np.arange(16) / 16
+        one = fm.from_polygons([np.column_stack([x + r * np.cos(a), y + r * np.sin(a)])], boundary="free")
+        cover = np.maximum(cover, _cover(one))
+        singles.append((x, y))
+    noise = 0.03 * np.random.default_rng(2).standard_normal((SIDE, SIDE))
+    img = np.clip(1.0 - 0.7 * ndimage.gaussian_filter(cover, 0.8) + noise, 0.0, 1.0)
+    res = reconstruct_frame(img, roi=None)
+    got = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]
+    truth = raft.bubble_centroids()[raft.bubble_ids()]
+    assert np.mean(cKDTree(got).query(truth)[0] < 3.0) >= 0.98  # the raft
+    assert (cKDTree(got).query(np.array(singles))[0] > 3.0).all()  # no single bubble in the mesh
+    q = res.stats["quality"]
+    assert q["rejected_lone"] == len(singles)  # each reported as lone, not as open boundaries (before: 8 open, now 1)
+    assert q["rejected_open_boundary"] <= 1  # (the region round them)
+    lone = res.segmentation.centroid[lone_bubbles(res.segmentation, res.network)]
+    assert (cKDTree(np.array(singles)).query(lone)[0] < 1.0).all()  # and they are the single bubbles

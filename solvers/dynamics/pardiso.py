@@ -20,6 +20,24 @@ factorisation took 1.67 s against 2.92 s in double, but a single-precision solve
 (and took 90 ms against 118 ms in double), so the 4-5 corrections a solve needs to reach the double
 solve cost more than the factorisation saves at ~5 solves a factorisation; at 10^4 the factorisation
 gained 5-45 % and a solve refined to 1e-10 took 48 ms against 17 ms.
+
+The analysis's options were measured on the step matrices' Schur complements (``h`` = 0.05 s;
+relaxed foams of 10^4 and 3*10^4 bubbles, 5*10^4 as ``foam bench step`` builds it; one thread, CPU
+ms of a factorisation, medians of 3, two runs interleaved, load 5-8) and none is kept: METIS's order
+(kept) 643, 3430, 6820 Mflop, 4.69, 16.1, 27.2 M factor entries, 112-134, 454-459, 758-884 ms; its
+OpenMP version (``iparm(2)=3``) the same order, 120, 476, 785 ms; minimum degree (``iparm(2)=0``)
+811, 4966, 10010 Mflop, 168, 692, 1194 ms; the optimisations of the later phases (``iparm(2)=52``)
+0.6-1.2 % more entries, 115-129, 448-471, 724-834 ms; the improved two-level factorisation on one
+thread (``iparm(24)=10``) 109-113, 424-443, 752-757 ms, within the noise; the variable-block format
+(``iparm(37)=-80``) 128 against 130 ms at 10^4. A geometric nested dissection from the unknowns'
+positions (median cuts along the longer side, one side's boundary as the separator, leaves of 8,
+passed with ``iparm(5)=1``) needed 2.0-2.5x METIS's flops (1305, 7326, 17370 Mflop; 174, 749-825,
+1392-1527 ms): straight cuts through the foam make longer separators than METIS's. The factorisation
+runs at 5-9 Gflop/s against MKL's 40 Gflop/s in a 1000^2 dgemm on the same core (the supernodes of a
+planar pattern are small), and its flops grow as n^1.5 (nested dissection on a planar graph), its
+time as n^1.2 over this range. A solve is the factors' forward and back substitution (28 of its 30.5
+ms at 3*10^4); at 10^4 its normwise backward error is 3e-19, one refinement step moves it by 8e-13
+and SuperLU's solve differs by 8e-13 (the relative residual, 1e-5, reflects the entries' range).
 """
 
 from __future__ import annotations
@@ -77,7 +95,10 @@ def threads_for(unknowns: int) -> int:
     work, load 6-7): one thread factors faster than two at 10^3 bubbles (wall 43 vs 134 ms,
     CPU 19 vs 56 ms) and at 10^4 (wall 0.57-0.62 vs 0.74-0.84 s, CPU 0.24 vs 0.34 s): the
     second thread waits at PARDISO's barriers for a core another process holds. On an idle
-    machine two threads gained ~20% at 10^4.
+    machine two threads gained ~20% at 10^4. Again with five other processes running (load 5-8), one
+    thread against two (with or without the two-level factorisation): 3*10^4 bubbles wall 1.01-1.41
+    vs 1.37-1.97 s, CPU 0.40-0.41 vs 0.55-0.62 s; 5*10^4 wall 1.72-1.94 vs 2.46-2.69 s, CPU
+    0.78-0.82 vs 1.06-1.11 s.
     """
     return 1 if unknowns < THREADS_FROM else 0
 

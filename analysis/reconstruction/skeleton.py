@@ -24,6 +24,7 @@ from scipy import ndimage
 from analysis.reconstruction.components import _root, _union
 from analysis.reconstruction.filmcentre import SecondImage, centre_lines
 from analysis.reconstruction.junctions import split_junctions
+from analysis.reconstruction.rimjunctions import _seg_dist, outer_films, rim_junctions
 from analysis.reconstruction.segmentation import LINE, OUTSIDE
 from analysis.reconstruction.vertexfit import _csr, refine_vertices
 
@@ -482,6 +483,8 @@ def extract_network(
         edge = None if excluded is None else excluded if background is None else excluded & ~background
         pix, second = centre_lines(dark, pix, owner, p, q, fit_arcs(pix, owner, p, q)[0], film_width, film_pair, edge)
         jxy = refine_vertices(jxy0, ends, pix, owner)
+        # acute junctions on the rim where the films' arcs meet, not where their merged dark band parts
+        jxy = rim_junctions(jxy, jxy0, ends, pix, owner, outer_films(film_pair, excluded), film_width)
     # two nearby branch points whose refined positions swapped sides would make their films cross: keep them put
     flip = ((jxy[ends[:, 1]] - jxy[ends[:, 0]]) * (jxy0[ends[:, 1]] - jxy0[ends[:, 0]])).sum(axis=1) <= 0
     if flip.any():
@@ -592,9 +595,3 @@ def _add_corners(
     ends = np.vstack([ends, np.array(new_ends, dtype=np.int64)])
     film_pair = np.vstack([film_pair, np.array(new_pairs, dtype=np.int64)])
     return np.array(xy), ends, film_pair, owner
-
-
-def _seg_dist(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    d = b - a
-    t = np.clip(((p - a) @ d) / max(float(d @ d), 1e-12), 0.0, 1.0)
-    return np.hypot(*(p - a - t[:, None] * d).T)

@@ -234,7 +234,7 @@ def _normal_blocks(xy, ends, k, pix, order, start, scale, init):  # pragma: no c
 def _vertex_gauss_seidel(ends, schur, rhs, prior, b0, x, sweeps):  # pragma: no cover - numba
     """Symmetric Gauss-Seidel sweeps, in place, on the vertices' system: unknown ``2 v + i`` is coordinate ``i``
     of vertex ``v``; the matrix is the sum of each film's 4x4 block ``schur[f]`` on the unknowns of its two
-    ends plus ``prior`` on the diagonal, the right-hand side ``b0`` minus each film's ``rhs[f]`` on its ends'
+    ends plus ``prior[v]`` on vertex v's diagonal, the right-hand side ``b0`` minus each film's ``rhs[f]`` on its ends'
     unknowns (symmetric positive definite). Films whose two ends are one vertex take no part. The blocks are
     first gathered by vertex: its 2x2 diagonal block and one 2x2 block per film to the film's other end."""
     nf = ends.shape[0]
@@ -251,8 +251,8 @@ def _vertex_gauss_seidel(ends, schur, rhs, prior, b0, x, sweeps):  # pragma: no 
     diag = np.zeros((nv, 2, 2))
     b = b0.copy()
     for v in range(nv):
-        diag[v, 0, 0] = prior
-        diag[v, 1, 1] = prior
+        diag[v, 0, 0] = prior[v]
+        diag[v, 1, 1] = prior[v]
     for f in range(nf):
         if ends[f, 0] == ends[f, 1]:
             continue
@@ -286,15 +286,15 @@ def joint_arc_fit(
     owner: np.ndarray,
     iterations: int = 2,
     scale: float = 0.5,
-    prior: float = 0.05,
+    prior: float | np.ndarray = 0.05,
     sweeps: int = 10,
 ) -> np.ndarray:
     """Vertices (px) of the joint least-squares fit of all films as arcs (step 2 of the module docstring).
 
     ``vxy`` (nv, 2) is the start, ``ends`` (nf, 2) the films' vertices, ``pix`` (n, 2) the
     film pixels and ``owner`` (n,) their films. ``scale`` (px) is the Cauchy weight's scale;
-    ``prior`` (1/px^2, per unit weight) ties each vertex weakly to its start, so a vertex
-    that its films do not fix (parallel films) stays put. Each Gauss-Newton step eliminates
+    ``prior`` (1/px^2, per unit weight; one for all or (nv,) per vertex) ties each vertex weakly to its
+    start, so a vertex that its films do not fix (parallel films) stays put. Each Gauss-Newton step eliminates
     the films' curvatures (each enters its own film's pixels only) and solves the sparse
     symmetric system of the vertices by ``sweeps`` symmetric Gauss-Seidel sweeps. Films
     whose two ends are one vertex take no part.
@@ -306,6 +306,7 @@ def joint_arc_fit(
     owner = np.ascontiguousarray(owner, dtype=np.int64)
     xy = np.ascontiguousarray(vxy, dtype=np.float64).copy()
     k = np.zeros(nf)
+    tie = np.broadcast_to(np.asarray(prior, dtype=np.float64), (nv,)).copy()
     order, start = _csr(owner, nf)
     a, g = _normal_blocks(xy, ends, k, pix, order, start, scale, True)
     k = np.where(a[:, 4, 4] > 0, -g[:, 4] / np.where(a[:, 4, 4] > 0, a[:, 4, 4], 1.0), 0.0)
@@ -317,7 +318,7 @@ def joint_arc_fit(
         schur = a[:, :4, :4] - avk[:, :, None] * avk[:, None, :] / akk[:, None, None]
         rhs = g[:, :4] - avk * (g[:, 4] / akk)[:, None]
         dx = np.zeros(2 * nv)
-        _vertex_gauss_seidel(ends, schur, rhs, float(prior), -prior * (xy - vxy).ravel(), dx, int(sweeps))
+        _vertex_gauss_seidel(ends, schur, rhs, tie, -(tie[:, None] * (xy - vxy)).ravel(), dx, int(sweeps))
         dv = dx[idx]
         k += -(g[:, 4] + (avk * dv).sum(axis=1)) / akk
         xy += dx.reshape(nv, 2)

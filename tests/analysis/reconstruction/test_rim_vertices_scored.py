@@ -18,6 +18,7 @@ from functools import cache
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 import foammesh as fm
 from analysis.reconstruction.reconstruct import reconstruct_frame
@@ -55,3 +56,32 @@ def test_a_free_rim_reads_as_its_inside(synthetic_scores):
     assert s.rim.sum() >= 25
     assert np.median(s.vertex_error[s.rim]) <= 0.3
     assert np.median(s.vertex_error[~s.rim]) <= 0.3
+
+
+def _rim_by_angle(mesh, res, s):
+    """The reconstruction's three-fold rim vertices: the smallest angle (degrees) between the films of the true
+    vertex nearest each (the construction's, from its arcs' tangents) and the vertex's error (px)."""
+    tid = mesh.vertex_ids()
+    three = tid[mesh.vertex_degrees()[tid] == 3]
+    smallest = np.degrees(np.nanmin(mesh.vertex_angles()[three], axis=1))
+    rid = res.mesh.vertex_ids()
+    k = np.flatnonzero(s.rim & (res.mesh.vertex_degrees()[rid] == 3))
+    j = cKDTree(mesh.xy[three]).query(res.mesh.xy[rid[k]])[1]
+    return smallest[j], s.vertex_error[k]
+
+
+def test_acute_rim_junctions_lie_where_the_arcs_meet(synthetic_scores):
+    # films meeting at an acute angle run together into one dark band for 1.75 film widths / (2 sin(theta / 2));
+    # the vertex is where the films' arcs meet, not where the band parts. Three renders of the pinned foam, films
+    # 2-4 px, rim vertices below 60 degrees (30), at 60-80 (45) and 80-100 (33): median 2.24, 0.76, 0.44 px when
+    # placed where the band parts, 0.32, 0.20, 0.17 px now; the inner vertices 0.09-0.11 px as before
+    cases = [_case("poly120_pinned", w, seed) for w, seed in ((2.0, 2), (3.0, 1), (4.0, 3))]
+    scores = [synthetic_scores(m, r) for m, r in cases]
+    rim = [_rim_by_angle(m, r, s) for (m, r), s in zip(cases, scores, strict=True)]
+    ang, err = np.concatenate([a for a, _ in rim]), np.concatenate([e for _, e in rim])
+    for lo, hi in ((0, 60), (60, 80), (80, 100)):
+        k = (ang >= lo) & (ang < hi)
+        assert k.sum() >= 20, (lo, hi)
+        assert np.median(err[k]) <= 0.5, (lo, hi, np.median(err[k]))
+    for s in scores:
+        assert np.median(s.vertex_error[~s.rim]) <= 0.2

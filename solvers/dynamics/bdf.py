@@ -190,6 +190,34 @@ solves (cost 6120), 10^3 7143. Not kept: the drag slopes of a Jacobian at the pr
 step's own rate estimate ``psi / c`` instead of at the predicted state's forces (10^3: 259 -> 294 LUs), the
 correction at a divergence too (179 corrections, failures 75 -> 77), the correction from a contraction of 0.4
 (262 LUs); :attr:`FoamBDF.newton_coef` 0.1 alone (CVODE's) at 10^4: 276 LUs, 2566 solves (cost 6376).
+
+Where the refreshes and failures come, logged solve by solve with (ix) (one cycle at ``radius_change=1``, seed 0;
+10^4: 503 steps, 214 LUs of which 67 slow and 82 failed, 147 Jacobians, 3276 solves; 3 10^4: 509, 274 (98, 103),
+176, 3591). The failed iterations on an old Jacobian diverge at their second or third increment in 29 and 55 of 82
+and 103, and run out of the ``NEWTON_MAXITER`` iterations in 25 and 15 (22 and 11 still contracting). Films carry
+the diverging increment (75 and 103 of 82 and 103; its 8 largest entries hold 0.8 of its squared norm), 0.8-2.1 D
+from the active bubble (median 1.3 and 1.2 D), films of ordinary length (0.36-1.2 D, none near its T1 length); the
+early divergences come in the drive's ramps (52 of 57, 86 of 88), from a first increment a median 170 and 460 times
+the tolerance; the Jacobian is a median 6 and 2 accepted steps old, 0-1 in 30 and 41 % of the failures and 50 or
+more in 37 and 26 % (the holds' long-kept factors). The refreshes within the iteration are as near (median 1.2 and
+1.0 D). The correction (ix) is tried 117 and 139 times and converges without a refresh 42 and 40 times; its columns
+are 13 and 14 % of the solves, and where it does not converge the next increment grew (56 of 116, 88 of 138).
+
+Measured and not kept (steps, LUs, Jacobians, solves; against 560, 199, 146, 3207 at 10^3 and 4202, 1620, 1224,
+22330 over 10 cycles at 10^3). A failure is not predictable from the step before: after a step whose held factors
+failed the next one's failed 35 times in 76 at 10^4 (47 in 73 at 10^3), so a factorisation ahead of it costs one
+more where it would not have failed; ahead after a step that failed and also refreshed within the iteration: 10^3
+558, 216, 168, 3151. The correction (ix) at a failure on held factors with the drag slopes at the predicted state,
+before the full Jacobian: 566, 197, 134, 3899. An iteration out of its iterations while it still contracts going on
+for as many more as its last contraction needs to reach the tolerance, up to 6 more and without a refresh in them,
+with no refresh on the Jacobian at the step's own predicted state where the increment is still 10^4 times the
+tolerance (the refreshes there that converged had increments of 4-3220 times the tolerance at 10^3-3 10^4; the 3
+above 10^4 at each of 10^3, 10^4 and 3 10^4 all failed, and the step was halved after them): 10^3 563, 189, 143,
+3114; 10 cycles at 10^3 4166, 1481, 1135, 21117 (41 rejected against 66); 10^4 495, 213, 148, 3233 (against 503,
+214, 147, 3276); 3 10^4 482, 285, 179, 3670 (against 509, 274, 176, 3591), the same T1s (4 at 3 10^4, 0.00-0.05 s
+apart): fewer steps but more factorisations at 3 10^4. With refreshes allowed in the extension, 10^4 took 498,
+238, 157, 3375; the extension up to 10 more, refreshes allowed in it, without the second rule: 10^3 554,
+207, 153, 3155.
 """
 
 from __future__ import annotations

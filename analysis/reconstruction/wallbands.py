@@ -23,7 +23,12 @@ deeper than :data:`MIN_DEPTH_D` bubble diameters and than the off-film distance)
   between a wet foam's round bubbles surrounds each of them;
 - **straight**: :data:`MIN_STRAIGHT_SHARE` of it along straight segments of its skeleton at least
   :data:`MIN_LENGTH_D` bubble diameters long (the liquid outline under the wet bottom row of the
-  development frames, joined to the left-hand wall's edge, is uniform, long and open, but scalloped).
+  development frames, joined to the left-hand wall's edge, is uniform, long and open, but scalloped), read
+  away from the frame's edge where most of it lies there: where a turned wall runs out of the frame, its core
+  follows the frame's edge (a box of 50 px walls turned by 20 degrees, 50 px of cells outside it: 0.74 of
+  the core along straight stretches, no band, and the frame refused as a wet foam, 3.4% liquid; over the
+  development frames' whole frame, the dark band along their bottom edge, y 581-751, is now a band on 8 of 9
+  frames, their bubbles the same).
 
 Measured: a rendered relaxed foam of 120 bubbles (30-34 px) in a box of 12, 20 and 40 px walls drawn
 outward from its outer films, another foam's cells all round, upright and turned by 12 degrees, films
@@ -142,6 +147,15 @@ def _straight(core: np.ndarray, width: float, bubble_diameter: float) -> np.ndar
     return distance_transform(drawn) <= 0.5 * width + STRAIGHT_TOL
 
 
+def _near_edge(shape: tuple[int, ...], at: tuple[int, int], size: tuple[int, ...], reach: float) -> np.ndarray:
+    """Which pixels of the window of ``size`` at ``at`` (row, column) of a frame of ``shape`` lie within ``reach``
+    px of the frame's edge."""
+    r = np.arange(at[0], at[0] + size[0])
+    c = np.arange(at[1], at[1] + size[1])
+    k = int(np.ceil(reach))
+    return ((r < k) | (r >= shape[0] - k))[:, None] | ((c < k) | (c >= shape[1] - k))[None, :]
+
+
 def mark_wall_bands(
     markers: np.ndarray,
     dark: np.ndarray,
@@ -227,7 +241,12 @@ def mark_wall_bands(
                 continue
             part = lab[sl] == i
             ok, width, length, holes = _is_band(np.pad(part, 1), bubble_diameter)
-            if not ok or (part & _straight(part, width, bubble_diameter)).sum() < MIN_STRAIGHT_SHARE * part.sum():
+            # where the band runs out of the frame, its core's outline follows the frame's edge, not the band (a
+            # turned box's corners cut off): read straight away from the edge, if most of the core lies there
+            judged = part & ~_near_edge(dark.shape, (r0 + sl[0].start, c0 + sl[1].start), part.shape, width + depth)
+            if judged.sum() < 0.5 * part.sum():
+                judged = part
+            if not ok or (judged & _straight(part, width, bubble_diameter)).sum() < MIN_STRAIGHT_SHARE * judged.sum():
                 continue  # not straight: e.g. the liquid outline of a wet row of bubbles joined to a wall
             if grow is not None:  # (by as much as the core lacks there, its depth: not along the region's edge)
                 core = lab == i

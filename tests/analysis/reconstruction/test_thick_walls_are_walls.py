@@ -104,12 +104,15 @@ def test_a_band_wider_than_a_bubble_takes_the_markers_in_its_middle():
     assert not (markers == 1).any() and (markers[200, 190:211] == 3).all()
 
 
-def test_a_turned_box_of_walls_wider_than_a_bubble_is_a_dry_foam():
+@pytest.mark.parametrize(("out", "seed"), [(70, 11), (50, 15)])
+def test_a_turned_box_of_walls_wider_than_a_bubble_is_a_dry_foam(out, seed):
     # 50 px walls turned by 20 degrees: the markers in the walls' middle flooded cells of pure liquid (50-130 px
     # each) inside the band, 3.0% of the cells' area liquid off the films, and the frame was refused as a wet foam
-    # (2.3-3.3% on seeds 11-13 turned by +-20 degrees). Now 116-118 of the 120 are found: the 2-4 others are
-    # pairs of bubbles merged where their film meets the wall
-    img, truth, (x0, y0, x1, y1), (centre, r) = foam_in_a_box(70, 50, 11, 20.0, outward=True)
+    # (2.3-3.3% on seeds 11-13 turned by +-20 degrees). With 50 px of cells outside the box the turned walls run out
+    # of the frame at its corners, where the band's core follows the frame's edge: 0.74 of it along straight
+    # stretches, no band, and the frame was refused too (3.4%). Now 116-118 of the 120 are found: the 2-4 others
+    # are pairs of bubbles merged where their film meets the wall
+    img, truth, (x0, y0, x1, y1), (centre, r) = foam_in_a_box(out, 50, seed, 20.0, outward=True)
     res = reconstruct_frame(img, roi="auto")
     assert res.stats["n_wall_bands"] >= 1 and res.stats["off_film_liquid"] < 0.005
     c = res.mesh.bubble_centroids()[res.mesh.bubble_ids()]

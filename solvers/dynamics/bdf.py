@@ -203,21 +203,27 @@ more in 37 and 26 % (the holds' long-kept factors). The refreshes within the ite
 1.0 D). The correction (ix) is tried 117 and 139 times and converges without a refresh 42 and 40 times; its columns
 are 13 and 14 % of the solves, and where it does not converge the next increment grew (56 of 116, 88 of 138).
 
+Hence (x) on the Jacobian at the step's own predicted state, an iteration whose increment is still
+:attr:`FoamBDF.hopeless` (10^4) times the tolerance where it would refresh ends there, without the factorisation:
+of such refreshes, those that converged had increments of 4-3220 times the tolerance (10^3-3 10^4), and the 3 solves
+above 10^4 at each of 10^3, 10^4 and 3 10^4 all failed, the step halved after them as it is now without them. The
+trajectory is the same step for step: 10^3 560 steps, 199 -> 195 LUs, 146 Jacobians, 3207 -> 3197 solves; 10
+cycles at 10^3 4202, 1620 -> 1616, 1224, 22330 -> 22320; 10^4 503, 214 -> 211, 147, 3276 -> 3272; 3 10^4 509,
+274 -> 270, 176, 3591 -> 3575; the same T1s at the same times.
+
 Measured and not kept (steps, LUs, Jacobians, solves; against 560, 199, 146, 3207 at 10^3 and 4202, 1620, 1224,
 22330 over 10 cycles at 10^3). A failure is not predictable from the step before: after a step whose held factors
 failed the next one's failed 35 times in 76 at 10^4 (47 in 73 at 10^3), so a factorisation ahead of it costs one
 more where it would not have failed; ahead after a step that failed and also refreshed within the iteration: 10^3
 558, 216, 168, 3151. The correction (ix) at a failure on held factors with the drag slopes at the predicted state,
 before the full Jacobian: 566, 197, 134, 3899. An iteration out of its iterations while it still contracts going on
-for as many more as its last contraction needs to reach the tolerance, up to 6 more and without a refresh in them,
-with no refresh on the Jacobian at the step's own predicted state where the increment is still 10^4 times the
-tolerance (the refreshes there that converged had increments of 4-3220 times the tolerance at 10^3-3 10^4; the 3
-above 10^4 at each of 10^3, 10^4 and 3 10^4 all failed, and the step was halved after them): 10^3 563, 189, 143,
+for as many more as its last contraction needs to reach the tolerance, up to 6 more and without a refresh in them
+(with (x)): 10^3 563, 189, 143,
 3114; 10 cycles at 10^3 4166, 1481, 1135, 21117 (41 rejected against 66); 10^4 495, 213, 148, 3233 (against 503,
 214, 147, 3276); 3 10^4 482, 285, 179, 3670 (against 509, 274, 176, 3591), the same T1s (4 at 3 10^4, 0.00-0.05 s
 apart): fewer steps but more factorisations at 3 10^4. With refreshes allowed in the extension, 10^4 took 498,
-238, 157, 3375; the extension up to 10 more, refreshes allowed in it, without the second rule: 10^3 554,
-207, 153, 3155.
+238, 157, 3375; the extension up to 10 more, refreshes allowed in it, without (x): 10^3 554, 207, 153,
+3155.
 """
 
 from __future__ import annotations
@@ -264,7 +270,9 @@ class FoamBDF(BDF):
     are corrected for the slopes of this many films (4; 0 for none), those that dominate the increment among
     the films whose slope moved by more than a factor ``reslope_min`` (1.1), and up to ``reslope_keep`` (8)
     films once later corrections of the same factors keep the earlier ones (module docstring, (ix)); ``reslopes``
-    counts the corrections.
+    counts the corrections. ``hopeless``: on the Jacobian at the step's own predicted state, an iteration whose
+    increment is still this many times the tolerance where it would refresh ends there instead (1e4; 0 for none;
+    module docstring, (x)).
     :meth:`uncap` lifts the cap, and keeps the
     failures before the next accepted step from setting one (after a topology change: a
     step that failed on the old state says nothing about the steps on the new one).
@@ -293,6 +301,7 @@ class FoamBDF(BDF):
     reslope_min = 1.1
     reslope_keep = 8
     reslopes = 0
+    hopeless = 1e4
     #: Causes of a factorisation at a step's start whose Jacobian is taken afresh at the step's predicted state.
     fresh_causes = ("step", "order", "halve", "bound")
 
@@ -404,6 +413,8 @@ class FoamBDF(BDF):
             try_fix = refresh and not corrected  # a correction of the held factors first (module docstring, (ix))
             if after_fix is not None:  # the first increment on the corrected factors: a refresh if it grew
                 refresh, after_fix = refresh or (dy_norm > after_fix and room), None
+            if refresh and fresh and self.hopeless and dy_norm > self.hopeless * tol:
+                break  # far off on the Jacobian at this step's predictor: no refresh saves the step ((x))
             if refresh:
                 update = getattr(self, "jac_update", None)
                 try:

@@ -190,6 +190,10 @@ solves (cost 6120), 10^3 7143. Not kept: the drag slopes of a Jacobian at the pr
 step's own rate estimate ``psi / c`` instead of at the predicted state's forces (10^3: 259 -> 294 LUs), the
 correction at a divergence too (179 corrections, failures 75 -> 77), the correction from a contraction of 0.4
 (262 LUs); :attr:`FoamBDF.newton_coef` 0.1 alone (CVODE's) at 10^4: 276 LUs, 2566 solves (cost 6376).
+At 10^5 bubbles (one cycle, seed 0, Hilbert numbering) the correction trades a fifth of the factorisations
+for a quarter more solves: off 572 steps, 489 LUs (slow 255, failed 140), 234 Jacobians, 3996 solves; on 579,
+389 (149, 147), 240, 5109, the same 7 T1s; 1871 and 1872 CPU s, but at loads of 5.9 and 1.0, so the CPU cost
+is not settled there (a LU costs ~15 solves at 3 10^4, ``foam bench step``); it stays on.
 
 Where the refreshes and failures come, logged solve by solve with (ix) (one cycle at ``radius_change=1``, seed 0;
 10^4: 503 steps, 214 LUs of which 67 slow and 82 failed, 147 Jacobians, 3276 solves; 3 10^4: 509, 274 (98, 103),

@@ -36,6 +36,14 @@ and the bubbles found the same. On 10 renders not tuned on (films 1-6 px, boxes 
 (0.82) -> 78 0.20 (0.48), 110 0.15 -> 110 0.15. The arc heights of the pinned foams 0.05-0.10 px median as before,
 their 90th percentile 0.15-0.40 -> 0.14-0.30 px; the free foams' unchanged. The largest errors left are at
 junctions below 30 degrees, whose bands run together over 5-20 px.
+
+Cost on ``foam bench``'s 2048^2 frame of 5000 bubbles (its rim is the frame's border: 256 three-fold rim vertices,
+246 of them moved; 1359 films and 25741 pixels in the problem): 39.7 -> 37.7 CPU ms in the reconstruction (one core,
+medians of 5 frames, 4 runs interleaved; the function alone 39.7 -> 37.1 ms, medians of 7 calls, 3 runs). The
+pixels' distances to their films' ends are computed once and anew each round only at the ends the last round
+moved, and the rounds stop where one gives the last fit's acute vertices and pixels again (the same fit again; 3
+of the 4 renders of the rim tests, free and pinned, stop 1-2 rounds early, the bench frame runs all 4). The four
+joint fits are 13 ms of it, the frame 0.97-1.03 s either way (within the noise).
 """
 
 from __future__ import annotations
@@ -219,10 +227,14 @@ def _place(xy, vxy, ends, pix, owner, outer, cand, w):
     xy1, ends1, owner1 = _cut_bent(xy, ends, pix, owner, np.flatnonzero(outer & (rms > BENT)))
     n1 = xy1.shape[0]
     cand1 = np.concatenate([cand, np.zeros(n1 - nv, dtype=bool)])
-    d_end = np.minimum(np.hypot(*(pix - xy1[ends1[owner1, 0]]).T), np.hypot(*(pix - xy1[ends1[owner1, 1]]).T))
+    u, v = ends1[owner1, 0], ends1[owner1, 1]
+    ru0, rv0 = np.hypot(*(pix - xy1[u]).T), np.hypot(*(pix - xy1[v]).T)
+    d_end = np.minimum(ru0, rv0)
     acute = np.zeros(n1, dtype=bool)
     cur = xy1.copy()
+    free = np.zeros(n1, dtype=bool)  # the vertices the last round moved: cur is xy1 at the others
     keep = np.ones(owner1.size, dtype=bool)
+    last: tuple[np.ndarray, np.ndarray] | None = None  # the acute vertices and pixels kept of the last fit
     for _ in range(ROUNDS):
         far = keep & (d_end > FAR * w)
         ang = smallest_angles(cur, ends1, _heights(cur, ends1, pix[far], owner1[far]))
@@ -231,9 +243,15 @@ def _place(xy, vxy, ends, pix, owner, outer, cand, w):
             return xy
         # the merged band of each acute vertex: its films' pixels nearer it than their other end, within reach
         reach = np.where(acute, BAND * w / (2.0 * np.sin(np.radians(np.clip(ang, 15.0, 180.0)) / 2.0)) + MARGIN, -1.0)
-        u, v = ends1[owner1, 0], ends1[owner1, 1]
-        ru, rv = np.hypot(*(pix - cur[u]).T), np.hypot(*(pix - cur[v]).T)
+        ru, rv = ru0.copy(), rv0.copy()  # anew only from the ends the last round moved (the same values)
+        mu, mv = free[u], free[v]
+        ru[mu] = np.hypot(*(pix[mu] - cur[u[mu]]).T)
+        rv[mv] = np.hypot(*(pix[mv] - cur[v[mv]]).T)
         keep = ~(((ru <= rv) & (ru < reach[u])) | ((rv < ru) & (rv < reach[v])))
+        # the same acute vertices and pixels as the last fit's: the same fit, and so every round after it
+        if last is not None and np.array_equal(last[0], acute) and np.array_equal(last[1], keep):
+            break
+        last = (acute.copy(), keep)
         # the joint fit on the films within two films of the acute vertices and of the cut films' corners (the
         # rest hold the far ends), those free, the others tied to their places as by refine_vertices
         free = acute.copy()
@@ -254,7 +272,6 @@ def _place(xy, vxy, ends, pix, owner, outer, cand, w):
     better = _misfit(cur, ends1, pix[keep], owner1[keep]) < GAIN * _misfit(xy1, ends1, pix[keep], owner1[keep])
     # and only onto its films' dark band: within a film width of one of their centre pixels (the merged band's
     # pixels included), not into a bubble or across another film
-    u, v = ends1[owner1, 0], ends1[owner1, 1]
     gap = np.full(n1, np.inf)
     np.minimum.at(gap, u, np.hypot(*(pix - cur[u]).T))
     np.minimum.at(gap, v, np.hypot(*(pix - cur[v]).T))

@@ -9,6 +9,10 @@ two large parts; a convex interior does not (a dark spot inside it makes a hole,
 faint film leaves is 1-3 working px wide, and the working image holds 20-48 px per bubble diameter
 (:func:`analysis.reconstruction.levels.working_factor`; bubbles under 20 px on a doubled image), so the
 erosion is 0.04-0.1 of a diameter at every magnification.
+
+Cost on ``foam bench``'s 2048^2 frame of 5000 bubbles, where no marker is cut: 23.8 -> 20.0 CPU ms (one core,
+medians of 5 frames, 2 runs interleaved), the erosion 14 ms of it; the pieces are counted first
+(:func:`~analysis.reconstruction.components.label_sizes`) and labelled only where a marker is cut.
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from analysis.reconstruction.components import label_moments
+from analysis.reconstruction.components import label_moments, label_sizes
 
 #: Each part of a marker that the erosion cuts must hold at least this share of the median marker's pixels for
 #: the marker to be two bubbles' (a smaller part is the tip of a bubble, or a gap between two images of a film,
@@ -79,11 +83,11 @@ def split_waists(markers: np.ndarray, n: int) -> tuple[int, np.ndarray]:
     if n == 0:
         return n, none
     core, sizes = _core(markers, n)
-    parts, m, mom, origin = label_moments(core)
+    m, count, origin = label_sizes(core)  # the labels themselves only where a marker is cut
     if m < 2:
         return n, none
     med = float(np.median(sizes[1:]))
-    large = mom[0] >= WAIST_PART * med
+    large = count >= WAIST_PART * med
     large[0] = False
     parent = markers[origin[1].astype(np.int64), origin[0].astype(np.int64)].astype(np.int64)  # each part's marker
     parent[0] = 0
@@ -92,6 +96,7 @@ def split_waists(markers: np.ndarray, n: int) -> tuple[int, np.ndarray]:
     cut[0] = False
     if not cut.any():
         return n, none
+    parts = label_moments(core)[0]
     ids = np.flatnonzero(large & cut[parent])
     ids = ids[np.argsort(parent[ids], kind="stable")]
     first = np.r_[True, parent[ids][1:] != parent[ids][:-1]]

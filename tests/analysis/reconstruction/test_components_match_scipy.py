@@ -1,4 +1,4 @@
-"""Connected components by runs give scipy.ndimage's labels (the same numbering), exact moments, the
+"""Connected components by runs give scipy.ndimage's labels (the same numbering), exact moments, sizes and first pixels, the
 speck filter of scipy's 8-connected labels, their bounding boxes as scipy's find_objects gives them, and each region's largest distance to the background as
 scipy's Euclidean distance transform gives it."""
 
@@ -11,6 +11,7 @@ from analysis.reconstruction.components import (
     drop_specks,
     image_moments,
     label_moments,
+    label_sizes,
     region_reach,
 )
 
@@ -39,6 +40,16 @@ def test_labels_and_moments(mask):
         x, y = c - c[first], r - r[first]
         assert origin[:, lab].tolist() == [c[first], r[first]]
         assert m[:, lab].tolist() == [x.size, x.sum(), y.sum(), (x * x).sum(), (y * y).sum(), (x * y).sum()]
+
+
+@pytest.mark.parametrize("mask", MASKS)
+def test_sizes_and_first_pixels(mask):
+    ref, n = ndimage.label(mask, structure=CROSS)
+    k, count, origin = label_sizes(mask)
+    assert k == n and count.tolist() == [0] + np.bincount(ref.ravel(), minlength=n + 1)[1:].tolist()
+    for lab in range(1, n + 1):
+        r, c = np.nonzero(ref == lab)  # raster order: the first is the component's first pixel
+        assert origin[:, lab].tolist() == [c[0], r[0]]
 
 
 @pytest.mark.parametrize("mask", MASKS)

@@ -66,3 +66,21 @@ def score(mesh, res):
 def synthetic_scores():
     """The function :func:`score` (tests import nothing from this file directly)."""
     return score
+
+
+def _half_depth_truth(width: float, blur: float) -> float:
+    """Full width at half depth (px) of the rendered profile of a ``width`` px film blurred by ``blur`` px."""
+    x = np.arange(-40.0, 40.0, 0.005)
+    cover = np.clip(width / 2.0 + 0.5 - np.abs(x), 0.0, 1.0)
+    t = np.arange(-8.0 * blur, 8.0 * blur, 0.005)
+    k = np.exp(-0.5 * (t / blur) ** 2)
+    p = np.convolve(cover, k / k.sum(), mode="same")
+    inside = x[p >= 0.5 * p.max()]
+    return float(inside[-1] - inside[0])
+
+
+@pytest.fixture(scope="session")
+def half_depth_truth():
+    """The construction's own film width (px) at half depth: ``half_depth_truth(width, blur)``, from the profile
+    :func:`analysis.reconstruction.synth.render_foam` draws (cover of a ``width`` px film, Gaussian blur)."""
+    return _half_depth_truth

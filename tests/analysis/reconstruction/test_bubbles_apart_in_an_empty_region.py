@@ -32,7 +32,8 @@ def _cover(mesh):
     return 1.0 - render_foam(mesh, (SIDE, SIDE), film_width=3.0, blur=0, noise=0, gradient=0, contrast=1.0, seed=None)
 
 
-def _scene(seed):
+def _raft(seed):
+    """A round raft of a Voronoi foam's bubbles at the frame's centre, and its radius (px)."""
     foam, size = pixel_foam(600, bubble_diameter=D, margin=0.0, seed=seed)
     ctr, radius = np.array([size / 2, size / 2]), 0.3 * size
     cen = foam.bubble_centroids()
@@ -41,7 +42,11 @@ def _scene(seed):
         for b in foam.bubble_ids()
         if np.hypot(*(cen[b] - ctr)) < radius
     ]
-    raft = fm.from_polygons(polys, boundary="free")
+    return fm.from_polygons(polys, boundary="free"), radius
+
+
+def _scene(seed):
+    raft, radius = _raft(seed)
     cover = _cover(raft)
     rng = np.random.default_rng(seed)
     clusters = []
@@ -82,15 +87,7 @@ def test_double_and_triple_bubbles_beside_a_raft_are_kept(seed, roi):
 
 
 def test_lone_single_bubbles_are_reported_as_lone():
-    foam, size = pixel_foam(600, bubble_diameter=D, margin=0.0, seed=2)
-    ctr, radius = np.array([size / 2, size / 2]), 0.3 * size
-    cen = foam.bubble_centroids()
-    polys = [
-        foam.xy[[int(v.id) for v in foam.bubble(int(b)).vertices()]] - ctr + SIDE / 2
-        for b in foam.bubble_ids()
-        if np.hypot(*(cen[b] - ctr)) < radius
-    ]
-    raft = fm.from_polygons(polys, boundary="free")
+    raft, radius = _raft(2)
     cover = _cover(raft)
     singles = []
     for k in range(7):  # round bubbles (16-gons drawn as one closed film each), apart from the raft and each other

@@ -22,25 +22,14 @@ from analysis.reconstruction.synth import pixel_foam, render_foam, to_pixels
 FOAMS = Path(__file__).resolve().parents[2] / "data" / "relaxed_foams"
 
 
-def half_depth_truth(width: float, blur: float) -> float:
-    """Full width at half depth (px) of the rendered profile of a ``width`` px film blurred by ``blur`` px."""
-    x = np.arange(-40.0, 40.0, 0.005)
-    cover = np.clip(width / 2.0 + 0.5 - np.abs(x), 0.0, 1.0)
-    t = np.arange(-8.0 * blur, 8.0 * blur, 0.005)
-    k = np.exp(-0.5 * (t / blur) ** 2)
-    p = np.convolve(cover, k / k.sum(), mode="same")
-    inside = x[p >= 0.5 * p.max()]
-    return float(inside[-1] - inside[0])
-
-
-def test_the_truth_of_a_wide_film_is_its_width():
+def test_the_truth_of_a_wide_film_is_its_width(half_depth_truth):
     assert abs(half_depth_truth(6.0, 0.8) - 6.0) < 0.02
     assert abs(half_depth_truth(1.0, 0.8) - 2.12) < 0.02  # blur and pixel widen a thin film
 
 
 @pytest.mark.parametrize("mag", [0.5, 1.0, 2.0, 4.0])
 @pytest.mark.parametrize("width", [1.0, 2.0, 3.0, 6.0])
-def test_film_width_at_any_magnification(width, mag):
+def test_film_width_at_any_magnification(width, mag, half_depth_truth):
     mesh, size = to_pixels(fm.io.load(FOAMS / "poly120_pinned.foam.npz"), 34.0 * mag, 10.0 * mag)
     w, blur = width * mag, 0.8 * mag
     img = render_foam(mesh, (size, size), film_width=w, blur=blur, noise=0.02, gradient=0.3, seed=1)
@@ -49,7 +38,7 @@ def test_film_width_at_any_magnification(width, mag):
 
 
 @pytest.mark.parametrize(("side", "n", "margin", "mirror"), [(1024, 1250, 30.0, True), (512, 300, 80.0, False)])
-def test_film_width_with_empty_margins(side, n, margin, mirror):
+def test_film_width_with_empty_margins(side, n, margin, mirror, half_depth_truth):
     d = 0.97 * (side - 2 * margin) / np.sqrt(n * np.pi / 4)
     mesh, size = pixel_foam(n, bubble_diameter=d, margin=margin, seed=1)
     img = render_foam(mesh, (max(size, side), max(size, side)), film_width=3.0, seed=1)
@@ -59,7 +48,7 @@ def test_film_width_with_empty_margins(side, n, margin, mirror):
     assert abs(got / half_depth_truth(3.0, 0.8) - 1.0) < 0.08
 
 
-def test_film_width_is_measured_where_the_scale_is_given():
+def test_film_width_is_measured_where_the_scale_is_given(half_depth_truth):
     mesh, size = to_pixels(fm.io.load(FOAMS / "poly120_pinned.foam.npz"), 34.0, 10.0)
     img = render_foam(mesh, (size, size), film_width=3.0, seed=2)
     sc = estimate_scale(img, bubble_diameter=34.0, film_width=2.0)

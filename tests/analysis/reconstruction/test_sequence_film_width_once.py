@@ -16,17 +16,6 @@ from analysis.reconstruction.synth import pixel_foam, render_foam
 from analysis.reconstruction.track import reconstruct_sequence
 
 
-def half_depth_truth(width: float, blur: float) -> float:
-    """Full width at half depth (px) of the rendered profile of a ``width`` px film blurred by ``blur`` px."""
-    x = np.arange(-40.0, 40.0, 0.005)
-    cover = np.clip(width / 2.0 + 0.5 - np.abs(x), 0.0, 1.0)
-    t = np.arange(-8.0 * blur, 8.0 * blur, 0.005)
-    k = np.exp(-0.5 * (t / blur) ** 2)
-    p = np.convolve(cover, k / k.sum(), mode="same")
-    inside = x[p >= 0.5 * p.max()]
-    return float(inside[-1] - inside[0])
-
-
 def _frames():
     mesh, size = pixel_foam(60, bubble_diameter=34.0, margin=12.0, seed=5)
     out = []
@@ -37,7 +26,7 @@ def _frames():
     return out
 
 
-def test_a_fixed_scale_repeats_the_first_frames_width():
+def test_a_fixed_scale_repeats_the_first_frames_width(half_depth_truth):
     frames = _frames()
     seq = reconstruct_sequence(frames)
     widths = [fr.stats["film_fwhm"] for fr in seq.frames]

@@ -115,6 +115,23 @@ def _heights(xy: np.ndarray, ends: np.ndarray, pix: np.ndarray, owner: np.ndarra
     return -(aa * k) / (1.0 + np.sqrt(1.0 + aa * k * k))
 
 
+def _three_fold(ends: np.ndarray, nv: int) -> tuple[np.ndarray, np.ndarray]:
+    """The three-fold vertices (m,) and, for each, its three film ends (m, 3) as indices into the films' ends
+    listed at u then at v (``ends[:, 0]``, then ``ends[:, 1]``), in film order."""
+    vert = np.concatenate([ends[:, 0], ends[:, 1]])
+    order = np.argsort(vert, kind="stable")
+    fold = np.bincount(vert, minlength=nv)
+    first = np.concatenate([[0], np.cumsum(fold)[:-1]])
+    three = np.flatnonzero(fold == 3)
+    return three, order[first[three, None] + np.arange(3)]
+
+
+def _curvature(height: np.ndarray, aa: np.ndarray) -> np.ndarray:
+    """Signed curvature (1/px) of arcs of ``height`` (px) over chords of squared half-length ``aa`` (px^2), the
+    sign of :func:`~analysis.reconstruction.vertexfit.arc_distance`."""
+    return 2.0 * height / np.where(np.abs(height * height - aa) > 1e-12, height * height - aa, -1e-12)
+
+
 def smallest_angles(xy: np.ndarray, ends: np.ndarray, height: np.ndarray) -> np.ndarray:
     """Per vertex (nv,), the smallest angle (degrees) between the tangents of its films' arcs; 180 unless three-fold.
 
@@ -129,14 +146,10 @@ def smallest_angles(xy: np.ndarray, ends: np.ndarray, height: np.ndarray) -> np.
     phi = 2.0 * np.arctan2(2.0 * height, c)
     cs, sn = np.cos(phi)[:, None], np.sin(phi)[:, None]
     tan = np.vstack([cs * t + sn * n, -cs * t + sn * n])  # at u, then at v, pointing along the film
-    vert = np.concatenate([ends[:, 0], ends[:, 1]])
-    order = np.argsort(vert, kind="stable")
-    fold = np.bincount(vert, minlength=nv)
-    first = np.concatenate([[0], np.cumsum(fold)[:-1]])
     out = np.full(nv, 180.0)
-    three = np.flatnonzero(fold == 3)
+    three, k = _three_fold(ends, nv)
     if three.size:
-        tt = tan[order[first[three, None] + np.arange(3)]]  # (m, 3, 2)
+        tt = tan[k]  # (m, 3, 2)
         cos = np.stack([(tt[:, i] * tt[:, j]).sum(axis=1) for i, j in ((0, 1), (1, 2), (0, 2))], axis=1)
         out[three] = np.degrees(np.arccos(np.clip(cos.max(axis=1), -1.0, 1.0)))
     return out
@@ -221,7 +234,7 @@ def _place(xy, vxy, ends, pix, owner, outer, cand, w):
     h0 = _heights(xy, ends, pix, owner)
     c0 = np.hypot(*(xy[ends[:, 1]] - xy[ends[:, 0]]).T)
     aa = 0.25 * c0 * c0
-    k0 = 2.0 * h0 / np.where(np.abs(h0 * h0 - aa) > 1e-12, h0 * h0 - aa, -1e-12)
+    k0 = _curvature(h0, aa)
     res = arc_distance(xy[ends[owner, 0]], xy[ends[owner, 1]], k0[owner], pix)
     rms = np.sqrt(np.bincount(owner, res * res, ends.shape[0]) / np.maximum(np.bincount(owner, None, ends.shape[0]), 1))
     xy1, ends1, owner1 = _cut_bent(xy, ends, pix, owner, np.flatnonzero(outer & (rms > BENT)))
@@ -301,14 +314,9 @@ def _crossed(xy: np.ndarray, ends: np.ndarray, height: np.ndarray) -> np.ndarray
     phi = 2.0 * np.arctan2(2.0 * height, c)  # towards the normal (t_y, -t_x): clockwise in (x, y)
     tan = np.concatenate([base - phi, base + np.pi + phi])
     chord = np.concatenate([base, base + np.pi])
-    vert = np.concatenate([ends[:, 0], ends[:, 1]])
-    order = np.argsort(vert, kind="stable")
-    fold = np.bincount(vert, minlength=nv)
-    first = np.concatenate([[0], np.cumsum(fold)[:-1]])
     out = np.zeros(nv, dtype=bool)
-    three = np.flatnonzero(fold == 3)
+    three, k = _three_fold(ends, nv)
     if three.size:
-        k = order[first[three, None] + np.arange(3)]
 
         def parity(a: np.ndarray) -> np.ndarray:  # of the permutation sorting three angles: their cyclic order
             o = np.argsort(np.mod(a, 2.0 * np.pi), axis=1)
@@ -323,7 +331,7 @@ def _misfit(xy, ends, pix, owner):
     nv, nf = xy.shape[0], ends.shape[0]
     h = _heights(xy, ends, pix, owner)
     aa = 0.25 * ((xy[ends[:, 1]] - xy[ends[:, 0]]) ** 2).sum(axis=1)
-    k = 2.0 * h / np.where(np.abs(h * h - aa) > 1e-12, h * h - aa, -1e-12)
+    k = _curvature(h, aa)
     r = arc_distance(xy[ends[owner, 0]], xy[ends[owner, 1]], k[owner], pix)
     ss, n = np.bincount(owner, r * r, nf), np.bincount(owner, None, nf)
     vs = np.bincount(ends.ravel(), np.repeat(ss, 2), nv)

@@ -144,16 +144,14 @@ class FilmAssembly:
             raise ValueError("FilmAssembly: a film's Jacobian entry is outside the augmented pattern")
         return pos
 
-    def values(self, scale: np.ndarray | None = None) -> np.ndarray:
+    def values(self, scale: np.ndarray) -> np.ndarray:
         """``J_loc``'s and ``U``'s entries summed into the layout's value array (zeros elsewhere).
 
-        ``scale`` (optional, one factor per state row): each entry multiplied by its row's
-        factor as it is added, so a row scaling of the result costs no pass of its own over
-        the whole array (at 3*10^4 bubbles the array is 23 MB, beyond the cache).
+        ``scale`` (one factor per state row): each entry multiplied by its row's factor as it
+        is added, so a row scaling of the result costs no pass of its own over the whole array
+        (at 3*10^4 bubbles the array is 23 MB, beyond the cache).
         """
         out = np.zeros(self.size)
-        if scale is None:
-            scale = np.ones(self.rows.max(initial=0) + 1)
         _scatter(self.films, self.loc, self.pos_loc, self.rows, self.u_film, self.u_row, self.u_state_row, self.u_sign,
                  self.u, self.pos_u, np.ascontiguousarray(scale, dtype=np.float64), out)  # fmt: skip
         return out

@@ -384,7 +384,7 @@ class FoamBDF(BDF):
             if not np.all(np.isfinite(f)):
                 break
             rhs = c * f - psi - d
-            dy = lu.solve(self.solve_lu, rhs) if isinstance(lu, ReslopedLU) else self.solve_lu(lu, rhs)
+            dy = lu.solve(rhs) if isinstance(lu, ReslopedLU) else self.solve_lu(lu, rhs)
             if gain != 1.0:
                 dy *= gain
             dy_norm = norm(dy / scale)

@@ -45,6 +45,7 @@ class ReslopedLU:
         if np.any(ratio <= 0) or np.any(ratio == 1.0):
             raise ValueError("ReslopedLU: slope ratios must be positive and not 1")
         self.lu, self.rows, self.ratio = lu, rows, ratio
+        self._solve = solve
         old = {} if columns is None else columns
         #: The solved columns ``A^-1 e_i`` of these rows (the earlier ones kept, no others: memory stays k columns).
         self.columns: dict[int, np.ndarray] = {}
@@ -59,9 +60,9 @@ class ReslopedLU:
         self.z = z
         self.small = np.diag(1.0 / (1.0 / ratio - 1.0)) + z[rows, :]
 
-    def solve(self, solve: Callable[[Any, np.ndarray], np.ndarray], b: np.ndarray) -> np.ndarray:
-        """``x`` with ``(I - c J') x = b`` (one solve with the kept factors)."""
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        """``x`` with ``(I - c J') x = b`` (one solve with the kept factors, by the ``solve`` given)."""
         v = b.copy()
         v[self.rows] /= self.ratio
-        u = solve(self.lu, v)
+        u = self._solve(self.lu, v)
         return u - self.z @ np.linalg.solve(self.small, u[self.rows])

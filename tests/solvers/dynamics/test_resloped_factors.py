@@ -47,7 +47,7 @@ def test_corrected_factors_solve_the_resloped_matrix(seed: int) -> None:
     want_sub = _solve(_lu(eye - c * sub), b)
     kept = _lu(eye - c * jac)
     fixed = ReslopedLU(kept, _solve, rows, ratio, n)
-    got = fixed.solve(_solve, b)
+    got = fixed.solve(b)
     assert np.max(np.abs(got - want)) < 1e-8 * np.max(np.abs(want))
     # The kept factors alone are wrong there: the correction is what makes the solution.
     assert np.max(np.abs(_solve(kept, b) - want)) > 1e-3 * np.max(np.abs(want))
@@ -55,7 +55,7 @@ def test_corrected_factors_solve_the_resloped_matrix(seed: int) -> None:
     calls = []
     part = ReslopedLU(kept, lambda lu, v: calls.append(1) or _solve(lu, v), rows[:3], ratio[:3], n, fixed.columns)
     assert not calls
-    assert np.max(np.abs(part.solve(_solve, b) - want_sub)) < 1e-8 * np.max(np.abs(want_sub))
+    assert np.max(np.abs(part.solve(b) - want_sub)) < 1e-8 * np.max(np.abs(want_sub))
 
 
 def test_corrected_factors_refuse_unmoved_slopes() -> None:
